@@ -1,0 +1,46 @@
+#pragma once
+// FrameSource: every camera and every recording. The tracker cannot tell them apart.
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "ropetrack/estimator/frame.hpp"
+
+namespace ropetrack {
+
+/// Outcome of one FrameSource::read. Inside the frame loop sources report statuses, never throw.
+enum class SourceStatus {
+  kFrame,         ///< `frame` holds a new frame
+  kEndOfStream,   ///< a recording ended (never returned by live sources)
+  kTimeout,       ///< no frame within the source's timeout; try again (recoverable)
+  kDeviceLost,    ///< the device went away; the source keeps trying to reopen it
+  kReconnecting,  ///< still lost, a reopen attempt is in progress or backing off
+};
+const char* to_string(SourceStatus status);
+
+/// Errors at the edges (opening a source). `kRecoverable`: worth retrying later (device busy or
+/// not plugged in yet); `kFatal`: the URI, file or mode is wrong and retrying cannot help.
+class SourceError : public std::runtime_error {
+ public:
+  enum class Kind { kRecoverable, kFatal };
+  SourceError(Kind kind, const std::string& what) : std::runtime_error(what), kind_(kind) {}
+  Kind kind() const { return kind_; }
+
+ private:
+  Kind kind_;
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  /// Blocks until a frame is ready, the stream ends, or the source's timeout passes.
+  virtual SourceStatus read(RgbdFrame& frame) = 0;
+  /// True for cameras (frames are dropped when the consumer is slow); false for recordings.
+  virtual bool is_live() const = 0;
+  /// The URI the source was opened with, for logs and status messages.
+  virtual std::string uri() const = 0;
+  /// Asks a blocking read() to return soon (from another thread). Default: nothing to interrupt.
+  virtual void interrupt() {}
+};
+
+}  // namespace ropetrack

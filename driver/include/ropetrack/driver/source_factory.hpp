@@ -1,0 +1,24 @@
+#pragma once
+// Opens any source by URI (DESIGN.md "Sources"): openni[:URI-or-serial], oni:PATH, lcmlog:PATH,
+// tum:DIR, synthetic:SCENE.
+#include <memory>
+#include <string>
+
+#include "ropetrack/driver/frame_source.hpp"
+
+namespace ropetrack {
+
+struct SourceOptions {
+  bool realtime = false;          ///< offline sources: pace frames by their timestamps
+  std::string lcm_channel = "ROPETRACK_FRAME";  ///< lcmlog: channel holding rgbd_frame_t
+  int width = 640;                ///< openni: requested video mode
+  int height = 480;
+  int fps = 30;
+  int read_timeout_ms = 2000;     ///< live sources: read() returns kTimeout after this
+};
+
+/// Throws SourceError (kFatal for a malformed URI, unknown scheme, missing file; kRecoverable
+/// for a device that is absent or busy) with a message naming the URI.
+std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options = {});
+
+}  // namespace ropetrack

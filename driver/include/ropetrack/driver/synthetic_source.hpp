@@ -1,0 +1,31 @@
+#pragma once
+// `synthetic:SCENE`: a scene of ropetrack::synth rendered on the fly (ground truth available).
+#include <memory>
+#include <string>
+
+#include "ropetrack/driver/frame_source.hpp"
+#include "ropetrack/driver/pacer.hpp"
+#include "ropetrack/driver/source_factory.hpp"
+
+namespace ropetrack {
+namespace synth {
+class Scene;
+}
+
+class SyntheticSource : public FrameSource {
+ public:
+  /// Throws SourceError(kFatal) for an unknown scene, listing the known ones.
+  SyntheticSource(const std::string& scene, const SourceOptions& options);
+  ~SyntheticSource() override;
+  SourceStatus read(RgbdFrame& frame) override;
+  bool is_live() const override { return false; }
+  std::string uri() const override;
+  const synth::Scene& scene() const { return *scene_; }
+
+ private:
+  std::unique_ptr<synth::Scene> scene_;
+  int next_ = 0;
+  Pacer pacer_;
+};
+
+}  // namespace ropetrack

@@ -1,0 +1,21 @@
+#include "ropetrack/driver/source_factory.hpp"
+
+#include "ropetrack/driver/lcmlog_source.hpp"
+#include "ropetrack/driver/synthetic_source.hpp"
+#include "ropetrack/driver/tum_source.hpp"
+
+namespace ropetrack {
+
+std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options) {
+  const auto colon = uri.find(':');
+  const std::string scheme = uri.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
+  if (scheme == "tum") return std::make_unique<TumSource>(rest, options);
+  if (scheme == "lcmlog") return std::make_unique<LcmLogSource>(rest, options);
+  if (scheme == "synthetic") return std::make_unique<SyntheticSource>(rest, options);
+  throw SourceError(SourceError::Kind::kFatal,
+                    "source '" + uri + "': unknown scheme '" + scheme +
+                        "' (expected openni, oni:, lcmlog:, tum: or synthetic:)");
+}
+
+}  // namespace ropetrack

@@ -1,0 +1,29 @@
+#include "ropetrack/driver/synthetic_source.hpp"
+
+#include <stdexcept>
+
+#include "ropetrack/synth/scene.hpp"
+
+namespace ropetrack {
+
+SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& options)
+    : pacer_(options.realtime) {
+  try {
+    scene_ = std::make_unique<synth::Scene>(synth::Scene::make(scene));
+  } catch (const std::invalid_argument& e) {
+    throw SourceError(SourceError::Kind::kFatal, std::string("source 'synthetic:") + scene + "': " + e.what());
+  }
+}
+
+SyntheticSource::~SyntheticSource() = default;
+
+std::string SyntheticSource::uri() const { return "synthetic:" + scene_->name(); }
+
+SourceStatus SyntheticSource::read(RgbdFrame& frame) {
+  if (next_ >= scene_->frame_count()) return SourceStatus::kEndOfStream;
+  frame = scene_->render(next_++).frame;
+  pacer_.wait_for(frame.utime);
+  return SourceStatus::kFrame;
+}
+
+}  // namespace ropetrack

@@ -1,0 +1,78 @@
+#include "ropetrack/estimator/perception/downsample.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ropetrack/estimator/perception/recovery.hpp"
+
+namespace ropetrack {
+
+int LabeledCloud::recovered_count() const {
+  return static_cast<int>(std::count(recovered.begin(), recovered.end(), uint8_t{1}));
+}
+
+void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
+                           const CameraIntrinsics& k, LabeledCloud& out) {
+  entries_.clear();
+  const double ifx = 1.0 / k.fx, ify = 1.0 / k.fy;
+  for (int y = 0; y < labels.rows; ++y) {
+    const uint8_t* l = labels.ptr<uint8_t>(y);
+    const uint16_t* d = depth_mm.ptr<uint16_t>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (l[x] == kPixelNone || d[x] == 0) continue;
+      const double z = d[x] * 1e-3;
+      entries_.push_back({0, static_cast<float>((x - k.cx) * z * ifx), static_cast<float>((y - k.cy) * z * ify),
+                          static_cast<float>(z), static_cast<uint8_t>(l[x] == kPixelRecovered)});
+    }
+  }
+  double voxel = options_.voxel_size;
+  size_t n_voxels = 0;
+  for (int attempt = 0; attempt < 40; ++attempt) {
+    const double inv = 1.0 / voxel;
+    // 21 bits per axis: ±1M voxels, i.e. ±5 km at 5 mm; plenty for a camera's range.
+    for (auto& e : entries_) {
+      const auto ix = static_cast<int64_t>(std::floor(e.x * inv)) + (1 << 20);
+      const auto iy = static_cast<int64_t>(std::floor(e.y * inv)) + (1 << 20);
+      const auto iz = static_cast<int64_t>(std::floor(e.z * inv)) + (1 << 20);
+      e.key = (ix << 42) | (iy << 21) | iz;
+    }
+    std::sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) {
+      return a.key != b.key ? a.key < b.key : (a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z));
+    });
+    n_voxels = 0;
+    for (size_t i = 0; i < entries_.size(); ++i) n_voxels += (i == 0 || entries_[i].key != entries_[i - 1].key);
+    if (n_voxels <= static_cast<size_t>(options_.max_points)) break;
+    voxel *= 1.25;
+  }
+  last_voxel_ = voxel;
+  out.points.resize(static_cast<Eigen::Index>(n_voxels), 3);
+  out.recovered.assign(n_voxels, 0);
+  Eigen::Index v = -1;
+  double sx = 0, sy = 0, sz = 0;
+  int count = 0;
+  bool all_recovered = true;
+  auto flush = [&] {
+    if (v >= 0) {
+      out.points.row(v) << sx / count, sy / count, sz / count;
+      out.recovered[static_cast<size_t>(v)] = all_recovered;
+    }
+  };
+  for (size_t i = 0; i < entries_.size(); ++i) {
+    const auto& e = entries_[i];
+    if (i == 0 || e.key != entries_[i - 1].key) {
+      flush();
+      ++v;
+      sx = sy = sz = 0;
+      count = 0;
+      all_recovered = true;
+    }
+    sx += e.x;
+    sy += e.y;
+    sz += e.z;
+    ++count;
+    all_recovered = all_recovered && e.recovered;
+  }
+  flush();
+}
+
+}  // namespace ropetrack

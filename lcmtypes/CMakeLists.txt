@@ -1,0 +1,55 @@
+# LCM message types, generated at build time for C++ (header-only), Python and Java (a jar that
+# lets lcm-spy decode every channel).
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_program(LCM_GEN lcm-gen REQUIRED)
+find_package(Java 11 COMPONENTS Development REQUIRED)
+find_file(LCM_JAR lcm.jar PATHS /usr/share/java REQUIRED)
+
+file(GLOB ROPETRACK_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(hpp_outputs "")
+set(py_outputs "")
+set(java_outputs "")
+foreach(file ${ROPETRACK_LCM_FILES})
+  get_filename_component(base ${file} NAME_WE)        # e.g. bot_core_image_t
+  string(REGEX MATCH "^(bot_core|ropetrack)_" pkg_prefix ${base})
+  string(REGEX REPLACE "_$" "" pkg ${pkg_prefix})
+  string(REGEX REPLACE "^${pkg_prefix}" "" type ${base})
+  list(APPEND hpp_outputs ${gen}/cpp/${pkg}/${type}.hpp)
+  list(APPEND py_outputs ${gen}/python/${pkg}/${type}.py)
+  list(APPEND java_outputs ${gen}/java/${pkg}/${type}.java)
+endforeach()
+
+add_custom_command(
+  OUTPUT ${hpp_outputs} ${py_outputs} ${java_outputs}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${gen}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/cpp ${gen}/python ${gen}/java
+  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${gen}/cpp --python --ppath ${gen}/python
+          --java --jpath ${gen}/java ${ROPETRACK_LCM_FILES}
+  DEPENDS ${ROPETRACK_LCM_FILES}
+  COMMENT "lcm-gen: C++, Python and Java types"
+  VERBATIM)
+
+set(ROPETRACK_TYPES_JAR ${CMAKE_CURRENT_BINARY_DIR}/ropetrack_lcmtypes.jar CACHE INTERNAL "")
+add_custom_command(
+  OUTPUT ${ROPETRACK_TYPES_JAR}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/classes
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/classes
+  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -source 11 -target 11 -cp ${LCM_JAR}
+          -d ${CMAKE_CURRENT_BINARY_DIR}/classes ${java_outputs}
+  COMMAND ${Java_JAR_EXECUTABLE} cf ${ROPETRACK_TYPES_JAR} -C ${CMAKE_CURRENT_BINARY_DIR}/classes .
+  DEPENDS ${java_outputs}
+  COMMENT "javac + jar: ropetrack_lcmtypes.jar"
+  VERBATIM)
+
+add_custom_target(ropetrack_lcmtypes_gen ALL DEPENDS ${hpp_outputs} ${py_outputs} ${ROPETRACK_TYPES_JAR})
+
+add_library(ropetrack_lcmtypes INTERFACE)
+add_library(ropetrack::lcmtypes ALIAS ropetrack_lcmtypes)
+add_dependencies(ropetrack_lcmtypes ropetrack_lcmtypes_gen)
+target_include_directories(ropetrack_lcmtypes INTERFACE ${gen}/cpp)
+target_link_libraries(ropetrack_lcmtypes INTERFACE PkgConfig::LCM)
+
+set(ROPETRACK_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "")
+install(FILES ${ROPETRACK_TYPES_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
+install(DIRECTORY ${gen}/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ropetrack/lcmtypes)

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs every Debian package ropetrack needs to build, test and run. Idempotent.
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  libeigen3-dev libopencv-dev libceres-dev
+  libbullet-dev libbullet-extras-dev dpkg-dev
+  liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java
+  libyaml-cpp-dev libcli11-dev catch2
+  libopenni2-dev libusb-1.0-0-dev libsystemd-dev systemd
+  default-jdk-headless python3
+  clang libclang-rt-14-dev
+  iproute2 util-linux
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  $SUDO apt-get update
+  $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+echo "setup: all ${#PACKAGES[@]} packages installed"

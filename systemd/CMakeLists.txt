@@ -1,0 +1,1 @@
+# systemd units and udev rules (filled by the service issue)
