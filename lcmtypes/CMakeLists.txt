@@ -47,8 +47,13 @@ add_custom_target(ropetrack_lcmtypes_gen ALL DEPENDS ${hpp_outputs} ${py_outputs
 add_library(ropetrack_lcmtypes INTERFACE)
 add_library(ropetrack::lcmtypes ALIAS ropetrack_lcmtypes)
 add_dependencies(ropetrack_lcmtypes ropetrack_lcmtypes_gen)
-target_include_directories(ropetrack_lcmtypes INTERFACE ${gen}/cpp)
+# SYSTEM: warnings in generated code are not ours to fix (-Werror applies to our code only).
+target_include_directories(ropetrack_lcmtypes SYSTEM INTERFACE ${gen}/cpp)
 target_link_libraries(ropetrack_lcmtypes INTERFACE PkgConfig::LCM)
+# GCC 12 reports lcm-gen's decode (`int64_t msg_hash; decode(&msg_hash) ...`) as maybe-uninitialized
+# at the inlining site in our files even though the header is a system include; the value is
+# always written before use. Only this one diagnostic is relaxed, for code that uses the types.
+target_compile_options(ropetrack_lcmtypes INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 set(ROPETRACK_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "")
 install(FILES ${ROPETRACK_TYPES_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)

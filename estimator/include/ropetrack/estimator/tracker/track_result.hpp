@@ -1,0 +1,46 @@
+#pragma once
+// What Tracker::step returns for every frame: the published rope state, the recovered cloud, the
+// status, and the time each stage took.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "ropetrack/estimator/perception/downsample.hpp"
+#include "ropetrack/estimator/perception/table_plane.hpp"
+
+namespace ropetrack {
+
+/// Values equal the STATUS_ constants of ropetrack.rope_state_t.
+enum class TrackingStatus : int8_t {
+  kCapturingBackground = 0,  ///< averaging the first K frames; no state yet
+  kInitializing = 1,         ///< background ready, waiting for the rope to be clearly visible
+  kTracking = 2,             ///< the whole rope is observed
+  kOccluded = 3,             ///< tracking, part of the rope unseen (see node_visible)
+  kLost = 4,                 ///< registration diverged for several frames; re-initialising
+};
+const char* to_string(TrackingStatus status);
+
+struct StageTime {
+  const char* name;   ///< static string: "segmentation", "foreground_mask", "recovery", ...
+  double ms = 0;
+};
+
+struct TrackResult {
+  int64_t utime = 0;
+  int64_t sequence = 0;
+  TrackingStatus status = TrackingStatus::kCapturingBackground;
+  std::string message;                 ///< why a frame was skipped / what happened, empty if nothing
+  bool has_state = false;              ///< nodes/velocities hold a rope state
+  Eigen::MatrixX3d nodes;              ///< simulated rope: link end points, camera frame, m
+  Eigen::MatrixX3d velocities;         ///< m/s
+  Eigen::MatrixX3d registered_nodes;   ///< SPR + post-processing, before simulation
+  std::vector<uint8_t> node_visible;   ///< 1 where the node has observed cloud points nearby
+  double rope_length = 0;              ///< m
+  LabeledCloud cloud;                  ///< recovered, downsampled cloud
+  std::vector<StageTime> timings;      ///< per stage, in pipeline order, plus "total"
+  TablePlane table;
+};
+
+}  // namespace ropetrack

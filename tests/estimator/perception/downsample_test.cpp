@@ -1,0 +1,50 @@
+#include <catch2/catch.hpp>
+
+#include "ropetrack/estimator/perception/downsample.hpp"
+#include "ropetrack/estimator/perception/recovery.hpp"
+
+using namespace ropetrack;
+
+TEST_CASE("voxel downsampling averages per voxel, keeps labels, bounds the size", "[perception][downsample]") {
+  CameraIntrinsics k;
+  cv::Mat labels = cv::Mat::zeros(480, 640, CV_8UC1);
+  cv::Mat depth = cv::Mat::zeros(480, 640, CV_16UC1);
+  // A horizontal line of 400 pixels at 1 m: 400 px * 1/525 m = 0.76 m.
+  for (int x = 100; x < 500; ++x) {
+    labels.at<uint8_t>(240, x) = x < 300 ? kPixelObserved : kPixelRecovered;
+    depth.at<uint16_t>(240, x) = 1000;
+  }
+  DownsampleOptions o;
+  o.voxel_size = 0.01;
+  VoxelDownsampler ds(o);
+  LabeledCloud cloud;
+  ds.run(labels, depth, k, cloud);
+  CHECK(cloud.size() >= 76);
+  CHECK(cloud.size() <= 78);
+  for (int i = 0; i < cloud.size(); ++i) {
+    CHECK(cloud.points(i, 2) == Approx(1.0).margin(1e-6));
+    CHECK(std::abs(cloud.points(i, 1) - (240 - k.cy) / k.fy) < 1e-6);
+  }
+  // Left part observed, right part recovered.
+  int recovered = cloud.recovered_count();
+  CHECK(recovered >= 36);
+  CHECK(recovered <= 40);
+
+  o.max_points = 20;
+  VoxelDownsampler bounded(o);
+  bounded.run(labels, depth, k, cloud);
+  CHECK(cloud.size() <= 20);
+  CHECK(bounded.last_voxel_size() > 0.01);
+
+  // Deterministic.
+  LabeledCloud again;
+  bounded.run(labels, depth, k, again);
+  CHECK(again.points == cloud.points);
+}
+
+TEST_CASE("an empty label image gives an empty cloud", "[perception][downsample]") {
+  VoxelDownsampler ds(DownsampleOptions{});
+  LabeledCloud cloud;
+  ds.run(cv::Mat::zeros(48, 64, CV_8UC1), cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, cloud);
+  CHECK(cloud.size() == 0);
+}

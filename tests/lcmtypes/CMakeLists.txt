@@ -1,0 +1,1 @@
+ropetrack_add_test(lcmtypes_test SOURCES lcmtypes_test.cpp LIBS ropetrack_lcmtypes)
