@@ -74,6 +74,7 @@ FrontEndResult PerceptionFrontEnd::process(const RgbdFrame& frame, FrontEndStage
   end(0);
   begin(1);
   background_.foreground(frame.bgr, frame.depth_mm, foreground_);
+  if (options_.background.rope_must_be_foreground) cv::bitwise_and(rope_mask_, background_.raw_foreground(), rope_mask_);
   end(1);
   begin(2);
   result.counts = recovery_.update(rope_mask_, frame.depth_mm, foreground_);

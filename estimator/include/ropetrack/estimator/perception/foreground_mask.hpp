@@ -20,6 +20,9 @@ struct BackgroundOptions {
   int color_threshold = 60;
   int erosion_px = 2;                ///< erosion radius (square kernel of 2r+1)
   int max_background_invalid_percent = 90;  ///< refuse a background with more invalid depth
+  /// Rope pixels must also differ from the background (before erosion): an object of the rope's
+  /// colour already on the table during background capture is never taken for the rope.
+  bool rope_must_be_foreground = true;
 
   template <class V>
   void visit(V& v) {
@@ -29,6 +32,7 @@ struct BackgroundOptions {
     v("color_threshold", color_threshold, "or if |dB|+|dG|+|dR| to the background exceeds this", 1, 765);
     v("erosion_px", erosion_px, "erosion radius of the foreground mask, pixels (false negatives over false positives)", 0, 20);
     v("max_background_invalid_percent", max_background_invalid_percent, "a background with more invalid depth pixels is refused", 1, 100);
+    v("rope_must_be_foreground", rope_must_be_foreground, "ignore rope-coloured pixels that match the background (objects present at start-up)", false, true);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
@@ -53,6 +57,8 @@ class BackgroundModel {
   /// Foreground mask (CV_8UC1, 255 = something not in the background), eroded. Requires ready()
   /// and images of the background's size.
   void foreground(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const;
+  /// The last foreground mask before erosion.
+  const cv::Mat& raw_foreground() const { return raw_; }
 
  private:
   BackgroundOptions options_;

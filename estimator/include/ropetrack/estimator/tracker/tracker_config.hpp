@@ -1,0 +1,81 @@
+#pragma once
+// Every tunable of every stage, in one struct (one YAML file; sections perception, registration,
+// simulation, controller, tracking).
+#include <string>
+
+#include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/perception/front_end.hpp"
+#include "ropetrack/estimator/registration/registration.hpp"
+#include "ropetrack/estimator/simulation/rope_sim.hpp"
+
+namespace ropetrack {
+
+/// The tracker's own decisions: status machine, gating, visibility, radius correction, ablations.
+struct TrackingOptions {
+  int num_nodes = 50;                 ///< N nodes registered by SPR
+  double rope_radius = 0.005;         ///< m, for the surface → centreline correction
+  bool radius_correction = true;
+  bool simulation_enabled = true;     ///< false: publish the registered nodes (ablation)
+  double gate_distance = 0.08;        ///< cloud points farther than this from the prior are ignored, m
+  double visibility_radius = 0.015;   ///< a node is visible with an observed point this close, m
+  double support_radius = 0.02;       ///< a node is supported (drives the sim) with any point this close, m
+  double occluded_fraction = 0.1;     ///< more unseen nodes than this: OCCLUDED
+  double lost_distance = 0.03;        ///< mean cloud→rope distance above this is a bad frame, m
+  double lost_unexplained_fraction = 0.3;  ///< or this fraction of gated points farther than lost_distance
+  int lost_frames = 5;                ///< K bad frames in a row: LOST
+  int min_points = 30;                ///< fewer gated points: the rope is not seen this frame
+  int init_min_points = 80;           ///< a cloud this size at least to (re-)initialise
+  double init_min_length = 0.3;       ///< m, rope-like cluster length needed to initialise
+  double cluster_link = 0.015;        ///< m, points closer than this belong to one cluster
+  double max_rope_width = 0.03;       ///< m, clusters wider on average are not rope (blobs, boxes)
+
+  template <class V>
+  void visit(V& v) {
+    v("num_nodes", num_nodes, "N, nodes registered by SPR", 3, 400);
+    v("rope_radius", rope_radius, "rope radius, m (surface-to-centreline correction)", 0.0, 0.1);
+    v("radius_correction", radius_correction, "push cloud points along the viewing ray by pi/4 radius", false, true);
+    v("simulation_enabled", simulation_enabled, "run the Bullet rope (false: publish registered nodes)", false, true);
+    v("gate_distance", gate_distance, "ignore cloud points farther than this from the prior, m", 0.005, 10.0);
+    v("visibility_radius", visibility_radius, "node visible if an observed point lies within, m", 0.001, 0.2);
+    v("support_radius", support_radius, "node drives the sim if any point lies within, m", 0.001, 0.2);
+    v("occluded_fraction", occluded_fraction, "fraction of unseen nodes above which the status is OCCLUDED", 0.0, 1.0);
+    v("lost_distance", lost_distance, "mean cloud-to-rope distance of a bad frame, m", 0.001, 1.0);
+    v("lost_unexplained_fraction", lost_unexplained_fraction, "fraction of points far from the rope of a bad frame", 0.01, 1.0);
+    v("lost_frames", lost_frames, "bad frames in a row before LOST", 1, 1000);
+    v("min_points", min_points, "fewer gated cloud points: rope not seen this frame", 1, 100000);
+    v("init_min_points", init_min_points, "cloud points needed to initialise", 3, 100000);
+    v("init_min_length", init_min_length, "rope-like cluster length needed to initialise, m", 0.01, 100.0);
+    v("cluster_link", cluster_link, "linking distance of the cloud clustering, m", 0.001, 0.5);
+    v("max_rope_width", max_rope_width, "clusters wider than this on average are not rope, m", 0.001, 1.0);
+  }
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
+};
+
+struct TrackerConfig {
+  PerceptionOptions perception;
+  registration::RegistrationOptions registration;
+  simulation::RopeSimOptions simulation;
+  simulation::ControllerOptions controller;
+  TrackingOptions tracking;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("perception", perception);
+    v.section("registration", registration);
+    v.section("simulation", simulation);
+    v.section("controller", controller);
+    v.section("tracking", tracking);
+  }
+  bool is_valid(std::string* error) const {
+    std::string e;
+    auto check = [&](const char* name, bool ok) {
+      if (!ok && error) *error = std::string(name) + "." + e;
+      return ok;
+    };
+    return check("perception", perception.is_valid(&e)) && check("registration", registration.is_valid(&e)) &&
+           check("simulation", simulation.is_valid(&e)) && check("controller", controller.is_valid(&e)) &&
+           check("tracking", tracking.is_valid(&e));
+  }
+};
+
+}  // namespace ropetrack

@@ -1,0 +1,329 @@
+#include "ropetrack/estimator/tracker/tracker.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "ropetrack/estimator/registration/postprocess.hpp"
+
+namespace ropetrack {
+
+const char* to_string(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::kCapturingBackground: return "CAPTURING_BACKGROUND";
+    case TrackingStatus::kInitializing: return "INITIALIZING";
+    case TrackingStatus::kTracking: return "TRACKING";
+    case TrackingStatus::kOccluded: return "OCCLUDED";
+    case TrackingStatus::kLost: return "LOST";
+  }
+  return "UNKNOWN";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Stage timing is the one use of a clock in the estimator: durations are reported, never used in
+// a decision, so the state stays deterministic.
+struct StageTimer : FrontEndStageHook {
+  std::array<Clock::time_point, 4> start{};
+  std::array<double, 4> ms{};
+  void begin(int s) override { start[static_cast<size_t>(s)] = Clock::now(); }
+  void end(int s) override { ms[static_cast<size_t>(s)] = ms_since(start[static_cast<size_t>(s)]); }
+};
+
+double point_to_polyline(const Eigen::Vector3d& p, const Eigen::MatrixX3d& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i + 1 < line.rows(); ++i) {
+    const Eigen::Vector3d a = line.row(i).transpose();
+    const Eigen::Vector3d ab = line.row(i + 1).transpose() - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * ab - p).squaredNorm());
+  }
+  return std::sqrt(best);
+}
+
+bool all_finite(const Eigen::MatrixX3d& m) { return m.allFinite() && m.rows() > 0; }
+
+}  // namespace
+
+class Tracker::Impl {
+ public:
+  explicit Impl(const TrackerConfig& config)
+      : config_(config), front_(config.perception), registration_(config.registration) {}
+
+  TrackResult step(const RgbdFrame& frame);
+  void reset() {
+    front_.reset();
+    drop_state();
+    initialized_once_ = false;
+  }
+  const TrackerConfig& config() const { return config_; }
+
+ private:
+  void drop_state() {
+    has_state_ = false;
+    sim_.reset();
+    bad_frames_ = 0;
+  }
+  bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
+  void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
+  Eigen::MatrixX3d prior_nodes() const;
+  int sim_nodes() const { return config_.simulation.num_links + 1; }
+
+  TrackerConfig config_;
+  PerceptionFrontEnd front_;
+  registration::RopeRegistration registration_;
+  std::optional<simulation::RopeSim> sim_;
+  bool has_state_ = false;
+  bool initialized_once_ = false;
+  bool sim_available_ = true;
+  double rope_length_ = 0;
+  int bad_frames_ = 0;
+  TrackingStatus status_ = TrackingStatus::kCapturingBackground;
+  Eigen::MatrixX3d registered_;     // N registered nodes (last good frame)
+  Eigen::MatrixX3d targets_;        // sim_nodes() targets (resampled registration)
+  Eigen::MatrixX3d velocities_;     // when the sim is off: finite differences of the state
+  int64_t last_utime_ = 0;
+};
+
+Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
+  if (sim_) return registration::resample_equal_arc_length(sim_->nodes(), config_.tracking.num_nodes);
+  return registered_;
+}
+
+bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r) {
+  const auto& t = config_.tracking;
+  if (cloud.rows() < t.init_min_points) {
+    r.message = "waiting for the rope: " + std::to_string(cloud.rows()) + " cloud points";
+    return false;
+  }
+  const std::vector<int> keep = rope_like_points(cloud, t.cluster_link, t.init_min_length, t.max_rope_width);
+  if (static_cast<int>(keep.size()) < t.init_min_points) {
+    r.message = "waiting for the rope: no rope-like cluster in the cloud";
+    return false;
+  }
+  Eigen::MatrixX3d rope(static_cast<Eigen::Index>(keep.size()), 3);
+  for (size_t i = 0; i < keep.size(); ++i) rope.row(static_cast<Eigen::Index>(i)) = cloud.row(keep[i]);
+  const auto init = registration_.initialize(rope, t.num_nodes);
+  if (init.status != registration::RegistrationStatus::kOk || !all_finite(init.nodes)) {
+    r.message = std::string("initialisation failed: ") + registration::to_string(init.status);
+    return false;
+  }
+  rope_length_ = config_.registration.postprocess.rope_length > 0 ? config_.registration.postprocess.rope_length
+                                                                  : init.length;
+  registered_ = init.nodes;
+  targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
+  velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
+  sim_.reset();
+  sim_available_ = t.simulation_enabled && front_.table().valid;
+  if (sim_available_) {
+    auto sim_options = config_.simulation;
+    sim_options.rope_length_m = rope_length_;
+    try {
+      sim_.emplace(sim_options, config_.controller, front_.table().camera_to_world);
+      sim_->reset(targets_);
+    } catch (const std::exception& e) {
+      sim_.reset();
+      sim_available_ = false;
+      r.message = std::string("simulation unavailable, publishing registered nodes: ") + e.what();
+    }
+  }
+  has_state_ = true;
+  initialized_once_ = true;
+  bad_frames_ = 0;
+  return true;
+}
+
+void Tracker::Impl::fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed) {
+  r.has_state = true;
+  r.rope_length = rope_length_;
+  r.registered_nodes = targets_;
+  if (sim_) {
+    r.nodes = sim_->nodes();
+    r.velocities = sim_->node_velocities();
+  } else {
+    r.nodes = targets_;
+    r.velocities = velocities_;
+  }
+  // Per-node visibility: an observed (not recovered) point near the published node.
+  const double vis2 = config_.tracking.visibility_radius * config_.tracking.visibility_radius;
+  r.node_visible.assign(static_cast<size_t>(r.nodes.rows()), 0);
+  for (Eigen::Index i = 0; i < r.nodes.rows(); ++i) {
+    for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+      if (observed[static_cast<size_t>(p)] && (cloud.row(p) - r.nodes.row(i)).squaredNorm() < vis2) {
+        r.node_visible[static_cast<size_t>(i)] = 1;
+        break;
+      }
+    }
+  }
+}
+
+TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
+  const auto t_start = Clock::now();
+  TrackResult r;
+  r.utime = frame.utime;
+  r.sequence = frame.sequence;
+  StageTimer timer;
+  FrontEndResult fe = front_.process(frame, &timer);
+  for (size_t s = 0; s < 4; ++s) r.timings.push_back({kFrontEndStageNames[s], timer.ms[s]});
+  r.table = front_.table();
+  double registration_ms = 0, simulation_ms = 0;
+  auto finish = [&]() {
+    r.timings.push_back({"registration", registration_ms});
+    r.timings.push_back({"simulation", simulation_ms});
+    r.timings.push_back({"total", ms_since(t_start)});
+    r.status = status_;
+    return r;
+  };
+
+  switch (fe.status) {
+    case FrontEndStatus::kCapturingBackground:
+    case FrontEndStatus::kBackgroundRejected:
+      status_ = TrackingStatus::kCapturingBackground;
+      r.message = fe.message;
+      return finish();
+    case FrontEndStatus::kBadFrame:
+    case FrontEndStatus::kSizeMismatch:
+    case FrontEndStatus::kNoValidDepth:
+      // The frame is skipped; the last state is published again so consumers see every frame.
+      r.message = std::string(to_string(fe.status)) + ": " + fe.message;
+      if (has_state_) fill_state(r, Eigen::MatrixX3d(0, 3), {});
+      return finish();
+    case FrontEndStatus::kOk:
+      break;
+  }
+  if (status_ == TrackingStatus::kCapturingBackground) status_ = TrackingStatus::kInitializing;
+  if (!r.table.valid && r.message.empty()) r.message = r.table.message;
+
+  // Surface → centreline: the camera sees the near half of the rope. For pixels spread evenly
+  // across the rope's projected width, the surface lies r·cos θ nearer than the axis with
+  // x = r·sin θ uniform, whose mean is r·π/4; push each point that far along its viewing ray.
+  Eigen::MatrixX3d cloud = fe.cloud.points;
+  if (config_.tracking.radius_correction && cloud.rows() > 0) {
+    const double shift = config_.tracking.rope_radius * M_PI / 4.0;
+    cloud += (cloud.rowwise().normalized() * shift).eval();
+  }
+  r.cloud = fe.cloud;
+  r.cloud.points = cloud;
+
+  const auto t_reg = Clock::now();
+  if (!has_state_) {
+    if (!try_initialize(cloud, r)) {
+      registration_ms = ms_since(t_reg);
+      status_ = initialized_once_ ? TrackingStatus::kLost : TrackingStatus::kInitializing;
+      return finish();
+    }
+    registration_ms = ms_since(t_reg);
+    std::vector<uint8_t> observed(static_cast<size_t>(cloud.rows()));
+    for (size_t i = 0; i < observed.size(); ++i) observed[i] = !fe.cloud.recovered[i];
+    fill_state(r, cloud, observed);
+    const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
+    status_ = unseen > config_.tracking.occluded_fraction * static_cast<double>(r.node_visible.size())
+                  ? TrackingStatus::kOccluded
+                  : TrackingStatus::kTracking;
+    last_utime_ = frame.utime;
+    return finish();
+  }
+
+  // Gate: only points near the prior take part (an object of the rope's colour elsewhere does not).
+  const auto& t = config_.tracking;
+  const Eigen::MatrixX3d prior = prior_nodes();
+  const double gate2 = t.gate_distance * t.gate_distance;
+  std::vector<int> gated_index;
+  gated_index.reserve(static_cast<size_t>(cloud.rows()));
+  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+    if (((prior.rowwise() - cloud.row(p)).rowwise().squaredNorm().array() < gate2).any()) {
+      gated_index.push_back(static_cast<int>(p));
+    }
+  }
+  Eigen::MatrixX3d gated(static_cast<Eigen::Index>(gated_index.size()), 3);
+  std::vector<uint8_t> observed(gated_index.size());
+  for (size_t i = 0; i < gated_index.size(); ++i) {
+    gated.row(static_cast<Eigen::Index>(i)) = cloud.row(gated_index[i]);
+    observed[i] = !fe.cloud.recovered[static_cast<size_t>(gated_index[i])];
+  }
+
+  bool good = false;
+  if (gated.rows() < t.min_points) {
+    r.message = "rope not seen: " + std::to_string(gated.rows()) + " cloud points near the rope";
+  } else {
+    const auto reg = registration_.register_frame(gated, prior, rope_length_);
+    if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
+      r.message = std::string("registration: ") + registration::to_string(reg.status);
+    } else {
+      // Quality: how well the registered rope explains the gated cloud.
+      double sum = 0;
+      int far = 0;
+      for (Eigen::Index p = 0; p < gated.rows(); ++p) {
+        const double d = point_to_polyline(gated.row(p).transpose(), reg.nodes);
+        sum += d;
+        far += d > t.lost_distance;
+      }
+      const double mean = sum / static_cast<double>(gated.rows());
+      const double far_fraction = far / static_cast<double>(gated.rows());
+      if (mean > t.lost_distance || far_fraction > t.lost_unexplained_fraction) {
+        r.message = "poor fit: mean cloud-to-rope distance " + std::to_string(mean * 1000).substr(0, 5) + " mm";
+      } else {
+        good = true;
+        registered_ = reg.nodes;
+        const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
+        if (!sim_ && last_utime_ != 0 && frame.utime > last_utime_) {
+          velocities_ = (new_targets - targets_) / (static_cast<double>(frame.utime - last_utime_) * 1e-6);
+        }
+        targets_ = new_targets;
+      }
+    }
+  }
+  registration_ms = ms_since(t_reg);
+  bad_frames_ = good ? 0 : bad_frames_ + 1;
+  if (bad_frames_ >= t.lost_frames) {
+    drop_state();
+    status_ = TrackingStatus::kLost;
+    r.message += r.message.empty() ? "lost" : "; lost";
+    return finish();
+  }
+
+  const auto t_sim = Clock::now();
+  if (sim_) {
+    // Nodes with cloud support (observed or recovered) drive the sim; the others follow physics.
+    std::vector<bool> valid(static_cast<size_t>(targets_.rows()), false);
+    if (good) {
+      const double sup2 = t.support_radius * t.support_radius;
+      for (Eigen::Index i = 0; i < targets_.rows(); ++i) {
+        valid[static_cast<size_t>(i)] = ((gated.rowwise() - targets_.row(i)).rowwise().squaredNorm().array() < sup2).any();
+      }
+    }
+    const auto s = sim_->step(targets_, valid, frame.utime);
+    if (!s.ok() && r.message.empty()) r.message = "simulation: " + s.describe();
+  } else if (!good) {
+    velocities_.setZero();
+  }
+  simulation_ms = ms_since(t_sim);
+  last_utime_ = frame.utime;
+
+  fill_state(r, gated, observed);
+  const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
+  status_ = unseen > t.occluded_fraction * static_cast<double>(r.node_visible.size()) ? TrackingStatus::kOccluded
+                                                                                       : TrackingStatus::kTracking;
+  return finish();
+}
+
+Tracker::Tracker(const TrackerConfig& config) {
+  std::string error;
+  if (!config.is_valid(&error)) throw std::invalid_argument("tracker config: " + error);
+  impl_ = std::make_unique<Impl>(config);
+}
+Tracker::~Tracker() = default;
+Tracker::Tracker(Tracker&&) noexcept = default;
+Tracker& Tracker::operator=(Tracker&&) noexcept = default;
+TrackResult Tracker::step(const RgbdFrame& frame) { return impl_->step(frame); }
+void Tracker::reset() { impl_->reset(); }
+const TrackerConfig& Tracker::config() const { return impl_->config(); }
+
+}  // namespace ropetrack
