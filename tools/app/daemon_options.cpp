@@ -1,0 +1,27 @@
+#include "ropetrack/tools/daemon_options.hpp"
+
+#include "ropetrack/tools/logging.hpp"
+
+namespace ropetrack::tools {
+
+bool DaemonOptions::is_valid(std::string* error) const {
+  if (!validate_options(*this, error)) return false;
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (source.empty()) return fail("source: must not be empty (e.g. openni or synthetic:static)");
+  if (channel_prefix.empty()) return fail("channel_prefix: must not be empty");
+  for (const char c : channel_prefix) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return fail("channel_prefix = '" + channel_prefix + "': only letters, digits and '_' are allowed");
+  }
+  if (frame_name.empty()) return fail("frame_name: must not be empty");
+  LogLevel level;
+  if (!parse_log_level(log_level, level)) {
+    return fail("log_level = '" + log_level + "': expected error, warning, info or debug");
+  }
+  return true;
+}
+
+}  // namespace ropetrack::tools

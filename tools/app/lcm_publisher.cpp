@@ -1,0 +1,246 @@
+#include "ropetrack/tools/lcm_publisher.hpp"
+
+#include <time.h>
+
+#include <cstdlib>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/tools/daemon_options.hpp"
+#include "ropetrack/tools/logging.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+std::vector<std::vector<double>> rows_of(const Eigen::MatrixX3d& m, int rows) {
+  std::vector<std::vector<double>> out(static_cast<size_t>(rows), std::vector<double>(3, 0.0));
+  if (m.rows() != rows) return out;  // absent (e.g. no registration yet): zeros, num_nodes rules
+  for (int i = 0; i < rows; ++i) out[i] = {m(i, 0), m(i, 1), m(i, 2)};
+  return out;
+}
+
+// Per-frame publish failures must not flood the journal.
+RateLimitedLog g_publish_log(std::chrono::seconds(10));
+
+}  // namespace
+
+ChannelNames ChannelNames::with_prefix(const std::string& prefix) {
+  return {prefix + "_ROPE_STATE", prefix + "_CLOUD", prefix + "_STATUS", prefix + "_FRAME"};
+}
+
+const char* to_string(DeviceState state) {
+  switch (state) {
+    case DeviceState::kStreaming: return "streaming";
+    case DeviceState::kLost: return "lost";
+    case DeviceState::kReconnecting: return "reconnecting";
+    case DeviceState::kEndOfStream: return "end of stream";
+    case DeviceState::kStarting: return "starting";
+  }
+  return "?";
+}
+
+int64_t wall_clock_utime() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+ropetrack::rope_state_t make_rope_state_msg(const TrackResult& result, const std::string& frame_name,
+                                            int64_t publish_utime, float latency_ms) {
+  ropetrack::rope_state_t msg;
+  msg.utime = result.utime;
+  msg.publish_utime = publish_utime;
+  msg.sequence = result.sequence;
+  msg.frame_name = frame_name;
+  msg.status = static_cast<int8_t>(result.status);
+  msg.rope_length = result.rope_length;
+  const int n = result.has_state ? static_cast<int>(result.nodes.rows()) : 0;
+  msg.num_nodes = n;
+  msg.positions = rows_of(result.nodes, n);
+  msg.velocities = rows_of(result.velocities, n);
+  msg.registered_positions = rows_of(result.registered_nodes, n);
+  msg.visible.assign(static_cast<size_t>(n), 0);
+  if (result.node_visible.size() == static_cast<size_t>(n)) {
+    for (int i = 0; i < n; ++i) msg.visible[i] = result.node_visible[i] ? 1 : 0;
+  }
+  msg.latency_ms = latency_ms;
+  return msg;
+}
+
+ropetrack::point_cloud_t make_point_cloud_msg(const TrackResult& result, const std::string& frame_name) {
+  ropetrack::point_cloud_t msg;
+  msg.utime = result.utime;
+  msg.frame_name = frame_name;
+  const auto& cloud = result.cloud;
+  const int n = cloud.size();
+  msg.num_points = n;
+  msg.points.resize(static_cast<size_t>(n));
+  msg.source.resize(static_cast<size_t>(n));
+  const bool labelled = cloud.recovered.size() == static_cast<size_t>(n);
+  for (int i = 0; i < n; ++i) {
+    msg.points[i] = {static_cast<float>(cloud.points(i, 0)), static_cast<float>(cloud.points(i, 1)),
+                     static_cast<float>(cloud.points(i, 2))};
+    msg.source[i] = labelled && cloud.recovered[i] ? ropetrack::point_cloud_t::SOURCE_RECOVERED
+                                                   : ropetrack::point_cloud_t::SOURCE_OBSERVED;
+  }
+  return msg;
+}
+
+ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
+  ropetrack::tracker_status_t msg;
+  msg.utime = status.utime;
+  msg.source_uri = status.source_uri;
+  msg.device_state = static_cast<int8_t>(status.device);
+  msg.tracking_status = static_cast<int8_t>(status.tracking);
+  msg.frame_rate_hz = static_cast<float>(status.frame_rate_hz);
+  msg.frames_received = status.frames_received;
+  msg.frames_tracked = status.frames_tracked;
+  msg.frames_dropped = status.frames_dropped;
+  msg.publish_failures = status.publish_failures;
+  msg.num_stages = static_cast<int32_t>(status.stages.size());
+  for (const auto& stage : status.stages) {
+    msg.stage_names.push_back(stage.name);
+    msg.stage_median_ms.push_back(static_cast<float>(stage.median_ms));
+    msg.stage_p99_ms.push_back(static_cast<float>(stage.p99_ms));
+  }
+  msg.table_valid = status.table.valid ? 1 : 0;
+  for (int i = 0; i < 4; ++i) msg.table_plane[i] = status.table.valid ? status.table.plane[i] : 0.0;
+  const Eigen::Matrix4d transform = status.table.camera_to_world.matrix();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) msg.camera_to_world[r][c] = transform(r, c);
+  }
+  return msg;
+}
+
+std::string resolve_lcm_url(const std::string& configured) {
+  if (!configured.empty()) return configured;
+  if (const char* env = std::getenv("LCM_DEFAULT_URL"); env && *env) return env;
+  return kDefaultLcmUrl;
+}
+
+LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
+  lcm_ = std::make_unique<lcm::LCM>(options_.url);
+  if (!lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
+  thread_ = std::thread([this] { run(); });
+}
+
+LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }
+
+void LcmPublisher::enqueue(TrackResult result, const RgbdFrame* frame,
+                           std::chrono::steady_clock::time_point received) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;
+    if (items_.size() >= options_.queue_depth) {
+      items_.pop_front();
+      ++counters_.queue_drops;
+    }
+    Item item{std::move(result), std::nullopt, received};
+    if (frame && options_.publish_frames) item.frame = *frame;
+    items_.push_back(std::move(item));
+  }
+  wake_.notify_one();
+}
+
+void LcmPublisher::enqueue_status(StatusSnapshot status) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;
+    status_ = std::move(status);
+  }
+  wake_.notify_one();
+}
+
+void LcmPublisher::stop(std::chrono::milliseconds drain_timeout) {
+  {
+    std::lock_guard lock(mutex_);
+    if (!stopping_) {
+      stopping_ = true;
+      drain_deadline_ = std::chrono::steady_clock::now() + drain_timeout;
+    }
+  }
+  wake_.notify_one();
+  if (thread_.joinable()) thread_.join();
+}
+
+LcmPublisher::Counters LcmPublisher::counters() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+std::vector<double> LcmPublisher::take_latencies_ms() {
+  std::lock_guard lock(mutex_);
+  std::vector<double> out;
+  out.swap(latencies_ms_);
+  return out;
+}
+
+void LcmPublisher::run() {
+  for (;;) {
+    std::optional<Item> item;
+    std::optional<StatusSnapshot> status;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !items_.empty() || status_; });
+      if (stopping_ && (std::chrono::steady_clock::now() >= drain_deadline_ || (items_.empty() && !status_))) {
+        counters_.queue_drops += static_cast<int64_t>(items_.size());
+        items_.clear();
+        return;
+      }
+      if (status_) {
+        status.swap(status_);
+      } else {
+        item.emplace(std::move(items_.front()));
+        items_.pop_front();
+      }
+    }
+    if (status) publish_status(*status);
+    if (item) publish_item(*item);
+  }
+}
+
+void LcmPublisher::publish_item(Item& item) {
+  int failures = 0;
+  int frames = 0;
+  // The frame first: a recording then holds every frame before the state computed from it.
+  if (item.frame) {
+    const ropetrack::rgbd_frame_t frame_msg = to_lcm(*item.frame);
+    if (lcm_->publish(options_.channels.frame, &frame_msg) != 0) ++failures;
+    else ++frames;
+  }
+  if (options_.publish_cloud) {
+    const auto cloud = make_point_cloud_msg(item.result, options_.frame_name);
+    if (lcm_->publish(options_.channels.cloud, &cloud) != 0) ++failures;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  const double latency_ms = std::chrono::duration<double, std::milli>(now - item.received).count();
+  const auto state = make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
+                                         static_cast<float>(latency_ms));
+  const bool state_ok = lcm_->publish(options_.channels.rope_state, &state) == 0;
+  if (!state_ok) ++failures;
+  {
+    std::lock_guard lock(mutex_);
+    counters_.frames_published += frames;
+    counters_.publish_failures += failures;
+    if (state_ok) {
+      ++counters_.results_published;
+      latencies_ms_.push_back(latency_ms);
+    }
+  }
+  if (failures > 0) {
+    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (frame " +
+                                              std::to_string(item.result.sequence) + ")");
+  }
+}
+
+void LcmPublisher::publish_status(const StatusSnapshot& status) {
+  const auto msg = make_status_msg(status);
+  const bool ok = lcm_->publish(options_.channels.status, &msg) == 0;
+  std::lock_guard lock(mutex_);
+  if (ok) ++counters_.status_published;
+  else ++counters_.publish_failures;
+}
+
+}  // namespace ropetrack::tools

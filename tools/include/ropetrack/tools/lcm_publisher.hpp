@@ -1,0 +1,136 @@
+#pragma once
+// TrackResult -> the LCM messages of DESIGN.md, and a publisher that owns its own thread so that
+// the network (or a slow disk under file://) never blocks or crashes tracking.
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/estimator/tracker/track_result.hpp"
+#include "ropetrack/point_cloud_t.hpp"
+#include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/tracker_status_t.hpp"
+
+namespace lcm {
+class LCM;
+}
+
+namespace ropetrack::tools {
+
+/// PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS, PREFIX_FRAME (one prefix per camera).
+struct ChannelNames {
+  std::string rope_state, cloud, status, frame;
+  static ChannelNames with_prefix(const std::string& prefix);
+};
+
+/// Values equal the DEVICE_ constants of ropetrack.tracker_status_t.
+enum class DeviceState : int8_t {
+  kStreaming = 0,
+  kLost = 1,
+  kReconnecting = 2,
+  kEndOfStream = 3,
+  kStarting = 4,
+};
+const char* to_string(DeviceState state);
+
+struct StageStats {
+  std::string name;
+  double median_ms = 0;
+  double p99_ms = 0;
+};
+
+/// What ropetrackd reports on PREFIX_STATUS.
+struct StatusSnapshot {
+  int64_t utime = 0;   ///< host clock, µs
+  std::string source_uri;
+  DeviceState device = DeviceState::kStarting;
+  TrackingStatus tracking = TrackingStatus::kCapturingBackground;
+  double frame_rate_hz = 0;
+  int64_t frames_received = 0;
+  int64_t frames_tracked = 0;
+  int64_t frames_dropped = 0;     ///< capture queue (tracker behind)
+  int64_t publish_failures = 0;   ///< lcm publish errors + results dropped by the publish queue
+  std::vector<StageStats> stages;
+  TablePlane table;
+};
+
+/// Host wall clock in µs (the LCM convention for utime).
+int64_t wall_clock_utime();
+
+ropetrack::rope_state_t make_rope_state_msg(const TrackResult& result, const std::string& frame_name,
+                                            int64_t publish_utime, float latency_ms);
+ropetrack::point_cloud_t make_point_cloud_msg(const TrackResult& result, const std::string& frame_name);
+ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status);
+
+/// The LCM provider URL ropetrackd uses: `configured` if not empty, else $LCM_DEFAULT_URL if set,
+/// else kDefaultLcmUrl.
+std::string resolve_lcm_url(const std::string& configured);
+
+class LcmPublisher {
+ public:
+  struct Options {
+    std::string url;   ///< passed to lcm::LCM as is (resolve it first)
+    ChannelNames channels = ChannelNames::with_prefix("ROPETRACK");
+    std::string frame_name = "camera_optical";
+    bool publish_cloud = true;
+    bool publish_frames = false;
+    size_t queue_depth = 8;
+  };
+  struct Counters {
+    int64_t results_published = 0;
+    int64_t frames_published = 0;
+    int64_t status_published = 0;
+    int64_t queue_drops = 0;         ///< results dropped because the LCM thread was behind
+    int64_t publish_failures = 0;    ///< lcm publish calls that returned an error
+  };
+
+  /// Throws std::runtime_error naming the URL if LCM cannot be initialised with it.
+  explicit LcmPublisher(const Options& options);
+  ~LcmPublisher();
+  LcmPublisher(const LcmPublisher&) = delete;
+  LcmPublisher& operator=(const LcmPublisher&) = delete;
+
+  /// Queues a result (and its frame when publish_frames; RgbdFrame's images are shared, not
+  /// copied). `received` is when the source delivered the frame: latency = publish − received.
+  /// Never waits: a full queue drops its oldest result (counted).
+  void enqueue(TrackResult result, const RgbdFrame* frame, std::chrono::steady_clock::time_point received);
+  /// Queues a status message; a newer one replaces one still waiting.
+  void enqueue_status(StatusSnapshot status);
+  /// Publishes what is still queued (for at most `drain_timeout`), then stops the thread.
+  void stop(std::chrono::milliseconds drain_timeout = std::chrono::milliseconds(500));
+
+  Counters counters() const;
+  /// Capture-to-publish latencies (ms) of the rope states published since the last call.
+  std::vector<double> take_latencies_ms();
+
+ private:
+  struct Item {
+    TrackResult result;
+    std::optional<RgbdFrame> frame;
+    std::chrono::steady_clock::time_point received;
+  };
+  void run();
+  void publish_item(Item& item);
+  void publish_status(const StatusSnapshot& status);
+
+  Options options_;
+  std::unique_ptr<lcm::LCM> lcm_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Item> items_;
+  std::optional<StatusSnapshot> status_;
+  bool stopping_ = false;
+  std::chrono::steady_clock::time_point drain_deadline_;
+  Counters counters_;
+  std::vector<double> latencies_ms_;
+  std::thread thread_;
+};
+
+}  // namespace ropetrack::tools
