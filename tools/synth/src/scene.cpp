@@ -4,8 +4,10 @@
 #include "ropetrack/synth/scene.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -37,7 +39,10 @@ constexpr double kEdgeJumpM = 0.02;          // depth jump between neighbours th
 constexpr double kBaselineFocalPx = 0.075 * 525.0;  // IR baseline (m) · focal length (px)
 constexpr double kForegroundEdgeDropout = 0.3;      // probability a foreground edge pixel is lost
 constexpr double kRandomDropout = 0.001;
-constexpr double kColorNoiseAmplitude = 5.0;  // triangular noise on [-5, 5]: sigma ≈ 2 levels
+constexpr double kColorNoiseSigma = 2.0;     // grey levels
+// Noise fields hold width·height samples (×3 for colour) plus this many, the range of per-frame
+// start offsets.
+constexpr size_t kNoiseFieldSlack = 1 << 16;
 
 struct CameraBox {
   Eigen::Matrix3d to_box;    // camera → box frame rotation
@@ -62,6 +67,26 @@ struct Scene::Impl {
   std::vector<double> ray_x, ray_y;       // (u - cx) / fx per column, (v - cy) / fy per row
   cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
   cv::Vec3b table_bgr;
+  cv::Mat3b table_image;                  // the empty table's colour image (cloned per frame)
+  std::vector<float> noise_depth;         // N(0, 1) samples
+  std::vector<int8_t> noise_color;        // N(0, kColorNoiseSigma²) samples, rounded
+
+  // Fills the noise fields from the seed (std::mt19937_64 + std::normal_distribution: made once
+  // per scene, so quality beats speed here).
+  void make_noise_fields() {
+    const size_t pixels = static_cast<size_t>(intrinsics.width) * intrinsics.height;
+    std::mt19937_64 rng(0x9E3779B97F4A7C15ull ^ options.seed);
+    std::normal_distribution<float> gauss(0.0f, 1.0f);
+    if (options.depth_noise) {
+      noise_depth.resize(pixels + kNoiseFieldSlack);
+      for (float& n : noise_depth) n = gauss(rng);
+    }
+    if (options.color_noise) {
+      noise_color.resize(3 * (pixels + kNoiseFieldSlack));
+      for (int8_t& n : noise_color)
+        n = static_cast<int8_t>(std::clamp(std::lround(gauss(rng) * kColorNoiseSigma), -20L, 20L));
+    }
+  }
 
   WorldState world_at(int index) const {
     const double t = (index - options.background_frames) / options.fps;
@@ -212,78 +237,79 @@ struct Scene::Impl {
   }
 
   // Noise, quantisation and invalid pixels: zbuf (metres, clean) → depth_mm; colour noise in place.
+  // This pass touches every pixel, so it dominates the frame time. Per-pixel noise is read from
+  // fields of independent samples made once per scene from the seed (noise_depth, noise_color),
+  // starting at an offset drawn from (seed, frame index): every frame gets fresh values at every
+  // pixel, deterministically, and the loops vectorise.
   void finish(int index, const cv::Mat1f& zbuf, cv::Mat3b& bgr, cv::Mat1w& depth_mm) const {
     const int w = intrinsics.width, h = intrinsics.height;
     const bool depth_noise = options.depth_noise;
     const bool color_noise = options.color_noise;
-    const uint64_t dropout_threshold = static_cast<uint64_t>(kRandomDropout * 65536.0);
+    uint64_t state = (static_cast<uint64_t>(options.seed) << 32) ^
+                     (static_cast<uint64_t>(index) * 0xD1B54A32D192ED03ull) ^ 0x243F6A8885A308D3ull;
+    detail::splitmix64(state);
+    const size_t depth_offset = detail::splitmix64(state) % kNoiseFieldSlack;
+    const size_t color_offset = detail::splitmix64(state) % (3 * kNoiseFieldSlack);
+    const float sigma_at_1m_mm = static_cast<float>(kDepthSigmaAt1mMm);
     for (int v = 0; v < h; ++v) {
-      uint64_t state = (static_cast<uint64_t>(options.seed) << 32) ^
-                       (static_cast<uint64_t>(index) * 0xD1B54A32D192ED03ull) ^
-                       (static_cast<uint64_t>(v) * 0xC2B2AE3D27D4EB4Full);
-      detail::splitmix64(state);
       const float* zrow = zbuf[v];
       uint16_t* drow = depth_mm[v];
-      cv::Vec3b* crow = bgr[v];
-      for (int u = 0; u < w; ++u) {
-        const double z = zrow[u];
-        double z_mm = z * 1000.0;
-        if (depth_noise) {
-          const uint64_t g = detail::splitmix64(state);
-          // Sum of four 16-bit uniforms (Irwin-Hall): mean 2, variance 1/3.
-          const double gauss = (static_cast<double>((g & 0xFFFF) + ((g >> 16) & 0xFFFF) +
-                                                    ((g >> 32) & 0xFFFF) + (g >> 48)) /
-                                    65536.0 -
-                                2.0) *
-                               1.7320508075688772;
-          z_mm += gauss * kDepthSigmaAt1mMm * z * z;
+      if (depth_noise) {
+        const float* nrow = noise_depth.data() + depth_offset + static_cast<size_t>(v) * w;
+        for (int u = 0; u < w; ++u) {
+          const float z = zrow[u];
+          const float z_mm = z * 1000.0f + nrow[u] * sigma_at_1m_mm * z * z;  // sigma ∝ z²
+          drow[u] = static_cast<uint16_t>(std::clamp(z_mm + 0.5f, 0.0f, 65535.0f));
         }
-        const uint64_t c = (color_noise || depth_noise) ? detail::splitmix64(state) : 0;
-        if (color_noise) {
-          for (int ch = 0; ch < 3; ++ch) {
-            const uint64_t bits = c >> (16 * ch);
-            const double tri = (static_cast<double>(bits & 0xFF) + static_cast<double>((bits >> 8) & 0xFF)) /
-                                   255.0 -
-                               1.0;
-            crow[u][ch] = cv::saturate_cast<uint8_t>(crow[u][ch] + tri * kColorNoiseAmplitude);
-          }
-        }
-        uint16_t out = static_cast<uint16_t>(std::clamp(std::lround(z_mm), 0L, 65535L));
-        if (depth_noise && (c >> 48) < dropout_threshold) out = 0;
-        drow[u] = out;
+      } else {
+        for (int u = 0; u < w; ++u)
+          drow[u] = static_cast<uint16_t>(std::min(zrow[u] * 1000.0f + 0.5f, 65535.0f));
+      }
+      if (color_noise) {
+        uint8_t* crow = bgr.ptr<uint8_t>(v);
+        const int8_t* nrow = noise_color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
+        for (int i = 0; i < 3 * w; ++i)
+          crow[i] = static_cast<uint8_t>(std::clamp(static_cast<int>(crow[i]) + nrow[i], 0, 255));
+      }
+    }
+    if (depth_noise) {  // random dropouts
+      const uint64_t dropouts = static_cast<uint64_t>(kRandomDropout * w * h + 0.5);
+      for (uint64_t i = 0; i < dropouts; ++i) {
+        const uint64_t pixel = detail::splitmix64(state) % (static_cast<uint64_t>(w) * h);
+        depth_mm(static_cast<int>(pixel / w), static_cast<int>(pixel % w)) = 0;
       }
     }
     if (!depth_noise) return;
     // Edges: the far side of a depth jump loses its pixel; along rows the far side to the left of
-    // a foreground object loses a band as wide as the IR projector's parallax (Kinect shadow).
+    // a foreground object loses a band as wide as the IR projector's parallax (Kinect shadow);
+    // the near side's edge pixel is lost with probability kForegroundEdgeDropout.
+    const float jump = static_cast<float>(kEdgeJumpM);
+    const auto coin = [&state] {
+      return static_cast<double>(detail::splitmix64(state) >> 11) * 0x1.0p-53 < kForegroundEdgeDropout;
+    };
     for (int v = 0; v < h; ++v) {
-      uint64_t state = (static_cast<uint64_t>(options.seed) << 32) ^
-                       (static_cast<uint64_t>(index) * 0x9E3779B97F4A7C15ull) ^
-                       (static_cast<uint64_t>(v) * 0x94D049BB133111EBull) ^ 0x5DEECE66Dull;
       const float* zrow = zbuf[v];
-      const float* znext = v + 1 < h ? zbuf[v + 1] : nullptr;
+      const float* znext = zbuf[std::min(v + 1, h - 1)];
       uint16_t* drow = depth_mm[v];
-      uint16_t* dnext = v + 1 < h ? depth_mm[v + 1] : nullptr;
-      for (int u = 0; u < w; ++u) {
-        const double z0 = zrow[u];
-        if (u + 1 < w) {
+      uint16_t* dnext = depth_mm[std::min(v + 1, h - 1)];
+      for (int u = 0; u + 1 < w; ++u) {
+        const float z0 = zrow[u];
+        const float dh = z0 - zrow[u + 1];
+        const float dv = z0 - znext[u];
+        if (std::max(std::abs(dh), std::abs(dv)) <= jump) continue;  // the common case
+        if (dh > jump) {  // right neighbour nearer: shadow band to the left
           const double z1 = zrow[u + 1];
-          if (z0 - z1 > kEdgeJumpM) {  // right neighbour is nearer: shadow to the left
-            const int band = std::max(1, static_cast<int>(std::lround(kBaselineFocalPx * (1.0 / z1 - 1.0 / z0))));
-            for (int k = 0; k < band && u - k >= 0; ++k) drow[u - k] = 0;
-            if (static_cast<double>(detail::splitmix64(state) >> 11) * 0x1.0p-53 < kForegroundEdgeDropout)
-              drow[u + 1] = 0;
-          } else if (z1 - z0 > kEdgeJumpM) {
-            drow[u + 1] = 0;
-            if (static_cast<double>(detail::splitmix64(state) >> 11) * 0x1.0p-53 < kForegroundEdgeDropout)
-              drow[u] = 0;
-          }
+          const int band = std::max(1, static_cast<int>(std::lround(kBaselineFocalPx * (1.0 / z1 - 1.0 / z0))));
+          for (int k = 0; k < band && u - k >= 0; ++k) drow[u - k] = 0;
+          if (coin()) drow[u + 1] = 0;
+        } else if (dh < -jump) {
+          drow[u + 1] = 0;
+          if (coin()) drow[u] = 0;
         }
-        if (znext) {
-          const double z1 = znext[u];
-          if (z0 - z1 > kEdgeJumpM)
+        if (v + 1 < h) {
+          if (dv > jump)
             drow[u] = 0;
-          else if (z1 - z0 > kEdgeJumpM)
+          else if (dv < -jump)
             dnext[u] = 0;
         }
       }
@@ -368,6 +394,8 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
       impl->table_depth_m(v, u) = dz < -1e-6 ? static_cast<float>(-eye_z / dz) : 0.0f;
     }
   impl->table_bgr = impl->shade(kTableAlbedo, impl->world_to_camera.linear().col(2));
+  impl->table_image = cv::Mat3b(k.height, k.width, impl->table_bgr);
+  impl->make_noise_fields();
   return Scene(std::move(impl));
 }
 
@@ -398,7 +426,7 @@ SceneFrame Scene::render(int index) const {
   frame.intrinsics = m.intrinsics;
 
   cv::Mat1f zbuf = m.table_depth_m.clone();
-  cv::Mat3b bgr(m.intrinsics.height, m.intrinsics.width, m.table_bgr);
+  cv::Mat3b bgr = m.table_image.clone();
 
   std::vector<Eigen::Vector3d> centre;  // camera frame
   if (world.rope_present) {
