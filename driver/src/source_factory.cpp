@@ -1,6 +1,7 @@
 #include "ropetrack/driver/source_factory.hpp"
 
 #include "ropetrack/driver/lcmlog_source.hpp"
+#include "ropetrack/driver/openni_source.hpp"
 #include "ropetrack/driver/synthetic_source.hpp"
 #include "ropetrack/driver/tum_source.hpp"
 
@@ -10,6 +11,8 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
   const auto colon = uri.find(':');
   const std::string scheme = uri.substr(0, colon);
   const std::string rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
+  if (scheme == "openni") return OpenNiSource::open_live(rest, options);
+  if (scheme == "oni") return OpenNiSource::open_file(rest, options);
   if (scheme == "tum") return std::make_unique<TumSource>(rest, options);
   if (scheme == "lcmlog") return std::make_unique<LcmLogSource>(rest, options);
   if (scheme == "synthetic") return std::make_unique<SyntheticSource>(rest, options);

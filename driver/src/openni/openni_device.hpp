@@ -1,0 +1,42 @@
+#pragma once
+// Internal: OpenNI2 plumbing shared by OpenNiSource and record_oni (opening by URI or serial,
+// choosing video modes, turning on registration / sync, mirroring off).
+#include <string>
+
+#include <OpenNI.h>
+
+#include "ropetrack/driver/frame_source.hpp"
+
+namespace ropetrack::openni_detail {
+
+/// openni::OpenNI::initialize() / shutdown() pair (OpenNI counts them). Throws SourceError(kFatal)
+/// with OpenNI's extended error when no driver could be loaded.
+class Runtime {
+ public:
+  Runtime();
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+};
+
+std::string extended_error();
+
+/// Opens the first device ("") or the one whose URI or serial number is `spec`. Throws
+/// SourceError(kRecoverable) naming `spec` and listing the devices seen.
+void open_device(openni::Device& device, const std::string& spec, const std::string& source_uri);
+
+/// The device's serial number, or "" when it does not answer.
+std::string serial_of(openni::Device& device);
+
+/// Creates `stream` for `sensor` with the mode width x height @ fps (depth: 1 mm or 100 µm units;
+/// colour: RGB888). Throws SourceError(kFatal) naming the mode and listing the supported ones.
+void create_stream(openni::Device& device, openni::VideoStream& stream, openni::SensorType sensor, int width,
+                   int height, int fps, const std::string& source_uri);
+
+/// Mirroring off where the stream has the property (files do not).
+void mirroring_off(openni::VideoStream& stream);
+
+/// Depth-to-colour registration on if the device supports it; returns whether it is on.
+bool try_hardware_registration(openni::Device& device);
+
+}  // namespace ropetrack::openni_detail

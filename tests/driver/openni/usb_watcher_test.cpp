@@ -1,0 +1,74 @@
+// The camera id table, the udev rules shipped in systemd/udev/, and libusb enumeration here.
+#include <catch2/catch.hpp>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "ropetrack/driver/usb_watcher.hpp"
+
+using namespace ropetrack;
+
+TEST_CASE("the USB id table knows the supported cameras and nothing else", "[driver]") {
+  struct Expected {
+    uint16_t vid, pid;
+    const char* name_part;
+  };
+  const Expected expected[] = {{0x045e, 0x02ae, "Kinect v1"}, {0x045e, 0x02bf, "Kinect v1"},
+                               {0x045e, 0x02c4, "Kinect v2"}, {0x045e, 0x02d8, "Kinect v2"},
+                               {0x1d27, 0x0600, "PrimeSense"}, {0x1d27, 0x0601, "Xtion"},
+                               {0x1d27, 0x0609, "PrimeSense"}};
+  for (const auto& e : expected) {
+    const UsbCameraModel* model = find_usb_camera_model(e.vid, e.pid);
+    REQUIRE(model != nullptr);
+    CHECK(std::string(model->name).find(e.name_part) != std::string::npos);
+    CHECK(std::string(model->openni_driver).size() > 0);
+  }
+  CHECK(find_usb_camera_model(0x045e, 0x02b0) == nullptr);  // Kinect v1 motor, not a camera
+  CHECK(find_usb_camera_model(0x045e, 0x02ad) == nullptr);  // Kinect v1 audio
+  CHECK(find_usb_camera_model(0x1d6b, 0x0002) == nullptr);  // a root hub
+  CHECK(supported_usb_cameras().size() == std::size(expected));
+  // Kinect v2 needs libfreenect2's OpenNI2 driver, PrimeSense the stock PS1080 driver.
+  CHECK(std::string(find_usb_camera_model(0x045e, 0x02d8)->openni_driver).find("libfreenect2") != std::string::npos);
+  CHECK(std::string(find_usb_camera_model(0x1d27, 0x0601)->openni_driver).find("PS1080") != std::string::npos);
+}
+
+TEST_CASE("the shipped udev rules cover every camera with group access, never world-writable", "[driver]") {
+  const std::string path = std::string(ROPETRACK_SOURCE_DIR) + "/systemd/udev/60-ropetrack-cameras.rules";
+  std::ifstream in(path);
+  REQUIRE(in.good());
+  std::stringstream text;
+  text << in.rdbuf();
+  // The file is what the code generates (and what `ropetrack devices` prints).
+  CHECK(text.str() == udev_rules_text("plugdev"));
+  for (const auto& model : supported_usb_cameras()) {
+    char ids[96];
+    std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", model.vendor_id,
+                  model.product_id);
+    CHECK(text.str().find(ids) != std::string::npos);
+  }
+  const std::regex mode_re("MODE=\"0?([0-7])([0-7])([0-7])\"");
+  int modes = 0;
+  const std::string all = text.str();
+  for (auto it = std::sregex_iterator(all.begin(), all.end(), mode_re); it != std::sregex_iterator(); ++it) {
+    ++modes;
+    const int other = std::stoi((*it)[3].str());
+    CHECK((other & 2) == 0);  // no write bit for others
+  }
+  CHECK(modes == static_cast<int>(supported_usb_cameras().size()));
+  CHECK(all.find("GROUP=\"plugdev\"") != std::string::npos);
+}
+
+TEST_CASE("libusb enumeration runs here and finds no camera (or says why it cannot look)", "[driver]") {
+  try {
+    UsbWatcher watcher;
+    const auto cameras = watcher.list();
+    for (const auto& camera : cameras)
+      CHECK(find_usb_camera_model(camera.model.vendor_id, camera.model.product_id) != nullptr);
+    // Monitoring starts and stops cleanly whichever way libusb offers (hot-plug or polling).
+    watcher.start([](const UsbCamera&, bool) {}, 50);
+    watcher.stop();
+  } catch (const std::runtime_error& e) {
+    CHECK(std::string(e.what()).find("libusb") != std::string::npos);
+  }
+}

@@ -1,0 +1,398 @@
+// The OpenNI2 sources through the real OpenNI2 library and the project's virtual Kinect driver
+// (loaded from the private driver directory in the build tree: this binary's RPATH points there).
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <opencv2/core.hpp>
+
+#include "ropetrack/driver/openni_recorder.hpp"
+#include "ropetrack/driver/openni_source.hpp"
+#include "ropetrack/driver/source_factory.hpp"
+#include "ropetrack/synth/scene.hpp"
+
+using namespace ropetrack;
+using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kUri = "vkinect://VK0001";
+
+/// Per-process scratch folder and the virtual Kinect's control file (set before OpenNI loads the
+/// driver, which reads its environment at initialisation).
+struct TestEnv {
+  fs::path dir;
+  fs::path control;
+  TestEnv() {
+    dir = fs::path(ROPETRACK_BINARY_DIR) / "tests" / "driver" / "openni" / ("scratch_" + std::to_string(getpid()));
+    fs::create_directories(dir);
+    control = dir / "vkinect_control";
+    setenv("ROPETRACK_VKINECT_CONTROL", control.c_str(), 1);
+    setenv("ROPETRACK_VKINECT_SCENE", "static", 1);
+    setenv("ROPETRACK_VKINECT_SERIAL", "VK0001", 1);
+    unsetenv("ROPETRACK_VKINECT_REGISTRATION");
+    unsetenv("ROPETRACK_VKINECT_DROP");
+  }
+  ~TestEnv() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+TestEnv& env() {
+  static TestEnv instance;
+  return instance;
+}
+
+/// Atomic replace: the driver polls the file and must never see it half-written.
+void control(const std::string& text) {
+  const fs::path tmp = env().control.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text << "\n";
+  }
+  fs::rename(tmp, env().control);
+}
+
+const synth::Scene& scene() {
+  static const synth::Scene instance = synth::Scene::make("static");
+  return instance;
+}
+
+size_t count_entries(const char* dir) {
+  size_t n = 0;
+  for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++n;
+  return n;
+}
+
+bool same(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  cv::Mat diff;
+  cv::absdiff(a, b, diff);
+  return cv::countNonZero(diff.reshape(1)) == 0;
+}
+
+/// The frame equals the scene's rendering of its frame index (device frame indices start at 1).
+bool equals_scene_frame(const RgbdFrame& frame, int scene_index) {
+  const synth::SceneFrame rendered = scene().render(scene_index);
+  return same(frame.depth_mm, rendered.frame.depth_mm) && same(frame.bgr, rendered.frame.bgr);
+}
+
+SourceStatus read_until(FrameSource& source, RgbdFrame& frame, SourceStatus wanted, double max_s,
+                        std::vector<SourceStatus>* seen = nullptr) {
+  const auto end = Clock::now() + std::chrono::duration<double>(max_s);
+  SourceStatus status = SourceStatus::kTimeout;
+  while (Clock::now() < end) {
+    status = source.read(frame);
+    if (seen) seen->push_back(status);
+    if (status == wanted) return status;
+  }
+  return status;
+}
+
+std::string run_tool(const std::string& args, int* exit_code) {
+  const fs::path log = env().dir / "tool.log";
+  const std::string command = std::string("LD_LIBRARY_PATH=") + ROPETRACK_OPENNI2_PRIVATE_DIR + " " + ROPETRACK_TOOL +
+                              " " + args + " > " + log.string() + " 2>&1";
+  const int rc = std::system(command.c_str());
+  *exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+TEST_CASE("OpenNI2 enumerates the virtual Kinect alone (no hardware drivers loaded)", "[driver]") {
+  env();
+  control("plug");
+  const auto devices = list_openni_devices();
+  REQUIRE(devices.size() == 1);
+  CHECK(devices[0].uri == kUri);
+  CHECK(devices[0].usb_vendor_id == 0x045e);
+  CHECK(devices[0].usb_product_id == 0x02ae);
+}
+
+TEST_CASE("openni:URI streams 60 matched frames showing the scene's rope", "[driver]") {
+  env();
+  control("plug");
+  SourceOptions options;
+  auto source = open_source(std::string("openni:") + kUri, options);
+  REQUIRE(source->is_live());
+  auto* openni_source = dynamic_cast<OpenNiSource*>(source.get());
+  REQUIRE(openni_source != nullptr);
+  CHECK(openni_source->device_uri() == kUri);
+
+  const auto start = Clock::now();
+  int64_t last_sequence = 0;
+  int64_t last_utime = 0;
+  int rope_checks = 0;
+  for (int i = 0; i < 60; ++i) {
+    RgbdFrame frame;
+    REQUIRE(source->read(frame) == SourceStatus::kFrame);
+    std::string error;
+    REQUIRE(frame.is_valid(&error));
+    CHECK(frame.sequence > last_sequence);
+    CHECK(frame.utime > last_utime);
+    last_sequence = frame.sequence;
+    last_utime = frame.utime;
+    // Colour and depth come from the same device tick, unmirrored, BGR, depth in mm.
+    const int scene_index = static_cast<int>((frame.sequence - 1) % scene().frame_count());
+    REQUIRE(equals_scene_frame(frame, scene_index));
+    // The rope is where the scene's ground truth says: its middle node projects onto rope pixels
+    // whose depth is that of the rope's surface (centre depth minus up to the radius).
+    const synth::SceneFrame truth = scene().render(scene_index);
+    if (truth.truth.rope_present && !truth.truth.node_occluded[25]) {
+      const Eigen::Vector3d node = truth.truth.nodes.row(25).transpose();
+      const Eigen::Vector2d px = frame.intrinsics.project(node);
+      const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+      const double depth_mm = frame.depth_mm.at<uint16_t>(v, u);
+      CHECK(depth_mm > node.z() * 1000.0 - 12.0);
+      CHECK(depth_mm < node.z() * 1000.0 + 3.0);
+      const cv::Vec3b bgr = frame.bgr.at<cv::Vec3b>(v, u);
+      CHECK(bgr[2] > bgr[1] + 40);  // red rope
+      ++rope_checks;
+    }
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  CHECK(rope_checks > 30);
+  CHECK(seconds < 4.0);  // 60 frames at 30 Hz: about 2 s
+  // Intrinsics from the device FOV reproduce the scene's (Kinect v1 525 px at 640 x 480).
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+  CHECK(frame.intrinsics.fx == Approx(scene().intrinsics().fx).epsilon(1e-5));
+  CHECK(frame.intrinsics.fy == Approx(scene().intrinsics().fy).epsilon(1e-5));
+  CHECK(frame.intrinsics.cx == Approx(scene().intrinsics().cx));
+  // Host-time mapping: the frame is stamped close to now.
+  const int64_t now_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                             std::chrono::system_clock::now().time_since_epoch())
+                             .count();
+  CHECK(std::llabs(now_us - frame.utime) < 500000);
+  const OpenNiStats stats = openni_source->stats();
+  CHECK(stats.hardware_registration);
+  CHECK(stats.frame_sync);
+}
+
+TEST_CASE("openni:SERIAL opens the device by its serial number", "[driver]") {
+  env();
+  control("plug");
+  auto source = OpenNiSource::open_live("VK0001", SourceOptions{});
+  CHECK(source->device_uri() == kUri);
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+}
+
+TEST_CASE("without hardware registration, depth is registered through the driver's calibration", "[driver]") {
+  env();
+  control("plug");
+  setenv("ROPETRACK_VKINECT_REGISTRATION", "0", 1);
+  auto source = OpenNiSource::open_live(kUri, SourceOptions{});
+  unsetenv("ROPETRACK_VKINECT_REGISTRATION");
+  CHECK_FALSE(source->stats().hardware_registration);
+  for (int i = 0; i < 5; ++i) {
+    RgbdFrame frame;
+    REQUIRE(source->read(frame) == SourceStatus::kFrame);
+    CHECK(equals_scene_frame(frame, static_cast<int>((frame.sequence - 1) % scene().frame_count())));
+  }
+}
+
+TEST_CASE("a missing device or an unsupported video mode is a clear error", "[driver]") {
+  env();
+  control("plug");
+  try {
+    open_source("openni:NO_SUCH_CAMERA");
+    FAIL("opened a device that does not exist");
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kRecoverable);
+    CHECK_THAT(e.what(), Catch::Contains("NO_SUCH_CAMERA") && Catch::Contains(kUri));
+  }
+  SourceOptions big;
+  big.width = 1280;
+  big.height = 960;
+  try {
+    open_source("openni", big);
+    FAIL("opened an unsupported mode");
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kFatal);
+    CHECK_THAT(e.what(), Catch::Contains("1280x960@30") && Catch::Contains("640x480@30"));
+  }
+  control("unplug");
+  try {
+    open_source("openni");
+    FAIL("opened an unplugged device");
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kRecoverable);
+    CHECK_THAT(e.what(), Catch::Contains("no OpenNI2 device attached"));
+  }
+  control("plug");
+}
+
+TEST_CASE("unplug/replug: DEVICE_LOST within 1 s, streaming resumes, no thread or fd growth", "[driver]") {
+  env();
+  control("plug");
+  SourceOptions options;
+  options.read_timeout_ms = 500;
+  auto source = open_source(std::string("openni:") + kUri, options);
+  RgbdFrame frame;
+  REQUIRE(read_until(*source, frame, SourceStatus::kFrame, 3.0) == SourceStatus::kFrame);
+  size_t threads_after_first = 0, fds_after_first = 0;
+  double worst_lost_s = 0;
+  for (int cycle = 0; cycle < 20; ++cycle) {
+    control("unplug");
+    const auto unplugged_at = Clock::now();
+    REQUIRE(read_until(*source, frame, SourceStatus::kDeviceLost, 2.0) == SourceStatus::kDeviceLost);
+    worst_lost_s = std::max(worst_lost_s, std::chrono::duration<double>(Clock::now() - unplugged_at).count());
+    // Still lost: the source reports RECONNECTING (the daemon keeps publishing status).
+    CHECK(source->read(frame) == SourceStatus::kReconnecting);
+    control("plug");
+    std::vector<SourceStatus> seen;
+    REQUIRE(read_until(*source, frame, SourceStatus::kFrame, 3.0, &seen) == SourceStatus::kFrame);
+    for (auto s : seen) CHECK((s == SourceStatus::kFrame || s == SourceStatus::kReconnecting));
+    CHECK(equals_scene_frame(frame, static_cast<int>((frame.sequence - 1) % scene().frame_count())));
+    if (cycle == 0) {
+      threads_after_first = count_entries("/proc/self/task");
+      fds_after_first = count_entries("/proc/self/fd");
+    }
+  }
+  CHECK(worst_lost_s < 1.0);
+  CHECK(count_entries("/proc/self/task") == threads_after_first);
+  CHECK(count_entries("/proc/self/fd") == fds_after_first);
+  const OpenNiStats stats = dynamic_cast<OpenNiSource&>(*source).stats();
+  CHECK(stats.reconnects == 20);
+  CHECK(stats.lost_events == 20);
+}
+
+TEST_CASE("a frozen device times out without being lost, and resumes when thawed", "[driver]") {
+  env();
+  control("plug");
+  SourceOptions options;
+  options.read_timeout_ms = 300;
+  auto source = open_source(std::string("openni:") + kUri, options);
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+  control("freeze");
+  std::vector<SourceStatus> seen;
+  REQUIRE(read_until(*source, frame, SourceStatus::kTimeout, 2.0, &seen) == SourceStatus::kTimeout);
+  for (auto s : seen) CHECK(s != SourceStatus::kDeviceLost);
+  control("thaw");
+  REQUIRE(read_until(*source, frame, SourceStatus::kFrame, 2.0) == SourceStatus::kFrame);
+}
+
+TEST_CASE("ropetrack record to .oni, then oni: plays back every frame identically", "[driver]") {
+  env();
+  control("plug");
+  const fs::path oni = env().dir / "recording.oni";
+  int rc = -1;
+  const std::string output = run_tool(std::string("record --source openni:") + kUri + " --out " + oni.string() +
+                                          " --frames 30",
+                                      &rc);
+  INFO(output);
+  REQUIRE(rc == 0);
+  CHECK_THAT(output, Catch::Contains("recorded"));
+  const OniFileInfo info = inspect_oni(oni.string());
+  CHECK(info.width == 640);
+  CHECK(info.height == 480);
+  REQUIRE(info.depth_frames >= 30);
+  REQUIRE(std::llabs(info.depth_frames - info.color_frames) <= 1);
+
+  auto play = [&](std::vector<RgbdFrame>& frames) {
+    auto source = open_source("oni:" + oni.string());
+    CHECK_FALSE(source->is_live());
+    while (true) {
+      RgbdFrame frame;
+      const SourceStatus status = source->read(frame);
+      if (status == SourceStatus::kEndOfStream) break;
+      REQUIRE(status == SourceStatus::kFrame);
+      frames.push_back(frame);
+    }
+  };
+  std::vector<RgbdFrame> frames;
+  play(frames);
+  REQUIRE(static_cast<int64_t>(frames.size()) == std::min(info.depth_frames, info.color_frames));
+  // The recording started with the streams: the file holds consecutive scene frames from the first.
+  int first = -1;
+  for (int k = 0; k < 10 && first < 0; ++k)
+    if (equals_scene_frame(frames[0], k)) first = k;
+  REQUIRE(first >= 0);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    INFO("frame " << i);
+    CHECK(equals_scene_frame(frames[i], static_cast<int>((first + i) % scene().frame_count())));
+    CHECK(frames[i].utime == Approx(static_cast<double>(i) * 33333.0).margin(2000));
+  }
+  // Offline playback is deterministic: a second pass gives the same stamps and images.
+  std::vector<RgbdFrame> again;
+  play(again);
+  REQUIRE(again.size() == frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    CHECK(again[i].utime == frames[i].utime);
+    CHECK(same(again[i].depth_mm, frames[i].depth_mm));
+  }
+}
+
+TEST_CASE("bad input: missing, foreign and truncated recordings, a missing camera for record", "[driver]") {
+  env();
+  control("plug");
+  const fs::path missing = env().dir / "missing.oni";
+  try {
+    open_source("oni:" + missing.string());
+    FAIL("opened a missing file");
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kFatal);
+    CHECK_THAT(e.what(), Catch::Contains(missing.string()));
+  }
+  const fs::path text = env().dir / "not_a_recording.oni";
+  std::ofstream(text) << "this is not an OpenNI recording\n";
+  try {
+    open_source("oni:" + text.string());
+    FAIL("opened a text file");
+  } catch (const SourceError& e) {
+    CHECK_THAT(e.what(), Catch::Contains(text.string()) && Catch::Contains("not an OpenNI recording"));
+  }
+  // A recording cut short (a crash while recording): a clear error, or fewer frames, never a hang.
+  const fs::path whole = env().dir / "whole.oni";
+  OniRecordOptions record_options;
+  record_options.max_frames = 10;
+  const OniFileInfo info = record_oni(kUri, whole.string(), record_options);
+  REQUIRE(info.depth_frames >= 10);
+  const fs::path cut = env().dir / "truncated.oni";
+  fs::copy_file(whole, cut, fs::copy_options::overwrite_existing);
+  fs::resize_file(cut, fs::file_size(whole) / 2);
+  const auto start = Clock::now();
+  try {
+    auto source = open_source("oni:" + cut.string());
+    RgbdFrame frame;
+    int frames = 0;
+    while (source->read(frame) == SourceStatus::kFrame) ++frames;
+    CHECK(frames < info.depth_frames);
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kFatal);
+    CHECK_THAT(e.what(), Catch::Contains(cut.string()));
+  }
+  CHECK(std::chrono::duration<double>(Clock::now() - start).count() < 5.0);
+
+  int rc = 0;
+  const std::string output =
+      run_tool("record --source openni:NO_SUCH_CAMERA --out " + (env().dir / "x.oni").string() + " --frames 5", &rc);
+  CHECK(rc != 0);
+  CHECK_THAT(output, Catch::Contains("NO_SUCH_CAMERA"));
+}
+
+TEST_CASE("ropetrack devices says cleanly that no camera is attached", "[driver]") {
+  env();
+  control("plug");
+  int rc = -1;
+  const std::string output = run_tool("devices --openni", &rc);
+  INFO(output);
+  CHECK(rc == 0);
+  CHECK_THAT(output, Catch::Contains("No supported camera is attached"));
+  CHECK_THAT(output, Catch::Contains(std::string("OpenNI2: ") + kUri));
+}
