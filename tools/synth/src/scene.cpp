@@ -7,7 +7,9 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <random>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
@@ -52,6 +54,57 @@ struct CameraBox {
   detail::Albedo albedo;
 };
 
+struct NoiseFields {
+  std::vector<float> depth;   // unit-variance samples, width·height + kNoiseFieldSlack
+  std::vector<int8_t> color;  // grey-level samples of sigma kColorNoiseSigma, 3× as many
+};
+
+// Fills the noise fields from the seed. Each sample is an Irwin-Hall sum of four 16-bit uniforms
+// (mean 0, unit variance, |x| ≤ 3.46): Gaussian enough for sensor noise and ~100× faster to make
+// than std::normal_distribution, which matters because scenes are made often.
+NoiseFields make_noise_fields(size_t pixels, unsigned seed) {
+  NoiseFields fields;
+  uint64_t state = 0x9E3779B97F4A7C15ull ^ (static_cast<uint64_t>(seed) * 0xBF58476D1CE4E5B9ull);
+  const auto unit_gauss = [&state] {
+    const uint64_t r = detail::splitmix64(state);
+    const int64_t sum = static_cast<int64_t>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) +
+                                             ((r >> 32) & 0xFFFF) + (r >> 48)) - 131070;
+    return static_cast<float>(sum) * static_cast<float>(1.7320508075688772 / 65536.0);
+  };
+  fields.depth.resize(pixels + kNoiseFieldSlack);
+  for (float& n : fields.depth) n = unit_gauss();
+  {
+    // Two samples per random word, each the sum of four bytes: mean 510, sigma ≈ 147.8.
+    fields.color.resize(3 * (pixels + kNoiseFieldSlack));
+    const float scale = static_cast<float>(kColorNoiseSigma / std::sqrt(4.0 * (256.0 * 256.0 - 1.0) / 12.0));
+    const auto to_level = [scale](uint64_t word) {
+      const int sum = static_cast<int>((word & 0xFF) + ((word >> 8) & 0xFF) + ((word >> 16) & 0xFF) +
+                                       ((word >> 24) & 0xFF)) - 510;
+      const float x = static_cast<float>(sum) * scale;
+      return static_cast<int8_t>(x >= 0 ? x + 0.5f : x - 0.5f);
+    };
+    for (size_t i = 0; i + 1 < fields.color.size(); i += 2) {
+      const uint64_t r = detail::splitmix64(state);
+      fields.color[i] = to_level(r);
+      fields.color[i + 1] = to_level(r >> 32);
+    }
+  }
+  return fields;
+}
+
+// Scenes are made often (tests, sources, soak runs) and their fields depend only on the seed and
+// the image size: share them while any scene of that kind is alive.
+std::shared_ptr<const NoiseFields> shared_noise_fields(size_t pixels, unsigned seed) {
+  static std::mutex mutex;
+  static std::map<std::pair<size_t, unsigned>, std::weak_ptr<const NoiseFields>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::weak_ptr<const NoiseFields>& slot = cache[{pixels, seed}];
+  if (auto fields = slot.lock()) return fields;
+  auto fields = std::make_shared<const NoiseFields>(make_noise_fields(pixels, seed));
+  slot = fields;
+  return fields;
+}
+
 }  // namespace
 
 struct Scene::Impl {
@@ -68,25 +121,7 @@ struct Scene::Impl {
   cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
   cv::Vec3b table_bgr;
   cv::Mat3b table_image;                  // the empty table's colour image (cloned per frame)
-  std::vector<float> noise_depth;         // N(0, 1) samples
-  std::vector<int8_t> noise_color;        // N(0, kColorNoiseSigma²) samples, rounded
-
-  // Fills the noise fields from the seed (std::mt19937_64 + std::normal_distribution: made once
-  // per scene, so quality beats speed here).
-  void make_noise_fields() {
-    const size_t pixels = static_cast<size_t>(intrinsics.width) * intrinsics.height;
-    std::mt19937_64 rng(0x9E3779B97F4A7C15ull ^ options.seed);
-    std::normal_distribution<float> gauss(0.0f, 1.0f);
-    if (options.depth_noise) {
-      noise_depth.resize(pixels + kNoiseFieldSlack);
-      for (float& n : noise_depth) n = gauss(rng);
-    }
-    if (options.color_noise) {
-      noise_color.resize(3 * (pixels + kNoiseFieldSlack));
-      for (int8_t& n : noise_color)
-        n = static_cast<int8_t>(std::clamp(std::lround(gauss(rng) * kColorNoiseSigma), -20L, 20L));
-    }
-  }
+  std::shared_ptr<const NoiseFields> noise;  // shared by the scenes of one seed and image size
 
   WorldState world_at(int index) const {
     const double t = (index - options.background_frames) / options.fps;
@@ -238,7 +273,7 @@ struct Scene::Impl {
 
   // Noise, quantisation and invalid pixels: zbuf (metres, clean) → depth_mm; colour noise in place.
   // This pass touches every pixel, so it dominates the frame time. Per-pixel noise is read from
-  // fields of independent samples made once per scene from the seed (noise_depth, noise_color),
+  // fields of independent samples made once per seed (NoiseFields),
   // starting at an offset drawn from (seed, frame index): every frame gets fresh values at every
   // pixel, deterministically, and the loops vectorise.
   void finish(int index, const cv::Mat1f& zbuf, cv::Mat3b& bgr, cv::Mat1w& depth_mm) const {
@@ -255,7 +290,7 @@ struct Scene::Impl {
       const float* zrow = zbuf[v];
       uint16_t* drow = depth_mm[v];
       if (depth_noise) {
-        const float* nrow = noise_depth.data() + depth_offset + static_cast<size_t>(v) * w;
+        const float* nrow = noise->depth.data() + depth_offset + static_cast<size_t>(v) * w;
         for (int u = 0; u < w; ++u) {
           const float z = zrow[u];
           const float z_mm = z * 1000.0f + nrow[u] * sigma_at_1m_mm * z * z;  // sigma ∝ z²
@@ -267,7 +302,7 @@ struct Scene::Impl {
       }
       if (color_noise) {
         uint8_t* crow = bgr.ptr<uint8_t>(v);
-        const int8_t* nrow = noise_color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
+        const int8_t* nrow = noise->color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
         for (int i = 0; i < 3 * w; ++i)
           crow[i] = static_cast<uint8_t>(std::clamp(static_cast<int>(crow[i]) + nrow[i], 0, 255));
       }
@@ -395,7 +430,8 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
     }
   impl->table_bgr = impl->shade(kTableAlbedo, impl->world_to_camera.linear().col(2));
   impl->table_image = cv::Mat3b(k.height, k.width, impl->table_bgr);
-  impl->make_noise_fields();
+  if (options.depth_noise || options.color_noise)
+    impl->noise = shared_noise_fields(static_cast<size_t>(k.width) * k.height, options.seed);
   return Scene(std::move(impl));
 }
 

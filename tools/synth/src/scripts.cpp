@@ -220,7 +220,7 @@ ScriptInfo scene_occluder_moveout(const Context& ctx) {
   rope.mid_heading = 0.1;
   const Box cover = cover_box(arc_part(ctx, rope, 0.35, 0.6), ctx.camera, 0.08, 0.06, 0.02,
                               kOccluderGrey);
-  return {"a still box hovering 8 cm above the table hides 25 % of the rope's middle; from t 2.5 s "
+  return {"a still box hovering 8 cm above the table hides about 30 % of the rope's middle; from t 2.5 s "
           "to 6.5 s the rope slides 22 cm towards the camera, out from under it",
           270, [rope, cover](double t) {
             WorldState w;

@@ -37,8 +37,8 @@ struct SceneOptions {
   unsigned seed = 1;            ///< noise seed; the same seed gives the same frames
   // Added fields (after the fixed API):
   bool color_noise = true;      ///< small per-channel colour noise (about 2 grey levels sigma)
-  int frames = 0;               ///< frame count; 0 = the scene's own length. Scripts hold their
-                                ///< last state past their end, so longer scenes stay valid.
+  int frames = 0;               ///< frame count; 0 = the scene's own length. Past their scripted
+                                ///< end scenes stay valid (still, or their periodic motion goes on).
 };
 
 /// A scripted scene. Rendering frame i does not depend on having rendered frames before it.
