@@ -15,12 +15,12 @@ PACKAGES=(
   clang libclang-rt-14-dev
   iproute2 util-linux
 )
+$SUDO apt-get update -qq   # always first: the package lists of a new machine may be stale
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ "${#missing[@]}" -gt 0 ]; then
-  $SUDO apt-get update
   $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 echo "setup: all ${#PACKAGES[@]} packages installed"

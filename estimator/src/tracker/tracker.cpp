@@ -115,8 +115,11 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
     r.message = std::string("initialisation failed: ") + registration::to_string(init.status);
     return false;
   }
-  rope_length_ = config_.registration.postprocess.rope_length > 0 ? config_.registration.postprocess.rope_length
-                                                                  : init.length;
+  // The cloud's geodesic extent runs over the end caps (the surface reaches one radius past the
+  // centreline's ends), so an estimated length is one diameter long.
+  rope_length_ = config_.registration.postprocess.rope_length > 0
+                     ? config_.registration.postprocess.rope_length
+                     : std::max(init.length - 2.0 * t.rope_radius, 0.5 * init.length);
   registered_ = init.nodes;
   targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);

@@ -1,0 +1,185 @@
+// The closed loop on synthetic scenes: statuses, accuracy, distractors, loss and re-initialisation,
+// bad frames, determinism.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "ropetrack/estimator/registration/postprocess.hpp"
+#include "ropetrack/estimator/tracker/tracker.hpp"
+#include "ropetrack/synth/scene.hpp"
+
+using namespace ropetrack;
+
+namespace {
+
+// Mean distance between corresponding nodes, both resampled to the truth's N by arc length, with
+// the better of the two orderings.
+double node_error(const Eigen::MatrixX3d& tracked, const Eigen::MatrixX3d& truth) {
+  const Eigen::MatrixX3d r = registration::resample_equal_arc_length(tracked, static_cast<int>(truth.rows()));
+  const double forward = (r - truth).rowwise().norm().mean();
+  const double backward = (r.colwise().reverse() - truth).rowwise().norm().mean();
+  return std::min(forward, backward);
+}
+
+struct Run {
+  std::vector<TrackingStatus> status;
+  std::vector<double> error;          // frames with truth and state
+  std::vector<double> occluded;       // truth occluded fraction of those frames
+  std::vector<TrackingStatus> status_with_error;
+  std::vector<Eigen::MatrixX3d> nodes;
+  int frames_without_result_state = 0;
+};
+
+Run run_scene(const std::string& name, const TrackerConfig& config = {}) {
+  const auto scene = synth::Scene::make(name);
+  Tracker tracker(config);
+  Run run;
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    const auto sf = scene.render(i);
+    const TrackResult r = tracker.step(sf.frame);
+    run.status.push_back(r.status);
+    if (r.has_state) run.nodes.push_back(r.nodes);
+    if (r.has_state && sf.truth.rope_present) {
+      REQUIRE(r.nodes.allFinite());
+      run.error.push_back(node_error(r.nodes, sf.truth.nodes));
+      run.occluded.push_back(sf.truth.occluded_fraction);
+      run.status_with_error.push_back(r.status);
+    }
+  }
+  return run;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return v.empty() ? 0 : s / static_cast<double>(v.size());
+}
+double p95(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))];
+}
+int count(const std::vector<TrackingStatus>& v, TrackingStatus s) {
+  return static_cast<int>(std::count(v.begin(), v.end(), s));
+}
+
+}  // namespace
+
+TEST_CASE("static rope: background, then tracking within 5 mm", "[tracker]") {
+  const Run run = run_scene("static");
+  for (int i = 0; i < 10; ++i) CHECK(run.status[static_cast<size_t>(i)] == TrackingStatus::kCapturingBackground);
+  CHECK(count(run.status, TrackingStatus::kLost) == 0);
+  CHECK(count(run.status, TrackingStatus::kOccluded) == 0);
+  REQUIRE(run.error.size() > 100);
+  INFO("mean node error " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.005);
+  CHECK(p95(run.error) < 0.015);
+}
+
+TEST_CASE("slow motion: mean node error within 5 mm", "[tracker]") {
+  const Run run = run_scene("slow_motion");
+  CHECK(count(run.status, TrackingStatus::kLost) == 0);
+  INFO("mean node error " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.005);
+  CHECK(p95(run.error) < 0.015);
+}
+
+TEST_CASE("arm over half the rope: OCCLUDED while covered, never LOST, within 10 mm", "[tracker]") {
+  const Run run = run_scene("arm_over");
+  CHECK(count(run.status, TrackingStatus::kLost) == 0);
+  int covered = 0, covered_occluded = 0;
+  for (size_t i = 0; i < run.occluded.size(); ++i) {
+    if (run.occluded[i] > 0.3) {
+      ++covered;
+      covered_occluded += run.status_with_error[i] == TrackingStatus::kOccluded;
+    }
+  }
+  REQUIRE(covered > 20);
+  CHECK(covered_occluded >= 0.9 * covered);
+  INFO("mean node error " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.010);
+  CHECK(p95(run.error) < 0.015);
+}
+
+TEST_CASE("objects of the rope's colour do not capture the tracker", "[tracker]") {
+  for (const char* name : {"distractor_static", "distractor_later"}) {
+    DYNAMIC_SECTION(name) {
+      const Run run = run_scene(name);
+      CHECK(count(run.status, TrackingStatus::kLost) == 0);
+      INFO("mean node error " << mean(run.error) * 1e3 << " mm, max " << *std::max_element(run.error.begin(), run.error.end()) * 1e3);
+      REQUIRE_FALSE(run.error.empty());
+      CHECK(mean(run.error) < 0.006);
+      CHECK(p95(run.error) < 0.015);
+    }
+  }
+}
+
+TEST_CASE("rope leaves and returns in another shape: LOST, then a fresh initialisation", "[tracker]") {
+  const Run run = run_scene("leave_return");
+  CHECK(count(run.status, TrackingStatus::kLost) > 0);
+  // The last second is tracked again, close to the truth (not a stretched chain).
+  REQUIRE(run.error.size() > 30);
+  const std::vector<double> tail(run.error.end() - 30, run.error.end());
+  INFO("mean node error over the last 30 frames " << mean(tail) * 1e3 << " mm");
+  CHECK(mean(tail) < 0.006);
+  CHECK(run.status.back() == TrackingStatus::kTracking);
+}
+
+TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") {
+  const auto scene = synth::Scene::make("static");
+  Tracker tracker{TrackerConfig{}};
+  for (int i = 0; i < 40; ++i) tracker.step(scene.render(i).frame);
+  RgbdFrame good = scene.render(40).frame;
+  const TrackResult before = tracker.step(good);
+  REQUIRE(before.has_state);
+
+  RgbdFrame empty = good;
+  empty.bgr.release();
+  TrackResult r = tracker.step(empty);
+  CHECK_FALSE(r.message.empty());
+  CHECK(r.has_state);  // the last state is published again
+  CHECK(r.status == before.status);
+
+  RgbdFrame nan = good;
+  nan.intrinsics.fx = std::nan("");
+  r = tracker.step(nan);
+  CHECK(r.message.find("intrinsics") != std::string::npos);
+
+  RgbdFrame small = good;
+  small.bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(0));
+  small.depth_mm = cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000));
+  small.intrinsics.width = 320;
+  small.intrinsics.height = 240;
+  small.intrinsics.cx = 160;
+  small.intrinsics.cy = 120;
+  r = tracker.step(small);
+  CHECK(r.message.find("differs from the background") != std::string::npos);
+
+  RgbdFrame invalid = good;
+  invalid.depth_mm.setTo(0);
+  r = tracker.step(invalid);
+  CHECK(r.message.find("invalid") != std::string::npos);
+
+  // Tracking carries on afterwards.
+  r = tracker.step(scene.render(41).frame);
+  CHECK(r.status == TrackingStatus::kTracking);
+}
+
+TEST_CASE("the tracker is deterministic", "[tracker]") {
+  const Run a = run_scene("arm_over");
+  const Run b = run_scene("arm_over");
+  REQUIRE(a.nodes.size() == b.nodes.size());
+  for (size_t i = 0; i < a.nodes.size(); ++i) REQUIRE(a.nodes[i] == b.nodes[i]);
+}
+
+TEST_CASE("an invalid config is refused with the key's name", "[tracker]") {
+  TrackerConfig c;
+  c.tracking.gate_distance = -1;
+  try {
+    Tracker t(c);
+    FAIL("no exception");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("tracking.gate_distance") != std::string::npos);
+  }
+}

@@ -1,0 +1,42 @@
+#pragma once
+// Offline playback: any source through the tracker, as fast as possible (or paced), writing an LCM
+// log of the daemon's channels and/or a text track. Deterministic: the log's event times are the
+// frames' utimes and the latency fields are zero, so two runs give identical files.
+#include <array>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "ropetrack/driver/source_factory.hpp"
+#include "ropetrack/estimator/tracker/tracker.hpp"
+
+namespace ropetrack::tools {
+
+struct PlaybackOptions {
+  std::string out_log;                 ///< LCM log of PREFIX_ROPE_STATE and PREFIX_CLOUD
+  std::string out_track;               ///< text track of the rope state
+  std::string channel_prefix = "ROPETRACK";
+  std::string frame_name = "camera_optical";
+  bool progress = false;               ///< a progress line on stderr
+  int max_frames = 0;                  ///< 0 = all
+  SourceOptions source;
+};
+
+struct PlaybackSummary {
+  int frames = 0;
+  std::array<int, 5> status_counts{};  ///< indexed by TrackingStatus
+  std::map<std::string, std::vector<double>> stage_ms;
+  std::vector<std::string> stage_order;
+};
+
+using ResultCallback = std::function<void(const RgbdFrame&, const TrackResult&)>;
+
+/// Throws SourceError / std::runtime_error (naming the path) at the edges.
+PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig& config, const PlaybackOptions& options,
+                             const ResultCallback& on_result = {});
+
+/// The summary as printed by `ropetrack play` (frames, statuses, per-stage median / p99).
+std::string format_summary(const PlaybackSummary& summary);
+
+}  // namespace ropetrack::tools
