@@ -1,0 +1,89 @@
+#pragma once
+// Shape post-processing after SPR (paper III.B): a cubic spline through the registered nodes
+// resampled to equal arc length (removes zig-zag), then a Ceres least-squares refinement that makes
+// every segment exactly L/(N−1) long while staying close to the resampled nodes and smooth.
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/registration/status.hpp"
+
+namespace ropetrack::registration {
+
+struct PostprocessOptions {
+  bool enabled = true;               ///< false: the tracker uses SPR's raw nodes
+  double rope_length = 0.0;          ///< L, m; 0: the length from initialisation / the caller
+  /// The cloud is the rope's visible surface, whose centroid lies 2r/π in front of the axis (r =
+  /// rope radius, 3.2 mm for r = 5 mm): the resampled nodes are pushed this far along their
+  /// viewing rays (camera at the origin) before the refinement. 0 disables.
+  double surface_offset = 0.0032;
+  double data_weight = 1.0;          ///< weight of the node's deviation across the rope
+  double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
+  double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
+  double smooth_weight = 1.0;        ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
+  int max_iterations = 10;           ///< Ceres iterations
+  int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
+  double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled, "spline resampling + inextensibility refinement after SPR", false, true);
+    v("rope_length", rope_length, "rope length L, m (0: from initialisation)", 0.0, 100.0);
+    v("surface_offset", surface_offset, "push nodes away from the camera by this (visible-surface bias, 2r/pi), m", 0.0, 0.1);
+    v("data_weight", data_weight, "Ceres weight of staying at the resampled nodes (across the rope)", 1e-6, 1e6);
+    v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0, 1e6);
+    v("length_weight", length_weight, "Ceres weight of segment length = L/(N-1)", 1e-3, 1e9);
+    v("smooth_weight", smooth_weight, "Ceres weight of changing the second difference (no added zig-zag)", 0.0, 1e6);
+    v("max_iterations", max_iterations, "Ceres iterations", 1, 1000);
+    v("spline_samples_per_segment", spline_samples_per_segment, "arc length samples per spline segment", 1, 1000);
+    v("length_tolerance", length_tolerance, "largest accepted segment length error after refinement, m", 1e-9, 0.1);
+  }
+  bool is_valid(std::string* error = nullptr) const { return validate_options(*this, error); }
+};
+
+/// Arc length of the polyline through `nodes`, m.
+double polyline_length(const Eigen::MatrixX3d& nodes);
+
+/// Natural cubic spline through `nodes` (chord-length parameter), sampled at `n` points equally
+/// spaced in arc length (first and last points = first and last nodes). Non-finite or fewer than 2
+/// nodes: returns an empty matrix.
+Eigen::MatrixX3d resample_equal_arc_length(const Eigen::MatrixX3d& nodes, int n,
+                                           int samples_per_segment = 8);
+
+struct RefineResult {
+  Eigen::MatrixX3d nodes;        ///< every segment exactly `length/(n−1)` (to rounding)
+  double max_move = 0;           ///< largest ‖refined − input‖, m
+  double mean_move = 0;          ///< mean ‖refined − input‖, m
+  double max_length_error = 0;   ///< largest |segment − L/(N−1)| after refinement, m
+  int ceres_iterations = 0;
+  RegistrationStatus status = RegistrationStatus::kOk;
+};
+
+/// Ceres refinement. Keeps the problem structure between calls with the same node count (the
+/// residual blocks read targets and the segment length from buffers updated in place).
+class InextensibleRefiner {
+ public:
+  explicit InextensibleRefiner(PostprocessOptions options = {});
+  ~InextensibleRefiner();
+  InextensibleRefiner(InextensibleRefiner&&) noexcept;
+  InextensibleRefiner& operator=(InextensibleRefiner&&) noexcept;
+
+  /// Refines `nodes` (N × 3) to a chain of total length `length` (m).
+  RefineResult refine(const Eigen::MatrixX3d& nodes, double length);
+
+ private:
+  struct Impl;
+  PostprocessOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Moves every node `offset` metres further along its viewing ray from the camera origin.
+Eigen::MatrixX3d push_along_view_rays(const Eigen::MatrixX3d& nodes, double offset);
+
+/// One-shot convenience around InextensibleRefiner.
+RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length,
+                                 const PostprocessOptions& options = {});
+
+}  // namespace ropetrack::registration

@@ -1,0 +1,143 @@
+#pragma once
+// Structure Preserved Registration (Tang & Tomizuka, IJRR 2022; equations in shared/SPR.md):
+// Coherent Point Drift with a Gaussian motion-coherence kernel G (global prior) and the MLLE
+// matrix Φ (local prior), warm-started from the previous rope state.
+//
+// Notation as in SPR.md: Y = observed cloud (N points × 3), X = template nodes (M × 3, the prior),
+// T = X + G·W = registered nodes. Units: metres throughout. There is no scale normalisation (so
+// β and σ² are in metres / m², λ and τ in 1/m², independent of the rope's shape); internally all
+// coordinates are translated by the prior's centroid (exact: SPR is translation invariant) only to
+// keep the σ² update free of cancellation.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+
+#include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/registration/status.hpp"
+
+namespace ropetrack::registration {
+
+struct SprOptions {
+  double beta = 0.1;                 ///< coherence kernel width β, m
+  double lambda = 1e6;               ///< coherence weight λ0, 1/m²
+  double tau = 1e6;                  ///< MLLE weight τ0, 1/m²
+  double anneal = 0.95;              ///< λ_k = λ0·a^k, τ_k = τ0·a^k (k = iteration in the frame)
+  int mlle_neighbours = 6;           ///< k of MLLE
+  int mlle_dimension = 1;            ///< intrinsic dimension d of MLLE
+  bool mlle_chain_neighbours = true; ///< neighbours by index along the rope (else Euclidean kNN)
+  /// false: the local prior is τ/2·tr(TᵀΦT) exactly as in SPR.md (with d = 1 it also pulls a curved
+  /// template straighter); true: τ/2·tr((T−X)ᵀΦ(T−X)), penalising only the change of local
+  /// structure (the M-step's −τσ²ΦX term is dropped).
+  bool mlle_relative = false;
+  double outlier_weight = 0.1;       ///< w of the uniform outlier component
+  int max_iterations = 30;           ///< EM iterations per call
+  int min_iterations = 2;            ///< never stop before this many
+  double tolerance = 1e-4;           ///< stop when |ΔL/L| < tolerance (objective L of SPR.md)
+  double max_node_step = 1e-4;       ///< also stop when no node moved more than this in one iteration, m (0: off)
+  int sigma2_init_mode = 1;          ///< 0: Σ‖y−x‖²/(MND) (SPR.md); 1: warm start, mean squared nearest-node distance / D
+  double sigma2_init_min = 1e-6;     ///< floor of the initial σ², m²
+  double sigma2_min = 1e-8;          ///< stop when σ² falls below this, m² (SPR.md)
+  double e_step_epsilon = 1e-4;      ///< E-step skips P_mn terms provably below this (0: dense, exact)
+  int min_points = 20;               ///< fewer finite cloud points: kTooFewPoints
+  double single_blob_ratio = 0.15;   ///< cloud bounding-box diagonal < ratio × prior's: kSingleBlob
+  double max_prior_distance = 0.1;   ///< median point-to-nearest-prior-node distance above this: kDiverged, m
+  double max_final_sigma = 0.03;     ///< final σ above this: kDiverged, m
+  double max_mean_node_move = 0.15;  ///< mean node displacement from the prior above this: kDiverged, m
+
+  template <class V>
+  void visit(V& v) {
+    v("beta", beta, "coherence kernel width beta, m", 1e-3, 10.0);
+    v("lambda", lambda, "motion-coherence weight lambda0, 1/m^2", 0.0, 1e9);
+    v("tau", tau, "MLLE local-structure weight tau0, 1/m^2 (0: plain deformable CPD)", 0.0, 1e12);
+    v("anneal", anneal, "per-iteration annealing factor a of lambda and tau", 0.5, 1.0);
+    v("mlle_neighbours", mlle_neighbours, "MLLE neighbour count k", 2, 30);
+    v("mlle_dimension", mlle_dimension, "MLLE intrinsic dimension d (1 for a rope)", 1, 3);
+    v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false, true);
+    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (SPR.md: false)", false, true);
+    v("outlier_weight", outlier_weight, "outlier weight w of the uniform component", 0.0, 0.99);
+    v("max_iterations", max_iterations, "EM iterations per frame, at most", 1, 10000);
+    v("min_iterations", min_iterations, "EM iterations per frame, at least", 1, 10000);
+    v("tolerance", tolerance, "stop when the relative objective change |dL/L| is below this", 0.0, 1.0);
+    v("max_node_step", max_node_step, "stop when no node moves more than this in an iteration, m (0: off)", 0.0, 1.0);
+    v("sigma2_init_mode", sigma2_init_mode, "initial sigma^2: 0 all pairs (SPR.md), 1 nearest-node (warm start)", 0, 1);
+    v("sigma2_init_min", sigma2_init_min, "floor of the initial sigma^2, m^2", 1e-12, 1.0);
+    v("sigma2_min", sigma2_min, "stop when sigma^2 is below this, m^2", 0.0, 1.0);
+    v("e_step_epsilon", e_step_epsilon, "E-step skips posteriors provably below this (0: dense)", 0.0, 0.1);
+    v("min_points", min_points, "fewer finite cloud points give too_few_points", 1, 1000000);
+    v("single_blob_ratio", single_blob_ratio, "cloud bbox diagonal below ratio x prior's gives single_blob", 0.0, 1.0);
+    v("max_prior_distance", max_prior_distance, "median point distance to the prior above this gives diverged, m", 1e-3, 100.0);
+    v("max_final_sigma", max_final_sigma, "final sigma above this gives diverged, m", 1e-4, 100.0);
+    v("max_mean_node_move", max_mean_node_move, "mean node move from the prior above this gives diverged, m", 1e-3, 100.0);
+  }
+  bool is_valid(std::string* error = nullptr) const;
+};
+
+/// Sufficient statistics of one E-step (SPR.md "E-step").
+struct EStepSums {
+  Eigen::VectorXd p1;        ///< P·1 (M)
+  Eigen::VectorXd pt1;       ///< Pᵀ·1 (entries [0, N) valid; the buffer keeps its capacity)
+  Eigen::MatrixX3d py;       ///< P·Y (M × 3)
+  double np = 0;             ///< N_P = Σ P1
+  double neg_log_likelihood = 0;  ///< Σ_n −log(Σ_m exp(−‖y_n−t_m‖²/2σ²) + c)
+  long evaluated_terms = 0;  ///< exp() evaluations (≤ M·N); the cutoff's saving
+};
+
+/// The E-step, the hot loop. No allocation after the first call with given sizes.
+///
+/// Cutoff: for point n with nearest node at squared distance d²_min, a term with
+/// d²_mn > d²_min + 2σ²·ln(1/ε) has P_mn < ε·exp(−d²_min/2σ²)/(Σ_k … + c) ≤ ε, so it is skipped;
+/// each skipped posterior is below ε, the error in P1_m is below ε·(number of points skipping m)
+/// and in each denominator below M·ε relative. ε = 0 evaluates every term (dense, exact).
+class SprEStep {
+ public:
+  /// `cloud` N×3, `nodes` M×3, both in the same (centred) frame.
+  const EStepSums& run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes, double sigma2,
+                       double outlier_weight, double epsilon);
+  const EStepSums& sums() const { return sums_; }
+
+ private:
+  EStepSums sums_;
+  Eigen::ArrayXd tx_, ty_, tz_, d2_, e_;
+  std::vector<int> active_;
+};
+
+struct SprResult {
+  Eigen::MatrixX3d nodes;        ///< registered nodes T (M × 3, metres, caller's frame)
+  int iterations = 0;            ///< EM iterations run
+  double sigma2 = 0;             ///< final σ², m²
+  double objective = 0;          ///< final objective L of SPR.md
+  double mean_node_move = 0;     ///< mean ‖T − X‖, m
+  double e_step_term_fraction = 0;  ///< evaluated / (M·N·iterations): what the cutoff kept
+  int dropped_points = 0;        ///< non-finite cloud points ignored
+  RegistrationStatus status = RegistrationStatus::kOk;
+};
+
+/// SPR on one frame. Keeps its buffers between calls (no per-frame allocation at fixed sizes).
+class SprRegistration {
+ public:
+  explicit SprRegistration(SprOptions options = {});
+  const SprOptions& options() const { return options_; }
+
+  /// Registers `prior_nodes` (X, the previous rope state, M × 3) to `cloud` (Y, N × 3). On any
+  /// status but kOk, `nodes` holds the prior unchanged.
+  SprResult register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes);
+
+ private:
+  SprOptions options_;
+  SprEStep e_step_;
+  Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
+  Eigen::MatrixX3d t_minus_x_;
+  Eigen::MatrixX3d x_, t_, w_, rhs_, phi_x_, t_prev_;
+  Eigen::MatrixXd g_, phi_, phi_g_, a_;
+  std::vector<double> nearest_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
+};
+
+/// Status of a node chain used as prior or input: kInvalidNodes when non-finite, fewer than
+/// `min_nodes`, or two nodes closer than `min_separation` (m); kOk otherwise.
+RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes = 3,
+                               double min_separation = 1e-6);
+
+}  // namespace ropetrack::registration

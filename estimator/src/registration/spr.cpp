@@ -1,0 +1,263 @@
+// SPR E-step / M-step (shared/SPR.md "E-step", "M-step"), warm-started from the prior.
+#include "ropetrack/estimator/registration/spr.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Dense>
+
+#include "ropetrack/estimator/registration/mlle.hpp"
+
+namespace ropetrack::registration {
+namespace {
+
+constexpr double kDim = 3.0;
+
+// Bounding-box diagonal of the first `rows` rows.
+double bbox_diagonal(const Eigen::Ref<const Eigen::MatrixX3d>& points) {
+  if (points.rows() == 0) return 0.0;
+  return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
+}  // namespace
+
+bool SprOptions::is_valid(std::string* error) const {
+  if (!validate_options(*this, error)) return false;
+  if (min_iterations > max_iterations) {
+    if (error) *error = "min_iterations > max_iterations";
+    return false;
+  }
+  if (sigma2_init_min < sigma2_min) {
+    if (error) *error = "sigma2_init_min < sigma2_min";
+    return false;
+  }
+  return true;
+}
+
+RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes, double min_separation) {
+  if (nodes.rows() < min_nodes || !nodes.allFinite()) return RegistrationStatus::kInvalidNodes;
+  const double min2 = min_separation * min_separation;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < nodes.rows(); ++j)
+      if ((nodes.row(i) - nodes.row(j)).squaredNorm() < min2) return RegistrationStatus::kInvalidNodes;
+  return RegistrationStatus::kOk;
+}
+
+const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes,
+                               double sigma2, double outlier_weight, double epsilon) {
+  const Eigen::Index m = nodes.rows();
+  const Eigen::Index n = cloud.rows();
+  if (sums_.p1.size() != m) {
+    sums_.p1.resize(m);
+    sums_.py.resize(m, 3);
+    tx_.resize(m);
+    ty_.resize(m);
+    tz_.resize(m);
+    d2_.resize(m);
+    e_.resize(m);
+    active_.resize(static_cast<size_t>(m));
+  }
+  if (sums_.pt1.size() < n) sums_.pt1.resize(n);  // capacity; entries [0, n) are valid
+  tx_ = nodes.col(0).array();
+  ty_ = nodes.col(1).array();
+  tz_ = nodes.col(2).array();
+  sums_.p1.setZero();
+  sums_.py.setZero();
+  sums_.neg_log_likelihood = 0;
+  sums_.evaluated_terms = 0;
+
+  const double w = outlier_weight;
+  // c = (2πσ²)^(D/2) · w/(1−w) · M/N   (SPR.md; D/2 in the exponent, not D then /2)
+  const double c = std::pow(2.0 * M_PI * sigma2, kDim / 2.0) * (w / (1.0 - w)) *
+                   static_cast<double>(m) / static_cast<double>(std::max<Eigen::Index>(n, 1));
+  const double inv_2s2 = 1.0 / (2.0 * sigma2);
+  const double cutoff = epsilon > 0 ? 2.0 * sigma2 * std::log(1.0 / epsilon) : std::numeric_limits<double>::infinity();
+  double* d2 = d2_.data();
+  const double* tx = tx_.data();
+  const double* ty = ty_.data();
+  const double* tz = tz_.data();
+  for (Eigen::Index p = 0; p < n; ++p) {
+    const double yx = cloud(p, 0), yy = cloud(p, 1), yz = cloud(p, 2);
+    double d2_min = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < m; ++k) {  // vectorised by the compiler (SoA arrays)
+      const double dx = tx[k] - yx, dy = ty[k] - yy, dz = tz[k] - yz;
+      d2[k] = dx * dx + dy * dy + dz * dz;
+    }
+    for (Eigen::Index k = 0; k < m; ++k) d2_min = std::min(d2_min, d2[k]);
+    // Terms are scaled by exp(+d2_min/2σ²) (cancels in P) so that far points do not underflow.
+    const double threshold = d2_min + cutoff;
+    double sum = 0;
+    int count = 0;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      if (d2[k] <= threshold) {
+        const double e = std::exp(-(d2[k] - d2_min) * inv_2s2);
+        e_[count] = e;
+        active_[static_cast<size_t>(count)] = static_cast<int>(k);
+        sum += e;
+        ++count;
+      }
+    }
+    sums_.evaluated_terms += count;
+    const double shift = d2_min * inv_2s2;
+    const double c_scaled = c > 0 ? (shift < 700.0 ? c * std::exp(shift) : std::numeric_limits<double>::infinity()) : 0.0;
+    if (!std::isfinite(c_scaled)) {  // a far outlier: every posterior is ~0
+      sums_.pt1[p] = 0.0;
+      sums_.neg_log_likelihood += -std::log(c);
+      continue;
+    }
+    const double denominator = sum + c_scaled;
+    sums_.neg_log_likelihood += shift - std::log(denominator);
+    const double inv_den = 1.0 / denominator;
+    double pt1 = 0;
+    for (int a = 0; a < count; ++a) {
+      const double prob = e_[a] * inv_den;
+      const int k = active_[static_cast<size_t>(a)];
+      pt1 += prob;
+      sums_.p1[k] += prob;
+      sums_.py(k, 0) += prob * yx;
+      sums_.py(k, 1) += prob * yy;
+      sums_.py(k, 2) += prob * yz;
+    }
+    sums_.pt1[p] = pt1;
+  }
+  sums_.np = sums_.p1.sum();
+  return sums_;
+}
+
+SprRegistration::SprRegistration(SprOptions options) : options_(std::move(options)) {}
+
+SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes) {
+  SprResult result;
+  result.nodes = prior_nodes;
+  if (!options_.is_valid()) {
+    result.status = RegistrationStatus::kInvalidOptions;
+    return result;
+  }
+  if ((result.status = check_nodes(prior_nodes)) != RegistrationStatus::kOk) return result;
+  const Eigen::Index m = prior_nodes.rows();
+
+  // Centre on the prior's centroid (translation only); drop non-finite points.
+  const Eigen::RowVector3d centroid = prior_nodes.colwise().mean();
+  if (y_.rows() < cloud.rows()) y_.resize(cloud.rows(), 3);
+  Eigen::Index n = 0;
+  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+    if (!cloud.row(p).allFinite()) continue;
+    y_.row(n++) = cloud.row(p) - centroid;
+  }
+  result.dropped_points = static_cast<int>(cloud.rows() - n);
+  if (n < options_.min_points) {
+    result.status = RegistrationStatus::kTooFewPoints;
+    return result;
+  }
+  const auto y = y_.topRows(n);
+  x_ = prior_nodes.rowwise() - centroid;
+  if (bbox_diagonal(y) < options_.single_blob_ratio * bbox_diagonal(x_)) {
+    result.status = RegistrationStatus::kSingleBlob;
+    return result;
+  }
+
+  // Nearest-node distances: divergence test before registering, and the warm-start σ².
+  if (static_cast<Eigen::Index>(nearest_.size()) < n) nearest_.resize(static_cast<size_t>(n));
+  double sum_all = 0, sum_nearest = 0;
+  for (Eigen::Index p = 0; p < n; ++p) {
+    double d2_min = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double d2 = (x_.row(k) - y.row(p)).squaredNorm();
+      d2_min = std::min(d2_min, d2);
+      sum_all += d2;
+    }
+    nearest_[static_cast<size_t>(p)] = d2_min;
+    sum_nearest += d2_min;
+  }
+  {
+    auto middle = nearest_.begin() + n / 2;
+    std::nth_element(nearest_.begin(), middle, nearest_.begin() + n);
+    if (std::sqrt(*middle) > options_.max_prior_distance) {
+      result.status = RegistrationStatus::kDiverged;
+      return result;
+    }
+  }
+  double sigma2 = options_.sigma2_init_mode == 0 ? sum_all / (static_cast<double>(m * n) * kDim)
+                                                 : sum_nearest / (static_cast<double>(n) * kDim);
+  sigma2 = std::max(sigma2, options_.sigma2_init_min);
+
+  // Priors from the template: Gaussian kernel G and MLLE Φ (fixed within the frame).
+  g_.resize(m, m);
+  const double inv_2b2 = 1.0 / (2.0 * options_.beta * options_.beta);
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = i; j < m; ++j)
+      g_(i, j) = g_(j, i) = std::exp(-(x_.row(i) - x_.row(j)).squaredNorm() * inv_2b2);
+  const bool use_mlle = options_.tau > 0;
+  if (use_mlle) {
+    phi_ = mlle_weights(x_, options_.mlle_neighbours, options_.mlle_dimension, options_.mlle_chain_neighbours);
+    phi_g_.noalias() = phi_ * g_;
+    phi_x_.noalias() = phi_ * x_;
+  }
+
+  w_.setZero(m, 3);
+  t_ = x_;
+  double objective_prev = 0;
+  double lambda = options_.lambda, tau = options_.tau;
+  long evaluated = 0;
+  int iterations = 0;
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    const EStepSums& s = e_step_.run(y, t_, sigma2, options_.outlier_weight, options_.e_step_epsilon);
+    evaluated += s.evaluated_terms;
+    // Objective L (SPR.md) at the current T, σ², W.
+    double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(sigma2) +
+                       lambda / 2.0 * (w_.transpose() * g_ * w_).trace();
+    if (use_mlle) {
+      const Eigen::MatrixX3d& structure = options_.mlle_relative ? (t_minus_x_ = t_ - x_) : t_;
+      objective += tau / 2.0 * (structure.transpose() * phi_ * structure).trace();
+    }
+
+    // M-step: (d(P1)G + λσ²I + τσ²ΦG) W = PY − d(P1)X − τσ²ΦX
+    a_.noalias() = s.p1.asDiagonal() * g_;
+    a_.diagonal().array() += lambda * sigma2;
+    rhs_.noalias() = s.py - s.p1.asDiagonal() * x_;
+    if (use_mlle) {
+      a_.noalias() += (tau * sigma2) * phi_g_;
+      if (!options_.mlle_relative) rhs_.noalias() -= (tau * sigma2) * phi_x_;
+    }
+    lu_.compute(a_);
+    w_ = lu_.solve(rhs_);
+    t_prev_ = t_;
+    t_.noalias() = x_ + g_ * w_;
+    // σ² = (Σ Pᵀ1‖y‖² + Σ P1‖t‖² − 2 tr(PYᵀT)) / (N_P D)
+    const double np = std::max(s.np, 1e-12);
+    sigma2 = (s.pt1.head(n).dot(y.rowwise().squaredNorm()) + s.p1.dot(t_.rowwise().squaredNorm()) -
+              2.0 * (s.py.array() * t_.array()).sum()) / (np * kDim);
+    ++iterations;
+    if (!t_.allFinite() || !std::isfinite(sigma2)) {
+      result.status = RegistrationStatus::kDiverged;
+      result.iterations = iterations;
+      return result;
+    }
+    if (sigma2 < options_.sigma2_min) {
+      sigma2 = options_.sigma2_min;
+      break;
+    }
+    const double relative_change = it > 0 ? std::abs((objective - objective_prev) / objective) : 1.0;
+    objective_prev = objective;
+    result.objective = objective;
+    const double step = std::sqrt((t_ - t_prev_).rowwise().squaredNorm().maxCoeff());
+    if (iterations >= options_.min_iterations &&
+        (relative_change < options_.tolerance || (options_.max_node_step > 0 && step < options_.max_node_step)))
+      break;
+    lambda *= options_.anneal;
+    tau *= options_.anneal;
+  }
+  result.iterations = iterations;
+  result.sigma2 = sigma2;
+  result.e_step_term_fraction = static_cast<double>(evaluated) / (static_cast<double>(m * n) * iterations);
+  result.mean_node_move = (t_ - x_).rowwise().norm().mean();
+  if (std::sqrt(sigma2) > options_.max_final_sigma || result.mean_node_move > options_.max_mean_node_move) {
+    result.status = RegistrationStatus::kDiverged;
+    return result;
+  }
+  result.nodes = t_.rowwise() + centroid;
+  return result;
+}
+
+}  // namespace ropetrack::registration
