@@ -459,3 +459,19 @@ TEST_CASE("rendering is fast", "[synth]") {
   CHECK(ms < 15.0);  // target ≤ 10 ms
 }
 #endif
+
+TEST_CASE("other image sizes scale the intrinsics and still show the rope", "[synth]") {
+  SceneOptions o;
+  o.width = 320;
+  o.height = 240;
+  const Scene scene = Scene::make("static", o);
+  CHECK(scene.intrinsics().fx == Approx(262.5));
+  CHECK(scene.intrinsics().cx == Approx(159.5));
+  const SceneFrame f = scene.render(20);
+  CHECK(f.frame.is_valid());
+  CHECK(f.frame.bgr.cols == 320);
+  CHECK(f.frame.depth_mm.rows == 240);
+  CHECK(red_pixels(f.frame.bgr) > 100);
+  // Same world, so the same truth as at 640 x 480.
+  CHECK(f.truth.nodes.isApprox(Scene::make("static").render(20).truth.nodes));
+}
