@@ -1,0 +1,16 @@
+ropetrack_add_test(offline_tools_test SOURCES offline_test.cpp LIBS ropetrack_app)
+target_compile_definitions(offline_tools_test PRIVATE ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
+add_dependencies(offline_tools_test ropetrack)
+
+# The command line: bad input gives one clear line and a non-zero exit.
+set(tool $<TARGET_FILE:ropetrack>)
+add_test(NAME cli.play_unknown_scheme COMMAND ${tool} play --source foo:bar)
+set_tests_properties(cli.play_unknown_scheme PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.play_unknown_scheme_message COMMAND ${tool} play --source foo:bar)
+set_tests_properties(cli.play_unknown_scheme_message PROPERTIES PASS_REGULAR_EXPRESSION "unknown scheme 'foo'")
+add_test(NAME cli.config_bad_key COMMAND ${tool} config --set tracking.nope=1)
+set_tests_properties(cli.config_bad_key PROPERTIES PASS_REGULAR_EXPRESSION "tracking.nope: unknown key")
+add_test(NAME cli.eval_missing_file COMMAND ${tool} eval --truth /nonexistent/gt.txt --track /nonexistent/t.txt)
+set_tests_properties(cli.eval_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/gt.txt: cannot open track file")
+add_test(NAME cli.bench_list COMMAND ${tool} bench --list)
+set_tests_properties(cli.bench_list PROPERTIES PASS_REGULAR_EXPRESSION "front_end")

@@ -1,0 +1,94 @@
+// play → log/track, export, eval: deterministic files, consistent formats.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ropetrack/driver/text_track.hpp"
+#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/tools/evaluation.hpp"
+#include "ropetrack/tools/playback.hpp"
+
+using namespace ropetrack;
+using namespace ropetrack::tools;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+fs::path temp_dir(const std::string& name) {
+  const fs::path p = fs::path(ROPETRACK_BINARY_DIR) / "test-data" / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+}  // namespace
+
+TEST_CASE("play is deterministic and export reproduces its track", "[tools][play]") {
+  const fs::path dir = temp_dir("play");
+  PlaybackOptions o;
+  o.max_frames = 60;
+  for (const char* run : {"a", "b"}) {
+    o.out_log = (dir / (std::string(run) + ".lcmlog")).string();
+    o.out_track = (dir / (std::string(run) + ".txt")).string();
+    const auto summary = run_playback("synthetic:static", TrackerConfig{}, o);
+    CHECK(summary.frames == 60);
+    CHECK(summary.status_counts[static_cast<size_t>(TrackingStatus::kCapturingBackground)] == 10);
+  }
+  const std::string log_a = slurp(dir / "a.lcmlog");
+  CHECK(log_a.size() > 1000);
+  CHECK(log_a == slurp(dir / "b.lcmlog"));
+  CHECK(slurp(dir / "a.txt") == slurp(dir / "b.txt"));
+
+  const std::string cmd = std::string(ROPETRACK_TOOL) + " export " + (dir / "a.lcmlog").string() + " --track " +
+                          (dir / "exported.txt").string() + " 2>/dev/null";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const auto played = read_track_file((dir / "a.txt").string());
+  const auto exported = read_track_file((dir / "exported.txt").string());
+  REQUIRE(played.size() == exported.size());
+  for (size_t i = 0; i < played.size(); ++i) {
+    CHECK(played[i].timestamp == exported[i].timestamp);
+    CHECK(played[i].nodes == exported[i].nodes);
+  }
+  const std::string csv = std::string(ROPETRACK_TOOL) + " export " + (dir / "a.lcmlog").string() + " --csv " +
+                          (dir / "a.csv").string() + " 2>/dev/null";
+  REQUIRE(std::system(csv.c_str()) == 0);
+  std::ifstream in(dir / "a.csv");
+  std::string header;
+  std::getline(in, header);
+  CHECK(header == "timestamp,sequence,status,node,x,y,z,vx,vy,vz,visible");
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  CHECK(rows == static_cast<int>(played.size()) * static_cast<int>(played[0].nodes.rows()));
+}
+
+TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the shift", "[tools][eval]") {
+  const auto scene = synth::Scene::make("static");
+  std::vector<TrackFrame> truth, shifted;
+  for (int i = scene.background_frames(); i < scene.background_frames() + 20; ++i) {
+    const auto sf = scene.render(i);
+    const double t = utime_to_seconds(sf.frame.utime);
+    truth.push_back({t, sf.truth.nodes});
+    Eigen::MatrixX3d s = resample_polyline(sf.truth.nodes, 37).colwise().reverse();
+    s.col(2).array() += 0.004;
+    shifted.push_back({t, s});
+  }
+  const auto self = evaluate_track(truth, truth);
+  CHECK(self.matched_frames == 20);
+  CHECK(self.node.max < 1e-12);
+  CHECK(self.curve.max < 1e-12);
+  CHECK(self.node.under_1cm == 1.0);
+  const auto ev = evaluate_track(truth, shifted);
+  CHECK(ev.reversed);
+  CHECK(ev.node.mean == Approx(0.004).margin(3e-4));
+  CHECK(ev.curve.mean == Approx(0.004).margin(3e-4));
+  // Occluded subset.
+  const auto occ = evaluate_track(truth, shifted, std::vector<double>(20, 0.5));
+  CHECK(occ.node_occluded.frames == 20);
+}
