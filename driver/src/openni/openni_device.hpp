@@ -20,6 +20,8 @@ class Runtime {
 };
 
 std::string extended_error();
+/// ": TEXT" or "" for an empty TEXT (OpenNI often leaves its extended error empty).
+inline std::string detail(const std::string& text) { return text.empty() ? "" : ": " + text; }
 
 /// Opens the first device ("") or the one whose URI or serial number is `spec`. Throws
 /// SourceError(kRecoverable) naming `spec` and listing the devices seen.

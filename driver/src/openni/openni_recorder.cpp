@@ -11,6 +11,7 @@
 
 namespace ropetrack {
 
+using openni_detail::detail;
 using openni_detail::extended_error;
 
 namespace {
@@ -32,7 +33,7 @@ OniFileInfo inspect_open(const std::string& path) {
   openni::Device device;
   if (device.open(path.c_str()) != openni::STATUS_OK)
     throw SourceError(SourceError::Kind::kFatal,
-                      what + ": cannot open '" + path + "' as an OpenNI recording: " + extended_error());
+                      what + ": cannot open '" + path + "' as an OpenNI recording (truncated or damaged?)" + detail(extended_error()));
   openni::PlaybackControl* playback = device.getPlaybackControl();
   OniFileInfo info;
   openni::VideoStream depth, color;
@@ -86,7 +87,9 @@ OniFileInfo record_oni(const std::string& spec, const std::string& path, const O
 
   const auto start = std::chrono::steady_clock::now();
   int64_t depth_seen = 0;
-  openni::VideoStream* streams[1] = {&depth};
+  // Both streams are read: with frame sync on, OpenNI hands out the next depth frame only once
+  // the colour frame of the same set has been taken too.
+  openni::VideoStream* streams[2] = {&depth, &color};
   while (true) {
     if (options.max_frames > 0 && depth_seen >= options.max_frames) break;
     if (options.max_seconds > 0 &&
@@ -94,9 +97,9 @@ OniFileInfo record_oni(const std::string& spec, const std::string& path, const O
       break;
     if (stop_requested && stop_requested()) break;
     int index = -1;
-    if (openni::OpenNI::waitForAnyStream(streams, 1, &index, 100) != openni::STATUS_OK) continue;
+    if (openni::OpenNI::waitForAnyStream(streams, 2, &index, 100) != openni::STATUS_OK || index < 0) continue;
     openni::VideoFrameRef frame;
-    if (depth.readFrame(&frame) == openni::STATUS_OK) ++depth_seen;
+    if (streams[index]->readFrame(&frame) == openni::STATUS_OK && index == 0) ++depth_seen;
   }
   recorder.stop();
   depth.stop();

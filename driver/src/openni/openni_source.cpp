@@ -10,6 +10,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 
@@ -18,6 +19,7 @@
 
 namespace ropetrack {
 
+using openni_detail::detail;
 using openni_detail::extended_error;
 using Clock = std::chrono::steady_clock;
 
@@ -126,6 +128,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   void close_device() {
     pending_depth.release();
     pending_color.release();
+    if (playback != nullptr) quiesce_player();
     if (depth.isValid()) {
       depth.stop();
       depth.destroy();
@@ -140,6 +143,19 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
     }
     playback = nullptr;
     streaming = false;
+  }
+
+  /// OpenNI2's file device walks its stream list on its own thread without a lock while a stream
+  /// is being destroyed. Before destroying the streams, take the player out of manual stepping,
+  /// stop the streams, wake it if it waits for a trigger, and let it reach its idle loop.
+  void quiesce_player() {
+    playback->setSpeed(0.0f);
+    if (depth.isValid()) depth.stop();
+    if (color.isValid()) color.stop();
+    openni::VideoStream* streams[2] = {&depth, &color};
+    int index = -1;
+    openni::OpenNI::waitForAnyStream(streams, 2, &index, 0);  // pokes the player's manual trigger
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 
   void open_live() {
@@ -164,7 +180,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
     }
     if (device.open(spec.c_str()) != openni::STATUS_OK)
       throw SourceError(SourceError::Kind::kFatal,
-                        "source '" + source_uri + "': cannot open '" + spec + "' as an OpenNI recording: " + extended_error());
+                        "source '" + source_uri + "': cannot open '" + spec + "' as an OpenNI recording (truncated or damaged?)" + detail(extended_error()));
     device_uri = spec;
     playback = device.getPlaybackControl();
     if (playback == nullptr)
