@@ -1,0 +1,134 @@
+#include "feedback_linearization.hpp"
+
+#include <chrono>
+
+namespace ropetrack::simulation::detail {
+namespace {
+
+// Wall-clock split for the benchmark; runs only when the caller asked for timings (the results
+// never depend on it).
+class StageTimer {
+ public:
+  explicit StageTimer(double* accumulate_ms) : out_(accumulate_ms) {
+    if (out_) start_ = std::chrono::steady_clock::now();
+  }
+  ~StageTimer() {
+    if (out_)
+      *out_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  }
+  StageTimer(const StageTimer&) = delete;
+  StageTimer& operator=(const StageTimer&) = delete;
+
+ private:
+  double* out_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+double* field(ControlTimings* timings, double ControlTimings::*member) {
+  return timings ? &(timings->*member) : nullptr;
+}
+
+}  // namespace
+
+FeedbackLinearization::FeedbackLinearization(const ControllerOptions& options, double time_step)
+    : options_(options), h_(time_step) {}
+
+void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorXd& node_weights,
+                                          ControlTimings* timings) {
+  if (!options_.implicit_pd) return;
+  node_weights_ = node_weights;
+  {
+    StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
+    rope.mass_matrix(&mass_);
+    rope.node_jacobian(&jacobian_, &spin_jacobian_);
+    rope.node_kinematics(&prepared_nodes_, &node_velocities_);
+  }
+  StageTimer timer(field(timings, &ControlTimings::implicit_solve_ms));
+  const double damping = options_.kd_n_s_per_m + h_ * options_.kp_n_per_m;  // D
+  weights_.resize(jacobian_.rows());
+  for (Eigen::Index i = 0; i < node_weights.size(); ++i) weights_.segment<3>(3 * i).setConstant(node_weights(i));
+  // M + h D Jᵀ W J (only the lower triangle is read by LLT).
+  system_ = mass_;
+  system_.selfadjointView<Eigen::Lower>().rankUpdate(
+      (jacobian_.array().colwise() * weights_.array().sqrt()).matrix().transpose(), h_ * damping);
+  if (options_.spin_damping > 0)
+    system_.selfadjointView<Eigen::Lower>().rankUpdate(spin_jacobian_.transpose(), h_ * options_.spin_damping);
+  factor_.compute(system_);
+  prepared_ = factor_.info() == Eigen::Success;
+}
+
+int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
+                                 ControlTimings* timings) {
+  const double kp = options_.kp_n_per_m;
+  const double kd = options_.kd_n_s_per_m;
+  const int num_nodes = static_cast<int>(desired.nodes.rows());
+  {
+    StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
+    rope.node_kinematics(&nodes_, &node_velocities_, &spin_rates_);
+  }
+  if (options_.implicit_pd && prepared_ &&
+      (nodes_ - prepared_nodes_).rowwise().norm().maxCoeff() > options_.implicit_refresh_m) {
+    prepare_frame(rope, node_weights_, timings);
+  }
+  {
+    StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
+    if (options_.control_law() == ControlLaw::kFeedbackLinearization) {
+      // M(q) q̈_d + c(q,q̇) q̇ + g(q): one RNEA pass of MultiBodyTree.
+      rope.inverse_dynamics(desired.du, &tau_);
+    } else {
+      tau_.setZero(rope.num_dofs());
+    }
+  }
+
+  // Base roll (rotation of link 0 about its axis) is the one direction no node sees (a Cardan
+  // chain spinning about itself); a weak PD holds it at ChainIK's table-aligned choice so q and q_d
+  // stay in the same gauge.
+  const ChainConfiguration q = rope.configuration();
+  const Eigen::AngleAxisd roll_error(q.base_orientation.conjugate() * desired.base_orientation);
+  const Eigen::VectorXd u = rope.velocity();
+  tau_(0) += options_.roll_kp * (roll_error.angle() * roll_error.axis().x()) +
+             options_.roll_kd * (desired.u(0) - u(0));
+
+  // Node errors, the position error saturated so that a far target gives a bounded force.
+  int saturated = 0;
+  Eigen::MatrixX3d error = desired.nodes - nodes_;
+  for (int i = 0; i < num_nodes; ++i) {
+    const double norm = error.row(i).norm();
+    if (norm > options_.max_node_error_m) {
+      error.row(i) *= options_.max_node_error_m / norm;
+      ++saturated;
+    }
+  }
+  Eigen::MatrixX3d forces(num_nodes, 3);
+  if (options_.implicit_pd && prepared_) {
+    StageTimer timer(field(timings, &ControlTimings::implicit_solve_ms));
+    const double damping = kd + h_ * kp;
+    // b − D v per node, then Δu from (M + h D JᵀWJ) Δu = h JᵀW (b − D v), v⁺ = v + J Δu.
+    const Eigen::MatrixX3d b = kp * (error + h_ * desired.node_velocities) + kd * desired.node_velocities;
+    Eigen::MatrixX3d residual = b - damping * node_velocities_;
+    Eigen::VectorXd weighted(3 * num_nodes);
+    for (int i = 0; i < num_nodes; ++i)
+      weighted.segment<3>(3 * i) = desired.node_weights(i) * residual.row(i).transpose();
+    Eigen::VectorXd rhs = jacobian_.transpose() * weighted;
+    if (options_.spin_damping > 0) rhs -= options_.spin_damping * (spin_jacobian_.transpose() * spin_rates_);
+    const Eigen::VectorXd delta_u = factor_.solve(h_ * rhs);
+    const Eigen::VectorXd delta_v = jacobian_ * delta_u;
+    spin_torques_ = -options_.spin_damping * (spin_rates_ + spin_jacobian_ * delta_u);
+    for (int i = 0; i < num_nodes; ++i) {
+      const Eigen::RowVector3d v_next = node_velocities_.row(i) + delta_v.segment<3>(3 * i).transpose();
+      forces.row(i) = desired.node_weights(i) * (b.row(i) - damping * v_next);
+    }
+  } else {
+    spin_torques_ = -options_.spin_damping * spin_rates_;
+    for (int i = 0; i < num_nodes; ++i) {
+      forces.row(i) = desired.node_weights(i) *
+                      (kp * error.row(i) + kd * (desired.node_velocities.row(i) - node_velocities_.row(i)));
+    }
+  }
+  rope.add_generalized_force(tau_);
+  rope.add_node_forces(forces);
+  if (options_.spin_damping > 0) rope.add_link_spin_torques(spin_torques_);
+  return saturated;
+}
+
+}  // namespace ropetrack::simulation::detail
