@@ -81,7 +81,9 @@ TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the 
   }
   const auto self = evaluate_track(truth, truth);
   CHECK(self.matched_frames == 20);
-  CHECK(self.node.max < 1e-12);
+  // Truth nodes are equally spaced along the smooth curve, not along their own polyline, so
+  // re-sampling by polyline arc length moves them by a few µm.
+  CHECK(self.node.max < 5e-5);
   CHECK(self.curve.max < 1e-12);
   CHECK(self.node.under_1cm == 1.0);
   const auto ev = evaluate_track(truth, shifted);

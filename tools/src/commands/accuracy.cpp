@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdio>
 
+#include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/synth/scene.hpp"
 #include "ropetrack/tools/command.hpp"
 #include "ropetrack/tools/config.hpp"
