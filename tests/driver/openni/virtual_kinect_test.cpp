@@ -413,3 +413,68 @@ TEST_CASE("ropetrack devices says cleanly that no camera is attached", "[driver]
   CHECK_THAT(output, Catch::Contains("No supported camera is attached"));
   CHECK_THAT(output, Catch::Contains(std::string("OpenNI2: ") + kUri));
 }
+
+TEST_CASE("ropetrack record to .lcmlog writes rgbd_frame_t frames that lcmlog: replays", "[driver]") {
+  env();
+  control("plug");
+  const fs::path log = env().dir / "recording.lcmlog";
+  int rc = -1;
+  const std::string output =
+      run_tool(std::string("record --source openni:") + kUri + " --out " + log.string() + " --frames 12", &rc);
+  INFO(output);
+  REQUIRE(rc == 0);
+  CHECK_THAT(output, Catch::Contains("recorded 12 frames"));
+  auto source = open_source("lcmlog:" + log.string());
+  int frames = 0;
+  int64_t last_utime = 0;
+  while (true) {
+    RgbdFrame frame;
+    const SourceStatus status = source->read(frame);
+    if (status == SourceStatus::kEndOfStream) break;
+    REQUIRE(status == SourceStatus::kFrame);
+    CHECK(frame.utime > last_utime);
+    last_utime = frame.utime;
+    CHECK(equals_scene_frame(frame, static_cast<int>((frame.sequence - 1) % scene().frame_count())));
+    CHECK(frame.intrinsics.fx == Approx(scene().intrinsics().fx).epsilon(1e-5));
+    ++frames;
+  }
+  CHECK(frames == 12);
+}
+
+TEST_CASE("ROPETRACK_VKINECT_DROP unplugs and replugs the device on a schedule", "[driver]") {
+  env();
+  control("plug");
+  setenv("ROPETRACK_VKINECT_DROP", "300:400", 1);
+  SourceOptions options;
+  options.read_timeout_ms = 200;
+  auto source = open_source(std::string("openni:") + kUri, options);
+  unsetenv("ROPETRACK_VKINECT_DROP");
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+  REQUIRE(read_until(*source, frame, SourceStatus::kDeviceLost, 2.0) == SourceStatus::kDeviceLost);
+  const auto lost_at = Clock::now();
+  REQUIRE(read_until(*source, frame, SourceStatus::kFrame, 3.0) == SourceStatus::kFrame);
+  const double gone_s = std::chrono::duration<double>(Clock::now() - lost_at).count();
+  CHECK(gone_s > 0.2);
+  CHECK(gone_s < 1.5);
+}
+
+TEST_CASE("oni: with realtime paces playback at the recorded rate", "[driver]") {
+  env();
+  control("plug");
+  const fs::path oni = env().dir / "paced.oni";
+  OniRecordOptions record_options;
+  record_options.max_frames = 15;
+  const OniFileInfo info = record_oni(kUri, oni.string(), record_options);
+  REQUIRE(info.depth_frames >= 15);
+  SourceOptions options;
+  options.realtime = true;
+  auto source = open_source("oni:" + oni.string(), options);
+  const auto start = Clock::now();
+  int frames = 0;
+  RgbdFrame frame;
+  while (source->read(frame) == SourceStatus::kFrame) ++frames;
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  CHECK(frames >= 14);
+  CHECK(seconds > (frames - 2) / 30.0 * 0.8);  // about one frame period per frame, not as fast as possible
+}
