@@ -83,7 +83,7 @@ void Daemon::set_device_state(DeviceState state) {
     previous = device_;
     device_ = state;
     stats_.device = state;
-    status_due_ = true;
+    device_changes_.push_back(state);
     if (state == DeviceState::kLost && previous == DeviceState::kStreaming) ++stats_.device_losses;
   }
   wake_.notify_all();
@@ -108,7 +108,7 @@ void Daemon::set_device_state(DeviceState state) {
   }
 }
 
-bool Daemon::open_source_with_retry() {
+SourceOptions Daemon::source_options() const {
   SourceOptions source_options;
   source_options.realtime = options_.realtime;
   source_options.lcm_channel = ChannelNames::with_prefix(options_.channel_prefix).frame;
@@ -116,42 +116,52 @@ bool Daemon::open_source_with_retry() {
   source_options.height = options_.camera_height;
   source_options.fps = options_.camera_fps;
   source_options.read_timeout_ms = options_.read_timeout_ms;
-  bool warned = false;
+  return source_options;
+}
+
+Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
+  try {
+    std::unique_ptr<FrameSource> source = opener_(options_.source, source_options());
+    std::lock_guard lock(mutex_);
+    source_uri_ = source->uri();
+    source_live_ = source->is_live();
+    source_ = std::move(source);
+    return OpenResult::kOpened;
+  } catch (const SourceError& e) {
+    if (e.kind() == SourceError::Kind::kFatal) {
+      log_error(e.what());
+      return OpenResult::kFatal;
+    }
+    if (log_recoverable) {
+      log_warning(std::string(e.what()) + "; retrying every " + fixed(options_.reopen_interval_s, 1) + " s");
+    } else {
+      log_debug(e.what());
+    }
+    return OpenResult::kRetry;
+  } catch (const std::exception& e) {
+    log_error(std::string("source '") + options_.source + "': " + e.what());
+    return OpenResult::kFailed;
+  }
+}
+
+bool Daemon::open_source_with_retry() {
+  // run() made the first attempt (and logged why it failed).
   for (;;) {
-    try {
-      std::unique_ptr<FrameSource> source = opener_(options_.source, source_options);
-      std::lock_guard lock(mutex_);
-      source_uri_ = source->uri();
-      source_live_ = source->is_live();
-      source_ = std::move(source);
-      return true;
-    } catch (const SourceError& e) {
-      if (e.kind() == SourceError::Kind::kFatal) {
-        log_error(e.what());
-        std::lock_guard lock(mutex_);
-        fatal_ = true;
-        fatal_exit_ = kExitConfig;
-        wake_.notify_all();
-        return false;
-      }
-      if (!warned) {
-        log_warning(std::string(e.what()) + "; retrying every " + fixed(options_.reopen_interval_s, 1) + " s");
-        warned = true;
-      } else {
-        log_debug(e.what());
-      }
-      set_device_state(DeviceState::kReconnecting);
-    } catch (const std::exception& e) {
-      log_error(std::string("source '") + options_.source + "': " + e.what());
+    {
+      std::unique_lock lock(mutex_);
+      if (source_) return true;
+      const auto back_off = std::chrono::duration<double>(options_.reopen_interval_s);
+      if (capture_wake_.wait_for(lock, back_off, [&] { return stop_requested_; })) return false;
+    }
+    const OpenResult result = try_open_source(false);
+    if (result == OpenResult::kOpened) return true;
+    if (result != OpenResult::kRetry) {
       std::lock_guard lock(mutex_);
       fatal_ = true;
-      fatal_exit_ = kExitFailure;
+      fatal_exit_ = result == OpenResult::kFatal ? kExitConfig : kExitFailure;
       wake_.notify_all();
       return false;
     }
-    std::unique_lock lock(mutex_);
-    const auto back_off = std::chrono::duration<double>(options_.reopen_interval_s);
-    if (capture_wake_.wait_for(lock, back_off, [&] { return stop_requested_; })) return false;
   }
 }
 
@@ -244,10 +254,15 @@ void Daemon::tracking_loop() {
   RateLimitedLog stall_log(std::chrono::seconds(10));
   RateLimitedLog error_log(std::chrono::seconds(10));
   Captured item;
+  bool live = false;
   for (;;) {
     const PopResult popped = queue_.pop_for(item, pop_timeout);
     if (popped == PopResult::kClosed) break;
     if (popped == PopResult::kItem) {
+      {
+        std::lock_guard lock(mutex_);
+        live = source_live_;  // a frame came, so the source is open
+      }
       TrackResult result;
       bool ok = true;
       try {
@@ -266,7 +281,8 @@ void Daemon::tracking_loop() {
           if (result.table.valid) table_ = result.table;
           record_timings(result);
         }
-        publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received);
+        publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received,
+                            !live);
         if (!ready_sent) {
           ready_sent = true;
           notifier_.notify("READY=1\nSTATUS=first frame tracked");
@@ -305,7 +321,7 @@ void Daemon::tracking_loop() {
   wake_.notify_all();
 }
 
-StatusSnapshot Daemon::snapshot(Clock::time_point now) {
+StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   StatusSnapshot s;
   s.utime = wall_clock_utime();
   if (publisher_) {
@@ -322,8 +338,10 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now) {
   s.tracking = tracking_;
   const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
   s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;
-  tracked_at_last_status_ = stats_.frames_tracked;
-  last_status_time_ = now;
+  if (periodic) {
+    tracked_at_last_status_ = stats_.frames_tracked;
+    last_status_time_ = now;
+  }
   s.frames_received = stats_.frames_received;
   s.frames_tracked = stats_.frames_tracked;
   s.frames_dropped = queue_.dropped();
@@ -370,6 +388,12 @@ void Daemon::shutdown_threads() {
 }
 
 int Daemon::run() {
+  // The first attempt here, so a wrong URI or a missing file ends the daemon with one line.
+  const OpenResult opened = try_open_source(true);
+  if (opened == OpenResult::kFatal) return kExitConfig;
+  if (opened == OpenResult::kFailed) return kExitFailure;
+  if (opened == OpenResult::kRetry) set_device_state(DeviceState::kReconnecting);
+
   const std::string url = resolve_lcm_url(options_.lcm_url);
   LcmPublisher::Options publisher_options;
   publisher_options.url = url;
@@ -395,27 +419,29 @@ int Daemon::run() {
   auto next_status = Clock::now() + period;
   bool stop_asked = false;
   for (;;) {
-    bool publish_now = false;
+    std::vector<DeviceState> changes;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_until(lock, next_status,
-                       [&] { return stop_requested_ || tracking_finished_ || fatal_ || status_due_; });
+                       [&] { return stop_requested_ || tracking_finished_ || fatal_ || !device_changes_.empty(); });
       if (fatal_ || tracking_finished_) break;
       if (stop_requested_) {
         stop_asked = true;
         break;
       }
-      publish_now = status_due_;
-      status_due_ = false;
+      changes.swap(device_changes_);
     }
     const auto now = Clock::now();
+    for (const DeviceState state : changes) {
+      StatusSnapshot s = snapshot(now, false);
+      s.device = state;  // the state of this change, even if it has changed again since
+      publisher_->enqueue_status(s);
+      notifier_.status(status_text(s));
+    }
     if (now >= next_status) {
-      publish_now = true;
       next_status += period;
       if (next_status <= now) next_status = now + period;
-    }
-    if (publish_now) {
-      const StatusSnapshot s = snapshot(now);
+      const StatusSnapshot s = snapshot(now, true);
       publisher_->enqueue_status(s);
       notifier_.status(status_text(s));
     }
@@ -431,10 +457,10 @@ int Daemon::run() {
     log_info("stopping");
   }
   shutdown_threads();
-  const StatusSnapshot final_status = snapshot(Clock::now());
+  const StatusSnapshot final_status = snapshot(Clock::now(), true);
   publisher_->enqueue_status(final_status);
   publisher_->stop(stop_asked ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000));
-  snapshot(Clock::now());  // collects the last latencies
+  snapshot(Clock::now(), true);  // collects the last latencies
 
   const DaemonStats s = stats();
   std::string summary = "stopped: " + std::to_string(s.frames_received) + " frames received, " +

@@ -129,9 +129,10 @@ LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
 LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }
 
 void LcmPublisher::enqueue(TrackResult result, const RgbdFrame* frame,
-                           std::chrono::steady_clock::time_point received) {
+                           std::chrono::steady_clock::time_point received, bool lossless) {
   {
-    std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
+    if (lossless) room_.wait(lock, [&] { return stopping_ || items_.size() < options_.queue_depth; });
     if (stopping_) return;
     if (items_.size() >= options_.queue_depth) {
       items_.pop_front();
@@ -148,7 +149,8 @@ void LcmPublisher::enqueue_status(StatusSnapshot status) {
   {
     std::lock_guard lock(mutex_);
     if (stopping_) return;
-    status_ = std::move(status);
+    if (statuses_.size() >= 16) statuses_.pop_front();
+    statuses_.push_back(std::move(status));
   }
   wake_.notify_one();
 }
@@ -162,7 +164,9 @@ void LcmPublisher::stop(std::chrono::milliseconds drain_timeout) {
     }
   }
   wake_.notify_one();
+  room_.notify_all();
   if (thread_.joinable()) thread_.join();
+  lcm_.reset();  // closes the provider: a file:// log is complete once stop() returns
 }
 
 LcmPublisher::Counters LcmPublisher::counters() const {
@@ -183,17 +187,20 @@ void LcmPublisher::run() {
     std::optional<StatusSnapshot> status;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || !items_.empty() || status_; });
-      if (stopping_ && (std::chrono::steady_clock::now() >= drain_deadline_ || (items_.empty() && !status_))) {
+      wake_.wait(lock, [&] { return stopping_ || !items_.empty() || !statuses_.empty(); });
+      if (stopping_ && (std::chrono::steady_clock::now() >= drain_deadline_ || (items_.empty() && statuses_.empty()))) {
         counters_.queue_drops += static_cast<int64_t>(items_.size());
         items_.clear();
+        room_.notify_all();
         return;
       }
-      if (status_) {
-        status.swap(status_);
+      if (!statuses_.empty()) {
+        status.emplace(std::move(statuses_.front()));
+        statuses_.pop_front();
       } else {
         item.emplace(std::move(items_.front()));
         items_.pop_front();
+        room_.notify_all();
       }
     }
     if (status) publish_status(*status);

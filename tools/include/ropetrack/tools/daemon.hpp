@@ -77,12 +77,16 @@ class Daemon {
     RgbdFrame frame;
     std::chrono::steady_clock::time_point received;
   };
+  enum class OpenResult { kOpened, kRetry, kFatal, kFailed };
+  SourceOptions source_options() const;
+  OpenResult try_open_source(bool log_recoverable);
   void capture_loop();
   void tracking_loop();
   bool open_source_with_retry();
   void set_device_state(DeviceState state);
   void record_timings(const TrackResult& result);
-  StatusSnapshot snapshot(std::chrono::steady_clock::time_point now);
+  /// `periodic`: a status period ended (frame rate over it); otherwise an extra status for an event.
+  StatusSnapshot snapshot(std::chrono::steady_clock::time_point now, bool periodic);
   std::string status_text(const StatusSnapshot& s) const;
   void shutdown_threads();
 
@@ -104,7 +108,7 @@ class Daemon {
   bool capture_finished_ = false;
   bool fatal_ = false;
   int fatal_exit_ = kExitOk;
-  bool status_due_ = false;             // publish a status now (device state changed)
+  std::vector<DeviceState> device_changes_;  // each change gets its own status message
   DeviceState device_ = DeviceState::kStarting;
   TrackingStatus tracking_ = TrackingStatus::kCapturingBackground;
   TablePlane table_;

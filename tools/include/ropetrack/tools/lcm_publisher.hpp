@@ -99,11 +99,14 @@ class LcmPublisher {
 
   /// Queues a result (and its frame when publish_frames; RgbdFrame's images are shared, not
   /// copied). `received` is when the source delivered the frame: latency = publish − received.
-  /// Never waits: a full queue drops its oldest result (counted).
-  void enqueue(TrackResult result, const RgbdFrame* frame, std::chrono::steady_clock::time_point received);
-  /// Queues a status message; a newer one replaces one still waiting.
+  /// Live sources (`lossless` false): never waits, a full queue drops its oldest result (counted).
+  /// Recordings (`lossless` true): waits for room, so an offline run publishes every result.
+  void enqueue(TrackResult result, const RgbdFrame* frame, std::chrono::steady_clock::time_point received,
+               bool lossless = false);
+  /// Queues a status message (published before waiting results; at most 16 wait, oldest dropped).
   void enqueue_status(StatusSnapshot status);
-  /// Publishes what is still queued (for at most `drain_timeout`), then stops the thread.
+  /// Publishes what is still queued (for at most `drain_timeout`), stops the thread and closes
+  /// the LCM provider (a file:// log is then complete on disk).
   void stop(std::chrono::milliseconds drain_timeout = std::chrono::milliseconds(500));
 
   Counters counters() const;
@@ -124,8 +127,9 @@ class LcmPublisher {
   std::unique_ptr<lcm::LCM> lcm_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  std::condition_variable room_;
   std::deque<Item> items_;
-  std::optional<StatusSnapshot> status_;
+  std::deque<StatusSnapshot> statuses_;
   bool stopping_ = false;
   std::chrono::steady_clock::time_point drain_deadline_;
   Counters counters_;

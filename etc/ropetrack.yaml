@@ -1,0 +1,25 @@
+# /etc/ropetrack/ropetrack.yaml: the configuration of ropetrackd.service.
+# Keys left out keep their defaults. Every key, with its default, range and meaning:
+#   ropetrack config --defaults
+# Check a file before restarting the service:
+#   ropetrackd --config /etc/ropetrack/ropetrack.yaml --check-config
+# Unknown keys and out-of-range values are refused at start with a message naming the key.
+daemon:
+  # The camera: "openni" is the first OpenNI2 device; "openni:SERIAL" picks one.
+  source: "openni"
+  # Empty: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0 (this host only).
+  # Use ttl=1 to reach other machines on the LAN (and allow their subnet in the unit, see README).
+  lcm_url: ""
+  # One prefix per camera: PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS, PREFIX_FRAME.
+  channel_prefix: "ROPETRACK"
+  # Raw frames on PREFIX_FRAME (about 1.5 MB each at 640x480, 45 MB/s at 30 Hz): only for
+  # recording a session with lcm-logger.
+  publish_frames: false
+  publish_cloud: true
+  status_period_s: 1.0
+  log_level: "info"
+
+# The tracker (sections perception, registration, simulation, controller, tracking) keeps its
+# defaults; for example a rope of another length or thickness:
+# tracking:
+#   rope_radius: 0.005

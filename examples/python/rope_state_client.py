@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""A minimal ropetrack client: subscribes to PREFIX_ROPE_STATE and prints the rope's nodes
+(or plots them live with --plot).
+
+Needs the LCM Python bindings (`pip install lcm`) and the generated types (installed into
+/usr/lib/python3/dist-packages by `cmake --install`; from a build tree:
+PYTHONPATH=build/release/lcmtypes/gen/python).
+
+  python3 rope_state_client.py                               # the bus in $LCM_DEFAULT_URL or LCM's default
+  python3 rope_state_client.py --url 'udpm://239.255.76.67:7667?ttl=0' --prefix ROPETRACK
+  python3 rope_state_client.py --url 'file:///tmp/session.lcmlog?mode=r' --count 10
+"""
+import argparse
+import sys
+
+try:
+    import lcm
+except ImportError:
+    sys.exit("rope_state_client: the LCM Python bindings are missing (pip install lcm)")
+try:
+    from ropetrack import rope_state_t
+except ImportError:
+    sys.exit("rope_state_client: the generated ropetrack LCM types are missing "
+             "(cmake --install, or PYTHONPATH=<build>/lcmtypes/gen/python)")
+
+STATUS_NAMES = {
+    rope_state_t.STATUS_CAPTURING_BACKGROUND: "CAPTURING_BACKGROUND",
+    rope_state_t.STATUS_INITIALIZING: "INITIALIZING",
+    rope_state_t.STATUS_TRACKING: "TRACKING",
+    rope_state_t.STATUS_OCCLUDED: "OCCLUDED",
+    rope_state_t.STATUS_LOST: "LOST",
+}
+
+
+def describe(msg, all_nodes):
+    status = STATUS_NAMES.get(msg.status, str(msg.status))
+    head = (f"t={msg.utime / 1e6:.3f} s seq={msg.sequence} {status} nodes={msg.num_nodes} "
+            f"length={msg.rope_length:.3f} m latency={msg.latency_ms:.1f} ms")
+    if msg.num_nodes == 0:
+        return head
+    visible = sum(1 for v in msg.visible if v)
+    lines = [head + f" visible={visible}/{msg.num_nodes}"]
+    indices = range(msg.num_nodes) if all_nodes else sorted({0, msg.num_nodes // 2, msg.num_nodes - 1})
+    for i in indices:
+        x, y, z = msg.positions[i]
+        lines.append(f"  node {i:3d}: x={x:+.4f} y={y:+.4f} z={z:+.4f} m")
+    return "\n".join(lines)
+
+
+class Plot:
+    """Top-down view of the rope in the camera frame (x right, z forward), redrawn per message."""
+
+    def __init__(self):
+        import matplotlib.pyplot as plt  # only with --plot
+        self.plt = plt
+        plt.ion()
+        self.fig, self.ax = plt.subplots()
+        (self.line,) = self.ax.plot([], [], "o-", markersize=3)
+        self.ax.set_xlabel("x (m, camera right)")
+        self.ax.set_ylabel("z (m, camera forward)")
+        self.ax.set_aspect("equal")
+
+    def update(self, msg):
+        xs = [p[0] for p in msg.positions]
+        zs = [p[2] for p in msg.positions]
+        self.line.set_data(xs, zs)
+        if xs:
+            self.ax.set_xlim(min(xs) - 0.1, max(xs) + 0.1)
+            self.ax.set_ylim(min(zs) - 0.1, max(zs) + 0.1)
+        self.ax.set_title(STATUS_NAMES.get(msg.status, "?"))
+        self.plt.pause(0.001)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--url", default="", help="LCM URL (default: $LCM_DEFAULT_URL or LCM's default)")
+    parser.add_argument("--prefix", default="ROPETRACK", help="channel prefix of the daemon (default ROPETRACK)")
+    parser.add_argument("--count", type=int, default=0, help="exit after this many messages (0: run until Ctrl-C)")
+    parser.add_argument("--all-nodes", action="store_true", help="print every node, not only the ends and the middle")
+    parser.add_argument("--plot", action="store_true", help="plot the nodes live (needs matplotlib)")
+    args = parser.parse_args()
+
+    lc = lcm.LCM(args.url) if args.url else lcm.LCM()
+    plot = Plot() if args.plot else None
+    received = 0
+
+    def on_rope_state(channel, data):
+        nonlocal received
+        msg = rope_state_t.decode(data)
+        received += 1
+        print(describe(msg, args.all_nodes), flush=True)
+        if plot:
+            plot.update(msg)
+
+    lc.subscribe(args.prefix + "_ROPE_STATE", on_rope_state)
+    try:
+        while args.count == 0 or received < args.count:
+            lc.handle_timeout(1000)
+    except KeyboardInterrupt:
+        pass
+    except OSError:
+        pass  # a file:// log in read mode ends with an error from handle
+    return 0 if received > 0 or args.count == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
