@@ -103,23 +103,37 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
   if (options_.implicit_pd && prepared_) {
     StageTimer timer(field(timings, &ControlTimings::implicit_solve_ms));
     const double damping = kd + h_ * kp;
-    // b − D v per node, then Δu from (M + h D JᵀWJ) Δu = h JᵀW (b − D v), v⁺ = v + J Δu.
+    // Velocity at the end of the step without the PD force: under FL the rest of the dynamics
+    // accelerates the rope by exactly q̈_d (that is what the feed-forward does); leaving h q̈_d out
+    // would turn Kd into a drag on every desired acceleration. Under PD the rest is gravity against
+    // the table and velocity-product terms, left to Bullet (v_free = v).
+    Eigen::MatrixX3d v_free = node_velocities_;
+    if (options_.control_law() == ControlLaw::kFeedbackLinearization) {
+      const Eigen::VectorXd dv = h_ * (jacobian_ * desired.du);
+      for (int i = 0; i < num_nodes; ++i) v_free.row(i) += dv.segment<3>(3 * i).transpose();
+    }
+    // b − D v_free per node, then Δu from (M + h D JᵀWJ) Δu = h JᵀW (b − D v_free),
+    // v⁺ = v_free + J Δu.
     const Eigen::MatrixX3d b = kp * (error + h_ * desired.node_velocities) + kd * desired.node_velocities;
-    Eigen::MatrixX3d residual = b - damping * node_velocities_;
+    Eigen::MatrixX3d residual = b - damping * v_free;
     Eigen::VectorXd weighted(3 * num_nodes);
     for (int i = 0; i < num_nodes; ++i)
       weighted.segment<3>(3 * i) = desired.node_weights(i) * residual.row(i).transpose();
+    // Spin damping acts on the spin rate relative to the desired one, S q̇_d.
+    Eigen::VectorXd spin_error = spin_rates_ - spin_jacobian_ * desired.u;
+    if (options_.control_law() == ControlLaw::kFeedbackLinearization) spin_error += h_ * (spin_jacobian_ * desired.du);
     Eigen::VectorXd rhs = jacobian_.transpose() * weighted;
-    if (options_.spin_damping > 0) rhs -= options_.spin_damping * (spin_jacobian_.transpose() * spin_rates_);
+    if (options_.spin_damping > 0) rhs -= options_.spin_damping * (spin_jacobian_.transpose() * spin_error);
     const Eigen::VectorXd delta_u = factor_.solve(h_ * rhs);
     const Eigen::VectorXd delta_v = jacobian_ * delta_u;
-    spin_torques_ = -options_.spin_damping * (spin_rates_ + spin_jacobian_ * delta_u);
+    spin_torques_ = -options_.spin_damping * (spin_error + spin_jacobian_ * delta_u);
     for (int i = 0; i < num_nodes; ++i) {
-      const Eigen::RowVector3d v_next = node_velocities_.row(i) + delta_v.segment<3>(3 * i).transpose();
+      const Eigen::RowVector3d v_next = v_free.row(i) + delta_v.segment<3>(3 * i).transpose();
       forces.row(i) = desired.node_weights(i) * (b.row(i) - damping * v_next);
     }
   } else {
-    spin_torques_ = -options_.spin_damping * spin_rates_;
+    spin_torques_ = options_.spin_damping > 0 ? Eigen::VectorXd(-options_.spin_damping * spin_rates_)
+                                              : Eigen::VectorXd::Zero(spin_rates_.size());
     for (int i = 0; i < num_nodes; ++i) {
       forces.row(i) = desired.node_weights(i) *
                       (kp * error.row(i) + kd * (desired.node_velocities.row(i) - node_velocities_.row(i)));

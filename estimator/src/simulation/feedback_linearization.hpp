@@ -34,9 +34,12 @@
 // end of the step: with v = J u and the PD as the only implicit force (operator splitting — the
 // feed-forward, gravity and contacts stay with Bullet),
 //     F⁺ = Kp (x_d + h ẋ_d − x − h v⁺) + Kd (ẋ_d − v⁺) = b − D v⁺,   D = Kd + h Kp,
-//     M (u⁺ − u) = h Jᵀ W F⁺   ⇒   (M + h D Jᵀ W J) Δu = h Jᵀ W (b − D v),   v⁺ = v + J Δu,
-// plus, in the same solve, a damping torque −c_s s⁺ on each capsule's spin rate s = S u about its own
-// axis (A += h c_s SᵀS): a Cardan chain can spin about its own curve without moving a node, a mode of
+//     M (u⁺ − u) = h Jᵀ W F⁺ (+ h M q̈_d under FL, whose feed-forward makes the rest of the
+//     dynamics accelerate the rope by exactly q̈_d)
+//     ⇒   (M + h D Jᵀ W J) Δu = h Jᵀ W (b − D v_free),   v⁺ = v_free + J Δu,
+//     with v_free = v + h J q̈_d (FL) or v (PD),
+// plus, in the same solve, a damping torque −c_s (s⁺ − s_d) on each capsule's spin rate s = S u about
+// its own axis relative to the desired one s_d = S q̇_d (A += h c_s SᵀS): a Cardan chain can spin about its own curve without moving a node, a mode of
 // ~1e-6 kg·m² that no node gain sees and that table friction (at r from the axis) would spin up —
 // the discrete stand-in for the rope's rolling resistance/twist stiffness, integrated implicitly;
 // and apply F⁺ as node forces in Bullet's step, which then reproduces u⁺ (backward Euler for the

@@ -151,8 +151,10 @@ class RopeSim::Impl {
     accept_target(target_camera, valid, dt, &status);
 
     pending_s_ += dt;
-    const int substeps = static_cast<int>(std::floor(pending_s_ / h_ + 1e-9));
-    pending_s_ = std::max(0.0, pending_s_ - substeps * h_);
+    // Nearest whole number of fixed sub-steps; the remainder (±h/2) carries over, so the sim keeps
+    // real time on average without µs timestamp rounding making 33333 µs frames alternate 3/4 steps.
+    const int substeps = std::max(0, static_cast<int>(std::floor(pending_s_ / h_ + 0.5)));
+    pending_s_ -= substeps * h_;
     const Eigen::MatrixX3d from = previous_target_nodes_;
     const Eigen::MatrixX3d to = target_nodes_;
     run_substeps(substeps, &status, [&](int j, detail::DesiredState* desired) {

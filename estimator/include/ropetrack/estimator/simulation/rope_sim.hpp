@@ -49,7 +49,7 @@ struct RopeSimOptions {
   double radius_m = 0.005;
   double density_kg_m3 = 1500.0;
   double nominal_frame_period_s = 1.0 / 30.0;
-  int substeps_per_frame = 4;
+  int substeps_per_frame = 2;
   double max_frame_gap_s = 0.1;
   double gravity_m_s2 = 9.81;
   double friction = 0.5;
@@ -98,7 +98,7 @@ struct ControllerOptions {
   double occluded_gain = 0.0;
   double max_desired_acceleration = 50.0;
   double spin_damping = 1e-4;
-  double roll_kp = 0.0;
+  double roll_kp = 1e-3;
   double roll_kd = 0.0;
 
   template <class V>
