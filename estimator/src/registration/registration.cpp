@@ -24,10 +24,8 @@ RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& clou
   result.length = rope_length > 0 ? rope_length
                   : options_.postprocess.rope_length > 0 ? options_.postprocess.rope_length
                                                          : polyline_length(prior_nodes);
-  const Eigen::MatrixX3d resampled = push_along_view_rays(
-      resample_equal_arc_length(result.spr_nodes, static_cast<int>(result.spr_nodes.rows()),
-                                options_.postprocess.spline_samples_per_segment),
-      options_.postprocess.surface_offset);
+  const Eigen::MatrixX3d resampled = resample_equal_arc_length(
+      result.spr_nodes, static_cast<int>(result.spr_nodes.rows()), options_.postprocess.spline_samples_per_segment);
   if (resampled.rows() != result.spr_nodes.rows()) {
     result.status = RegistrationStatus::kPostprocessFailed;
     return result;

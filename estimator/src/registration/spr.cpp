@@ -143,7 +143,9 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
   Eigen::Index n = 0;
   for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
     if (!cloud.row(p).allFinite()) continue;
-    y_.row(n++) = cloud.row(p) - centroid;
+    const double range = cloud.row(p).norm();
+    const double scale = range > 0 ? (range + options_.surface_offset) / range : 1.0;
+    y_.row(n++) = scale * cloud.row(p) - centroid;
   }
   result.dropped_points = static_cast<int>(cloud.rows() - n);
   if (n < options_.min_points) {
@@ -160,15 +162,24 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
   // Nearest-node distances: divergence test before registering, and the warm-start σ².
   if (static_cast<Eigen::Index>(nearest_.size()) < n) nearest_.resize(static_cast<size_t>(n));
   double sum_all = 0, sum_nearest = 0;
-  for (Eigen::Index p = 0; p < n; ++p) {
-    double d2_min = std::numeric_limits<double>::infinity();
-    for (Eigen::Index k = 0; k < m; ++k) {
-      const double d2 = (x_.row(k) - y.row(p)).squaredNorm();
-      d2_min = std::min(d2_min, d2);
-      sum_all += d2;
+  {
+    // Structure-of-arrays node coordinates so the inner loop vectorises.
+    sx_ = x_.col(0).array();
+    sy_ = x_.col(1).array();
+    sz_ = x_.col(2).array();
+    for (Eigen::Index p = 0; p < n; ++p) {
+      const double yx = y(p, 0), yy = y(p, 1), yz = y(p, 2);
+      double d2_min = std::numeric_limits<double>::infinity(), d2_sum = 0;
+      for (Eigen::Index k = 0; k < m; ++k) {
+        const double dx = sx_[k] - yx, dy = sy_[k] - yy, dz = sz_[k] - yz;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        d2_min = std::min(d2_min, d2);
+        d2_sum += d2;
+      }
+      nearest_[static_cast<size_t>(p)] = d2_min;
+      sum_nearest += d2_min;
+      sum_all += d2_sum;
     }
-    nearest_[static_cast<size_t>(p)] = d2_min;
-    sum_nearest += d2_min;
   }
   {
     auto middle = nearest_.begin() + n / 2;
@@ -206,14 +217,18 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
     evaluated += s.evaluated_terms;
     // Objective L (SPR.md) at the current T, σ², W.
     double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(sigma2) +
-                       lambda / 2.0 * (w_.transpose() * g_ * w_).trace();
+                       lambda / 2.0 * (w_.transpose() * g_ * w_).trace() +
+                       options_.prior_anchor_points / (2.0 * sigma2) * (t_ - x_).squaredNorm();
     if (use_mlle) {
       const Eigen::MatrixX3d& structure = options_.mlle_relative ? (t_minus_x_ = t_ - x_) : t_;
       objective += tau / 2.0 * (structure.transpose() * phi_ * structure).trace();
     }
 
     // M-step: (d(P1)G + λσ²I + τσ²ΦG) W = PY − d(P1)X − τσ²ΦX
-    a_.noalias() = s.p1.asDiagonal() * g_;
+    // With μ anchor points per node at X: P1 + μ and PY + μX, so the right side is unchanged.
+    const double mu = options_.prior_anchor_points;
+    p1_anchored_ = s.p1.array() + mu;
+    a_.noalias() = p1_anchored_.asDiagonal() * g_;
     a_.diagonal().array() += lambda * sigma2;
     rhs_.noalias() = s.py - s.p1.asDiagonal() * x_;
     if (use_mlle) {

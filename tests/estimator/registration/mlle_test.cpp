@@ -42,11 +42,14 @@ TEST_CASE("MLLE of a straight chain: translated, rotated and scaled copies cost 
   const Eigen::MatrixXd phi = mlle_weights(nodes, 5, 1);
   const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   const Eigen::MatrixX3d moved = ((1.3 * nodes * r.transpose()).rowwise() + Eigen::RowVector3d(0.1, -0.2, 0.3)).eval();
-  CHECK((moved.transpose() * phi * moved).trace() < 1e-9);
-  // A zig-zag is expensive.
+  // A zig-zag of ±5 mm is expensive; the moved copy costs almost nothing (only through the 1e-3
+  // regularisation of the local weights).
   Eigen::MatrixX3d zigzag = nodes;
   for (Eigen::Index i = 0; i < zigzag.rows(); i += 2) zigzag(i, 2) += 0.01;
-  CHECK((zigzag.transpose() * phi * zigzag).trace() > 1e-5);
+  const double zigzag_cost = (zigzag.transpose() * phi * zigzag).trace();
+  CHECK(zigzag_cost > 1e-5);
+  CHECK((moved.transpose() * phi * moved).trace() < 1e-2 * zigzag_cost);
+  CHECK((nodes.transpose() * phi * nodes).trace() < 1e-2 * zigzag_cost);
 }
 
 TEST_CASE("MLLE tolerates coincident nodes", "[registration][mlle]") {

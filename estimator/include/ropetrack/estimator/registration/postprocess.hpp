@@ -15,10 +15,6 @@ namespace ropetrack::registration {
 struct PostprocessOptions {
   bool enabled = true;               ///< false: the tracker uses SPR's raw nodes
   double rope_length = 0.0;          ///< L, m; 0: the length from initialisation / the caller
-  /// The cloud is the rope's visible surface, whose centroid lies 2r/π in front of the axis (r =
-  /// rope radius, 3.2 mm for r = 5 mm): the resampled nodes are pushed this far along their
-  /// viewing rays (camera at the origin) before the refinement. 0 disables.
-  double surface_offset = 0.0032;
   double data_weight = 1.0;          ///< weight of the node's deviation across the rope
   double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
   double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
@@ -31,7 +27,6 @@ struct PostprocessOptions {
   void visit(V& v) {
     v("enabled", enabled, "spline resampling + inextensibility refinement after SPR", false, true);
     v("rope_length", rope_length, "rope length L, m (0: from initialisation)", 0.0, 100.0);
-    v("surface_offset", surface_offset, "push nodes away from the camera by this (visible-surface bias, 2r/pi), m", 0.0, 0.1);
     v("data_weight", data_weight, "Ceres weight of staying at the resampled nodes (across the rope)", 1e-6, 1e6);
     v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0, 1e6);
     v("length_weight", length_weight, "Ceres weight of segment length = L/(N-1)", 1e-3, 1e9);

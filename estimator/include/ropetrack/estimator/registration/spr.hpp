@@ -23,18 +23,33 @@ struct SprOptions {
   double beta = 0.1;                 ///< coherence kernel width β, m
   double lambda = 1e6;               ///< coherence weight λ0, 1/m²
   double tau = 1e6;                  ///< MLLE weight τ0, 1/m²
-  double anneal = 0.95;              ///< λ_k = λ0·a^k, τ_k = τ0·a^k (k = iteration in the frame)
+  /// λ_k = λ0·a^k, τ_k = τ0·a^k (k = iteration in the frame). 1 (off) by default: over a
+  /// warm-started frame, annealing weakens the structure priors exactly when parts are hidden
+  /// (measured: raw segment errors 3 % → 7 % with a = 0.95); 0.95–0.97 suits cold starts.
+  double anneal = 1.0;
   int mlle_neighbours = 6;           ///< k of MLLE
   int mlle_dimension = 1;            ///< intrinsic dimension d of MLLE
   bool mlle_chain_neighbours = true; ///< neighbours by index along the rope (else Euclidean kNN)
   /// false: the local prior is τ/2·tr(TᵀΦT) exactly as in SPR.md (with d = 1 it also pulls a curved
   /// template straighter); true: τ/2·tr((T−X)ᵀΦ(T−X)), penalising only the change of local
   /// structure (the M-step's −τσ²ΦX term is dropped).
-  bool mlle_relative = false;
+  bool mlle_relative = true;
   double outlier_weight = 0.1;       ///< w of the uniform outlier component
+  /// Extension to SPR.md: each node gets this many virtual cloud points at its prior position
+  /// (P1 += μ, PY += μX in the M-step; not in the σ² update). Nodes the cloud supports (P1 ≈ N/M,
+  /// tens of points) hardly feel it; nodes hidden from the camera (P1 ≈ 0) stay where the prior
+  /// put them instead of being dragged and rotated by the coherence of the visible part. 0: SPR.md.
+  double prior_anchor_points = 0.0;
+  /// Extension to SPR.md: the cloud is the rope's visible surface, whose centroid lies 2r/π in
+  /// front of the axis (r = rope radius; 3.2 mm for r = 5 mm). Cloud points are moved this far
+  /// along their viewing rays (camera at the origin) before registering, so nodes land on the
+  /// axis. 0: SPR.md.
+  double surface_offset = 0.0032;
   int max_iterations = 30;           ///< EM iterations per call
   int min_iterations = 2;            ///< never stop before this many
-  double tolerance = 1e-4;           ///< stop when |ΔL/L| < tolerance (objective L of SPR.md)
+  /// Stop when |ΔL/L| < tolerance (objective L of SPR.md). In metres L is dominated by
+  /// (N_P·D/2)·log σ² (|L| ~ 10⁴), so 1e-4 would stop a sliding rope after 3-4 iterations.
+  double tolerance = 1e-5;
   double max_node_step = 1e-4;       ///< also stop when no node moved more than this in one iteration, m (0: off)
   int sigma2_init_mode = 1;          ///< 0: Σ‖y−x‖²/(MND) (SPR.md); 1: warm start, mean squared nearest-node distance / D
   double sigma2_init_min = 1e-6;     ///< floor of the initial σ², m²
@@ -55,7 +70,9 @@ struct SprOptions {
     v("mlle_neighbours", mlle_neighbours, "MLLE neighbour count k", 2, 30);
     v("mlle_dimension", mlle_dimension, "MLLE intrinsic dimension d (1 for a rope)", 1, 3);
     v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false, true);
-    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (SPR.md: false)", false, true);
+    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly SPR.md)", false, true);
+    v("surface_offset", surface_offset, "cloud points pushed this far away from the camera (visible-surface bias 2r/pi), m", 0.0, 0.1);
+    v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: SPR.md)", 0.0, 1e6);
     v("outlier_weight", outlier_weight, "outlier weight w of the uniform component", 0.0, 0.99);
     v("max_iterations", max_iterations, "EM iterations per frame, at most", 1, 10000);
     v("min_iterations", min_iterations, "EM iterations per frame, at least", 1, 10000);
@@ -129,6 +146,8 @@ class SprRegistration {
   SprEStep e_step_;
   Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
   Eigen::MatrixX3d t_minus_x_;
+  Eigen::VectorXd p1_anchored_;
+  Eigen::ArrayXd sx_, sy_, sz_;
   Eigen::MatrixX3d x_, t_, w_, rhs_, phi_x_, t_prev_;
   Eigen::MatrixXd g_, phi_, phi_g_, a_;
   std::vector<double> nearest_;
