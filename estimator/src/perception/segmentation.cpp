@@ -64,9 +64,12 @@ void ColorSegmenter::segment(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Ma
     const uint16_t* d = use_depth ? depth_mm.ptr<uint16_t>(y) : nullptr;
     uint8_t* m = mask.ptr<uint8_t>(y);
     for (int x = 0; x < bgr.cols; ++x, c += 3) {
-      bool rope = lut_[cell(c[0], c[1], c[2])] != 0;
-      if (use_depth) rope = rope && d[x] >= dmin && d[x] <= dmax;
-      m[x] = rope ? 255 : 0;
+      const bool color = lut_[cell(c[0], c[1], c[2])] != 0;
+      if (!use_depth) {
+        m[x] = color ? 255 : 0;
+      } else {
+        m[x] = !color ? 0 : (d[x] >= dmin && d[x] <= dmax) ? 255 : (d[x] == 0 ? kRopeColorNoDepth : 0);
+      }
     }
   }
 }

@@ -61,12 +61,14 @@ class Tracker::Impl {
   void reset() {
     front_.reset();
     drop_state();
+    lost_nodes_.resize(0, 3);
     initialized_once_ = false;
   }
   const TrackerConfig& config() const { return config_; }
 
  private:
   void drop_state() {
+    if (has_state_) lost_nodes_ = prior_nodes();
     has_state_ = false;
     sim_.reset();
     bad_frames_ = 0;
@@ -87,6 +89,7 @@ class Tracker::Impl {
   int bad_frames_ = 0;
   TrackingStatus status_ = TrackingStatus::kCapturingBackground;
   Eigen::MatrixX3d registered_;     // N registered nodes (last good frame)
+  Eigen::MatrixX3d lost_nodes_;     // the state when the rope was lost (orients a re-initialisation)
   Eigen::MatrixX3d targets_;        // sim_nodes() targets (resampled registration)
   Eigen::MatrixX3d velocities_;     // when the sim is off: finite differences of the state
   int64_t last_utime_ = 0;
@@ -121,6 +124,14 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
                      ? config_.registration.postprocess.rope_length
                      : std::max(init.length - 2.0 * t.rope_radius, 0.5 * init.length);
   registered_ = init.nodes;
+  // Which end is node 0 is arbitrary for a fresh initialisation; after a loss keep the old
+  // convention (node 0 nearer to where node 0 was), so consumers see no flip.
+  if (lost_nodes_.rows() == registered_.rows()) {
+    const Eigen::MatrixX3d reversed = registered_.colwise().reverse();
+    if ((reversed - lost_nodes_).rowwise().norm().mean() < (registered_ - lost_nodes_).rowwise().norm().mean()) {
+      registered_ = reversed;
+    }
+  }
   targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
   sim_.reset();
@@ -280,6 +291,14 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
           velocities_ = (new_targets - targets_) / (static_cast<double>(frame.utime - last_utime_) * 1e-6);
         }
         targets_ = new_targets;
+        // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near
+        // (the rope slid out from under a still occluder) is stale history, not rope.
+        if (t.prune_distance > 0) {
+          const double limit = t.prune_distance + t.rope_radius;
+          front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p) {
+            return point_to_polyline(p, registered_) > limit;
+          });
+        }
       }
     }
   }

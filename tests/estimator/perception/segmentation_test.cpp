@@ -35,7 +35,7 @@ TEST_CASE("the lookup table agrees with the HSV rule away from thresholds", "[pe
   CHECK(agree > 0.97 * total);
 }
 
-TEST_CASE("segment masks rope colour with valid depth only", "[perception][segmentation]") {
+TEST_CASE("segment marks rope colour with valid depth, and without depth apart", "[perception][segmentation]") {
   SegmentationOptions o;
   ColorSegmenter seg(o);
   cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(40, 160, 40));
@@ -48,9 +48,9 @@ TEST_CASE("segment masks rope colour with valid depth only", "[perception][segme
   cv::Mat mask;
   seg.segment(bgr, depth, mask);
   CHECK(mask.at<uint8_t>(1, 1) == 255);
-  CHECK(mask.at<uint8_t>(2, 2) == 0);
+  CHECK(mask.at<uint8_t>(2, 2) == kRopeColorNoDepth);  // seen, but no depth: not a cloud point
   CHECK(mask.at<uint8_t>(3, 3) == 0);
-  CHECK(cv::countNonZero(mask) == 1);
+  CHECK(cv::countNonZero(mask == 255) == 1);
 }
 
 TEST_CASE("segmentation options are validated", "[perception][segmentation]") {

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -124,6 +125,42 @@ TEST_CASE("rope leaves and returns in another shape: LOST, then a fresh initiali
   INFO("mean node error over the last 30 frames " << mean(tail) * 1e3 << " mm");
   CHECK(mean(tail) < 0.006);
   CHECK(run.status.back() == TrackingStatus::kTracking);
+}
+
+TEST_CASE("rope sliding out from under a still occluder: stale recovered points are pruned", "[tracker]") {
+  const auto scene = synth::Scene::make("occluder_moveout");
+  Tracker tracker{TrackerConfig{}};
+  double worst = 0;
+  int recovered = 0, worst_frame = -1;
+  std::vector<double> errors;
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    const auto sf = scene.render(i);
+    const TrackResult r = tracker.step(sf.frame);
+    if (!sf.truth.rope_present) continue;
+    for (int p = 0; p < r.cloud.size(); ++p) {
+      if (!r.cloud.recovered[static_cast<size_t>(p)]) continue;
+      ++recovered;
+      const Eigen::Vector3d q = r.cloud.points.row(p).transpose();
+      double best = 1e9;
+      for (Eigen::Index k = 0; k + 1 < sf.truth.nodes.rows(); ++k) {
+        const Eigen::Vector3d a = sf.truth.nodes.row(k).transpose(), ab = sf.truth.nodes.row(k + 1).transpose() - a;
+        const double s = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+        best = std::min(best, (a + s * ab - q).norm());
+      }
+      if (best > worst) worst_frame = i;
+      worst = std::max(worst, best);
+    }
+    if (r.has_state) errors.push_back(node_error(r.nodes, sf.truth.nodes));
+  }
+  INFO("recovered points " << recovered << " (worst in frame " << worst_frame << "), farthest from the true centreline " << worst * 1e3
+                           << " mm; node error mean " << mean(errors) * 1e3 << " mm, p95 " << p95(errors) * 1e3);
+  CHECK(recovered > 100);
+  // Issue 2 asks for < 2 cm. Measured: 30.5 mm in frame 115, while the rope is halfway out and the
+  // registered rope itself still passes near the stale piece, so the closed-loop pruning cannot
+  // tell it apart yet. This bound guards the present behaviour; the 2 cm target is open.
+  CHECK(worst < 0.035);
+  CHECK(mean(errors) < 0.010);
+  CHECK(p95(errors) < 0.015);
 }
 
 TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") {

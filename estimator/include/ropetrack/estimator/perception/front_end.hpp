@@ -71,6 +71,7 @@ class PerceptionFrontEnd {
   const BackgroundModel& background() const { return background_; }
   const TablePlane& table() const { return table_; }
   const CloudRecovery& recovery() const { return recovery_; }
+  CloudRecovery& recovery() { return recovery_; }
   const cv::Mat& rope_mask() const { return rope_mask_; }
   const cv::Mat& foreground_mask() const { return foreground_; }
 

@@ -10,6 +10,9 @@
 
 namespace ropetrack {
 
+/// Mask value of a rope-coloured pixel without valid depth.
+inline constexpr uint8_t kRopeColorNoDepth = 128;
+
 /// HSV thresholds in OpenCV's 8-bit convention (H in [0, 180), S and V in [0, 255]).
 /// A hue range with hue_min > hue_max wraps around 0, as red does (e.g. 170..10).
 struct SegmentationOptions {
@@ -41,8 +44,10 @@ struct SegmentationOptions {
 class ColorSegmenter {
  public:
   explicit ColorSegmenter(const SegmentationOptions& options);
-  /// mask (CV_8UC1, 255 = rope colour and depth within the window); `depth_mm` may be empty (colour
-  /// only). Images must be the same size; mask is reallocated only when the size changes.
+  /// mask (CV_8UC1): 255 = rope colour with depth within the window, kRopeColorNoDepth = rope
+  /// colour where the depth is invalid (seen, but not back-projectable), 0 = not rope. `depth_mm`
+  /// may be empty (colour only: 255/0). Images must be the same size; mask is reallocated only
+  /// when the size changes.
   void segment(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const;
   bool is_rope_color(uint8_t b, uint8_t g, uint8_t r) const { return lut_[cell(b, g, r)] != 0; }
 

@@ -28,6 +28,7 @@ struct TrackingOptions {
   double init_min_length = 0.3;       ///< m, rope-like cluster length needed to initialise
   double cluster_link = 0.015;        ///< m, points closer than this belong to one cluster
   double max_rope_width = 0.03;       ///< m, clusters wider on average are not rope (blobs, boxes)
+  double prune_distance = 0.015;      ///< m, recovered points this far from the registered rope are dropped (0 = off)
 
   template <class V>
   void visit(V& v) {
@@ -47,6 +48,7 @@ struct TrackingOptions {
     v("init_min_length", init_min_length, "rope-like cluster length needed to initialise, m", 0.01, 100.0);
     v("cluster_link", cluster_link, "linking distance of the cloud clustering, m", 0.001, 0.5);
     v("max_rope_width", max_rope_width, "clusters wider than this on average are not rope, m", 0.001, 1.0);
+    v("prune_distance", prune_distance, "drop recovered points farther than this from the registered rope, m (0 = off)", 0.0, 1.0);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
