@@ -12,10 +12,13 @@
 // motor (a stiff mode at a ~microsecond time scale) while two revolutes simply do not have that DOF;
 // the generalised coordinates are then exactly the paper's "joint angles" and Bullet's
 // inverse-dynamics tree (MultiBodyTree, built from this very btMultiBody) uses the same ones. Each
-// pair of revolutes shares a joint point; the body between them is a massless-in-practice
-// connector (1e-6 of a link's mass) without a collision shape. Gimbal singularity: a 90° bend out
-// of the parent's plane within one 2 cm link, far beyond what a 5 mm rope does (bends are clamped to
-// `max_joint_angle`).
+// pair of revolutes shares a joint point; the body between them is a light connector (1 % of a
+// link's mass) without a collision shape. Gimbal singularity: a 90° bend out of the parent's plane
+// within one 2 cm link, far beyond what a 5 mm rope does (bends are clamped to `max_joint_angle`).
+// Table contact: on spheres of radius r at the nodes (exact for capsules against a plane), with
+// isotropic Coulomb friction. Under FL the gravity term g(q) of eq. (2) makes the rope weightless:
+// it rests on the table with ~zero normal force, so table friction no longer resists tracking.
+// See estimator/src/simulation/README.md for the formulation, figures and limits.
 //
 // Frames: the tracker works in the camera optical frame (x right, y down, z forward); the sim runs in
 // the table's world frame (z up, table surface at z = 0) given as `world_from_camera`. Inputs and
