@@ -202,13 +202,16 @@ struct InextensibleRefiner::Impl {
     solver = ceres::Solver::Options();
     solver.minimizer_type = ceres::TRUST_REGION;
     solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    // The normal equations are banded (each node couples to ±2 neighbours): sparse Cholesky.
-    if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    // The normal equations are banded (each node couples to ±2 neighbours), but at 150 unknowns
+    // a dense Cholesky beats the sparse one's per-solve symbolic analysis (see the README table).
+    if (options.linear_solver == 0 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    } else if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    } else if (options.linear_solver == 0 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    } else if (options.linear_solver == 2) {
+      solver.linear_solver_type = ceres::DENSE_QR;
     } else {
       solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
     }
@@ -216,9 +219,10 @@ struct InextensibleRefiner::Impl {
     solver.num_threads = 1;
     solver.logging_type = ceres::SILENT;
     solver.minimizer_progress_to_stdout = false;
-    solver.function_tolerance = 1e-12;
+    // The exact projection after the solve removes what a loose tolerance leaves.
+    solver.function_tolerance = options.function_tolerance;
     solver.gradient_tolerance = 1e-14;
-    solver.parameter_tolerance = 1e-12;
+    solver.parameter_tolerance = 1e-10;
   }
 };
 

@@ -45,7 +45,7 @@ RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes, dou
 }
 
 const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes,
-                               double sigma2, double outlier_weight, double epsilon) {
+                               double sigma2, double outlier_weight, double epsilon, bool reuse_candidates) {
   const Eigen::Index m = nodes.rows();
   const Eigen::Index n = cloud.rows();
   if (sums_.p1.size() != m) {
@@ -73,6 +73,24 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
                    static_cast<double>(m) / static_cast<double>(std::max<Eigen::Index>(n, 1));
   const double inv_2s2 = 1.0 / (2.0 * sigma2);
   const double cutoff = epsilon > 0 ? 2.0 * sigma2 * std::log(1.0 / epsilon) : std::numeric_limits<double>::infinity();
+
+  // Candidate lists: valid if built for this cloud and these sizes, nodes moved < margin/2 and
+  // the cutoff did not grow (see the header for why the result is then identical).
+  bool use_candidates = false;
+  if (std::isfinite(cutoff)) {
+    use_candidates = reuse_candidates && scan_nodes_.rows() == m &&
+                     static_cast<Eigen::Index>(candidate_offsets_.size()) == n + 1 && cutoff <= scan_cutoff_ &&
+                     (nodes - scan_nodes_).rowwise().squaredNorm().maxCoeff() < 0.25 * margin * margin;
+  }
+  const bool build = std::isfinite(cutoff) && !use_candidates;
+  if (build) {
+    candidate_offsets_.assign(static_cast<size_t>(n + 1), 0);
+    candidates_.clear();
+    scan_nodes_ = nodes;
+    scan_cutoff_ = cutoff;
+  }
+  if (!use_candidates) ++full_scans_;
+
   double* d2 = d2_.data();
   const double* tx = tx_.data();
   const double* ty = ty_.data();
@@ -80,20 +98,40 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
   for (Eigen::Index p = 0; p < n; ++p) {
     const double yx = cloud(p, 0), yy = cloud(p, 1), yz = cloud(p, 2);
     double d2_min = std::numeric_limits<double>::infinity();
-    for (Eigen::Index k = 0; k < m; ++k) {  // vectorised by the compiler (SoA arrays)
-      const double dx = tx[k] - yx, dy = ty[k] - yy, dz = tz[k] - yz;
-      d2[k] = dx * dx + dy * dy + dz * dz;
+    const int* list = nullptr;
+    Eigen::Index list_size = m;
+    if (use_candidates) {
+      list = candidates_.data() + candidate_offsets_[static_cast<size_t>(p)];
+      list_size = candidate_offsets_[static_cast<size_t>(p) + 1] - candidate_offsets_[static_cast<size_t>(p)];
+      for (Eigen::Index a = 0; a < list_size; ++a) {
+        const int k = list[a];
+        const double dx = tx[k] - yx, dy = ty[k] - yy, dz = tz[k] - yz;
+        d2[a] = dx * dx + dy * dy + dz * dz;
+        d2_min = std::min(d2_min, d2[a]);
+      }
+    } else {
+      for (Eigen::Index k = 0; k < m; ++k) {  // vectorised by the compiler (SoA arrays)
+        const double dx = tx[k] - yx, dy = ty[k] - yy, dz = tz[k] - yz;
+        d2[k] = dx * dx + dy * dy + dz * dz;
+      }
+      for (Eigen::Index k = 0; k < m; ++k) d2_min = std::min(d2_min, d2[k]);
+      if (build) {
+        const double reach = std::sqrt(d2_min + cutoff) + margin;
+        const double reach2 = reach * reach;
+        for (Eigen::Index k = 0; k < m; ++k)
+          if (d2[k] <= reach2) candidates_.push_back(static_cast<int>(k));
+        candidate_offsets_[static_cast<size_t>(p) + 1] = static_cast<int>(candidates_.size());
+      }
     }
-    for (Eigen::Index k = 0; k < m; ++k) d2_min = std::min(d2_min, d2[k]);
     // Terms are scaled by exp(+d2_min/2σ²) (cancels in P) so that far points do not underflow.
     const double threshold = d2_min + cutoff;
     double sum = 0;
     int count = 0;
-    for (Eigen::Index k = 0; k < m; ++k) {
-      if (d2[k] <= threshold) {
-        const double e = std::exp(-(d2[k] - d2_min) * inv_2s2);
+    for (Eigen::Index a = 0; a < list_size; ++a) {
+      if (d2[a] <= threshold) {
+        const double e = std::exp(-(d2[a] - d2_min) * inv_2s2);
         e_[count] = e;
-        active_[static_cast<size_t>(count)] = static_cast<int>(k);
+        active_[static_cast<size_t>(count)] = list ? list[a] : static_cast<int>(a);
         sum += e;
         ++count;
       }
@@ -213,7 +251,7 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
   long evaluated = 0;
   int iterations = 0;
   for (int it = 0; it < options_.max_iterations; ++it) {
-    const EStepSums& s = e_step_.run(y, t_, sigma2, options_.outlier_weight, options_.e_step_epsilon);
+    const EStepSums& s = e_step_.run(y, t_, sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0);
     evaluated += s.evaluated_terms;
     // Objective L (SPR.md) at the current T, σ², W.
     double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(sigma2) +

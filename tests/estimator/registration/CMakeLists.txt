@@ -11,3 +11,10 @@ if(TARGET ropetrack_synth AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/synth_test.cpp)
   ropetrack_add_test(registration_synth_test SOURCES synth_test.cpp
     LIBS ropetrack_registration ropetrack_synth opencv_imgproc)
 endif()
+
+# `ropetrack register` prints exactly what the library computes.
+if(TARGET ropetrack AND TARGET ropetrack_io)
+  ropetrack_add_test(registration_cli_test SOURCES cli_test.cpp LIBS ropetrack_registration ropetrack_io)
+  add_dependencies(registration_cli_test ropetrack)
+  target_compile_definitions(registration_cli_test PRIVATE ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
+endif()

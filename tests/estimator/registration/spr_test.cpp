@@ -104,6 +104,26 @@ TEST_CASE("E-step cutoff: skipped posteriors are below epsilon", "[registration]
   }
 }
 
+TEST_CASE("E-step candidate lists give the full scan's result exactly", "[registration][spr]") {
+  const Eigen::MatrixX3d nodes = make_curve(Shape::kS, 1.0, 50);
+  const Eigen::MatrixX3d cloud = tube_cloud(make_curve(Shape::kS, 1.0, 2000), 1000, 0.005, 0.001, 6);
+  SprEStep reused, fresh;
+  reused.run(cloud, nodes, 2e-5, 0.1, 1e-4);  // builds the lists
+  for (double shift : {0.001, 0.003, 0.02}) {
+    const Eigen::MatrixX3d moved = nodes.rowwise() + Eigen::RowVector3d(shift, -shift, 0.0);
+    const long scans = reused.full_scans();
+    const EStepSums a = reused.run(cloud, moved, 1.5e-5, 0.1, 1e-4, true);
+    const EStepSums b = fresh.run(cloud, moved, 1.5e-5, 0.1, 1e-4);
+    INFO("shift " << shift);
+    CHECK(a.p1 == b.p1);
+    CHECK(a.py == b.py);
+    CHECK(a.neg_log_likelihood == b.neg_log_likelihood);
+    CHECK(a.evaluated_terms == b.evaluated_terms);
+    // Moves below margin/2 (5 mm) reuse the lists; larger ones rescan.
+    CHECK(reused.full_scans() == scans + (shift * std::sqrt(2.0) < 0.005 ? 0 : 1));
+  }
+}
+
 TEST_CASE("SPR recovers rigid translations and rotations of a curve", "[registration][spr]") {
   const Eigen::MatrixX3d nodes = make_curve(Shape::kS, 1.0, 50);
   // A dense centreline extended half a node spacing beyond the end nodes: every node sits at the

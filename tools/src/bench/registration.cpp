@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <random>
 #include <vector>
 
@@ -19,6 +20,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+// This thread's CPU time, ms: unaffected by other processes competing for the cores.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
 
 // Centreline of frame f: y = 6 cm · sin(2πx/0.8 m + 0.02 f), 1 m of arc, on a plane tilted 30°
 // about x at 0.8 m from the camera (the real ropes' curvature radius is ≥ 0.25 m).
@@ -74,15 +81,17 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
     registration::SprEStep e_step;
     registration::InextensibleRefiner refiner(config.postprocess);
     Eigen::MatrixX3d state = centreline(0, 50);
-    std::vector<double> frame_ms, e_step_us, ceres_ms;
+    std::vector<double> frame_ms, frame_cpu_ms, e_step_us, e_scan_us, ceres_ms;
     long iterations = 0;
     int failed = 0;
     const int warmup = 5;
     for (int f = 1; f <= options.frames + warmup; ++f) {
       const Eigen::MatrixX3d cloud = tube(centreline(f, 400), points, rng);
+      const double cpu0 = thread_cpu_ms();
       const auto t0 = Clock::now();
       const registration::RegistrationResult r = reg.register_frame(cloud, state, 1.0);
       const double elapsed = ms_since(t0);
+      const double cpu = thread_cpu_ms() - cpu0;
       if (r.status != registration::RegistrationStatus::kOk) {
         ++failed;
         continue;
@@ -90,13 +99,18 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
       state = r.nodes;
       if (f <= warmup) continue;
       frame_ms.push_back(elapsed);
+      frame_cpu_ms.push_back(cpu);
       iterations += r.spr.iterations;
-      // The E-step alone, at this frame's final nodes and σ² (what each iteration pays).
-      const int reps = 5;
+      // The E-step alone, at this frame's final nodes and σ²: the full scan (first iteration of a
+      // frame) and the iterations after it, which reuse the candidate lists.
       const auto t1 = Clock::now();
+      e_step.run(cloud, r.spr_nodes, r.spr.sigma2, config.spr.outlier_weight, config.spr.e_step_epsilon);
+      e_scan_us.push_back(ms_since(t1) * 1e3);
+      const int reps = 5;
+      const auto t3 = Clock::now();
       for (int k = 0; k < reps; ++k)
-        e_step.run(cloud, r.spr_nodes, r.spr.sigma2, config.spr.outlier_weight, config.spr.e_step_epsilon);
-      e_step_us.push_back(ms_since(t1) * 1e3 / reps);
+        e_step.run(cloud, r.spr_nodes, r.spr.sigma2, config.spr.outlier_weight, config.spr.e_step_epsilon, true);
+      e_step_us.push_back(ms_since(t3) * 1e3 / reps);
       // The Ceres refinement alone on the same resampled chain.
       const Eigen::MatrixX3d resampled = registration::resample_equal_arc_length(r.spr_nodes, 50);
       const auto t2 = Clock::now();
@@ -104,11 +118,13 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
       ceres_ms.push_back(ms_since(t2));
     }
     const double median = percentile(frame_ms, 0.5);
-    char note[256];
+    char note[320];
     std::snprintf(note, sizeof note,
-                  "%.1f iterations/frame, E-step %.0f us, Ceres refinement %.2f ms (%.0f%% of the frame)%s",
+                  "%.1f iterations/frame, E-step %.0f us (first of a frame, full scan: %.0f us), Ceres refinement "
+                  "%.2f ms (%.0f%% of the frame); CPU time/frame median %.3f ms%s",
                   static_cast<double>(iterations) / std::max<size_t>(frame_ms.size(), 1), percentile(e_step_us, 0.5),
-                  percentile(ceres_ms, 0.5), 100.0 * percentile(ceres_ms, 0.5) / std::max(median, 1e-9),
+                  percentile(e_scan_us, 0.5), percentile(ceres_ms, 0.5),
+                  100.0 * percentile(ceres_ms, 0.5) / std::max(median, 1e-9), percentile(frame_cpu_ms, 0.5),
                   failed ? (", " + std::to_string(failed) + " frames failed").c_str() : "");
     rows.push_back({"registration " + std::to_string(points) + " points, 50 nodes", median, percentile(frame_ms, 0.99), note});
   }

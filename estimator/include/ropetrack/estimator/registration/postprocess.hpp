@@ -19,7 +19,9 @@ struct PostprocessOptions {
   double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
   double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
   double smooth_weight = 1.0;        ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
-  int max_iterations = 10;           ///< Ceres iterations
+  int max_iterations = 10;           ///< Ceres iterations, at most
+  double function_tolerance = 1e-6;  ///< Ceres stops when the cost changes by less than this (relative)
+  int linear_solver = 0;             ///< 0: sparse normal Cholesky, 1: dense normal Cholesky, 2: dense QR
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
   double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
 
@@ -31,7 +33,9 @@ struct PostprocessOptions {
     v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0, 1e6);
     v("length_weight", length_weight, "Ceres weight of segment length = L/(N-1)", 1e-3, 1e9);
     v("smooth_weight", smooth_weight, "Ceres weight of changing the second difference (no added zig-zag)", 0.0, 1e6);
-    v("max_iterations", max_iterations, "Ceres iterations", 1, 1000);
+    v("max_iterations", max_iterations, "Ceres iterations, at most", 1, 1000);
+    v("function_tolerance", function_tolerance, "Ceres relative cost-change tolerance", 1e-16, 1e-1);
+    v("linear_solver", linear_solver, "Ceres linear solver: 0 sparse normal Cholesky, 1 dense normal Cholesky, 2 dense QR", 0, 2);
     v("spline_samples_per_segment", spline_samples_per_segment, "arc length samples per spline segment", 1, 1000);
     v("length_tolerance", length_tolerance, "largest accepted segment length error after refinement, m", 1e-9, 0.1);
   }

@@ -107,17 +107,32 @@ struct EStepSums {
 /// d²_mn > d²_min + 2σ²·ln(1/ε) has P_mn < ε·exp(−d²_min/2σ²)/(Σ_k … + c) ≤ ε, so it is skipped;
 /// each skipped posterior is below ε, the error in P1_m is below ε·(number of points skipping m)
 /// and in each denominator below M·ε relative. ε = 0 evaluates every term (dense, exact).
+///
+/// Candidate lists (exact, not a further approximation): a full scan also records, per point, the
+/// nodes within √(d²_min + 2σ²ln(1/ε)) + `margin`. A later call with `reuse_candidates` on the same
+/// cloud evaluates only those, which provably contain every node that passes the cutoff as long as
+/// no node moved more than margin/2 since the scan and the cutoff has not grown; otherwise it
+/// rescans. The terms evaluated, and their order, are the same as a full scan's: same result.
 class SprEStep {
  public:
   /// `cloud` N×3, `nodes` M×3, both in the same (centred) frame.
   const EStepSums& run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes, double sigma2,
-                       double outlier_weight, double epsilon);
+                       double outlier_weight, double epsilon, bool reuse_candidates = false);
   const EStepSums& sums() const { return sums_; }
+  /// Full scans done (the rest of the calls used candidate lists).
+  long full_scans() const { return full_scans_; }
+
+  double margin = 0.01;  ///< candidate margin, m
 
  private:
   EStepSums sums_;
   Eigen::ArrayXd tx_, ty_, tz_, d2_, e_;
   std::vector<int> active_;
+  // Candidate lists in CSR form, the nodes and the cutoff they were built for.
+  std::vector<int> candidate_offsets_, candidates_;
+  Eigen::MatrixX3d scan_nodes_;
+  double scan_cutoff_ = 0;
+  long full_scans_ = 0;
 };
 
 struct SprResult {
