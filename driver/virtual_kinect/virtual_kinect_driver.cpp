@@ -179,6 +179,9 @@ class VirtualDevice : public oni::driver::DeviceBase {
     auto* virtual_stream = static_cast<VirtualStream*>(stream);
     virtual_stream->stop();
     {
+      // Lock order: delivery, then the stream list. Once out of the list, the device thread
+      // (which re-reads the list under the delivery lock) cannot touch the stream any more.
+      std::lock_guard<std::mutex> delivering(delivery_mutex_);
       std::lock_guard<std::mutex> lock(mutex_);
       streams_.erase(std::remove(streams_.begin(), streams_.end(), virtual_stream), streams_.end());
     }
@@ -461,7 +464,10 @@ void VirtualDevice::run() {
       continue;  // re-check quit/streams after every wake-up
     }
     next_tick += period;
-    if (Clock::now() > next_tick + 4 * period) next_tick = Clock::now() + period;  // fell behind: skip
+    // Fell behind (a loaded machine): skip whole ticks, like a camera dropping frames; its clock
+    // stays on the frame grid.
+    const auto behind = Clock::now() - next_tick;
+    if (behind > 4 * period) next_tick += period * (behind / period);
     if (frozen_) continue;
     auto scene = scene_for(mode);
     if (!scene) continue;
@@ -473,13 +479,20 @@ void VirtualDevice::run() {
     // Device clock: µs since the steady clock's epoch (not host wall time), like a camera's counter.
     const uint64_t timestamp_us = static_cast<uint64_t>(
         std::chrono::duration_cast<std::chrono::microseconds>(next_tick.time_since_epoch()).count());
+    active.clear();
     lock.unlock();
     const ropetrack::synth::SceneFrame rendered = scene->render(scene_index);
     {
       std::lock_guard<std::mutex> delivering(delivery_mutex_);
+      {
+        // Streams may have been destroyed while rendering: take the list afresh.
+        std::lock_guard<std::mutex> relock(mutex_);
+        active.clear();
+        for (auto* stream : streams_)
+          if (stream->started()) active.push_back(stream);
+      }
       if (!unplugged_ && !frozen_)
-        for (auto* stream : active)
-          if (stream->started()) stream->deliver(rendered, frame_index, timestamp_us);
+        for (auto* stream : active) stream->deliver(rendered, frame_index, timestamp_us);
     }
     lock.lock();
   }
