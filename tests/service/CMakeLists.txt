@@ -2,3 +2,14 @@
 # systemd unit checks, the lcm-spy jar, the Python example).
 ropetrack_add_test(service_unit_test SOURCES service_unit_test.cpp LIBS ropetrack_app)
 ropetrack_add_test(service_daemon_test SOURCES service_daemon_test.cpp LIBS ropetrack_app)
+ropetrack_add_test(service_e2e_test SOURCES service_e2e_test.cpp LIBS ropetrack_synth ropetrack_registration ropetrack_lcmtypes)
+add_dependencies(service_e2e_test ropetrackd ropetrack)
+ropetrack_add_test(service_systemd_test SOURCES service_systemd_test.cpp LIBS ropetrack_lcmtypes)
+add_dependencies(service_systemd_test ropetrackd)
+
+find_file(ROPETRACK_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java)
+ropetrack_add_test(service_clients_test SOURCES service_clients_test.cpp LIBS ropetrack_lcmtypes)
+add_dependencies(service_clients_test ropetrackd ropetrack_lcmtypes_gen)
+target_compile_definitions(service_clients_test PRIVATE
+  ROPETRACK_TYPES_JAR="${ROPETRACK_TYPES_JAR}" ROPETRACK_LCM_JAR="${LCM_JAR}"
+  ROPETRACK_JCHART2D_JAR="${ROPETRACK_JCHART2D_JAR}" ROPETRACK_LCM_PYTHON_DIR="${ROPETRACK_LCM_PYTHON_DIR}")
