@@ -19,7 +19,7 @@ struct PostprocessOptions {
   double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
   double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
   double smooth_weight = 1.0;        ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
-  int max_iterations = 10;           ///< Ceres iterations, at most
+  int max_iterations = 5;            ///< Ceres iterations, at most (the exact projection follows)
   double function_tolerance = 1e-6;  ///< Ceres stops when the cost changes by less than this (relative)
   int linear_solver = 0;             ///< 0: sparse normal Cholesky, 1: dense normal Cholesky, 2: dense QR
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
