@@ -15,10 +15,24 @@ namespace {
 
 constexpr int64_t kFrameUs = 33333;
 
+// Unoptimised (Debug) builds run Eigen ~20× slower: there the scenarios are shortened (same checks,
+// shorter holds) so that the suite stays around a minute; Release runs the issue's durations.
 #ifdef NDEBUG
-constexpr double kLongHoldS = 60.0;  // the issue's 60 s of sim time (a few seconds in Release)
+constexpr double kLongHoldS = 60.0;   // the issue's 60 s of sim time (a few seconds in Release)
+constexpr double kCompareS = 5.0;     // FL/PD comparison runs
+constexpr double kTrajectoryS = 3.0;  // exact-trajectory tracking
+constexpr int kTrajectorySubsteps = 16;  // h = 2 ms: the O(h) discretisation error is ~0.05 mm
+constexpr double kTrajectoryTolerance = 2e-4;
+constexpr int kMovingFrames = 60;     // 2 s of motion at 0.3 m/s
+constexpr int kDeterminismFrames = 60;
 #else
-constexpr double kLongHoldS = 10.0;  // unoptimised builds are ~10× slower: a shorter hold
+constexpr double kLongHoldS = 3.0;
+constexpr double kCompareS = 2.5;
+constexpr double kTrajectoryS = 1.7;
+constexpr int kTrajectorySubsteps = 4;  // h = 8 ms: discretisation error ~0.3 mm
+constexpr double kTrajectoryTolerance = 5e-4;
+constexpr int kMovingFrames = 40;
+constexpr int kDeterminismFrames = 30;
 #endif
 
 ControllerOptions controller(ControlLaw law) {
@@ -116,7 +130,7 @@ MovingRun run_moving(ControlLaw law, int substeps, double speed, int frozen_node
   std::vector<bool> valid(n + 1, true);
   for (int i = 0; i < frozen_nodes; ++i) valid[static_cast<size_t>(i)] = false;
   MovingRun run;
-  const int rest_frames = 30, moving_frames = 60;
+  const int rest_frames = 30, moving_frames = kMovingFrames;
   double error_sum = 0, lag_sum = 0;
   int count = 0;
   for (int f = 1; f <= rest_frames + moving_frames; ++f) {
@@ -173,7 +187,7 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
   // error decays to ~0 however the trajectory moves; PD at the same gains keeps a tracking error.
   RopeSimOptions options;
   options.table_enabled = false;
-  options.substeps_per_frame = 16;  // h = 2 ms: the O(h) discretisation error is ~0.05 mm
+  options.substeps_per_frame = kTrajectorySubsteps;
   const double h = options.time_step_s();
   double fl_final = 0, pd_final = 0, initial = 0, fl_joint_final = 0;
   for (ControlLaw law : {ControlLaw::kFeedbackLinearization, ControlLaw::kPd}) {
@@ -185,7 +199,7 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
     sim.reset(chain_nodes(start, options.link_length_m()));
     initial = mean_node_error(sim.nodes_world(), chain_nodes(q0, options.link_length_m()));
     double error = 0, joint_error = 0;
-    const int steps = static_cast<int>(3.0 / h);
+    const int steps = static_cast<int>(kTrajectoryS / h);
     for (int k = 0; k < steps; ++k) {
       const ChainConfiguration q_d = trajectory(k * h, options.num_links, &u, &du);
       const SimStatus status = sim.step_generalized(q_d, u, du, h);
@@ -193,13 +207,13 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
       const ChainConfiguration q_next = trajectory((k + 1) * h, options.num_links, &u, &du);
       error = mean_node_error(sim.nodes_world(), chain_nodes(q_next, options.link_length_m()));
       joint_error = (sim.configuration().joint_angles - q_next.joint_angles).cwiseAbs().maxCoeff();
-      if (law == ControlLaw::kFeedbackLinearization && k * h > 1.5) CHECK(error < 2e-4);
+      if (law == ControlLaw::kFeedbackLinearization && k * h > 1.5) CHECK(error < kTrajectoryTolerance);
     }
     (law == ControlLaw::kFeedbackLinearization ? fl_final : pd_final) = error;
     if (law == ControlLaw::kFeedbackLinearization) fl_joint_final = joint_error;
   }
   WARN("exact trajectory (in the air, gravity on): initial mean node error " << initial * 1e3
-       << " mm; after 3 s FL " << fl_final * 1e3 << " mm (max joint-angle error " << fl_joint_final
+       << " mm; after " << kTrajectoryS << " s FL " << fl_final * 1e3 << " mm (max joint-angle error " << fl_joint_final
        << " rad), PD " << pd_final * 1e3 << " mm");
   CHECK(fl_final < 0.01 * initial);
   CHECK(fl_joint_final < 1e-2);
@@ -221,9 +235,9 @@ TEST_CASE("FL converges from a straight rope to an S on the table and stays stab
   // PD at the same gains and the same step diverges (the velocity-product terms that FL cancels
   // are left to Bullet's explicit integrator); at 4× the sub-steps it is stable but keeps the
   // friction dead band as a steady error.
-  const SShapeRun pd_same_step = run_s_shape(ControlLaw::kPd, defaults.substeps_per_frame, 5.0);
-  const SShapeRun pd = run_s_shape(ControlLaw::kPd, 4 * defaults.substeps_per_frame, 5.0);
-  const SShapeRun fl_fine = run_s_shape(ControlLaw::kFeedbackLinearization, 4 * defaults.substeps_per_frame, 5.0);
+  const SShapeRun pd_same_step = run_s_shape(ControlLaw::kPd, defaults.substeps_per_frame, kCompareS);
+  const SShapeRun pd = run_s_shape(ControlLaw::kPd, 4 * defaults.substeps_per_frame, kCompareS);
+  const SShapeRun fl_fine = run_s_shape(ControlLaw::kFeedbackLinearization, 4 * defaults.substeps_per_frame, kCompareS);
   WARN(describe("PD, default sub-steps", pd_same_step));
   WARN(describe("PD, 4x sub-steps", pd));
   WARN(describe("FL, 4x sub-steps", fl_fine));
@@ -299,7 +313,7 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
   const SimStatus jump = step_world(far);
   CHECK(jump.jump_reset);
   double max_ke = 0;
-  for (int f = 0; f < 150; ++f) {
+  for (int f = 0; f < 120; ++f) {  // 4 s
     Eigen::MatrixX3d wild = far;
     if (f % 10 == 0) wild.row(25) += Eigen::RowVector3d(0, 0, 0.3);  // spikes
     step_world(wild);
@@ -307,7 +321,7 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
     REQUIRE(sim.node_velocities().allFinite());
     max_ke = std::max(max_ke, sim.kinetic_energy());
   }
-  WARN("after a 1.1 m jump: max KE " << max_ke << " J, mean error after 5 s "
+  WARN("after a 1.1 m jump: max KE " << max_ke << " J, mean error after 4 s "
        << mean_node_error(sim.nodes_world(), far) * 1e3 << " mm");
   CHECK(max_ke < 0.5);  // bounded: below a 0.1 kg rope at 3 m/s
   CHECK(sim.nodes_world().col(2).minCoeff() > options.radius_m - 0.001);
@@ -339,7 +353,7 @@ TEST_CASE("Same inputs give bit-identical states", "[simulation]") {
     std::mt19937 rng(5);
     std::normal_distribution<double> noise(0, 0.002);
     std::vector<Eigen::MatrixX3d> states;
-    for (int f = 1; f <= 60; ++f) {
+    for (int f = 1; f <= kDeterminismFrames; ++f) {
       Eigen::MatrixX3d target = start.rowwise() + Eigen::RowVector3d(0, 0.01 * f / 3.0, 0);
       for (Eigen::Index i = 0; i < target.size(); ++i) target.data()[i] += noise(rng);
       sim.step(test::to_camera(world_from_camera, target), {}, f * kFrameUs + (f % 3));

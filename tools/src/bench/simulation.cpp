@@ -6,6 +6,7 @@
 // solve, and Bullet's step (collision, contact solve, integration).
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "ropetrack/estimator/simulation/rope_sim.hpp"
@@ -14,6 +15,14 @@
 
 namespace ropetrack::tools {
 namespace {
+
+// CPU time of this thread, ms: on a shared, loaded machine the wall-clock median includes time the
+// thread spent waiting for a core; the CPU figure does not.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
 
 Eigen::MatrixX3d s_curve(int num_links, double link_length, double amplitude, double height, double shift_y) {
   Eigen::MatrixX3d nodes(num_links + 1, 3);
@@ -37,15 +46,19 @@ BenchRow bench_law(simulation::ControlLaw law, int substeps, int frames) {
   const double L = options.link_length_m();
   sim.reset(s_curve(n, L, 0.6, options.radius_m, 0));
   sim.set_measure_timings(true);
-  std::vector<double> total, id, implicit, bullet;
+  std::vector<double> total, id, implicit, bullet, cpu;
   const int warmup = 30;
   int64_t utime = 0;
   for (int f = 0; f < warmup + frames; ++f) {
     utime += 33333;
     const double t = f / 30.0;
     const double shift = 0.1 * std::sin(2 * M_PI * t / 2.0);  // peak speed 0.31 m/s
-    sim.step(s_curve(n, L, 0.6, options.radius_m, shift), {}, utime);
+    const Eigen::MatrixX3d target = s_curve(n, L, 0.6, options.radius_m, shift);
+    const double cpu_start = thread_cpu_ms();
+    sim.step(target, {}, utime);
+    const double cpu_ms = thread_cpu_ms() - cpu_start;
     if (f < warmup) continue;
+    cpu.push_back(cpu_ms);
     const auto& timings = sim.last_timings();
     total.push_back(timings.total_ms);
     id.push_back(timings.inverse_dynamics_ms);
@@ -53,11 +66,11 @@ BenchRow bench_law(simulation::ControlLaw law, int substeps, int frames) {
     bullet.push_back(timings.bullet_step_ms);
   }
   const double median = percentile(total, 0.5);
-  char note[256];
+  char note[320];
   std::snprintf(note, sizeof note,
-                "substeps=%d (h=%.1f ms); median split: inverse dynamics %.3f ms (%.0f%%), implicit "
-                "PD %.3f ms, Bullet step %.3f ms",
-                substeps, 1e3 * options.time_step_s(), percentile(id, 0.5),
+                "substeps=%d (h=%.1f ms); thread CPU median %.3f ms; median split: inverse dynamics "
+                "%.3f ms (%.0f%%), implicit PD %.3f ms, Bullet step %.3f ms",
+                substeps, 1e3 * options.time_step_s(), percentile(cpu, 0.5), percentile(id, 0.5),
                 100.0 * percentile(id, 0.5) / median, percentile(implicit, 0.5), percentile(bullet, 0.5));
   const char* law_name = law == simulation::ControlLaw::kFeedbackLinearization ? "FL" : "PD";
   char name[96];
