@@ -7,7 +7,19 @@
 
 #include <Eigen/Dense>
 
+// GCC 12 reports false "maybe-uninitialized" warnings inside Eigen's SSE code for max-size
+// (stack) matrices; the values are always written before use.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
 namespace ropetrack::registration {
+namespace {
+// Stack-allocated dynamic matrices (k ≤ 30, see SprOptions): no heap traffic per node.
+constexpr int kMaxK = 31;
+using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxK, kMaxK>;
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxK, 1>;
+using SmallRowVector = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxK>;
+using Frame = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxK>;
+}  // namespace
 
 std::vector<std::vector<int>> mlle_neighbours(const Eigen::MatrixX3d& nodes, int k, bool chain) {
   const int m = static_cast<int>(nodes.rows());
@@ -38,20 +50,21 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
   const int m = static_cast<int>(nodes.rows());
   Eigen::MatrixXd phi = Eigen::MatrixXd::Zero(m, m);
   if (m < 2) return phi;
-  k = std::clamp(k, 1, m - 1);
+  k = std::clamp(k, 1, std::min(m - 1, kMaxK - 1));
   d = std::clamp(d, 1, k);
   const auto neighbours = mlle_neighbours(nodes, k, chain_neighbours);
 
-  std::vector<Eigen::VectorXd> eigenvalues(m);   // descending
-  std::vector<Eigen::MatrixXd> eigenvectors(m);  // columns in the same order
-  std::vector<Eigen::VectorXd> local_weights(m);
+  std::vector<SmallVector> eigenvalues(m);   // descending
+  std::vector<SmallMatrix> eigenvectors(m);  // columns in the same order
+  std::vector<SmallVector> local_weights(m);
   std::vector<double> rho(m);
-  Eigen::MatrixXd g(3, k);
+  Frame g(3, k);
+  Eigen::SelfAdjointEigenSolver<SmallMatrix> eig(k);
   for (int i = 0; i < m; ++i) {
     // Step 1: local frame G_i = [x_j − x_i] and its Gram matrix.
     for (int c = 0; c < k; ++c) g.col(c) = (nodes.row(neighbours[i][c]) - nodes.row(i)).transpose();
-    const Eigen::MatrixXd gram = g.transpose() * g;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);
+    const SmallMatrix gram = g.transpose() * g;
+    eig.compute(gram);
     eigenvalues[i] = eig.eigenvalues().reverse().cwiseMax(0.0);
     eigenvectors[i] = eig.eigenvectors().rowwise().reverse();
     // Step 2: ratio of the residual to the principal eigenvalues.
@@ -60,21 +73,21 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
     rho[i] = head > 0 ? tail / head : 0.0;
     // Step 3: regularised local reconstruction weights (coincident nodes: trace 0 → use 1).
     const double trace = gram.trace();
-    Eigen::MatrixXd c = gram;
+    SmallMatrix c = gram;
     c.diagonal().array() += 1e-3 * (trace > 0 ? trace : 1.0);
-    Eigen::VectorXd w = c.ldlt().solve(Eigen::VectorXd::Ones(k));
+    const SmallVector w = c.ldlt().solve(SmallVector::Ones(k));
     const double sum = w.sum();
-    local_weights[i] = std::abs(sum) > 0 ? Eigen::VectorXd(w / sum) : Eigen::VectorXd::Constant(k, 1.0 / k);
+    local_weights[i] = std::abs(sum) > 0 ? SmallVector(w / sum) : SmallVector(SmallVector::Constant(k, 1.0 / k));
   }
   std::vector<double> sorted = rho;
   std::nth_element(sorted.begin(), sorted.begin() + m / 2, sorted.end());
   const double eta = sorted[m / 2];
 
-  Eigen::MatrixXd wt;
-  std::vector<int> index(k + 1);
+  SmallMatrix wt;
+  std::vector<int> index(static_cast<size_t>(k + 1));
   for (int i = 0; i < m; ++i) {
     // Step 4: size of the local null space, reduced while its eigenvalue share exceeds η.
-    const Eigen::VectorXd& lambda = eigenvalues[i];
+    const SmallVector& lambda = eigenvalues[i];
     int s = std::max(1, k - d);
     while (s > 1) {
       const double head = lambda.head(k - s).sum();
@@ -82,14 +95,14 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
       if (head > 0 && tail / head > eta) --s;
       else break;
     }
-    const Eigen::MatrixXd v = eigenvectors[i].rightCols(s);
+    const SmallMatrix v = eigenvectors[i].rightCols(s);
     // Step 5: Householder vector mapping colsum(V_i) onto α·1.
-    const Eigen::VectorXd colsum = v.colwise().sum().transpose();
+    const SmallVector colsum = v.colwise().sum().transpose();
     const double alpha = colsum.norm() / std::sqrt(static_cast<double>(s));
-    Eigen::VectorXd u = colsum.array() - alpha;
+    SmallVector u = colsum.array() - alpha;
     const double norm_u = u.norm();
     // Step 6: W_i and its contribution to Φ.
-    Eigen::MatrixXd wi = (1.0 - alpha) * (1.0 - alpha) * local_weights[i] * Eigen::RowVectorXd::Ones(s);
+    SmallMatrix wi = (1.0 - alpha) * (1.0 - alpha) * local_weights[i] * SmallRowVector::Ones(s);
     if (norm_u > 1e-5) {
       u /= norm_u;
       wi += (2.0 - alpha) * (v - 2.0 * (v * u) * u.transpose());
@@ -99,9 +112,9 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
     wt.resize(k + 1, s);
     wt.row(0).setConstant(-1.0);
     wt.bottomRows(k) = wi;
-    const Eigen::MatrixXd block = wt * wt.transpose();
+    const SmallMatrix block = wt * wt.transpose();
     index[0] = i;
-    for (int c = 0; c < k; ++c) index[c + 1] = neighbours[i][c];
+    for (int c = 0; c < k; ++c) index[static_cast<size_t>(c + 1)] = neighbours[i][c];
     for (int a = 0; a <= k; ++a)
       for (int b = 0; b <= k; ++b) phi(index[a], index[b]) += block(a, b);
   }

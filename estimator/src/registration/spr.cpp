@@ -91,6 +91,11 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
   }
   if (!use_candidates) ++full_scans_;
 
+  // Σ log(denominator) as a running product renormalised by frexp every 32 points: one log per
+  // frame instead of one per point (the denominators are ≥ 1; huge ones are logged directly).
+  double log_product_mantissa = 1.0, log_direct = 0.0, shift_sum = 0.0;
+  long log_product_exponent = 0;
+  int product_count = 0;
   double* d2 = d2_.data();
   const double* tx = tx_.data();
   const double* ty = ty_.data();
@@ -145,7 +150,18 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
       continue;
     }
     const double denominator = sum + c_scaled;
-    sums_.neg_log_likelihood += shift - std::log(denominator);
+    shift_sum += shift;
+    if (denominator < 1e8) {
+      log_product_mantissa *= denominator;
+      if (++product_count == 32) {
+        int e = 0;
+        log_product_mantissa = std::frexp(log_product_mantissa, &e);
+        log_product_exponent += e;
+        product_count = 0;
+      }
+    } else {
+      log_direct += std::log(denominator);
+    }
     const double inv_den = 1.0 / denominator;
     double pt1 = 0;
     for (int a = 0; a < count; ++a) {
@@ -159,6 +175,8 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
     }
     sums_.pt1[p] = pt1;
   }
+  sums_.neg_log_likelihood += shift_sum - log_direct - std::log(log_product_mantissa) -
+                               static_cast<double>(log_product_exponent) * M_LN2;
   sums_.np = sums_.p1.sum();
   return sums_;
 }
