@@ -13,3 +13,12 @@ add_dependencies(service_clients_test ropetrackd ropetrack_lcmtypes_gen)
 target_compile_definitions(service_clients_test PRIVATE
   ROPETRACK_TYPES_JAR="${ROPETRACK_TYPES_JAR}" ROPETRACK_LCM_JAR="${LCM_JAR}"
   ROPETRACK_JCHART2D_JAR="${ROPETRACK_JCHART2D_JAR}" ROPETRACK_LCM_PYTHON_DIR="${ROPETRACK_LCM_PYTHON_DIR}")
+
+# The virtual Kinect (driver/virtual_kinect) through ropetrackd, when it is built.
+if(TARGET ropetrack_virtual_kinect)
+  ropetrack_add_test(service_vkinect_test SOURCES service_vkinect_test.cpp
+                     LIBS ropetrack_synth ropetrack_registration ropetrack_lcmtypes)
+  add_dependencies(service_vkinect_test ropetrackd ropetrack_virtual_kinect)
+  target_compile_definitions(service_vkinect_test PRIVATE
+    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+endif()

@@ -185,6 +185,10 @@ void Daemon::capture_loop() {
       const auto started = Clock::now();
       const SourceStatus status = source->read(frame);
       const auto received = Clock::now();
+      {
+        std::lock_guard lock(mutex_);
+        if (stop_requested_) break;  // interrupted (or a frame nobody will track)
+      }
       if (status == SourceStatus::kFrame) {
         {
           std::lock_guard lock(mutex_);
