@@ -1,5 +1,6 @@
 #include "ropetrack/estimator/perception/foreground_mask.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include <opencv2/imgproc.hpp>
@@ -79,6 +80,19 @@ BackgroundStatus BackgroundModel::add(const cv::Mat& bgr, const cv::Mat& depth_m
     reset();
     return BackgroundStatus::kRejected;
   }
+  // Per-pixel depth threshold, once: depth_threshold_mm + per_m2 · z² (z of the background).
+  depth_threshold_.create(bgr.size(), CV_16UC1);
+  const double per_m2 = options_.depth_threshold_per_m2_mm * 1e-6;  // per mm² of z
+  for (int y = 0; y < bgr.rows; ++y) {
+    const uint16_t* bd = mean_depth_.ptr<uint16_t>(y);
+    uint16_t* t = depth_threshold_.ptr<uint16_t>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      const double z = bd[x];
+      // A pixel without background depth can only be foreground by colour (threshold unreachable).
+      t[x] = bd[x] == 0 ? uint16_t{65535}
+                        : static_cast<uint16_t>(std::min(65534.0, options_.depth_threshold_mm + per_m2 * z * z));
+    }
+  }
   ready_ = true;
   return BackgroundStatus::kReady;
 }
@@ -86,22 +100,20 @@ BackgroundStatus BackgroundModel::add(const cv::Mat& bgr, const cv::Mat& depth_m
 void BackgroundModel::foreground(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const {
   CV_Assert(ready_ && bgr.size() == mean_bgr_.size() && depth_mm.size() == mean_bgr_.size());
   raw_.create(bgr.size(), CV_8UC1);
-  const double per_m2 = options_.depth_threshold_per_m2_mm * 1e-6;  // per mm² of z
+  const int color_threshold = options_.color_threshold;
   for (int y = 0; y < bgr.rows; ++y) {
     const uint8_t* c = bgr.ptr<uint8_t>(y);
     const uint16_t* d = depth_mm.ptr<uint16_t>(y);
     const uint8_t* bc = mean_bgr_.ptr<uint8_t>(y);
     const uint16_t* bd = mean_depth_.ptr<uint16_t>(y);
+    const uint16_t* threshold = depth_threshold_.ptr<uint16_t>(y);
     uint8_t* m = raw_.ptr<uint8_t>(y);
     for (int x = 0; x < bgr.cols; ++x) {
       const int dc = std::abs(c[3 * x] - bc[3 * x]) + std::abs(c[3 * x + 1] - bc[3 * x + 1]) +
                      std::abs(c[3 * x + 2] - bc[3 * x + 2]);
-      bool fg = dc > options_.color_threshold;
-      if (!fg && d[x] != 0 && bd[x] != 0) {
-        const double z = bd[x];
-        fg = (bd[x] - d[x]) > options_.depth_threshold_mm + per_m2 * z * z;
-      }
-      m[x] = fg ? 255 : 0;
+      // Nearer than the background by more than the threshold; an invalid pixel (0) never is.
+      const bool nearer = d[x] != 0 && static_cast<int>(bd[x]) - static_cast<int>(d[x]) > threshold[x];
+      m[x] = (dc > color_threshold || nearer) ? 255 : 0;
     }
   }
   if (options_.erosion_px > 0) {

@@ -66,6 +66,7 @@ class BackgroundModel {
   cv::Mat sum_depth_;     // CV_32SC1
   cv::Mat count_depth_;   // CV_16UC1
   cv::Mat mean_bgr_, mean_depth_;
+  cv::Mat depth_threshold_;  // CV_16UC1, mm, per pixel (65535: no background depth)
   cv::Mat kernel_;
   mutable cv::Mat raw_;   // scratch, reused between frames
   int count_ = 0;

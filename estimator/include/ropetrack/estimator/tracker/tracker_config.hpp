@@ -53,9 +53,18 @@ struct TrackingOptions {
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
+/// The tracker corrects the cloud for the rope's radius itself (TrackingOptions::radius_correction,
+/// before gating, initialisation and visibility), so SPR's own surface offset is off by default here;
+/// `ropetrack register` alone keeps SPR's default.
+inline registration::RegistrationOptions tracker_registration_defaults() {
+  registration::RegistrationOptions r;
+  r.spr.surface_offset = 0.0;
+  return r;
+}
+
 struct TrackerConfig {
   PerceptionOptions perception;
-  registration::RegistrationOptions registration;
+  registration::RegistrationOptions registration = tracker_registration_defaults();
   simulation::RopeSimOptions simulation;
   simulation::ControllerOptions controller;
   TrackingOptions tracking;
