@@ -1,6 +1,10 @@
 # LCM message types, generated at build time for C++ (header-only), Python and Java (a jar that
 # lets lcm-spy decode every channel).
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+# The lcm-gen of the LCM we link (a PyPI `lcm` wheel on PATH brings another version's lcm-gen,
+# whose C++ does not compile against Debian's 1.3 headers).
+pkg_get_variable(LCM_PREFIX lcm prefix)
+find_program(LCM_GEN lcm-gen HINTS ${LCM_PREFIX}/bin NO_DEFAULT_PATH)
 find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(Java 11 COMPONENTS Development REQUIRED)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java REQUIRED)
