@@ -215,7 +215,10 @@ TEST_CASE("daemon: raw frames are published only when asked, before their state"
 TEST_CASE("daemon: a live source faster than the tracker loses the oldest frames, counted", "[service]") {
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("drops");
-  auto source = std::make_unique<ScriptedSource>(frames(10), true);
+  // Ten frames, then a timeout: reading the timeout means the tenth frame has been queued.
+  std::vector<SourceStatus> script = frames(10);
+  script.push_back(SourceStatus::kTimeout);
+  auto source = std::make_unique<ScriptedSource>(script, true);
   ScriptedSource* src = source.get();
   std::mutex m;
   std::condition_variable cv;
@@ -374,7 +377,7 @@ TEST_CASE("daemon: stop interrupts a blocking read well within a second", "[serv
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("daemon: an unusable source URI is fatal (78); an absent camera is retried", "[service]") {
+TEST_CASE("daemon: an unusable source URI is fatal (78), an absent camera is retried", "[service]") {
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("open");
   {

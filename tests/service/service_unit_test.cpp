@@ -117,7 +117,7 @@ TEST_CASE("sd_notify: WATCHDOG_USEC counts only for the process named by WATCHDO
   CHECK_FALSE(SystemdNotifier().enabled());
 }
 
-TEST_CASE("logging: journal lines carry the priority and no timestamp; rate limiting counts", "[service]") {
+TEST_CASE("logging: journal lines carry the priority and no timestamp, rate limiting counts", "[service]") {
   int pipe_fds[2];
   REQUIRE(::pipe(pipe_fds) == 0);
   LogConfig config;

@@ -115,7 +115,7 @@ TEST_CASE("virtual Kinect -> ropetrackd -> LCM: rope states within the tracker's
   fs::remove_all(dir);
 }
 
-TEST_CASE("virtual Kinect faults: frozen stops the watchdog; unplugged is DEVICE_LOST and recovers", "[service]") {
+TEST_CASE("virtual Kinect faults: frozen stops the watchdog, unplugged is DEVICE_LOST and recovers", "[service]") {
   const auto dir = svc_test::make_temp_dir("vkfault");
   NotifySocket notify(dir / "notify.sock");
   std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period_s: 0.5\n  read_timeout_ms: 300\n";
