@@ -23,4 +23,8 @@ done
 if [ "${#missing[@]}" -gt 0 ]; then
   $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
-echo "setup: all ${#PACKAGES[@]} packages installed"
+# PyPI: the LCM Python bindings for the Python client example and its test (Debian has none).
+if ! python3 -c 'import lcm' 2>/dev/null; then
+  python3 -m pip install --quiet 'lcm==1.5.3'
+fi
+echo "setup: all ${#PACKAGES[@]} packages installed, and PyPI lcm"

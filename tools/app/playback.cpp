@@ -63,7 +63,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig&
       summary.stage_ms[t.name].push_back(t.ms);
     }
     if (r.has_state) {
-      if (track) {
+      if (track.is_open()) {
         write_track_line(track, utime_to_seconds(r.utime), r.nodes);
         if (!track) throw std::runtime_error(options.out_track + ": write failed (disk full?)");
       }

@@ -41,6 +41,16 @@ TEST_CASE("play is deterministic and export reproduces its track", "[tools][play
     CHECK(summary.frames == 60);
     CHECK(summary.status_counts[static_cast<size_t>(TrackingStatus::kCapturingBackground)] == 10);
   }
+  // Each output on its own.
+  PlaybackOptions log_only;
+  log_only.max_frames = 20;
+  log_only.out_log = (dir / "only.lcmlog").string();
+  CHECK(run_playback("synthetic:static", TrackerConfig{}, log_only).frames == 20);
+  PlaybackOptions track_only;
+  track_only.max_frames = 20;
+  track_only.out_track = (dir / "only.txt").string();
+  CHECK(run_playback("synthetic:static", TrackerConfig{}, track_only).frames == 20);
+
   const std::string log_a = slurp(dir / "a.lcmlog");
   CHECK(log_a.size() > 1000);
   CHECK(log_a == slurp(dir / "b.lcmlog"));
