@@ -62,10 +62,18 @@ inline registration::RegistrationOptions tracker_registration_defaults() {
   return r;
 }
 
+/// One Bullet sub-step per camera frame in the tracker: as accurate on the scenes here as two
+/// (README, accuracy) at half the cost; the simulation's own default stays 2 (its tests).
+inline simulation::RopeSimOptions tracker_simulation_defaults() {
+  simulation::RopeSimOptions s;
+  s.substeps_per_frame = 1;
+  return s;
+}
+
 struct TrackerConfig {
   PerceptionOptions perception;
   registration::RegistrationOptions registration = tracker_registration_defaults();
-  simulation::RopeSimOptions simulation;
+  simulation::RopeSimOptions simulation = tracker_simulation_defaults();
   simulation::ControllerOptions controller;
   TrackingOptions tracking;
 
