@@ -69,6 +69,7 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
                           const std::vector<double>& occlusion) {
   Evaluation ev;
   bool ordering_fixed = false;
+  double last_timestamp = 0;
   size_t j = 0;
   std::vector<double> node_occ, curve_occ;
   for (const auto& f : track) {
@@ -79,6 +80,14 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
     }
     const Eigen::MatrixX3d& t = truth[j].nodes;
     Eigen::MatrixX3d r = resample_polyline(f.nodes, static_cast<int>(t.rows()));
+    // A gap in the track (frames without a state: the tracker was LOST) starts a new track segment,
+    // whose ordering is fixed again on its first frame: a fresh initialisation cannot know which end
+    // the truth calls node 0.
+    if (ordering_fixed && f.timestamp - last_timestamp > 0.1) {
+      ordering_fixed = false;
+      ++ev.segments;
+    }
+    last_timestamp = f.timestamp;
     if (!ordering_fixed) {
       ev.reversed = mean_node_distance(r.colwise().reverse(), t) < mean_node_distance(r, t);
       ordering_fixed = true;

@@ -100,6 +100,15 @@ TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the 
   CHECK(ev.reversed);
   CHECK(ev.node.mean == Approx(0.004).margin(3e-4));
   CHECK(ev.curve.mean == Approx(0.004).margin(3e-4));
+  // A gap in the track (LOST) starts a segment whose ordering is decided again.
+  std::vector<TrackFrame> gapped;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (i >= 8 && i < 12) continue;  // 4 frames (0.13 s) without state
+    gapped.push_back({truth[i].timestamp, i < 8 ? truth[i].nodes : Eigen::MatrixX3d(truth[i].nodes.colwise().reverse())});
+  }
+  const auto seg = evaluate_track(truth, gapped);
+  CHECK(seg.segments == 2);
+  CHECK(seg.node.max < 5e-5);
   // Occluded subset.
   const auto occ = evaluate_track(truth, shifted, std::vector<double>(20, 0.5));
   CHECK(occ.node_occluded.frames == 20);

@@ -24,7 +24,8 @@ struct Variant {
 const std::array<Variant, 4> kVariants{{
     {"SPR alone", {"perception.recovery.enabled=false", "tracking.simulation_enabled=false"}},
     {"+ recovery", {"tracking.simulation_enabled=false"}},
-    {"+ sim (PD)", {"controller.law=1"}},
+    // PD diverges at the tracker's one sub-step per frame (and at two); eight are stable for it.
+    {"+ sim (PD, 8 sub-steps)", {"controller.law=1", "simulation.substeps_per_frame=8"}},
     {"full (FL)", {}},
 }};
 
