@@ -6,21 +6,11 @@
 #include <limits>
 #include <sstream>
 
+#include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/tools/timing.hpp"
 
 namespace ropetrack::tools {
 namespace {
-
-double point_to_polyline(const Eigen::Vector3d& p, const Eigen::MatrixX3d& line) {
-  double best = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i + 1 < line.rows(); ++i) {
-    const Eigen::Vector3d a = line.row(i).transpose(), ab = line.row(i + 1).transpose() - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).squaredNorm());
-  }
-  return std::sqrt(best);
-}
 
 double mean_node_distance(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
   return (a - b).rowwise().norm().mean();
@@ -95,8 +85,8 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
     if (ev.reversed) r = r.colwise().reverse().eval();
     const double node = mean_node_distance(r, t);
     double a = 0, b = 0;
-    for (Eigen::Index i = 0; i < f.nodes.rows(); ++i) a += point_to_polyline(f.nodes.row(i).transpose(), t);
-    for (Eigen::Index i = 0; i < t.rows(); ++i) b += point_to_polyline(t.row(i).transpose(), f.nodes);
+    for (Eigen::Index i = 0; i < f.nodes.rows(); ++i) a += distance_to_polyline(f.nodes.row(i).transpose(), t);
+    for (Eigen::Index i = 0; i < t.rows(); ++i) b += distance_to_polyline(t.row(i).transpose(), f.nodes);
     const double curve = 0.5 * (a / static_cast<double>(f.nodes.rows()) + b / static_cast<double>(t.rows()));
     const double occ = j < occlusion.size() ? occlusion[j] : 0.0;
     ++ev.matched_frames;

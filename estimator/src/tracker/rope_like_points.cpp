@@ -5,6 +5,7 @@
 #include <queue>
 #include <vector>
 
+#include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 
 namespace ropetrack {
@@ -31,18 +32,6 @@ void geodesic(const std::vector<std::vector<std::pair<int, double>>>& graph, int
       }
     }
   }
-}
-
-double distance_to_polyline(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i + 1 < line.size(); ++i) {
-    const Eigen::Vector3d ab = line[i + 1] - line[i];
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - line[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (line[i] + t * ab - p).norm());
-  }
-  if (line.size() == 1) best = (p - line[0]).norm();
-  return best;
 }
 
 }  // namespace
@@ -99,8 +88,10 @@ std::vector<int> rope_like_points(const Eigen::MatrixX3d& cloud, double link, do
     for (int m : members) if (dist[static_cast<size_t>(m)] > dist[static_cast<size_t>(end_b)]) end_b = m;
     const double length = dist[static_cast<size_t>(end_b)];
     if (length < min_length) continue;
-    std::vector<Eigen::Vector3d> path;
-    for (int v = end_b; v >= 0; v = pred[static_cast<size_t>(v)]) path.push_back(cloud.row(v).transpose());
+    std::vector<int> path_index;
+    for (int v = end_b; v >= 0; v = pred[static_cast<size_t>(v)]) path_index.push_back(v);
+    Eigen::MatrixX3d path(static_cast<Eigen::Index>(path_index.size()), 3);
+    for (size_t i = 0; i < path_index.size(); ++i) path.row(static_cast<Eigen::Index>(i)) = cloud.row(path_index[i]);
     // Width: twice the 90th percentile distance to the path (robust to a few stray points).
     std::vector<double> d;
     d.reserve(members.size());

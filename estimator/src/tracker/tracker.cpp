@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/registration/postprocess.hpp"
 
 namespace ropetrack {
@@ -35,18 +36,6 @@ struct StageTimer : FrontEndStageHook {
   void begin(int s) override { start[static_cast<size_t>(s)] = Clock::now(); }
   void end(int s) override { ms[static_cast<size_t>(s)] = ms_since(start[static_cast<size_t>(s)]); }
 };
-
-double point_to_polyline(const Eigen::Vector3d& p, const Eigen::MatrixX3d& line) {
-  double best = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i + 1 < line.rows(); ++i) {
-    const Eigen::Vector3d a = line.row(i).transpose();
-    const Eigen::Vector3d ab = line.row(i + 1).transpose() - a;
-    const double len2 = ab.squaredNorm();
-    const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).squaredNorm());
-  }
-  return std::sqrt(best);
-}
 
 bool all_finite(const Eigen::MatrixX3d& m) { return m.allFinite() && m.rows() > 0; }
 
@@ -275,7 +264,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
       double sum = 0;
       int far = 0;
       for (Eigen::Index p = 0; p < gated.rows(); ++p) {
-        const double d = point_to_polyline(gated.row(p).transpose(), reg.nodes);
+        const double d = distance_to_polyline(gated.row(p).transpose(), reg.nodes);
         sum += d;
         far += d > t.lost_distance;
       }
@@ -296,7 +285,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
         if (t.prune_distance > 0) {
           const double limit = t.prune_distance + t.rope_radius;
           front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p) {
-            return point_to_polyline(p, registered_) > limit;
+            return distance_to_polyline(p, registered_) > limit;
           });
         }
       }
