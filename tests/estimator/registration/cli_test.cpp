@@ -7,6 +7,7 @@
 #include "curves.hpp"
 #include "ropetrack/driver/point_file.hpp"
 #include "ropetrack/estimator/registration/registration.hpp"
+#include "ropetrack/estimator/tracker/tracker_config.hpp"
 
 using namespace ropetrack::registration;
 using namespace ropetrack::registration::test;
@@ -30,7 +31,9 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   const Eigen::MatrixX3d cloud_read = ropetrack::read_point_file(dir + "cloud.xyz");
   REQUIRE(cloud_read == cloud);
 
-  RegistrationOptions options;
+  // The tool's defaults are the config file's, i.e. the tracker's (SPR's surface offset off there,
+  // because the tracker corrects the cloud itself).
+  RegistrationOptions options = ropetrack::tracker_registration_defaults();
   const RegistrationResult expected = RopeRegistration(options).register_frame(cloud_read, prior);
   REQUIRE(expected.status == RegistrationStatus::kOk);
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz -o " + dir + "out.xyz") == 0);

@@ -45,7 +45,7 @@ TEST_CASE("bad config files are refused with the file and the key", "[config]") 
   CHECK(load_error("").empty());
 }
 
-TEST_CASE("--set overrides by dotted key", "[config]") {
+TEST_CASE("set overrides by dotted key (--set)", "[config]") {
   RopetrackConfig c;
   apply_option_override(c, "registration.spr.max_iterations=12");
   CHECK(c.tracker.registration.spr.max_iterations == 12);
