@@ -149,8 +149,8 @@ TEST_CASE("virtual Kinect faults: frozen stops the watchdog, unplugged is DEVICE
   for (const auto& st : svc_test::decode_channel<ropetrack::tracker_status_t>(events, "ROPETRACK_STATUS")) {
     if (states.empty() || states.back() != st.device_state) states.push_back(st.device_state);
   }
-  const auto lost = std::find(states.begin(), states.end(), ropetrack::tracker_status_t::DEVICE_LOST);
+  const auto lost = std::find(states.begin(), states.end(), +ropetrack::tracker_status_t::DEVICE_LOST);  // +: a value, no ODR-use (links at -O2)
   CHECK(lost != states.end());
-  CHECK(std::find(lost, states.end(), ropetrack::tracker_status_t::DEVICE_STREAMING) != states.end());
+  CHECK(std::find(lost, states.end(), +ropetrack::tracker_status_t::DEVICE_STREAMING) != states.end());
   fs::remove_all(dir);
 }
