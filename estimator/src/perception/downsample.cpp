@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "ropetrack/estimator/perception/recovery.hpp"
 
@@ -19,6 +21,14 @@ void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
     const uint8_t* l = labels.ptr<uint8_t>(y);
     const uint16_t* d = depth_mm.ptr<uint16_t>(y);
     for (int x = 0; x < labels.cols; ++x) {
+      if ((x & 7) == 0 && x + 8 <= labels.cols) {  // skip eight unlabelled pixels at once
+        uint64_t word;
+        std::memcpy(&word, l + x, sizeof word);
+        if (word == 0) {
+          x += 7;
+          continue;
+        }
+      }
       if (l[x] == kPixelNone || d[x] == 0) continue;
       const double z = d[x] * 1e-3;
       entries_.push_back({0, static_cast<float>((x - k.cx) * z * ifx), static_cast<float>((y - k.cy) * z * ify),

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace ropetrack {
@@ -97,24 +98,52 @@ BackgroundStatus BackgroundModel::add(const cv::Mat& bgr, const cv::Mat& depth_m
   return BackgroundStatus::kReady;
 }
 
+namespace {
+
+// One row of the raw foreground rule: |ΔB|+|ΔG|+|ΔR| > color_threshold, or valid depth nearer
+// than the background by more than the pixel's threshold (bd − d > t  ⇔  bd > d + t). The vector
+// part computes d + t with a saturating 16-bit add: when it saturates, d + t ≥ 65535 ≥ bd, so the
+// comparison is false either way and the result equals the exact integer rule of the scalar tail.
+void foreground_row(const uint8_t* c, const uint16_t* d, const uint8_t* bc, const uint16_t* bd,
+                    const uint16_t* threshold, uint8_t* m, int cols, int color_threshold) {
+  int x = 0;
+#if CV_SIMD128
+  const cv::v_uint16x8 ct = cv::v_setall_u16(static_cast<uint16_t>(color_threshold));
+  const cv::v_uint16x8 zero = cv::v_setzero_u16();
+  for (; x + 16 <= cols; x += 16) {
+    cv::v_uint8x16 b, g, r, bb, bg, br;
+    cv::v_load_deinterleave(c + 3 * x, b, g, r);
+    cv::v_load_deinterleave(bc + 3 * x, bb, bg, br);
+    cv::v_uint16x8 db0, db1, dg0, dg1, dr0, dr1;
+    cv::v_expand(cv::v_absdiff(b, bb), db0, db1);
+    cv::v_expand(cv::v_absdiff(g, bg), dg0, dg1);
+    cv::v_expand(cv::v_absdiff(r, br), dr0, dr1);
+    const cv::v_uint16x8 color0 = (db0 + dg0 + dr0) > ct;  // ≤ 765: no saturation
+    const cv::v_uint16x8 color1 = (db1 + dg1 + dr1) > ct;
+    const cv::v_uint16x8 d0 = cv::v_load(d + x), d1 = cv::v_load(d + x + 8);
+    const cv::v_uint16x8 near0 = (cv::v_load(bd + x) > (d0 + cv::v_load(threshold + x))) & (d0 != zero);
+    const cv::v_uint16x8 near1 = (cv::v_load(bd + x + 8) > (d1 + cv::v_load(threshold + x + 8))) & (d1 != zero);
+    cv::v_store(m + x, cv::v_pack(color0 | near0, color1 | near1));  // 0xFFFF packs to 255
+  }
+#endif
+  for (; x < cols; ++x) {
+    const int dc = std::abs(c[3 * x] - bc[3 * x]) + std::abs(c[3 * x + 1] - bc[3 * x + 1]) +
+                   std::abs(c[3 * x + 2] - bc[3 * x + 2]);
+    // Nearer than the background by more than the threshold; an invalid pixel (0) never is.
+    const bool nearer = d[x] != 0 && static_cast<int>(bd[x]) - static_cast<int>(d[x]) > threshold[x];
+    m[x] = (dc > color_threshold || nearer) ? 255 : 0;
+  }
+}
+
+}  // namespace
+
 void BackgroundModel::foreground(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const {
   CV_Assert(ready_ && bgr.size() == mean_bgr_.size() && depth_mm.size() == mean_bgr_.size());
   raw_.create(bgr.size(), CV_8UC1);
-  const int color_threshold = options_.color_threshold;
   for (int y = 0; y < bgr.rows; ++y) {
-    const uint8_t* c = bgr.ptr<uint8_t>(y);
-    const uint16_t* d = depth_mm.ptr<uint16_t>(y);
-    const uint8_t* bc = mean_bgr_.ptr<uint8_t>(y);
-    const uint16_t* bd = mean_depth_.ptr<uint16_t>(y);
-    const uint16_t* threshold = depth_threshold_.ptr<uint16_t>(y);
-    uint8_t* m = raw_.ptr<uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x) {
-      const int dc = std::abs(c[3 * x] - bc[3 * x]) + std::abs(c[3 * x + 1] - bc[3 * x + 1]) +
-                     std::abs(c[3 * x + 2] - bc[3 * x + 2]);
-      // Nearer than the background by more than the threshold; an invalid pixel (0) never is.
-      const bool nearer = d[x] != 0 && static_cast<int>(bd[x]) - static_cast<int>(d[x]) > threshold[x];
-      m[x] = (dc > color_threshold || nearer) ? 255 : 0;
-    }
+    foreground_row(bgr.ptr<uint8_t>(y), depth_mm.ptr<uint16_t>(y), mean_bgr_.ptr<uint8_t>(y),
+                   mean_depth_.ptr<uint16_t>(y), depth_threshold_.ptr<uint16_t>(y), raw_.ptr<uint8_t>(y),
+                   bgr.cols, options_.color_threshold);
   }
   if (options_.erosion_px > 0) {
     cv::erode(raw_, mask, kernel_);

@@ -69,13 +69,18 @@ FrontEndResult PerceptionFrontEnd::process(const RgbdFrame& frame, FrontEndStage
   }
   auto begin = [&](int s) { if (hook) hook->begin(s); };
   auto end = [&](int s) { if (hook) hook->end(s); };
-  begin(0);
-  segmenter_.segment(frame.bgr, frame.depth_mm, rope_mask_);
-  end(0);
+  // The mask first: rope pixels must differ from the background (before erosion), so the colour
+  // lookup runs only on the raw foreground.
   begin(1);
   background_.foreground(frame.bgr, frame.depth_mm, foreground_);
-  if (options_.background.rope_must_be_foreground) cv::bitwise_and(rope_mask_, background_.raw_foreground(), rope_mask_);
   end(1);
+  begin(0);
+  if (options_.background.rope_must_be_foreground) {
+    segmenter_.segment(frame.bgr, frame.depth_mm, background_.raw_foreground(), rope_mask_);
+  } else {
+    segmenter_.segment(frame.bgr, frame.depth_mm, rope_mask_);
+  }
+  end(0);
   begin(2);
   result.counts = recovery_.update(rope_mask_, frame.depth_mm, foreground_);
   end(2);

@@ -1,11 +1,20 @@
 #include "ropetrack/estimator/perception/recovery.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
 
 namespace ropetrack {
+namespace {
+bool zero8(const uint8_t* p) {
+  uint64_t word;
+  std::memcpy(&word, p, sizeof word);
+  return word == 0;
+}
+}  // namespace
 
 void CloudRecovery::reset() {
   labels_.release();
@@ -34,6 +43,11 @@ RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& de
     uint16_t* kept_depth = depth_.ptr<uint16_t>(y);
     uint16_t* age = age_.ptr<uint16_t>(y);
     for (int x = 0; x < rope_mask.cols; ++x) {
+      // Eight pixels at a time where nothing is seen or kept (most of the image): no work there.
+      if ((x & 7) == 0 && x + 8 <= rope_mask.cols && zero8(seen + x) && zero8(label + x)) {
+        x += 7;
+        continue;
+      }
       if (seen[x] == 255 && d[x] != 0) {                       // Alg. 1 line 7: seen now
         label[x] = kPixelObserved;
         kept_depth[x] = d[x];

@@ -1,6 +1,8 @@
 #include "ropetrack/estimator/perception/segmentation.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 
@@ -53,24 +55,44 @@ ColorSegmenter::ColorSegmenter(const SegmentationOptions& options) : options_(op
 }
 
 void ColorSegmenter::segment(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const {
+  segment(bgr, depth_mm, cv::Mat(), mask);
+}
+
+void ColorSegmenter::segment(const cv::Mat& bgr, const cv::Mat& depth_mm, const cv::Mat& gate, cv::Mat& mask) const {
   CV_Assert(bgr.type() == CV_8UC3);
   const bool use_depth = !depth_mm.empty();
   if (use_depth) CV_Assert(depth_mm.type() == CV_16UC1 && depth_mm.size() == bgr.size());
+  const bool gated = !gate.empty();
+  if (gated) CV_Assert(gate.type() == CV_8UC1 && gate.size() == bgr.size());
   mask.create(bgr.size(), CV_8UC1);
   const auto dmin = static_cast<uint16_t>(std::min(options_.depth_min_mm, 65535));
   const auto dmax = static_cast<uint16_t>(std::min(options_.depth_max_mm, 65535));
+  auto classify = [&](const uint8_t* c, const uint16_t* d, int x) -> uint8_t {
+    const bool color = lut_[cell(c[3 * x], c[3 * x + 1], c[3 * x + 2])] != 0;
+    if (!use_depth) return color ? 255 : 0;
+    return !color ? 0 : (d[x] >= dmin && d[x] <= dmax) ? 255 : (d[x] == 0 ? kRopeColorNoDepth : 0);
+  };
   for (int y = 0; y < bgr.rows; ++y) {
     const uint8_t* c = bgr.ptr<uint8_t>(y);
     const uint16_t* d = use_depth ? depth_mm.ptr<uint16_t>(y) : nullptr;
     uint8_t* m = mask.ptr<uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x, c += 3) {
-      const bool color = lut_[cell(c[0], c[1], c[2])] != 0;
-      if (!use_depth) {
-        m[x] = color ? 255 : 0;
-      } else {
-        m[x] = !color ? 0 : (d[x] >= dmin && d[x] <= dmax) ? 255 : (d[x] == 0 ? kRopeColorNoDepth : 0);
-      }
+    if (!gated) {
+      for (int x = 0; x < bgr.cols; ++x) m[x] = classify(c, d, x);
+      continue;
     }
+    const uint8_t* g = gate.ptr<uint8_t>(y);
+    int x = 0;
+    // Eight gate bytes at a time: most of a row is background, skipped without a lookup.
+    for (; x + 8 <= bgr.cols; x += 8) {
+      uint64_t word;
+      std::memcpy(&word, g + x, sizeof word);
+      if (word == 0) {
+        std::memset(m + x, 0, 8);
+        continue;
+      }
+      for (int k = x; k < x + 8; ++k) m[k] = g[k] ? classify(c, d, k) : 0;
+    }
+    for (; x < bgr.cols; ++x) m[x] = g[x] ? classify(c, d, x) : 0;
   }
 }
 

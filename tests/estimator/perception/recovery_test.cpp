@@ -1,6 +1,9 @@
 // Algorithm 1 on hand-built images: the four parts of the paper's Fig. 4.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <random>
+
 #include <opencv2/imgproc.hpp>
 
 #include "ropetrack/estimator/perception/foreground_mask.hpp"
@@ -126,4 +129,50 @@ TEST_CASE("background capture refuses a change of size", "[perception][mask]") {
   CHECK(error.find("size") != std::string::npos);
   cv::Mat bad;
   CHECK(bg.add(bad, da, &error) == BackgroundStatus::kRejected);
+}
+
+TEST_CASE("the raw foreground equals the per-pixel rule on random images of any width", "[perception][mask]") {
+  // The mask is computed 16 pixels at a time with saturating 16-bit arithmetic; this checks it
+  // against the plain integer rule, including depths near 65535 and widths that leave a tail.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> byte(0, 255), depth(0, 65535), small(-40, 40);
+  for (const int width : {1, 15, 16, 17, 37, 64}) {
+    BackgroundOptions o;
+    o.frames = 1;
+    o.erosion_px = 0;
+    o.depth_threshold_per_m2_mm = 100.0;  // thresholds up to ~0.43 m at 65 m: saturating sums
+    BackgroundModel bg(o);
+    cv::Mat bgr0(9, width, CV_8UC3), depth0(9, width, CV_16UC1);
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < width; ++x) {
+        bgr0.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)));
+        depth0.at<uint16_t>(y, x) = uint16_t((x + y) % 5 == 0 ? 0 : depth(rng));
+      }
+    REQUIRE(bg.add(bgr0, depth0) == BackgroundStatus::kReady);
+    cv::Mat bgr = bgr0.clone(), d = depth0.clone();
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < width; ++x) {
+        auto& c = bgr.at<cv::Vec3b>(y, x);
+        for (int k = 0; k < 3; ++k) c[k] = cv::saturate_cast<uint8_t>(c[k] + small(rng));
+        const int dz = (x % 3 == 0) ? depth(rng) : d.at<uint16_t>(y, x) + 20 * small(rng);
+        d.at<uint16_t>(y, x) = uint16_t(std::clamp(dz, 0, 65535));
+      }
+    cv::Mat fg;
+    bg.foreground(bgr, d, fg);
+    const double per_mm2 = o.depth_threshold_per_m2_mm * 1e-6;
+    int mismatches = 0, foreground = 0;
+    for (int y = 0; y < 9; ++y)
+      for (int x = 0; x < width; ++x) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x), b = bg.mean_bgr().at<cv::Vec3b>(y, x);
+        const int dc = std::abs(c[0] - b[0]) + std::abs(c[1] - b[1]) + std::abs(c[2] - b[2]);
+        const int bd = bg.mean_depth_mm().at<uint16_t>(y, x), dz = d.at<uint16_t>(y, x);
+        const double z = bd;
+        const int threshold = bd == 0 ? 65535 : int(std::min(65534.0, o.depth_threshold_mm + per_mm2 * z * z));
+        const bool expected = dc > o.color_threshold || (dz != 0 && bd - dz > threshold);
+        mismatches += (fg.at<uint8_t>(y, x) == 255) != expected;
+        foreground += expected;
+      }
+    CHECK(mismatches == 0);
+    CHECK(foreground > 0);
+  }
 }

@@ -53,6 +53,29 @@ TEST_CASE("segment marks rope colour with valid depth, and without depth apart",
   CHECK(cv::countNonZero(mask == 255) == 1);
 }
 
+TEST_CASE("gated segmentation equals segmentation AND the gate", "[perception][segmentation]") {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> byte(0, 255), depth(0, 3000), coin(0, 9);
+  ColorSegmenter seg(SegmentationOptions{});
+  for (const int width : {5, 8, 19, 40}) {
+    cv::Mat bgr(7, width, CV_8UC3), d(7, width, CV_16UC1), gate(7, width, CV_8UC1);
+    for (int y = 0; y < 7; ++y)
+      for (int x = 0; x < width; ++x) {
+        // Half the pixels rope-red, so both rope and not-rope pixels fall inside and outside the gate.
+        bgr.at<cv::Vec3b>(y, x) = coin(rng) < 5 ? cv::Vec3b(30, 30, 200)
+                                                : cv::Vec3b(uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)));
+        d.at<uint16_t>(y, x) = uint16_t(coin(rng) == 0 ? 0 : depth(rng));
+        gate.at<uint8_t>(y, x) = (y == 3 || coin(rng) < 3) ? 255 : 0;  // row 3: a whole gated-in row
+      }
+    cv::Mat full, gated, expected;
+    seg.segment(bgr, d, full);
+    seg.segment(bgr, d, gate, gated);
+    cv::bitwise_and(full, gate, expected);
+    CHECK(cv::countNonZero(gated != expected) == 0);
+    CHECK(cv::countNonZero(expected) > 0);
+  }
+}
+
 TEST_CASE("segmentation options are validated", "[perception][segmentation]") {
   SegmentationOptions o;
   std::string error;

@@ -49,6 +49,10 @@ class ColorSegmenter {
   /// may be empty (colour only: 255/0). Images must be the same size; mask is reallocated only
   /// when the size changes.
   void segment(const cv::Mat& bgr, const cv::Mat& depth_mm, cv::Mat& mask) const;
+  /// The same, only where `gate` (CV_8UC1, same size) is non-zero; 0 elsewhere. Equal to
+  /// segment() AND gate, without the colour lookup for gated-out pixels (the front end gates by
+  /// the raw foreground, which rules out most of an image: the table).
+  void segment(const cv::Mat& bgr, const cv::Mat& depth_mm, const cv::Mat& gate, cv::Mat& mask) const;
   bool is_rope_color(uint8_t b, uint8_t g, uint8_t r) const { return lut_[cell(b, g, r)] != 0; }
 
  private:
