@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <thread>
 
@@ -43,6 +44,31 @@ TrackResult fake_step(const RgbdFrame& frame) {
   r.timings = {{"segmentation", 0.5}, {"total", 1.0}};
   return r;
 }
+
+/// A tracker step that counts its calls, so a test can wait (on a condition variable, not a
+/// sleep) until the daemon has tracked what it expects.
+struct StepCounter {
+  std::mutex m;
+  std::condition_variable cv;
+  int steps = 0;
+  std::function<void(const RgbdFrame&)> before;  ///< optional, runs first (outside the lock)
+
+  TrackStep step() {
+    return [this](const RgbdFrame& f) {
+      if (before) before(f);
+      std::lock_guard lock(m);
+      ++steps;
+      cv.notify_all();
+      return fake_step(f);
+    };
+  }
+  /// Waits up to `timeout` for `done(steps)`; true if it came.
+  template <class Pred>
+  bool wait_for(std::chrono::milliseconds timeout, Pred done) {
+    std::unique_lock lock(m);
+    return cv.wait_for(lock, timeout, [&] { return done(steps); });
+  }
+};
 
 /// A scripted source. Offline: the script, then end of stream. Live: the script, then whatever
 /// `after_script` says (frames every few ms, timeouts, or blocking until interrupt()).
@@ -220,35 +246,25 @@ TEST_CASE("daemon: a live source faster than the tracker loses the oldest frames
   script.push_back(SourceStatus::kTimeout);
   auto source = std::make_unique<ScriptedSource>(script, true);
   ScriptedSource* src = source.get();
-  std::mutex m;
-  std::condition_variable cv;
-  int steps = 0;
   src->hold_after_first();
   // The first step holds the tracker until the camera has delivered all ten frames: frame 0 is
   // tracked, 1..7 are pushed out of the two-frame queue by the newer ones, 8 and 9 are tracked.
-  auto step = [&](const RgbdFrame& f) {
+  StepCounter counter;
+  counter.before = [src](const RgbdFrame& f) {
     if (f.sequence == 0) {
       src->release();
       src->wait_script_done();
     }
-    std::lock_guard lock(m);
-    ++steps;
-    cv.notify_all();
-    return fake_step(f);
   };
   DaemonOptions options = test_options(dir / "out.lcmlog");
   options.queue_depth = 2;
-  Daemon daemon(options, step, SystemdNotifier("", std::nullopt), give(source));
+  Daemon daemon(options, counter.step(), SystemdNotifier("", std::nullopt), give(source));
   int status = -1;
   std::thread runner([&] { status = daemon.run(); });
-  bool three;
-  {
-    std::unique_lock lock(m);
-    three = cv.wait_for(lock, 10s, [&] { return steps == 3; });  // frame 0, then the two newest
-  }
-  if (!three) {
+  // Frame 0, then the two newest.
+  if (!counter.wait_for(10s, [](int steps) { return steps == 3; })) {
     const DaemonStats s = daemon.stats();
-    FAIL_CHECK("steps " << steps << ", received " << s.frames_received << ", dropped " << s.frames_dropped);
+    FAIL_CHECK("steps " << counter.steps << ", received " << s.frames_received << ", dropped " << s.frames_dropped);
   }
   const DaemonStats s = daemon.stats();
   CHECK(s.frames_received == 10);
@@ -272,26 +288,15 @@ TEST_CASE("daemon: a lost device is reported and recovered from without exiting"
   for (auto s : {SourceStatus::kDeviceLost, SourceStatus::kReconnecting, SourceStatus::kReconnecting}) script.push_back(s);
   for (auto s : frames(3)) script.push_back(s);
   auto source = std::make_unique<ScriptedSource>(script, true);
-  std::mutex m;
-  std::condition_variable cv;
-  int steps = 0;
-  auto step = [&](const RgbdFrame& f) {
-    std::lock_guard lock(m);
-    ++steps;
-    cv.notify_all();
-    return fake_step(f);
-  };
-  Daemon daemon(test_options(dir / "out.lcmlog"), step, SystemdNotifier("", std::nullopt), give(source));
+  StepCounter counter;
+  Daemon daemon(test_options(dir / "out.lcmlog"), counter.step(), SystemdNotifier("", std::nullopt), give(source));
   int status = -1;
   std::thread runner([&] { status = daemon.run(); });
-  {
-    // All six frames delivered, and every one not dropped by the live queue tracked.
-    std::unique_lock lock(m);
-    REQUIRE(cv.wait_for(lock, 10s, [&] {
-      const DaemonStats s = daemon.stats();
-      return s.frames_received == 6 && steps == s.frames_received - s.frames_dropped;
-    }));
-  }
+  // All six frames delivered, and every one not dropped by the live queue tracked.
+  REQUIRE(counter.wait_for(10s, [&](int steps) {
+    const DaemonStats s = daemon.stats();
+    return s.frames_received == 6 && steps == s.frames_received - s.frames_dropped;
+  }));
   const DaemonStats s = daemon.stats();
   CHECK(s.device_losses == 1);
   CHECK(s.device == DeviceState::kStreaming);
@@ -352,22 +357,11 @@ TEST_CASE("daemon: stop interrupts a blocking read well within a second", "[serv
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("stop");
   auto source = std::make_unique<ScriptedSource>(frames(2), true);  // then blocks until interrupt()
-  std::mutex m;
-  std::condition_variable cv;
-  int steps = 0;
-  auto step = [&](const RgbdFrame& f) {
-    std::lock_guard lock(m);
-    ++steps;
-    cv.notify_all();
-    return fake_step(f);
-  };
-  Daemon daemon(test_options(dir / "out.lcmlog"), step, SystemdNotifier("", std::nullopt), give(source));
+  StepCounter counter;
+  Daemon daemon(test_options(dir / "out.lcmlog"), counter.step(), SystemdNotifier("", std::nullopt), give(source));
   int status = -1;
   std::thread runner([&] { status = daemon.run(); });
-  {
-    std::unique_lock lock(m);
-    REQUIRE(cv.wait_for(lock, 10s, [&] { return steps == 2; }));
-  }
+  REQUIRE(counter.wait_for(10s, [](int steps) { return steps == 2; }));
   const auto before = std::chrono::steady_clock::now();
   daemon.request_stop();
   runner.join();

@@ -56,12 +56,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig&
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     const TrackResult r = tracker.step(frame);
-    ++summary.frames;
-    ++summary.status_counts[static_cast<size_t>(r.status)];
-    for (const auto& t : r.timings) {
-      if (!summary.stage_ms.count(t.name)) summary.stage_order.push_back(t.name);
-      summary.stage_ms[t.name].push_back(t.ms);
-    }
+    summary.add(r);
     if (r.has_state) {
       if (track.is_open()) {
         write_track_line(track, utime_to_seconds(r.utime), r.nodes);
@@ -77,6 +72,15 @@ PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig&
   }
   if (tty) std::fprintf(stderr, "\n");
   return summary;
+}
+
+void PlaybackSummary::add(const TrackResult& result) {
+  ++frames;
+  ++status_counts[static_cast<size_t>(result.status)];
+  for (const auto& t : result.timings) {
+    if (!stage_ms.count(t.name)) stage_order.push_back(t.name);
+    stage_ms[t.name].push_back(t.ms);
+  }
 }
 
 std::string format_summary(const PlaybackSummary& s) {

@@ -12,6 +12,7 @@
 #include "ropetrack/tools/command.hpp"
 #include "ropetrack/tools/config.hpp"
 #include "ropetrack/tools/evaluation.hpp"
+#include "ropetrack/tools/playback.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -44,10 +45,10 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       Tracker tracker(config.tracker);
       std::vector<TrackFrame> truth, tracked;
       std::vector<double> occlusion;
-      std::array<int, 5> counts{};
+      PlaybackSummary summary;
       for (const auto& sf : frames) {
         const auto r = tracker.step(sf.frame);
-        ++counts[static_cast<size_t>(r.status)];
+        summary.add(r);
         const double stamp = utime_to_seconds(sf.frame.utime);
         if (sf.truth.rope_present) {
           truth.push_back({stamp, sf.truth.nodes});
@@ -59,7 +60,8 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       char occl[32] = "—";
       if (ev.node_occluded.frames > 0) std::snprintf(occl, sizeof occl, "%.1f", ev.node_occluded.mean * 1e3);
       std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s |\n", name.c_str(), variant.name,
-                  ev.matched_frames, counts[2], counts[3], counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3,
+                  ev.matched_frames, summary.status_counts[2], summary.status_counts[3],
+                  summary.status_counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3,
                   ev.node.max * 1e3, occl);
       std::fflush(stdout);
     }

@@ -38,12 +38,7 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
     const TrackResult r = tracker.step(sf.frame);
-    ++summary.frames;
-    ++summary.status_counts[static_cast<size_t>(r.status)];
-    for (const auto& t : r.timings) {
-      if (!summary.stage_ms.count(t.name)) summary.stage_order.push_back(t.name);
-      summary.stage_ms[t.name].push_back(t.ms);
-    }
+    summary.add(r);
     const double stamp = utime_to_seconds(sf.frame.utime);
     if (sf.truth.rope_present) {
       write_track_line(truth_file, stamp, sf.truth.nodes);

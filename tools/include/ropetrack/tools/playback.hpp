@@ -28,6 +28,9 @@ struct PlaybackSummary {
   std::array<int, 5> status_counts{};  ///< indexed by TrackingStatus
   std::map<std::string, std::vector<double>> stage_ms;
   std::vector<std::string> stage_order;
+
+  /// Counts one tracker result: its status and every stage's time.
+  void add(const TrackResult& result);
 };
 
 using ResultCallback = std::function<void(const RgbdFrame&, const TrackResult&)>;
