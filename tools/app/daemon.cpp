@@ -72,6 +72,13 @@ DaemonStats Daemon::stats() const {
     out.publish_failures = c.publish_failures;
     out.results_published = c.results_published;
   }
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    out.record_events_written = r.events_written;
+    out.record_events_dropped = r.events_dropped;
+    out.record_write_errors = r.write_errors;
+    out.record_files = r.files;
+  }
   return out;
 }
 
@@ -84,7 +91,9 @@ void Daemon::set_device_state(DeviceState state) {
     device_ = state;
     stats_.device = state;
     device_changes_.push_back(state);
-    if (state == DeviceState::kLost && previous == DeviceState::kStreaming) ++stats_.device_losses;
+    // A loss is leaving streaming involuntarily, whichever of the two the source reports first.
+    if ((state == DeviceState::kLost || state == DeviceState::kReconnecting) && previous == DeviceState::kStreaming)
+      ++stats_.device_losses;
   }
   wake_.notify_all();
   const std::string uri = source_uri_.empty() ? options_.source : source_uri_;
@@ -362,6 +371,19 @@ std::string Daemon::status_text(const StatusSnapshot& s) const {
                      to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " +
                      std::to_string(s.frames_dropped) + " dropped";
   if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
+  int64_t device_losses;
+  {
+    std::lock_guard lock(mutex_);
+    device_losses = stats_.device_losses;
+  }
+  if (device_losses > 0) text += ", " + std::to_string(device_losses) + " device losses";
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    text += ", recorded " + std::to_string(r.events_written) + " events";
+    if (r.write_errors > 0) {
+      text += ", " + std::to_string(r.write_errors) + " record write errors" + (r.failing ? " (recording failing)" : "");
+    }
+  }
   return text;
 }
 
@@ -398,6 +420,19 @@ int Daemon::run() {
   if (opened == OpenResult::kFailed) return kExitFailure;
   if (opened == OpenResult::kRetry) set_device_state(DeviceState::kReconnecting);
 
+  if (!options_.record_dir.empty()) {
+    Recorder::Options record_options;
+    record_options.dir = options_.record_dir;
+    record_options.max_file_bytes = static_cast<int64_t>(options_.record_max_mb) << 20;
+    record_options.queue_bytes = static_cast<size_t>(options_.record_queue_mb) << 20;
+    try {
+      recorder_ = std::make_unique<Recorder>(record_options);
+    } catch (const RecordDirError& e) {
+      log_error(e.what());
+      return kExitConfig;
+    }
+  }
+
   const std::string url = resolve_lcm_url(options_.lcm_url);
   LcmPublisher::Options publisher_options;
   publisher_options.url = url;
@@ -406,10 +441,17 @@ int Daemon::run() {
   publisher_options.publish_cloud = options_.publish_cloud;
   publisher_options.publish_frames = options_.publish_frames;
   publisher_options.queue_depth = static_cast<size_t>(options_.publish_queue_depth);
+  if (recorder_) {
+    Recorder* recorder = recorder_.get();
+    publisher_options.tap = [recorder](const std::string& channel, int64_t utime, std::vector<uint8_t> data) {
+      recorder->enqueue(channel, utime, std::move(data));
+    };
+  }
   try {
     publisher_ = std::make_unique<LcmPublisher>(publisher_options);
   } catch (const std::exception& e) {
     log_error(e.what());
+    if (recorder_) recorder_->stop(std::chrono::milliseconds(0));
     return kExitFailure;
   }
   log_info("source " + options_.source + ", LCM " + url + ", channels " + options_.channel_prefix + "_*" +
@@ -465,17 +507,27 @@ int Daemon::run() {
   publisher_->enqueue_status(final_status);
   publisher_->stop(stop_asked ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000));
   snapshot(Clock::now(), true);  // collects the last latencies
+  // The publisher has handed over its last message: write what is queued, close the file.
+  if (recorder_) recorder_->stop(stop_asked ? std::chrono::milliseconds(300) : std::chrono::milliseconds(5000));
 
   const DaemonStats s = stats();
   std::string summary = "stopped: " + std::to_string(s.frames_received) + " frames received, " +
                         std::to_string(s.frames_tracked) + " tracked, " + std::to_string(s.frames_dropped) +
                         " dropped by the capture queue, " + std::to_string(s.publish_queue_drops) +
-                        " by the publish queue, " + std::to_string(s.publish_failures) + " publish failures";
+                        " by the publish queue, " + std::to_string(s.publish_failures) + " publish failures, " +
+                        std::to_string(s.device_losses) + " device losses";
   if (!s.latencies_ms.empty()) {
     summary += "; capture-to-publish latency median " + fixed(percentile(s.latencies_ms, 0.5), 2) + " ms, p99 " +
                fixed(percentile(s.latencies_ms, 0.99), 2) + " ms";
   }
   log_info(summary);
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    log_info("recording: " + std::to_string(r.events_written) + " events written (" + std::to_string(r.bytes_written) +
+             " bytes) in " + std::to_string(r.files) + " files under " + options_.record_dir + ", " +
+             std::to_string(r.events_dropped) + " dropped, " + std::to_string(r.write_errors) + " write errors" +
+             (r.current_file.empty() ? std::string() : ", last file " + r.current_file));
+  }
   return exit_status;
 }
 

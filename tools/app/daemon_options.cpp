@@ -1,5 +1,8 @@
 #include "ropetrack/tools/daemon_options.hpp"
 
+#include <filesystem>
+#include <system_error>
+
 #include "ropetrack/tools/logging.hpp"
 
 namespace ropetrack::tools {
@@ -20,6 +23,14 @@ bool DaemonOptions::is_valid(std::string* error) const {
   LogLevel level;
   if (!parse_log_level(log_level, level)) {
     return fail("log_level = '" + log_level + "': expected error, warning, info or debug");
+  }
+  if (!record_dir.empty()) {
+    const std::string what = "record_dir = '" + record_dir + "': ";
+    if (record_dir.front() != '/') return fail(what + "must be an absolute path of an existing directory");
+    std::error_code ec;
+    const auto status = std::filesystem::status(record_dir, ec);  // follows a symlinked directory
+    if (!std::filesystem::exists(status)) return fail(what + "no such directory");
+    if (!std::filesystem::is_directory(status)) return fail(what + "not a directory");
   }
   return true;
 }

@@ -2,7 +2,9 @@
 
 #include <time.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include <lcm/lcm-cpp.hpp>
@@ -208,25 +210,41 @@ void LcmPublisher::run() {
   }
 }
 
+template <class Msg>
+bool LcmPublisher::publish_message(const std::string& channel, const Msg& msg, std::string* error) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  errno = 0;
+  const bool ok = lcm_->publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) == 0;
+  if (!ok && error) *error = errno ? std::strerror(errno) : "error";
+  if (options_.tap) options_.tap(channel, wall_clock_utime(), std::move(bytes));
+  return ok;
+}
+
 void LcmPublisher::publish_item(Item& item) {
   int failures = 0;
   int frames = 0;
+  std::string error, failed_channel;
+  auto publish = [&](const std::string& channel, const auto& msg) {
+    std::string e;
+    if (publish_message(channel, msg, &e)) return true;
+    ++failures;
+    if (error.empty()) {
+      error = e;
+      failed_channel = channel;
+    }
+    return false;
+  };
   // The frame first: a recording then holds every frame before the state computed from it.
   if (item.frame) {
-    const ropetrack::rgbd_frame_t frame_msg = to_lcm(*item.frame);
-    if (lcm_->publish(options_.channels.frame, &frame_msg) != 0) ++failures;
-    else ++frames;
+    if (publish(options_.channels.frame, to_lcm(*item.frame))) ++frames;
   }
-  if (options_.publish_cloud) {
-    const auto cloud = make_point_cloud_msg(item.result, options_.frame_name);
-    if (lcm_->publish(options_.channels.cloud, &cloud) != 0) ++failures;
-  }
+  if (options_.publish_cloud) publish(options_.channels.cloud, make_point_cloud_msg(item.result, options_.frame_name));
   const auto now = std::chrono::steady_clock::now();
   const double latency_ms = std::chrono::duration<double, std::milli>(now - item.received).count();
   const auto state = make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
                                          static_cast<float>(latency_ms));
-  const bool state_ok = lcm_->publish(options_.channels.rope_state, &state) == 0;
-  if (!state_ok) ++failures;
+  const bool state_ok = publish(options_.channels.rope_state, state);
   {
     std::lock_guard lock(mutex_);
     counters_.frames_published += frames;
@@ -237,17 +255,24 @@ void LcmPublisher::publish_item(Item& item) {
     }
   }
   if (failures > 0) {
-    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (frame " +
-                                              std::to_string(item.result.sequence) + ")");
+    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + failed_channel +
+                                              ", frame " + std::to_string(item.result.sequence) + "): " + error +
+                                              "; counted, tracking goes on");
   }
 }
 
 void LcmPublisher::publish_status(const StatusSnapshot& status) {
-  const auto msg = make_status_msg(status);
-  const bool ok = lcm_->publish(options_.channels.status, &msg) == 0;
-  std::lock_guard lock(mutex_);
-  if (ok) ++counters_.status_published;
-  else ++counters_.publish_failures;
+  std::string error;
+  const bool ok = publish_message(options_.channels.status, make_status_msg(status), &error);
+  {
+    std::lock_guard lock(mutex_);
+    if (ok) ++counters_.status_published;
+    else ++counters_.publish_failures;
+  }
+  if (!ok) {
+    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + options_.channels.status +
+                                              "): " + error + "; counted, tracking goes on");
+  }
 }
 
 }  // namespace ropetrack::tools

@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
       "Exit status: 0 stopped or end of recording; 1 runtime failure; 78 bad config or source URI."};
   app.set_version_flag("--version", std::string("ropetrackd ") + ROPETRACK_VERSION);
   std::string config_path = kDefaultConfigPath;
-  std::string source, lcm_url, channel_prefix, log_level;
+  std::string source, lcm_url, channel_prefix, log_level, record_dir;
   std::vector<std::string> overrides;
   bool publish_frames = false, realtime = false, check_only = false;
   app.add_option("-c,--config", config_path, "YAML config file (every key: `ropetrack config --defaults`)")
@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
   app.add_option("--channel-prefix", channel_prefix, "channel prefix, overrides daemon.channel_prefix");
   app.add_flag("--publish-frames", publish_frames, "also publish every raw frame on PREFIX_FRAME (for lcm-logger)");
   app.add_flag("--realtime", realtime, "offline sources: pace frames by their timestamps");
+  app.add_option("--record-dir", record_dir,
+                 "record everything published to DIR/ropetrack-<UTC time>.lcmlog (an existing directory, absolute path); overrides daemon.record_dir");
   app.add_option("--log-level", log_level, "error, warning, info or debug; overrides daemon.log_level");
   app.add_option("--set", overrides, "override one config key, e.g. --set tracking.num_nodes=40 (repeatable)");
   app.add_flag("--check-config", check_only, "load and validate the config, print the result and exit");
@@ -73,6 +75,7 @@ int main(int argc, char** argv) {
   if (!lcm_url.empty()) d.lcm_url = lcm_url;
   if (!channel_prefix.empty()) d.channel_prefix = channel_prefix;
   if (!log_level.empty()) d.log_level = log_level;
+  if (!record_dir.empty()) d.record_dir = record_dir;
   if (publish_frames) d.publish_frames = true;
   if (realtime) d.realtime = true;
   if (std::string error; !config.is_valid(&error)) {

@@ -1,8 +1,11 @@
 // `ropetrack record --source openni[:URI-or-serial] --out FILE.oni|FILE.lcmlog`: records a live
 // camera to an OpenNI2 recording (openni::Recorder) or to an LCM log of ropetrack.rgbd_frame_t.
 // Stops after --frames N, --duration S, or at SIGINT/SIGTERM (the file is finalised either way).
+// .lcmlog: each frame is flushed to the kernel as it is written (LcmLogWriter), so a signal, even
+// SIGKILL, loses at most the frame being written and the file reads to its last complete frame; a
+// write error (disk full) stops the recording with the file's name and the errno text, the file
+// cut back to its last complete frame.
 #include <CLI/CLI.hpp>
-#include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -18,6 +21,7 @@
 #include "ropetrack/driver/openni_recorder.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/tools/command.hpp"
+#include "ropetrack/tools/recorder.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -33,6 +37,7 @@ struct RecordArgs {
   int width = 640, height = 480, fps = 30;
   std::string channel = "ROPETRACK_FRAME";
   bool lossy_color = false;
+  bool realtime = false;
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -45,12 +50,17 @@ int record_lcmlog(const RecordArgs& args) {
   options.height = args.height;
   options.fps = args.fps;
   options.lcm_channel = args.channel;
+  options.realtime = args.realtime;
   auto source = open_source(args.source, options);
-  lcm::LogFile log(args.out, "w");
-  if (!log.good()) throw std::runtime_error("cannot create the LCM log '" + args.out + "'");
+  std::string error;
+  auto log = LcmLogWriter::create_path(args.out, &error);
+  if (!log) throw std::runtime_error(error);
+  std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
   const auto start = std::chrono::steady_clock::now();
   int64_t written = 0;
+  int64_t last_utime = 0;
   std::vector<uint8_t> buffer;
+  int status_code = 0;
   while (!g_stop) {
     if (args.frames > 0 && written >= args.frames) break;
     if (args.duration_s > 0 &&
@@ -66,17 +76,22 @@ int record_lcmlog(const RecordArgs& args) {
     const rgbd_frame_t msg = to_lcm(frame);
     buffer.resize(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
-    lcm::LogEvent event;
-    event.eventnum = written;
-    event.timestamp = frame.utime;
-    event.channel = args.channel;
-    event.datalen = static_cast<int32_t>(buffer.size());
-    event.data = buffer.data();
-    if (log.writeEvent(&event) != 0) throw std::runtime_error("cannot write to '" + args.out + "'");
+    if (!log->write(args.channel, frame.utime, buffer.data(), buffer.size(), &error)) {
+      std::cerr << "ropetrack record: " << error << "; stopped (the file holds the " << written
+                << " frames before)\n";
+      status_code = 1;
+      break;
+    }
     ++written;
+    last_utime = frame.utime;
   }
-  std::cout << "recorded " << written << " frames to " << args.out << " (channel " << args.channel << ")\n";
-  return 0;
+  if (!log->close(&error)) {
+    std::cerr << "ropetrack record: " << error << "\n";
+    status_code = 1;
+  }
+  std::cout << "recorded " << written << " frames to " << args.out << " (channel " << args.channel
+            << ", last utime " << last_utime << ")" << std::endl;
+  return status_code;
 }
 
 int record_oni_file(const RecordArgs& args) {
@@ -119,6 +134,7 @@ const CommandRegistration registration{
       sub.add_option("--fps", args->fps, "video mode frame rate")->check(CLI::PositiveNumber);
       sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
       sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
+      sub.add_flag("--realtime", args->realtime, "offline sources: pace frames by their timestamps");
       return [args] { return run_record(*args); };
     }};
 

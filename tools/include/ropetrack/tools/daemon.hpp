@@ -10,6 +10,10 @@
 // (a known fault the daemon rides out). A source that stops delivering without saying so (frozen
 // camera, hung driver) or a hung tracker stops the pings and systemd restarts the service.
 // STATUS= about once per status period; STOPPING=1 when asked to stop.
+//
+// Recording (daemon.record_dir): every message handed to LCM is also given to a Recorder, which
+// writes it from its own thread to an LCM log in that directory (see recorder.hpp); a full disk
+// or a write error is logged, counted and retried while tracking and publishing go on.
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -27,6 +31,7 @@
 #include "ropetrack/tools/daemon_options.hpp"
 #include "ropetrack/tools/frame_queue.hpp"
 #include "ropetrack/tools/lcm_publisher.hpp"
+#include "ropetrack/tools/recorder.hpp"
 #include "ropetrack/tools/sd_notify.hpp"
 
 namespace ropetrack::tools {
@@ -49,7 +54,11 @@ struct DaemonStats {
   int64_t results_published = 0;
   int64_t watchdog_pings = 0;
   int64_t source_timeouts = 0;
-  int64_t device_losses = 0;         ///< transitions streaming -> lost
+  int64_t device_losses = 0;         ///< transitions streaming -> lost or reconnecting
+  int64_t record_events_written = 0; ///< daemon.record_dir: events in the recording files
+  int64_t record_events_dropped = 0; ///< not recorded: queue full, write failing, left at stop
+  int64_t record_write_errors = 0;   ///< failed writes / file creations (disk full, I/O error)
+  int64_t record_files = 0;
   DeviceState device = DeviceState::kStarting;
   std::vector<double> latencies_ms;  ///< capture -> publish of every published rope state (capped)
 };
@@ -94,6 +103,7 @@ class Daemon {
   TrackStep step_;
   SystemdNotifier notifier_;
   SourceOpener opener_;
+  std::unique_ptr<Recorder> recorder_;    // before publisher_: the publisher's tap feeds it
   std::unique_ptr<LcmPublisher> publisher_;
   BoundedQueue<Captured> queue_;
 

@@ -29,6 +29,10 @@ struct DaemonOptions {
   int camera_height = 480;
   int camera_fps = 30;
   std::string log_level = "info";
+  /// Empty: no recording by the daemon itself.
+  std::string record_dir;
+  int record_max_mb = 1024;
+  int record_queue_mb = 64;
 
   template <class V>
   void visit(V& v) {
@@ -48,9 +52,13 @@ struct DaemonOptions {
     v("camera_height", camera_height, "openni: requested video mode height, pixels", 120, 4096);
     v("camera_fps", camera_fps, "openni: requested frame rate, Hz", 1, 120);
     v("log_level", log_level, "error, warning, info or debug");
+    v("record_dir", record_dir, "record every published message (state, cloud, status, frames if publish_frames) to DIR/ropetrack-<UTC time>.lcmlog; an absolute path of an existing directory; empty: off");
+    v("record_max_mb", record_max_mb, "start a new recording file before one would exceed this size, MB", 1, 1048576);
+    v("record_queue_mb", record_queue_mb, "recording: messages waiting for the disk beyond this are dropped and counted, MB", 1, 4096);
   }
 
-  /// Range checks plus: a non-empty source, a channel prefix of [A-Za-z0-9_], a known log level.
+  /// Range checks plus: a non-empty source, a channel prefix of [A-Za-z0-9_], a known log level,
+  /// a record_dir (if set) that is an absolute path of an existing directory.
   bool is_valid(std::string* error) const;
 };
 

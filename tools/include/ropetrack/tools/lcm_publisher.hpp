@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -73,6 +74,11 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status);
 /// else kDefaultLcmUrl.
 std::string resolve_lcm_url(const std::string& configured);
 
+/// Receives every message the publisher sends, encoded, with its publish time (host clock, µs),
+/// whether or not LCM accepted it (a recording must not depend on the network). Called from the
+/// publishing thread; must not block (Recorder::enqueue).
+using PublishTap = std::function<void(const std::string& channel, int64_t utime, std::vector<uint8_t> data)>;
+
 class LcmPublisher {
  public:
   struct Options {
@@ -82,6 +88,7 @@ class LcmPublisher {
     bool publish_cloud = true;
     bool publish_frames = false;
     size_t queue_depth = 8;
+    PublishTap tap;   ///< optional (ropetrackd's recording)
   };
   struct Counters {
     int64_t results_published = 0;
@@ -122,6 +129,10 @@ class LcmPublisher {
   void run();
   void publish_item(Item& item);
   void publish_status(const StatusSnapshot& status);
+  /// Encodes once, publishes the bytes, hands them to the tap. False (errno text in `error`) if
+  /// LCM returned an error.
+  template <class Msg>
+  bool publish_message(const std::string& channel, const Msg& msg, std::string* error);
 
   Options options_;
   std::unique_ptr<lcm::LCM> lcm_;
