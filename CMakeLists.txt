@@ -21,6 +21,20 @@ if(ROPETRACK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# Fuzzing (tests/fuzz, scripts/fuzz.sh; preset `fuzz`): clang's libFuzzer with ASan+UBSan on the
+# project's code; the fuzz targets themselves link -fsanitize=fuzzer (tests/fuzz/CMakeLists.txt).
+option(ROPETRACK_FUZZ "Build tests/fuzz as libFuzzer binaries (clang; ASan+UBSan)" OFF)
+if(ROPETRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROPETRACK_FUZZ needs clang (cmake --preset fuzz), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined
+                      # the code silences some GCC-only warnings by pragma (e.g. -Wmaybe-uninitialized)
+                      -Wno-unknown-warning-option)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)

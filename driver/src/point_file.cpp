@@ -54,11 +54,18 @@ double to_double(const std::string& token, const std::string& name, size_t line_
 }
 
 long to_count(const std::string& token, const std::string& name, size_t line_index) {
+  errno = 0;
   char* end = nullptr;
   const long value = std::strtol(token.c_str(), &end, 10);
-  if (end == token.c_str() || *end != '\0' || value < 0) fail(name, line_index, "'" + token + "' is not a count");
+  // ERANGE: a count beyond long (e.g. 10^20) is a hostile or corrupt header, not LONG_MAX.
+  if (end == token.c_str() || *end != '\0' || value < 0 || errno == ERANGE) {
+    fail(name, line_index, "'" + token + "' is not a count");
+  }
   return value;
 }
+
+// Values per PCD field: a data line cannot hold more, and the column sum must not overflow.
+constexpr long kMaxPcdCount = 65536;
 
 Eigen::MatrixX3d to_matrix(const std::vector<Eigen::Vector3d>& points) {
   Eigen::MatrixX3d out(static_cast<Eigen::Index>(points.size()), 3);
@@ -161,7 +168,12 @@ Eigen::MatrixX3d parse_pcd(const Lines& text, const std::string& name) {
     if (key == "FIELDS") {
       fields.assign(tokens.begin() + 1, tokens.end());
     } else if (key == "COUNT") {
-      for (size_t t = 1; t < tokens.size(); ++t) counts.push_back(to_count(tokens[t], name, i));
+      for (size_t t = 1; t < tokens.size(); ++t) {
+        counts.push_back(to_count(tokens[t], name, i));
+        if (counts.back() > kMaxPcdCount) {
+          fail(name, i, "COUNT " + tokens[t] + " is larger than " + std::to_string(kMaxPcdCount));
+        }
+      }
     } else if (key == "POINTS") {
       if (tokens.size() != 2) fail(name, i, "malformed POINTS line");
       n_points = to_count(tokens[1], name, i);
@@ -232,7 +244,9 @@ Eigen::MatrixX3d read_point_file(const std::string& path) {
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) throw std::runtime_error(path + ": read error");
-  return parse_point_text(buffer.str(), path);
+  Eigen::MatrixX3d points = parse_point_text(buffer.str(), path);
+  if (points.rows() == 0) throw std::runtime_error(path + ": no points (empty file or only comments)");
+  return points;
 }
 
 void write_xyz(std::ostream& out, const Eigen::MatrixX3d& points) {

@@ -2,10 +2,22 @@
 // RgbdFrame <-> ropetrack.rgbd_frame_t (colour as bot_core PIXEL_FORMAT_RGB, depth as
 // PIXEL_FORMAT_LE_GRAY16 in mm). Decoding checks every size against the payload: messages come
 // from the network and from files we did not write.
+//
+// Safe decoding: lcm-gen 1.3's generated decode() resizes each std::vector to the message's own
+// size field before it checks the buffer, and decodes a string of length 0 as assign(p, -1); a
+// 20-byte message can ask for gigabytes or crash. safe_decode() first walks the wire format with
+// every length checked against the bytes left (arrays: 0 <= n <= bytes left, strings: 1 <= n <=
+// bytes left, nested counts bounded the same way), and only then calls the generated decode. So
+// no decode allocates more than the buffer can hold. Every place the product decodes a message
+// goes through safe_decode (or decode_rgbd_frame, which uses it).
+#include <cstddef>
 #include <string>
 
+#include "bot_core/image_t.hpp"
 #include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
+#include "ropetrack/rope_state_t.hpp"
 
 namespace ropetrack {
 
@@ -15,5 +27,13 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
 
 /// Decodes raw bytes (an LCM message body) into a frame: fingerprint, truncation and size checks.
 bool decode_rgbd_frame(const void* data, size_t size, RgbdFrame& frame, std::string* error);
+
+/// Bounded decoding of one LCM message body (fingerprint first): false, with `error` naming the
+/// type, the field and the fault, for a wrong fingerprint, a truncated message or a size field
+/// larger than the bytes left (or negative). Never allocates more than `size` bytes of payload.
+bool safe_decode(const void* data, size_t size, bot_core::image_t& msg, std::string* error);
+bool safe_decode(const void* data, size_t size, ropetrack::rgbd_frame_t& msg, std::string* error);
+bool safe_decode(const void* data, size_t size, ropetrack::rope_state_t& msg, std::string* error);
+bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, std::string* error);
 
 }  // namespace ropetrack

@@ -10,7 +10,8 @@
 namespace ropetrack {
 
 /// Reads the points (N × 3) of an xyz / PLY ASCII / PCD ASCII file. Non-finite values ("nan") are
-/// kept. Throws std::runtime_error naming the file, the line and the fault.
+/// kept. Throws std::runtime_error naming the file, the line and the fault (also for a file
+/// without any point).
 Eigen::MatrixX3d read_point_file(const std::string& path);
 
 /// Parses the text of a point file; `name` is used in error messages.
