@@ -18,6 +18,14 @@ daemon:
   publish_cloud: true
   status_period_s: 1.0
   log_level: "info"
+  # Recording by the daemon itself: everything it publishes (with publish_frames, the raw frames
+  # too, replayable with `ropetrack play --source lcmlog:FILE`) goes to
+  # RECORD_DIR/ropetrack-<UTC time>.lcmlog, a new file before one exceeds record_max_mb. Empty: off.
+  # An absolute path of an existing directory; under the systemd unit (ProtectSystem=strict) give
+  # it a drop-in, e.g.  [Service] StateDirectory=ropetrack  and record_dir: "/var/lib/ropetrack".
+  # A full disk is logged once, counted in STATUS= and retried; tracking and publishing go on.
+  record_dir: ""
+  record_max_mb: 1024
 
 # The tracker (sections perception, registration, simulation, controller, tracking) keeps its
 # defaults; for example a rope of another length or thickness:

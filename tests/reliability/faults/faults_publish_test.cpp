@@ -51,7 +51,7 @@ std::optional<Status> wait_status(NotifySocket& notify, Pred done, std::chrono::
 
 }  // namespace
 
-TEST_CASE("faults: an LCM URL that cannot be opened at start: exit 1, one line naming the URL, no READY",
+TEST_CASE("faults: an LCM URL that cannot be opened at start exits 1 with a line naming the URL and no READY",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("badurl");
   std::ofstream(dir / "c.yaml") << "";
@@ -86,7 +86,7 @@ TEST_CASE("faults: an LCM URL that cannot be opened at start: exit 1, one line n
   fs::remove_all(dir);
 }
 
-TEST_CASE("faults: LCM publish failing mid-run (multicast route removed): logged, counted, tracking goes on",
+TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logged and counted and tracking goes on",
           "[faults]") {
   std::string why;
   if (!netns_available(&why)) {

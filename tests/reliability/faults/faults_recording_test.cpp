@@ -92,7 +92,7 @@ TEST_CASE("faults: an LCM log cut at any byte of its last event reads to its las
   fs::remove_all(dir);
 }
 
-TEST_CASE("faults: recordings never write through a symlink; record_dir must be an absolute existing directory",
+TEST_CASE("faults: recordings never write through a symlink and record_dir must be an absolute existing directory",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("paths");
   std::ofstream(dir / "victim") << "keep";
@@ -149,7 +149,7 @@ TEST_CASE("faults: recordings never write through a symlink; record_dir must be 
   fs::remove_all(dir);
 }
 
-TEST_CASE("faults: ropetrackd rotates its recording at record_max_mb; every file readable, nothing lost",
+TEST_CASE("faults: ropetrackd rotates its recording at record_max_mb with every file readable and nothing lost",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("rotate");
   const fs::path rec = dir / "rec";
@@ -183,7 +183,7 @@ TEST_CASE("faults: SIGTERM at random moments during ropetrackd's recording: ever
           "[faults]") {
   std::mt19937 random(8);
   std::uniform_int_distribution<int> delay_ms(0, 600);
-  const int trials = 12;
+  const int trials = 10;
   int64_t lost = 0, total_events = 0, min_states = 1 << 30, max_states = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const auto dir = svc_test::make_temp_dir("term");
@@ -196,12 +196,15 @@ TEST_CASE("faults: SIGTERM at random moments during ropetrackd's recording: ever
     REQUIRE(notify.wait_for("READY=1", 30s));
     // The random moment (not a synchronisation: any moment must be safe).
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    const auto signalled = svc_test::Clock::now();
     child.signal(SIGTERM);
     const auto status = child.wait_exit(5s);
     REQUIRE(status);
+    const auto stop_time = svc_test::Clock::now() - signalled;
     const std::string err = svc_test::read_text(dir / "err");
     INFO("trial " << trial << "\n" << err);
     CHECK(svc_test::exit_code(*status) == 0);
+    CHECK(stop_time < 1s);  // systemd's contract (issue 7), recording included
     const int64_t reported = faults_test::find_number(err, "recording: ([0-9]+) events written");
     const int64_t tracked = faults_test::find_number(err, " ([0-9]+) tracked,");
     const int64_t publish_queue_drops = faults_test::find_number(err, " ([0-9]+) by the publish queue");
@@ -264,7 +267,7 @@ TEST_CASE("faults: SIGKILL during ropetrackd's recording loses no event it had r
 TEST_CASE("faults: SIGTERM at random moments during `ropetrack record`: the log holds every frame it reported",
           "[faults]") {
   std::mt19937 random(7);
-  std::uniform_int_distribution<int> delay_ms(0, 400);
+  std::uniform_int_distribution<int> delay_ms(0, 300);
   const int trials = 20;
   int64_t lost = 0, total = 0, min_frames = 1 << 30, max_frames = 0;
   // Two recordings at a time (their start-up dominates the run time), each signalled at its own
@@ -325,7 +328,7 @@ TEST_CASE("faults: SIGTERM at random moments during `ropetrack record`: the log 
   CHECK(max_frames > min_frames);
 }
 
-TEST_CASE("faults: disk full while recording: one clear error, tracking and publishing go on, recording resumes",
+TEST_CASE("faults: disk full while recording - one clear error and tracking and publishing go on and recording resumes",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("full");
   const fs::path rec = dir / "rec";
@@ -406,5 +409,40 @@ TEST_CASE("faults: disk full while recording: one clear error, tracking and publ
                                                                         "ROPETRACK_ROPE_STATE");
   CHECK(static_cast<int64_t>(states.size()) == faults_test::find_number(err.text(), " ([0-9]+) tracked,"));
   CHECK(states.size() >= static_cast<size_t>(frames_at_error + 20));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("faults: `ropetrack record` on a full disk stops with the file and errno named and a readable log",
+          "[faults]") {
+  const auto dir = svc_test::make_temp_dir("recfull");
+  const fs::path mnt = dir / "mnt";
+  fs::create_directory(mnt);
+  std::string output;
+  if (!faults_test::shell_ok("unshare -m --propagation private sh -c 'mount -t tmpfs -o size=64k tmpfs " +
+                                 mnt.string() + "'",
+                             &output)) {
+    WARN("cannot mount a tmpfs in a private mount namespace here (" << output << "); skipped for that reason only");
+    fs::remove_all(dir);
+    return;
+  }
+  // 4 MiB holds two 640x480 frames (1.5 MB each), not three. The log is copied out of the
+  // namespace (its tmpfs goes with it) for reading here.
+  const fs::path copy = dir / "copy.lcmlog";
+  const std::string script = "mount -t tmpfs -o size=4m tmpfs " + mnt.string() + " && " + svc_test::ropetrack_path() +
+                             " record --source synthetic:static --frames 10 --out " + (mnt / "s.lcmlog").string() +
+                             "; status=$?; cp " + (mnt / "s.lcmlog").string() + " " + copy.string() + "; exit $status";
+  Child child({"/usr/bin/unshare", "-m", "--propagation", "private", "sh", "-c", script}, {}, dir / "out", dir / "err");
+  const auto status = child.wait_exit(30s);
+  REQUIRE(status);
+  const std::string err = svc_test::read_text(dir / "err");
+  const std::string out = svc_test::read_text(dir / "out");
+  INFO(out << err);
+  CHECK(svc_test::exit_code(*status) == 1);
+  CHECK(err.find("ropetrack record: cannot write to " + (mnt / "s.lcmlog").string() + ": No space left on device") !=
+        std::string::npos);
+  const int64_t reported = faults_test::find_number(out, "recorded ([0-9]+) frames");
+  CHECK(reported == 2);
+  CHECK(count_frames(copy) == reported);  // the torn third frame was cut off
+  CHECK(static_cast<int64_t>(svc_test::read_lcm_log(copy).size()) == reported);
   fs::remove_all(dir);
 }

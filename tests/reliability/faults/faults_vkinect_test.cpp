@@ -67,7 +67,7 @@ bool has(const Status& s, const std::string& text) { return s.text.find(text) !=
 
 }  // namespace
 
-TEST_CASE("faults: virtual Kinect stalls and is lost twice; the daemon stays up, counts and tracks again",
+TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up and counts and tracks again",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("vkf");
   const fs::path rec = dir / "rec";
