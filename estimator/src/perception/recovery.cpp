@@ -89,6 +89,10 @@ int CloudRecovery::drop_recovered_if(const CameraIntrinsics& k, const std::funct
     uint8_t* label = labels_.ptr<uint8_t>(y);
     uint16_t* depth = depth_.ptr<uint16_t>(y);
     for (int x = 0; x < labels_.cols; ++x) {
+      if ((x & 7) == 0 && x + 8 <= labels_.cols && zero8(label + x)) {
+        x += 7;
+        continue;
+      }
       if (label[x] != kPixelRecovered) continue;
       if (stale(k.back_project(x, y, depth[x] * 1e-3))) {
         label[x] = kPixelNone;

@@ -202,8 +202,9 @@ struct InextensibleRefiner::Impl {
     solver = ceres::Solver::Options();
     solver.minimizer_type = ceres::TRUST_REGION;
     solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    // The normal equations are banded (each node couples to ±2 neighbours), but at 150 unknowns
-    // a dense Cholesky beats the sparse one's per-solve symbolic analysis (see the README table).
+    // The normal equations are banded (each node couples to ±2 neighbours): the sparse Cholesky
+    // wins even at 150 unknowns (a tracker run on arm_over, callgrind: 1.27 G instructions in
+    // refine() with it, 11.7 G with the dense normal Cholesky).
     if (options.linear_solver == 0 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;

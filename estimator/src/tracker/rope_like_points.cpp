@@ -95,7 +95,8 @@ std::vector<int> rope_like_points(const Eigen::MatrixX3d& cloud, double link, do
     // Width: twice the 90th percentile distance to the path (robust to a few stray points).
     std::vector<double> d;
     d.reserve(members.size());
-    for (int m : members) d.push_back(distance_to_polyline(cloud.row(m).transpose(), path));
+    const PolylineDistance to_path(path);
+    for (int m : members) d.push_back(to_path(cloud.row(m).transpose()));
     std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() * 9 / 10), d.end());
     const double width = 2.0 * d[d.size() * 9 / 10];
     if (width > max_width) continue;

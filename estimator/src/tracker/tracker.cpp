@@ -263,8 +263,9 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
       // Quality: how well the registered rope explains the gated cloud.
       double sum = 0;
       int far = 0;
+      const PolylineDistance to_registered(reg.nodes);
       for (Eigen::Index p = 0; p < gated.rows(); ++p) {
-        const double d = distance_to_polyline(gated.row(p).transpose(), reg.nodes);
+        const double d = to_registered(gated.row(p).transpose());
         sum += d;
         far += d > t.lost_distance;
       }
@@ -284,8 +285,9 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
         // (the rope slid out from under a still occluder) is stale history, not rope.
         if (t.prune_distance > 0) {
           const double limit = t.prune_distance + t.rope_radius;
+          const PolylineDistance to_rope(registered_);
           front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p) {
-            return distance_to_polyline(p, registered_) > limit;
+            return to_rope(p) > limit;
           });
         }
       }

@@ -30,7 +30,7 @@ const std::array<Variant, 4> kVariants{{
     {"full (FL)", {}},
 }};
 
-int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& config_path) {
+int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& config_path, bool full_only) {
   cv::setNumThreads(1);
   std::vector<std::string> scenes = scenes_in;
   if (scenes.empty()) scenes = synth::Scene::names();
@@ -41,6 +41,7 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
     std::vector<synth::SceneFrame> frames;
     for (int i = 0; i < scene.frame_count(); ++i) frames.push_back(scene.render(i));
     for (const auto& variant : kVariants) {
+      if (full_only && &variant != &kVariants.back()) continue;
       const auto config = load_config(config_path, variant.sets);
       Tracker tracker(config.tracker);
       std::vector<TrackFrame> truth, tracked;
@@ -74,8 +75,10 @@ const CommandRegistration registration{
       auto scenes = std::make_shared<std::vector<std::string>>();
       auto config = std::make_shared<std::string>();
       sub.add_option("--scenes", *scenes, "scenes (default: all)")->delimiter(',');
+      auto full_only = std::make_shared<bool>(false);
       sub.add_option("--config", *config, "YAML config file (the variants override on top)");
-      return [=]() { return run_accuracy(*scenes, *config); };
+      sub.add_flag("--full-only", *full_only, "only the full pipeline (FL), no ablations");
+      return [=]() { return run_accuracy(*scenes, *config, *full_only); };
     }};
 
 }  // namespace

@@ -1,0 +1,1 @@
+ropetrack_add_test(polyline_test SOURCES polyline_test.cpp LIBS ropetrack_estimator_core)
