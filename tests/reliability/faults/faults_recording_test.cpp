@@ -446,3 +446,41 @@ TEST_CASE("faults: `ropetrack record` on a full disk stops with the file and err
   CHECK(static_cast<int64_t>(svc_test::read_lcm_log(copy).size()) == reported);
   fs::remove_all(dir);
 }
+
+TEST_CASE("faults: ropetrackd's recording with publish_frames killed by SIGKILL replays through ropetrack play",
+          "[faults]") {
+  const auto dir = svc_test::make_temp_dir("replaykill");
+  const fs::path rec = dir / "rec";
+  fs::create_directory(rec);
+  NotifySocket notify(dir / "notify.sock");
+  Child child({svc_test::ropetrackd_path(), "--config", daemon_config(dir), "--source", "synthetic:static",
+               "--publish-frames", "--lcm-url", "memq://", "--record-dir", rec.string()},
+              {"NOTIFY_SOCKET=" + notify.path()}, dir / "out", dir / "err");
+  int64_t reported = -1;
+  const auto deadline = svc_test::Clock::now() + 30s;
+  while (reported < 60 && svc_test::Clock::now() < deadline) {  // about 20 frames (frame, cloud, state each)
+    const auto m = notify.receive(5s);
+    if (!m) break;
+    if (m->rfind("STATUS=", 0) == 0) reported = faults_test::find_number(*m, "recorded ([0-9]+) events");
+  }
+  child.signal(SIGKILL);  // mid-write of a 1.5 MB frame, most likely
+  REQUIRE(child.wait_exit(5s));
+  REQUIRE(reported >= 60);
+  const auto files = faults_test::recordings(rec);
+  REQUIRE(files.size() == 1);
+  const auto events = svc_test::read_lcm_log(files[0]);
+  CHECK(static_cast<int64_t>(events.size()) >= reported);
+  const auto frames = svc_test::decode_channel<ropetrack::rgbd_frame_t>(events, "ROPETRACK_FRAME");
+  REQUIRE(frames.size() >= 20);
+  for (size_t i = 0; i < frames.size(); ++i) CHECK(frames[i].sequence == static_cast<int64_t>(i));
+
+  Child play({svc_test::ropetrack_path(), "play", "--quiet", "--source", "lcmlog:" + files[0].string()}, {},
+             dir / "play_out", dir / "play_err");
+  const auto status = play.wait_exit(60s);
+  REQUIRE(status);
+  const std::string out = svc_test::read_text(dir / "play_out");
+  INFO(out << svc_test::read_text(dir / "play_err"));
+  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(faults_test::find_number(out, "frames: ([0-9]+)") == static_cast<int64_t>(frames.size()));
+  fs::remove_all(dir);
+}
