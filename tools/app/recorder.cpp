@@ -180,16 +180,16 @@ bool LcmLogWriter::close(std::string* error) {
 // ---------------------------------------------------------------------------------------------
 // Recorder
 
-std::string Recorder::file_name(int64_t utime, int suffix) {
+std::string Recorder::file_name(int64_t utime) {
   const time_t seconds = static_cast<time_t>(utime / 1000000);
   tm utc{};
   gmtime_r(&seconds, &utc);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
+  char stamp[48];
+  const size_t n = std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%S", &utc);
+  std::snprintf(stamp + n, sizeof stamp - n, ".%06dZ", static_cast<int>(utime % 1000000));
   // Appends only: GCC 12 warns (-Wrestrict, falsely) on chains of string + here.
   std::string name = "ropetrack-";
   name.append(stamp);
-  if (suffix > 0) name.append("-").append(std::to_string(suffix));
   name.append(".lcmlog");
   return name;
 }
@@ -252,9 +252,14 @@ Recorder::Counters Recorder::counters() const {
 }
 
 bool Recorder::open_new_file(std::string* error) {
-  const int64_t now = wall_utime();
-  for (int suffix = 0; suffix < 1000; ++suffix) {
-    const std::string name = file_name(now, suffix);
+  // Names are times to the microsecond, so they sort in recording order; a name taken (another
+  // daemon writing to the same folder) is retried with the clock read again.
+  int64_t previous = 0;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    int64_t now = wall_utime();
+    if (now <= previous) now = previous + 1;
+    previous = now;
+    const std::string name = file_name(now);
     int error_number = 0;
     writer_ = LcmLogWriter::create_in(dir_fd_, name, options_.dir + "/" + name, error, &error_number);
     if (writer_) {

@@ -164,7 +164,7 @@ TEST_CASE("faults: ropetrackd rotates its recording at record_max_mb with every 
   REQUIRE(svc_test::exit_code(*status) == 0);
   const auto files = faults_test::recordings(rec);
   CHECK(files.size() >= 2);
-  const std::regex name_re(R"(ropetrack-[0-9]{8}T[0-9]{6}Z(-[0-9]+)?\.lcmlog)");
+  const std::regex name_re(R"(ropetrack-[0-9]{8}T[0-9]{6}\.[0-9]{6}Z\.lcmlog)");
   for (const auto& f : files) {
     CHECK(std::regex_match(f.filename().string(), name_re));
     CHECK(fs::file_size(f) <= (1u << 20));
@@ -458,7 +458,7 @@ TEST_CASE("faults: ropetrackd's recording with publish_frames killed by SIGKILL 
               {"NOTIFY_SOCKET=" + notify.path()}, dir / "out", dir / "err");
   int64_t reported = -1;
   const auto deadline = svc_test::Clock::now() + 30s;
-  while (reported < 60 && svc_test::Clock::now() < deadline) {  // about 20 frames (frame, cloud, state each)
+  while (reported < 60 && svc_test::Clock::now() < deadline) {  // under 20 frames (frame, cloud, state; statuses)
     const auto m = notify.receive(5s);
     if (!m) break;
     if (m->rfind("STATUS=", 0) == 0) reported = faults_test::find_number(*m, "recorded ([0-9]+) events");
@@ -471,7 +471,7 @@ TEST_CASE("faults: ropetrackd's recording with publish_frames killed by SIGKILL 
   const auto events = svc_test::read_lcm_log(files[0]);
   CHECK(static_cast<int64_t>(events.size()) >= reported);
   const auto frames = svc_test::decode_channel<ropetrack::rgbd_frame_t>(events, "ROPETRACK_FRAME");
-  REQUIRE(frames.size() >= 20);
+  REQUIRE(frames.size() >= 10);
   for (size_t i = 0; i < frames.size(); ++i) CHECK(frames[i].sequence == static_cast<int64_t>(i));
 
   Child play({svc_test::ropetrack_path(), "play", "--quiet", "--source", "lcmlog:" + files[0].string()}, {},

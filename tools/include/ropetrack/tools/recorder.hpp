@@ -11,7 +11,7 @@
 //
 // Recorder: ropetrackd's recording (config `daemon.record_dir`): a thread that writes the events
 // handed to it (never blocking the caller: a bounded queue that drops and counts) to
-// `<dir>/ropetrack-<UTC timestamp>.lcmlog`, rotating at a maximum size. A write error (ENOSPC,
+// `<dir>/ropetrack-<UTC time to the µs>.lcmlog` (names sort in time order), rotating at a maximum size. A write error (ENOSPC,
 // EIO, ...) is logged once with the file and the errno text, counted, and retried with a back-off
 // (1 s doubling to 30 s) on the same file, whose torn tail was cut; events meanwhile are dropped
 // and counted.
@@ -113,9 +113,9 @@ class Recorder {
   void stop(std::chrono::milliseconds drain_timeout = std::chrono::milliseconds(500));
   Counters counters() const;
 
-  /// "ropetrack-20261214T200312Z.lcmlog" for the UTC time `utime` (µs); `suffix` > 0 appends
-  /// "-N" before the extension (two files within one second).
-  static std::string file_name(int64_t utime, int suffix);
+  /// "ropetrack-20261214T200312.123456Z.lcmlog" for the UTC time `utime` (µs): names sort in
+  /// time order.
+  static std::string file_name(int64_t utime);
 
  private:
   struct Event {
