@@ -184,7 +184,7 @@ TEST_CASE("faults: SIGTERM at random moments during ropetrackd's recording: ever
   std::mt19937 random(8);
   std::uniform_int_distribution<int> delay_ms(0, 600);
   const int trials = 10;
-  int64_t lost = 0, total_events = 0, min_states = 1 << 30, max_states = 0;
+  int64_t lost = 0, total_events = 0, min_states = 1 << 30, max_states = 0, not_published = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const auto dir = svc_test::make_temp_dir("term");
     const fs::path rec = dir / "rec";
@@ -222,13 +222,15 @@ TEST_CASE("faults: SIGTERM at random moments during ropetrackd's recording: ever
     CHECK(clouds.size() == states.size());
     for (size_t i = 0; i < states.size(); ++i) CHECK(states[i].sequence == static_cast<int64_t>(i));
     lost += reported - static_cast<int64_t>(events.size());
+    not_published += publish_queue_drops;
     total_events += static_cast<int64_t>(events.size());
     min_states = std::min<int64_t>(min_states, static_cast<int64_t>(states.size()));
     max_states = std::max<int64_t>(max_states, static_cast<int64_t>(states.size()));
     fs::remove_all(dir);
   }
   WARN("ropetrackd SIGTERM: " << trials << " trials, " << total_events << " events recorded, rope states per trial "
-                              << min_states << ".." << max_states << ", events lost " << lost);
+                              << min_states << ".." << max_states << ", events lost " << lost
+                              << ", tracked frames left unpublished at the stop " << not_published);
   CHECK(lost == 0);
   CHECK(max_states > min_states);  // the signal did land at different moments
 }
