@@ -98,7 +98,11 @@ struct ControllerOptions {
   double max_node_error_m = 0.02;
   double max_target_jump_m = 0.05;
   double max_below_table_m = 0.05;
-  double occluded_gain = 0.0;
+  /// A weak pull on nodes without cloud support: with 0 they move by the feed-forward alone and
+  /// drift (hand_move: a lifted middle under the hand stayed down, 19 mm mean, LOST once); any
+  /// value from 0.05 to 1 gives 7.5 mm there (`ropetrack accuracy --full-only --config` with
+  /// controller.occluded_gain set; the other scenes within 0.6 mm).
+  double occluded_gain = 0.1;
   double max_desired_acceleration = 50.0;
   double spin_damping = 1e-4;
   double roll_kp = 1e-3;
