@@ -21,8 +21,8 @@ daemon:
   # Recording by the daemon itself: everything it publishes (with publish_frames, the raw frames
   # too, replayable with `ropetrack play --source lcmlog:FILE`) goes to
   # RECORD_DIR/ropetrack-<UTC time>.lcmlog, a new file before one exceeds record_max_mb. Empty: off.
-  # An absolute path of an existing directory; under the systemd unit (ProtectSystem=strict) give
-  # it a drop-in, e.g.  [Service] StateDirectory=ropetrack  and record_dir: "/var/lib/ropetrack".
+  # An absolute path of an existing directory; under the systemd units (ProtectSystem=strict) the
+  # writable one is their StateDirectory:  record_dir: "/var/lib/ropetrack".
   # A full disk is logged once, counted in STATUS= and retried; tracking and publishing go on.
   record_dir: ""
   record_max_mb: 1024
