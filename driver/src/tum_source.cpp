@@ -57,7 +57,8 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
   return entries;
 }
 
-TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name) {
+namespace {
+TumCamera parse_camera(const std::string& text, const std::string& name) {
   TumCamera cam;
   YAML::Node root;
   try {
@@ -82,6 +83,8 @@ TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name
       if (required) throw std::runtime_error(name + ": missing " + key);
       return out;
     }
+    // operator[] on a scalar or a list throws yaml-cpp's own error, which would not name the file.
+    if (!n.IsMap()) throw std::runtime_error(name + ": " + key + ": expected a mapping with 'data'");
     const YAML::Node data = n["data"];
     if (!data || !data.IsSequence()) throw std::runtime_error(name + ": " + key + ".data: expected a list");
     try {
@@ -120,6 +123,15 @@ TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name
   std::string error;
   if (!cam.intrinsics.is_valid(&error)) throw std::runtime_error(name + ": " + error);
   return cam;
+}
+}  // namespace
+
+TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name) {
+  try {
+    return parse_camera(text, name);
+  } catch (const YAML::Exception& e) {  // any other yaml-cpp error: still name the file
+    throw std::runtime_error(name + ": " + e.what());
+  }
 }
 
 TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir_(dir), pacer_(options.realtime) {

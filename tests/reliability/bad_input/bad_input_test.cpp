@@ -22,7 +22,11 @@
 #include "ropetrack/tools/options_io.hpp"
 
 // The largest single allocation while `g_track_allocations` is set: a decoder handed a few bytes
-// must not allocate megabytes because a size field says so.
+// must not allocate megabytes because a size field says so. (GCC flags the replaced operator
+// delete's free() of memory from the replaced operator new as mismatched; here it is the pair.)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 namespace {
 std::atomic<bool> g_track_allocations{false};
 std::atomic<size_t> g_largest_allocation{0};
@@ -339,6 +343,16 @@ std::vector<Row> matrix(Fixture& fx) {
     log_row("malformed frame message inside", "on ROPETRACK_FRAME: rgbd_frame_t does not decode: depth.size: negative size field -1",
             "malformed.lcmlog", good_event + log_event("ROPETRACK_FRAME", as_text(bad), 1));
   }
+  // --- OpenNI recording (oni:PATH): checked before OpenNI is asked ---
+  rows.push_back({"OpenNI recording (oni:)", "missing file", (fx.dir / "missing.oni").string(), "no such file",
+                  [&fx] { return source_error("oni:" + (fx.dir / "missing.oni").string()); }});
+  {
+    const fs::path empty = fx.file("empty.oni", ""), text = fx.file("text.oni", "not an ONI recording\n");
+    rows.push_back({"OpenNI recording (oni:)", "empty", empty.string(), "is not an OpenNI recording (.oni)",
+                    [empty] { return source_error("oni:" + empty.string()); }});
+    rows.push_back({"OpenNI recording (oni:)", "wrong magic", text.string(), "is not an OpenNI recording (.oni)",
+                    [text] { return source_error("oni:" + text.string()); }});
+  }
   // --- TUM folder (tum:DIR): rgb.txt, depth.txt, camera.yaml ---
   const std::string rgb = "# colour\n1.000 rgb/1.png\n1.033 rgb/2.png\n";
   const std::string depth = "1.001 depth/1.png\n1.034 depth/2.png\n";
@@ -363,7 +377,7 @@ std::vector<Row> matrix(Fixture& fx) {
           replace(kCamera, "image_height: 3\n", ""), "camera.yaml");
   tum_row("camera.yaml wrong type", "camera.yaml: image_width: expected an integer", "tum_wrong_type", rgb, depth,
           replace(kCamera, "image_width: 4", "image_width: four"), "camera.yaml");
-  tum_row("camera.yaml wrong type (matrix a scalar)", "camera.yaml: camera_matrix.data: expected a list", "tum_matrix_scalar", rgb, depth,
+  tum_row("camera.yaml wrong type (matrix a scalar)", "camera.yaml: camera_matrix: expected a mapping with 'data'", "tum_matrix_scalar", rgb, depth,
           replace(kCamera, "camera_matrix: {rows: 3, cols: 3, data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}", "camera_matrix: 5"), "camera.yaml");
   tum_row("camera.yaml NaN", "camera.yaml: camera_matrix.data: NaN or Inf", "tum_cam_nan", rgb, depth,
           replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"), "camera.yaml");
@@ -393,6 +407,8 @@ std::vector<Row> matrix(Fixture& fx) {
              "tracking:\n  num_nodes: many\n");
   config_row("wrong type (list for a number)", "registration.spr.beta: expected a number, got 'a list'", "type_list.yaml",
              "registration:\n  spr:\n    beta: [1, 2]\n");
+  config_row("wrong type (a list as a key)", "tracking.(a list as a key): unknown key", "list_key.yaml",
+             "tracking:\n  ? [a, b]\n  : 1\n");
   config_row("wrong type (section is a scalar)", "tracking: expected a mapping", "type_section.yaml", "tracking: 5\n");
   config_row("NaN", "tracking.gate_distance = nan is out of range", "nan.yaml", "tracking:\n  gate_distance: .nan\n");
   config_row("Inf", "tracking.gate_distance = inf is out of range", "inf.yaml", "tracking:\n  gate_distance: .inf\n");
@@ -522,7 +538,7 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
       {"ropetrack play --source tum:DIR", "NaN in camera.yaml", {rt, "play", "--quiet", "--source", "tum:" + tum.string()}, 1,
        {tum.string() + "/camera.yaml: camera_matrix.data: NaN or Inf"}},
       {"ropetrack play --source oni:FILE", "not an ONI file", {rt, "play", "--quiet", "--source", "oni:" + d + "/garbage.oni"}, 1,
-       {d + "/garbage.oni"}},
+       {d + "/garbage.oni", "is not an OpenNI recording (.oni)"}},
   };
   for (const CliRow& row : rows) {
     INFO(row.command << " x " << row.fault);
