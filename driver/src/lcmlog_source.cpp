@@ -62,11 +62,17 @@ bool LcmLogReader::next(LcmLogEvent& event) {
       }
     }
     const int64_t start = pos - 4;  // of the magic
+    // After a corrupt header the bytes up to the next magic belong to that fault (already
+    // reported); otherwise they are a region of their own.
+    const bool resyncing = resyncing_;
+    resyncing_ = false;
     if (!found) {
-      fault(scan_start, std::to_string(size_ - scan_start) + " bytes without an event header at the end");
+      if (!resyncing) fault(scan_start, std::to_string(size_ - scan_start) + " bytes without an event header at the end");
       return false;
     }
-    if (start > scan_start) fault(scan_start, std::to_string(start - scan_start) + " bytes without an event header skipped");
+    if (start > scan_start && !resyncing) {
+      fault(scan_start, std::to_string(start - scan_start) + " bytes without an event header skipped");
+    }
     std::array<uint8_t, kHeaderBytes - 4> header{};
     if (size_ - pos < static_cast<int64_t>(header.size()) ||
         !in_.read(reinterpret_cast<char*>(header.data()), static_cast<std::streamsize>(header.size()))) {
@@ -90,6 +96,7 @@ bool LcmLogReader::next(LcmLogEvent& event) {
       fault(start, bad);
       in_.clear();
       in_.seekg(start + 1);  // resynchronise at the next magic
+      resyncing_ = true;
       continue;
     }
     event.eventnum = static_cast<int64_t>(big_endian(header.data(), 8));

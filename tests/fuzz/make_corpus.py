@@ -144,6 +144,7 @@ put("config", "empty_sections", b"\x02" + b"perception:\nregistration: ~\n")
 rnd = random.Random(1)
 for i, n in enumerate([64, 256, 1024, 3000]):
     put("tracker", "random_%d" % i, bytes(rnd.randrange(256) for _ in range(n)))
-# config bytes, then a plain background frame and rope frames of one size (32 x 24)
-put("tracker", "background_then_rope",
-    bytes([0, 0, 20, 0, 5, 5, 0, 31, 23, 2, 5, 1]) + bytes([0, 2, 0]) + bytes([0, 2, 1, 3, 10, 1, 50, 5]) * 6)
+# all zero: one background frame then rope frames of 64 x 48 (zero bytes are the ordinary choices)
+put("tracker", "zeros", bytes(64))
+put("tracker", "three_backgrounds_slope", bytes([2, 1, 0, 0, 0, 0, 1, 0, 0, 2, 0, 0]) + bytes(15) +
+    bytes([0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0]) * 5)

@@ -6,6 +6,8 @@
 // fuzz bytes. Contract: step never throws, crashes or hangs; it reports statuses; a state has
 // finite nodes.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <string>
 
@@ -35,7 +37,9 @@ struct Scene {
 
 RgbdFrame make_frame(fuzz::Bytes& b, const Scene& scene, int64_t& utime, bool background) {
   RgbdFrame f;
-  const bool resized = !background && b.pick(8) == 0;
+  // Choices are laid out so that a zero byte (also every byte past the input's end) is the
+  // ordinary case: an all-zero input is one background frame, then rope frames of 64 x 48.
+  const bool resized = !background && b.pick(8) == 1;
   const int width = resized ? 1 + static_cast<int>(b.pick(64)) : scene.width;
   const int height = resized ? 1 + static_cast<int>(b.pick(48)) : scene.height;
   const unsigned intrinsics_kind = b.pick(4);
@@ -56,21 +60,22 @@ RgbdFrame make_frame(fuzz::Bytes& b, const Scene& scene, int64_t& utime, bool ba
     k.height = static_cast<int>(b.u16()) - 100;
   }
   const unsigned time_step = b.pick(4);
-  const uint64_t step = time_step == 0 ? 0 - static_cast<uint64_t>(b.u32()) : time_step == 1 ? 0 : 33333;
+  const uint64_t step = time_step == 2 ? 0 - static_cast<uint64_t>(b.u32()) : time_step == 1 ? 0 : 33333;
   utime = static_cast<int64_t>(static_cast<uint64_t>(utime) + step);  // wraps, never signed overflow
-  if (b.pick(16) == 0) utime = b.i64();
+  if (b.pick(16) == 1) utime = b.i64();
   f.utime = utime;
   f.sequence = static_cast<int64_t>(b.u16());
 
-  const unsigned content = background ? 0 : b.pick(3);
+  const unsigned content = background ? 1 : b.pick(3);  // 0 rope, 1 plain, 2 raw bytes
   const uint16_t plane_mm = scene.plane_mm;
   f.bgr = cv::Mat(height, width, CV_8UC3, cv::Scalar(128, 128, 128));
   f.depth_mm = cv::Mat(height, width, CV_16UC1, cv::Scalar(plane_mm));
-  if (content == 1) {  // a red rope stripe, a few pixels thick, in front of the plane
-    const int thickness = 1 + static_cast<int>(b.pick(5));
-    const int row0 = static_cast<int>(b.pick(static_cast<unsigned>(height)));
-    const int slope = static_cast<int>(b.pick(5)) - 2;
-    const uint16_t rope_mm = static_cast<uint16_t>(plane_mm - b.pick(200));
+  if (content == 0) {  // a red rope stripe, a few pixels thick, in front of the plane
+    const int thickness = 2 + static_cast<int>(b.pick(4)) % 3 - static_cast<int>(b.pick(2));  // 1..4 px, 2 by default (22 mm at 0.6 m)
+    const int row0 = (height / 2 + static_cast<int>(b.pick(static_cast<unsigned>(height)))) % height;
+    static constexpr int kSlopes[5] = {0, 1, -1, 2, -2};
+    const int slope = kSlopes[b.pick(5)];
+    const uint16_t rope_mm = static_cast<uint16_t>(plane_mm - 30 - b.pick(200));
     for (int x = 0; x < width; ++x) {
       for (int t = 0; t < thickness; ++t) {
         const int y = row0 + t + slope * x / 4;
@@ -88,10 +93,10 @@ RgbdFrame make_frame(fuzz::Bytes& b, const Scene& scene, int64_t& utime, bool ba
     }
   }
   switch (b.pick(16)) {  // wrong image types or sizes, now and then
-    case 0: f.bgr = cv::Mat(); break;
-    case 1: f.depth_mm = cv::Mat(height, width, CV_32FC1, cv::Scalar(1.0f)); break;
-    case 2: f.depth_mm = cv::Mat(height + 1, width, CV_16UC1, cv::Scalar(plane_mm)); break;
-    case 3: f.bgr = cv::Mat(height, width, CV_8UC1, cv::Scalar(0)); break;
+    case 1: f.bgr = cv::Mat(); break;
+    case 2: f.depth_mm = cv::Mat(height, width, CV_32FC1, cv::Scalar(1.0f)); break;
+    case 3: f.depth_mm = cv::Mat(height + 1, width, CV_16UC1, cv::Scalar(plane_mm)); break;
+    case 4: f.bgr = cv::Mat(height, width, CV_8UC1, cv::Scalar(0)); break;
     default: break;
   }
   return f;
@@ -104,7 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   TrackerConfig config;
   config.perception.background.frames = 1 + static_cast<int>(b.pick(3));
   config.perception.background.erosion_px = static_cast<int>(b.pick(3));
-  config.tracking.num_nodes = 3 + static_cast<int>(b.pick(30));
+  config.tracking.num_nodes = 20 - static_cast<int>(b.pick(18));
   config.tracking.init_min_points = 3 + static_cast<int>(b.pick(40));
   config.tracking.min_points = 1 + static_cast<int>(b.pick(20));
   config.tracking.init_min_length = 0.01 + 0.05 * b.pick(6);
@@ -112,10 +117,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string error;
   if (!config.is_valid(&error)) fuzz::violation("fuzz config invalid: " + error);
   Tracker tracker(config);
-  const Scene scene{1 + static_cast<int>(b.pick(64)), 1 + static_cast<int>(b.pick(48)),
+  const Scene scene{64 - static_cast<int>(b.pick(64)), 48 - static_cast<int>(b.pick(48)),
                     static_cast<uint16_t>(600 + b.pick(8) * 100)};
   int64_t utime = 1'000'000;
-  const int frames = 1 + static_cast<int>(b.pick(8));
+  const int frames = 8 - static_cast<int>(b.pick(8));
   const bool background_first = b.pick(2) == 0;
   for (int i = 0; i < frames; ++i) {
     const RgbdFrame frame = make_frame(b, scene, utime, background_first && i < config.perception.background.frames);
@@ -125,10 +130,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } catch (const std::exception& e) {
       fuzz::violation(std::string("Tracker::step threw: ") + e.what());
     }
+    // ROPETRACK_FUZZ_VERBOSE=1: one status line per frame, to see how deep the corpus reaches.
+    static const bool verbose = std::getenv("ROPETRACK_FUZZ_VERBOSE") != nullptr;
+    if (verbose) std::fprintf(stderr, "frame %d %dx%d: %s %s\n", i, frame.bgr.cols, frame.bgr.rows, to_string(r.status), r.message.c_str());
     if (r.has_state) {
       if (!r.nodes.allFinite() || !r.registered_nodes.allFinite()) fuzz::violation("a state with non-finite nodes");
     }
-    if (b.pick(32) == 0) tracker.reset();
+    if (b.pick(32) == 1) tracker.reset();
   }
   return 0;
 }

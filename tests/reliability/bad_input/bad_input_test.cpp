@@ -331,7 +331,7 @@ std::vector<Row> matrix(Fixture& fx) {
   log_row("truncated (last event cut)", "event of", "truncated.lcmlog",
           good_event + log_event("ROPETRACK_FRAME", as_text(frame), 1).substr(0, good_event.size() - 10));
   log_row("truncated (header cut)", "event header truncated", "header_cut.lcmlog", good_event + log_event("X", "", 1).substr(0, 12));
-  log_row("oversize size field (data length 2^31-1)", "event of 2147483663 bytes but only", "oversize.lcmlog",
+  log_row("oversize size field (data length 2^31-1)", "byte 0: event of 2147483662 bytes but only 316 left", "oversize.lcmlog",
           log_event("ROPETRACK_FRAME", "abc", 0, -1000, INT32_MAX) + good_event);
   log_row("negative size (data length -5)", "negative data length -5", "negative.lcmlog",
           good_event + log_event("ROPETRACK_FRAME", "abc", 1, -1000, -5));
@@ -457,7 +457,7 @@ std::vector<Row> matrix(Fixture& fx) {
              replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 -1"));
   points_row("PCD point file", "wrong dimensions (2 values for 3 fields)", ":7: expected 3 values, got 2", "dims.pcd",
              pcd_header + "0 0\n0 0 0\n");
-  points_row("PCD point file", "unknown header line", ":3: unknown PCD header line 'COLOURS'", "unknown.pcd",
+  points_row("PCD point file", "unknown header line", ":4: unknown PCD header line 'COLOURS'", "unknown.pcd",
              replace(pcd_header, "FIELDS x y z\n", "FIELDS x y z\nCOLOURS 3\n"));
   points_row("PCD point file", "wrong type (text value)", ":7: 'zz' is not a number", "type.pcd", pcd_header + "0 0 zz\n0 0 0\n");
   return rows;

@@ -47,6 +47,7 @@ class LcmLogReader {
   std::string name_;
   int64_t size_ = 0;
   int64_t corrupt_ = 0;
+  bool resyncing_ = false;
   std::string last_error_;
 };
 

@@ -85,7 +85,12 @@ class YamlLoadVisitor {
   }
   void refuse_unknown() const {
     for (auto it = node_.begin(); it != node_.end(); ++it) {
-      const std::string key = it->first.as<std::string>();
+      // A list or mapping as a key ("? [a, b]: 1") has no string form: yaml-cpp's conversion would
+      // throw its own exception, which names neither the file nor the section.
+      if (!it->first.IsScalar()) {
+        throw ConfigError(where_ + ": " + prefix_ + "(" + describe(it->first) + " as a key): unknown key");
+      }
+      const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
         throw ConfigError(where_ + ": " + prefix_ + key + ": unknown key");
       }
