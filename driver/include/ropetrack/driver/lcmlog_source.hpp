@@ -25,9 +25,10 @@ struct LcmLogEvent {
 /// Bounded reader of the LCM log format (lcm-logger's): per event the magic 0xEDA1DA01, the event
 /// number and timestamp (int64), the channel and data lengths (int32, all big-endian), then the
 /// channel name and the data. Every length is checked against the bytes left in the stream before
-/// anything is allocated (liblcm 1.3's reader asserts on a long channel name and callocs whatever
-/// data length a header says). A corrupt header (length out of range) is counted and skipped: the
-/// reader resynchronises at the next magic, so one bad byte does not lose the rest of a recording.
+/// anything is allocated (liblcm 1.3's reader callocs whatever lengths a header says, up to 2 GiB
+/// per event, and ends the log at the first corrupt header). A corrupt header (length out of
+/// range) is counted and skipped: the reader resynchronises at the next magic, so one bad byte
+/// does not lose the rest of a recording.
 class LcmLogReader {
  public:
   static constexpr int32_t kMaxChannelLength = 999;  ///< as liblcm's own limit (< 1000)
