@@ -50,5 +50,11 @@ TEST_CASE("tracker loop memory is flat after warm-up (ping-pong scene)", "[soak]
   const int64_t tracked = r.status_counts[2] + r.status_counts[3];
   CHECK(tracked > 1450);
   CHECK(r.status_counts[4] == 0);
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan's quarantine keeps freed blocks resident (up to 256 MB): the resident set says nothing
+  // about leaks there; LeakSanitizer checks them at exit instead (soak.lsan_tracker_loop).
+  WARN("ASan build: growth not checked (" << r.max_rss_growth_kb << " kB)");
+#else
   CHECK(r.max_rss_growth_kb < 1024);
+#endif
 }

@@ -1,6 +1,6 @@
 // `ropetrack soak [--scene NAME] [--frames N] [--sample-every K] [--warmup W] [--csv FILE]`:
 // synthetic frames through one Tracker for N frames with resident memory sampled; exits 1 when the
-// resident set grew by 1 MB or more after the warm-up (issue 8's soak criterion).
+// resident set grew by 1 MB or more after the warm-up (issue 8's soak criterion; --growth-limit-kb).
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
@@ -17,10 +17,9 @@
 namespace ropetrack::tools {
 namespace {
 
-constexpr int64_t kGrowthLimitKb = 1024;  // 1 MB
-
 struct SoakCli {
   SoakOptions options;
+  int64_t growth_limit_kb = 1024;  // 1 MB; 0: report only
   std::string csv_path;
   std::string config_path;
   std::vector<std::string> sets;
@@ -62,9 +61,13 @@ int run_soak_command(const SoakCli& cli) {
   std::printf("heap in use after warm-up / at end / max growth: %lld / %lld / %lld B\n",
               static_cast<long long>(r.baseline.heap_in_use_bytes), static_cast<long long>(r.end.heap_in_use_bytes),
               static_cast<long long>(r.max_heap_growth_bytes));
-  const bool ok = r.max_rss_growth_kb < kGrowthLimitKb;
-  std::printf("%s: rss growth %lld kB %s 1024 kB\n", ok ? "PASS" : "FAIL", static_cast<long long>(r.max_rss_growth_kb),
-              ok ? "<" : ">=");
+  if (cli.growth_limit_kb == 0) {
+    std::printf("rss growth %lld kB (not checked: --growth-limit-kb 0)\n", static_cast<long long>(r.max_rss_growth_kb));
+    return 0;
+  }
+  const bool ok = r.max_rss_growth_kb < cli.growth_limit_kb;
+  std::printf("%s: rss growth %lld kB %s %lld kB\n", ok ? "PASS" : "FAIL", static_cast<long long>(r.max_rss_growth_kb),
+              ok ? "<" : ">=", static_cast<long long>(cli.growth_limit_kb));
   return ok ? 0 : 1;
 }
 
@@ -79,6 +82,11 @@ const CommandRegistration registration{
           ->check(CLI::PositiveNumber)
           ->capture_default_str();
       sub.add_option("--warmup", cli->options.warmup, "frames before the growth baseline")
+          ->check(CLI::NonNegativeNumber)
+          ->capture_default_str();
+      sub.add_option("--growth-limit-kb", cli->growth_limit_kb,
+                     "fail when the resident set grows by this much after the warm-up, kB; 0: report only (e.g. under "
+                     "ASan, whose quarantine keeps freed memory resident)")
           ->check(CLI::NonNegativeNumber)
           ->capture_default_str();
       sub.add_option("--csv", cli->csv_path, "write every sample (frame,rss_kb,heap_in_use_bytes) to this file");
