@@ -79,7 +79,7 @@ TEST_CASE("bot_core.image_t fingerprint equals libbot2's", "[lcmtypes]") {
 
 TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
   SECTION("image_t with metadata") {
-    bot_core::image_t img;
+    bot_core::image_t img{};  // {}: lcm-gen types leave scalars uninitialised (nmetadata!)
     img.utime = 42;
     img.width = 2;
     img.height = 1;
@@ -98,7 +98,7 @@ TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
     CHECK(out.metadata[0].value == img.metadata[0].value);
   }
   SECTION("rope_state_t") {
-    ropetrack::rope_state_t s;
+    ropetrack::rope_state_t s{};
     s.utime = 1000;
     s.publish_utime = 1005;
     s.sequence = 3;
@@ -117,7 +117,7 @@ TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
     CHECK(out.status == +ropetrack::rope_state_t::STATUS_OCCLUDED);  // + : no ODR-use of the constant
   }
   SECTION("point_cloud_t") {
-    ropetrack::point_cloud_t c;
+    ropetrack::point_cloud_t c{};
     c.utime = 1;
     c.frame_name = "camera_optical";
     c.num_points = 2;
@@ -128,7 +128,7 @@ TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
     CHECK(out.source == c.source);
   }
   SECTION("tracker_status_t") {
-    ropetrack::tracker_status_t t;
+    ropetrack::tracker_status_t t{};
     t.utime = 9;
     t.source_uri = "openni";
     t.device_state = ropetrack::tracker_status_t::DEVICE_LOST;
@@ -142,7 +142,7 @@ TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
     CHECK(out.device_state == +ropetrack::tracker_status_t::DEVICE_LOST);
   }
   SECTION("rgbd_frame_t with camera_info_t") {
-    ropetrack::rgbd_frame_t f;
+    ropetrack::rgbd_frame_t f{};  // color.nmetadata and depth.nmetadata were garbage: encode read metadata[] past its end
     f.utime = 5;
     f.sequence = 6;
     f.camera.width = 1;
