@@ -5,8 +5,12 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
 
 #include "ropetrack/driver/text_track.hpp"
+#include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/synth/scene.hpp"
 #include "ropetrack/tools/evaluation.hpp"
 #include "ropetrack/tools/playback.hpp"
@@ -112,4 +116,45 @@ TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the 
   // Occluded subset.
   const auto occ = evaluate_track(truth, shifted, std::vector<double>(20, 0.5));
   CHECK(occ.node_occluded.frames == 20);
+}
+
+TEST_CASE("export skips a hostile message in a log instead of allocating what it asks for", "[tools][export]") {
+  // A rope_state_t whose num_nodes says 2^31 - 1: LCM's generated decode would size four arrays
+  // by it (tens of GB) before noticing the message is 1 kB; the export decodes through the
+  // bounded path, counts it and carries on.
+  const fs::path dir = temp_dir("export_hostile");
+  ropetrack::rope_state_t s{};
+  s.frame_name = "camera_optical";
+  s.num_nodes = 2;
+  s.positions.assign(2, {0.1, 0.2, 0.3});
+  s.velocities.assign(2, {0, 0, 0});
+  s.registered_positions.assign(2, {0, 0, 0});
+  s.visible.assign(2, 1);
+  std::vector<uint8_t> good(static_cast<size_t>(s.getEncodedSize()));
+  REQUIRE(s.encode(good.data(), 0, static_cast<int>(good.size())) == static_cast<int>(good.size()));
+  std::vector<uint8_t> hostile = good;
+  // fingerprint 8, utime/publish_utime/sequence 24, frame_name 4 + 15, status 1, rope_length 8.
+  const size_t num_nodes_at = 8 + 24 + 4 + s.frame_name.size() + 1 + 1 + 8;
+  REQUIRE(hostile[num_nodes_at + 3] == 2);  // big-endian int32 2
+  hostile[num_nodes_at] = 0x7f;
+  hostile[num_nodes_at + 1] = hostile[num_nodes_at + 2] = hostile[num_nodes_at + 3] = 0xff;
+  {
+    lcm::LogFile log((dir / "in.lcmlog").string(), "w");
+    REQUIRE(log.good());
+    int64_t n = 0;
+    for (auto* data : {&good, &hostile, &good}) {
+      lcm::LogEvent e{};
+      e.eventnum = n;
+      e.timestamp = 1000 + n++;
+      e.channel = "ROPETRACK_ROPE_STATE";
+      e.datalen = static_cast<int32_t>(data->size());
+      e.data = data->data();
+      REQUIRE(log.writeEvent(&e) == 0);
+    }
+  }
+  const std::string cmd = std::string(ROPETRACK_TOOL) + " export " + (dir / "in.lcmlog").string() + " --track " +
+                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  CHECK(read_track_file((dir / "out.txt").string()).size() == 2);
+  CHECK(slurp(dir / "err.txt").find("1 malformed messages skipped") != std::string::npos);
 }

@@ -11,6 +11,8 @@
 
 #include "ropetrack/driver/text_track.hpp"
 #include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/tools/command.hpp"
 
 namespace ropetrack::tools {
@@ -20,8 +22,10 @@ int run_export(const std::string& log_path, const std::string& track_path, const
                const std::string& channel) {
   if (track_path.empty() == csv_path.empty()) throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
   if (!std::filesystem::is_regular_file(log_path)) throw std::runtime_error(log_path + ": not a file");
-  lcm::LogFile log(log_path, "r");
-  if (!log.good()) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  std::ifstream file(log_path, std::ios::binary);
+  if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  // The bounded reader and decoder: a log is outside input (lcm_frame_codec.hpp says why).
+  LcmLogReader log(file, log_path);
   const std::string& out_path = track_path.empty() ? csv_path : track_path;
   std::ofstream out(out_path);
   if (!out) throw std::runtime_error(out_path + ": cannot open for writing");
@@ -30,10 +34,11 @@ int run_export(const std::string& log_path, const std::string& track_path, const
     out << std::setprecision(std::numeric_limits<double>::max_digits10);
   }
   int frames = 0, bad = 0;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
-    if (e->channel != channel) continue;
+  LcmLogEvent e;
+  while (log.next(e)) {
+    if (e.channel != channel) continue;
     ropetrack::rope_state_t s;
-    if (s.decode(e->data, 0, e->datalen) < 0 || s.num_nodes < 0 ||
+    if (!safe_decode(e.data.data(), e.data.size(), s, nullptr) || s.num_nodes < 0 ||
         static_cast<size_t>(s.num_nodes) != s.positions.size()) {
       ++bad;
       continue;
@@ -58,6 +63,7 @@ int run_export(const std::string& log_path, const std::string& track_path, const
   if (!out) throw std::runtime_error(out_path + ": write failed");
   std::cerr << "exported " << frames << " rope states from " << channel << " to " << out_path;
   if (bad) std::cerr << " (" << bad << " malformed messages skipped)";
+  if (log.corrupt_regions() > 0) std::cerr << " (" << log.corrupt_regions() << " corrupt log regions skipped: " << log.last_error() << ")";
   std::cerr << "\n";
   if (frames == 0) throw std::runtime_error(log_path + ": no " + channel + " messages");
   return 0;

@@ -6,12 +6,15 @@
 #include <opencv2/videoio.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/tools/command.hpp"
 #include "ropetrack/tools/overlay.hpp"
 
@@ -24,13 +27,17 @@ const char* status_name(int s) {
 }
 
 int run_view(const std::string& uri, const std::string& log_path, const std::string& out, const std::string& prefix) {
-  lcm::LogFile log(log_path, "r");
-  if (!std::filesystem::is_regular_file(log_path) || !log.good()) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  std::ifstream file(log_path, std::ios::binary);
+  if (!std::filesystem::is_regular_file(log_path) || !file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  // The bounded reader and decoder: a log is outside input (lcm_frame_codec.hpp says why).
+  LcmLogReader log(file, log_path);
   std::map<int64_t, OverlayInput> by_utime;
-  while (const lcm::LogEvent* e = log.readNextEvent()) {
+  LcmLogEvent event;
+  const LcmLogEvent* e = &event;
+  while (log.next(event)) {
     if (e->channel == prefix + "_ROPE_STATE") {
       ropetrack::rope_state_t s;
-      if (s.decode(e->data, 0, e->datalen) < 0) continue;
+      if (!safe_decode(e->data.data(), e->data.size(), s, nullptr)) continue;
       auto& in = by_utime[s.utime];
       in.nodes.resize(s.num_nodes, 3);
       for (int i = 0; i < s.num_nodes; ++i)
@@ -39,7 +46,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
       in.status = status_name(s.status);
     } else if (e->channel == prefix + "_CLOUD") {
       ropetrack::point_cloud_t c;
-      if (c.decode(e->data, 0, e->datalen) < 0) continue;
+      if (!safe_decode(e->data.data(), e->data.size(), c, nullptr)) continue;
       auto& in = by_utime[c.utime];
       in.cloud.points.resize(c.num_points, 3);
       in.cloud.recovered.resize(static_cast<size_t>(c.num_points));
