@@ -336,10 +336,7 @@ TEST_CASE("faults: disk full while recording - one clear error and tracking and 
   const fs::path rec = dir / "rec";
   fs::create_directory(rec);
   std::string output;
-  // Detect (not assume) that a private mount namespace with a tmpfs can be made here.
-  if (!faults_test::shell_ok("unshare -m --propagation private sh -c 'mount -t tmpfs -o size=64k tmpfs " +
-                                 rec.string() + "'",
-                             &output)) {
+  if (!faults_test::private_tmpfs_available(rec, &output)) {
     WARN("cannot mount a tmpfs in a private mount namespace here (" << output
                                                                      << "); the disk-full test is skipped for that reason only");
     fs::remove_all(dir);
@@ -420,9 +417,7 @@ TEST_CASE("faults: `ropetrack record` on a full disk stops with the file and err
   const fs::path mnt = dir / "mnt";
   fs::create_directory(mnt);
   std::string output;
-  if (!faults_test::shell_ok("unshare -m --propagation private sh -c 'mount -t tmpfs -o size=64k tmpfs " +
-                                 mnt.string() + "'",
-                             &output)) {
+  if (!faults_test::private_tmpfs_available(mnt, &output)) {
     WARN("cannot mount a tmpfs in a private mount namespace here (" << output << "); skipped for that reason only");
     fs::remove_all(dir);
     return;

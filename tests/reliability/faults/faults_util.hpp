@@ -106,4 +106,10 @@ inline bool shell_ok(const std::string& command, std::string* output = nullptr) 
   return ok;
 }
 
+/// Detects (does not assume) that a private mount namespace with a tmpfs on `at` can be made
+/// here: the disk-full tests need one and are skipped, saying why, only when it cannot.
+inline bool private_tmpfs_available(const fs::path& at, std::string* why) {
+  return shell_ok("unshare -m --propagation private sh -c 'mount -t tmpfs -o size=64k tmpfs " + at.string() + "'", why);
+}
+
 }  // namespace faults_test
