@@ -2,8 +2,9 @@
 # Runs the libFuzzer targets of tests/fuzz for a fixed time each, from the seed corpus kept in the
 # repo (copied to a scratch folder: the repo's corpus never grows), with fixed seeds.
 #
-# Usage: scripts/fuzz.sh [--seconds N] [target...]
-#   targets: lcm_frame lcmlog tum point_file config tracker (default: all), N default 20.
+# Usage: scripts/fuzz.sh [--seconds N] [--seed S] [target...]
+#   targets: lcm_frame lcmlog tum point_file config tracker (default: all), N default 20, S default 1
+#   (CI uses seed 1; other seeds explore other mutation paths).
 # Prints one line per target: "fuzz <target>: <execs> execs in <N> s, <k> crashes", and exits
 # non-zero if any target crashed (the input is kept in build/fuzz/artifacts/<target>/, the log
 # tail is printed). Configures and builds the preset `fuzz` (clang, ASan+UBSan) first.
@@ -11,13 +12,16 @@ set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=20
+seed=1
 targets=()
 all=(lcm_frame lcmlog tum point_file config tracker)
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=${2:?--seconds needs a value}; shift 2 ;;
     --seconds=*) seconds=${1#--seconds=}; shift ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --seed) seed=${2:?--seed needs a value}; shift 2 ;;
+    --seed=*) seed=${1#--seed=}; shift ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -51,13 +55,13 @@ for t in "${targets[@]}"; do
   malloc_limit=2048
   case "$t" in lcm_frame|lcmlog) malloc_limit=64 ;; esac
   rc=0
-  "$build/tests/fuzz/${t}_fuzz" -seed=1 -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  "$build/tests/fuzz/${t}_fuzz" -seed="$seed" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
     -malloc_limit_mb="$malloc_limit" -max_len=16384 -print_final_stats=1 \
     -artifact_prefix="$work/artifacts/" "$work/corpus" >"$work/log" 2>&1 || rc=$?
   execs=$(awk '/stat::number_of_executed_units/ {print $2}' "$work/log" | tail -1)
   crashes=$(find "$work/artifacts" -type f | wc -l)
   [ "$rc" -eq 0 ] || [ "$crashes" -gt 0 ] || crashes=1  # died without leaving an input
-  echo "fuzz $t: ${execs:-0} execs in $seconds s, $crashes crashes"
+  echo "fuzz $t: ${execs:-0} execs in $seconds s (seed $seed), $crashes crashes"
   if [ "$crashes" -gt 0 ]; then
     status=1
     mkdir -p "$build/artifacts/$t"

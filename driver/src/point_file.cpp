@@ -170,6 +170,9 @@ Eigen::MatrixX3d parse_pcd(const Lines& text, const std::string& name) {
     } else if (key == "COUNT") {
       for (size_t t = 1; t < tokens.size(); ++t) {
         counts.push_back(to_count(tokens[t], name, i));
+        // The PCD format gives every field at least one value; a COUNT of 0 would put the next
+        // field's column at the same index and let x, y or z point past the end of a row.
+        if (counts.back() < 1) fail(name, i, "COUNT " + tokens[t] + " is not positive (a field has at least one value)");
         if (counts.back() > kMaxPcdCount) {
           fail(name, i, "COUNT " + tokens[t] + " is larger than " + std::to_string(kMaxPcdCount));
         }

@@ -455,6 +455,10 @@ std::vector<Row> matrix(Fixture& fx) {
              replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 4611686018427387904"));
   points_row("PCD point file", "negative size (COUNT -1)", ":4: '-1' is not a count", "negative.pcd",
              replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 -1"));
+  // Found by the point_file fuzzer (tests/fuzz/regressions/point_file/pcd_count_zero): a COUNT of 0
+  // made y and z share a column index beyond the end of each row.
+  points_row("PCD point file", "zero size (COUNT 0)", ":4: COUNT 0 is not positive", "zero.pcd",
+             replace(pcd_header, "COUNT 1 1 1", "COUNT 2 0 0") + "8 0\n0 0\n");
   points_row("PCD point file", "wrong dimensions (2 values for 3 fields)", ":7: expected 3 values, got 2", "dims.pcd",
              pcd_header + "0 0\n0 0 0\n");
   points_row("PCD point file", "unknown header line", ":4: unknown PCD header line 'COLOURS'", "unknown.pcd",
