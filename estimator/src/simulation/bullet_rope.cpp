@@ -206,9 +206,21 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
     s.colliders.push_back(std::move(collider));
   }
   if (params.table_enabled) {
-    s.table_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), 0);
+    // Clearance. Under feedback linearization g(q) cancels gravity, so a rope that follows its
+    // targets on the table surface presses on it with ~zero force, yet Bullet's multibody solver
+    // turns every contact within the collision margin into three constraint rows and sets each up
+    // over all links (O(contacts × links): 72 % of the Bullet step, 50 contacts). The simulated
+    // table therefore lies `table_clearance` below the estimated one (z = 0), and a contact point
+    // becomes a constraint only once it is within half the clearance of that lowered plane, i.e.
+    // once the rope is pushed at least clearance/2 into the estimated surface (a bad target, a
+    // jump, the PD law resting on the table). The accuracy table is unchanged by it to 0.1 mm for
+    // the full method (README, "Speed"). Half the clearance, not zero: the constraint then engages
+    // before the rope reaches the lowered plane, so a rope moving down at v is caught with
+    // clearance/2 to spare in one step rather than after penetrating.
+    s.table_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -params.table_clearance);
     s.table = std::make_unique<btCollisionObject>();
     s.table->setCollisionShape(s.table_shape.get());
+    if (params.table_clearance > 0) s.table->setContactProcessingThreshold(0.5 * params.table_clearance);
     // Bullet multiplies the two friction coefficients: the table's 1 leaves the rope's μ.
     s.table->setFriction(1.0);
     s.table->setRestitution(0);
@@ -457,6 +469,17 @@ void BulletRope::step(double dt) {
   s.world->stepSimulation(dt, 0, dt);
   s.multibody->clearForcesAndTorques();
   s.multibody->forwardKinematics(s.scratch_rot, s.scratch_pos);
+}
+
+int BulletRope::num_solved_contacts() const {
+  int count = 0;
+  btDispatcher* dispatcher = s_->world->getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    for (int p = 0; p < manifold->getNumContacts(); ++p)
+      count += manifold->getContactPoint(p).getDistance() <= manifold->getContactProcessingThreshold();
+  }
+  return count;
 }
 
 int BulletRope::num_contacts() const {

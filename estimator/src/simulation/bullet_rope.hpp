@@ -19,6 +19,7 @@ struct BulletRopeParams {
   double gravity = 9.81;
   double friction = 0.5;
   bool table_enabled = true;
+  double table_clearance = 0.0;  ///< m, see RopeSimOptions::table_clearance_m
   int solver_iterations = 10;
 };
 
@@ -64,6 +65,8 @@ class BulletRope {
   void step(double dt);
   /// Contact points in the last step (all manifolds).
   int num_contacts() const;
+  /// Contact points the solver turns into constraint rows this step (within the processing threshold).
+  int num_solved_contacts() const;
 
  private:
   struct State;

@@ -68,6 +68,7 @@ std::string SimStatus::describe() const {
   if (saturated_nodes) os << ", " << saturated_nodes << " node errors saturated";
   if (jump_reset) os << ", target jump: derivative filters reset";
   if (sim_recovered) os << ", simulation state restored after a non-finite step";
+  if (table_contacts) os << ", " << table_contacts << " table contacts";
   os << ", " << substeps << " sub-steps";
   return os.str();
 }
@@ -112,6 +113,7 @@ class RopeSim::Impl {
     p.gravity = o.gravity_m_s2;
     p.friction = o.friction;
     p.table_enabled = o.table_enabled;
+    p.table_clearance = o.table_clearance_m;
     p.solver_iterations = o.solver_iterations;
     return p;
   }
@@ -222,6 +224,7 @@ class RopeSim::Impl {
       const auto bullet_start = std::chrono::steady_clock::now();
       rope_.step(h_);
       if (measure_) timings_.bullet_step_ms += elapsed_ms(bullet_start);
+      status->table_contacts = rope_.num_solved_contacts();
       sim_time_s_ += h_;
       if (!rope_.state_is_finite()) {
         // Never publish or integrate a non-finite state: back to the last good one, at rest.

@@ -328,6 +328,37 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
   CHECK(mean_node_error(sim.nodes_world(), far) < 0.05);
 }
 
+TEST_CASE("Table contacts are solved only when the rope presses into the table", "[simulation]") {
+  // FL cancels gravity, so a rope following targets on the table surface needs no contact force:
+  // with the clearance no contact becomes a constraint (the Bullet step's set-up cost is gone);
+  // with Bullet's default (clearance 0) every node's contact does. PD does not cancel gravity: the
+  // rope rests on the lowered table with its contacts solved, at most the clearance below z = r.
+  const Eigen::Isometry3d world_from_camera = test::world_from_camera();
+  auto hold = [&](ControlLaw law, double clearance, int substeps, double* min_height) {
+    RopeSimOptions options;
+    options.table_clearance_m = clearance;
+    options.substeps_per_frame = substeps;
+    RopeSim sim(options, controller(law), world_from_camera);
+    const Eigen::MatrixX3d target = s_curve(options.num_links, options.link_length_m(), 0.5, options.radius_m);
+    sim.reset(test::to_camera(world_from_camera, target));
+    SimStatus status;
+    *min_height = 1e9;
+    for (int f = 1; f <= 60; ++f) {
+      status = sim.step(test::to_camera(world_from_camera, target), {}, f * kFrameUs);
+      if (f > 30) *min_height = std::min(*min_height, sim.nodes_world().col(2).minCoeff());
+    }
+    return status.table_contacts;
+  };
+  const RopeSimOptions defaults;
+  double min_height = 0;
+  CHECK(hold(ControlLaw::kFeedbackLinearization, defaults.table_clearance_m, 1, &min_height) == 0);
+  CHECK(min_height > defaults.radius_m - 0.5 * defaults.table_clearance_m);
+  CHECK(hold(ControlLaw::kFeedbackLinearization, 0.0, 1, &min_height) > defaults.num_links / 2);
+  CHECK(hold(ControlLaw::kPd, defaults.table_clearance_m, 8, &min_height) > defaults.num_links / 2);
+  CHECK(min_height > defaults.radius_m - defaults.table_clearance_m - 1e-4);
+  CHECK(min_height < defaults.radius_m);  // resting on the lowered plane, not floating
+}
+
 TEST_CASE("The sim advances by the frame timestamps", "[simulation]") {
   RopeSimOptions options;
   RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), Eigen::Isometry3d::Identity());

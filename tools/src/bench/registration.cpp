@@ -82,7 +82,7 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
     registration::InextensibleRefiner refiner(config.postprocess);
     Eigen::MatrixX3d state = centreline(0, 50);
     std::vector<double> frame_ms, frame_cpu_ms, e_step_us, e_scan_us, ceres_ms;
-    long iterations = 0;
+    long iterations = 0, ceres_iterations = 0;
     int failed = 0;
     const int warmup = 5;
     for (int f = 1; f <= options.frames + warmup; ++f) {
@@ -101,6 +101,7 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
       frame_ms.push_back(elapsed);
       frame_cpu_ms.push_back(cpu);
       iterations += r.spr.iterations;
+      ceres_iterations += r.refine.ceres_iterations;
       // The E-step alone, at this frame's final nodes and σ²: the full scan (first iteration of a
       // frame) and the iterations after it, which reuse the candidate lists.
       const auto t1 = Clock::now();
@@ -118,13 +119,14 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
       ceres_ms.push_back(ms_since(t2));
     }
     const double median = percentile(frame_ms, 0.5);
-    char note[320];
+    char note[384];
     std::snprintf(note, sizeof note,
                   "%.1f iterations/frame, E-step %.0f us (first of a frame, full scan: %.0f us), Ceres refinement "
-                  "%.2f ms (%.0f%% of the frame); CPU time/frame median %.3f ms%s",
+                  "%.2f ms (%.0f%% of the frame, %.1f Ceres iterations); CPU time/frame median %.3f ms%s",
                   static_cast<double>(iterations) / std::max<size_t>(frame_ms.size(), 1), percentile(e_step_us, 0.5),
                   percentile(e_scan_us, 0.5), percentile(ceres_ms, 0.5),
-                  100.0 * percentile(ceres_ms, 0.5) / std::max(median, 1e-9), percentile(frame_cpu_ms, 0.5),
+                  100.0 * percentile(ceres_ms, 0.5) / std::max(median, 1e-9),
+                  static_cast<double>(ceres_iterations) / std::max<size_t>(frame_ms.size(), 1), percentile(frame_cpu_ms, 0.5),
                   failed ? (", " + std::to_string(failed) + " frames failed").c_str() : "");
     rows.push_back({"registration " + std::to_string(points) + " points, 50 nodes", median, percentile(frame_ms, 0.99), note});
   }

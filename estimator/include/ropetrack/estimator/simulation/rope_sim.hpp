@@ -57,6 +57,7 @@ struct RopeSimOptions {
   double gravity_m_s2 = 9.81;
   double friction = 0.5;
   bool table_enabled = true;
+  double table_clearance_m = 0.001;
   int solver_iterations = 10;
   double max_joint_angle_rad = 1.2;
 
@@ -74,6 +75,10 @@ struct RopeSimOptions {
     v("gravity_m_s2", gravity_m_s2, "gravity along world -z, m/s^2", 0.0, 30.0);
     v("friction", friction, "Coulomb friction coefficient capsule/table", 0.0, 5.0);
     v("table_enabled", table_enabled, "collide the rope with the table plane z = 0", false, true);
+    v("table_clearance_m", table_clearance_m,
+      "the simulated table lies this far below the estimated one; a contact is solved only within half of it "
+      "(0: Bullet's default, every contact within the margin), m",
+      0.0, 0.01);
     v("solver_iterations", solver_iterations, "Bullet contact solver iterations", 1, 200);
     v("max_joint_angle_rad", max_joint_angle_rad,
       "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
@@ -160,6 +165,7 @@ struct SimStatus {
   bool jump_reset = false;       ///< a target jump reset the derivative filters
   bool sim_recovered = false;    ///< the Bullet state went non-finite and was restored
   int substeps = 0;              ///< sub-steps run for this frame
+  int table_contacts = 0;        ///< rope/table contact points solved as constraints (last sub-step)
   double advanced_s = 0;         ///< simulated time advanced, s
   double ik_rms_residual_m = 0;  ///< ChainIK residual of the accepted target
   bool ok() const { return target == Target::kAccepted && !sim_recovered; }
