@@ -13,7 +13,7 @@ PACKAGES=(
   libopenni2-dev libusb-1.0-0-dev libsystemd-dev systemd
   default-jdk-headless python3
   clang libclang-rt-14-dev
-  iproute2 util-linux valgrind
+  iproute2 util-linux valgrind procps time
 )
 $SUDO apt-get update -qq   # always first: the package lists of a new machine may be stale
 missing=()

@@ -19,8 +19,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <pthread.h>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -323,6 +324,7 @@ class VirtualKinectDriver : public oni::driver::DriverBase {
   }
 
   void monitor() {
+    pthread_setname_np(pthread_self(), "vkinect-ctl");
     std::unique_lock<std::mutex> lock(monitor_mutex_);
     while (!quit_) {
       monitor_wake_.wait_for(lock, std::chrono::milliseconds(10));
@@ -443,6 +445,7 @@ OniBool VirtualDevice::isPropertySupported(int id) {
 }
 
 void VirtualDevice::run() {
+  pthread_setname_np(pthread_self(), "vkinect-render");  // the synthetic scene, not the product's work
   // One thread per device renders one scene frame per tick and hands it to every started stream
   // with the same frame index and timestamp (what OpenNI's frame sync matches on).
   int frame_index = 0;

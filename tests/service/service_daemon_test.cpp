@@ -3,11 +3,15 @@
 // rule (pings only while the pipeline makes progress or rides out a lost device), prompt stop.
 #include <catch2/catch.hpp>
 
+#include <pthread.h>
+
 #include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
 #include <mutex>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "ropetrack/rgbd_frame_t.hpp"
@@ -208,6 +212,25 @@ TEST_CASE("daemon: a recording is tracked in order, nothing dropped, READY once,
   int ready = 0;
   while (auto m = notify.receive(0ms)) ready += m->find("READY=1") != std::string::npos;
   CHECK(ready == 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: its threads are named, so top -H and ps -L show which one costs what", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("daemon-names");
+  auto source = std::make_unique<ScriptedSource>(frames(3), false);
+  std::mutex mutex;
+  std::set<std::string> step_threads;
+  auto named_step = [&](const RgbdFrame& frame) {
+    char name[16] = {};
+    pthread_getname_np(pthread_self(), name, sizeof name);
+    std::lock_guard<std::mutex> lock(mutex);
+    step_threads.insert(name);
+    return fake_step(frame);
+  };
+  Daemon daemon(test_options(dir / "out.lcmlog"), named_step, SystemdNotifier(), give(source));
+  REQUIRE(daemon.run() == kExitOk);
+  CHECK(step_threads == std::set<std::string>{"rt-tracking"});
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <pthread.h>
 #include <utility>
 
 #include "ropetrack/tools/logging.hpp"
@@ -175,6 +176,7 @@ bool Daemon::open_source_with_retry() {
 }
 
 void Daemon::capture_loop() {
+  pthread_setname_np(pthread_self(), "rt-capture");  // `top -H`, `ps -L`: which thread costs what
   if (open_source_with_retry()) {
     RateLimitedLog timeout_log(std::chrono::seconds(10));
     RateLimitedLog drop_log(std::chrono::seconds(10));
@@ -256,6 +258,7 @@ void Daemon::record_timings(const TrackResult& result) {
 }
 
 void Daemon::tracking_loop() {
+  pthread_setname_np(pthread_self(), "rt-tracking");
   const auto watchdog = notifier_.watchdog_timeout();
   const auto ping_interval = watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2)
                                       : Clock::duration::zero();

@@ -1,5 +1,6 @@
 #include "ropetrack/tools/lcm_publisher.hpp"
 
+#include <pthread.h>
 #include <time.h>
 
 #include <cerrno>
@@ -184,6 +185,7 @@ std::vector<double> LcmPublisher::take_latencies_ms() {
 }
 
 void LcmPublisher::run() {
+  pthread_setname_np(pthread_self(), "rt-publish");
   for (;;) {
     std::optional<Item> item;
     std::optional<StatusSnapshot> status;

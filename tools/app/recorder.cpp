@@ -1,6 +1,7 @@
 #include "ropetrack/tools/recorder.hpp"
 
 #include <fcntl.h>
+#include <pthread.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -342,6 +343,7 @@ bool Recorder::write_event(const Event& event, Clock::time_point now) {
 }
 
 void Recorder::run() {
+  pthread_setname_np(pthread_self(), "rt-record");
   {
     std::string error;
     if (!open_new_file(&error)) fail(error, Clock::now());

@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
 
   Daemon daemon(config.daemon, [&tracker](const ropetrack::RgbdFrame& frame) { return tracker->step(frame); });
   std::thread signal_thread([&] {
+    pthread_setname_np(pthread_self(), "rt-signal");
     for (;;) {
       int received = 0;
       if (sigwait(&signals, &received) != 0) continue;

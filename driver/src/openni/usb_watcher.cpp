@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <map>
 #include <mutex>
+#include <pthread.h>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -126,6 +127,7 @@ struct UsbWatcher::Impl {
   }
 
   void run_hotplug() {
+    pthread_setname_np(pthread_self(), "rt-usb-watch");
     while (true) {
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -137,6 +139,7 @@ struct UsbWatcher::Impl {
   }
 
   void run_poll() {
+    pthread_setname_np(pthread_self(), "rt-usb-watch");
     std::map<DeviceKey, UsbCamera> known;
     auto snapshot = [&] {
       std::map<DeviceKey, UsbCamera> now;
