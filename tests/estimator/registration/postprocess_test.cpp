@@ -54,6 +54,15 @@ TEST_CASE("Inextensible refinement makes every segment exactly L/(N-1)", "[regis
       CHECK(r.max_move > 0);
       CHECK(r.mean_move < 0.04);  // close to the input even when stretched by 5 %
       if (length == 1.0) CHECK(r.max_move < 0.005);
+      // Converged, not stopped by the iteration cap (Gauss-Newton first steps; postprocess.cpp):
+      // Ceres reports iteration 0 plus the steps taken.
+      if (length == 1.0) {
+        CHECK(r.ceres_iterations <= PostprocessOptions{}.max_iterations);
+        PostprocessOptions damped;
+        damped.initial_trust_region = 1e4;  // Ceres' default
+        CHECK(InextensibleRefiner(damped).refine(resample_equal_arc_length(nodes, 50), length).ceres_iterations ==
+              damped.max_iterations + 1);
+      }
       // Reusing the refiner (same problem structure) gives the same answer.
       const RefineResult again = refiner.refine(resample_equal_arc_length(nodes, 50), length);
       CHECK(again.nodes == r.nodes);

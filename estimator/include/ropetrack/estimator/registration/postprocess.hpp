@@ -21,6 +21,10 @@ struct PostprocessOptions {
   double smooth_weight = 1.0;        ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
   int max_iterations = 5;            ///< Ceres iterations, at most (the exact projection follows)
   double function_tolerance = 1e-6;  ///< Ceres stops when the cost changes by less than this (relative)
+  /// Levenberg–Marquardt's first trust-region radius. Large: the first steps are Gauss–Newton
+  /// steps, right for this small, nearly linear problem started at the resampled nodes (see
+  /// postprocess.cpp); Ceres' default (1e4) damps them so much that 5 iterations never converge.
+  double initial_trust_region = 1e8;
   int linear_solver = 0;             ///< 0: sparse normal Cholesky, 1: dense normal Cholesky, 2: dense QR
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
   double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
@@ -35,6 +39,8 @@ struct PostprocessOptions {
     v("smooth_weight", smooth_weight, "Ceres weight of changing the second difference (no added zig-zag)", 0.0, 1e6);
     v("max_iterations", max_iterations, "Ceres iterations, at most", 1, 1000);
     v("function_tolerance", function_tolerance, "Ceres relative cost-change tolerance", 1e-16, 1e-1);
+    v("initial_trust_region", initial_trust_region,
+      "Levenberg-Marquardt's initial trust-region radius (large: Gauss-Newton steps first)", 1.0, 1e16);
     v("linear_solver", linear_solver, "Ceres linear solver: 0 sparse normal Cholesky, 1 dense normal Cholesky, 2 dense QR", 0, 2);
     v("spline_samples_per_segment", spline_samples_per_segment, "arc length samples per spline segment", 1, 1000);
     v("length_tolerance", length_tolerance, "largest accepted segment length error after refinement, m", 1e-9, 0.1);
