@@ -482,12 +482,4 @@ int BulletRope::num_solved_contacts() const {
   return count;
 }
 
-int BulletRope::num_contacts() const {
-  int count = 0;
-  btDispatcher* dispatcher = s_->world->getDispatcher();
-  for (int m = 0; m < dispatcher->getNumManifolds(); ++m)
-    count += dispatcher->getManifoldByIndexInternal(m)->getNumContacts();
-  return count;
-}
-
 }  // namespace ropetrack::simulation::detail

@@ -64,7 +64,6 @@ class BulletRope {
   /// One Bullet step of `dt` (collisions, contact solve, integration); clears applied forces.
   void step(double dt);
   /// Contact points in the last step (all manifolds).
-  int num_contacts() const;
   /// Contact points the solver turns into constraint rows this step (within the processing threshold).
   int num_solved_contacts() const;
 
