@@ -23,7 +23,7 @@ add_library(ropetrack_driver ${ROPETRACK_DRIVER_SOURCES} ${ROPETRACK_DRIVER_EXTR
 add_library(ropetrack::driver ALIAS ropetrack_driver)
 target_include_directories(ropetrack_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_driver PUBLIC ropetrack_estimator_core ropetrack_io ropetrack_lcmtypes
-  PRIVATE ropetrack_synth yaml-cpp ${ROPETRACK_DRIVER_EXTRA_LIBS})
+  PRIVATE ropetrack_synth yaml-cpp ${ROPETRACK_DRIVER_EXTRA_LIBS} ${CMAKE_DL_LIBS})
 ropetrack_warnings(ropetrack_driver)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/virtual_kinect/CMakeLists.txt)

@@ -100,7 +100,9 @@ TEST_CASE("virtual Kinect -> ropetrackd -> LCM: rope states within the tracker's
     const Eigen::MatrixX3d r = ropetrack::registration::resample_equal_arc_length(n, static_cast<int>(truth.rows()));
     errors.push_back(std::min((r - truth).rowwise().norm().mean(), (r.colwise().reverse() - truth).rowwise().norm().mean()));
   }
-  REQUIRE(errors.size() > 100);
+  // A live source drops what the tracker cannot keep up with (the ASan build, a loaded machine),
+  // so only a third of the 150 frames is required here; the accounting is checked below.
+  REQUIRE(errors.size() > 50);
   double mean = 0;
   for (double e : errors) mean += e / static_cast<double>(errors.size());
   INFO("mean node error " << mean * 1e3 << " mm over " << errors.size() << " frames");

@@ -1,5 +1,9 @@
 #include "openni_device.hpp"
 
+#include <dlfcn.h>
+#include <link.h>
+
+#include <cstring>
 #include <mutex>
 #include <sstream>
 #include <vector>
@@ -26,6 +30,26 @@ const char* format_name(openni::PixelFormat format) {
     default: return "other";
   }
 }
+// OpenNI2 dlopen()s every driver in its driver folder at initialize() and dlclose()s them at
+// shutdown(). OpenNI2's own file driver (libOniFile) allocates in its static initialisers and never
+// frees that memory, so each initialise/shutdown cycle leaked it: 9.3 kB per attempt of a daemon
+// retrying an absent camera (800 MB a day at the default 1 s retry), and LeakSanitizer's report
+// at exit. Marking the loaded drivers RTLD_NODELETE keeps them mapped until the process exits:
+// their static initialisers run once, and what they allocated stays reachable from their globals.
+int collect_driver_module(dl_phdr_info* info, size_t, void* data) {
+  if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "/OpenNI2/Drivers/") != nullptr)
+    static_cast<std::vector<std::string>*>(data)->emplace_back(info->dlpi_name);
+  return 0;
+}
+
+void pin_loaded_drivers() {
+  std::vector<std::string> modules;
+  dl_iterate_phdr(collect_driver_module, &modules);
+  for (const auto& path : modules) {
+    // RTLD_NOLOAD: only promote a module that is already loaded; the flag stays after dlclose().
+    if (void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE)) dlclose(handle);
+  }
+}
 }  // namespace
 
 std::string extended_error() {
@@ -43,6 +67,7 @@ Runtime::Runtime() {
     throw SourceError(SourceError::Kind::kFatal,
                       "OpenNI2 could not initialise (no driver loaded?): " + error);
   }
+  pin_loaded_drivers();
 }
 
 Runtime::~Runtime() {

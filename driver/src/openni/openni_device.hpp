@@ -10,7 +10,8 @@
 namespace ropetrack::openni_detail {
 
 /// openni::OpenNI::initialize() / shutdown() pair (OpenNI counts them). Throws SourceError(kFatal)
-/// with OpenNI's extended error when no driver could be loaded.
+/// with OpenNI's extended error when no driver could be loaded. The driver modules OpenNI loaded
+/// stay loaded after shutdown (RTLD_NODELETE; why in the .cpp), so a new Runtime reuses them.
 class Runtime {
  public:
   Runtime();

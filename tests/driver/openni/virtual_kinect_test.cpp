@@ -2,8 +2,10 @@
 // (loaded from the private driver directory in the build tree: this binary's RPATH points there).
 #include <catch2/catch.hpp>
 
+#include <link.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -127,7 +129,40 @@ std::string run_tool(const std::string& args, int* exit_code) {
   return text.str();
 }
 
+/// File names of the OpenNI2 driver modules mapped in this process.
+std::vector<std::string> mapped_drivers() {
+  std::vector<std::string> names;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* data) {
+        const std::string path = info->dlpi_name != nullptr ? info->dlpi_name : "";
+        if (path.find("/OpenNI2/Drivers/") != std::string::npos)
+          static_cast<std::vector<std::string>*>(data)->push_back(fs::path(path).filename().string());
+        return 0;
+      },
+      &names);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 }  // namespace
+
+TEST_CASE("OpenNI2's driver modules stay loaded after the last source closes, and a new source reuses them", "[driver]") {
+  // OpenNI2 dlclose()s its drivers at shutdown; libOniFile's static initialisers allocate memory it
+  // never frees, so every open/close cycle (a daemon retrying an absent camera) leaked it. The
+  // source pins the drivers instead (LeakSanitizer checks the rest in the ASan preset).
+  env();
+  control("plug");
+  const std::vector<std::string> drivers{"libOniFile.so.0", "libVirtualKinect.so.0"};
+  RgbdFrame frame;
+  for (int cycle = 0; cycle < 3; ++cycle) {
+    {
+      auto source = open_source(std::string("openni:") + kUri, SourceOptions{});
+      REQUIRE(read_until(*source, frame, SourceStatus::kFrame, 3.0) == SourceStatus::kFrame);
+      CHECK(equals_scene_frame(frame, static_cast<int>((frame.sequence - 1) % scene().frame_count())));
+    }
+    CHECK(mapped_drivers() == drivers);  // the last OpenNI2 user is gone
+  }
+}
 
 TEST_CASE("OpenNI2 enumerates the virtual Kinect alone (no hardware drivers loaded)", "[driver]") {
   env();
