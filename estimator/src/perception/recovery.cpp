@@ -82,19 +82,21 @@ RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& de
   return counts;
 }
 
-int CloudRecovery::drop_recovered_if(const CameraIntrinsics& k, const std::function<bool(const Eigen::Vector3d&)>& stale) {
+int CloudRecovery::drop_recovered_if(const CameraIntrinsics& k,
+                                     const std::function<bool(const Eigen::Vector3d&, int)>& stale) {
   if (labels_.empty()) return 0;
   int dropped = 0;
   for (int y = 0; y < labels_.rows; ++y) {
     uint8_t* label = labels_.ptr<uint8_t>(y);
     uint16_t* depth = depth_.ptr<uint16_t>(y);
+    const uint16_t* age = age_.ptr<uint16_t>(y);
     for (int x = 0; x < labels_.cols; ++x) {
       if ((x & 7) == 0 && x + 8 <= labels_.cols && zero8(label + x)) {
         x += 7;
         continue;
       }
       if (label[x] != kPixelRecovered) continue;
-      if (stale(k.back_project(x, y, depth[x] * 1e-3))) {
+      if (stale(k.back_project(x, y, depth[x] * 1e-3), age[x])) {
         label[x] = kPixelNone;
         depth[x] = 0;
         ++dropped;

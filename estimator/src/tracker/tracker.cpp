@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -39,6 +40,35 @@ struct StageTimer : FrontEndStageHook {
 
 bool all_finite(const Eigen::MatrixX3d& m) { return m.allFinite() && m.rows() > 0; }
 
+// The tracked rope (the sim targets) of the last frames, by front-end frame number: where the rope
+// was when a recovered pixel was last seen.
+class StateHistory {
+ public:
+  static constexpr size_t kCapacity = 300;  // 10 s at 30 Hz; older pixels use the oldest state
+
+  void clear() { states_.clear(); }
+  void push(int64_t frame, const Eigen::MatrixX3d& nodes) {
+    if (states_.size() == kCapacity) states_.pop_front();
+    states_.push_back({frame, nodes});
+  }
+  /// Index of the newest state at or before `frame` (the oldest if all are later); -1 if empty.
+  int index_at(int64_t frame) const {
+    if (states_.empty()) return -1;
+    auto it = std::upper_bound(states_.begin(), states_.end(), frame,
+                               [](int64_t f, const Entry& e) { return f < e.frame; });
+    return it == states_.begin() ? 0 : static_cast<int>(it - states_.begin()) - 1;
+  }
+  const Eigen::MatrixX3d& nodes(int index) const { return states_[static_cast<size_t>(index)].nodes; }
+  int size() const { return static_cast<int>(states_.size()); }
+
+ private:
+  struct Entry {
+    int64_t frame;
+    Eigen::MatrixX3d nodes;
+  };
+  std::deque<Entry> states_;
+};
+
 }  // namespace
 
 class Tracker::Impl {
@@ -61,7 +91,9 @@ class Tracker::Impl {
     has_state_ = false;
     sim_.reset();
     bad_frames_ = 0;
+    history_.clear();
   }
+  void drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   Eigen::MatrixX3d prior_nodes() const;
@@ -82,7 +114,59 @@ class Tracker::Impl {
   Eigen::MatrixX3d targets_;        // sim_nodes() targets (resampled registration)
   Eigen::MatrixX3d velocities_;     // when the sim is off: finite differences of the state
   int64_t last_utime_ = 0;
+  int64_t front_frames_ = 0;        // frames through the recovery (the clock of its pixel ages)
+  StateHistory history_;            // targets_ of the last frames, by front_frames_
 };
+
+void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
+                                       const std::vector<uint8_t>& observed) {
+  // A hidden piece is a snapshot of the rope when it was last seen. If the rope seen along it has
+  // moved away since, by more than stale_motion, the hidden part has moved too (a rope is one
+  // body): the snapshot is stale. "Moved" is measured on the nodes visible now (observed points
+  // near them) within kWindow nodes of the piece: the distance from where such a node was then to
+  // the rope now. That distance ignores sliding along the rope (a node's place on it drifts) and
+  // counts only a change of shape. The visible nodes right beside the piece are pulled towards it
+  // by the registration, so the largest motion in the window counts.
+  // (Needed where the image cannot tell: a rope sliding out from under a still occluder, seen
+  // obliquely, lies a few pixels beside its old place and still touches it.)
+  constexpr Eigen::Index kWindow = 8;
+  const auto& t = config_.tracking;
+  const Eigen::Index n = targets_.rows();
+  std::vector<uint8_t> visible(static_cast<size_t>(n), 0);
+  const double vis2 = t.visibility_radius * t.visibility_radius;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+      if (observed[static_cast<size_t>(p)] && (cloud.row(p) - targets_.row(i)).squaredNorm() < vis2) {
+        visible[static_cast<size_t>(i)] = 1;
+        break;
+      }
+    }
+  }
+  const PolylineDistance to_rope_now(targets_);
+  // Per history entry (the pixels of one piece share a few ages): how far each node visible now
+  // has moved since (-1: not visible now).
+  std::vector<Eigen::VectorXd> moved(static_cast<size_t>(history_.size()));
+  auto moved_since = [&](int index) -> const Eigen::VectorXd& {
+    Eigen::VectorXd& m = moved[static_cast<size_t>(index)];
+    if (m.size() != 0) return m;
+    const Eigen::MatrixX3d& then = history_.nodes(index);
+    m = Eigen::VectorXd::Constant(n, -1.0);
+    if (then.rows() != n) return m;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (visible[static_cast<size_t>(i)]) m(i) = to_rope_now(then.row(i).transpose());
+    return m;
+  };
+  front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int age) {
+    const int index = history_.index_at(front_frames_ - age);
+    if (index < 0) return false;
+    Eigen::Index nearest = 0;
+    (history_.nodes(index).rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&nearest);
+    const Eigen::VectorXd& m = moved_since(index);
+    const Eigen::Index from = std::max<Eigen::Index>(0, nearest - kWindow);
+    const Eigen::Index to = std::min<Eigen::Index>(n - 1, nearest + kWindow);
+    return m.segment(from, to - from + 1).maxCoeff() > t.stale_motion;
+  });
+}
 
 Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
   if (sim_) return registration::resample_equal_arc_length(sim_->nodes(), config_.tracking.num_nodes);
@@ -201,6 +285,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     case FrontEndStatus::kOk:
       break;
   }
+  ++front_frames_;  // the recovery aged its pixels by one frame
   if (status_ == TrackingStatus::kCapturingBackground) status_ = TrackingStatus::kInitializing;
   if (!r.table.valid && r.message.empty()) r.message = r.table.message;
 
@@ -226,6 +311,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     std::vector<uint8_t> observed(static_cast<size_t>(cloud.rows()));
     for (size_t i = 0; i < observed.size(); ++i) observed[i] = !fe.cloud.recovered[i];
     fill_state(r, cloud, observed);
+    history_.push(front_frames_, targets_);
     const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
     status_ = unseen > config_.tracking.occluded_fraction * static_cast<double>(r.node_visible.size())
                   ? TrackingStatus::kOccluded
@@ -286,10 +372,11 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
         if (t.prune_distance > 0) {
           const double limit = t.prune_distance + t.rope_radius;
           const PolylineDistance to_rope(registered_);
-          front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p) {
+          front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {
             return to_rope(p) > limit;
           });
         }
+        if (t.stale_motion > 0) drop_moved_history(frame, gated, observed);
       }
     }
   }
@@ -321,6 +408,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   last_utime_ = frame.utime;
 
   fill_state(r, gated, observed);
+  history_.push(front_frames_, targets_);
   const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
   status_ = unseen > t.occluded_fraction * static_cast<double>(r.node_visible.size()) ? TrackingStatus::kOccluded
                                                                                        : TrackingStatus::kTracking;

@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/registration/postprocess.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/synth/scene.hpp"
@@ -127,40 +128,53 @@ TEST_CASE("rope leaves and returns in another shape: LOST, then a fresh initiali
   CHECK(run.status.back() == TrackingStatus::kTracking);
 }
 
-TEST_CASE("rope sliding out from under a still occluder: stale recovered points are pruned", "[tracker]") {
-  const auto scene = synth::Scene::make("occluder_moveout");
-  Tracker tracker{TrackerConfig{}};
-  double worst = 0;
-  int recovered = 0, worst_frame = -1;
+namespace {
+struct MoveoutRun {
+  double worst = 0;  // the recovered point farthest from the true centreline, m
+  int worst_frame = -1, recovered = 0;
   std::vector<double> errors;
+};
+
+MoveoutRun run_moveout(const TrackerConfig& config) {
+  const auto scene = synth::Scene::make("occluder_moveout");
+  Tracker tracker{config};
+  MoveoutRun run;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
     const TrackResult r = tracker.step(sf.frame);
     if (!sf.truth.rope_present) continue;
+    const PolylineDistance to_truth(sf.truth.nodes);
     for (int p = 0; p < r.cloud.size(); ++p) {
       if (!r.cloud.recovered[static_cast<size_t>(p)]) continue;
-      ++recovered;
-      const Eigen::Vector3d q = r.cloud.points.row(p).transpose();
-      double best = 1e9;
-      for (Eigen::Index k = 0; k + 1 < sf.truth.nodes.rows(); ++k) {
-        const Eigen::Vector3d a = sf.truth.nodes.row(k).transpose(), ab = sf.truth.nodes.row(k + 1).transpose() - a;
-        const double s = std::clamp((q - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-        best = std::min(best, (a + s * ab - q).norm());
-      }
-      if (best > worst) worst_frame = i;
-      worst = std::max(worst, best);
+      ++run.recovered;
+      const double d = to_truth(r.cloud.points.row(p).transpose());
+      if (d > run.worst) run.worst_frame = i;
+      run.worst = std::max(run.worst, d);
     }
-    if (r.has_state) errors.push_back(node_error(r.nodes, sf.truth.nodes));
+    if (r.has_state) run.errors.push_back(node_error(r.nodes, sf.truth.nodes));
   }
-  INFO("recovered points " << recovered << " (worst in frame " << worst_frame << "), farthest from the true centreline " << worst * 1e3
-                           << " mm; node error mean " << mean(errors) * 1e3 << " mm, p95 " << p95(errors) * 1e3);
-  CHECK(recovered > 100);
-  // Issue 2 asks for < 2 cm. Measured: 30.5 mm in frame 115, while the rope is halfway out and the
-  // registered rope itself still passes near the stale piece, so the closed-loop pruning cannot
-  // tell it apart yet. This bound guards the present behaviour; the 2 cm target is open.
-  CHECK(worst < 0.035);
-  CHECK(mean(errors) < 0.010);
-  CHECK(p95(errors) < 0.015);
+  return run;
+}
+}  // namespace
+
+TEST_CASE("rope sliding out from under a still occluder: stale recovered points are pruned", "[tracker]") {
+  const MoveoutRun run = run_moveout(TrackerConfig{});
+  INFO("recovered points " << run.recovered << " (worst in frame " << run.worst_frame << "), farthest from the true centreline "
+                           << run.worst * 1e3 << " mm; node error mean " << mean(run.errors) * 1e3 << " mm, p95 "
+                           << p95(run.errors) * 1e3);
+  CHECK(run.recovered > 100);
+  CHECK(run.worst < 0.020);  // issue 2: no recovered point more than 2 cm from the true rope
+  CHECK(mean(run.errors) < 0.010);
+  CHECK(p95(run.errors) < 0.015);
+
+  // What makes it hold: the rope seen beside the hidden piece moved (tracking.stale_motion). The
+  // camera sees the table obliquely, so the rope, slid 1-2 cm out, lies a few pixels beside its old
+  // place and still touches it in the image; without the motion test the piece stays longer.
+  TrackerConfig without;
+  without.tracking.stale_motion = 0;
+  const MoveoutRun old = run_moveout(without);
+  INFO("without the motion test: farthest " << old.worst * 1e3 << " mm in frame " << old.worst_frame);
+  CHECK(old.worst > 0.020);
 }
 
 TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") {

@@ -61,10 +61,12 @@ class CloudRecovery {
   RecoveryCounts update(const cv::Mat& rope_mask, const cv::Mat& depth_mm, const cv::Mat& foreground);
   void reset();
 
-  /// Drops recovered (not observed) pixels whose back-projected point `stale(p)` says is
-  /// inconsistent with the estimated rope; the tracker closes the loop with it (a piece left under
-  /// a still occluder after the rope slid out). Returns the number dropped.
-  int drop_recovered_if(const CameraIntrinsics& intrinsics, const std::function<bool(const Eigen::Vector3d&)>& stale);
+  /// Drops recovered (not observed) pixels for which `stale(p, age)` says the back-projected point
+  /// p, last observed `age` frames ago (>= 1), is inconsistent with the estimated rope; the tracker
+  /// closes the loop with it (a piece left under a still occluder after the rope slid out).
+  /// Returns the number dropped.
+  int drop_recovered_if(const CameraIntrinsics& intrinsics,
+                        const std::function<bool(const Eigen::Vector3d&, int)>& stale);
 
   /// Per-pixel labels (PixelSource) and depth (mm) of the current recovered cloud.
   const cv::Mat& labels() const { return labels_; }

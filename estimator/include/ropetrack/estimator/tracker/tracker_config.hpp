@@ -29,6 +29,7 @@ struct TrackingOptions {
   double cluster_link = 0.015;        ///< m, points closer than this belong to one cluster
   double max_rope_width = 0.03;       ///< m, clusters wider on average are not rope (blobs, boxes)
   double prune_distance = 0.015;      ///< m, recovered points this far from the registered rope are dropped (0 = off)
+  double stale_motion = 0.010;        ///< m, recovered points are dropped once the rope seen beside them moved this far (0 = off)
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +50,7 @@ struct TrackingOptions {
     v("cluster_link", cluster_link, "linking distance of the cloud clustering, m", 0.001, 0.5);
     v("max_rope_width", max_rope_width, "clusters wider than this on average are not rope, m", 0.001, 1.0);
     v("prune_distance", prune_distance, "drop recovered points farther than this from the registered rope, m (0 = off)", 0.0, 1.0);
+    v("stale_motion", stale_motion, "drop recovered points once the rope seen beside them has moved this far since, m (0 = off)", 0.0, 1.0);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
