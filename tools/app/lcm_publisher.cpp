@@ -138,6 +138,7 @@ void LcmPublisher::enqueue(TrackResult result, const RgbdFrame* frame,
     if (lossless) room_.wait(lock, [&] { return stopping_ || items_.size() < options_.queue_depth; });
     if (stopping_) return;
     if (items_.size() >= options_.queue_depth) {
+      encode_item(items_.front());  // into the recording, though not onto the network
       items_.pop_front();
       ++counters_.queue_drops;
     }
@@ -152,7 +153,10 @@ void LcmPublisher::enqueue_status(StatusSnapshot status) {
   {
     std::lock_guard lock(mutex_);
     if (stopping_) return;
-    if (statuses_.size() >= 16) statuses_.pop_front();
+    if (statuses_.size() >= 16) {
+      encode_message(options_.channels.status, make_status_msg(statuses_.front()));
+      statuses_.pop_front();
+    }
     statuses_.push_back(std::move(status));
   }
   wake_.notify_one();
@@ -187,93 +191,100 @@ std::vector<double> LcmPublisher::take_latencies_ms() {
 void LcmPublisher::run() {
   pthread_setname_np(pthread_self(), "rt-publish");
   for (;;) {
-    std::optional<Item> item;
-    std::optional<StatusSnapshot> status;
+    std::vector<Encoded> messages;
+    int64_t sequence = -1;
+    bool is_status = false;
+    std::chrono::steady_clock::time_point received;
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [&] { return stopping_ || !items_.empty() || !statuses_.empty(); });
       if (stopping_ && (std::chrono::steady_clock::now() >= drain_deadline_ || (items_.empty() && statuses_.empty()))) {
+        for (const Item& item : items_) encode_item(item);  // recorded, not sent
         counters_.queue_drops += static_cast<int64_t>(items_.size());
         items_.clear();
         room_.notify_all();
         return;
       }
+      // Encoded and handed to the tap here, under the lock, as dropped ones are in enqueue(): the
+      // recording gets every result once, in order, whether LCM's send then blocks or fails.
       if (!statuses_.empty()) {
-        status.emplace(std::move(statuses_.front()));
+        messages.push_back(encode_message(options_.channels.status, make_status_msg(statuses_.front())));
         statuses_.pop_front();
+        is_status = true;
       } else {
-        item.emplace(std::move(items_.front()));
+        sequence = items_.front().result.sequence;
+        received = items_.front().received;
+        messages = encode_item(items_.front());
         items_.pop_front();
         room_.notify_all();
       }
     }
-    if (status) publish_status(*status);
-    if (item) publish_item(*item);
+    send(messages, sequence, is_status, received);
   }
 }
 
 template <class Msg>
-bool LcmPublisher::publish_message(const std::string& channel, const Msg& msg, std::string* error) {
-  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
-  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  errno = 0;
-  const bool ok = lcm_->publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) == 0;
-  if (!ok && error) *error = errno ? std::strerror(errno) : "error";
-  if (options_.tap) options_.tap(channel, wall_clock_utime(), std::move(bytes));
-  return ok;
+LcmPublisher::Encoded LcmPublisher::encode_message(const std::string& channel, const Msg& msg) {
+  Encoded e{channel, std::vector<uint8_t>(static_cast<size_t>(msg.getEncodedSize()))};
+  msg.encode(e.bytes.data(), 0, static_cast<int>(e.bytes.size()));
+  if (options_.tap) options_.tap(channel, wall_clock_utime(), e.bytes);
+  return e;
 }
 
-void LcmPublisher::publish_item(Item& item) {
-  int failures = 0;
-  int frames = 0;
+std::vector<LcmPublisher::Encoded> LcmPublisher::encode_item(const Item& item) {
+  std::vector<Encoded> out;
+  // The frame first: a recording then holds every frame before the state computed from it.
+  if (item.frame) out.push_back(encode_message(options_.channels.frame, to_lcm(*item.frame)));
+  if (options_.publish_cloud)
+    out.push_back(encode_message(options_.channels.cloud, make_point_cloud_msg(item.result, options_.frame_name)));
+  const double latency_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - item.received).count();
+  out.push_back(encode_message(options_.channels.rope_state,
+                               make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
+                                                   static_cast<float>(latency_ms))));
+  return out;
+}
+
+void LcmPublisher::send(const std::vector<Encoded>& messages, int64_t sequence, bool is_status,
+                        std::chrono::steady_clock::time_point received) {
+  int failures = 0, frames_sent = 0;
+  bool state_sent = false;
+  double latency_ms = 0;
   std::string error, failed_channel;
-  auto publish = [&](const std::string& channel, const auto& msg) {
-    std::string e;
-    if (publish_message(channel, msg, &e)) return true;
+  for (const Encoded& m : messages) {
+    errno = 0;
+    const bool ok = lcm_->publish(m.channel, m.bytes.data(), static_cast<unsigned int>(m.bytes.size())) == 0;
+    if (ok) {
+      frames_sent += m.channel == options_.channels.frame;
+      if (m.channel == options_.channels.rope_state) {
+        state_sent = true;  // capture to this send returning (a blocked send counts)
+        latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received).count();
+      }
+      continue;
+    }
     ++failures;
     if (error.empty()) {
-      error = e;
-      failed_channel = channel;
+      error = errno ? std::strerror(errno) : "error";
+      failed_channel = m.channel;
     }
-    return false;
-  };
-  // The frame first: a recording then holds every frame before the state computed from it.
-  if (item.frame) {
-    if (publish(options_.channels.frame, to_lcm(*item.frame))) ++frames;
   }
-  if (options_.publish_cloud) publish(options_.channels.cloud, make_point_cloud_msg(item.result, options_.frame_name));
-  const auto now = std::chrono::steady_clock::now();
-  const double latency_ms = std::chrono::duration<double, std::milli>(now - item.received).count();
-  const auto state = make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
-                                         static_cast<float>(latency_ms));
-  const bool state_ok = publish(options_.channels.rope_state, state);
   {
     std::lock_guard lock(mutex_);
-    counters_.frames_published += frames;
     counters_.publish_failures += failures;
-    if (state_ok) {
-      ++counters_.results_published;
-      latencies_ms_.push_back(latency_ms);
+    if (is_status) {
+      counters_.status_published += failures == 0;
+    } else {
+      counters_.frames_published += frames_sent;
+      if (state_sent) {
+        ++counters_.results_published;
+        latencies_ms_.push_back(latency_ms);
+      }
     }
   }
   if (failures > 0) {
-    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + failed_channel +
-                                              ", frame " + std::to_string(item.result.sequence) + "): " + error +
+    const std::string what = is_status ? failed_channel : failed_channel + ", frame " + std::to_string(sequence);
+    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + what + "): " + error +
                                               "; counted, tracking goes on");
-  }
-}
-
-void LcmPublisher::publish_status(const StatusSnapshot& status) {
-  std::string error;
-  const bool ok = publish_message(options_.channels.status, make_status_msg(status), &error);
-  {
-    std::lock_guard lock(mutex_);
-    if (ok) ++counters_.status_published;
-    else ++counters_.publish_failures;
-  }
-  if (!ok) {
-    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + options_.channels.status +
-                                              "): " + error + "; counted, tracking goes on");
   }
 }
 

@@ -4,8 +4,13 @@
 // URL, before READY=1. Mid-run: the multicast route is deleted inside the daemon's private network
 // namespace (sendto fails with ENETUNREACH): the daemon logs (rate-limited), counts the failures
 // in STATUS= and at exit, keeps tracking (its own recording holds every rope state) and publishes
-// again once the route is back; SIGTERM exits 0.
+// again once the route is back; SIGTERM exits 0. A full socket send buffer: lo is throttled (tc
+// tbf) under a live camera, so LCM's send blocks with the socket's buffer full; the tracker goes
+// on, the results the LCM thread cannot take are dropped and counted, publishing resumes when the
+// buffer drains, and the daemon's recording holds every tracked state.
 #include <catch2/catch.hpp>
+
+#include <regex>
 
 #include "faults_util.hpp"
 #include "ropetrack/rope_state_t.hpp"
@@ -47,6 +52,33 @@ std::optional<Status> wait_status(NotifySocket& notify, Pred done, std::chrono::
     const Status s = parse_status(*m);
     if (done(s)) return s;
   }
+}
+
+// ropetrackd in a private network namespace: lo up, multicast routed on lo (nothing leaves it);
+// exec, so the child's pid is the daemon's.
+std::string daemon_in_netns(const fs::path& config, const fs::path& rec, const std::string& source_args) {
+  return "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec " + svc_test::ropetrackd_path() + " --config " +
+         config.string() + source_args + " --record-dir " + rec.string() + " --lcm-url 'udpm://239.255.76.67:7667?ttl=0'";
+}
+
+// READY=1, then 5 frames tracked with everything published.
+void wait_publishing(NotifySocket& notify) {
+  REQUIRE(notify.wait_for("READY=1", 30s));
+  const auto before = wait_status(notify, [](const Status& s) { return s.frames >= 5; }, 10s);
+  REQUIRE(before);
+  CHECK(before->not_published == 0);
+}
+
+// Once the fault is gone: the not-published count stops while frames are still tracked. (From the
+// second status on: a publish that failed or was dropped just before is counted by then.)
+Status publishing_again(NotifySocket& notify) {
+  REQUIRE(wait_status(notify, [](const Status&) { return true; }, 5s));
+  const auto first = wait_status(notify, [](const Status&) { return true; }, 5s);
+  REQUIRE(first);
+  const auto later = wait_status(notify, [&](const Status& s) { return s.frames >= first->frames + 10; }, 10s);
+  REQUIRE(later);
+  CHECK(later->not_published == first->not_published);
+  return *later;
 }
 
 }  // namespace
@@ -99,19 +131,11 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
   std::ofstream(dir / "c.yaml") << "daemon:\n  status_period_s: 0.1\n";
   NotifySocket notify(dir / "notify.sock");
   StderrPipe err(dir / "err.fifo");
-  // A private network namespace: lo up, multicast routed on lo (nothing leaves it), then the
-  // daemon (exec: the child's pid is the daemon's).
-  const std::string script = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec " + svc_test::ropetrackd_path() +
-                             " --config " + (dir / "c.yaml").string() +
-                             " --source synthetic:static --realtime --record-dir " + rec.string() +
-                             " --lcm-url 'udpm://239.255.76.67:7667?ttl=0'";
+  const std::string script = daemon_in_netns(dir / "c.yaml", rec, " --source synthetic:static --realtime");
   Child child({"/usr/bin/unshare", "-n", "sh", "-c", script}, {"NOTIFY_SOCKET=" + notify.path()}, dir / "out",
               err.path());
   const std::string netns = "nsenter -t " + std::to_string(child.pid()) + " -n ";
-  REQUIRE(notify.wait_for("READY=1", 30s));
-  const auto before = wait_status(notify, [](const Status& s) { return s.frames >= 5; }, 10s);
-  REQUIRE(before);
-  CHECK(before->not_published == 0);
+  wait_publishing(notify);
 
   std::string output;
   REQUIRE(faults_test::shell_ok(netns + "ip route del 224.0.0.0/4 dev lo", &output));
@@ -126,23 +150,14 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
   CHECK(tracking->not_published > failing->not_published);
 
   REQUIRE(faults_test::shell_ok(netns + "ip route add 224.0.0.0/4 dev lo", &output));
-  // Publishing again: the failure count stops while frames are still tracked. (The second status
-  // after the route is back: a publish that failed just before is counted by then.)
-  REQUIRE(wait_status(notify, [](const Status&) { return true; }, 5s));
-  const auto first = wait_status(notify, [](const Status&) { return true; }, 5s);
-  REQUIRE(first);
-  const auto later = wait_status(notify, [&](const Status& s) { return s.frames >= first->frames + 10; }, 10s);
-  REQUIRE(later);
-  CHECK(later->not_published == first->not_published);
+  const Status later = publishing_again(notify);
 
-  child.signal(SIGTERM);
-  const auto status = child.wait_exit(2s);
-  REQUIRE(status);
-  err.drain(1s);
+  const auto exit_code = faults_test::stop_daemon(child, err);
+  REQUIRE(exit_code);
   INFO(err.text());
-  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(*exit_code == 0);
   const int64_t failures = faults_test::find_number(err.text(), "([0-9]+) publish failures");
-  CHECK(failures >= later->not_published);
+  CHECK(failures >= later.not_published);
   // Rate-limited: one warning per 10 s however many messages failed.
   int warnings = 0;
   for (const auto& line : svc_test::lines_of(err.text())) warnings += line.find("LCM publish failed") != std::string::npos;
@@ -156,6 +171,69 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
   const auto statuses = svc_test::decode_channel<ropetrack::tracker_status_t>(faults_test::read_recordings(rec),
                                                                              "ROPETRACK_STATUS");
   REQUIRE_FALSE(statuses.empty());
-  CHECK(statuses.back().publish_failures >= later->not_published);
+  CHECK(statuses.back().publish_failures >= later.not_published);
   fs::remove_all(dir);
 }
+
+#ifdef ROPETRACK_OPENNI2_PRIVATE_DIR
+TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes on, dropped results are counted, "
+          "publishing resumes", "[faults]") {
+  std::string why;
+  if (!netns_available(&why) || !faults_test::shell_ok("unshare -n tc qdisc show dev lo", &why)) {
+    WARN("unshare -n or tc is not available here (" << why << "); the full socket buffer is not exercised");
+    return;
+  }
+  const auto dir = svc_test::make_temp_dir("sndbuf");
+  const fs::path rec = dir / "rec";
+  fs::create_directory(rec);
+  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period_s: 0.1\n";
+  std::ofstream(dir / "control") << "plug\n";
+  NotifySocket notify(dir / "notify.sock");
+  StderrPipe err(dir / "err.fifo");
+  const std::string script = daemon_in_netns(dir / "c.yaml", rec, "");
+  // The virtual Kinect (daemon.source: openni): a live source, so a slow consumer makes the
+  // daemon drop, not wait.
+  Child child({"/usr/bin/unshare", "-n", "sh", "-c", script},
+              {"NOTIFY_SOCKET=" + notify.path(), "LD_LIBRARY_PATH=" + std::string(ROPETRACK_OPENNI2_PRIVATE_DIR),
+               "ROPETRACK_VKINECT_SCENE=static", "ROPETRACK_VKINECT_CONTROL=" + (dir / "control").string()},
+              dir / "out", err.path());
+  const std::string netns = "nsenter -t " + std::to_string(child.pid()) + " -n ";
+  wait_publishing(notify);
+
+  // 200 kbit/s on lo with room for the largest datagram (a point cloud): the queue behind the
+  // shaper holds what the socket sent, so the socket's send buffer fills and LCM's send blocks.
+  std::string output;
+  REQUIRE(faults_test::shell_ok(netns + "tc qdisc add dev lo root tbf rate 200kbit burst 70000 limit 2000000", &output));
+  const auto full = wait_status(notify, [](const Status& s) { return s.not_published > 0; }, 10s);
+  REQUIRE(full);
+  REQUIRE(faults_test::shell_ok(netns + "ss -u -a -m", &output));
+  INFO(output);
+  // skmem: t = bytes the socket has in flight, tb = its send buffer.
+  std::smatch m;
+  REQUIRE(std::regex_search(output, m, std::regex("skmem:\\(r[0-9]+,rb[0-9]+,t([0-9]+),tb([0-9]+)")));
+  CHECK(std::stoll(m[1]) >= std::stoll(m[2]));
+  // Tracking goes on at the camera's rate meanwhile: 30 more frames.
+  const auto tracking = wait_status(notify, [&](const Status& s) { return s.frames >= full->frames + 30; }, 10s);
+  REQUIRE(tracking);
+  CHECK(tracking->not_published > full->not_published);
+
+  REQUIRE(faults_test::shell_ok(netns + "tc qdisc del dev lo root", &output));  // the buffer drains
+  const Status later = publishing_again(notify);
+
+  const auto exit_code = faults_test::stop_daemon(child, err);
+  REQUIRE(exit_code);
+  INFO(err.text());
+  CHECK(*exit_code == 0);
+  CHECK(faults_test::find_number(err.text(), " ([0-9]+) by the publish queue") >= later.not_published);
+  CHECK(faults_test::find_number(err.text(), " ([0-9]+) publish failures") == 0);  // blocked, not failed
+  // The daemon's recording does not go through the socket: every tracked frame's state is in it.
+  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(faults_test::read_recordings(rec),
+                                                                        "ROPETRACK_ROPE_STATE");
+  CHECK(static_cast<int64_t>(states.size()) == faults_test::find_number(err.text(), " ([0-9]+) tracked,"));
+  WARN("full socket buffer: send queue " << m[1] << " of " << m[2] << " bytes; "
+                                         << faults_test::find_number(err.text(), " ([0-9]+) by the publish queue")
+                                         << " results dropped from the network, " << states.size()
+                                         << " states recorded = tracked");
+  fs::remove_all(dir);
+}
+#endif

@@ -106,6 +106,16 @@ inline bool shell_ok(const std::string& command, std::string* output = nullptr) 
   return ok;
 }
 
+/// SIGTERM to the daemon, then its exit status within 2 s (nullopt if it did not exit) with its
+/// stderr read to the end.
+inline std::optional<int> stop_daemon(svc_test::Child& child, StderrPipe& err) {
+  child.signal(SIGTERM);
+  const auto status = child.wait_exit(std::chrono::seconds(2));
+  err.drain(std::chrono::seconds(1));
+  if (!status) return std::nullopt;
+  return svc_test::exit_code(*status);
+}
+
 /// Detects (does not assume) that a private mount namespace with a tmpfs on `at` can be made
 /// here: the disk-full tests need one and are skipped, saying why, only when it cannot.
 inline bool private_tmpfs_available(const fs::path& at, std::string* why) {

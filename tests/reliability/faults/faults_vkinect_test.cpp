@@ -132,12 +132,10 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
     frames = tracking->frames;
   }
 
-  child.signal(SIGTERM);
-  const auto status = child.wait_exit(2s);
-  REQUIRE(status);
-  err.drain(1s);
+  const auto exit_code = faults_test::stop_daemon(child, err);
+  REQUIRE(exit_code);
   INFO(err.text());
-  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(*exit_code == 0);
   CHECK(faults_test::find_number(err.text(), "([0-9]+) device losses") == 2);
   int stall_warnings = 0;
   for (const auto& line : svc_test::lines_of(err.text())) stall_warnings += line.find("pipeline stalled") != std::string::npos;

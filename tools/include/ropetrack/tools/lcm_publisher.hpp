@@ -74,9 +74,11 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status);
 /// else kDefaultLcmUrl.
 std::string resolve_lcm_url(const std::string& configured);
 
-/// Receives every message the publisher sends, encoded, with its publish time (host clock, µs),
-/// whether or not LCM accepted it (a recording must not depend on the network). Called from the
-/// publishing thread; must not block (Recorder::enqueue).
+/// Receives every message the publisher makes, encoded, with its encoding time (host clock, µs),
+/// before LCM sends it, and also results dropped because the LCM thread was behind (a recording
+/// must not depend on the network: LCM failing, or its send blocking on a full socket buffer).
+/// Called in order, from the publishing thread or from enqueue()'s caller, with the publisher's
+/// lock held; must not block (Recorder::enqueue).
 using PublishTap = std::function<void(const std::string& channel, int64_t utime, std::vector<uint8_t> data)>;
 
 class LcmPublisher {
@@ -126,13 +128,20 @@ class LcmPublisher {
     std::optional<RgbdFrame> frame;
     std::chrono::steady_clock::time_point received;
   };
+  struct Encoded {
+    std::string channel;
+    std::vector<uint8_t> bytes;
+  };
   void run();
-  void publish_item(Item& item);
-  void publish_status(const StatusSnapshot& status);
-  /// Encodes once, publishes the bytes, hands them to the tap. False (errno text in `error`) if
-  /// LCM returned an error.
+  /// Encode a message and hand the bytes to the tap (call with mutex_ held: taps stay in order).
   template <class Msg>
-  bool publish_message(const std::string& channel, const Msg& msg, std::string* error);
+  Encoded encode_message(const std::string& channel, const Msg& msg);
+  /// A result's messages (frame, cloud, rope state), encoded and tapped (mutex_ held).
+  std::vector<Encoded> encode_item(const Item& item);
+  /// Publishes encoded messages through LCM (without the lock: a full socket buffer blocks here),
+  /// counts and logs failures; a result's latency is from `received` to its state's send.
+  void send(const std::vector<Encoded>& messages, int64_t sequence, bool is_status,
+            std::chrono::steady_clock::time_point received);
 
   Options options_;
   std::unique_ptr<lcm::LCM> lcm_;
