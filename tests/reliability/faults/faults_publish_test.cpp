@@ -208,10 +208,11 @@ TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes o
   REQUIRE(full);
   REQUIRE(faults_test::shell_ok(netns + "ss -u -a -m", &output));
   INFO(output);
-  // skmem: t = bytes the socket has in flight, tb = its send buffer.
+  // skmem: t = bytes the socket has in flight, tb = its send buffer. A send blocks when the next
+  // datagram does not fit, so the queue is within one datagram (at most 64 kB) of the buffer.
   std::smatch m;
   REQUIRE(std::regex_search(output, m, std::regex("skmem:\\(r[0-9]+,rb[0-9]+,t([0-9]+),tb([0-9]+)")));
-  CHECK(std::stoll(m[1]) >= std::stoll(m[2]));
+  CHECK(std::stoll(m[1]) > std::stoll(m[2]) - 65536);
   // Tracking goes on at the camera's rate meanwhile: 30 more frames.
   const auto tracking = wait_status(notify, [&](const Status& s) { return s.frames >= full->frames + 30; }, 10s);
   REQUIRE(tracking);
