@@ -39,6 +39,7 @@
 #define XN_NEW(type, ...) new type(__VA_ARGS__)
 #define XN_DELETE(p) delete (p)
 #include <Driver/OniDriverAPI.h>
+#include <opencv2/imgproc.hpp>
 
 #include "ropetrack/synth/scene.hpp"
 
@@ -614,20 +615,16 @@ void VirtualStream::deliver(const ropetrack::synth::SceneFrame& scene_frame, int
   frame->cropOriginY = 0;
   frame->stride = stride;
   frame->dataSize = stride * current.resolutionY;
-  auto* out = static_cast<uint8_t*>(frame->data);
-  for (int y = 0; y < current.resolutionY; ++y) {
-    const uint8_t* in_row = source.ptr<uint8_t>(y);
-    uint8_t* out_row = out + static_cast<size_t>(y) * stride;
-    for (int x = 0; x < current.resolutionX; ++x) {
-      const int from = mirror ? current.resolutionX - 1 - x : x;
-      if (type_ == ONI_SENSOR_DEPTH) {
-        std::memcpy(out_row + 2 * x, in_row + 2 * from, 2);
-      } else {  // BGR (OpenCV) -> RGB888 (OpenNI)
-        out_row[3 * x + 0] = in_row[3 * from + 2];
-        out_row[3 * x + 1] = in_row[3 * from + 1];
-        out_row[3 * x + 2] = in_row[3 * from + 0];
-      }
-    }
+  // Whole-image copies (OpenCV's vectorised ones) into the frame buffer: depth as is, colour
+  // BGR (OpenCV) -> RGB888 (OpenNI), mirrored first when asked.
+  cv::Mat out(current.resolutionY, current.resolutionX, source.type(), frame->data, static_cast<size_t>(stride));
+  cv::Mat flipped;
+  if (mirror) cv::flip(source, flipped, 1);
+  const cv::Mat& in = mirror ? flipped : source;
+  if (type_ == ONI_SENSOR_DEPTH) {
+    in.copyTo(out);
+  } else {
+    cv::cvtColor(in, out, cv::COLOR_BGR2RGB);
   }
   raiseNewFrame(frame);
   getServices().releaseFrame(frame);

@@ -376,7 +376,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
             return to_rope(p) > limit;
           });
         }
-        if (t.stale_motion > 0) drop_moved_history(frame, gated, observed);
+        if (t.stale_motion > 0 && fe.counts.recovered > 0) drop_moved_history(frame, gated, observed);
       }
     }
   }

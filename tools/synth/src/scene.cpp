@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 
 #include "scripts.hpp"
 #include "world.hpp"
@@ -107,6 +108,15 @@ std::shared_ptr<const NoiseFields> shared_noise_fields(size_t pixels, unsigned s
 
 }  // namespace
 
+
+// The rows of a frame's z-buffer and colour image that hold a copy of the empty table, made when
+// a rasteriser is about to draw there; finish() reads the other rows from the table itself, so
+// most of the image is never copied.
+struct DrawnRows {
+  std::vector<uint8_t> copied;
+  bool contains(int v) const { return copied[static_cast<size_t>(v)] != 0; }
+};
+
 struct Scene::Impl {
   std::string name;
   std::string description;
@@ -119,6 +129,7 @@ struct Scene::Impl {
   Eigen::Vector3d light_camera;           // unit light direction in the camera frame
   std::vector<double> ray_x, ray_y;       // (u - cx) / fx per column, (v - cy) / fy per row
   cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
+  std::vector<uint8_t> table_row_has_edge;  // rows of the empty table where finish() finds a depth jump
   cv::Vec3b table_bgr;
   cv::Mat3b table_image;                  // the empty table's colour image (cloned per frame)
   std::shared_ptr<const NoiseFields> noise;  // shared by the scenes of one seed and image size
@@ -163,9 +174,19 @@ struct Scene::Impl {
     return u0 <= u1 && v0 <= v1;
   }
 
+  // Rows v0..v1 of the frame start as the empty table before anything is drawn on them.
+  void copy_table_rows(int v0, int v1, DrawnRows& rows, cv::Mat1f& zbuf, cv::Mat3b& bgr) const {
+    for (int v = v0; v <= v1; ++v) {
+      if (rows.contains(v)) continue;
+      rows.copied[static_cast<size_t>(v)] = 1;
+      table_depth_m.row(v).copyTo(zbuf.row(v));
+      table_image.row(v).copyTo(bgr.row(v));
+    }
+  }
+
   // Ray-capsule intersection for rays from the camera origin with direction (x', y', 1), so the
   // ray parameter is the optical depth. Writes the nearest hits into the z-buffer.
-  void raster_capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, cv::Mat1f& zbuf,
+  void raster_capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, DrawnRows& touched, cv::Mat1f& zbuf,
                       cv::Mat3b& bgr, const detail::Albedo& albedo) const {
     const Eigen::Vector3d ends[2] = {a, b};
     const double zmin = std::min(a.z(), b.z()) - r;
@@ -173,6 +194,7 @@ struct Scene::Impl {
     const double margin = intrinsics.fx * r / zmin + 1.5;
     int u0, u1, v0, v1;
     if (!bounding_rect(ends, 2, margin, u0, u1, v0, v1)) return;
+    copy_table_rows(v0, v1, touched, zbuf, bgr);
     const Eigen::Vector3d ba = b - a;
     const Eigen::Vector3d oa = -a;
     const double baba = ba.dot(ba);
@@ -225,7 +247,7 @@ struct Scene::Impl {
     }
   }
 
-  void raster_box(const CameraBox& box, cv::Mat1f& zbuf, cv::Mat3b& bgr) const {
+  void raster_box(const CameraBox& box, DrawnRows& touched, cv::Mat1f& zbuf, cv::Mat3b& bgr) const {
     Eigen::Vector3d corners[8];
     for (int i = 0; i < 8; ++i) {
       const Eigen::Vector3d sign((i & 1) ? 1 : -1, (i & 2) ? 1 : -1, (i & 4) ? 1 : -1);
@@ -233,6 +255,7 @@ struct Scene::Impl {
     }
     int u0, u1, v0, v1;
     if (!bounding_rect(corners, 8, 1.0, u0, u1, v0, v1)) return;
+    copy_table_rows(v0, v1, touched, zbuf, bgr);
     for (int v = v0; v <= v1; ++v) {
       float* zrow = zbuf[v];
       cv::Vec3b* crow = bgr[v];
@@ -275,8 +298,10 @@ struct Scene::Impl {
   // This pass touches every pixel, so it dominates the frame time. Per-pixel noise is read from
   // fields of independent samples made once per seed (NoiseFields),
   // starting at an offset drawn from (seed, frame index): every frame gets fresh values at every
-  // pixel, deterministically, and the loops vectorise.
-  void finish(int index, const cv::Mat1f& zbuf, cv::Mat3b& bgr, cv::Mat1w& depth_mm) const {
+  // pixel, deterministically. The depth pass runs eight pixels at a time, the edge pass skips
+  // rows of bare table (no jump there) and four-pixel runs without one; the output is the same,
+  // bit for bit, as the plain per-pixel loops it replaced (checked on whole scenes).
+  void finish(int index, const cv::Mat1f& zbuf, const DrawnRows& touched, cv::Mat3b& bgr, cv::Mat1w& depth_mm) const {
     const int w = intrinsics.width, h = intrinsics.height;
     const bool depth_noise = options.depth_noise;
     const bool color_noise = options.color_noise;
@@ -286,12 +311,25 @@ struct Scene::Impl {
     const size_t depth_offset = detail::splitmix64(state) % kNoiseFieldSlack;
     const size_t color_offset = detail::splitmix64(state) % (3 * kNoiseFieldSlack);
     const float sigma_at_1m_mm = static_cast<float>(kDepthSigmaAt1mMm);
+    // A row nothing was drawn on is the table's own row (zbuf and bgr hold no copy of it).
+    const auto z_row = [&](int v) { return touched.contains(v) ? zbuf[v] : table_depth_m[v]; };
     for (int v = 0; v < h; ++v) {
-      const float* zrow = zbuf[v];
+      const float* zrow = z_row(v);
       uint16_t* drow = depth_mm[v];
       if (depth_noise) {
         const float* nrow = noise->depth.data() + depth_offset + static_cast<size_t>(v) * w;
-        for (int u = 0; u < w; ++u) {
+        int u = 0;
+        // Eight pixels at a time, the same float operations in the same order as the scalar tail
+        // (so the same values): z·1000 + ((n·σ)·z)·z, + 0.5, clamped, truncated.
+        const cv::v_float32x4 k1000 = cv::v_setall_f32(1000.0f), sigma = cv::v_setall_f32(sigma_at_1m_mm);
+        const cv::v_float32x4 half = cv::v_setall_f32(0.5f), lo = cv::v_setall_f32(0.0f), hi = cv::v_setall_f32(65535.0f);
+        const auto to_mm = [&](int at) {
+          const cv::v_float32x4 z = cv::v_load(zrow + at);
+          const cv::v_float32x4 z_mm = z * k1000 + ((cv::v_load(nrow + at) * sigma) * z) * z;
+          return cv::v_reinterpret_as_u32(cv::v_trunc(cv::v_min(cv::v_max(z_mm + half, lo), hi)));
+        };
+        for (; u + 8 <= w; u += 8) cv::v_store(drow + u, cv::v_pack(to_mm(u), to_mm(u + 4)));
+        for (; u < w; ++u) {
           const float z = zrow[u];
           const float z_mm = z * 1000.0f + nrow[u] * sigma_at_1m_mm * z * z;  // sigma ∝ z²
           drow[u] = static_cast<uint16_t>(std::clamp(z_mm + 0.5f, 0.0f, 65535.0f));
@@ -300,6 +338,7 @@ struct Scene::Impl {
         for (int u = 0; u < w; ++u)
           drow[u] = static_cast<uint16_t>(std::min(zrow[u] * 1000.0f + 0.5f, 65535.0f));
       }
+      if (!touched.contains(v)) table_image.row(v).copyTo(bgr.row(v));
       if (color_noise) {
         uint8_t* crow = bgr.ptr<uint8_t>(v);
         const int8_t* nrow = noise->color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
@@ -323,11 +362,24 @@ struct Scene::Impl {
       return static_cast<double>(detail::splitmix64(state) >> 11) * 0x1.0p-53 < kForegroundEdgeDropout;
     };
     for (int v = 0; v < h; ++v) {
-      const float* zrow = zbuf[v];
-      const float* znext = zbuf[std::min(v + 1, h - 1)];
+      // Rows v and v + 1 are the bare table and it has no jump there: nothing to do (no coin).
+      if (!touched.contains(v) && !touched.contains(std::min(v + 1, h - 1)) && !table_row_has_edge[v]) continue;
+      const float* zrow = z_row(v);
+      const float* znext = z_row(std::min(v + 1, h - 1));
       uint16_t* drow = depth_mm[v];
       uint16_t* dnext = depth_mm[std::min(v + 1, h - 1)];
+      const cv::v_float32x4 vjump = cv::v_setall_f32(jump);
       for (int u = 0; u + 1 < w; ++u) {
+        // Four pixels at once where none has a neighbour beyond the jump (nearly everywhere):
+        // the rule below does nothing there and draws no coin, so skipping them changes nothing.
+        if (u + 4 < w) {
+          const cv::v_float32x4 z0 = cv::v_load(zrow + u);
+          const cv::v_float32x4 far = cv::v_max(cv::v_abs(z0 - cv::v_load(zrow + u + 1)), cv::v_abs(z0 - cv::v_load(znext + u)));
+          if (!cv::v_check_any(far > vjump)) {
+            u += 3;
+            continue;
+          }
+        }
         const float z0 = zrow[u];
         const float dh = z0 - zrow[u + 1];
         const float dv = z0 - znext[u];
@@ -428,6 +480,15 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
       const double dz = R(2, 0) * impl->ray_x[u] + R(2, 1) * impl->ray_y[v] + R(2, 2);
       impl->table_depth_m(v, u) = dz < -1e-6 ? static_cast<float>(-eye_z / dz) : 0.0f;
     }
+  // finish()'s edge rule on the empty table, row by row (it fills the view: normally no row).
+  impl->table_row_has_edge.assign(k.height, 0);
+  for (int v = 0; v < k.height; ++v) {
+    const float* zrow = impl->table_depth_m[v];
+    const float* znext = impl->table_depth_m[std::min(v + 1, k.height - 1)];
+    for (int u = 0; u + 1 < k.width; ++u)
+      if (std::max(std::abs(zrow[u] - zrow[u + 1]), std::abs(zrow[u] - znext[u])) > static_cast<float>(kEdgeJumpM))
+        impl->table_row_has_edge[v] = 1;
+  }
   impl->table_bgr = impl->shade(kTableAlbedo, impl->world_to_camera.linear().col(2));
   impl->table_image = cv::Mat3b(k.height, k.width, impl->table_bgr);
   if (options.depth_noise || options.color_noise)
@@ -461,25 +522,27 @@ SceneFrame Scene::render(int index) const {
   frame.sequence = index;
   frame.intrinsics = m.intrinsics;
 
-  cv::Mat1f zbuf = m.table_depth_m.clone();
-  cv::Mat3b bgr = m.table_image.clone();
+  cv::Mat1f zbuf(m.intrinsics.height, m.intrinsics.width);  // rows filled when drawn on (DrawnRows)
+  DrawnRows touched;
+  touched.copied.assign(static_cast<size_t>(m.intrinsics.height), 0);
+  cv::Mat3b bgr(m.intrinsics.height, m.intrinsics.width);
 
   std::vector<Eigen::Vector3d> centre;  // camera frame
   if (world.rope_present) {
     centre = detail::integrate_centreline(world.rope, o.rope_length, o.rope_radius, kCentrelineSteps);
     for (Eigen::Vector3d& p : centre) p = m.world_to_camera * p;
     for (int k = 0; k + kCapsuleStride <= kCentrelineSteps; k += kCapsuleStride)
-      m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, zbuf, bgr, kRopeAlbedo);
+      m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, touched, zbuf, bgr, kRopeAlbedo);
     if (kCentrelineSteps % kCapsuleStride != 0)
       m.raster_capsule(centre[kCentrelineSteps - kCentrelineSteps % kCapsuleStride],
-                       centre[kCentrelineSteps], o.rope_radius, zbuf, bgr, kRopeAlbedo);
+                       centre[kCentrelineSteps], o.rope_radius, touched, zbuf, bgr, kRopeAlbedo);
   }
   std::vector<CameraBox> boxes;
   for (const Box& box : world.boxes) boxes.push_back(m.to_camera(box));
-  for (const CameraBox& box : boxes) m.raster_box(box, zbuf, bgr);
+  for (const CameraBox& box : boxes) m.raster_box(box, touched, zbuf, bgr);
 
   cv::Mat1w depth(m.intrinsics.height, m.intrinsics.width);
-  m.finish(index, zbuf, bgr, depth);
+  m.finish(index, zbuf, touched, bgr, depth);
   frame.bgr = bgr;
   frame.depth_mm = depth;
 
