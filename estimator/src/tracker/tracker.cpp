@@ -369,7 +369,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
         targets_ = new_targets;
         // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near
         // (the rope slid out from under a still occluder) is stale history, not rope.
-        if (t.prune_distance > 0) {
+        if (t.prune_distance > 0 && fe.counts.recovered > 0) {  // nothing hidden: nothing to prune
           const double limit = t.prune_distance + t.rope_radius;
           const PolylineDistance to_rope(registered_);
           front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <memory>
@@ -131,7 +132,7 @@ struct Scene::Impl {
   cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
   std::vector<uint8_t> table_row_has_edge;  // rows of the empty table where finish() finds a depth jump
   cv::Vec3b table_bgr;
-  cv::Mat3b table_image;                  // the empty table's colour image (cloned per frame)
+  cv::Mat3b table_image;                  // the empty table's colour image (copied row by row per frame)
   std::shared_ptr<const NoiseFields> noise;  // shared by the scenes of one seed and image size
 
   WorldState world_at(int index) const {
@@ -179,8 +180,8 @@ struct Scene::Impl {
     for (int v = v0; v <= v1; ++v) {
       if (rows.contains(v)) continue;
       rows.copied[static_cast<size_t>(v)] = 1;
-      table_depth_m.row(v).copyTo(zbuf.row(v));
-      table_image.row(v).copyTo(bgr.row(v));
+      std::memcpy(zbuf[v], table_depth_m[v], sizeof(float) * static_cast<size_t>(zbuf.cols));
+      std::memcpy(bgr.ptr<uint8_t>(v), table_image.ptr<uint8_t>(v), 3 * static_cast<size_t>(bgr.cols));
     }
   }
 
@@ -338,7 +339,7 @@ struct Scene::Impl {
         for (int u = 0; u < w; ++u)
           drow[u] = static_cast<uint16_t>(std::min(zrow[u] * 1000.0f + 0.5f, 65535.0f));
       }
-      if (!touched.contains(v)) table_image.row(v).copyTo(bgr.row(v));
+      if (!touched.contains(v)) std::memcpy(bgr.ptr<uint8_t>(v), table_image.ptr<uint8_t>(v), 3 * static_cast<size_t>(w));
       if (color_noise) {
         uint8_t* crow = bgr.ptr<uint8_t>(v);
         const int8_t* nrow = noise->color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
