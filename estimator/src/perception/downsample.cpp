@@ -31,21 +31,23 @@ void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
       }
       if (l[x] == kPixelNone || d[x] == 0) continue;
       const double z = d[x] * 1e-3;
-      entries_.push_back({0, static_cast<float>((x - k.cx) * z * ifx), static_cast<float>((y - k.cy) * z * ify),
-                          static_cast<float>(z), static_cast<uint8_t>(l[x] == kPixelRecovered)});
+      const float px = static_cast<float>((x - k.cx) * z * ifx), py = static_cast<float>((y - k.cy) * z * ify);
+      if (!std::isfinite(px) || !std::isfinite(py)) continue;  // beyond float range (absurd intrinsics)
+      entries_.push_back({0, px, py, static_cast<float>(z), static_cast<uint8_t>(l[x] == kPixelRecovered)});
     }
   }
   double voxel = options_.voxel_size;
   size_t n_voxels = 0;
   for (int attempt = 0; attempt < 40; ++attempt) {
     const double inv = 1.0 / voxel;
-    // 21 bits per axis: ±1M voxels, i.e. ±5 km at 5 mm; plenty for a camera's range.
-    for (auto& e : entries_) {
-      const auto ix = static_cast<int64_t>(std::floor(e.x * inv)) + (1 << 20);
-      const auto iy = static_cast<int64_t>(std::floor(e.y * inv)) + (1 << 20);
-      const auto iz = static_cast<int64_t>(std::floor(e.z * inv)) + (1 << 20);
-      e.key = (ix << 42) | (iy << 21) | iz;
-    }
+    // 21 bits per axis: ±1M voxels, i.e. ±5 km at 5 mm; plenty for a camera's range. Farther
+    // points (absurd intrinsics: a focal length of 1e-30 px) go to the outermost voxel: the cast
+    // stays defined and the key's fields do not spill into each other.
+    static constexpr double kMaxIndex = (1 << 20) - 1;
+    const auto index = [inv](float c) {
+      return static_cast<int64_t>(std::clamp(std::floor(c * inv), -kMaxIndex, kMaxIndex)) + (1 << 20);
+    };
+    for (auto& e : entries_) e.key = (index(e.x) << 42) | (index(e.y) << 21) | index(e.z);
     std::sort(entries_.begin(), entries_.end(), [](const Entry& a, const Entry& b) {
       return a.key != b.key ? a.key < b.key : (a.x != b.x ? a.x < b.x : (a.y != b.y ? a.y < b.y : a.z < b.z));
     });

@@ -48,3 +48,20 @@ TEST_CASE("an empty label image gives an empty cloud", "[perception][downsample]
   ds.run(cv::Mat::zeros(48, 64, CV_8UC1), cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, cloud);
   CHECK(cloud.size() == 0);
 }
+
+TEST_CASE("absurd intrinsics (tiny focal length) give a bounded, finite cloud", "[perception][downsample]") {
+  // Found by the tracker fuzzer: a voxel index past int64's range was undefined behaviour
+  // (UBSan: float-cast-overflow). Such points now go to the outermost voxel, or are dropped when
+  // they leave float range.
+  for (const double fx : {1e-6, 1e-30}) {
+    CameraIntrinsics k;
+    k.fx = k.fy = fx;
+    cv::Mat labels(48, 64, CV_8UC1, cv::Scalar(kPixelObserved));
+    cv::Mat depth(48, 64, CV_16UC1, cv::Scalar(1000));
+    VoxelDownsampler ds(DownsampleOptions{});
+    LabeledCloud cloud;
+    ds.run(labels, depth, k, cloud);
+    CHECK(cloud.size() > 0);  // at least the pixels on the principal axis' column and row
+    CHECK(cloud.points.allFinite());
+  }
+}
