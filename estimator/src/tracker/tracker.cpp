@@ -40,6 +40,22 @@ struct StageTimer : FrontEndStageHook {
 
 bool all_finite(const Eigen::MatrixX3d& m) { return m.allFinite() && m.rows() > 0; }
 
+// 1 for each node with an observed (not recovered) cloud point within `radius`.
+std::vector<uint8_t> node_visibility(const Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& cloud,
+                                     const std::vector<uint8_t>& observed, double radius) {
+  std::vector<uint8_t> visible(static_cast<size_t>(nodes.rows()), 0);
+  const double r2 = radius * radius;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i) {
+    for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+      if (observed[static_cast<size_t>(p)] && (cloud.row(p) - nodes.row(i)).squaredNorm() < r2) {
+        visible[static_cast<size_t>(i)] = 1;
+        break;
+      }
+    }
+  }
+  return visible;
+}
+
 // The tracked rope (the sim targets) of the last frames, by front-end frame number: where the rope
 // was when a recovered pixel was last seen.
 class StateHistory {
@@ -132,16 +148,7 @@ void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::Matr
   constexpr Eigen::Index kWindow = 8;
   const auto& t = config_.tracking;
   const Eigen::Index n = targets_.rows();
-  std::vector<uint8_t> visible(static_cast<size_t>(n), 0);
-  const double vis2 = t.visibility_radius * t.visibility_radius;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
-      if (observed[static_cast<size_t>(p)] && (cloud.row(p) - targets_.row(i)).squaredNorm() < vis2) {
-        visible[static_cast<size_t>(i)] = 1;
-        break;
-      }
-    }
-  }
+  const std::vector<uint8_t> visible = node_visibility(targets_, cloud, observed, t.visibility_radius);
   const PolylineDistance to_rope_now(targets_);
   // Per history entry (the pixels of one piece share a few ages): how far each node visible now
   // has moved since (-1: not visible now).
@@ -239,16 +246,7 @@ void Tracker::Impl::fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, co
     r.velocities = velocities_;
   }
   // Per-node visibility: an observed (not recovered) point near the published node.
-  const double vis2 = config_.tracking.visibility_radius * config_.tracking.visibility_radius;
-  r.node_visible.assign(static_cast<size_t>(r.nodes.rows()), 0);
-  for (Eigen::Index i = 0; i < r.nodes.rows(); ++i) {
-    for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
-      if (observed[static_cast<size_t>(p)] && (cloud.row(p) - r.nodes.row(i)).squaredNorm() < vis2) {
-        r.node_visible[static_cast<size_t>(i)] = 1;
-        break;
-      }
-    }
-  }
+  r.node_visible = node_visibility(r.nodes, cloud, observed, config_.tracking.visibility_radius);
 }
 
 TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
