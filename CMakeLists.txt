@@ -42,11 +42,19 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-add_subdirectory(lcmtypes)
+# Libraries in dependency order (each depends only on those added before it): the pure estimator,
+# the LCM wire, the driver (formats, synthetic scenes, sources, the virtual Kinect plugin), the
+# tools (config, service, offline, commands).
 add_subdirectory(estimator)
-add_subdirectory(tools/synth)
+add_subdirectory(lcmtypes)
+add_subdirectory(driver/formats)
+add_subdirectory(driver/synthetic)
 add_subdirectory(driver)
-add_subdirectory(tools)
+add_subdirectory(driver/virtual_kinect)
+add_subdirectory(tools/config)
+add_subdirectory(tools/service)
+add_subdirectory(tools/offline)
+add_subdirectory(tools/commands)
 add_subdirectory(systemd)
 
 if(ROPETRACK_BUILD_TESTS)

@@ -7,8 +7,7 @@ target_include_directories(ropetrack_estimator_core SYSTEM PUBLIC ${OpenCV_INCLU
 ropetrack_warnings(ropetrack_estimator_core)
 
 # One folder (and one library target) per stage.
-foreach(stage perception registration simulation tracker)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stage}/CMakeLists.txt)
-    add_subdirectory(src/${stage})
-  endif()
-endforeach()
+add_subdirectory(src/perception)
+add_subdirectory(src/registration)
+add_subdirectory(src/simulation)
+add_subdirectory(src/tracker)

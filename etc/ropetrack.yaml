@@ -16,7 +16,7 @@ daemon:
   # recording a session with lcm-logger.
   publish_frames: false
   publish_cloud: true
-  status_period_s: 1.0
+  status_period: 1.0
   log_level: "info"
   # Recording by the daemon itself: everything it publishes (with publish_frames, the raw frames
   # too, replayable with `ropetrack play --source lcmlog:FILE`) goes to
@@ -27,7 +27,8 @@ daemon:
   record_dir: ""
   record_max_mb: 1024
 
-# The tracker (sections perception, registration, simulation, controller, tracking) keeps its
-# defaults; for example a rope of another length or thickness:
-# tracking:
-#   rope_radius: 0.005
+# The tracker (sections rope, perception, registration, simulation, controller, tracking) keeps
+# its defaults; for example a rope of known length (0: estimated) and another thickness:
+# rope:
+#   length: 1.0
+#   radius: 0.005

@@ -1,5 +1,6 @@
 # LCM message types, generated at build time for C++ (header-only), Python and Java (a jar that
-# lets lcm-spy decode every channel).
+# lets lcm-spy decode every channel), and the wire library: every conversion between the
+# estimator's values and the messages, bounded decoding, the LCM log reader and writer, channels.
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 # The lcm-gen of the LCM we link (a PyPI `lcm` wheel on PATH brings another version's lcm-gen,
 # whose C++ does not compile against Debian's 1.3 headers).
@@ -9,7 +10,14 @@ find_program(LCM_GEN lcm-gen REQUIRED)
 find_package(Java 11 COMPONENTS Development REQUIRED)
 find_file(LCM_JAR lcm.jar PATHS /usr/share/java REQUIRED)
 
-file(GLOB ROPETRACK_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+set(ROPETRACK_LCM_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/bot_core_image_metadata_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/bot_core_image_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_camera_info_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_point_cloud_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_rgbd_frame_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_rope_state_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_tracker_status_t.lcm)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(hpp_outputs "")
 set(py_outputs "")
@@ -62,3 +70,9 @@ target_compile_options(ropetrack_lcmtypes INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wn
 set(ROPETRACK_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "")
 install(FILES ${ROPETRACK_TYPES_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
 install(DIRECTORY ${gen}/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ropetrack/lcmtypes)
+
+add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp)
+add_library(ropetrack::wire ALIAS ropetrack_wire)
+target_include_directories(ropetrack_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ropetrack_wire PUBLIC ropetrack_lcmtypes ropetrack_estimator_core PRIVATE opencv_imgcodecs opencv_imgproc)
+ropetrack_warnings(ropetrack_wire)

@@ -11,7 +11,7 @@ PACKAGES=(
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java
   libyaml-cpp-dev libcli11-dev catch2
   libopenni2-dev libusb-1.0-0-dev libsystemd-dev systemd
-  default-jdk-headless python3
+  default-jdk-headless python3 python3-venv
   clang libclang-rt-14-dev
   iproute2 util-linux valgrind procps time
 )
@@ -23,8 +23,13 @@ done
 if [ "${#missing[@]}" -gt 0 ]; then
   $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
-# PyPI: the LCM Python bindings for the Python client example and its test (Debian has none).
-if ! python3 -c 'import lcm' 2>/dev/null; then
-  python3 -m pip install --quiet 'lcm==1.5.3'
+# The LCM Python bindings for the Python client example and its test: Debian has none, and its
+# python3 refuses a system-wide pip (PEP 668), so they go into a private venv of Debian's own
+# python3 (build/venv; the tests and the README use build/venv/bin/python3).
+VENV="$(cd "$(dirname "$0")/.." && pwd)/build/venv"
+if ! "$VENV/bin/python3" -c 'import lcm' 2>/dev/null; then
+  rm -rf "$VENV"
+  /usr/bin/python3 -m venv "$VENV"
+  "$VENV/bin/python3" -m pip install --quiet --disable-pip-version-check 'lcm==1.5.3'
 fi
-echo "setup: all ${#PACKAGES[@]} packages installed, and PyPI lcm"
+echo "setup: all ${#PACKAGES[@]} packages installed, and PyPI lcm in $VENV"

@@ -32,10 +32,7 @@ foreach(unit ropetrackd.service ropetrackd@.service)
 endforeach()
 set(CMAKE_INSTALL_FULL_SBINDIR ${CMAKE_INSTALL_FULL_SBINDIR_SAVED})
 
-file(GLOB ROPETRACK_UDEV_RULES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/udev/*.rules)
-if(ROPETRACK_UDEV_RULES)
-  install(FILES ${ROPETRACK_UDEV_RULES} DESTINATION ${ROPETRACK_UDEV_RULES_DIR})
-endif()
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/udev/60-ropetrack-cameras.rules DESTINATION ${ROPETRACK_UDEV_RULES_DIR})
 
 install(FILES ${PROJECT_SOURCE_DIR}/etc/ropetrack.yaml DESTINATION ${ROPETRACK_CONFIG_DIR})
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/examples/python/rope_state_client.py

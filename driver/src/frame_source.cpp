@@ -11,4 +11,15 @@ const char* to_string(SourceStatus status) {
   }
   return "UNKNOWN";
 }
+
+const char* to_string(DeviceState state) {
+  switch (state) {
+    case DeviceState::kStreaming: return "streaming";
+    case DeviceState::kLost: return "lost";
+    case DeviceState::kReconnecting: return "reconnecting";
+    case DeviceState::kEndOfStream: return "end of stream";
+    case DeviceState::kStarting: return "starting";
+  }
+  return "?";
+}
 }  // namespace ropetrack

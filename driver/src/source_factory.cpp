@@ -7,10 +7,13 @@
 
 namespace ropetrack {
 
-std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options) {
+SourceUri SourceUri::parse(const std::string& uri) {
   const auto colon = uri.find(':');
-  const std::string scheme = uri.substr(0, colon);
-  const std::string rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
+  return {uri.substr(0, colon), colon == std::string::npos ? "" : uri.substr(colon + 1)};
+}
+
+std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options) {
+  const auto [scheme, rest] = SourceUri::parse(uri);
   if (scheme == "openni") return OpenNiSource::open_live(rest, options);
   if (scheme == "oni") return OpenNiSource::open_file(rest, options);
   if (scheme == "tum") return std::make_unique<TumSource>(rest, options);

@@ -2,14 +2,14 @@
 
 #include <stdexcept>
 
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 namespace ropetrack {
 
 SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& options)
     : pacer_(options.realtime) {
   try {
-    scene_ = std::make_unique<synth::Scene>(synth::Scene::make(scene));
+    scene_ = std::make_unique<synthetic::Scene>(synthetic::Scene::make(scene));
   } catch (const std::invalid_argument& e) {
     throw SourceError(SourceError::Kind::kFatal, std::string("source 'synthetic:") + scene + "': " + e.what());
   }

@@ -8,10 +8,6 @@
 # libOpenNI2.so.0 there (LD_LIBRARY_PATH or RPATH) sees only these two drivers: no hardware
 # drivers (PS1080, PSLink) and nothing installed system-wide.
 pkg_check_modules(OPENNI2_VK REQUIRED IMPORTED_TARGET libopenni2)
-if(NOT TARGET ropetrack_synth)
-  message(STATUS "virtual Kinect: ropetrack_synth is not there yet; the driver is not built")
-  return()
-endif()
 
 find_library(ROPETRACK_SYSTEM_OPENNI2 NAMES libOpenNI2.so.0 OpenNI2 REQUIRED)
 get_filename_component(ROPETRACK_SYSTEM_OPENNI2_REAL ${ROPETRACK_SYSTEM_OPENNI2} REALPATH)
@@ -21,15 +17,13 @@ set(ROPETRACK_OPENNI2_PRIVATE_DIR ${CMAKE_BINARY_DIR}/openni2_private CACHE INTE
 set(vk_drivers ${ROPETRACK_OPENNI2_PRIVATE_DIR}/OpenNI2/Drivers)
 file(MAKE_DIRECTORY ${vk_drivers})
 file(CREATE_LINK ${ROPETRACK_SYSTEM_OPENNI2_REAL} ${ROPETRACK_OPENNI2_PRIVATE_DIR}/libOpenNI2.so.0 SYMBOLIC)
-if(EXISTS ${ROPETRACK_SYSTEM_OPENNI2_DIR}/OpenNI2/Drivers/libOniFile.so.0)
-  file(CREATE_LINK ${ROPETRACK_SYSTEM_OPENNI2_DIR}/OpenNI2/Drivers/libOniFile.so.0
-       ${vk_drivers}/libOniFile.so.0 SYMBOLIC)
-else()
-  message(WARNING "virtual Kinect: no libOniFile.so.0 beside ${ROPETRACK_SYSTEM_OPENNI2}; oni: playback tests will fail")
-endif()
+# Debian's file device (libopenni2-0 ships it beside libOpenNI2): `oni:` playback in the tests.
+find_file(ROPETRACK_SYSTEM_ONIFILE libOniFile.so.0 PATHS ${ROPETRACK_SYSTEM_OPENNI2_DIR}/OpenNI2/Drivers
+          NO_DEFAULT_PATH REQUIRED)
+file(CREATE_LINK ${ROPETRACK_SYSTEM_ONIFILE} ${vk_drivers}/libOniFile.so.0 SYMBOLIC)
 
 add_library(ropetrack_virtual_kinect MODULE virtual_kinect_driver.cpp)
-target_link_libraries(ropetrack_virtual_kinect PRIVATE PkgConfig::OPENNI2_VK ropetrack_synth Threads::Threads)
+target_link_libraries(ropetrack_virtual_kinect PRIVATE PkgConfig::OPENNI2_VK ropetrack_synthetic Threads::Threads)
 # One file named exactly lib*.so.0 (what Debian's OpenNI2 looks for), no extra .so symlink.
 set_target_properties(ropetrack_virtual_kinect PROPERTIES
   PREFIX "lib" OUTPUT_NAME VirtualKinect SUFFIX ".so.0"

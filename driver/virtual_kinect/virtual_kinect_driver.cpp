@@ -1,5 +1,5 @@
 // A virtual Kinect: a real OpenNI2 driver plugin (OniDriverAPI.h) that enumerates one Kinect-like
-// device and streams depth (DEPTH_1_MM) and colour (RGB888) rendered by ropetrack::synth::Scene.
+// device and streams depth (DEPTH_1_MM) and colour (RGB888) rendered by ropetrack::synthetic::Scene.
 // Tests load it from a private OpenNI2 driver directory; nothing is installed system-wide.
 //
 // Environment (read when OpenNI initialises the driver):
@@ -41,7 +41,7 @@
 #include <Driver/OniDriverAPI.h>
 #include <opencv2/imgproc.hpp>
 
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 namespace {
 
@@ -86,20 +86,20 @@ constexpr int kMaxDepthMm = 10000;
 /// frame is const and independent of other frames).
 class SceneCache {
  public:
-  std::shared_ptr<const ropetrack::synth::Scene> get(int width, int height, int fps) {
+  std::shared_ptr<const ropetrack::synthetic::Scene> get(int width, int height, int fps) {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto key = std::make_tuple(width, height, fps);
     auto it = scenes_.find(key);
     if (it != scenes_.end()) return it->second;
-    ropetrack::synth::SceneOptions options;
+    ropetrack::synthetic::SceneOptions options;
     options.width = width;
     options.height = height;
     options.fps = fps;
     options.depth_noise = env_flag("ROPETRACK_VKINECT_NOISE", true);
     const std::string name = env_or("ROPETRACK_VKINECT_SCENE", "static");
-    std::shared_ptr<const ropetrack::synth::Scene> scene;
+    std::shared_ptr<const ropetrack::synthetic::Scene> scene;
     try {
-      scene = std::make_shared<const ropetrack::synth::Scene>(ropetrack::synth::Scene::make(name, options));
+      scene = std::make_shared<const ropetrack::synthetic::Scene>(ropetrack::synthetic::Scene::make(name, options));
     } catch (const std::exception& e) {
       // Never let an exception cross the C driver interface; the stream refuses to start instead.
       std::fprintf(stderr, "virtual Kinect: cannot make scene '%s': %s\n", name.c_str(), e.what());
@@ -110,7 +110,7 @@ class SceneCache {
 
  private:
   std::mutex mutex_;
-  std::map<std::tuple<int, int, int>, std::shared_ptr<const ropetrack::synth::Scene>> scenes_;
+  std::map<std::tuple<int, int, int>, std::shared_ptr<const ropetrack::synthetic::Scene>> scenes_;
 };
 
 class VirtualDevice;
@@ -140,7 +140,7 @@ class VirtualStream : public oni::driver::StreamBase {
   }
 
   /// Called by the device thread with the rendered frame; fills and raises one OniFrame.
-  void deliver(const ropetrack::synth::SceneFrame& scene_frame, int frame_index, uint64_t timestamp_us);
+  void deliver(const ropetrack::synthetic::SceneFrame& scene_frame, int frame_index, uint64_t timestamp_us);
 
   OniSensorType type() const { return type_; }
   OniVideoMode mode() const {
@@ -210,7 +210,7 @@ class VirtualDevice : public oni::driver::DeviceBase {
   }
   /// Held while frames are raised, so that stop() returns only once no frame is in flight.
   std::mutex& delivery_mutex() { return delivery_mutex_; }
-  std::shared_ptr<const ropetrack::synth::Scene> scene_for(const OniVideoMode& mode);
+  std::shared_ptr<const ropetrack::synthetic::Scene> scene_for(const OniVideoMode& mode);
   const OniDeviceInfo& info() const { return info_; }
 
  private:
@@ -397,7 +397,7 @@ VirtualDevice::~VirtualDevice() {
   for (auto* stream : streams_) delete stream;
 }
 
-std::shared_ptr<const ropetrack::synth::Scene> VirtualDevice::scene_for(const OniVideoMode& mode) {
+std::shared_ptr<const ropetrack::synthetic::Scene> VirtualDevice::scene_for(const OniVideoMode& mode) {
   return driver_.scenes().get(mode.resolutionX, mode.resolutionY, mode.fps);
 }
 
@@ -485,7 +485,7 @@ void VirtualDevice::run() {
         std::chrono::duration_cast<std::chrono::microseconds>(next_tick.time_since_epoch()).count());
     active.clear();
     lock.unlock();
-    const ropetrack::synth::SceneFrame rendered = scene->render(scene_index);
+    const ropetrack::synthetic::SceneFrame rendered = scene->render(scene_index);
     {
       std::lock_guard<std::mutex> delivering(delivery_mutex_);
       {
@@ -591,7 +591,7 @@ OniBool VirtualStream::isPropertySupported(int id) {
   }
 }
 
-void VirtualStream::deliver(const ropetrack::synth::SceneFrame& scene_frame, int frame_index, uint64_t timestamp_us) {
+void VirtualStream::deliver(const ropetrack::synthetic::SceneFrame& scene_frame, int frame_index, uint64_t timestamp_us) {
   const OniVideoMode current = mode();
   bool mirror;
   {

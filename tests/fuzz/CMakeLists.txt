@@ -1,21 +1,18 @@
-# Fuzz targets of every parser of outside input (README: reliability). One <name>_fuzz.cpp each
+# Fuzz targets of every parser of outside input (docs/reliability.md). One <name>_fuzz.cpp each
 # with LLVMFuzzerTestOneInput; seeds in corpus/<name>/, fixed crash inputs in regressions/<name>/.
 # - Normal builds: each target is linked with replay_main.cpp and registered as a test that runs
 #   every seed and every regression input (so a crash fixed once stays fixed).
 # - ROPETRACK_FUZZ=ON (preset `fuzz`, clang): real libFuzzer binaries; scripts/fuzz.sh runs them.
 set(fuzz_targets lcm_frame lcmlog tum point_file config tracker)
-set(fuzz_libs_lcm_frame ropetrack_driver)
-set(fuzz_libs_lcmlog ropetrack_driver)
+set(fuzz_libs_lcm_frame ropetrack_wire)
+set(fuzz_libs_lcmlog ropetrack_driver ropetrack_wire)
 set(fuzz_libs_tum ropetrack_driver)
-set(fuzz_libs_point_file ropetrack_io)
-set(fuzz_libs_config ropetrack_app)
+set(fuzz_libs_point_file ropetrack_formats)
+set(fuzz_libs_config ropetrack_config)
 set(fuzz_libs_tracker ropetrack_estimator)
 
 foreach(name ${fuzz_targets})
   set(target ${name}_fuzz)
-  if(NOT TARGET ${fuzz_libs_${name}})
-    continue()
-  endif()
   if(ROPETRACK_FUZZ)
     add_executable(${target} ${name}_fuzz.cpp)
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)

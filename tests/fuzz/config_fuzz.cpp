@@ -5,8 +5,8 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "ropetrack/tools/config.hpp"
-#include "ropetrack/tools/options_io.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/config/options_io.hpp"
 
 using namespace ropetrack;
 

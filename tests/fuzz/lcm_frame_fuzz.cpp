@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "fuzz_util.hpp"
-#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/wire/codec.hpp"
 
 using namespace ropetrack;
 
@@ -19,7 +19,7 @@ template <class Msg>
 void decode_one(const uint8_t* data, size_t size, const char* type) {
   Msg msg;
   std::string error;
-  if (!safe_decode(data, size, msg, &error) && !fuzz::names_input(error, type)) {
+  if (!wire::safe_decode(data, size, msg, &error) && !fuzz::names_input(error, type)) {
     fuzz::violation(std::string("error does not name ") + type + ": " + error);
   }
 }
@@ -27,17 +27,17 @@ void decode_one(const uint8_t* data, size_t size, const char* type) {
 void decode_frame(const uint8_t* data, size_t size) {
   RgbdFrame frame;
   std::string error;
-  if (!decode_rgbd_frame(data, size, frame, &error)) {
+  if (!wire::decode_rgbd_frame(data, size, frame, &error)) {
     if (!fuzz::names_input(error, "rgbd_frame_t")) fuzz::violation("error does not name rgbd_frame_t: " + error);
     return;
   }
   if (!frame.is_valid(&error)) fuzz::violation("a decoded frame is invalid: " + error);
   // Round trip: what we decode we can publish again, and it reads back the same.
-  const rgbd_frame_t msg = to_lcm(frame);
+  const rgbd_frame_t msg = wire::to_lcm(frame);
   std::vector<uint8_t> buffer(static_cast<size_t>(msg.getEncodedSize()));
   if (msg.encode(buffer.data(), 0, static_cast<int>(buffer.size())) < 0) fuzz::violation("re-encoding failed");
   RgbdFrame again;
-  if (!decode_rgbd_frame(buffer.data(), buffer.size(), again, &error)) fuzz::violation("round trip failed: " + error);
+  if (!wire::decode_rgbd_frame(buffer.data(), buffer.size(), again, &error)) fuzz::violation("round trip failed: " + error);
   if (cv::norm(again.bgr, frame.bgr, cv::NORM_INF) != 0 || cv::norm(again.depth_mm, frame.depth_mm, cv::NORM_INF) != 0) {
     fuzz::violation("round trip changed the images");
   }

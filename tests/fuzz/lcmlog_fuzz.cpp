@@ -1,4 +1,4 @@
-// Fuzz target: the LCM log reader (LcmLogReader over the bytes, and LcmLogSource over the same
+// Fuzz target: the LCM log reader (wire::LcmLogReader over the bytes, and LcmLogSource over the same
 // bytes written to a temporary file). Contract: no crash, no allocation beyond the log's size, an
 // event's lengths fit in the log; the source throws only SourceError naming the path, and its
 // frames are valid.
@@ -11,7 +11,7 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 
 using namespace ropetrack;
@@ -30,8 +30,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   {
     std::istringstream in(bytes);
-    LcmLogReader reader(in, "fuzz.lcmlog");
-    LcmLogEvent event;
+    wire::LcmLogReader reader(in, "fuzz.lcmlog");
+    wire::LcmLogEvent event;
     int events = 0;
     while (reader.next(event)) {
       if (event.channel.empty() || event.channel.size() + event.data.size() > size) {

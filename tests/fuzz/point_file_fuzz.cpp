@@ -4,7 +4,7 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "ropetrack/driver/point_file.hpp"
+#include "ropetrack/formats/point_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -1,1 +1,1 @@
-ropetrack_add_test(lcmtypes_test SOURCES lcmtypes_test.cpp LIBS ropetrack_lcmtypes)
+ropetrack_add_test(lcmtypes_test SOURCES lcmtypes_test.cpp lcm_codec_test.cpp LIBS ropetrack_wire ropetrack_synthetic)

@@ -4,17 +4,6 @@
 
 namespace ropetrack {
 
-bool PerceptionOptions::is_valid(std::string* error) const {
-  std::string e;
-  auto check = [&](const char* name, bool ok) {
-    if (!ok && error) *error = std::string(name) + "." + e;
-    return ok;
-  };
-  return check("segmentation", segmentation.is_valid(&e)) && check("background", background.is_valid(&e)) &&
-         check("recovery", recovery.is_valid(&e)) && check("downsample", downsample.is_valid(&e)) &&
-         check("table", table.is_valid(&e));
-}
-
 const char* to_string(FrontEndStatus status) {
   switch (status) {
     case FrontEndStatus::kCapturingBackground: return "CAPTURING_BACKGROUND";

@@ -8,14 +8,13 @@
 
 namespace ropetrack {
 
-bool SegmentationOptions::is_valid(std::string* error) const {
-  if (!validate_options(*this, error)) return false;
+bool SegmentationOptions::check_fields(std::string* error) const {
   if (value_min > value_max) {
-    if (error) *error = "value_min > value_max";
+    if (error) *error = "value_min: must not exceed value_max";
     return false;
   }
   if (depth_min_mm >= depth_max_mm) {
-    if (error) *error = "depth_min_mm must be below depth_max_mm";
+    if (error) *error = "depth_min_mm: must be below depth_max_mm";
     return false;
   }
   return true;

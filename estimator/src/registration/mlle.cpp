@@ -1,4 +1,4 @@
-// MLLE weights, SPR.md "MLLE weights" steps 1-6 (Zhang & Wang's modified LLE as used by SPR).
+// MLLE weights, docs/spr.md "MLLE weights" steps 1-6 (Zhang & Wang's modified LLE as used by SPR).
 #include "ropetrack/estimator/registration/mlle.hpp"
 
 #include <algorithm>

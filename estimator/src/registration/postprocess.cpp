@@ -205,13 +205,13 @@ struct InextensibleRefiner::Impl {
     // The normal equations are banded (each node couples to ±2 neighbours): the sparse Cholesky
     // wins even at 150 unknowns (a tracker run on arm_over, callgrind: 1.27 G instructions in
     // refine() with it, 11.7 G with the dense normal Cholesky).
-    if (options.linear_solver == 0 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    if (options.linear_solver == LinearSolver::kSparseNormalCholesky && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    } else if (options.linear_solver == 0 && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    } else if (options.linear_solver == LinearSolver::kSparseNormalCholesky && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-    } else if (options.linear_solver == 2) {
+    } else if (options.linear_solver == LinearSolver::kDenseQr) {
       solver.linear_solver_type = ceres::DENSE_QR;
     } else {
       solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;

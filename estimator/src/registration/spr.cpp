@@ -1,4 +1,4 @@
-// SPR E-step / M-step (shared/SPR.md "E-step", "M-step"), warm-started from the prior.
+// SPR E-step / M-step (docs/spr.md "E-step", "M-step"), warm-started from the prior.
 #include "ropetrack/estimator/registration/spr.hpp"
 
 #include <algorithm>
@@ -22,14 +22,13 @@ double bbox_diagonal(const Eigen::Ref<const Eigen::MatrixX3d>& points) {
 
 }  // namespace
 
-bool SprOptions::is_valid(std::string* error) const {
-  if (!validate_options(*this, error)) return false;
+bool SprOptions::check_fields(std::string* error) const {
   if (min_iterations > max_iterations) {
-    if (error) *error = "min_iterations > max_iterations";
+    if (error) *error = "min_iterations: must not exceed max_iterations";
     return false;
   }
   if (sigma2_init_min < sigma2_min) {
-    if (error) *error = "sigma2_init_min < sigma2_min";
+    if (error) *error = "sigma2_init_min: must not be below sigma2_min";
     return false;
   }
   return true;
@@ -68,7 +67,7 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
   sums_.evaluated_terms = 0;
 
   const double w = outlier_weight;
-  // c = (2πσ²)^(D/2) · w/(1−w) · M/N   (SPR.md; D/2 in the exponent, not D then /2)
+  // c = (2πσ²)^(D/2) · w/(1−w) · M/N   (docs/spr.md "Set-up"; D/2 in the exponent, not D then /2)
   const double c = std::pow(2.0 * M_PI * sigma2, kDim / 2.0) * (w / (1.0 - w)) *
                    static_cast<double>(m) / static_cast<double>(std::max<Eigen::Index>(n, 1));
   const double inv_2s2 = 1.0 / (2.0 * sigma2);
@@ -245,7 +244,7 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
       return result;
     }
   }
-  double sigma2 = options_.sigma2_init_mode == 0 ? sum_all / (static_cast<double>(m * n) * kDim)
+  double sigma2 = options_.sigma2_init_mode == Sigma2Init::kAllPairs ? sum_all / (static_cast<double>(m * n) * kDim)
                                                  : sum_nearest / (static_cast<double>(n) * kDim);
   sigma2 = std::max(sigma2, options_.sigma2_init_min);
 
@@ -271,7 +270,7 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
   for (int it = 0; it < options_.max_iterations; ++it) {
     const EStepSums& s = e_step_.run(y, t_, sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0);
     evaluated += s.evaluated_terms;
-    // Objective L (SPR.md) at the current T, σ², W.
+    // Objective L (docs/spr.md "Objective and stopping") at the current T, σ², W.
     double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(sigma2) +
                        lambda / 2.0 * (w_.transpose() * g_ * w_).trace() +
                        options_.prior_anchor_points / (2.0 * sigma2) * (t_ - x_).squaredNorm();

@@ -214,7 +214,7 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
     // becomes a constraint only once it is within half the clearance of that lowered plane, i.e.
     // once the rope is pushed at least clearance/2 into the estimated surface (a bad target, a
     // jump, the PD law resting on the table). The accuracy table is unchanged by it to 0.1 mm for
-    // the full method (README, "Speed"). Half the clearance, not zero: the constraint then engages
+    // the full method (docs/performance.md, "Where the time goes"). Half the clearance, not zero: the constraint then engages
     // before the rope reaches the lowered plane, so a rope moving down at v is caught with
     // clearance/2 to spare in one step rather than after penetrating.
     s.table_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -params.table_clearance);

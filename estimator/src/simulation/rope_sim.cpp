@@ -46,8 +46,7 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 
 }  // namespace
 
-bool RopeSimOptions::is_valid(std::string* error) const {
-  if (!validate_options(*this, error)) return false;
+bool RopeSimOptions::check_fields(std::string* error) const {
   if (2 * radius_m > link_length_m()) {
     if (error) *error = "radius_m must be at most half the link length (rope_length_m / num_links)";
     return false;

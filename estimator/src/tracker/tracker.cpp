@@ -90,7 +90,7 @@ class StateHistory {
 class Tracker::Impl {
  public:
   explicit Impl(const TrackerConfig& config)
-      : config_(config), front_(config.perception), registration_(config.registration) {}
+      : config_(config), front_(config.perception), registration_(registration_options(config)) {}
 
   TrackResult step(const RgbdFrame& frame);
   void reset() {
@@ -113,7 +113,17 @@ class Tracker::Impl {
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   Eigen::MatrixX3d prior_nodes() const;
-  int sim_nodes() const { return config_.simulation.num_links + 1; }
+  int sim_nodes() const { return sim_links_ + 1; }
+  // The registration as the tracker runs it: the cloud is corrected for the rope's radius before
+  // registration (TrackingOptions::radius_correction), so SPR's own surface offset is off, and
+  // the refinement's length is the rope's (0: estimated at initialisation).
+  static registration::RegistrationOptions registration_options(const TrackerConfig& config) {
+    registration::RegistrationOptions r = config.registration;
+    r.spr.surface_offset = 0.0;
+    r.postprocess.rope_length = config.rope.length;
+    return r;
+  }
+  bool make_simulation(TrackResult& r);
 
   TrackerConfig config_;
   PerceptionFrontEnd front_;
@@ -123,6 +133,7 @@ class Tracker::Impl {
   bool initialized_once_ = false;
   bool sim_available_ = true;
   double rope_length_ = 0;
+  int sim_links_ = config_.simulation.num_links;  // links of the simulated rope (simulation.num_links, or fewer for a short rope)
   int bad_frames_ = 0;
   TrackingStatus status_ = TrackingStatus::kCapturingBackground;
   Eigen::MatrixX3d registered_;     // N registered nodes (last good frame)
@@ -200,9 +211,14 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   }
   // The cloud's geodesic extent runs over the end caps (the surface reaches one radius past the
   // centreline's ends), so an estimated length is one diameter long.
-  rope_length_ = config_.registration.postprocess.rope_length > 0
-                     ? config_.registration.postprocess.rope_length
-                     : std::max(init.length - 2.0 * t.rope_radius, 0.5 * init.length);
+  rope_length_ = config_.rope.length > 0 ? config_.rope.length
+                                         : std::max(init.length - 2.0 * config_.rope.radius, 0.5 * init.length);
+  // The simulated rope's links must be at least one diameter long (capsules): a rope too short
+  // for simulation.num_links gets fewer links, said in the result's message.
+  sim_links_ = config_.simulation.num_links;
+  if (2.0 * config_.rope.radius * sim_links_ > rope_length_) {
+    sim_links_ = std::max(2, static_cast<int>(std::floor(rope_length_ / (2.0 * config_.rope.radius))));
+  }
   registered_ = init.nodes;
   // Which end is node 0 is arbitrary for a fresh initialisation; after a loss keep the old
   // convention (node 0 nearer to where node 0 was), so consumers see no flip.
@@ -215,22 +231,38 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
   sim_.reset();
-  sim_available_ = t.simulation_enabled && front_.table().valid;
-  if (sim_available_) {
-    auto sim_options = config_.simulation;
-    sim_options.rope_length_m = rope_length_;
-    try {
-      sim_.emplace(sim_options, config_.controller, front_.table().camera_to_world);
-      sim_->reset(targets_);
-    } catch (const std::exception& e) {
-      sim_.reset();
-      sim_available_ = false;
-      r.message = std::string("simulation unavailable, publishing registered nodes: ") + e.what();
-    }
-  }
+  sim_available_ = t.simulation_enabled && front_.table().valid && make_simulation(r);
   has_state_ = true;
   initialized_once_ = true;
   bad_frames_ = 0;
+  return true;
+}
+
+bool Tracker::Impl::make_simulation(TrackResult& r) {
+  auto sim_options = config_.simulation;
+  sim_options.rope_length_m = rope_length_;
+  sim_options.radius_m = config_.rope.radius;
+  sim_options.num_links = sim_links_;
+  std::string why;
+  if (!sim_options.is_valid(&why)) {
+    r.message = "simulation off for this rope (publishing registered nodes): rope.length " +
+                std::to_string(rope_length_) + " m, rope.radius " + std::to_string(config_.rope.radius) +
+                " m: " + why;
+    return false;
+  }
+  if (sim_links_ != config_.simulation.num_links) {
+    r.message = "rope of " + std::to_string(rope_length_) + " m simulated with " + std::to_string(sim_links_) +
+                " links (simulation.num_links = " + std::to_string(config_.simulation.num_links) +
+                " would make links shorter than the rope's diameter)";
+  }
+  try {
+    sim_.emplace(sim_options, config_.controller, front_.table().camera_to_world);
+    sim_->reset(targets_);
+  } catch (const std::exception& e) {
+    sim_.reset();
+    r.message = std::string("simulation unavailable, publishing registered nodes: ") + e.what();
+    return false;
+  }
   return true;
 }
 
@@ -292,7 +324,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   // x = r·sin θ uniform, whose mean is r·π/4; push each point that far along its viewing ray.
   Eigen::MatrixX3d cloud = fe.cloud.points;
   if (config_.tracking.radius_correction && cloud.rows() > 0) {
-    const double shift = config_.tracking.rope_radius * M_PI / 4.0;
+    const double shift = config_.rope.radius * M_PI / 4.0;
     cloud += (cloud.rowwise().normalized() * shift).eval();
   }
   r.cloud = fe.cloud;
@@ -368,7 +400,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
         // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near
         // (the rope slid out from under a still occluder) is stale history, not rope.
         if (t.prune_distance > 0 && fe.counts.recovered > 0) {  // nothing hidden: nothing to prune
-          const double limit = t.prune_distance + t.rope_radius;
+          const double limit = t.prune_distance + config_.rope.radius;
           const PolylineDistance to_rope(registered_);
           front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {
             return to_rope(p) > limit;

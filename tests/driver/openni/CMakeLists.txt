@@ -3,12 +3,10 @@
 # only the virtual Kinect and OpenNI2's file device are seen: no root, nothing installed.
 ropetrack_add_test(openni_unit_test SOURCES usb_watcher_test.cpp clock_mapper_test.cpp LIBS ropetrack_driver)
 
-if(TARGET ropetrack_virtual_kinect AND TARGET ropetrack)
-  ropetrack_add_test(openni_virtual_kinect_test SOURCES virtual_kinect_test.cpp
-                     LIBS ropetrack_driver ropetrack_synth)
-  set_target_properties(openni_virtual_kinect_test PROPERTIES BUILD_RPATH "${ROPETRACK_OPENNI2_PRIVATE_DIR}")
-  add_dependencies(openni_virtual_kinect_test ropetrack_virtual_kinect ropetrack)
-  target_compile_definitions(openni_virtual_kinect_test PRIVATE
-    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}"
-    ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
-endif()
+ropetrack_add_test(openni_virtual_kinect_test SOURCES virtual_kinect_test.cpp
+                   LIBS ropetrack_driver ropetrack_synthetic)
+set_target_properties(openni_virtual_kinect_test PROPERTIES BUILD_RPATH "${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+add_dependencies(openni_virtual_kinect_test ropetrack_virtual_kinect ropetrack)
+target_compile_definitions(openni_virtual_kinect_test PRIVATE
+  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}"
+  ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")

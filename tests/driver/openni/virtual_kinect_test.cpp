@@ -19,7 +19,7 @@
 #include "ropetrack/driver/openni_recorder.hpp"
 #include "ropetrack/driver/openni_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 using namespace ropetrack;
 using Clock = std::chrono::steady_clock;
@@ -64,8 +64,8 @@ void control(const std::string& text) {
   fs::rename(tmp, env().control);
 }
 
-const synth::Scene& scene() {
-  static const synth::Scene instance = synth::Scene::make("static");
+const synthetic::Scene& scene() {
+  static const synthetic::Scene instance = synthetic::Scene::make("static");
   return instance;
 }
 
@@ -99,7 +99,7 @@ bool same_depth_but_codec_tail(const cv::Mat& got, const cv::Mat& want) {
 
 /// The frame equals the scene's rendering of its frame index (device frame indices start at 1).
 bool equals_scene_frame(const RgbdFrame& frame, int scene_index, bool recorded = false) {
-  const synth::SceneFrame rendered = scene().render(scene_index);
+  const synthetic::SceneFrame rendered = scene().render(scene_index);
   const bool depth_ok = recorded ? same_depth_but_codec_tail(frame.depth_mm, rendered.frame.depth_mm)
                                  : same(frame.depth_mm, rendered.frame.depth_mm);
   return depth_ok && same(frame.bgr, rendered.frame.bgr);
@@ -202,7 +202,7 @@ TEST_CASE("openni:URI streams 60 matched frames showing the scene's rope", "[dri
     REQUIRE(equals_scene_frame(frame, scene_index));
     // The rope is where the scene's ground truth says: its middle node projects onto rope pixels
     // whose depth is that of the rope's surface (centre depth minus up to the radius).
-    const synth::SceneFrame truth = scene().render(scene_index);
+    const synthetic::SceneFrame truth = scene().render(scene_index);
     if (truth.truth.rope_present && !truth.truth.node_occluded[25]) {
       const Eigen::Vector3d node = truth.truth.nodes.row(25).transpose();
       const Eigen::Vector2d px = frame.intrinsics.project(node);

@@ -5,7 +5,7 @@
 
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/driver/tum_source.hpp"
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 using namespace ropetrack;
 namespace fs = std::filesystem;
@@ -21,10 +21,10 @@ void write(const fs::path& p, const std::string& text) { std::ofstream(p) << tex
 }  // namespace
 
 TEST_CASE("tum: a synthetic scene written as TUM reads back bit-exact", "[driver][tum]") {
-  synth::SceneOptions options;
-  const auto scene = synth::Scene::make("static", options);
+  synthetic::SceneOptions options;
+  const auto scene = synthetic::Scene::make("static", options);
   const fs::path dir = temp_dir("tum_static");
-  synth::write_tum(scene, dir.string());
+  synthetic::write_tum(scene, dir.string());
   auto source = open_source("tum:" + dir.string());
   CHECK_FALSE(source->is_live());
   RgbdFrame frame;

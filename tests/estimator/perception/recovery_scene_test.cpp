@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "ropetrack/estimator/perception/front_end.hpp"
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 using namespace ropetrack;
 
@@ -36,7 +36,7 @@ double coverage(const LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double
 }  // namespace
 
 TEST_CASE("arm over half the rope: recovered cloud covers >= 90 %, raw <= 60 %", "[perception][recovery][scene]") {
-  const auto scene = synth::Scene::make("arm_over");
+  const auto scene = synthetic::Scene::make("arm_over");
   PerceptionOptions o;
   o.background.frames = scene.background_frames();
   PerceptionFrontEnd fe(o);

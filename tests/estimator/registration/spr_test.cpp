@@ -55,7 +55,7 @@ SprOptions fixed_iteration_options(int iterations) {
   o.max_node_step = 0;
   o.anneal = 1.0;
   o.e_step_epsilon = 0;
-  o.sigma2_init_mode = 0;
+  o.sigma2_init_mode = Sigma2Init::kAllPairs;
   o.sigma2_init_min = 1e-12;
   o.sigma2_min = 1e-12;
   o.max_prior_distance = 100;
@@ -154,7 +154,7 @@ TEST_CASE("SPR recovers rigid translations and rotations of a curve", "[registra
     o.max_iterations = 500;
     o.tolerance = 1e-10;
     o.max_node_step = 1e-7;
-    o.anneal = 0.95;  // a large motion: relax the priors as EM converges (SPR.md annealing)
+    o.anneal = 0.95;  // a large motion: relax the priors as EM converges (docs/spr.md "Annealing")
     SprRegistration spr(o);
     const SprResult r = spr.register_nodes(cloud, nodes);
     INFO(motion.name << ": iterations " << r.iterations << " sigma " << std::sqrt(r.sigma2));

@@ -8,7 +8,7 @@
 
 #include "curves.hpp"
 #include "ropetrack/estimator/registration/registration.hpp"
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 using namespace ropetrack;
 using namespace ropetrack::registration;
@@ -47,8 +47,8 @@ Eigen::MatrixX3d rope_cloud(const RgbdFrame& frame, double voxel = 0.005) {
 
 TEST_CASE("Initialisation on the synthetic shape scenes", "[registration][init][synth]") {
   for (const char* name : {"shape_straight", "shape_u", "shape_s", "shape_spiral"}) {
-    const synth::Scene scene = synth::Scene::make(name);
-    const synth::SceneFrame f = scene.render(scene.background_frames() + 1);
+    const synthetic::Scene scene = synthetic::Scene::make(name);
+    const synthetic::SceneFrame f = scene.render(scene.background_frames() + 1);
     REQUIRE(f.truth.rope_present);
     const Eigen::MatrixX3d cloud = rope_cloud(f.frame);
     const InitResult r = initialize_rope(cloud, 50);
@@ -62,14 +62,14 @@ TEST_CASE("Initialisation on the synthetic shape scenes", "[registration][init][
 }
 
 TEST_CASE("Frame-to-frame tracking of slow_motion", "[registration][spr][synth]") {
-  const synth::Scene scene = synth::Scene::make("slow_motion");
+  const synthetic::Scene scene = synthetic::Scene::make("slow_motion");
   RopeRegistration registration{RegistrationOptions{}};
   const int first = scene.background_frames();
   Eigen::MatrixX3d state = scene.render(first).truth.nodes;
   double worst = 0, sum = 0;
   int frames = 0, iterations = 0;
   for (int i = first + 1; i < std::min(scene.frame_count(), first + 120); i += 1) {
-    const synth::SceneFrame f = scene.render(i);
+    const synthetic::SceneFrame f = scene.render(i);
     const RegistrationResult r = registration.register_frame(rope_cloud(f.frame), state, 1.0);
     REQUIRE(r.status == RegistrationStatus::kOk);
     state = r.nodes;
@@ -86,13 +86,13 @@ TEST_CASE("Frame-to-frame tracking of slow_motion", "[registration][spr][synth]"
 }
 
 TEST_CASE("tip_occluded: SPR keeps the structure while the tip is hidden", "[registration][spr][synth]") {
-  const synth::Scene scene = synth::Scene::make("tip_occluded");
+  const synthetic::Scene scene = synthetic::Scene::make("tip_occluded");
   RopeRegistration registration{RegistrationOptions{}};
   const int first = scene.background_frames();
   Eigen::MatrixX3d state = scene.render(first).truth.nodes;
   double worst_raw = 0, worst_final = 0, worst_error = 0;
   for (int i = first + 1; i < std::min(scene.frame_count(), first + 90); ++i) {
-    const synth::SceneFrame f = scene.render(i);
+    const synthetic::SceneFrame f = scene.render(i);
     const RegistrationResult r = registration.register_frame(rope_cloud(f.frame), state, 1.0);
     REQUIRE(r.status == RegistrationStatus::kOk);
     worst_raw = std::max(worst_raw, (segment_lengths(r.spr_nodes).array() * 49 - 1).abs().maxCoeff());

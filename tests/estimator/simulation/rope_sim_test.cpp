@@ -37,7 +37,7 @@ constexpr int kDeterminismFrames = 30;
 
 ControllerOptions controller(ControlLaw law) {
   ControllerOptions c;
-  c.law = static_cast<int>(law);
+  c.law = law;
   return c;
 }
 

@@ -1,1 +1,1 @@
-ropetrack_add_test(tracker_test SOURCES tracker_test.cpp LIBS ropetrack_estimator ropetrack_synth)
+ropetrack_add_test(tracker_test SOURCES tracker_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)

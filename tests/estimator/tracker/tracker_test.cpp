@@ -10,7 +10,7 @@
 #include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/registration/postprocess.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
-#include "ropetrack/synth/scene.hpp"
+#include "ropetrack/synthetic/scene.hpp"
 
 using namespace ropetrack;
 
@@ -35,7 +35,7 @@ struct Run {
 };
 
 Run run_scene(const std::string& name, const TrackerConfig& config = {}) {
-  const auto scene = synth::Scene::make(name);
+  const auto scene = synthetic::Scene::make(name);
   Tracker tracker(config);
   Run run;
   for (int i = 0; i < scene.frame_count(); ++i) {
@@ -136,7 +136,7 @@ struct MoveoutRun {
 };
 
 MoveoutRun run_moveout(const TrackerConfig& config) {
-  const auto scene = synth::Scene::make("occluder_moveout");
+  const auto scene = synthetic::Scene::make("occluder_moveout");
   Tracker tracker{config};
   MoveoutRun run;
   for (int i = 0; i < scene.frame_count(); ++i) {
@@ -178,7 +178,7 @@ TEST_CASE("rope sliding out from under a still occluder: stale recovered points 
 }
 
 TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") {
-  const auto scene = synth::Scene::make("static");
+  const auto scene = synthetic::Scene::make("static");
   Tracker tracker{TrackerConfig{}};
   for (int i = 0; i < 40; ++i) tracker.step(scene.render(i).frame);
   RgbdFrame good = scene.render(40).frame;
@@ -233,4 +233,23 @@ TEST_CASE("an invalid config is refused with the key's name", "[tracker]") {
   } catch (const std::invalid_argument& e) {
     CHECK(std::string(e.what()).find("tracking.gate_distance") != std::string::npos);
   }
+}
+
+TEST_CASE("a rope too short for simulation.num_links is simulated with fewer links, and says so", "[tracker]") {
+  // 0.3 m of 5 mm radius: 50 links would be 6 mm long, shorter than the 10 mm diameter.
+  TrackerConfig config;
+  config.rope.length = 0.3;
+  const auto scene = synthetic::Scene::make("static");
+  Tracker tracker(config);
+  bool said = false;
+  int rows = 0;
+  for (int i = 0; i < scene.frame_count() && rows == 0; ++i) {
+    const TrackResult r = tracker.step(scene.render(i).frame);
+    if (r.has_state) {
+      rows = static_cast<int>(r.nodes.rows());
+      said = r.message.find("simulated with 30 links") != std::string::npos;
+    }
+  }
+  CHECK(rows == 31);
+  CHECK(said);
 }

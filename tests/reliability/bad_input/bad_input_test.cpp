@@ -1,8 +1,8 @@
-// The bad-input matrix (README: reliability): each input kind the product reads from outside x
+// The bad-input matrix (docs/reliability.md): each input kind the product reads from outside x
 // each fault that applies to it -> an error naming the input (path or message type) and the
 // fault; the CLI commands exit with the documented status and say the same on stderr; nothing
 // crashes or hangs (children are waited on with a timeout) and no decoder allocates more than
-// the bytes it was given. The tables below are the matrix; the README copies them.
+// the bytes it was given. The tables below are the matrix; docs/reliability.md copies them.
 #include <catch2/catch.hpp>
 
 #include <atomic>
@@ -13,13 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "../../service/service_test_util.hpp"
-#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "../../tools/service/service_test_util.hpp"
+#include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
-#include "ropetrack/driver/point_file.hpp"
+#include "ropetrack/formats/point_file.hpp"
 #include "ropetrack/driver/source_factory.hpp"
-#include "ropetrack/tools/config.hpp"
-#include "ropetrack/tools/options_io.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/config/options_io.hpp"
 
 // The largest single allocation while `g_track_allocations` is set: a decoder handed a few bytes
 // must not allocate megabytes because a size field says so. (GCC flags the replaced operator
@@ -113,7 +113,7 @@ std::string decode_frame_error(const Bytes& b) {
   std::string error;
   g_largest_allocation = 0;
   g_track_allocations = true;
-  const bool ok = decode_rgbd_frame(b.data(), b.size(), frame, &error);
+  const bool ok = wire::decode_rgbd_frame(b.data(), b.size(), frame, &error);
   g_track_allocations = false;
   CHECK(g_largest_allocation.load() <= std::max<size_t>(64 * 1024, 4 * b.size()));
   return ok ? "" : error;
@@ -124,7 +124,7 @@ std::string decode_image_error(const Bytes& b) {
   std::string error;
   g_largest_allocation = 0;
   g_track_allocations = true;
-  const bool ok = safe_decode(b.data(), b.size(), img, &error);
+  const bool ok = wire::safe_decode(b.data(), b.size(), img, &error);
   g_track_allocations = false;
   CHECK(g_largest_allocation.load() <= std::max<size_t>(64 * 1024, 4 * b.size()));
   return ok ? "" : error;
@@ -250,7 +250,7 @@ struct Fixture {
 std::vector<Row> matrix(Fixture& fx) {
   std::vector<Row> rows;
   // --- ropetrack.rgbd_frame_t message (LCM channel PREFIX_FRAME, lcmlog: recordings) ---
-  const rgbd_frame_t frame_msg = to_lcm(small_frame());
+  const rgbd_frame_t frame_msg = wire::to_lcm(small_frame());
   const Bytes frame = encode(frame_msg);
   const FrameLayout at = layout(frame_msg);
   auto frame_row = [&](const std::string& fault, const std::string& expected, Bytes bytes) {
@@ -280,28 +280,28 @@ std::vector<Row> matrix(Fixture& fx) {
   }
   {
     RgbdFrame f = small_frame();
-    rgbd_frame_t m = to_lcm(f);
+    rgbd_frame_t m = wire::to_lcm(f);
     m.camera.width = 5;
     frame_row("wrong dimensions (camera 5x3, images 4x3)", "images differ from camera width/height", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.color.width = 0;
     frame_row("wrong dimensions (color width 0)", "rgbd_frame_t.color: size 0x3 not in 1..8192", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.depth.row_stride = 2;
     frame_row("wrong dimensions (depth row_stride < width x 2)", "rgbd_frame_t.depth: row_stride below width", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.camera.fx = std::nan("");
     frame_row("NaN intrinsics (camera.fx)", "rgbd_frame_t.camera: intrinsics: fx, fy, cx, cy must be finite", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.camera.distortion[0] = INFINITY;
     frame_row("Inf intrinsics (distortion)", "distortion coefficients must be finite", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.camera.fy = -5;
     frame_row("negative focal length", "fx and fy must be positive", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.depth.pixelformat = bot_core::image_t::PIXEL_FORMAT_GRAY;
     frame_row("wrong type (depth pixelformat GRAY)", "rgbd_frame_t.depth: unsupported pixelformat", encode(m));
-    m = to_lcm(f);
+    m = wire::to_lcm(f);
     m.color.pixelformat = bot_core::image_t::PIXEL_FORMAT_MJPEG;
     frame_row("wrong type (MJPEG that is not a JPEG)", "rgbd_frame_t.color: MJPEG data is not a JPEG", encode(m));
   }

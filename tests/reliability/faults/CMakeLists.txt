@@ -3,23 +3,20 @@
 # socket send buffer), camera
 # lost and back, a stalled source and the watchdog. The daemon runs as a child process.
 ropetrack_add_test(faults_recording_test SOURCES faults_recording_test.cpp
-                   LIBS ropetrack_app ropetrack_driver ropetrack_lcmtypes)
-target_include_directories(faults_recording_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
+                   LIBS ropetrack_service ropetrack_driver ropetrack_wire)
+target_include_directories(faults_recording_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
 add_dependencies(faults_recording_test ropetrackd ropetrack)
 
-ropetrack_add_test(faults_publish_test SOURCES faults_publish_test.cpp LIBS ropetrack_lcmtypes)
-target_include_directories(faults_publish_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
+ropetrack_add_test(faults_publish_test SOURCES faults_publish_test.cpp LIBS ropetrack_wire)
+target_include_directories(faults_publish_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
 add_dependencies(faults_publish_test ropetrackd)
-if(TARGET ropetrack_virtual_kinect)  # the full-socket-buffer case needs a live camera
-  add_dependencies(faults_publish_test ropetrack_virtual_kinect)
-  target_compile_definitions(faults_publish_test PRIVATE
-    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
-endif()
+# the full-socket-buffer case needs a live camera
+add_dependencies(faults_publish_test ropetrack_virtual_kinect)
+target_compile_definitions(faults_publish_test PRIVATE
+  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
 
-if(TARGET ropetrack_virtual_kinect)
-  ropetrack_add_test(faults_vkinect_test SOURCES faults_vkinect_test.cpp LIBS ropetrack_lcmtypes)
-  target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
-  add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
-  target_compile_definitions(faults_vkinect_test PRIVATE
-    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
-endif()
+ropetrack_add_test(faults_vkinect_test SOURCES faults_vkinect_test.cpp LIBS ropetrack_wire)
+target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
+add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
+target_compile_definitions(faults_vkinect_test PRIVATE
+  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")

@@ -128,7 +128,7 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
   const auto dir = svc_test::make_temp_dir("pubfail");
   const fs::path rec = dir / "rec";
   fs::create_directory(rec);
-  std::ofstream(dir / "c.yaml") << "daemon:\n  status_period_s: 0.1\n";
+  std::ofstream(dir / "c.yaml") << "daemon:\n  status_period: 0.1\n";
   NotifySocket notify(dir / "notify.sock");
   StderrPipe err(dir / "err.fifo");
   const std::string script = daemon_in_netns(dir / "c.yaml", rec, " --source synthetic:static --realtime");
@@ -186,7 +186,7 @@ TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes o
   const auto dir = svc_test::make_temp_dir("sndbuf");
   const fs::path rec = dir / "rec";
   fs::create_directory(rec);
-  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period_s: 0.1\n";
+  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period: 0.1\n";
   std::ofstream(dir / "control") << "plug\n";
   NotifySocket notify(dir / "notify.sock");
   StderrPipe err(dir / "err.fifo");

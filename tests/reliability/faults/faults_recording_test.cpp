@@ -9,12 +9,12 @@
 #include <random>
 
 #include "faults_util.hpp"
-#include "ropetrack/driver/lcm_frame_codec.hpp"
+#include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
-#include "ropetrack/tools/recorder.hpp"
+#include "ropetrack/service/recorder.hpp"
 
 using namespace std::chrono_literals;
 using faults_test::StderrPipe;
@@ -52,7 +52,7 @@ int count_frames(const fs::path& log) {
 
 std::string daemon_config(const fs::path& dir, const std::string& extra = "") {
   const fs::path path = dir / "c.yaml";
-  std::ofstream(path) << "daemon:\n  status_period_s: 0.1\n" << extra;
+  std::ofstream(path) << "daemon:\n  status_period: 0.1\n" << extra;
   return path.string();
 }
 
@@ -64,10 +64,10 @@ TEST_CASE("faults: an LCM log cut at any byte of its last event reads to its las
   std::string error;
   int64_t before_last = 0;
   {
-    auto writer = ropetrack::tools::LcmLogWriter::create_path(log.string(), &error);
+    auto writer = ropetrack::wire::LcmLogWriter::create_path(log.string(), &error);
     REQUIRE(writer);
     for (int i = 0; i < 5; ++i) {
-      const auto msg = ropetrack::to_lcm(small_frame(i));
+      const auto msg = ropetrack::wire::to_lcm(small_frame(i));
       std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
       msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
       if (i == 4) before_last = writer->bytes();
@@ -98,7 +98,7 @@ TEST_CASE("faults: recordings never write through a symlink and record_dir must 
   std::ofstream(dir / "victim") << "keep";
   fs::create_symlink(dir / "victim", dir / "link.lcmlog");
   std::string error;
-  CHECK_FALSE(ropetrack::tools::LcmLogWriter::create_path((dir / "link.lcmlog").string(), &error));
+  CHECK_FALSE(ropetrack::wire::LcmLogWriter::create_path((dir / "link.lcmlog").string(), &error));
   CHECK(error.find("symbolic link") != std::string::npos);
   CHECK(svc_test::read_text(dir / "victim") == "keep");
 
@@ -141,8 +141,8 @@ TEST_CASE("faults: recordings never write through a symlink and record_dir must 
   std::string name_error;
   const int dir_fd = ::open(rec.c_str(), O_RDONLY | O_DIRECTORY);
   fs::create_symlink(dir / "victim", rec / "planted.lcmlog");
-  CHECK_FALSE(ropetrack::tools::LcmLogWriter::create_in(dir_fd, "planted.lcmlog", "planted", &name_error));
-  CHECK_FALSE(ropetrack::tools::LcmLogWriter::create_in(dir_fd, "../escape.lcmlog", "escape", &name_error));
+  CHECK_FALSE(ropetrack::wire::LcmLogWriter::create_in(dir_fd, "planted.lcmlog", "planted", &name_error));
+  CHECK_FALSE(ropetrack::wire::LcmLogWriter::create_in(dir_fd, "../escape.lcmlog", "escape", &name_error));
   CHECK_FALSE(fs::exists(dir / "escape.lcmlog"));
   ::close(dir_fd);
   CHECK(svc_test::read_text(dir / "victim") == "keep");
@@ -348,7 +348,7 @@ TEST_CASE("faults: disk full while recording - one clear error and tracking and 
   // filler is removed, room for about 60 more.
   const std::string script = "mount -t tmpfs -o size=1m tmpfs " + rec.string() +
                              " && head -c 966656 /dev/zero > " + (rec / "filler").string() + " && exec " +
-                             svc_test::ropetrackd_path() + " --config " + daemon_config(dir, "  status_period_s: 0.1\n") +
+                             svc_test::ropetrackd_path() + " --config " + daemon_config(dir, "  status_period: 0.1\n") +
                              " --source synthetic:static --realtime --record-dir " + rec.string() +
                              " --lcm-url file://" + published.string() + "?mode=w";
   StderrPipe err(dir / "err.fifo");

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers of the fault tests, on top of tests/service/service_test_util.hpp (Child, NotifySocket):
+// Helpers of the fault tests, on top of tests/tools/service/service_test_util.hpp (Child, NotifySocket):
 // a child's stderr through a FIFO, read with poll (waiting on a log line without sleeping), the
 // numbers ropetrackd prints at exit, and every event of a recording folder.
 #include <sys/stat.h>

@@ -1,5 +1,5 @@
 // The camera faults of ropetrackd on the virtual Kinect (driver/virtual_kinect, controlled by
-// $ROPETRACK_VKINECT_CONTROL). tests/service/service_vkinect_test.cpp already asserts that a
+// $ROPETRACK_VKINECT_CONTROL). tests/tools/service/service_vkinect_test.cpp already asserts that a
 // frozen camera stops the WATCHDOG=1 pings and that an unplugged camera gives DEVICE_LOST and
 // recovers. This adds what it does not check:
 // - a stall: the daemon itself stays up and responsive (STATUS= keeps coming, the frame count
@@ -73,7 +73,7 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
   const fs::path rec = dir / "rec";
   fs::create_directory(rec);
   NotifySocket notify(dir / "notify.sock");
-  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period_s: 0.2\n  read_timeout_ms: 300\n";
+  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period: 0.2\n  read_timeout_ms: 300\n";
   control(dir, "plug\n");
   StderrPipe err(dir / "err.fifo");
   Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--record-dir", rec.string()},

@@ -4,8 +4,8 @@
 // has IP TTL 0).
 //
 // Not here, on purpose: the systemd unit's exposure score (<= 2.0 in `systemd-analyze security
-// --offline=yes`) is checked by tests/service/service_systemd_test.cpp; resolve_lcm_url's order
-// (config, then LCM_DEFAULT_URL, then kDefaultLcmUrl) by tests/service/service_unit_test.cpp.
+// --offline=yes`) is checked by tests/tools/service/service_systemd_test.cpp; resolve_lcm_url's order
+// (config, then LCM_DEFAULT_URL, then kDefaultLcmUrl) by tests/tools/service/service_unit_test.cpp.
 #include <catch2/catch.hpp>
 
 #include <arpa/inet.h>
@@ -16,8 +16,8 @@
 #include <regex>
 #include <thread>
 
-#include "../../service/service_test_util.hpp"
-#include "ropetrack/tools/daemon_options.hpp"
+#include "../../tools/service/service_test_util.hpp"
+#include "ropetrack/config/daemon_options.hpp"
 #include "socket_inspect.hpp"
 
 using namespace std::chrono_literals;
@@ -40,7 +40,7 @@ bool unshare_available() { return svc_test::run_command("unshare -n true", nullp
 // A config with no lcm_url (so neither config nor flag names one) and a short status period.
 fs::path write_config(const fs::path& dir) {
   const fs::path path = dir / "ropetrack.yaml";
-  std::ofstream(path) << "daemon:\n  status_period_s: 0.2\n";
+  std::ofstream(path) << "daemon:\n  status_period: 0.2\n";
   return path;
 }
 

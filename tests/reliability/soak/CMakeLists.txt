@@ -1,5 +1,5 @@
 # A short soak of the tracker loop (the long one is `ropetrack soak`, 100,000 frames).
-ropetrack_add_test(reliability_soak_test SOURCES soak_test.cpp LIBS ropetrack_app)
+ropetrack_add_test(reliability_soak_test SOURCES soak_test.cpp LIBS ropetrack_offline ropetrack_config)
 
 # Under ASan+UBSan (preset asan): LeakSanitizer over the tracker loop of `ropetrack soak` (every
 # scene in turn: background, initialisation, tracking, occlusion) — a leak or any ASan/UBSan report

@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 #include <opencv2/core.hpp>
 
-#include "ropetrack/tools/config.hpp"
-#include "ropetrack/tools/soak.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/soak.hpp"
 
 using namespace ropetrack;
 using namespace ropetrack::tools;

@@ -1,8 +1,12 @@
 // The one config file: defaults, unknown keys, wrong types, ranges, --set, the documented dump.
 #include <catch2/catch.hpp>
 
-#include "ropetrack/tools/config.hpp"
-#include "ropetrack/tools/options_io.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/config/options_io.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
 
 using namespace ropetrack::tools;
 
@@ -70,4 +74,104 @@ TEST_CASE("the documented defaults load back to the defaults", "[config]") {
 
 TEST_CASE("a missing config file names the path", "[config]") {
   CHECK_THROWS_WITH(load_config("/nonexistent/ropetrack.yaml"), "/nonexistent/ropetrack.yaml: cannot open config file");
+}
+
+namespace {
+std::string load_config_error(const std::string& yaml, const std::vector<std::string>& sets = {}) {
+  char path[] = "/tmp/ropetrack-config-test-XXXXXX";
+  const int fd = mkstemp(path);
+  REQUIRE(fd >= 0);
+  REQUIRE(write(fd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
+  close(fd);
+  std::string error;
+  try {
+    std::vector<std::string> warnings;
+    load_config(path, sets, &warnings);
+  } catch (const ConfigError& e) {
+    error = e.what();
+  }
+  unlink(path);
+  return error;
+}
+}  // namespace
+
+TEST_CASE("an out-of-range value is named by its full key path in every section", "[config]") {
+  // One nested key per section (and sub-section): the message must carry the whole path.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"rope:\n  radius: 1.0\n", "rope.radius = 1"},
+      {"perception:\n  segmentation:\n    value_min: 999\n", "perception.segmentation.value_min = 999"},
+      {"perception:\n  background:\n    frames: -1\n", "perception.background.frames = -1"},
+      {"perception:\n  downsample:\n    voxel_size: -1\n", "perception.downsample.voxel_size = -1"},
+      {"registration:\n  spr:\n    beta: 100\n", "registration.spr.beta = 100"},
+      {"registration:\n  postprocess:\n    max_iterations: -5\n", "registration.postprocess.max_iterations = -5"},
+      {"simulation:\n  num_links: 1\n", "simulation.num_links = 1"},
+      {"controller:\n  kp: -1\n", "controller.kp = -1"},
+      {"tracking:\n  lost_frames: 0\n", "tracking.lost_frames = 0"},
+      {"daemon:\n  status_period: 1000\n", "daemon.status_period = 1000"},
+  };
+  for (const auto& [yaml, expected] : cases) {
+    INFO(yaml);
+    CHECK_THAT(load_error(yaml), Catch::Contains(expected));
+  }
+  // Cross-field rules are named by their section's path too.
+  CHECK_THAT(load_error("registration:\n  spr:\n    min_iterations: 20\n    max_iterations: 10\n"),
+             Catch::Contains("registration.spr.min_iterations: must not exceed max_iterations"));
+  CHECK_THAT(load_error("perception:\n  segmentation:\n    value_min: 200\n    value_max: 100\n"),
+             Catch::Contains("perception.segmentation.value_min"));
+  CHECK_THAT(load_error("daemon:\n  channel_prefix: 'a b'\n"), Catch::Contains("daemon.channel_prefix"));
+}
+
+TEST_CASE("enum options are written by name; numbers and unknown names are refused", "[config]") {
+  RopetrackConfig c;
+  load_options_yaml_text("controller:\n  law: pd\nregistration:\n  postprocess:\n    linear_solver: dense_qr\n",
+                         c, "t.yaml");
+  CHECK(c.tracker.controller.law == ropetrack::simulation::ControlLaw::kPd);
+  CHECK(c.tracker.registration.postprocess.linear_solver == ropetrack::registration::LinearSolver::kDenseQr);
+  CHECK_THAT(load_error("controller:\n  law: 1\n"),
+             Catch::Contains("controller.law: expected feedback_linearization or pd, got '1'"));
+  CHECK_THAT(load_error("registration:\n  spr:\n    sigma2_init_mode: warm\n"),
+             Catch::Contains("registration.spr.sigma2_init_mode: expected all_pairs or nearest_node"));
+  apply_option_override(c, "controller.law=feedback_linearization");
+  CHECK(c.tracker.controller.law == ropetrack::simulation::ControlLaw::kFeedbackLinearization);
+  CHECK_THROWS_WITH(apply_option_override(c, "controller.law=0"), Catch::Contains("expected feedback_linearization or pd"));
+  const std::string dump = default_config_yaml();
+  CHECK_THAT(dump, Catch::Contains("law: feedback_linearization"));
+  CHECK_THAT(dump, Catch::Contains("linear_solver: sparse_normal_cholesky"));
+}
+
+TEST_CASE("one rope section describes the rope; the old keys still work with a warning", "[config]") {
+  const std::string dump = default_config_yaml();
+  CHECK_THAT(dump, Catch::Contains("rope:\n"));
+  // The five old keys are gone from the file format.
+  for (const char* gone : {"rope_radius:", "radius_m:", "rope_length_m:", "surface_offset:", "  rope_length:"}) {
+    INFO(gone);
+    CHECK(dump.find(gone) == std::string::npos);
+  }
+  char path[] = "/tmp/ropetrack-config-test-XXXXXX";
+  const int fd = mkstemp(path);
+  REQUIRE(fd >= 0);
+  const std::string yaml = "tracking:\n  rope_radius: 0.004\nsimulation:\n  rope_length_m: 0.8\ncontroller:\n  kp_n_per_m: 12\n";
+  REQUIRE(write(fd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
+  close(fd);
+  std::vector<std::string> warnings;
+  const RopetrackConfig c = load_config(path, {"daemon.status_period_s=0.5"}, &warnings);
+  unlink(path);
+  CHECK(c.tracker.rope.radius == 0.004);
+  CHECK(c.tracker.rope.length == 0.8);
+  CHECK(c.tracker.controller.kp_n_per_m == 12.0);
+  CHECK(c.daemon.status_period_s == 0.5);
+  REQUIRE(warnings.size() == 4);
+  CHECK_THAT(warnings[0], Catch::Contains("tracking.rope_radius is deprecated: read as rope.radius"));
+  CHECK_THAT(warnings[3], Catch::Contains("--set daemon.status_period_s is deprecated: read as daemon.status_period"));
+  // An old and a new name for one key: refused, naming both.
+  CHECK_THAT(load_config_error("rope:\n  radius: 0.004\ntracking:\n  rope_radius: 0.003\n"),
+             Catch::Contains("both tracking.rope_radius (deprecated) and rope.radius are set"));
+}
+
+TEST_CASE("cross-key rules are checked after every --set, whatever their order", "[config]") {
+  // min_iterations 20 alone breaks min <= max; with max 30 set after it the result is valid.
+  CHECK(load_config_error("", {"registration.spr.min_iterations=20", "registration.spr.max_iterations=30"}).empty());
+  CHECK(load_config_error("", {"registration.spr.max_iterations=30", "registration.spr.min_iterations=20"}).empty());
+  CHECK_THAT(load_config_error("", {"registration.spr.min_iterations=40"}),
+             Catch::Contains("registration.spr.min_iterations: must not exceed max_iterations"));
 }

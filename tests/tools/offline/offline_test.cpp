@@ -9,11 +9,11 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include "ropetrack/driver/text_track.hpp"
+#include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/rope_state_t.hpp"
-#include "ropetrack/synth/scene.hpp"
-#include "ropetrack/tools/evaluation.hpp"
-#include "ropetrack/tools/playback.hpp"
+#include "ropetrack/synthetic/scene.hpp"
+#include "ropetrack/offline/evaluation.hpp"
+#include "ropetrack/offline/playback.hpp"
 
 using namespace ropetrack;
 using namespace ropetrack::tools;
@@ -83,7 +83,7 @@ TEST_CASE("play is deterministic and export reproduces its track", "[tools][play
 }
 
 TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the shift", "[tools][eval]") {
-  const auto scene = synth::Scene::make("static");
+  const auto scene = synthetic::Scene::make("static");
   std::vector<TrackFrame> truth, shifted;
   for (int i = scene.background_frames(); i < scene.background_frames() + 20; ++i) {
     const auto sf = scene.render(i);

@@ -1,5 +1,6 @@
 #pragma once
 // FrameSource: every camera and every recording. The tracker cannot tell them apart.
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,17 @@ enum class SourceStatus {
   kReconnecting,  ///< still lost, a reopen attempt is in progress or backing off
 };
 const char* to_string(SourceStatus status);
+
+/// What the daemon reports of its camera. Values equal the DEVICE_ constants of
+/// ropetrack.tracker_status_t.
+enum class DeviceState : int8_t {
+  kStreaming = 0,
+  kLost = 1,
+  kReconnecting = 2,
+  kEndOfStream = 3,
+  kStarting = 4,
+};
+const char* to_string(DeviceState state);
 
 /// Errors at the edges (opening a source). `kRecoverable`: worth retrying later (device busy or
 /// not plugged in yet); `kFatal`: the URI, file or mode is wrong and retrying cannot help.

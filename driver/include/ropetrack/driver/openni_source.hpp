@@ -1,5 +1,5 @@
 #pragma once
-// OpenNI2 sources (DESIGN.md "Sources"): `openni` / `openni:URI-or-serial` (a live device) and
+// OpenNI2 sources (docs/design.md, "Sources"): `openni` / `openni:URI-or-serial` (a live device) and
 // `oni:PATH` (a recording, through OpenNI2's own file device: the same code path).
 //
 // Live: depth and colour video modes from SourceOptions (width x height @ fps), depth-to-colour

@@ -1,5 +1,5 @@
 #pragma once
-// Opens any source by URI (DESIGN.md "Sources"): openni[:URI-or-serial], oni:PATH, lcmlog:PATH,
+// Opens any source by URI (docs/design.md, "Sources"): openni[:URI-or-serial], oni:PATH, lcmlog:PATH,
 // tum:DIR, synthetic:SCENE.
 #include <memory>
 #include <string>
@@ -15,6 +15,15 @@ struct SourceOptions {
   int height = 480;
   int fps = 30;
   int read_timeout_ms = 2000;     ///< live sources: read() returns kTimeout after this
+};
+
+/// A source URI split once: `scheme` ("openni", "oni", "lcmlog", "tum", "synthetic") and the rest
+/// after the first ':' (a device, path or scene; empty for a bare "openni").
+struct SourceUri {
+  std::string scheme;
+  std::string rest;
+  static SourceUri parse(const std::string& uri);
+  bool is_live_camera() const { return scheme == "openni"; }
 };
 
 /// Throws SourceError (kFatal for a malformed URI, unknown scheme, missing file; kRecoverable

@@ -1,5 +1,5 @@
 #pragma once
-// `synthetic:SCENE`: a scene of ropetrack::synth rendered on the fly (ground truth available).
+// `synthetic:SCENE`: a scene of ropetrack::synthetic rendered on the fly (ground truth available).
 #include <memory>
 #include <string>
 
@@ -8,7 +8,7 @@
 #include "ropetrack/driver/source_factory.hpp"
 
 namespace ropetrack {
-namespace synth {
+namespace synthetic {
 class Scene;
 }
 
@@ -20,10 +20,10 @@ class SyntheticSource : public FrameSource {
   SourceStatus read(RgbdFrame& frame) override;
   bool is_live() const override { return false; }
   std::string uri() const override;
-  const synth::Scene& scene() const { return *scene_; }
+  const synthetic::Scene& scene() const { return *scene_; }
 
  private:
-  std::unique_ptr<synth::Scene> scene_;
+  std::unique_ptr<synthetic::Scene> scene_;
   int next_ = 0;
   Pacer pacer_;
 };

@@ -7,27 +7,11 @@
 #include <vector>
 
 #include "ropetrack/driver/frame_source.hpp"
+#include "ropetrack/formats/tum.hpp"
 #include "ropetrack/driver/pacer.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
 namespace ropetrack {
-
-struct TumIndexEntry {
-  double timestamp = 0;   ///< s
-  std::string file;       ///< relative to the folder
-};
-
-/// Parses rgb.txt / depth.txt text: "timestamp path" per line, '#' comments. Throws
-/// std::runtime_error naming `name`, the line and the fault.
-std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name);
-
-struct TumCamera {
-  CameraIntrinsics intrinsics;
-  double depth_scale = 5000.0;   ///< depth PNG units per metre
-};
-/// Parses camera.yaml (ROS camera_info YAML + depth_scale). Throws std::runtime_error naming
-/// `name` and the key.
-TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name);
 
 class TumSource : public FrameSource {
  public:

@@ -30,7 +30,7 @@ struct PerceptionOptions {
     v.section("downsample", downsample);
     v.section("table", table);
   }
-  bool is_valid(std::string* error) const;
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
 enum class FrontEndStatus {

@@ -35,7 +35,8 @@ struct SegmentationOptions {
     v("depth_min_mm", depth_min_mm, "nearest valid rope depth, mm", 0, 20000);
     v("depth_max_mm", depth_max_mm, "farthest valid rope depth, mm", 1, 20000);
   }
-  bool is_valid(std::string* error) const;
+  bool check_fields(std::string* error) const;
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
 /// Classifies BGR colours with a lookup table over 5-bit-per-channel colour cells (32³ entries):

@@ -1,5 +1,5 @@
 #pragma once
-// Modified Locally Linear Embedding weights (SPR.md, "MLLE weights"): the local structure prior Φ
+// Modified Locally Linear Embedding weights (docs/spr.md, "MLLE weights"): the local structure prior Φ
 // of SPR, so that the local reconstruction error of a node set T is tr(Tᵀ Φ T).
 #include <vector>
 
@@ -13,7 +13,7 @@ std::vector<std::vector<int>> mlle_neighbours(const Eigen::MatrixX3d& nodes, int
 
 /// Φ (M×M): symmetric, positive semi-definite, Φ·1 = 0. `nodes` is the template (M × 3, M > k),
 /// `k` the neighbour count, `d` the intrinsic dimension (1 for a rope). Coincident nodes are
-/// tolerated (the local Gram matrix is regularised by 1e-3·trace, as in SPR.md step 3).
+/// tolerated (the local Gram matrix is regularised by 1e-3·trace, as in docs/spr.md "MLLE weights" step 3).
 Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool chain_neighbours = true);
 
 }  // namespace ropetrack::registration

@@ -12,9 +12,23 @@
 
 namespace ropetrack::registration {
 
+/// The Ceres linear solver of the refinement.
+enum class LinearSolver : int {
+  kSparseNormalCholesky = 0,  ///< the default; dense normal Cholesky where no sparse library is built in
+  kDenseNormalCholesky = 1,
+  kDenseQr = 2,
+};
+constexpr std::array<EnumName<LinearSolver>, 3> enum_names(LinearSolver) {
+  return {{{LinearSolver::kSparseNormalCholesky, "sparse_normal_cholesky"},
+           {LinearSolver::kDenseNormalCholesky, "dense_normal_cholesky"},
+           {LinearSolver::kDenseQr, "dense_qr"}}};
+}
+inline const char* to_string(LinearSolver solver) { return enum_name(solver); }
+
 struct PostprocessOptions {
   bool enabled = true;               ///< false: the tracker uses SPR's raw nodes
-  double rope_length = 0.0;          ///< L, m; 0: the length from initialisation / the caller
+  /// L, m; 0: the length from initialisation / the caller. Not a config key: set from `rope.length`.
+  double rope_length = 0.0;
   double data_weight = 1.0;          ///< weight of the node's deviation across the rope
   double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
   double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
@@ -25,14 +39,13 @@ struct PostprocessOptions {
   /// steps, right for this small, nearly linear problem started at the resampled nodes (see
   /// postprocess.cpp); Ceres' default (1e4) damps them so much that 5 iterations never converge.
   double initial_trust_region = 1e8;
-  int linear_solver = 0;             ///< 0: sparse normal Cholesky, 1: dense normal Cholesky, 2: dense QR
+  LinearSolver linear_solver = LinearSolver::kSparseNormalCholesky;
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
   double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
 
   template <class V>
   void visit(V& v) {
     v("enabled", enabled, "spline resampling + inextensibility refinement after SPR", false, true);
-    v("rope_length", rope_length, "rope length L, m (0: from initialisation)", 0.0, 100.0);
     v("data_weight", data_weight, "Ceres weight of staying at the resampled nodes (across the rope)", 1e-6, 1e6);
     v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0, 1e6);
     v("length_weight", length_weight, "Ceres weight of segment length = L/(N-1)", 1e-3, 1e9);
@@ -41,7 +54,7 @@ struct PostprocessOptions {
     v("function_tolerance", function_tolerance, "Ceres relative cost-change tolerance", 1e-16, 1e-1);
     v("initial_trust_region", initial_trust_region,
       "Levenberg-Marquardt's initial trust-region radius (large: Gauss-Newton steps first)", 1.0, 1e16);
-    v("linear_solver", linear_solver, "Ceres linear solver: 0 sparse normal Cholesky, 1 dense normal Cholesky, 2 dense QR", 0, 2);
+    v("linear_solver", linear_solver, "Ceres linear solver: sparse_normal_cholesky, dense_normal_cholesky or dense_qr");
     v("spline_samples_per_segment", spline_samples_per_segment, "arc length samples per spline segment", 1, 1000);
     v("length_tolerance", length_tolerance, "largest accepted segment length error after refinement, m", 1e-9, 0.1);
   }

@@ -25,9 +25,7 @@ struct RegistrationOptions {
     v.section("postprocess", postprocess);
     v.section("init", init);
   }
-  bool is_valid(std::string* error = nullptr) const {
-    return spr.is_valid(error) && postprocess.is_valid(error) && init.is_valid(error);
-  }
+  bool is_valid(std::string* error = nullptr) const { return validate_options(*this, error); }
 };
 
 struct RegistrationResult {

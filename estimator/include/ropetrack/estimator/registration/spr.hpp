@@ -1,9 +1,9 @@
 #pragma once
-// Structure Preserved Registration (Tang & Tomizuka, IJRR 2022; equations in shared/SPR.md):
+// Structure Preserved Registration (Tang & Tomizuka, IJRR 2022; equations in docs/spr.md):
 // Coherent Point Drift with a Gaussian motion-coherence kernel G (global prior) and the MLLE
 // matrix Φ (local prior), warm-started from the previous rope state.
 //
-// Notation as in SPR.md: Y = observed cloud (N points × 3), X = template nodes (M × 3, the prior),
+// Notation as in docs/spr.md: Y = observed cloud (N points × 3), X = template nodes (M × 3, the prior),
 // T = X + G·W = registered nodes. Units: metres throughout. There is no scale normalisation (so
 // β and σ² are in metres / m², λ and τ in 1/m², independent of the rope's shape); internally all
 // coordinates are translated by the prior's centroid (exact: SPR is translation invariant) only to
@@ -19,6 +19,16 @@
 
 namespace ropetrack::registration {
 
+/// How the first σ² of a registration is chosen (docs/spr.md "Set-up").
+enum class Sigma2Init : int {
+  kAllPairs = 0,     ///< Σ‖y−x‖²/(MND) over all pairs, as plain SPR (right for a cold start)
+  kNearestNode = 1,  ///< warm start: mean squared distance of each point to its nearest node / D
+};
+constexpr std::array<EnumName<Sigma2Init>, 2> enum_names(Sigma2Init) {
+  return {{{Sigma2Init::kAllPairs, "all_pairs"}, {Sigma2Init::kNearestNode, "nearest_node"}}};
+}
+inline const char* to_string(Sigma2Init mode) { return enum_name(mode); }
+
 struct SprOptions {
   double beta = 0.1;                 ///< coherence kernel width β, m
   double lambda = 1e6;               ///< coherence weight λ0, 1/m²
@@ -30,30 +40,32 @@ struct SprOptions {
   int mlle_neighbours = 6;           ///< k of MLLE
   int mlle_dimension = 1;            ///< intrinsic dimension d of MLLE
   bool mlle_chain_neighbours = true; ///< neighbours by index along the rope (else Euclidean kNN)
-  /// false: the local prior is τ/2·tr(TᵀΦT) exactly as in SPR.md (with d = 1 it also pulls a curved
+  /// false: the local prior is τ/2·tr(TᵀΦT) exactly as in plain SPR (with d = 1 it also pulls a curved
   /// template straighter); true: τ/2·tr((T−X)ᵀΦ(T−X)), penalising only the change of local
   /// structure (the M-step's −τσ²ΦX term is dropped).
   bool mlle_relative = true;
   double outlier_weight = 0.1;       ///< w of the uniform outlier component
-  /// Extension to SPR.md: each node gets this many virtual cloud points at its prior position
+  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): each node gets this many virtual cloud points at its prior position
   /// (P1 += μ, PY += μX in the M-step; not in the σ² update). Nodes the cloud supports (P1 ≈ N/M,
   /// tens of points) hardly feel it; nodes hidden from the camera (P1 ≈ 0) stay where the prior
-  /// put them instead of being dragged and rotated by the coherence of the visible part. 0: SPR.md.
+  /// put them instead of being dragged and rotated by the coherence of the visible part. 0: plain SPR.
   double prior_anchor_points = 0.0;
-  /// Extension to SPR.md: the cloud is the rope's visible surface, whose centroid lies 2r/π in
+  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): the cloud is the rope's visible surface, whose centroid lies 2r/π in
   /// front of the axis (r = rope radius; 3.2 mm for r = 5 mm). Cloud points are moved this far
   /// along their viewing rays (camera at the origin) before registering, so nodes land on the
-  /// axis. 0: SPR.md.
+  /// axis. 0: plain SPR.
+  /// Not a config key: the tracker corrects the cloud for the radius itself, so it and
+  /// `ropetrack register` run with 0; the default suits a caller of SPR alone on a surface cloud.
   double surface_offset = 0.0032;
   int max_iterations = 30;           ///< EM iterations per call
   int min_iterations = 2;            ///< never stop before this many
-  /// Stop when |ΔL/L| < tolerance (objective L of SPR.md). In metres L is dominated by
+  /// Stop when |ΔL/L| < tolerance (objective L of docs/spr.md). In metres L is dominated by
   /// (N_P·D/2)·log σ² (|L| ~ 10⁴), so 1e-4 would stop a sliding rope after 3-4 iterations.
   double tolerance = 1e-5;
   double max_node_step = 1e-4;       ///< also stop when no node moved more than this in one iteration, m (0: off)
-  int sigma2_init_mode = 1;          ///< 0: Σ‖y−x‖²/(MND) (SPR.md); 1: warm start, mean squared nearest-node distance / D
+  Sigma2Init sigma2_init_mode = Sigma2Init::kNearestNode;
   double sigma2_init_min = 1e-6;     ///< floor of the initial σ², m²
-  double sigma2_min = 1e-8;          ///< stop when σ² falls below this, m² (SPR.md)
+  double sigma2_min = 1e-8;          ///< stop when σ² falls below this, m² (docs/spr.md)
   double e_step_epsilon = 1e-4;      ///< E-step skips P_mn terms provably below this (0: dense, exact)
   int min_points = 20;               ///< fewer finite cloud points: kTooFewPoints
   double single_blob_ratio = 0.15;   ///< cloud bounding-box diagonal < ratio × prior's: kSingleBlob
@@ -70,15 +82,14 @@ struct SprOptions {
     v("mlle_neighbours", mlle_neighbours, "MLLE neighbour count k", 2, 30);
     v("mlle_dimension", mlle_dimension, "MLLE intrinsic dimension d (1 for a rope)", 1, 3);
     v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false, true);
-    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly SPR.md)", false, true);
-    v("surface_offset", surface_offset, "cloud points pushed this far away from the camera (visible-surface bias 2r/pi), m", 0.0, 0.1);
-    v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: SPR.md)", 0.0, 1e6);
+    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly plain SPR)", false, true);
+    v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: plain SPR)", 0.0, 1e6);
     v("outlier_weight", outlier_weight, "outlier weight w of the uniform component", 0.0, 0.99);
     v("max_iterations", max_iterations, "EM iterations per frame, at most", 1, 10000);
     v("min_iterations", min_iterations, "EM iterations per frame, at least", 1, 10000);
     v("tolerance", tolerance, "stop when the relative objective change |dL/L| is below this", 0.0, 1.0);
     v("max_node_step", max_node_step, "stop when no node moves more than this in an iteration, m (0: off)", 0.0, 1.0);
-    v("sigma2_init_mode", sigma2_init_mode, "initial sigma^2: 0 all pairs (SPR.md), 1 nearest-node (warm start)", 0, 1);
+    v("sigma2_init_mode", sigma2_init_mode, "initial sigma^2: all_pairs (plain SPR) or nearest_node (warm start)");
     v("sigma2_init_min", sigma2_init_min, "floor of the initial sigma^2, m^2", 1e-12, 1.0);
     v("sigma2_min", sigma2_min, "stop when sigma^2 is below this, m^2", 0.0, 1.0);
     v("e_step_epsilon", e_step_epsilon, "E-step skips posteriors provably below this (0: dense)", 0.0, 0.1);
@@ -88,10 +99,11 @@ struct SprOptions {
     v("max_final_sigma", max_final_sigma, "final sigma above this gives diverged, m", 1e-4, 100.0);
     v("max_mean_node_move", max_mean_node_move, "mean node move from the prior above this gives diverged, m", 1e-3, 100.0);
   }
-  bool is_valid(std::string* error = nullptr) const;
+  bool check_fields(std::string* error) const;
+  bool is_valid(std::string* error = nullptr) const { return validate_options(*this, error); }
 };
 
-/// Sufficient statistics of one E-step (SPR.md "E-step").
+/// Sufficient statistics of one E-step (docs/spr.md "E-step").
 struct EStepSums {
   Eigen::VectorXd p1;        ///< P·1 (M)
   Eigen::VectorXd pt1;       ///< Pᵀ·1 (entries [0, N) valid; the buffer keeps its capacity)
@@ -139,7 +151,7 @@ struct SprResult {
   Eigen::MatrixX3d nodes;        ///< registered nodes T (M × 3, metres, caller's frame)
   int iterations = 0;            ///< EM iterations run
   double sigma2 = 0;             ///< final σ², m²
-  double objective = 0;          ///< final objective L of SPR.md
+  double objective = 0;          ///< final objective L of docs/spr.md
   double mean_node_move = 0;     ///< mean ‖T − X‖, m
   double e_step_term_fraction = 0;  ///< evaluated / (M·N·iterations): what the cutoff kept
   int dropped_points = 0;        ///< non-finite cloud points ignored

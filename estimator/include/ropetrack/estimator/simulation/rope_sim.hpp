@@ -18,7 +18,7 @@
 // Table contact: on spheres of radius r at the nodes (exact for capsules against a plane), with
 // isotropic Coulomb friction. Under FL the gravity term g(q) of eq. (2) makes the rope weightless:
 // it rests on the table with ~zero normal force, so table friction no longer resists tracking.
-// See estimator/src/simulation/README.md for the formulation, figures and limits.
+// See docs/simulation.md for the formulation and its limits.
 //
 // Frames: the tracker works in the camera optical frame (x right, y down, z forward); the sim runs in
 // the table's world frame (z up, table surface at z = 0) given as `world_from_camera`. Inputs and
@@ -48,6 +48,7 @@ namespace ropetrack::simulation {
 
 struct RopeSimOptions {
   int num_links = 50;
+  /// The rope's geometry. Not config keys: the tracker sets them from the `rope` section.
   double rope_length_m = 1.0;
   double radius_m = 0.005;
   double density_kg_m3 = 1500.0;
@@ -64,26 +65,25 @@ struct RopeSimOptions {
   template <class V>
   void visit(V& v) {
     v("num_links", num_links, "number of capsules of the simulated rope", 2, 400);
-    v("rope_length_m", rope_length_m, "rope length, m", 0.05, 20.0);
-    v("radius_m", radius_m, "capsule radius, m", 0.0005, 0.05);
-    v("density_kg_m3", density_kg_m3, "rope density, kg/m^3 (1.5 g/cm^3 = 1500)", 10.0, 20000.0);
-    v("nominal_frame_period_s", nominal_frame_period_s,
+    v("density", density_kg_m3, "rope density, kg/m^3 (1.5 g/cm^3 = 1500)", 10.0, 20000.0);
+    v("nominal_frame_period", nominal_frame_period_s,
       "camera frame period used for the first frame and to size the sub-step, s", 1e-3, 1.0);
     v("substeps_per_frame", substeps_per_frame,
       "fixed Bullet sub-steps per nominal frame period (time step = period / substeps)", 1, 200);
-    v("max_frame_gap_s", max_frame_gap_s, "longest time advanced for one frame, s", 1e-3, 10.0);
-    v("gravity_m_s2", gravity_m_s2, "gravity along world -z, m/s^2", 0.0, 30.0);
+    v("max_frame_gap", max_frame_gap_s, "longest time advanced for one frame, s", 1e-3, 10.0);
+    v("gravity", gravity_m_s2, "gravity along world -z, m/s^2", 0.0, 30.0);
     v("friction", friction, "Coulomb friction coefficient capsule/table", 0.0, 5.0);
     v("table_enabled", table_enabled, "collide the rope with the table plane z = 0", false, true);
-    v("table_clearance_m", table_clearance_m,
+    v("table_clearance", table_clearance_m,
       "the simulated table lies this far below the estimated one; a contact is solved only within half of it "
       "(0: Bullet's default, every contact within the margin), m",
       0.0, 0.01);
     v("solver_iterations", solver_iterations, "Bullet contact solver iterations", 1, 200);
-    v("max_joint_angle_rad", max_joint_angle_rad,
+    v("max_joint_angle", max_joint_angle_rad,
       "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
   }
-  bool is_valid(std::string* error) const;
+  bool check_fields(std::string* error) const;
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
   double link_length_m() const { return rope_length_m / num_links; }
   double time_step_s() const { return nominal_frame_period_s / substeps_per_frame; }
 };
@@ -92,9 +92,13 @@ enum class ControlLaw : int {
   kFeedbackLinearization = 0,  ///< eq. (2): inverse-dynamics feed-forward + task-space PD
   kPd = 1,                     ///< the prior works' law: task-space PD only
 };
+constexpr std::array<EnumName<ControlLaw>, 2> enum_names(ControlLaw) {
+  return {{{ControlLaw::kFeedbackLinearization, "feedback_linearization"}, {ControlLaw::kPd, "pd"}}};
+}
+inline const char* to_string(ControlLaw law) { return enum_name(law); }
 
 struct ControllerOptions {
-  int law = static_cast<int>(ControlLaw::kFeedbackLinearization);
+  ControlLaw law = ControlLaw::kFeedbackLinearization;
   double kp_n_per_m = 10.0;
   double kd_n_s_per_m = 0.5;
   bool implicit_pd = true;
@@ -115,24 +119,24 @@ struct ControllerOptions {
 
   template <class V>
   void visit(V& v) {
-    v("law", law, "control law: 0 = feedback linearization (eq. 2), 1 = plain PD", 0, 1);
-    v("kp_n_per_m", kp_n_per_m, "stiffness per node, N/m (paper: 10)", 0.0, 1e4);
-    v("kd_n_s_per_m", kd_n_s_per_m, "damping per node, N·s/m (paper: 0.5)", 0.0, 1e3);
+    v("law", law, "control law: feedback_linearization (the paper's eq. 2) or pd (plain task-space PD)");
+    v("kp", kp_n_per_m, "stiffness per node, N/m (paper: 10)", 0.0, 1e4);
+    v("kd", kd_n_s_per_m, "damping per node, N·s/m (paper: 0.5)", 0.0, 1e3);
     v("implicit_pd", implicit_pd,
       "integrate the PD term linear-implicitly (stable at any sub-step; explicit needs ~1 ms)",
       false, true);
-    v("implicit_refresh_m", implicit_refresh_m,
+    v("implicit_refresh", implicit_refresh_m,
       "re-factorise the implicit-PD system within a frame once a node has moved this far since the "
       "last factorisation (fast transients), m",
       1e-5, 1.0);
-    v("derivative_filter_s", derivative_filter_s,
+    v("derivative_filter", derivative_filter_s,
       "time constant of the low-pass on target velocities/accelerations, s", 0.0, 1.0);
-    v("max_node_error_m", max_node_error_m,
+    v("max_node_error", max_node_error_m,
       "PD position error per node is saturated at this length, m", 1e-4, 10.0);
-    v("max_target_jump_m", max_target_jump_m,
+    v("max_target_jump", max_target_jump_m,
       "a target node moving more than this in one frame resets the derivative filters, m", 1e-3,
       100.0);
-    v("max_below_table_m", max_below_table_m,
+    v("max_below_table", max_below_table_m,
       "targets deeper than this below the table are rejected (shallower ones clamped), m", 0.0,
       10.0);
     v("occluded_gain", occluded_gain,
@@ -147,7 +151,7 @@ struct ControllerOptions {
     v("roll_kd", roll_kd, "base roll damping, N·m·s/rad", 0.0, 1.0);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
-  ControlLaw control_law() const { return static_cast<ControlLaw>(law); }
+  ControlLaw control_law() const { return law; }
 };
 
 /// Outcome of one `step`. The sim always advances; a rejected target keeps the previous one.

@@ -21,6 +21,12 @@ enum class TrackingStatus : int8_t {
   kLost = 4,                 ///< registration diverged for several frames; re-initialising
 };
 const char* to_string(TrackingStatus status);
+/// The status of a wire value (rope_state_t.status); false for a value that is none of them.
+inline bool tracking_status_from_int(int value, TrackingStatus& status) {
+  if (value < 0 || value > static_cast<int>(TrackingStatus::kLost)) return false;
+  status = static_cast<TrackingStatus>(value);
+  return true;
+}
 
 struct StageTime {
   const char* name;   ///< static string: "segmentation", "foreground_mask", "recovery", ...

@@ -1,6 +1,6 @@
 #pragma once
-// Every tunable of every stage, in one struct (one YAML file; sections perception, registration,
-// simulation, controller, tracking).
+// Every tunable of every stage, in one struct (one YAML file; sections rope, perception,
+// registration, simulation, controller, tracking).
 #include <string>
 
 #include "ropetrack/estimator/params.hpp"
@@ -13,7 +13,6 @@ namespace ropetrack {
 /// The tracker's own decisions: status machine, gating, visibility, radius correction, ablations.
 struct TrackingOptions {
   int num_nodes = 50;                 ///< N nodes registered by SPR
-  double rope_radius = 0.005;         ///< m, for the surface → centreline correction
   bool radius_correction = true;
   bool simulation_enabled = true;     ///< false: publish the registered nodes (ablation)
   double gate_distance = 0.08;        ///< cloud points farther than this from the prior are ignored, m
@@ -34,7 +33,6 @@ struct TrackingOptions {
   template <class V>
   void visit(V& v) {
     v("num_nodes", num_nodes, "N, nodes registered by SPR", 3, 400);
-    v("rope_radius", rope_radius, "rope radius, m (surface-to-centreline correction)", 0.0, 0.1);
     v("radius_correction", radius_correction, "push cloud points along the viewing ray by pi/4 radius", false, true);
     v("simulation_enabled", simulation_enabled, "run the Bullet rope (false: publish registered nodes)", false, true);
     v("gate_distance", gate_distance, "ignore cloud points farther than this from the prior, m", 0.005, 10.0);
@@ -55,17 +53,22 @@ struct TrackingOptions {
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
-/// The tracker corrects the cloud for the rope's radius itself (TrackingOptions::radius_correction,
-/// before gating, initialisation and visibility), so SPR's own surface offset is off by default here;
-/// `ropetrack register` alone keeps SPR's default.
-inline registration::RegistrationOptions tracker_registration_defaults() {
-  registration::RegistrationOptions r;
-  r.spr.surface_offset = 0.0;
-  return r;
-}
+/// The rope itself, for every stage: the surface-to-centreline correction and the gates use the
+/// radius, the inextensibility refinement and the simulated rope its length and radius.
+struct RopeOptions {
+  double length = 0.0;    ///< m; 0: estimated from the first clear view at initialisation
+  double radius = 0.005;  ///< m
+
+  template <class V>
+  void visit(V& v) {
+    v("length", length, "rope length, m (0: estimate it from the cloud at initialisation)", 0.0, 100.0);
+    v("radius", radius, "rope radius, m", 0.0005, 0.05);
+  }
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
+};
 
 /// One Bullet sub-step per camera frame in the tracker: as accurate on the scenes here as two
-/// (README, accuracy) at half the cost; the simulation's own default stays 2 (its tests).
+/// (docs/accuracy.md) at half the cost; the simulation's own default stays 2 (its tests).
 inline simulation::RopeSimOptions tracker_simulation_defaults() {
   simulation::RopeSimOptions s;
   s.substeps_per_frame = 1;
@@ -73,30 +76,23 @@ inline simulation::RopeSimOptions tracker_simulation_defaults() {
 }
 
 struct TrackerConfig {
+  RopeOptions rope;
   PerceptionOptions perception;
-  registration::RegistrationOptions registration = tracker_registration_defaults();
+  registration::RegistrationOptions registration;
   simulation::RopeSimOptions simulation = tracker_simulation_defaults();
   simulation::ControllerOptions controller;
   TrackingOptions tracking;
 
   template <class V>
   void visit(V& v) {
+    v.section("rope", rope);
     v.section("perception", perception);
     v.section("registration", registration);
     v.section("simulation", simulation);
     v.section("controller", controller);
     v.section("tracking", tracking);
   }
-  bool is_valid(std::string* error) const {
-    std::string e;
-    auto check = [&](const char* name, bool ok) {
-      if (!ok && error) *error = std::string(name) + "." + e;
-      return ok;
-    };
-    return check("perception", perception.is_valid(&e)) && check("registration", registration.is_valid(&e)) &&
-           check("simulation", simulation.is_valid(&e)) && check("controller", controller.is_valid(&e)) &&
-           check("tracking", tracking.is_valid(&e));
-  }
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
 }  // namespace ropetrack

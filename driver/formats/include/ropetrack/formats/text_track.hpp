@@ -1,0 +1,30 @@
+#pragma once
+// The text track format (docs/design.md, "File formats"): one line per frame,
+//   timestamp x0 y0 z0 x1 y1 z1 ... x(N-1) y(N-1) z(N-1)
+// timestamp in seconds, nodes in the camera optical frame, metres. '#' starts a comment line.
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace ropetrack {
+
+struct TrackFrame {
+  double timestamp = 0.0;   ///< s
+  Eigen::MatrixX3d nodes;   ///< N x 3
+};
+
+/// Writes one line; full round-trip precision (max_digits10), so reading it back is exact.
+void write_track_line(std::ostream& out, double timestamp, const Eigen::MatrixX3d& nodes);
+/// Reads a whole track. Throws std::runtime_error naming `path`, the line and the fault
+/// (unreadable file, non-numeric field, coordinate count not a multiple of 3, NaN/Inf, node count
+/// changing between lines).
+std::vector<TrackFrame> read_track_file(const std::string& path);
+/// Same from a stream; `name` is used in messages.
+std::vector<TrackFrame> read_track(std::istream& in, const std::string& name);
+
+/// µs → the text track's seconds, and back (exact for the µs range we use).
+inline double utime_to_seconds(int64_t utime) { return static_cast<double>(utime) * 1e-6; }
+
+}  // namespace ropetrack

@@ -1,0 +1,29 @@
+#pragma once
+// The TUM RGB-D folder's text files: the index files (rgb.txt, depth.txt) and camera.yaml in the
+// ROS camera_info YAML format with an extra `depth_scale` (depth units per metre, default 5000 as
+// in TUM). Read by the `tum:` source; the same camera_info YAML serves any camera's calibration.
+#include <string>
+#include <vector>
+
+#include "ropetrack/estimator/frame.hpp"
+
+namespace ropetrack {
+
+struct TumIndexEntry {
+  double timestamp = 0;   ///< s
+  std::string file;       ///< relative to the folder
+};
+
+/// Parses rgb.txt / depth.txt text: "timestamp path" per line, '#' comments. Throws
+/// std::runtime_error naming `name`, the line and the fault.
+std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name);
+
+struct TumCamera {
+  CameraIntrinsics intrinsics;
+  double depth_scale = 5000.0;   ///< depth PNG units per metre
+};
+/// Parses camera.yaml (ROS camera_info YAML + depth_scale). Throws std::runtime_error naming
+/// `name` and the key.
+TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name);
+
+}  // namespace ropetrack

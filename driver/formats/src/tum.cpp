@@ -1,0 +1,122 @@
+#include "ropetrack/formats/tum.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace ropetrack {
+
+std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name) {
+  std::vector<TumIndexEntry> entries;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream fields(line.substr(first));
+    std::string stamp, file, extra;
+    fields >> stamp >> file;
+    const auto where = name + ":" + std::to_string(line_no);
+    if (file.empty()) throw std::runtime_error(where + ": expected 'timestamp file'");
+    if (fields >> extra) throw std::runtime_error(where + ": unexpected third field '" + extra + "'");
+    double t = 0;
+    auto [p, ec] = std::from_chars(stamp.data(), stamp.data() + stamp.size(), t);
+    if (ec != std::errc() || p != stamp.data() + stamp.size() || !std::isfinite(t) || t < 0) {
+      throw std::runtime_error(where + ": bad timestamp '" + stamp + "'");
+    }
+    if (file.find("..") != std::string::npos || file.front() == '/') {
+      throw std::runtime_error(where + ": file '" + file + "' must be a relative path inside the folder");
+    }
+    if (!entries.empty() && t < entries.back().timestamp) {
+      throw std::runtime_error(where + ": timestamps go backwards");
+    }
+    entries.push_back({t, file});
+  }
+  return entries;
+}
+
+namespace {
+TumCamera parse_camera(const std::string& text, const std::string& name) {
+  TumCamera cam;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(name + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw std::runtime_error(name + ": expected a mapping");
+  auto get_int = [&](const char* key) {
+    const YAML::Node n = root[key];
+    if (!n || !n.IsScalar()) throw std::runtime_error(name + ": missing " + key);
+    try {
+      return n.as<int>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(name + ": " + key + ": expected an integer");
+    }
+  };
+  auto get_data = [&](const char* key, size_t count, bool required) {
+    std::vector<double> out;
+    const YAML::Node n = root[key];
+    if (!n) {
+      if (required) throw std::runtime_error(name + ": missing " + key);
+      return out;
+    }
+    // operator[] on a scalar or a list throws yaml-cpp's own error, which would not name the file.
+    if (!n.IsMap()) throw std::runtime_error(name + ": " + key + ": expected a mapping with 'data'");
+    const YAML::Node data = n["data"];
+    if (!data || !data.IsSequence()) throw std::runtime_error(name + ": " + key + ".data: expected a list");
+    try {
+      for (const auto& v : data) out.push_back(v.as<double>());
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(name + ": " + key + ".data: expected numbers");
+    }
+    if (count && out.size() != count) {
+      throw std::runtime_error(name + ": " + key + ".data: expected " + std::to_string(count) + " numbers, got " +
+                               std::to_string(out.size()));
+    }
+    for (double v : out) {
+      if (!std::isfinite(v)) throw std::runtime_error(name + ": " + key + ".data: NaN or Inf");
+    }
+    return out;
+  };
+  cam.intrinsics.width = get_int("image_width");
+  cam.intrinsics.height = get_int("image_height");
+  const auto k = get_data("camera_matrix", 9, true);
+  cam.intrinsics.fx = k[0];
+  cam.intrinsics.cx = k[2];
+  cam.intrinsics.fy = k[4];
+  cam.intrinsics.cy = k[5];
+  const auto dist = get_data("distortion_coefficients", 0, false);
+  for (size_t i = 0; i < std::min<size_t>(5, dist.size()); ++i) cam.intrinsics.distortion[i] = dist[i];
+  if (const YAML::Node s = root["depth_scale"]) {
+    try {
+      cam.depth_scale = s.as<double>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(name + ": depth_scale: expected a number");
+    }
+    if (!std::isfinite(cam.depth_scale) || cam.depth_scale <= 0) {
+      throw std::runtime_error(name + ": depth_scale must be a positive number");
+    }
+  }
+  std::string error;
+  if (!cam.intrinsics.is_valid(&error)) throw std::runtime_error(name + ": " + error);
+  return cam;
+}
+}  // namespace
+
+TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name) {
+  try {
+    return parse_camera(text, name);
+  } catch (const YAML::Exception& e) {  // any other yaml-cpp error: still name the file
+    throw std::runtime_error(name + ": " + e.what());
+  }
+}
+
+}  // namespace ropetrack

@@ -1,0 +1,76 @@
+#pragma once
+// Synthetic RGB-D scenes with ground truth: a red rope on a green table seen by a Kinect-like
+// camera, scripted rope motion and box occluders, and a depth-noise model. Deterministic.
+#include <string>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "ropetrack/estimator/frame.hpp"
+
+namespace ropetrack::synthetic {
+
+/// Ground-truth rope state of one frame, in the camera optical frame (metres).
+struct GroundTruth {
+  Eigen::MatrixX3d nodes;            ///< 50 nodes (SceneOptions::truth_nodes) by arc length
+  std::vector<bool> node_occluded;   ///< node hidden from the camera by an occluder
+  double occluded_fraction = 0.0;    ///< fraction of the rope's centreline hidden by occluders
+  bool rope_present = false;         ///< false during the background frames / rope out of view
+};
+
+struct SceneFrame {
+  RgbdFrame frame;
+  GroundTruth truth;
+};
+
+struct SceneOptions {
+  int width = 640;
+  int height = 480;
+  double fps = 30.0;
+  int background_frames = 10;   ///< empty-table frames at the start (background capture)
+  int truth_nodes = 50;
+  double rope_length = 1.0;     ///< m
+  double rope_radius = 0.005;   ///< m
+  bool depth_noise = true;      ///< quantisation, z²-growing noise, invalid pixels at edges
+  unsigned seed = 1;            ///< noise seed; the same seed gives the same frames
+  // Added fields (after the fixed API):
+  bool color_noise = true;      ///< small per-channel colour noise (about 2 grey levels sigma)
+  int frames = 0;               ///< frame count; 0 = the scene's own length. Past their scripted
+                                ///< end scenes stay valid (still, or their periodic motion goes on).
+};
+
+/// A scripted scene. Rendering frame i does not depend on having rendered frames before it.
+class Scene {
+ public:
+  /// Names accepted by `make` (e.g. "static", "slow_motion", "arm_over", ...).
+  static std::vector<std::string> names();
+  /// Throws std::invalid_argument naming the scene when `name` is unknown.
+  static Scene make(const std::string& name, const SceneOptions& options = {});
+
+  const std::string& name() const;
+  const std::string& description() const;
+  int frame_count() const;
+  int background_frames() const;
+  const CameraIntrinsics& intrinsics() const;
+  /// Camera pose: the transform from camera optical frame to table/world frame (z up, table z=0).
+  const Eigen::Isometry3d& camera_to_world() const;
+  SceneFrame render(int index) const;
+
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+
+ private:
+  struct Impl;
+  explicit Scene(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes the `tum:` layout (rgb.txt, depth.txt, rgb/*.png, depth/*.png, camera.yaml with
+/// depth_scale) plus groundtruth.txt in the text-track format. Throws std::runtime_error naming the
+/// path on I/O failure.
+void write_tum(const Scene& scene, const std::string& out_dir);
+
+}  // namespace ropetrack::synthetic

@@ -1,0 +1,1 @@
+ropetrack_add_test(formats_test SOURCES text_track_test.cpp point_file_test.cpp LIBS ropetrack_formats)

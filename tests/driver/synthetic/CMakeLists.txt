@@ -1,0 +1,1 @@
+ropetrack_add_test(synth_test SOURCES synth_test.cpp LIBS ropetrack_synthetic ropetrack_formats)

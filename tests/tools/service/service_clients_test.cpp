@@ -1,0 +1,69 @@
+// The clients of the bus: the types' jar decodes every channel as lcm-spy does (type found by
+// fingerprint in lcm.spy.LCMTypeDatabase over the class path), and the Python example prints the
+// rope state from a daemon's log.
+#include <catch2/catch.hpp>
+
+#include "service_test_util.hpp"
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+namespace {
+
+// One daemon run of a synthetic scene with raw frames, shared by the tests below.
+const fs::path& session_log() {
+  static const fs::path dir = svc_test::make_temp_dir("clients");
+  static const fs::path log = [] {
+    const fs::path path = dir / "session.lcmlog";
+    std::ofstream(dir / "c.yaml") << "daemon:\n  status_period: 0.2\n";
+    svc_test::Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--source",
+                           "synthetic:static", "--publish-frames", "--lcm-url", "file://" + path.string() + "?mode=w"},
+                          {}, dir / "out", dir / "err");
+    const auto status = child.wait_exit(120s);
+    if (!status || svc_test::exit_code(*status) != 0) throw std::runtime_error("ropetrackd failed: " + svc_test::read_text(dir / "err"));
+    return path;
+  }();
+  return log;
+}
+
+}  // namespace
+
+TEST_CASE("lcm-spy's type lookup decodes every channel of a daemon session with the types jar", "[service]") {
+  const fs::path log = session_log();
+  const auto classes = svc_test::make_temp_dir("javac");
+  const std::string classpath = std::string(ROPETRACK_LCM_JAR) + ":" + ROPETRACK_JCHART2D_JAR + ":" + ROPETRACK_TYPES_JAR;
+  std::string output;
+  REQUIRE(svc_test::run_command("javac -nowarn -cp " + classpath + " -d " + classes.string() + " " +
+                                    ROPETRACK_SOURCE_DIR + "/tests/tools/service/java/DecodeLog.java",
+                                &output) == 0);
+  const int status = svc_test::run_command("java -cp " + classes.string() + ":" + classpath + " DecodeLog " + log.string(), &output);
+  INFO(output);
+  REQUIRE(status == 0);
+  CHECK(output.find("ROPETRACK_ROPE_STATE ropetrack.rope_state_t 150") != std::string::npos);
+  CHECK(output.find("ROPETRACK_CLOUD ropetrack.point_cloud_t 150") != std::string::npos);
+  CHECK(output.find("ROPETRACK_FRAME ropetrack.rgbd_frame_t 150") != std::string::npos);
+  CHECK(output.find("ROPETRACK_STATUS ropetrack.tracker_status_t") != std::string::npos);
+  fs::remove_all(classes);
+}
+
+TEST_CASE("the Python client example prints the rope nodes from the daemon's output", "[service]") {
+  std::string output;
+  if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) != 0) {
+    WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
+    return;
+  }
+  const fs::path log = session_log();
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
+                              "/examples/python/rope_state_client.py --url 'file://" + log.string() + "?mode=r' --count 150";
+  REQUIRE(svc_test::run_command(command, &output) == 0);
+  int states = 0, tracking = 0, node_lines = 0;
+  for (const auto& line : svc_test::lines_of(output)) {
+    if (line.rfind("t=", 0) == 0) ++states;
+    if (line.find(" TRACKING ") != std::string::npos) ++tracking;
+    if (line.find("  node ") == 0) ++node_lines;
+  }
+  INFO(output.substr(0, 2000));
+  CHECK(states == 150);
+  CHECK(tracking > 100);
+  CHECK(node_lines >= 3 * tracking);
+}

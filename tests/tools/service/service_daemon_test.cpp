@@ -1,0 +1,426 @@
+// The daemon pipeline in-process, with scripted sources and a stand-in tracker step: ordering and
+// no drops for recordings, drop-oldest for live sources, device loss and recovery, the watchdog
+// rule (pings only while the pipeline makes progress or rides out a lost device), prompt stop.
+#include <catch2/catch.hpp>
+
+#include <pthread.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "ropetrack/rgbd_frame_t.hpp"
+#include "ropetrack/service/daemon.hpp"
+#include "ropetrack/service/logging.hpp"
+#include "service_test_util.hpp"
+
+using namespace ropetrack;
+using namespace ropetrack::tools;
+using namespace std::chrono_literals;
+
+namespace {
+
+RgbdFrame tiny_frame(int64_t sequence) {
+  RgbdFrame f;
+  f.sequence = sequence;
+  f.utime = 1000000 + sequence * 33333;
+  f.intrinsics.width = 8;
+  f.intrinsics.height = 6;
+  f.intrinsics.cx = 3.5;
+  f.intrinsics.cy = 2.5;
+  f.bgr = cv::Mat(6, 8, CV_8UC3, cv::Scalar(0, 0, 255));
+  f.depth_mm = cv::Mat(6, 8, CV_16UC1, cv::Scalar(1000));
+  return f;
+}
+
+TrackResult fake_step(const RgbdFrame& frame) {
+  TrackResult r;
+  r.utime = frame.utime;
+  r.sequence = frame.sequence;
+  r.status = TrackingStatus::kTracking;
+  r.has_state = true;
+  r.nodes = Eigen::MatrixX3d::Constant(4, 3, static_cast<double>(frame.sequence));
+  r.timings = {{"segmentation", 0.5}, {"total", 1.0}};
+  return r;
+}
+
+/// A tracker step that counts its calls, so a test can wait (on a condition variable, not a
+/// sleep) until the daemon has tracked what it expects.
+struct StepCounter {
+  std::mutex m;
+  std::condition_variable cv;
+  int steps = 0;
+  std::function<void(const RgbdFrame&)> before;  ///< optional, runs first (outside the lock)
+
+  TrackStep step() {
+    return [this](const RgbdFrame& f) {
+      if (before) before(f);
+      std::lock_guard lock(m);
+      ++steps;
+      cv.notify_all();
+      return fake_step(f);
+    };
+  }
+  /// Waits up to `timeout` for `done(steps)`; true if it came.
+  template <class Pred>
+  bool wait_for(std::chrono::milliseconds timeout, Pred done) {
+    std::unique_lock lock(m);
+    return cv.wait_for(lock, timeout, [&] { return done(steps); });
+  }
+};
+
+/// A scripted source. Offline: the script, then end of stream. Live: the script, then whatever
+/// `after_script` says (frames every few ms, timeouts, or blocking until interrupt()).
+class ScriptedSource : public FrameSource {
+ public:
+  enum class After { kBlock, kFrames, kTimeouts, kLost };
+  ScriptedSource(std::vector<SourceStatus> script, bool live) : script_(std::move(script)), live_(live) {}
+
+  SourceStatus read(RgbdFrame& frame) override {
+    std::unique_lock lock(mutex_);
+    if (next_ == 1 && hold_after_first_) changed_.wait(lock, [&] { return !hold_after_first_ || interrupted_; });
+    if (next_ < script_.size()) {
+      const SourceStatus s = script_[next_++];
+      if (s == SourceStatus::kFrame) frame = tiny_frame(sequence_++);
+      if (next_ == script_.size()) script_done_.notify_all();
+      return s;
+    }
+    if (!live_) return SourceStatus::kEndOfStream;
+    switch (after_) {
+      case After::kFrames:
+        // A 200 Hz camera: the wait is the camera's frame period, not a synchronisation.
+        changed_.wait_for(lock, 5ms, [&] { return interrupted_; });
+        if (interrupted_) return SourceStatus::kTimeout;
+        frame = tiny_frame(sequence_++);
+        return SourceStatus::kFrame;
+      case After::kTimeouts:
+        changed_.wait_for(lock, 20ms, [&] { return interrupted_ || after_ != After::kTimeouts; });
+        return SourceStatus::kTimeout;
+      case After::kLost:
+        changed_.wait_for(lock, 20ms, [&] { return interrupted_ || after_ != After::kLost; });
+        return SourceStatus::kReconnecting;
+      case After::kBlock:
+        changed_.wait(lock, [&] { return interrupted_ || after_ != After::kBlock; });
+        return SourceStatus::kTimeout;
+    }
+    return SourceStatus::kTimeout;
+  }
+  bool is_live() const override { return live_; }
+  std::string uri() const override { return "scripted:"; }
+  void interrupt() override {
+    std::lock_guard lock(mutex_);
+    interrupted_ = true;
+    changed_.notify_all();
+  }
+  void set_after(After after) {
+    std::lock_guard lock(mutex_);
+    after_ = after;
+    changed_.notify_all();
+  }
+  /// The second read waits for release(): the first frame is then surely with the tracker.
+  void hold_after_first() { hold_after_first_ = true; }
+  void release() {
+    std::lock_guard lock(mutex_);
+    hold_after_first_ = false;
+    changed_.notify_all();
+  }
+  void wait_script_done() {
+    std::unique_lock lock(mutex_);
+    script_done_.wait(lock, [&] { return next_ >= script_.size(); });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_, script_done_;
+  std::vector<SourceStatus> script_;
+  size_t next_ = 0;
+  int64_t sequence_ = 0;
+  bool live_;
+  bool interrupted_ = false;
+  bool hold_after_first_ = false;
+  After after_ = After::kBlock;
+};
+
+std::vector<SourceStatus> frames(int n) { return std::vector<SourceStatus>(static_cast<size_t>(n), SourceStatus::kFrame); }
+
+/// Hands the daemon a source the test keeps a pointer to.
+SourceOpener give(std::unique_ptr<ScriptedSource>& holder) {
+  return [&holder](const std::string&, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+    if (!holder) throw SourceError(SourceError::Kind::kFatal, "source given twice");
+    return std::move(holder);
+  };
+}
+
+DaemonOptions test_options(const std::filesystem::path& log) {
+  DaemonOptions o;
+  o.source = "scripted:";
+  o.lcm_url = "file://" + log.string() + "?mode=w";
+  o.status_period_s = 0.1;
+  o.reopen_interval_s = 0.05;
+  return o;
+}
+
+struct QuietLogs {
+  QuietLogs() {
+    LogConfig c;
+    c.level = std::getenv("SVC_TEST_LOGS") ? LogLevel::kDebug : LogLevel::kError;
+    configure_logging(c);
+  }
+  ~QuietLogs() { configure_logging(LogConfig{}); }
+};
+
+}  // namespace
+
+TEST_CASE("daemon: a recording is tracked in order, nothing dropped, READY once, exit 0", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("daemon");
+  svc_test::NotifySocket notify(dir / "notify.sock");
+  auto source = std::make_unique<ScriptedSource>(frames(40), false);
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  options.queue_depth = 1;
+  Daemon daemon(options, fake_step, SystemdNotifier(notify.path(), std::nullopt), give(source));
+  REQUIRE(daemon.run() == kExitOk);
+  const DaemonStats s = daemon.stats();
+  CHECK(s.frames_received == 40);
+  CHECK(s.frames_tracked == 40);
+  CHECK(s.frames_dropped == 0);
+  CHECK(s.publish_queue_drops == 0);
+  CHECK(s.results_published == 40);
+  CHECK(s.latencies_ms.size() == 40);
+
+  const auto events = svc_test::read_lcm_log(dir / "out.lcmlog");
+  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(events, "ROPETRACK_ROPE_STATE");
+  REQUIRE(states.size() == 40);
+  for (size_t i = 0; i < states.size(); ++i) {
+    CHECK(states[i].sequence == static_cast<int64_t>(i));
+    CHECK(states[i].num_nodes == 4);
+    CHECK(states[i].positions[0][0] == static_cast<double>(i));
+  }
+  CHECK(svc_test::decode_channel<ropetrack::point_cloud_t>(events, "ROPETRACK_CLOUD").size() == 40);
+  CHECK(svc_test::decode_channel<ropetrack::rgbd_frame_t>(events, "ROPETRACK_FRAME").empty());
+  const auto statuses = svc_test::decode_channel<ropetrack::tracker_status_t>(events, "ROPETRACK_STATUS");
+  REQUIRE_FALSE(statuses.empty());
+  CHECK(statuses.back().frames_tracked == 40);
+  CHECK(statuses.back().device_state == +ropetrack::tracker_status_t::DEVICE_END_OF_STREAM);
+  CHECK(statuses.back().stage_names == std::vector<std::string>{"segmentation", "total"});
+
+  int ready = 0;
+  while (auto m = notify.receive(0ms)) ready += m->find("READY=1") != std::string::npos;
+  CHECK(ready == 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: its threads are named, so top -H and ps -L show which one costs what", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("daemon-names");
+  auto source = std::make_unique<ScriptedSource>(frames(3), false);
+  std::mutex mutex;
+  std::set<std::string> step_threads;
+  auto named_step = [&](const RgbdFrame& frame) {
+    char name[16] = {};
+    pthread_getname_np(pthread_self(), name, sizeof name);
+    std::lock_guard<std::mutex> lock(mutex);
+    step_threads.insert(name);
+    return fake_step(frame);
+  };
+  Daemon daemon(test_options(dir / "out.lcmlog"), named_step, SystemdNotifier(), give(source));
+  REQUIRE(daemon.run() == kExitOk);
+  CHECK(step_threads == std::set<std::string>{"rt-tracking"});
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: raw frames are published only when asked, before their state", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("frames");
+  auto source = std::make_unique<ScriptedSource>(frames(5), false);
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  options.publish_frames = true;
+  options.channel_prefix = "CAM2";
+  Daemon daemon(options, fake_step, SystemdNotifier("", std::nullopt), give(source));
+  REQUIRE(daemon.run() == kExitOk);
+  const auto events = svc_test::read_lcm_log(dir / "out.lcmlog");
+  const auto frames_out = svc_test::decode_channel<ropetrack::rgbd_frame_t>(events, "CAM2_FRAME");
+  REQUIRE(frames_out.size() == 5);
+  CHECK(frames_out[3].sequence == 3);
+  CHECK(frames_out[3].depth.width == 8);
+  // Each frame precedes the rope state computed from it.
+  std::vector<std::string> order;
+  for (const auto& e : events) {
+    if (e.channel == "CAM2_FRAME" || e.channel == "CAM2_ROPE_STATE") order.push_back(e.channel);
+  }
+  REQUIRE(order.size() == 10);
+  for (size_t i = 0; i < order.size(); i += 2) {
+    CHECK(order[i] == "CAM2_FRAME");
+    CHECK(order[i + 1] == "CAM2_ROPE_STATE");
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: a live source faster than the tracker loses the oldest frames, counted", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("drops");
+  // Ten frames, then a timeout: reading the timeout means the tenth frame has been queued.
+  std::vector<SourceStatus> script = frames(10);
+  script.push_back(SourceStatus::kTimeout);
+  auto source = std::make_unique<ScriptedSource>(script, true);
+  ScriptedSource* src = source.get();
+  src->hold_after_first();
+  // The first step holds the tracker until the camera has delivered all ten frames: frame 0 is
+  // tracked, 1..7 are pushed out of the two-frame queue by the newer ones, 8 and 9 are tracked.
+  StepCounter counter;
+  counter.before = [src](const RgbdFrame& f) {
+    if (f.sequence == 0) {
+      src->release();
+      src->wait_script_done();
+    }
+  };
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  options.queue_depth = 2;
+  Daemon daemon(options, counter.step(), SystemdNotifier("", std::nullopt), give(source));
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  // Frame 0, then the two newest.
+  if (!counter.wait_for(10s, [](int steps) { return steps == 3; })) {
+    const DaemonStats s = daemon.stats();
+    FAIL_CHECK("steps " << counter.steps << ", received " << s.frames_received << ", dropped " << s.frames_dropped);
+  }
+  const DaemonStats s = daemon.stats();
+  CHECK(s.frames_received == 10);
+  CHECK(s.frames_dropped == 7);
+  daemon.request_stop();
+  runner.join();
+  CHECK(status == kExitOk);
+  const auto events = svc_test::read_lcm_log(dir / "out.lcmlog");
+  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(events, "ROPETRACK_ROPE_STATE");
+  REQUIRE(states.size() == 3);
+  CHECK(states[0].sequence == 0);
+  CHECK(states[1].sequence == 8);
+  CHECK(states[2].sequence == 9);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: a lost device is reported and recovered from without exiting", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("lost");
+  std::vector<SourceStatus> script = frames(3);
+  for (auto s : {SourceStatus::kDeviceLost, SourceStatus::kReconnecting, SourceStatus::kReconnecting}) script.push_back(s);
+  for (auto s : frames(3)) script.push_back(s);
+  auto source = std::make_unique<ScriptedSource>(script, true);
+  StepCounter counter;
+  Daemon daemon(test_options(dir / "out.lcmlog"), counter.step(), SystemdNotifier("", std::nullopt), give(source));
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  // All six frames delivered, and every one not dropped by the live queue tracked.
+  REQUIRE(counter.wait_for(10s, [&](int steps) {
+    const DaemonStats s = daemon.stats();
+    return s.frames_received == 6 && steps == s.frames_received - s.frames_dropped;
+  }));
+  const DaemonStats s = daemon.stats();
+  CHECK(s.device_losses == 1);
+  CHECK(s.device == DeviceState::kStreaming);
+  daemon.request_stop();
+  runner.join();
+  CHECK(status == kExitOk);
+  const auto events = svc_test::read_lcm_log(dir / "out.lcmlog");
+  std::vector<int8_t> states;
+  for (const auto& st : svc_test::decode_channel<ropetrack::tracker_status_t>(events, "ROPETRACK_STATUS")) {
+    if (states.empty() || states.back() != st.device_state) states.push_back(st.device_state);
+  }
+  // streaming -> lost -> reconnecting -> streaming, each published as it happened.
+  const std::vector<int8_t> expected{ropetrack::tracker_status_t::DEVICE_STREAMING, ropetrack::tracker_status_t::DEVICE_LOST,
+                                     ropetrack::tracker_status_t::DEVICE_RECONNECTING,
+                                     ropetrack::tracker_status_t::DEVICE_STREAMING};
+  CHECK(std::search(states.begin(), states.end(), expected.begin(), expected.end()) != states.end());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is being reconnected, not when stalled",
+          "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("watchdog");
+  svc_test::NotifySocket notify(dir / "notify.sock");
+  auto source = std::make_unique<ScriptedSource>(frames(1), true);
+  ScriptedSource* src = source.get();
+  src->set_after(ScriptedSource::After::kFrames);
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  options.publish_cloud = false;
+  // WATCHDOG_USEC = 200 ms: pings due every 100 ms.
+  Daemon daemon(options, fake_step, SystemdNotifier(notify.path(), std::chrono::microseconds(200000)), give(source));
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+
+  REQUIRE(notify.wait_for("READY=1", 5s));
+  CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
+
+  src->set_after(ScriptedSource::After::kTimeouts);  // frozen camera: connected, no frames
+  notify.count_for("WATCHDOG=1", 250ms);             // a ping for the last interval with frames may still come
+  CHECK(notify.count_for("WATCHDOG=1", 600ms) == 0);
+
+  src->set_after(ScriptedSource::After::kLost);      // unplugged: the source reconnects
+  CHECK(notify.wait_for("WATCHDOG=1", 2s));
+
+  src->set_after(ScriptedSource::After::kFrames);    // back
+  CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
+
+  const auto before = std::chrono::steady_clock::now();
+  daemon.request_stop();
+  runner.join();
+  CHECK(std::chrono::steady_clock::now() - before < 1s);
+  CHECK(status == kExitOk);
+  CHECK(notify.wait_for("STOPPING=1", 1s));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: stop interrupts a blocking read well within a second", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("stop");
+  auto source = std::make_unique<ScriptedSource>(frames(2), true);  // then blocks until interrupt()
+  StepCounter counter;
+  Daemon daemon(test_options(dir / "out.lcmlog"), counter.step(), SystemdNotifier("", std::nullopt), give(source));
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  REQUIRE(counter.wait_for(10s, [](int steps) { return steps == 2; }));
+  const auto before = std::chrono::steady_clock::now();
+  daemon.request_stop();
+  runner.join();
+  CHECK(std::chrono::steady_clock::now() - before < 1s);
+  CHECK(status == kExitOk);
+  CHECK_FALSE(daemon.capture_stuck());
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: an unusable source URI is fatal (78), an absent camera is retried", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("open");
+  {
+    auto opener = [](const std::string& uri, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+      throw SourceError(SourceError::Kind::kFatal, "source '" + uri + "': unknown scheme");
+    };
+    Daemon daemon(test_options(dir / "a.lcmlog"), fake_step, SystemdNotifier("", std::nullopt), opener);
+    CHECK(daemon.run() == kExitConfig);
+  }
+  {
+    int attempts = 0;
+    auto opener = [&](const std::string&, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+      if (++attempts < 3) throw SourceError(SourceError::Kind::kRecoverable, "no device");
+      return std::make_unique<ScriptedSource>(frames(4), false);
+    };
+    Daemon daemon(test_options(dir / "b.lcmlog"), fake_step, SystemdNotifier("", std::nullopt), opener);
+    CHECK(daemon.run() == kExitOk);
+    CHECK(attempts == 3);
+    CHECK(daemon.stats().frames_tracked == 4);
+  }
+  {
+    DaemonOptions options = test_options(dir / "c.lcmlog");
+    options.lcm_url = "nonsense://";
+    auto source = std::make_unique<ScriptedSource>(frames(1), false);
+    Daemon daemon(options, fake_step, SystemdNotifier("", std::nullopt), give(source));
+    CHECK(daemon.run() == kExitFailure);
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,90 @@
+// `ropetrack demo [--scene NAME] [--out DIR]`: the main job on an embedded default — the whole
+// pipeline on a synthetic scene with an occluding arm; writes overlay PNGs, the track and the
+// ground truth, and prints the tracker summary and the evaluation.
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "ropetrack/formats/text_track.hpp"
+#include "ropetrack/synthetic/scene.hpp"
+#include "command.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/evaluation.hpp"
+#include "ropetrack/offline/overlay.hpp"
+#include "ropetrack/offline/playback.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+int run_demo(const std::string& scene_name, const std::string& out_dir, const std::string& config_path,
+             const std::vector<std::string>& sets, int overlay_every) {
+  cv::setNumThreads(1);
+  namespace fs = std::filesystem;
+  fs::create_directories(out_dir);
+  const auto config = load_config(config_path, sets);
+  const auto scene = synthetic::Scene::make(scene_name);
+  Tracker tracker(config.tracker);
+  std::ofstream track(out_dir + "/track.txt"), truth_file(out_dir + "/groundtruth.txt");
+  if (!track || !truth_file) throw std::runtime_error(out_dir + ": cannot write");
+  std::vector<TrackFrame> truth, tracked;
+  std::vector<double> occlusion;
+  PlaybackSummary summary;
+  int overlays = 0;
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    const auto sf = scene.render(i);
+    const TrackResult r = tracker.step(sf.frame);
+    summary.add(r);
+    const double stamp = utime_to_seconds(sf.frame.utime);
+    if (sf.truth.rope_present) {
+      write_track_line(truth_file, stamp, sf.truth.nodes);
+      truth.push_back({stamp, sf.truth.nodes});
+      occlusion.push_back(sf.truth.occluded_fraction);
+    }
+    if (r.has_state) {
+      write_track_line(track, stamp, r.nodes);
+      tracked.push_back({stamp, r.nodes});
+    }
+    if (overlay_every > 0 && i % overlay_every == 0) {
+      const std::string path = out_dir + "/overlay_" + std::to_string(1000 + i).substr(1) + ".png";
+      OverlayInput in{r.nodes, r.node_visible, r.cloud, std::string(to_string(r.status)) + "  frame " + std::to_string(i)};
+      if (!cv::imwrite(path, draw_overlay(sf.frame, in))) throw std::runtime_error(path + ": cannot write");
+      ++overlays;
+    }
+  }
+  std::cout << "scene " << scene.name() << ": " << scene.description() << "\n" << format_summary(summary) << "\n";
+  const auto ev = evaluate_track(truth, tracked, occlusion);
+  std::printf("evaluation (%d frames with truth and state):\n", ev.matched_frames);
+  std::printf("  node error   mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", ev.node.mean * 1e3, ev.node.median * 1e3,
+              ev.node.p95 * 1e3, ev.node.max * 1e3);
+  std::printf("  curve error  mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", ev.curve.mean * 1e3,
+              ev.curve.median * 1e3, ev.curve.p95 * 1e3, ev.curve.max * 1e3);
+  if (ev.node_occluded.frames > 0) {
+    std::printf("  occluded >30%%: %d frames, node error mean %.2f  p95 %.2f mm\n", ev.node_occluded.frames,
+                ev.node_occluded.mean * 1e3, ev.node_occluded.p95 * 1e3);
+  }
+  std::printf("wrote %s/track.txt, %s/groundtruth.txt and %d overlay PNGs\n", out_dir.c_str(), out_dir.c_str(), overlays);
+  return 0;
+}
+
+const CommandRegistration registration{
+    "demo", "the whole pipeline on a synthetic scene with occlusion: overlays, track, evaluation", [](CLI::App& sub) {
+      auto scene = std::make_shared<std::string>("arm_over");
+      auto out = std::make_shared<std::string>("ropetrack-demo");
+      auto config = std::make_shared<std::string>();
+      auto sets = std::make_shared<std::vector<std::string>>();
+      auto every = std::make_shared<int>(30);
+      sub.add_option("--scene", *scene, "synthetic scene (see `ropetrack synth --list`)");
+      sub.add_option("--out", *out, "output folder");
+      sub.add_option("--config", *config, "YAML config file");
+      sub.add_option("--set", *sets, "key=value config overrides");
+      sub.add_option("--overlay-every", *every, "write an overlay PNG every n frames (0: none)");
+      return [=]() { return run_demo(*scene, *out, *config, *sets, *every); };
+    }};
+
+}  // namespace
+}  // namespace ropetrack::tools

@@ -1,0 +1,82 @@
+// `ropetrack export LOG --track FILE | --csv FILE [--channel NAME]`: rope states of an output log
+// as a text track or CSV (one row per node per frame).
+#include <CLI/CLI.hpp>
+#include <lcm/lcm-cpp.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+
+#include "ropetrack/formats/text_track.hpp"
+#include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/wire/codec.hpp"
+#include "ropetrack/driver/lcmlog_source.hpp"
+#include "command.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+int run_export(const std::string& log_path, const std::string& track_path, const std::string& csv_path,
+               const std::string& channel) {
+  if (track_path.empty() == csv_path.empty()) throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
+  if (!std::filesystem::is_regular_file(log_path)) throw std::runtime_error(log_path + ": not a file");
+  std::ifstream file(log_path, std::ios::binary);
+  if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
+  wire::LcmLogReader log(file, log_path);
+  const std::string& out_path = track_path.empty() ? csv_path : track_path;
+  std::ofstream out(out_path);
+  if (!out) throw std::runtime_error(out_path + ": cannot open for writing");
+  if (!csv_path.empty()) {
+    out << "timestamp,sequence,status,node,x,y,z,vx,vy,vz,visible\n";
+    out << std::setprecision(std::numeric_limits<double>::max_digits10);
+  }
+  int frames = 0, bad = 0;
+  wire::LcmLogEvent e;
+  while (log.next(e)) {
+    if (e.channel != channel) continue;
+    ropetrack::rope_state_t msg;
+    wire::RopeStateValues s;
+    if (!wire::safe_decode(e.data.data(), e.data.size(), msg, nullptr) || !wire::from_lcm(msg, s, nullptr)) {
+      ++bad;
+      continue;
+    }
+    if (!track_path.empty()) {
+      write_track_line(out, utime_to_seconds(s.utime), s.nodes);
+    } else {
+      for (Eigen::Index i = 0; i < s.nodes.rows(); ++i) {
+        out << std::fixed << std::setprecision(6) << utime_to_seconds(s.utime) << std::defaultfloat
+            << std::setprecision(std::numeric_limits<double>::max_digits10) << ',' << s.sequence << ','
+            << int(s.status) << ',' << i << ',' << s.nodes(i, 0) << ',' << s.nodes(i, 1) << ',' << s.nodes(i, 2)
+            << ',' << s.velocities(i, 0) << ',' << s.velocities(i, 1) << ',' << s.velocities(i, 2) << ','
+            << int(s.visible[static_cast<size_t>(i)]) << '\n';
+      }
+    }
+    ++frames;
+  }
+  if (!out) throw std::runtime_error(out_path + ": write failed");
+  std::cerr << "exported " << frames << " rope states from " << channel << " to " << out_path;
+  if (bad) std::cerr << " (" << bad << " malformed messages skipped)";
+  if (log.corrupt_regions() > 0) std::cerr << " (" << log.corrupt_regions() << " corrupt log regions skipped: " << log.last_error() << ")";
+  std::cerr << "\n";
+  if (frames == 0) throw std::runtime_error(log_path + ": no " + channel + " messages");
+  return 0;
+}
+
+const CommandRegistration registration{
+    "export", "rope states of an LCM log as a text track or CSV", [](CLI::App& sub) {
+      auto log = std::make_shared<std::string>();
+      auto track = std::make_shared<std::string>();
+      auto csv = std::make_shared<std::string>();
+      auto channel = std::make_shared<std::string>("ROPETRACK_ROPE_STATE");
+      sub.add_option("log", *log, "LCM log written by `ropetrack play --out-log` or lcm-logger")->required();
+      sub.add_option("--track", *track, "write a text track");
+      sub.add_option("--csv", *csv, "write CSV, one row per node per frame");
+      sub.add_option("--channel", *channel, "rope state channel");
+      return [=]() { return run_export(*log, *track, *csv, *channel); };
+    }};
+
+}  // namespace
+}  // namespace ropetrack::tools

@@ -1,0 +1,45 @@
+// `ropetrack play --source URI [--config FILE] [--set k=v] [--out-log FILE] [--out-track FILE] [--realtime]`
+#include <CLI/CLI.hpp>
+#include <opencv2/core.hpp>
+
+#include <iostream>
+
+#include "command.hpp"
+#include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/playback.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+const CommandRegistration registration{
+    "play", "run a source (tum:, synthetic:, lcmlog:, oni:) through the tracker offline", [](CLI::App& sub) {
+      struct Args {
+        std::string source, config;
+        std::vector<std::string> sets;
+        PlaybackOptions options;
+        bool realtime = false, quiet = false;
+      };
+      auto a = std::make_shared<Args>();
+      sub.add_option("--source", a->source, "source URI")->required();
+      sub.add_option("--config", a->config, "YAML config file");
+      sub.add_option("--set", a->sets, "key=value config overrides (e.g. tracking.simulation_enabled=false)");
+      sub.add_option("--out-log", a->options.out_log, "write an LCM log of the rope state and cloud channels");
+      sub.add_option("--out-track", a->options.out_track, "write the rope states as a text track");
+      sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)");
+      sub.add_flag("--realtime", a->realtime, "pace the source by its timestamps");
+      sub.add_flag("--quiet", a->quiet, "no progress bar");
+      return [a]() {
+        cv::setNumThreads(1);
+        const auto config = load_config(a->config, a->sets);
+        a->options.source.realtime = a->realtime;
+        a->options.progress = !a->quiet;
+        a->options.channel_prefix = config.daemon.channel_prefix;
+        a->options.frame_name = config.daemon.frame_name;
+        const auto summary = run_playback(a->source, config.tracker, a->options);
+        std::cout << format_summary(summary);
+        return summary.frames > 0 ? 0 : 1;
+      };
+    }};
+
+}  // namespace
+}  // namespace ropetrack::tools

@@ -1,0 +1,141 @@
+// `ropetrack record --source openni[:URI-or-serial] --out FILE.oni|FILE.lcmlog`: records a live
+// camera to an OpenNI2 recording (openni::Recorder) or to an LCM log of ropetrack.rgbd_frame_t.
+// Stops after --frames N, --duration S, or at SIGINT/SIGTERM (the file is finalised either way).
+// .lcmlog: each frame is flushed to the kernel as it is written (wire::LcmLogWriter), so a signal, even
+// SIGKILL, loses at most the frame being written and the file reads to its last complete frame; a
+// write error (disk full) stops the recording with the file's name and the errno text, the file
+// cut back to its last complete frame.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ropetrack/wire/codec.hpp"
+#include "ropetrack/driver/openni_recorder.hpp"
+#include "ropetrack/driver/source_factory.hpp"
+#include "command.hpp"
+#include "ropetrack/service/recorder.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop = true; }
+
+struct RecordArgs {
+  std::string source = "openni";
+  std::string out;
+  int64_t frames = 0;
+  double duration_s = 0;
+  int width = 640, height = 480, fps = 30;
+  std::string channel = "ROPETRACK_FRAME";
+  bool lossy_color = false;
+  bool realtime = false;
+};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+int record_lcmlog(const RecordArgs& args) {
+  SourceOptions options;
+  options.width = args.width;
+  options.height = args.height;
+  options.fps = args.fps;
+  options.lcm_channel = args.channel;
+  options.realtime = args.realtime;
+  auto source = open_source(args.source, options);
+  std::string error;
+  auto log = wire::LcmLogWriter::create_path(args.out, &error);
+  if (!log) throw std::runtime_error(error);
+  std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
+  const auto start = std::chrono::steady_clock::now();
+  int64_t written = 0;
+  int64_t last_utime = 0;
+  std::vector<uint8_t> buffer;
+  int status_code = 0;
+  while (!g_stop) {
+    if (args.frames > 0 && written >= args.frames) break;
+    if (args.duration_s > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= args.duration_s)
+      break;
+    RgbdFrame frame;
+    const SourceStatus status = source->read(frame);
+    if (status == SourceStatus::kEndOfStream) break;
+    if (status != SourceStatus::kFrame) {
+      std::cerr << "ropetrack record: " << source->uri() << ": " << to_string(status) << "\n";
+      continue;
+    }
+    const rgbd_frame_t msg = wire::to_lcm(frame);
+    buffer.resize(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+    if (!log->write(args.channel, frame.utime, buffer.data(), buffer.size(), &error)) {
+      std::cerr << "ropetrack record: " << error << "; stopped (the file holds the " << written
+                << " frames before)\n";
+      status_code = 1;
+      break;
+    }
+    ++written;
+    last_utime = frame.utime;
+  }
+  if (!log->close(&error)) {
+    std::cerr << "ropetrack record: " << error << "\n";
+    status_code = 1;
+  }
+  std::cout << "recorded " << written << " frames to " << args.out << " (channel " << args.channel
+            << ", last utime " << last_utime << ")" << std::endl;
+  return status_code;
+}
+
+int record_oni_file(const RecordArgs& args) {
+  const SourceUri uri = SourceUri::parse(args.source);
+  if (!uri.is_live_camera()) throw std::runtime_error("--out *.oni records a live OpenNI2 device: --source openni[:URI-or-serial], not '" +
+                                args.source + "'");
+  const std::string& device = uri.rest;
+  OniRecordOptions options;
+  options.width = args.width;
+  options.height = args.height;
+  options.fps = args.fps;
+  options.max_frames = args.frames;
+  options.max_seconds = args.duration_s;
+  options.lossy_color = args.lossy_color;
+  const OniFileInfo info = record_oni(device, args.out, options, [] { return g_stop.load(); });
+  std::cout << "recorded " << info.depth_frames << " depth and " << info.color_frames << " colour frames ("
+            << info.width << "x" << info.height << ") to " << args.out << "\n";
+  return 0;
+}
+
+int run_record(const RecordArgs& args) {
+  g_stop = false;
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  if (ends_with(args.out, ".oni")) return record_oni_file(args);
+  if (ends_with(args.out, ".lcmlog") || ends_with(args.out, ".lcm")) return record_lcmlog(args);
+  throw std::runtime_error("--out '" + args.out + "': expected a FILE.oni or FILE.lcmlog");
+}
+
+const CommandRegistration registration{
+    "record", "record a live camera to .oni (OpenNI2) or .lcmlog (rgbd_frame_t)", [](CLI::App& sub) {
+      auto args = std::make_shared<RecordArgs>();
+      sub.add_option("--source", args->source, "camera: openni or openni:URI-or-serial (lcmlog output: any source)");
+      sub.add_option("--out", args->out, "output FILE.oni or FILE.lcmlog")->required();
+      sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(CLI::NonNegativeNumber);
+      sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(CLI::NonNegativeNumber);
+      sub.add_option("--width", args->width, "video mode width")->check(CLI::PositiveNumber);
+      sub.add_option("--height", args->height, "video mode height")->check(CLI::PositiveNumber);
+      sub.add_option("--fps", args->fps, "video mode frame rate")->check(CLI::PositiveNumber);
+      sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
+      sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
+      sub.add_flag("--realtime", args->realtime, "offline sources: pace frames by their timestamps");
+      return [args] { return run_record(*args); };
+    }};
+
+}  // namespace
+}  // namespace ropetrack::tools

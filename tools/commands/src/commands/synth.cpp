@@ -1,0 +1,67 @@
+// `ropetrack synth SCENE OUTDIR`: writes a synthetic scene with ground truth as a `tum:` folder.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "ropetrack/synthetic/scene.hpp"
+#include "command.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+struct SynthFlags {
+  std::string scene;
+  std::string out_dir;
+  int frames = 0;
+  bool no_noise = false;
+  unsigned seed = 1;
+  bool list = false;
+};
+
+std::string scene_list() {
+  std::string list;
+  for (const std::string& name : synthetic::Scene::names()) list += (list.empty() ? "" : ", ") + name;
+  return list;
+}
+
+const CommandRegistration kSynth(
+    "synth", "write a synthetic scene (RGB-D frames + ground truth) as a tum: folder",
+    [](CLI::App& sub) -> CommandAction {
+      auto flags = std::make_shared<SynthFlags>();
+      sub.add_option("scene", flags->scene, "scene name (see --list)");
+      sub.add_option("outdir", flags->out_dir, "output folder (created)");
+      sub.add_option("--frames", flags->frames, "number of frames (default: the scene's length)")
+          ->check(CLI::NonNegativeNumber);
+      sub.add_flag("--no-noise", flags->no_noise, "no depth or colour noise (exact mm depth)");
+      sub.add_option("--seed", flags->seed, "noise seed (default 1)");
+      sub.add_flag("--list", flags->list, "list the scenes with one line each and exit");
+      return [flags]() -> int {
+        if (flags->list) {
+          for (const std::string& name : synthetic::Scene::names())
+            std::cout << name << "  " << synthetic::Scene::make(name).description() << "\n";
+          return 0;
+        }
+        if (flags->scene.empty() || flags->out_dir.empty()) {
+          std::cerr << "ropetrack synth: usage: ropetrack synth SCENE OUTDIR [--frames N] "
+                       "[--no-noise] [--seed S] | --list\n  scenes: "
+                    << scene_list() << "\n";
+          return 1;
+        }
+        synthetic::SceneOptions options;
+        options.frames = flags->frames;
+        options.depth_noise = !flags->no_noise;
+        options.color_noise = !flags->no_noise;
+        options.seed = flags->seed;
+        // An unknown name throws std::invalid_argument listing the scenes; main reports it, exit 1.
+        const synthetic::Scene scene = synthetic::Scene::make(flags->scene, options);
+        synthetic::write_tum(scene, flags->out_dir);
+        std::cout << "wrote " << scene.frame_count() << " frames of '" << scene.name() << "' ("
+                  << scene.background_frames() << " background) to " << flags->out_dir << "\n";
+        return 0;
+      };
+    });
+
+}  // namespace
+}  // namespace ropetrack::tools

@@ -1,0 +1,37 @@
+#include "ropetrack/config/daemon_options.hpp"
+
+#include <filesystem>
+#include <system_error>
+
+#include "ropetrack/config/log_level.hpp"
+
+namespace ropetrack::tools {
+
+bool DaemonOptions::check_fields(std::string* error) const {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  if (source.empty()) return fail("source: must not be empty (e.g. openni or synthetic:static)");
+  if (channel_prefix.empty()) return fail("channel_prefix: must not be empty");
+  for (const char c : channel_prefix) {
+    const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) return fail("channel_prefix = '" + channel_prefix + "': only letters, digits and '_' are allowed");
+  }
+  if (frame_name.empty()) return fail("frame_name: must not be empty");
+  LogLevel level;
+  if (!parse_log_level(log_level, level)) {
+    return fail("log_level = '" + log_level + "': expected error, warning, info or debug");
+  }
+  if (!record_dir.empty()) {
+    const std::string what = "record_dir = '" + record_dir + "': ";
+    if (record_dir.front() != '/') return fail(what + "must be an absolute path of an existing directory");
+    std::error_code ec;
+    const auto status = std::filesystem::status(record_dir, ec);  // follows a symlinked directory
+    if (!std::filesystem::exists(status)) return fail(what + "no such directory");
+    if (!std::filesystem::is_directory(status)) return fail(what + "not a directory");
+  }
+  return true;
+}
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,40 @@
+#pragma once
+// Scoring a track against ground truth (`ropetrack eval`): per-frame node error and symmetric
+// curve error, summarised over all frames and over occluded frames.
+#include <string>
+#include <vector>
+
+#include "ropetrack/formats/text_track.hpp"
+
+namespace ropetrack::tools {
+
+struct ErrorSummary {
+  int frames = 0;
+  double mean = 0, median = 0, p95 = 0, max = 0;   ///< m
+  double under_1cm = 0, under_2cm = 0;             ///< fraction of frames
+};
+
+struct Evaluation {
+  int matched_frames = 0;      ///< track frames with a truth frame at the same time (±5 ms)
+  int unmatched_frames = 0;
+  bool reversed = false;       ///< track ordering was flipped (decided on the first frame of a segment)
+  int segments = 1;            ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
+  std::vector<double> timestamps, node_error, curve_error, occluded_fraction;
+  ErrorSummary node, curve, node_occluded, curve_occluded;  ///< *_occluded: truth > 30 % occluded
+};
+
+/// Node error: mean distance between corresponding nodes after resampling both to the truth's N
+/// by arc length, ordering fixed on the first matched frame (of each track segment: after a gap of
+/// more than 0.1 s without a state, i.e. a re-initialisation, the ordering is decided again). Curve error: ½ (mean track-node →
+/// truth polyline + mean truth-node → track polyline). `occlusion` (optional, may be empty): the
+/// truth's occluded fraction per truth frame, same order as `truth`.
+Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
+                          const std::vector<double>& occlusion = {});
+
+/// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent.
+std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path);
+
+/// Equal-arc-length resampling of a polyline to n points.
+Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n);
+
+}  // namespace ropetrack::tools

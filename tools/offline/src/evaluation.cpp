@@ -1,0 +1,128 @@
+#include "ropetrack/offline/evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "ropetrack/estimator/polyline.hpp"
+#include "ropetrack/estimator/statistics.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+double mean_node_distance(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
+  return (a - b).rowwise().norm().mean();
+}
+
+ErrorSummary summarise(const std::vector<double>& e) {
+  ErrorSummary s;
+  s.frames = static_cast<int>(e.size());
+  if (e.empty()) return s;
+  double sum = 0;
+  int u1 = 0, u2 = 0;
+  for (double v : e) {
+    sum += v;
+    u1 += v < 0.01;
+    u2 += v < 0.02;
+  }
+  s.mean = sum / static_cast<double>(e.size());
+  s.median = percentile(e, 0.5);
+  s.p95 = percentile(e, 0.95);
+  s.max = *std::max_element(e.begin(), e.end());
+  s.under_1cm = u1 / static_cast<double>(e.size());
+  s.under_2cm = u2 / static_cast<double>(e.size());
+  return s;
+}
+
+}  // namespace
+
+Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n) {
+  Eigen::MatrixX3d out(n, 3);
+  const Eigen::Index m = nodes.rows();
+  std::vector<double> s(static_cast<size_t>(m), 0.0);
+  for (Eigen::Index i = 1; i < m; ++i) s[static_cast<size_t>(i)] = s[static_cast<size_t>(i - 1)] + (nodes.row(i) - nodes.row(i - 1)).norm();
+  const double total = s.back();
+  Eigen::Index seg = 0;
+  for (int k = 0; k < n; ++k) {
+    const double target = n == 1 ? 0 : total * k / (n - 1);
+    while (seg + 2 < m && s[static_cast<size_t>(seg + 1)] < target) ++seg;
+    const double len = s[static_cast<size_t>(seg + 1)] - s[static_cast<size_t>(seg)];
+    const double t = len > 0 ? std::clamp((target - s[static_cast<size_t>(seg)]) / len, 0.0, 1.0) : 0.0;
+    out.row(k) = (1 - t) * nodes.row(seg) + t * nodes.row(seg + 1);
+  }
+  return out;
+}
+
+Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
+                          const std::vector<double>& occlusion) {
+  Evaluation ev;
+  bool ordering_fixed = false;
+  double last_timestamp = 0;
+  size_t j = 0;
+  std::vector<double> node_occ, curve_occ;
+  for (const auto& f : track) {
+    while (j + 1 < truth.size() && std::abs(truth[j + 1].timestamp - f.timestamp) <= std::abs(truth[j].timestamp - f.timestamp)) ++j;
+    if (truth.empty() || std::abs(truth[j].timestamp - f.timestamp) > 0.005 || f.nodes.rows() < 2) {
+      ++ev.unmatched_frames;
+      continue;
+    }
+    const Eigen::MatrixX3d& t = truth[j].nodes;
+    Eigen::MatrixX3d r = resample_polyline(f.nodes, static_cast<int>(t.rows()));
+    // A gap in the track (frames without a state: the tracker was LOST) starts a new track segment,
+    // whose ordering is fixed again on its first frame: a fresh initialisation cannot know which end
+    // the truth calls node 0.
+    if (ordering_fixed && f.timestamp - last_timestamp > 0.1) {
+      ordering_fixed = false;
+      ++ev.segments;
+    }
+    last_timestamp = f.timestamp;
+    if (!ordering_fixed) {
+      ev.reversed = mean_node_distance(r.colwise().reverse(), t) < mean_node_distance(r, t);
+      ordering_fixed = true;
+    }
+    if (ev.reversed) r = r.colwise().reverse().eval();
+    const double node = mean_node_distance(r, t);
+    double a = 0, b = 0;
+    for (Eigen::Index i = 0; i < f.nodes.rows(); ++i) a += distance_to_polyline(f.nodes.row(i).transpose(), t);
+    for (Eigen::Index i = 0; i < t.rows(); ++i) b += distance_to_polyline(t.row(i).transpose(), f.nodes);
+    const double curve = 0.5 * (a / static_cast<double>(f.nodes.rows()) + b / static_cast<double>(t.rows()));
+    const double occ = j < occlusion.size() ? occlusion[j] : 0.0;
+    ++ev.matched_frames;
+    ev.timestamps.push_back(f.timestamp);
+    ev.node_error.push_back(node);
+    ev.curve_error.push_back(curve);
+    ev.occluded_fraction.push_back(occ);
+    if (occ > 0.3) {
+      node_occ.push_back(node);
+      curve_occ.push_back(curve);
+    }
+  }
+  ev.node = summarise(ev.node_error);
+  ev.curve = summarise(ev.curve_error);
+  ev.node_occluded = summarise(node_occ);
+  ev.curve_occluded = summarise(curve_occ);
+  return ev;
+}
+
+std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path) {
+  std::vector<std::pair<double, double>> out;
+  std::ifstream in(path);
+  if (!in) return out;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    double t = 0, f = 0;
+    if (!(s >> t >> f) || !std::isfinite(t) || !std::isfinite(f)) {
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected 'timestamp fraction ...'");
+    }
+    out.emplace_back(t, f);
+  }
+  return out;
+}
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,135 @@
+#pragma once
+// The ropetrackd pipeline: a capture thread (FrameSource) and a tracking thread joined by a
+// bounded frame queue (live sources drop the oldest frame and count it; recordings never drop),
+// an LCM publishing thread (LcmPublisher), and the caller's thread supervising: status messages
+// about once per period, systemd notifications, shutdown.
+//
+// systemd (sd_notify(3)): READY=1 after the first tracked frame; WATCHDOG=1 from the tracking
+// thread at half of WATCHDOG_USEC, but only while the pipeline makes progress — a frame was
+// tracked since the last ping, or the source is reporting a lost device it is reconnecting to
+// (a known fault the daemon rides out). A source that stops delivering without saying so (frozen
+// camera, hung driver) or a hung tracker stops the pings and systemd restarts the service.
+// STATUS= about once per status period; STOPPING=1 when asked to stop.
+//
+// Recording (daemon.record_dir): every message handed to LCM is also given to a Recorder, which
+// writes it from its own thread to an LCM log in that directory (see recorder.hpp); a full disk
+// or a write error is logged, counted and retried while tracking and publishing go on.
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <utility>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "ropetrack/driver/frame_source.hpp"
+#include "ropetrack/driver/source_factory.hpp"
+#include "ropetrack/estimator/tracker/track_result.hpp"
+#include "ropetrack/config/daemon_options.hpp"
+#include "ropetrack/service/frame_queue.hpp"
+#include "ropetrack/service/lcm_publisher.hpp"
+#include "ropetrack/service/recorder.hpp"
+#include "ropetrack/service/sd_notify.hpp"
+
+namespace ropetrack::tools {
+
+/// Exit statuses of ropetrackd.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;   ///< runtime failure (LCM cannot start, ...): worth a restart
+inline constexpr int kExitConfig = 78;   ///< EX_CONFIG: bad config, unknown source URI; a restart cannot help
+
+/// One tracker step (Tracker::step in the daemon; a stand-in in tests).
+using TrackStep = std::function<TrackResult(const RgbdFrame&)>;
+using SourceOpener = std::function<std::unique_ptr<FrameSource>(const std::string&, const SourceOptions&)>;
+
+struct DaemonStats {
+  int64_t frames_received = 0;
+  int64_t frames_tracked = 0;
+  int64_t frames_dropped = 0;        ///< by the capture queue
+  int64_t publish_queue_drops = 0;   ///< results the LCM thread could not keep up with
+  int64_t publish_failures = 0;
+  int64_t results_published = 0;
+  int64_t watchdog_pings = 0;
+  int64_t source_timeouts = 0;
+  int64_t device_losses = 0;         ///< transitions streaming -> lost or reconnecting
+  int64_t record_events_written = 0; ///< daemon.record_dir: events in the recording files
+  int64_t record_events_dropped = 0; ///< not recorded: queue full, write failing, left at stop
+  int64_t record_write_errors = 0;   ///< failed writes / file creations (disk full, I/O error)
+  int64_t record_files = 0;
+  DeviceState device = DeviceState::kStarting;
+  std::vector<double> latencies_ms;  ///< capture -> publish of every published rope state (capped)
+};
+
+class Daemon {
+ public:
+  Daemon(DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
+         SourceOpener opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// Runs until request_stop() or the end of a recording. Returns kExitOk, kExitFailure or
+  /// kExitConfig; the reason has been logged.
+  int run();
+  /// Thread-safe; run() returns soon after (well within a second).
+  void request_stop();
+  DaemonStats stats() const;
+  /// True if the capture thread was still inside FrameSource::read when run() returned (a driver
+  /// that ignores interrupt()); the caller should then exit the process without destructors.
+  bool capture_stuck() const { return capture_stuck_; }
+
+ private:
+  struct Captured {
+    RgbdFrame frame;
+    std::chrono::steady_clock::time_point received;
+  };
+  enum class OpenResult { kOpened, kRetry, kFatal, kFailed };
+  SourceOptions source_options() const;
+  OpenResult try_open_source(bool log_recoverable);
+  void capture_loop();
+  void tracking_loop();
+  bool open_source_with_retry();
+  void set_device_state(DeviceState state);
+  void record_timings(const TrackResult& result);
+  /// `periodic`: a status period ended (frame rate over it); otherwise an extra status for an event.
+  StatusSnapshot snapshot(std::chrono::steady_clock::time_point now, bool periodic);
+  std::string status_text(const StatusSnapshot& s) const;
+  void shutdown_threads();
+
+  DaemonOptions options_;
+  TrackStep step_;
+  SystemdNotifier notifier_;
+  SourceOpener opener_;
+  std::unique_ptr<Recorder> recorder_;    // before publisher_: the publisher's tap feeds it
+  std::unique_ptr<LcmPublisher> publisher_;
+  BoundedQueue<Captured> queue_;
+
+  mutable std::mutex mutex_;            // guards everything below
+  std::condition_variable wake_;        // supervisor: stop, finish, fatal, device change
+  std::condition_variable capture_wake_;  // capture thread: stop during reopen back-off
+  std::unique_ptr<FrameSource> source_;
+  std::string source_uri_;
+  bool source_live_ = false;
+  bool stop_requested_ = false;
+  bool tracking_finished_ = false;
+  bool capture_finished_ = false;
+  bool fatal_ = false;
+  int fatal_exit_ = kExitOk;
+  std::vector<DeviceState> device_changes_;  // each change gets its own status message
+  DeviceState device_ = DeviceState::kStarting;
+  TrackingStatus tracking_ = TrackingStatus::kCapturingBackground;
+  TablePlane table_;
+  std::vector<std::pair<std::string, std::vector<double>>> stage_ms_;  // pipeline order; rolling windows
+  DaemonStats stats_;
+  int64_t tracked_at_last_status_ = 0;
+  std::chrono::steady_clock::time_point last_status_time_;
+  bool capture_stuck_ = false;
+
+  std::thread capture_thread_;
+  std::thread tracking_thread_;
+};
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,54 @@
+#pragma once
+// Journald-friendly logging to stderr for ropetrackd. Under systemd (stderr is the journal stream
+// named by $JOURNAL_STREAM) each line is "<N>message" with N the syslog priority, which journald
+// turns into the entry's level, and no timestamp (journald adds its own). Elsewhere each line is
+// "2026-01-31T12:00:00.123 ropetrackd warning: message". One write(2) per line: lines from
+// different threads never interleave.
+#include <chrono>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "ropetrack/config/log_level.hpp"
+
+namespace ropetrack::tools {
+
+/// True when stderr is the journal stream of $JOURNAL_STREAM ("device:inode" of the socket).
+bool stderr_is_journal();
+
+struct LogConfig {
+  std::string program = "ropetrackd";
+  LogLevel level = LogLevel::kInfo;
+  bool journal = false;   ///< "<N>" prefixes, no timestamps
+  int fd = 2;             ///< where lines go (tests use a pipe)
+};
+/// Sets the process-wide logger; call once at start (reads nothing from the environment itself).
+void configure_logging(const LogConfig& config);
+bool log_enabled(LogLevel level);
+/// Formats one line as configured (exposed for tests).
+std::string format_log_line(LogLevel level, const std::string& message);
+void log(LogLevel level, const std::string& message);
+inline void log_error(const std::string& m) { log(LogLevel::kError, m); }
+inline void log_warning(const std::string& m) { log(LogLevel::kWarning, m); }
+inline void log_info(const std::string& m) { log(LogLevel::kInfo, m); }
+inline void log_debug(const std::string& m) { log(LogLevel::kDebug, m); }
+
+/// At most one line per `period`; lines suppressed in between are counted and reported with the
+/// next one ("... (12 more since the last report)"). For per-frame faults (publish failures,
+/// drops, timeouts) that would otherwise flood the journal.
+class RateLimitedLog {
+ public:
+  explicit RateLimitedLog(std::chrono::steady_clock::duration period) : period_(period) {}
+  void log(LogLevel level, const std::string& message);
+  /// Same, with an explicit clock for tests; returns true if a line was written.
+  bool log_at(LogLevel level, const std::string& message, std::chrono::steady_clock::time_point now);
+
+ private:
+  std::mutex mutex_;
+  std::chrono::steady_clock::duration period_;
+  std::chrono::steady_clock::time_point last_{};
+  bool any_ = false;
+  int64_t suppressed_ = 0;
+};
+
+}  // namespace ropetrack::tools

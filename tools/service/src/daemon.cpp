@@ -1,0 +1,537 @@
+#include "ropetrack/service/daemon.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <pthread.h>
+#include <utility>
+
+#include "ropetrack/service/logging.hpp"
+#include "ropetrack/estimator/statistics.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr size_t kStageWindow = 300;             // frames in the per-stage timing statistics
+constexpr size_t kMaxLatencySamples = 1000000;   // about 9 h at 30 Hz
+constexpr auto kStopGrace = std::chrono::milliseconds(600);  // for the capture thread to return
+// A source that reports lost/timeout without blocking must not make the capture thread spin.
+constexpr auto kMinFaultPeriod = std::chrono::milliseconds(50);
+
+const char* tracking_name(TrackingStatus status) {
+  switch (status) {
+    case TrackingStatus::kCapturingBackground: return "capturing background";
+    case TrackingStatus::kInitializing: return "initializing";
+    case TrackingStatus::kTracking: return "tracking";
+    case TrackingStatus::kOccluded: return "occluded";
+    case TrackingStatus::kLost: return "lost";
+  }
+  return "?";
+}
+
+std::string fixed(double value, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, value);
+  return text;
+}
+
+}  // namespace
+
+Daemon::Daemon(DaemonOptions options, TrackStep step, SystemdNotifier notifier, SourceOpener opener)
+    : options_(std::move(options)),
+      step_(std::move(step)),
+      notifier_(std::move(notifier)),
+      opener_(std::move(opener)),
+      queue_(static_cast<size_t>(std::clamp(options_.queue_depth, 1, 2))) {}
+
+Daemon::~Daemon() {
+  request_stop();
+  queue_.close();
+  if (capture_thread_.joinable()) capture_thread_.join();
+  if (tracking_thread_.joinable()) tracking_thread_.join();
+}
+
+void Daemon::request_stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stop_requested_ = true;
+  }
+  wake_.notify_all();
+  capture_wake_.notify_all();
+}
+
+DaemonStats Daemon::stats() const {
+  std::lock_guard lock(mutex_);
+  DaemonStats out = stats_;
+  out.frames_dropped = queue_.dropped();
+  out.device = device_;
+  if (publisher_) {
+    const auto c = publisher_->counters();
+    out.publish_queue_drops = c.queue_drops;
+    out.publish_failures = c.publish_failures;
+    out.results_published = c.results_published;
+  }
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    out.record_events_written = r.events_written;
+    out.record_events_dropped = r.events_dropped;
+    out.record_write_errors = r.write_errors;
+    out.record_files = r.files;
+  }
+  return out;
+}
+
+void Daemon::set_device_state(DeviceState state) {
+  DeviceState previous;
+  {
+    std::lock_guard lock(mutex_);
+    if (device_ == state) return;
+    previous = device_;
+    device_ = state;
+    stats_.device = state;
+    device_changes_.push_back(state);
+    // A loss is leaving streaming involuntarily, whichever of the two the source reports first.
+    if ((state == DeviceState::kLost || state == DeviceState::kReconnecting) && previous == DeviceState::kStreaming)
+      ++stats_.device_losses;
+  }
+  wake_.notify_all();
+  const std::string uri = source_uri_.empty() ? options_.source : source_uri_;
+  switch (state) {
+    case DeviceState::kStreaming:
+      if (previous == DeviceState::kStarting) log_info("streaming from " + uri);
+      else log_info("device back: streaming from " + uri + " again");
+      break;
+    case DeviceState::kLost:
+      log_warning("device lost: " + uri + "; reconnecting");
+      break;
+    case DeviceState::kReconnecting:
+      if (previous == DeviceState::kStreaming) log_warning("device lost: " + uri + "; reconnecting");
+      else log_debug("reconnecting to " + uri);
+      break;
+    case DeviceState::kEndOfStream:
+      log_info("end of stream: " + uri);
+      break;
+    case DeviceState::kStarting:
+      break;
+  }
+}
+
+SourceOptions Daemon::source_options() const {
+  SourceOptions source_options;
+  source_options.realtime = options_.realtime;
+  source_options.lcm_channel = wire::ChannelNames::with_prefix(options_.channel_prefix).frame;
+  source_options.width = options_.camera_width;
+  source_options.height = options_.camera_height;
+  source_options.fps = options_.camera_fps;
+  source_options.read_timeout_ms = options_.read_timeout_ms;
+  return source_options;
+}
+
+Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
+  try {
+    std::unique_ptr<FrameSource> source = opener_(options_.source, source_options());
+    std::lock_guard lock(mutex_);
+    source_uri_ = source->uri();
+    source_live_ = source->is_live();
+    source_ = std::move(source);
+    return OpenResult::kOpened;
+  } catch (const SourceError& e) {
+    if (e.kind() == SourceError::Kind::kFatal) {
+      log_error(e.what());
+      return OpenResult::kFatal;
+    }
+    if (log_recoverable) {
+      log_warning(std::string(e.what()) + "; retrying every " + fixed(options_.reopen_interval_s, 1) + " s");
+    } else {
+      log_debug(e.what());
+    }
+    return OpenResult::kRetry;
+  } catch (const std::exception& e) {
+    log_error(std::string("source '") + options_.source + "': " + e.what());
+    return OpenResult::kFailed;
+  }
+}
+
+bool Daemon::open_source_with_retry() {
+  // run() made the first attempt (and logged why it failed).
+  for (;;) {
+    {
+      std::unique_lock lock(mutex_);
+      if (source_) return true;
+      const auto back_off = std::chrono::duration<double>(options_.reopen_interval_s);
+      if (capture_wake_.wait_for(lock, back_off, [&] { return stop_requested_; })) return false;
+    }
+    const OpenResult result = try_open_source(false);
+    if (result == OpenResult::kOpened) return true;
+    if (result != OpenResult::kRetry) {
+      std::lock_guard lock(mutex_);
+      fatal_ = true;
+      fatal_exit_ = result == OpenResult::kFatal ? kExitConfig : kExitFailure;
+      wake_.notify_all();
+      return false;
+    }
+  }
+}
+
+void Daemon::capture_loop() {
+  pthread_setname_np(pthread_self(), "rt-capture");  // `top -H`, `ps -L`: which thread costs what
+  if (open_source_with_retry()) {
+    RateLimitedLog timeout_log(std::chrono::seconds(10));
+    RateLimitedLog drop_log(std::chrono::seconds(10));
+    FrameSource* source;
+    bool live;
+    {
+      std::lock_guard lock(mutex_);
+      source = source_.get();
+      live = source_live_;
+    }
+    for (;;) {
+      {
+        std::lock_guard lock(mutex_);
+        if (stop_requested_) break;
+      }
+      RgbdFrame frame;
+      const auto started = Clock::now();
+      const SourceStatus status = source->read(frame);
+      const auto received = Clock::now();
+      {
+        std::lock_guard lock(mutex_);
+        if (stop_requested_) break;  // interrupted (or a frame nobody will track)
+      }
+      if (status == SourceStatus::kFrame) {
+        {
+          std::lock_guard lock(mutex_);
+          ++stats_.frames_received;
+        }
+        set_device_state(DeviceState::kStreaming);
+        Captured item{std::move(frame), received};
+        if (live) {
+          if (!queue_.push_drop_oldest(std::move(item))) {
+            drop_log.log(LogLevel::kWarning, "tracker behind: " + std::to_string(queue_.dropped()) +
+                                                 " frames dropped by the capture queue so far");
+          }
+        } else if (!queue_.push_wait(std::move(item))) {
+          break;  // closed: stopping
+        }
+        continue;
+      }
+      if (status == SourceStatus::kEndOfStream) {
+        set_device_state(DeviceState::kEndOfStream);
+        break;
+      }
+      if (status == SourceStatus::kTimeout) {
+        {
+          std::lock_guard lock(mutex_);
+          ++stats_.source_timeouts;
+        }
+        timeout_log.log(LogLevel::kWarning, "no frame from " + source->uri() + " within " +
+                                                std::to_string(options_.read_timeout_ms) + " ms");
+      } else {
+        set_device_state(status == SourceStatus::kDeviceLost ? DeviceState::kLost : DeviceState::kReconnecting);
+      }
+      if (received - started < kMinFaultPeriod) {
+        std::unique_lock lock(mutex_);
+        capture_wake_.wait_for(lock, kMinFaultPeriod, [&] { return stop_requested_; });
+      }
+    }
+  }
+  queue_.close();
+  {
+    std::lock_guard lock(mutex_);
+    capture_finished_ = true;
+  }
+  wake_.notify_all();
+}
+
+void Daemon::record_timings(const TrackResult& result) {
+  // Caller holds mutex_.
+  for (const StageTime& stage : result.timings) {
+    if (!stage.name) continue;
+    auto it = std::find_if(stage_ms_.begin(), stage_ms_.end(), [&](const auto& s) { return s.first == stage.name; });
+    if (it == stage_ms_.end()) it = stage_ms_.insert(stage_ms_.end(), {stage.name, {}});
+    auto& window = it->second;
+    if (window.size() >= kStageWindow) window.erase(window.begin());
+    window.push_back(stage.ms);
+  }
+}
+
+void Daemon::tracking_loop() {
+  pthread_setname_np(pthread_self(), "rt-tracking");
+  const auto watchdog = notifier_.watchdog_timeout();
+  const auto ping_interval = watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2)
+                                      : Clock::duration::zero();
+  const auto pop_timeout = watchdog ? std::min<Clock::duration>(ping_interval, std::chrono::milliseconds(200))
+                                    : Clock::duration(std::chrono::milliseconds(200));
+  auto next_ping = Clock::now() + ping_interval;
+  bool progressed = false;
+  bool ready_sent = false;
+  RateLimitedLog stall_log(std::chrono::seconds(10));
+  RateLimitedLog error_log(std::chrono::seconds(10));
+  Captured item;
+  bool live = false;
+  for (;;) {
+    const PopResult popped = queue_.pop_for(item, pop_timeout);
+    if (popped == PopResult::kClosed) break;
+    if (popped == PopResult::kItem) {
+      {
+        std::lock_guard lock(mutex_);
+        live = source_live_;  // a frame came, so the source is open
+      }
+      TrackResult result;
+      bool ok = true;
+      try {
+        result = step_(item.frame);
+      } catch (const std::exception& e) {
+        // Tracker::step reports statuses; a throw is a bug, but one frame must not end the service.
+        error_log.log(LogLevel::kError, std::string("tracker step failed: ") + e.what());
+        ok = false;
+      }
+      if (ok) {
+        progressed = true;
+        {
+          std::lock_guard lock(mutex_);
+          ++stats_.frames_tracked;
+          tracking_ = result.status;
+          if (result.table.valid) table_ = result.table;
+          record_timings(result);
+        }
+        publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received,
+                            !live);
+        if (!ready_sent) {
+          ready_sent = true;
+          notifier_.notify("READY=1\nSTATUS=first frame tracked");
+          log_info("first frame tracked: ready");
+        }
+      }
+      item = Captured{};
+    }
+    if (watchdog) {
+      const auto now = Clock::now();
+      if (now >= next_ping) {
+        DeviceState device;
+        {
+          std::lock_guard lock(mutex_);
+          device = device_;
+        }
+        const bool riding_out_fault = device == DeviceState::kLost || device == DeviceState::kReconnecting;
+        if (progressed || riding_out_fault) {
+          notifier_.watchdog_ping();
+          std::lock_guard lock(mutex_);
+          ++stats_.watchdog_pings;
+        } else {
+          stall_log.log(LogLevel::kWarning, "pipeline stalled: no frame tracked for " +
+                                                fixed(std::chrono::duration<double>(ping_interval).count(), 1) +
+                                                " s; withholding the watchdog ping");
+        }
+        progressed = false;
+        next_ping = now + ping_interval;
+      }
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    tracking_finished_ = true;
+  }
+  wake_.notify_all();
+}
+
+StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
+  StatusSnapshot s;
+  s.utime = wall_clock_utime();
+  if (publisher_) {
+    std::vector<double> latencies = publisher_->take_latencies_ms();
+    std::lock_guard lock(mutex_);
+    auto& all = stats_.latencies_ms;
+    const size_t room = kMaxLatencySamples > all.size() ? kMaxLatencySamples - all.size() : 0;
+    all.insert(all.end(), latencies.begin(), latencies.begin() + static_cast<std::ptrdiff_t>(std::min(room, latencies.size())));
+  }
+  const auto counters = publisher_ ? publisher_->counters() : LcmPublisher::Counters{};
+  std::lock_guard lock(mutex_);
+  s.source_uri = source_uri_.empty() ? options_.source : source_uri_;
+  s.device = device_;
+  s.tracking = tracking_;
+  const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
+  s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;
+  if (periodic) {
+    tracked_at_last_status_ = stats_.frames_tracked;
+    last_status_time_ = now;
+  }
+  s.frames_received = stats_.frames_received;
+  s.frames_tracked = stats_.frames_tracked;
+  s.frames_dropped = queue_.dropped();
+  s.publish_failures = counters.publish_failures + counters.queue_drops;
+  for (const auto& [name, window] : stage_ms_) {
+    s.stages.push_back({name, percentile(window, 0.5), percentile(window, 0.99)});
+  }
+  s.table = table_;
+  return s;
+}
+
+std::string Daemon::status_text(const StatusSnapshot& s) const {
+  std::string text = std::string(tracking_name(s.tracking)) + " at " + fixed(s.frame_rate_hz, 1) + " Hz, device " +
+                     to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " +
+                     std::to_string(s.frames_dropped) + " dropped";
+  if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
+  int64_t device_losses;
+  {
+    std::lock_guard lock(mutex_);
+    device_losses = stats_.device_losses;
+  }
+  if (device_losses > 0) text += ", " + std::to_string(device_losses) + " device losses";
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    text += ", recorded " + std::to_string(r.events_written) + " events";
+    if (r.write_errors > 0) {
+      text += ", " + std::to_string(r.write_errors) + " record write errors" + (r.failing ? " (recording failing)" : "");
+    }
+  }
+  return text;
+}
+
+void Daemon::shutdown_threads() {
+  bool stopping;
+  {
+    std::lock_guard lock(mutex_);
+    stopping = stop_requested_ || fatal_;
+    stop_requested_ = true;
+    if (source_) source_->interrupt();
+  }
+  capture_wake_.notify_all();
+  queue_.close();
+  if (stopping) queue_.clear();  // a stop does not wait for the backlog of a recording
+  if (capture_thread_.joinable()) {
+    std::unique_lock lock(mutex_);
+    const bool done = wake_.wait_for(lock, kStopGrace, [&] { return capture_finished_; });
+    lock.unlock();
+    if (done) {
+      capture_thread_.join();
+    } else {
+      capture_stuck_ = true;
+      log_warning("the source did not return from read() within " + std::to_string(kStopGrace.count()) +
+                  " ms of the stop request");
+    }
+  }
+  if (tracking_thread_.joinable()) tracking_thread_.join();
+}
+
+int Daemon::run() {
+  // The first attempt here, so a wrong URI or a missing file ends the daemon with one line.
+  const OpenResult opened = try_open_source(true);
+  if (opened == OpenResult::kFatal) return kExitConfig;
+  if (opened == OpenResult::kFailed) return kExitFailure;
+  if (opened == OpenResult::kRetry) set_device_state(DeviceState::kReconnecting);
+
+  if (!options_.record_dir.empty()) {
+    Recorder::Options record_options;
+    record_options.dir = options_.record_dir;
+    record_options.max_file_bytes = static_cast<int64_t>(options_.record_max_mb) << 20;
+    record_options.queue_bytes = static_cast<size_t>(options_.record_queue_mb) << 20;
+    try {
+      recorder_ = std::make_unique<Recorder>(record_options);
+    } catch (const RecordDirError& e) {
+      log_error(e.what());
+      return kExitConfig;
+    }
+  }
+
+  const std::string url = resolve_lcm_url(options_.lcm_url);
+  LcmPublisher::Options publisher_options;
+  publisher_options.url = url;
+  publisher_options.channels = wire::ChannelNames::with_prefix(options_.channel_prefix);
+  publisher_options.frame_name = options_.frame_name;
+  publisher_options.publish_cloud = options_.publish_cloud;
+  publisher_options.publish_frames = options_.publish_frames;
+  publisher_options.queue_depth = static_cast<size_t>(options_.publish_queue_depth);
+  if (recorder_) {
+    Recorder* recorder = recorder_.get();
+    publisher_options.tap = [recorder](const std::string& channel, int64_t utime, std::vector<uint8_t> data) {
+      recorder->enqueue(channel, utime, std::move(data));
+    };
+  }
+  try {
+    publisher_ = std::make_unique<LcmPublisher>(publisher_options);
+  } catch (const std::exception& e) {
+    log_error(e.what());
+    if (recorder_) recorder_->stop(std::chrono::milliseconds(0));
+    return kExitFailure;
+  }
+  log_info("source " + options_.source + ", LCM " + url + ", channels " + options_.channel_prefix + "_*" +
+           (options_.publish_frames ? " (raw frames on " + publisher_options.channels.frame + ")" : ""));
+
+  last_status_time_ = Clock::now();
+  capture_thread_ = std::thread([this] { capture_loop(); });
+  tracking_thread_ = std::thread([this] { tracking_loop(); });
+
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
+  auto next_status = Clock::now() + period;
+  bool stop_asked = false;
+  for (;;) {
+    std::vector<DeviceState> changes;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait_until(lock, next_status,
+                       [&] { return stop_requested_ || tracking_finished_ || fatal_ || !device_changes_.empty(); });
+      if (fatal_ || tracking_finished_) break;
+      if (stop_requested_) {
+        stop_asked = true;
+        break;
+      }
+      changes.swap(device_changes_);
+    }
+    const auto now = Clock::now();
+    for (const DeviceState state : changes) {
+      StatusSnapshot s = snapshot(now, false);
+      s.device = state;  // the state of this change, even if it has changed again since
+      publisher_->enqueue_status(s);
+      notifier_.status(status_text(s));
+    }
+    if (now >= next_status) {
+      next_status += period;
+      if (next_status <= now) next_status = now + period;
+      const StatusSnapshot s = snapshot(now, true);
+      publisher_->enqueue_status(s);
+      notifier_.status(status_text(s));
+    }
+  }
+
+  int exit_status = kExitOk;
+  {
+    std::lock_guard lock(mutex_);
+    if (fatal_) exit_status = fatal_exit_;
+  }
+  if (stop_asked) {
+    notifier_.stopping();
+    log_info("stopping");
+  }
+  shutdown_threads();
+  const StatusSnapshot final_status = snapshot(Clock::now(), true);
+  publisher_->enqueue_status(final_status);
+  publisher_->stop(stop_asked ? std::chrono::milliseconds(250) : std::chrono::milliseconds(5000));
+  snapshot(Clock::now(), true);  // collects the last latencies
+  // The publisher has handed over its last message: write what is queued, close the file.
+  if (recorder_) recorder_->stop(stop_asked ? std::chrono::milliseconds(300) : std::chrono::milliseconds(5000));
+
+  const DaemonStats s = stats();
+  std::string summary = "stopped: " + std::to_string(s.frames_received) + " frames received, " +
+                        std::to_string(s.frames_tracked) + " tracked, " + std::to_string(s.frames_dropped) +
+                        " dropped by the capture queue, " + std::to_string(s.publish_queue_drops) +
+                        " by the publish queue, " + std::to_string(s.publish_failures) + " publish failures, " +
+                        std::to_string(s.device_losses) + " device losses";
+  if (!s.latencies_ms.empty()) {
+    summary += "; capture-to-publish latency median " + fixed(percentile(s.latencies_ms, 0.5), 2) + " ms, p99 " +
+               fixed(percentile(s.latencies_ms, 0.99), 2) + " ms";
+  }
+  log_info(summary);
+  if (recorder_) {
+    const auto r = recorder_->counters();
+    log_info("recording: " + std::to_string(r.events_written) + " events written (" + std::to_string(r.bytes_written) +
+             " bytes) in " + std::to_string(r.files) + " files under " + options_.record_dir + ", " +
+             std::to_string(r.events_dropped) + " dropped, " + std::to_string(r.write_errors) + " write errors" +
+             (r.current_file.empty() ? std::string() : ", last file " + r.current_file));
+  }
+  return exit_status;
+}
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,228 @@
+#include "ropetrack/service/lcm_publisher.hpp"
+
+#include <pthread.h>
+#include <time.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "ropetrack/wire/codec.hpp"
+#include "ropetrack/config/daemon_options.hpp"
+#include "ropetrack/service/logging.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+// Per-frame publish failures must not flood the journal.
+RateLimitedLog g_publish_log(std::chrono::seconds(10));
+
+}  // namespace
+
+int64_t wall_clock_utime() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
+}
+
+ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
+  ropetrack::tracker_status_t msg;
+  msg.utime = status.utime;
+  msg.source_uri = status.source_uri;
+  msg.device_state = static_cast<int8_t>(status.device);
+  msg.tracking_status = static_cast<int8_t>(status.tracking);
+  msg.frame_rate_hz = static_cast<float>(status.frame_rate_hz);
+  msg.frames_received = status.frames_received;
+  msg.frames_tracked = status.frames_tracked;
+  msg.frames_dropped = status.frames_dropped;
+  msg.publish_failures = status.publish_failures;
+  msg.num_stages = static_cast<int32_t>(status.stages.size());
+  for (const auto& stage : status.stages) {
+    msg.stage_names.push_back(stage.name);
+    msg.stage_median_ms.push_back(static_cast<float>(stage.median_ms));
+    msg.stage_p99_ms.push_back(static_cast<float>(stage.p99_ms));
+  }
+  msg.table_valid = status.table.valid ? 1 : 0;
+  for (int i = 0; i < 4; ++i) msg.table_plane[i] = status.table.valid ? status.table.plane[i] : 0.0;
+  const Eigen::Matrix4d transform = status.table.camera_to_world.matrix();
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) msg.camera_to_world[r][c] = transform(r, c);
+  }
+  return msg;
+}
+
+std::string resolve_lcm_url(const std::string& configured) {
+  if (!configured.empty()) return configured;
+  if (const char* env = std::getenv("LCM_DEFAULT_URL"); env && *env) return env;
+  return kDefaultLcmUrl;
+}
+
+LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
+  lcm_ = std::make_unique<lcm::LCM>(options_.url);
+  if (!lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
+  thread_ = std::thread([this] { run(); });
+}
+
+LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }
+
+void LcmPublisher::enqueue(TrackResult result, const RgbdFrame* frame,
+                           std::chrono::steady_clock::time_point received, bool lossless) {
+  {
+    std::unique_lock lock(mutex_);
+    if (lossless) room_.wait(lock, [&] { return stopping_ || items_.size() < options_.queue_depth; });
+    if (stopping_) return;
+    if (items_.size() >= options_.queue_depth) {
+      encode_item(items_.front());  // into the recording, though not onto the network
+      items_.pop_front();
+      ++counters_.queue_drops;
+    }
+    Item item{std::move(result), std::nullopt, received};
+    if (frame && options_.publish_frames) item.frame = *frame;
+    items_.push_back(std::move(item));
+  }
+  wake_.notify_one();
+}
+
+void LcmPublisher::enqueue_status(StatusSnapshot status) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) return;
+    if (statuses_.size() >= 16) {
+      encode_message(options_.channels.status, make_status_msg(statuses_.front()));
+      statuses_.pop_front();
+    }
+    statuses_.push_back(std::move(status));
+  }
+  wake_.notify_one();
+}
+
+void LcmPublisher::stop(std::chrono::milliseconds drain_timeout) {
+  {
+    std::lock_guard lock(mutex_);
+    if (!stopping_) {
+      stopping_ = true;
+      drain_deadline_ = std::chrono::steady_clock::now() + drain_timeout;
+    }
+  }
+  wake_.notify_one();
+  room_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  lcm_.reset();  // closes the provider: a file:// log is complete once stop() returns
+}
+
+LcmPublisher::Counters LcmPublisher::counters() const {
+  std::lock_guard lock(mutex_);
+  return counters_;
+}
+
+std::vector<double> LcmPublisher::take_latencies_ms() {
+  std::lock_guard lock(mutex_);
+  std::vector<double> out;
+  out.swap(latencies_ms_);
+  return out;
+}
+
+void LcmPublisher::run() {
+  pthread_setname_np(pthread_self(), "rt-publish");
+  for (;;) {
+    std::vector<Encoded> messages;
+    int64_t sequence = -1;
+    bool is_status = false;
+    std::chrono::steady_clock::time_point received;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !items_.empty() || !statuses_.empty(); });
+      if (stopping_ && (std::chrono::steady_clock::now() >= drain_deadline_ || (items_.empty() && statuses_.empty()))) {
+        for (const Item& item : items_) encode_item(item);  // recorded, not sent
+        counters_.queue_drops += static_cast<int64_t>(items_.size());
+        items_.clear();
+        room_.notify_all();
+        return;
+      }
+      // Encoded and handed to the tap here, under the lock, as dropped ones are in enqueue(): the
+      // recording gets every result once, in order, whether LCM's send then blocks or fails.
+      if (!statuses_.empty()) {
+        messages.push_back(encode_message(options_.channels.status, make_status_msg(statuses_.front())));
+        statuses_.pop_front();
+        is_status = true;
+      } else {
+        sequence = items_.front().result.sequence;
+        received = items_.front().received;
+        messages = encode_item(items_.front());
+        items_.pop_front();
+        room_.notify_all();
+      }
+    }
+    send(messages, sequence, is_status, received);
+  }
+}
+
+template <class Msg>
+LcmPublisher::Encoded LcmPublisher::encode_message(const std::string& channel, const Msg& msg) {
+  Encoded e{channel, std::vector<uint8_t>(static_cast<size_t>(msg.getEncodedSize()))};
+  msg.encode(e.bytes.data(), 0, static_cast<int>(e.bytes.size()));
+  if (options_.tap) options_.tap(channel, wall_clock_utime(), e.bytes);
+  return e;
+}
+
+std::vector<LcmPublisher::Encoded> LcmPublisher::encode_item(const Item& item) {
+  std::vector<Encoded> out;
+  // The frame first: a recording then holds every frame before the state computed from it.
+  if (item.frame) out.push_back(encode_message(options_.channels.frame, wire::to_lcm(*item.frame)));
+  if (options_.publish_cloud)
+    out.push_back(encode_message(options_.channels.cloud, wire::make_point_cloud_msg(item.result, options_.frame_name)));
+  const double latency_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - item.received).count();
+  out.push_back(encode_message(options_.channels.rope_state,
+                               wire::make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
+                                                   static_cast<float>(latency_ms))));
+  return out;
+}
+
+void LcmPublisher::send(const std::vector<Encoded>& messages, int64_t sequence, bool is_status,
+                        std::chrono::steady_clock::time_point received) {
+  int failures = 0, frames_sent = 0;
+  bool state_sent = false;
+  double latency_ms = 0;
+  std::string error, failed_channel;
+  for (const Encoded& m : messages) {
+    errno = 0;
+    const bool ok = lcm_->publish(m.channel, m.bytes.data(), static_cast<unsigned int>(m.bytes.size())) == 0;
+    if (ok) {
+      frames_sent += m.channel == options_.channels.frame;
+      if (m.channel == options_.channels.rope_state) {
+        state_sent = true;  // capture to this send returning (a blocked send counts)
+        latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - received).count();
+      }
+      continue;
+    }
+    ++failures;
+    if (error.empty()) {
+      error = errno ? std::strerror(errno) : "error";
+      failed_channel = m.channel;
+    }
+  }
+  {
+    std::lock_guard lock(mutex_);
+    counters_.publish_failures += failures;
+    if (is_status) {
+      counters_.status_published += failures == 0;
+    } else {
+      counters_.frames_published += frames_sent;
+      if (state_sent) {
+        ++counters_.results_published;
+        latencies_ms_.push_back(latency_ms);
+      }
+    }
+  }
+  if (failures > 0) {
+    const std::string what = is_status ? failed_channel : failed_channel + ", frame " + std::to_string(sequence);
+    g_publish_log.log(LogLevel::kWarning, "LCM publish failed on " + options_.url + " (" + what + "): " + error +
+                                              "; counted, tracking goes on");
+  }
+}
+
+}  // namespace ropetrack::tools

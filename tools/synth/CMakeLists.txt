@@ -1,8 +1,0 @@
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/scene.cpp)
-  file(GLOB ROPETRACK_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-  add_library(ropetrack_synth ${ROPETRACK_SYNTH_SOURCES})
-  add_library(ropetrack::synth ALIAS ropetrack_synth)
-  target_include_directories(ropetrack_synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(ropetrack_synth PUBLIC ropetrack_estimator_core PRIVATE ropetrack_io)
-  ropetrack_warnings(ropetrack_synth)
-endif()
