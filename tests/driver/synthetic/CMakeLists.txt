@@ -1,1 +1,4 @@
 ropetrack_add_test(synth_test SOURCES synth_test.cpp LIBS ropetrack_synthetic ropetrack_formats)
+# The scenes' own rope model (XPBD, independent of the tracker's Bullet chain); internal header.
+ropetrack_add_test(rope_physics_test SOURCES rope_physics_test.cpp LIBS ropetrack_synthetic)
+target_include_directories(rope_physics_test PRIVATE ${PROJECT_SOURCE_DIR}/driver/synthetic/src)
