@@ -17,6 +17,14 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/openni/CMakeLists.txt)
   include(${CMAKE_CURRENT_SOURCE_DIR}/src/openni/CMakeLists.txt)
 endif()
 
+# Kinect v1 through libfreenect (the `freenect` source), its depth model and fakenect dumps.
+pkg_check_modules(ROPETRACK_LIBFREENECT REQUIRED IMPORTED_TARGET libfreenect)
+list(APPEND ROPETRACK_DRIVER_EXTRA_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/freenect/freenect_source.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/freenect/kinect_depth_model.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/freenect/fakenect_dump.cpp)
+list(APPEND ROPETRACK_DRIVER_EXTRA_LIBS PkgConfig::ROPETRACK_LIBFREENECT)
+
 file(GLOB ROPETRACK_DRIVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER ROPETRACK_DRIVER_SOURCES EXCLUDE REGEX "/(text_track|point_file)\\.cpp$")
 add_library(ropetrack_driver ${ROPETRACK_DRIVER_SOURCES} ${ROPETRACK_DRIVER_EXTRA_SOURCES})

@@ -5,7 +5,8 @@
 #   ropetrackd --config /etc/ropetrack/ropetrack.yaml --check-config
 # Unknown keys and out-of-range values are refused at start with a message naming the key.
 daemon:
-  # The camera: "openni" is the first OpenNI2 device; "openni:SERIAL" picks one.
+  # The camera: "openni" is the first OpenNI2 device; "openni:SERIAL" picks one. A Kinect v1:
+  # "freenect" (libfreenect), "freenect:SERIAL" picks one.
   source: "openni"
   # Empty: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0 (this host only).
   # Use ttl=1 to reach other machines on the LAN (and allow their subnet in the unit, see README).

@@ -1,5 +1,6 @@
 #include "ropetrack/driver/source_factory.hpp"
 
+#include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/driver/openni_source.hpp"
 #include "ropetrack/driver/synthetic_source.hpp"
@@ -12,13 +13,14 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
   const std::string scheme = uri.substr(0, colon);
   const std::string rest = colon == std::string::npos ? "" : uri.substr(colon + 1);
   if (scheme == "openni") return OpenNiSource::open_live(rest, options);
+  if (scheme == "freenect") return FreenectSource::open(rest, options);
   if (scheme == "oni") return OpenNiSource::open_file(rest, options);
   if (scheme == "tum") return std::make_unique<TumSource>(rest, options);
   if (scheme == "lcmlog") return std::make_unique<LcmLogSource>(rest, options);
   if (scheme == "synthetic") return std::make_unique<SyntheticSource>(rest, options);
   throw SourceError(SourceError::Kind::kFatal,
                     "source '" + uri + "': unknown scheme '" + scheme +
-                        "' (expected openni, oni:, lcmlog:, tum: or synthetic:)");
+                        "' (expected openni, freenect, oni:, lcmlog:, tum: or synthetic:)");
 }
 
 }  // namespace ropetrack

@@ -126,6 +126,7 @@ SourceOptions Daemon::source_options() const {
   source_options.height = options_.camera_height;
   source_options.fps = options_.camera_fps;
   source_options.read_timeout_ms = options_.read_timeout_ms;
+  source_options.camera_info_path = options_.camera_info;
   return source_options;
 }
 

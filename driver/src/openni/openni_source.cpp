@@ -1,5 +1,7 @@
 #include "ropetrack/driver/openni_source.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -443,6 +445,19 @@ void OpenNiSource::interrupt() {
 }
 OpenNiStats OpenNiSource::stats() const { return impl_->stats; }
 std::string OpenNiSource::device_uri() const { return impl_->device_uri; }
+
+std::string openni2_library_dir() {
+  Dl_info info{};
+  // oniInitialize: a C function of libOpenNI2 itself (openni::OpenNI's methods are inline, in this
+  // binary). The folder made canonical (/lib -> /usr/lib on a merged-/usr system), not the file.
+  if (dladdr(reinterpret_cast<void*>(&oniInitialize), &info) != 0 && info.dli_fname != nullptr) {
+    const std::filesystem::path dir = std::filesystem::path(info.dli_fname).parent_path();
+    std::error_code ec;
+    const auto canonical = std::filesystem::canonical(dir, ec);
+    return (ec ? dir : canonical).string();
+  }
+  return "/usr/lib/x86_64-linux-gnu";  // Debian's
+}
 
 std::vector<OpenNiDeviceInfo> list_openni_devices() {
   openni_detail::Runtime runtime;

@@ -11,20 +11,35 @@
 #include <stdexcept>
 #include <thread>
 #include <tuple>
+#include <filesystem>
+
+#include <unistd.h>
 
 #include <libusb.h>
 
 namespace ropetrack {
 
 const std::vector<UsbCameraModel>& supported_usb_cameras() {
+  constexpr const char* kFreenect = "libfreenect (Debian libfreenect0.5), read directly";
+  constexpr const char* kFreenect2 =
+      "libfreenect2's OpenNI2 driver (libfreenect2-openni2; not packaged in Debian bookworm: build libfreenect2 "
+      "with its OpenNI2 driver and copy libfreenect2-openni2.so into OpenNI2/Drivers)";
+  constexpr const char* kPs1080 = "OpenNI2's PS1080 driver (Debian libopenni2-0)";
   static const std::vector<UsbCameraModel> models = {
-      {0x045e, 0x02ae, "Microsoft Kinect v1 (Xbox 360)", "libfreenect OpenNI2 driver (libFreenectDriver)"},
-      {0x045e, 0x02bf, "Microsoft Kinect v1 for Windows", "libfreenect OpenNI2 driver (libFreenectDriver)"},
-      {0x045e, 0x02c4, "Microsoft Kinect v2 for Windows", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)"},
-      {0x045e, 0x02d8, "Microsoft Kinect v2 (Xbox One)", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)"},
-      {0x1d27, 0x0600, "PrimeSense PS1080 / Asus Xtion", "OpenNI2 PS1080 driver (in libopenni2-0)"},
-      {0x1d27, 0x0601, "Asus Xtion Pro Live / PrimeSense Carmine 1.08", "OpenNI2 PS1080 driver (in libopenni2-0)"},
-      {0x1d27, 0x0609, "PrimeSense Carmine 1.09", "OpenNI2 PS1080 driver (in libopenni2-0)"},
+      {0x045e, 0x02ae, "Microsoft Kinect v1 (Xbox 360)", "libfreenect OpenNI2 driver (libFreenectDriver)", "freenect",
+       kFreenect, ""},
+      {0x045e, 0x02bf, "Microsoft Kinect v1 for Windows", "libfreenect OpenNI2 driver (libFreenectDriver)", "freenect",
+       kFreenect, ""},
+      {0x045e, 0x02c4, "Microsoft Kinect v2 for Windows", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)", "openni",
+       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so"},
+      {0x045e, 0x02d8, "Microsoft Kinect v2 (Xbox One)", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)", "openni",
+       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so"},
+      {0x1d27, 0x0600, "PrimeSense PS1080 / Asus Xtion", "OpenNI2 PS1080 driver (in libopenni2-0)", "openni", kPs1080,
+       "OpenNI2/Drivers/libPS1080.so"},
+      {0x1d27, 0x0601, "Asus Xtion Pro Live / PrimeSense Carmine 1.08", "OpenNI2 PS1080 driver (in libopenni2-0)",
+       "openni", kPs1080, "OpenNI2/Drivers/libPS1080.so"},
+      {0x1d27, 0x0609, "PrimeSense Carmine 1.09", "OpenNI2 PS1080 driver (in libopenni2-0)", "openni", kPs1080,
+       "OpenNI2/Drivers/libPS1080.so"},
   };
   return models;
 }
@@ -35,17 +50,46 @@ const UsbCameraModel* find_usb_camera_model(uint16_t vendor_id, uint16_t product
   return nullptr;
 }
 
+const std::vector<UsbCompanionDevice>& kinect_companion_devices() {
+  static const std::vector<UsbCompanionDevice> devices = {
+      {0x045e, 0x02b0, "Microsoft Kinect v1 (Xbox 360) motor"},
+      {0x045e, 0x02ad, "Microsoft Kinect v1 (Xbox 360) audio"},
+      {0x045e, 0x02c2, "Microsoft Kinect v1 for Windows motor"},
+      {0x045e, 0x02be, "Microsoft Kinect v1 for Windows audio"},
+  };
+  return devices;
+}
+
+CameraPath camera_path(const UsbCameraModel& model, const std::string& library_dir) {
+  CameraPath path;
+  path.source = model.source;
+  path.served_by = model.served_by;
+  if (model.needs_file[0] == '\0') return path;
+  // The file itself or a versioned one (Debian's libopenni2-0 ships libPS1080.so.0).
+  namespace fs = std::filesystem;
+  const fs::path wanted = fs::path(library_dir) / model.needs_file;
+  const std::string name = wanted.filename().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(wanted.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string f = it->path().filename().string();
+    if ((f == name || f.rfind(name + ".", 0) == 0) && ::access(it->path().c_str(), R_OK) == 0) return path;
+  }
+  path.missing = wanted.string() + " is not installed";
+  return path;
+}
+
 std::string udev_rules_text(const std::string& group) {
   std::ostringstream out;
   out << "# ropetrack: RGB-D cameras readable and writable by group '" << group
       << "' (never world-writable) and by the user at the seat.\n";
-  for (const auto& model : supported_usb_cameras()) {
+  auto rule = [&](uint16_t vendor_id, uint16_t product_id, const char* name) {
     char ids[64];
-    std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", model.vendor_id,
-                  model.product_id);
-    out << "# " << model.name << "\n"
+    std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", vendor_id, product_id);
+    out << "# " << name << "\n"
         << "SUBSYSTEM==\"usb\", " << ids << ", MODE=\"0660\", GROUP=\"" << group << "\", TAG+=\"uaccess\"\n";
-  }
+  };
+  for (const auto& model : supported_usb_cameras()) rule(model.vendor_id, model.product_id, model.name);
+  for (const auto& device : kinect_companion_devices()) rule(device.vendor_id, device.product_id, device.name);
   return out.str();
 }
 

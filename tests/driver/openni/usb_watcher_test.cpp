@@ -31,6 +31,28 @@ TEST_CASE("the USB id table knows the supported cameras and nothing else", "[dri
   // Kinect v2 needs libfreenect2's OpenNI2 driver, PrimeSense the stock PS1080 driver.
   CHECK(std::string(find_usb_camera_model(0x045e, 0x02d8)->openni_driver).find("libfreenect2") != std::string::npos);
   CHECK(std::string(find_usb_camera_model(0x1d27, 0x0601)->openni_driver).find("PS1080") != std::string::npos);
+  // The path serving each: libfreenect for Kinect v1, OpenNI2 for the others.
+  CHECK(std::string(find_usb_camera_model(0x045e, 0x02ae)->source) == "freenect");
+  CHECK(std::string(find_usb_camera_model(0x045e, 0x02bf)->source) == "freenect");
+  CHECK(std::string(find_usb_camera_model(0x045e, 0x02c4)->source) == "openni");
+  CHECK(std::string(find_usb_camera_model(0x1d27, 0x0600)->source) == "openni");
+}
+
+TEST_CASE("camera_path says what serves a camera and what is missing for it", "[driver]") {
+  const std::string none = "/nonexistent-lib-dir";
+  // Kinect v1: libfreenect is linked in, nothing to look for.
+  const CameraPath k1 = camera_path(*find_usb_camera_model(0x045e, 0x02ae), none);
+  CHECK(k1.source == "freenect");
+  CHECK(k1.served_by.find("libfreenect") != std::string::npos);
+  CHECK(k1.missing.empty());
+  // Kinect v2 needs libfreenect2's OpenNI2 driver; PrimeSense OpenNI2's PS1080 driver.
+  const CameraPath k2 = camera_path(*find_usb_camera_model(0x045e, 0x02d8), none);
+  CHECK(k2.source == "openni");
+  CHECK(k2.missing == none + "/OpenNI2/Drivers/libfreenect2-openni2.so is not installed");
+  const CameraPath ps = camera_path(*find_usb_camera_model(0x1d27, 0x0601), none);
+  CHECK(ps.missing.find("libPS1080.so") != std::string::npos);
+  // Debian's libopenni2-0 ships the PS1080 driver (scripts/setup.sh installs it).
+  CHECK(camera_path(*find_usb_camera_model(0x1d27, 0x0601), "/usr/lib/x86_64-linux-gnu").missing.empty());
 }
 
 TEST_CASE("the shipped udev rules cover every camera with group access, never world-writable", "[driver]") {
@@ -55,7 +77,11 @@ TEST_CASE("the shipped udev rules cover every camera with group access, never wo
     const int other = std::stoi((*it)[3].str());
     CHECK((other & 2) == 0);  // no write bit for others
   }
-  CHECK(modes == static_cast<int>(supported_usb_cameras().size()));
+  CHECK(modes == static_cast<int>(supported_usb_cameras().size() + kinect_companion_devices().size()));
+  // The Kinect v1's motor and audio devices (045e:02b0 / 02ad; Kinect for Windows 02c2 / 02be).
+  for (const char* ids : {"ATTR{idProduct}==\"02b0\"", "ATTR{idProduct}==\"02ad\"", "ATTR{idProduct}==\"02c2\"",
+                          "ATTR{idProduct}==\"02be\""})
+    CHECK(all.find(ids) != std::string::npos);
   CHECK(all.find("GROUP=\"plugdev\"") != std::string::npos);
 }
 

@@ -1,5 +1,7 @@
-// `ropetrack devices`: supported RGB-D cameras on USB (libusb), whether this user may open them,
-// the udev rule to install when not, and (with --openni) what OpenNI2's drivers enumerate.
+// `ropetrack devices`: supported RGB-D cameras on USB (libusb), which path serves each (libfreenect
+// for Kinect v1, OpenNI2 for PrimeSense / Xtion, libfreenect2's OpenNI2 driver for Kinect v2) and
+// what is missing here for one it cannot open, whether this user may open them, the udev rule to
+// install when not, and (with --openni) what OpenNI2's drivers enumerate.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -7,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/openni_source.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 #include "ropetrack/tools/command.hpp"
@@ -29,6 +32,19 @@ void print_udev_hint(const std::string& group) {
             << "  sudo usermod -aG " << group << " $USER   # then log in again; re-plug the camera\n";
 }
 
+std::string ids_of(uint16_t vendor_id, uint16_t product_id) {
+  char ids[16];
+  std::snprintf(ids, sizeof(ids), "%04x:%04x", vendor_id, product_id);
+  return ids;
+}
+
+/// "source X, served by Y" and, when something is missing, what.
+void print_path(const UsbCameraModel& model, const std::string& library_dir, const std::string& indent) {
+  const CameraPath path = camera_path(model, library_dir);
+  std::cout << indent << "source: " << path.source << "  (served by " << path.served_by << ")\n";
+  if (!path.missing.empty()) std::cout << indent << "MISSING: " << path.missing << "; --source " << path.source << " cannot open it\n";
+}
+
 int run_devices(const DevicesArgs& args) {
   if (args.rules) {
     std::cout << udev_rules_text(args.group);
@@ -42,28 +58,36 @@ int run_devices(const DevicesArgs& args) {
   } catch (const std::exception& e) {
     usb_problem = e.what();
   }
+  const std::string library_dir = openni2_library_dir();
   if (!usb_problem.empty()) std::cout << "USB: cannot enumerate here (" << usb_problem << ")\n";
   if (cameras.empty()) {
-    std::cout << "No supported camera is attached (looked for:";
+    std::cout << "No supported camera is attached. Supported, and the path that serves each here:\n";
     for (const auto& model : supported_usb_cameras()) {
-      char ids[16];
-      std::snprintf(ids, sizeof(ids), "%04x:%04x", model.vendor_id, model.product_id);
-      std::cout << " " << ids;
+      std::cout << "  " << ids_of(model.vendor_id, model.product_id) << "  " << model.name << "\n";
+      print_path(model, library_dir, "      ");
     }
-    std::cout << ").\n";
   } else {
     bool any_denied = false;
     std::cout << "Supported cameras on USB:\n";
+    bool any_kinect1 = false;
     for (const auto& camera : cameras) {
-      char ids[16];
-      std::snprintf(ids, sizeof(ids), "%04x:%04x", camera.model.vendor_id, camera.model.product_id);
-      std::cout << "  " << ids << "  " << camera.model.name << "\n"
+      std::cout << "  " << ids_of(camera.model.vendor_id, camera.model.product_id) << "  " << camera.model.name << "\n"
                 << "      bus " << camera.bus << " port " << (camera.port_path.empty() ? "?" : camera.port_path)
                 << " (" << camera.device_node << ")"
                 << "  serial " << (camera.serial.empty() ? "(unreadable)" : camera.serial) << "\n"
-                << "      access: " << (camera.can_open ? "ok" : "NO - " + camera.access_error) << "\n"
-                << "      OpenNI2 driver: " << camera.model.openni_driver << "\n";
+                << "      access: " << (camera.can_open ? "ok" : "NO - " + camera.access_error) << "\n";
+      print_path(camera.model, library_dir, "      ");
       any_denied |= !camera.can_open;
+      any_kinect1 |= std::string(camera.model.source) == "freenect";
+    }
+    if (any_kinect1) {
+      try {
+        for (const auto& d : list_freenect_devices())
+          std::cout << "libfreenect: Kinect #" << d.index << " serial " << (d.serial.empty() ? "(unreadable)" : d.serial)
+                    << "  -> --source freenect:" << (d.serial.empty() ? std::to_string(d.index) : d.serial) << "\n";
+      } catch (const std::exception& e) {
+        std::cout << "libfreenect: " << e.what() << "\n";
+      }
     }
     if (any_denied) print_udev_hint(args.group);
   }

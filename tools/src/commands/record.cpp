@@ -1,5 +1,6 @@
 // `ropetrack record --source openni[:URI-or-serial] --out FILE.oni|FILE.lcmlog`: records a live
-// camera to an OpenNI2 recording (openni::Recorder) or to an LCM log of ropetrack.rgbd_frame_t.
+// camera to an OpenNI2 recording (openni::Recorder) or to an LCM log of ropetrack.rgbd_frame_t;
+// `--format fakenect --out DIR` writes a fakenect dump folder (any 640x480 source, e.g. freenect).
 // Stops after --frames N, --duration S, or at SIGINT/SIGTERM (the file is finalised either way).
 // .lcmlog: each frame is flushed to the kernel as it is written (LcmLogWriter), so a signal, even
 // SIGKILL, loses at most the frame being written and the file reads to its last complete frame; a
@@ -11,12 +12,14 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "ropetrack/driver/fakenect_dump.hpp"
 #include "ropetrack/driver/lcm_frame_codec.hpp"
 #include "ropetrack/driver/openni_recorder.hpp"
 #include "ropetrack/driver/source_factory.hpp"
@@ -38,60 +41,104 @@ struct RecordArgs {
   std::string channel = "ROPETRACK_FRAME";
   bool lossy_color = false;
   bool realtime = false;
+  std::string format;       ///< "": from --out's extension
+  std::string camera_info;  ///< freenect: camera_info YAML
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-int record_lcmlog(const RecordArgs& args) {
+SourceOptions source_options(const RecordArgs& args) {
   SourceOptions options;
   options.width = args.width;
   options.height = args.height;
   options.fps = args.fps;
   options.lcm_channel = args.channel;
   options.realtime = args.realtime;
-  auto source = open_source(args.source, options);
-  std::string error;
-  auto log = LcmLogWriter::create_path(args.out, &error);
-  if (!log) throw std::runtime_error(error);
-  std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
-  const auto start = std::chrono::steady_clock::now();
+  options.camera_info_path = args.camera_info;
+  return options;
+}
+
+/// Reads `source` until --frames / --duration / a signal / its end, handing each frame to `write`
+/// (false + error: stop). Returns the frames written and the last utime.
+struct RecordCount {
   int64_t written = 0;
   int64_t last_utime = 0;
-  std::vector<uint8_t> buffer;
-  int status_code = 0;
+  bool write_failed = false;
+};
+RecordCount record_frames(const RecordArgs& args, FrameSource& source,
+                          const std::function<bool(const RgbdFrame&, std::string*)>& write) {
+  const auto start = std::chrono::steady_clock::now();
+  RecordCount count;
+  std::string error;
   while (!g_stop) {
-    if (args.frames > 0 && written >= args.frames) break;
+    if (args.frames > 0 && count.written >= args.frames) break;
     if (args.duration_s > 0 &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= args.duration_s)
       break;
     RgbdFrame frame;
-    const SourceStatus status = source->read(frame);
+    const SourceStatus status = source.read(frame);
     if (status == SourceStatus::kEndOfStream) break;
     if (status != SourceStatus::kFrame) {
-      std::cerr << "ropetrack record: " << source->uri() << ": " << to_string(status) << "\n";
+      std::cerr << "ropetrack record: " << source.uri() << ": " << to_string(status) << "\n";
       continue;
     }
+    if (!write(frame, &error)) {
+      std::cerr << "ropetrack record: " << error << "; stopped (the output holds the " << count.written
+                << " frames before)\n";
+      count.write_failed = true;
+      break;
+    }
+    ++count.written;
+    count.last_utime = frame.utime;
+  }
+  return count;
+}
+
+int record_lcmlog(const RecordArgs& args) {
+  auto source = open_source(args.source, source_options(args));
+  std::string error;
+  auto log = LcmLogWriter::create_path(args.out, &error);
+  if (!log) throw std::runtime_error(error);
+  std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
+  std::vector<uint8_t> buffer;
+  const RecordCount count = record_frames(args, *source, [&](const RgbdFrame& frame, std::string* err) {
     const rgbd_frame_t msg = to_lcm(frame);
     buffer.resize(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
-    if (!log->write(args.channel, frame.utime, buffer.data(), buffer.size(), &error)) {
-      std::cerr << "ropetrack record: " << error << "; stopped (the file holds the " << written
-                << " frames before)\n";
-      status_code = 1;
-      break;
-    }
-    ++written;
-    last_utime = frame.utime;
-  }
+    return log->write(args.channel, frame.utime, buffer.data(), buffer.size(), err);
+  });
+  int status_code = count.write_failed ? 1 : 0;
   if (!log->close(&error)) {
     std::cerr << "ropetrack record: " << error << "\n";
     status_code = 1;
   }
-  std::cout << "recorded " << written << " frames to " << args.out << " (channel " << args.channel
-            << ", last utime " << last_utime << ")" << std::endl;
+  std::cout << "recorded " << count.written << " frames to " << args.out << " (channel " << args.channel
+            << ", last utime " << count.last_utime << ")" << std::endl;
   return status_code;
+}
+
+/// --format fakenect: a dump folder libfreenect's fakenect replays (fakenect_dump.hpp): colour
+/// PPMs, depth as raw 11-bit disparity through the inverse of the default Kinect depth model.
+int record_fakenect_dump(const RecordArgs& args) {
+  auto source = open_source(args.source, source_options(args));
+  FakenectDumpWriter dump(args.out);
+  std::cerr << "ropetrack record: recording " << source->uri() << " to the fakenect dump " << args.out << "\n";
+  const RecordCount count = record_frames(args, *source, [&](const RgbdFrame& frame, std::string* err) {
+    try {
+      dump.write(frame);
+      return true;
+    } catch (const std::exception& e) {
+      *err = e.what();
+      return false;
+    }
+  });
+  dump.close();
+  std::cout << "recorded " << count.written << " frames to the fakenect dump " << args.out
+            << " (replay: LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect FAKENECT_PATH=" << args.out
+            << " ... --source freenect)" << std::endl;
+  return count.write_failed ? 1 : 0;
 }
 
 int record_oni_file(const RecordArgs& args) {
@@ -117,16 +164,24 @@ int run_record(const RecordArgs& args) {
   g_stop = false;
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  if (args.format == "fakenect") return record_fakenect_dump(args);
+  if (args.format == "lcmlog") return record_lcmlog(args);
+  if (args.format == "oni") return record_oni_file(args);
+  if (!args.format.empty())
+    throw std::runtime_error("--format '" + args.format + "': expected lcmlog, oni or fakenect");
   if (ends_with(args.out, ".oni")) return record_oni_file(args);
   if (ends_with(args.out, ".lcmlog") || ends_with(args.out, ".lcm")) return record_lcmlog(args);
-  throw std::runtime_error("--out '" + args.out + "': expected a FILE.oni or FILE.lcmlog");
+  throw std::runtime_error("--out '" + args.out + "': expected a FILE.oni or FILE.lcmlog (or --format fakenect with a folder)");
 }
 
 const CommandRegistration registration{
-    "record", "record a live camera to .oni (OpenNI2) or .lcmlog (rgbd_frame_t)", [](CLI::App& sub) {
+    "record", "record a live camera to .oni (OpenNI2), .lcmlog (rgbd_frame_t) or a fakenect dump folder", [](CLI::App& sub) {
       auto args = std::make_shared<RecordArgs>();
-      sub.add_option("--source", args->source, "camera: openni or openni:URI-or-serial (lcmlog output: any source)");
-      sub.add_option("--out", args->out, "output FILE.oni or FILE.lcmlog")->required();
+      sub.add_option("--source", args->source, "camera: openni[:URI-or-serial] or freenect[:INDEX-or-SERIAL] (lcmlog and fakenect output: any source)");
+      sub.add_option("--out", args->out, "output FILE.oni, FILE.lcmlog, or a folder for --format fakenect")->required();
+      sub.add_option("--format", args->format, "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
+          ->check(CLI::IsMember({"lcmlog", "oni", "fakenect"}));
+      sub.add_option("--camera-info", args->camera_info, "freenect: ROS camera_info YAML of the colour camera");
       sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(CLI::NonNegativeNumber);
       sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(CLI::NonNegativeNumber);
       sub.add_option("--width", args->width, "video mode width")->check(CLI::PositiveNumber);

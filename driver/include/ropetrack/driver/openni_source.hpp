@@ -88,5 +88,8 @@ struct OpenNiDeviceInfo {
 };
 /// Devices of all loaded OpenNI2 drivers. Throws std::runtime_error if OpenNI2 cannot initialise.
 std::vector<OpenNiDeviceInfo> list_openni_devices();
+/// The folder of the libOpenNI2 in use (its drivers are in OpenNI2/Drivers below it), e.g.
+/// /usr/lib/x86_64-linux-gnu.
+std::string openni2_library_dir();
 
 }  // namespace ropetrack

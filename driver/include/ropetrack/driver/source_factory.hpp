@@ -1,6 +1,6 @@
 #pragma once
-// Opens any source by URI (DESIGN.md "Sources"): openni[:URI-or-serial], oni:PATH, lcmlog:PATH,
-// tum:DIR, synthetic:SCENE.
+// Opens any source by URI (DESIGN.md "Sources"): openni[:URI-or-serial], freenect[:INDEX-or-SERIAL],
+// oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE.
 #include <memory>
 #include <string>
 
@@ -15,6 +15,10 @@ struct SourceOptions {
   int height = 480;
   int fps = 30;
   int read_timeout_ms = 2000;     ///< live sources: read() returns kTimeout after this
+  /// freenect: a ROS camera_info YAML (the tum: camera.yaml reader) with the colour grid's
+  /// intrinsics; empty: the device's registration data, a fakenect dump's camera_info.yaml, or the
+  /// nominal Kinect v1 colour camera (freenect_source.hpp).
+  std::string camera_info_path;
 };
 
 /// Throws SourceError (kFatal for a malformed URI, unknown scheme, missing file; kRecoverable

@@ -28,6 +28,8 @@ struct DaemonOptions {
   int camera_width = 640;
   int camera_height = 480;
   int camera_fps = 30;
+  /// Empty: the source's own intrinsics.
+  std::string camera_info;
   std::string log_level = "info";
   /// Empty: no recording by the daemon itself.
   std::string record_dir;
@@ -36,7 +38,7 @@ struct DaemonOptions {
 
   template <class V>
   void visit(V& v) {
-    v("source", source, "frame source URI: openni[:URI-or-serial], oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE");
+    v("source", source, "frame source URI: openni[:URI-or-serial], freenect[:INDEX-or-SERIAL], oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE");
     v("lcm_url", lcm_url, "LCM provider URL; empty: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0 (host only)");
     v("channel_prefix", channel_prefix, "channel prefix, one per camera: PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS, PREFIX_FRAME");
     v("frame_name", frame_name, "frame_name written into rope_state_t and point_cloud_t");
@@ -51,6 +53,7 @@ struct DaemonOptions {
     v("camera_width", camera_width, "openni: requested video mode width, pixels", 160, 4096);
     v("camera_height", camera_height, "openni: requested video mode height, pixels", 120, 4096);
     v("camera_fps", camera_fps, "openni: requested frame rate, Hz", 1, 120);
+    v("camera_info", camera_info, "freenect: ROS camera_info YAML of the colour camera (intrinsics); empty: the device's registration data");
     v("log_level", log_level, "error, warning, info or debug");
     v("record_dir", record_dir, "record every published message (state, cloud, status, frames if publish_frames) to DIR/ropetrack-<UTC time>.lcmlog; an absolute path of an existing directory; empty: off");
     v("record_max_mb", record_max_mb, "start a new recording file before one would exceed this size, MB", 1, 1048576);

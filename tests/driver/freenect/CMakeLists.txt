@@ -1,0 +1,22 @@
+# The `freenect` source (libfreenect), its Kinect depth model and fakenect dumps.
+#  freenect_unit_test     the real libfreenect (no Kinect here): model, registration, dumps,
+#                         "no freenect device", `ropetrack devices`.
+#  freenect_fakenect_test the same binary kind, linked against libfreenect as usual, run with
+#                         Debian's fakenect first on LD_LIBRARY_PATH (on its ctest entries only), so
+#                         that fakenect's libfreenect.so.0.5 (same SONAME) is loaded in its place and
+#                         replays the dumps the tests write from synthetic scenes.
+pkg_get_variable(ROPETRACK_FREENECT_LIBDIR libfreenect libdir)
+find_file(ROPETRACK_FAKENECT_LIBRARY libfreenect.so.0.5 PATHS ${ROPETRACK_FREENECT_LIBDIR}/fakenect
+          NO_DEFAULT_PATH REQUIRED)
+get_filename_component(ROPETRACK_FAKENECT_DIR ${ROPETRACK_FAKENECT_LIBRARY} DIRECTORY)
+
+ropetrack_add_test(freenect_unit_test SOURCES freenect_unit_test.cpp LIBS ropetrack_driver ropetrack_synth)
+add_dependencies(freenect_unit_test ropetrack)
+target_compile_definitions(freenect_unit_test PRIVATE ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
+
+ropetrack_add_test(freenect_fakenect_test SOURCES freenect_fakenect_test.cpp
+                   LIBS ropetrack_app ropetrack_driver ropetrack_synth ropetrack_registration ropetrack_lcmtypes
+                   ENVIRONMENT "LD_LIBRARY_PATH=${ROPETRACK_FAKENECT_DIR}")
+add_dependencies(freenect_fakenect_test ropetrackd ropetrack)
+target_include_directories(freenect_fakenect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
+target_compile_definitions(freenect_fakenect_test PRIVATE ROPETRACK_FAKENECT_DIR="${ROPETRACK_FAKENECT_DIR}")
