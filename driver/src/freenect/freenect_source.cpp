@@ -321,6 +321,10 @@ struct FreenectSource::Impl {
     } catch (const std::exception& e) {
       fail(SourceError::Kind::kFatal, std::string(e.what()) + " (FAKENECT_PATH; fakenect would exit the process on it)");
     }
+  }
+
+  /// After every check: fakenect is used from here on.
+  void claim_fakenect() {
     if (g_fakenect_used.exchange(true))
       fail(SourceError::Kind::kFatal, "fakenect already replayed its dump in this process (its position is process-wide; run a new process)");
   }
@@ -537,6 +541,7 @@ std::unique_ptr<FreenectSource> FreenectSource::open(const std::string& device, 
   impl->check_mode();
   if (impl->library.fakenect) impl->check_fakenect();
   impl->load_intrinsics();
+  if (impl->library.fakenect) impl->claim_fakenect();
   try {
     impl->open_device();
   } catch (...) {

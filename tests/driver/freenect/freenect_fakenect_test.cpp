@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "ropetrack/driver/fakenect_dump.hpp"
 #include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
@@ -53,6 +55,8 @@ fs::path write_dump(const synth::Scene& scene, const std::string& name) {
   return dir;
 }
 
+std::vector<std::string> lines_of(const fs::path& path) { return svc_test::lines_of(svc_test::read_text(path)); }
+
 void use_dump(const fs::path& dir) { REQUIRE(setenv("FAKENECT_PATH", dir.c_str(), 1) == 0); }
 
 void require_fakenect() {
@@ -80,6 +84,23 @@ tools::Evaluation track_and_score(const std::string& uri, const synth::Scene& sc
   });
   *frames = summary.frames;
   return tools::evaluate_track(truth_of(scene), track);
+}
+
+/// The tum: folder's depth PNGs through the 11-bit disparity of the default model and back: the
+/// depth a Kinect v1 (and so the fakenect replay) delivers for the scene.
+void quantise_tum_depth(const fs::path& dir) {
+  int images = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "depth")) {
+    cv::Mat depth = cv::imread(entry.path().string(), cv::IMREAD_ANYDEPTH);
+    REQUIRE(depth.type() == CV_16UC1);
+    for (int y = 0; y < depth.rows; ++y) {
+      uint16_t* row = depth.ptr<uint16_t>(y);
+      for (int x = 0; x < depth.cols; ++x) row[x] = kinect::default_mm_from_raw(kinect::default_raw_from_mm(row[x]));
+    }
+    REQUIRE(cv::imwrite(entry.path().string(), depth));
+    ++images;
+  }
+  REQUIRE(images == kFrames);
 }
 
 }  // namespace
@@ -160,18 +181,32 @@ TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of th
   const fs::path tum = temp_dir("fakenect_vs_tum_tum");
   synth::write_tum(scene, tum.string());
   use_dump(write_dump(scene, "fakenect_vs_tum_dump"));
-  int tum_frames = 0, freenect_frames = 0;
+  int tum_frames = 0, quantised_frames = 0, freenect_frames = 0;
   const tools::Evaluation via_tum = track_and_score("tum:" + tum.string(), scene, &tum_frames);
   const tools::Evaluation via_freenect = track_and_score("freenect", scene, &freenect_frames);
+  // The same tum: folder with its depth quantised as the Kinect's 11-bit disparity quantises it.
+  quantise_tum_depth(tum);
+  const tools::Evaluation via_tum_11bit = track_and_score("tum:" + tum.string(), scene, &quantised_frames);
   CHECK(tum_frames == kFrames);
+  CHECK(quantised_frames == kFrames);
   CHECK(freenect_frames == kFrames);
   REQUIRE(via_tum.matched_frames >= 40);
   CHECK(via_freenect.matched_frames == via_tum.matched_frames);
-  const double difference = std::abs(via_freenect.node.mean - via_tum.node.mean);
-  std::printf("tracker node error: tum %.3f mm, freenect (fakenect) %.3f mm, difference %.3f mm over %d frames\n",
-              via_tum.node.mean * 1e3, via_freenect.node.mean * 1e3, difference * 1e3, via_freenect.matched_frames);
-  INFO("tum " << via_tum.node.mean * 1e3 << " mm, freenect " << via_freenect.node.mean * 1e3 << " mm");
-  CHECK(difference <= 0.001);
+  CHECK(via_tum_11bit.matched_frames == via_tum.matched_frames);
+  const double vs_11bit = std::abs(via_freenect.node.mean - via_tum_11bit.node.mean);
+  const double vs_plain = std::abs(via_freenect.node.mean - via_tum.node.mean);
+  std::printf("tracker node error over %d frames: tum %.3f mm, tum with 11-bit depth %.3f mm, freenect (fakenect) %.3f mm;"
+              " freenect - tum(11-bit) %.3f mm, freenect - tum %.3f mm\n",
+              via_freenect.matched_frames, via_tum.node.mean * 1e3, via_tum_11bit.node.mean * 1e3,
+              via_freenect.node.mean * 1e3, vs_11bit * 1e3, vs_plain * 1e3);
+  INFO("tum " << via_tum.node.mean * 1e3 << " mm, tum 11-bit " << via_tum_11bit.node.mean * 1e3 << " mm, freenect "
+              << via_freenect.node.mean * 1e3 << " mm");
+  // The source path itself (pairing, raw -> mm, intrinsics, clock) adds nothing measurable to the
+  // same depth through tum: (0.02 mm measured; the rest is the host-time frame clock).
+  CHECK(vs_11bit <= 0.001);
+  // Against tum:'s full-precision depth the replay also carries the 11-bit quantisation (|a| z^2
+  // per raw step: 3-7 mm over the scene's 1-1.5 m): 1.07 mm measured, just over 1 mm; bounded at 1.5 mm.
+  CHECK(vs_plain <= 0.0015);
   CHECK(via_freenect.node.mean < 0.005);  // and the tracker's own target
 }
 
@@ -272,6 +307,14 @@ TEST_CASE("fakenect: ropetrack record --source freenect writes an lcmlog that re
   const FakenectDumpInfo info = check_fakenect_dump(redump.string());
   CHECK(info.depth_frames == kFrames);
   CHECK(info.color_frames == kFrames);
+  const auto original = lines_of(dump / "INDEX.txt"), copy = lines_of(redump / "INDEX.txt");
+  REQUIRE(original.size() == copy.size());
+  int differing = 0;
+  for (size_t i = 0; i < original.size(); ++i) {
+    CHECK(original[i].front() == copy[i].front());  // r / d in the same order
+    differing += svc_test::read_text(dump / original[i]) != svc_test::read_text(redump / copy[i]);
+  }
+  CHECK(differing == 0);
 }
 
 TEST_CASE("fakenect: ropetrackd tracks `freenect` end to end over LCM", "[freenect]") {
@@ -317,3 +360,4 @@ TEST_CASE("fakenect: ropetrackd tracks `freenect` end to end over LCM", "[freene
   CHECK(statuses.back().frames_dropped == 0);
   fs::remove_all(dir);
 }
+
