@@ -159,6 +159,8 @@ struct FreenectSource::Impl {
   int64_t last_depth_ticks = 0;
   bool have_last_depth = false;
   int64_t depth_index = -1;           // frame counter of the depth stream (camera time)
+  int64_t sequence_base = 0;          // after a reconnect: frame.sequence goes on from the last one
+  int64_t last_sequence = -1;         // read()'s thread
   FreenectStats stats;
 
   // Loss and reconnection (read()'s thread).
@@ -335,7 +337,6 @@ struct FreenectSource::Impl {
     const OptionalApi& api = OptionalApi::get();
     model = KinectDepthModel::default_model();
     registration.reset();
-    stats.device_registration = false;
     if (!api.has_registration()) return;
     freenect_registration reg = api.copy_registration(dev);
     const freenect_zero_plane_info& zp = reg.zero_plane_info;
@@ -356,7 +357,6 @@ struct FreenectSource::Impl {
         intrinsics.cx = kinect::kWidth / 2.0;
         intrinsics.cy = kinect::kHeight / 2.0;
       }
-      stats.device_registration = true;
     }
     api.destroy_registration(&reg);
   }
@@ -398,9 +398,11 @@ struct FreenectSource::Impl {
         freenect_set_depth_mode(dev, freenect_find_depth_mode(FREENECT_RESOLUTION_MEDIUM, FREENECT_DEPTH_11BIT)) < 0)
       fail(SourceError::Kind::kFatal, "the device refuses RGB / 11-bit depth at 640x480");
     load_registration();
-    stats.depth_model = model.description();
     {
       std::lock_guard<std::mutex> lock(mutex);
+      stats.depth_model = model.description();
+      stats.device_registration = model.from_device();
+      sequence_base = last_sequence + 1;
       quit_events = false;
       loop_ended = false;
       ready = false;
@@ -459,7 +461,8 @@ struct FreenectSource::Impl {
     cv::cvtColor(rgb, frame.bgr, cv::COLOR_RGB2BGR);
     frame.depth_mm = mm;
     frame.intrinsics = intrinsics;
-    frame.sequence = depth.index;
+    frame.sequence = sequence_base + depth.index;
+    last_sequence = frame.sequence;
     frame.utime = clock.map(depth.device_us, depth.host_us);
   }
 

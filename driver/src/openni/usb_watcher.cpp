@@ -11,7 +11,6 @@
 #include <stdexcept>
 #include <thread>
 #include <tuple>
-#include <filesystem>
 
 #include <unistd.h>
 
@@ -23,7 +22,7 @@ const std::vector<UsbCameraModel>& supported_usb_cameras() {
   constexpr const char* kFreenect = "libfreenect (Debian libfreenect0.5), read directly";
   constexpr const char* kFreenect2 =
       "libfreenect2's OpenNI2 driver (libfreenect2-openni2; not packaged in Debian bookworm: build libfreenect2 "
-      "with its OpenNI2 driver and copy libfreenect2-openni2.so into OpenNI2/Drivers)";
+      "with its OpenNI2 driver and install libfreenect2-openni2.so as OpenNI2/Drivers/libfreenect2-openni2.so.0)";
   constexpr const char* kPs1080 = "OpenNI2's PS1080 driver (Debian libopenni2-0)";
   static const std::vector<UsbCameraModel> models = {
       {0x045e, 0x02ae, "Microsoft Kinect v1 (Xbox 360)", "libfreenect OpenNI2 driver (libFreenectDriver)", "freenect",
@@ -31,15 +30,15 @@ const std::vector<UsbCameraModel>& supported_usb_cameras() {
       {0x045e, 0x02bf, "Microsoft Kinect v1 for Windows", "libfreenect OpenNI2 driver (libFreenectDriver)", "freenect",
        kFreenect, ""},
       {0x045e, 0x02c4, "Microsoft Kinect v2 for Windows", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)", "openni",
-       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so"},
+       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so.0"},
       {0x045e, 0x02d8, "Microsoft Kinect v2 (Xbox One)", "libfreenect2 OpenNI2 driver (libfreenect2-openni2)", "openni",
-       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so"},
+       kFreenect2, "OpenNI2/Drivers/libfreenect2-openni2.so.0"},
       {0x1d27, 0x0600, "PrimeSense PS1080 / Asus Xtion", "OpenNI2 PS1080 driver (in libopenni2-0)", "openni", kPs1080,
-       "OpenNI2/Drivers/libPS1080.so"},
+       "OpenNI2/Drivers/libPS1080.so.0"},
       {0x1d27, 0x0601, "Asus Xtion Pro Live / PrimeSense Carmine 1.08", "OpenNI2 PS1080 driver (in libopenni2-0)",
-       "openni", kPs1080, "OpenNI2/Drivers/libPS1080.so"},
+       "openni", kPs1080, "OpenNI2/Drivers/libPS1080.so.0"},
       {0x1d27, 0x0609, "PrimeSense Carmine 1.09", "OpenNI2 PS1080 driver (in libopenni2-0)", "openni", kPs1080,
-       "OpenNI2/Drivers/libPS1080.so"},
+       "OpenNI2/Drivers/libPS1080.so.0"},
   };
   return models;
 }
@@ -65,16 +64,9 @@ CameraPath camera_path(const UsbCameraModel& model, const std::string& library_d
   path.source = model.source;
   path.served_by = model.served_by;
   if (model.needs_file[0] == '\0') return path;
-  // The file itself or a versioned one (Debian's libopenni2-0 ships libPS1080.so.0).
-  namespace fs = std::filesystem;
-  const fs::path wanted = fs::path(library_dir) / model.needs_file;
-  const std::string name = wanted.filename().string();
-  std::error_code ec;
-  for (fs::directory_iterator it(wanted.parent_path(), ec), end; !ec && it != end; it.increment(ec)) {
-    const std::string f = it->path().filename().string();
-    if ((f == name || f.rfind(name + ".", 0) == 0) && ::access(it->path().c_str(), R_OK) == 0) return path;
-  }
-  path.missing = wanted.string() + " is not installed";
+  // Debian's OpenNI2 loads only driver files named *.so.0.
+  const std::string file = library_dir + "/" + model.needs_file;
+  if (::access(file.c_str(), R_OK) != 0) path.missing = file + " is not installed";
   return path;
 }
 

@@ -277,8 +277,8 @@ TEST_CASE("ropetrack devices names the path serving each camera", "[freenect]") 
     CHECK(out.find("045e:02ae  Microsoft Kinect v1 (Xbox 360)\n      source: freenect  (served by libfreenect") != std::string::npos);
     CHECK(out.find("045e:02c4  Microsoft Kinect v2 for Windows\n      source: openni  (served by libfreenect2's OpenNI2 driver") != std::string::npos);
     CHECK(out.find("1d27:0601  Asus Xtion Pro Live / PrimeSense Carmine 1.08\n      source: openni  (served by OpenNI2's PS1080 driver") != std::string::npos);
-    if (!fs::exists("/usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so"))
-      CHECK(out.find("MISSING: /usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so is not installed; --source openni cannot open it") !=
+    if (!fs::exists("/usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so.0"))
+      CHECK(out.find("MISSING: /usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so.0 is not installed; --source openni cannot open it") !=
             std::string::npos);
   } else {
     CHECK(out.find("source: ") != std::string::npos);

@@ -48,9 +48,9 @@ TEST_CASE("camera_path says what serves a camera and what is missing for it", "[
   // Kinect v2 needs libfreenect2's OpenNI2 driver; PrimeSense OpenNI2's PS1080 driver.
   const CameraPath k2 = camera_path(*find_usb_camera_model(0x045e, 0x02d8), none);
   CHECK(k2.source == "openni");
-  CHECK(k2.missing == none + "/OpenNI2/Drivers/libfreenect2-openni2.so is not installed");
+  CHECK(k2.missing == none + "/OpenNI2/Drivers/libfreenect2-openni2.so.0 is not installed");
   const CameraPath ps = camera_path(*find_usb_camera_model(0x1d27, 0x0601), none);
-  CHECK(ps.missing.find("libPS1080.so") != std::string::npos);
+  CHECK(ps.missing.find("libPS1080.so.0") != std::string::npos);
   // Debian's libopenni2-0 ships the PS1080 driver (scripts/setup.sh installs it).
   CHECK(camera_path(*find_usb_camera_model(0x1d27, 0x0601), "/usr/lib/x86_64-linux-gnu").missing.empty());
 }

@@ -13,8 +13,8 @@
 // one frame of the other stream is that near); a frame left without a partner is counted
 // (FreenectStats::unpaired_depth / unpaired_color). The frame period in camera ticks is the median
 // of the recent depth timestamp steps (the Kinect's clock is nominally 60 MHz; the 32-bit counter
-// is unwrapped). frame.sequence counts depth frames from the first one by camera time, so a frame
-// lost on USB leaves a gap; frame.utime is camera time mapped to host time (DeviceClockMapper).
+// is unwrapped). frame.sequence counts depth frames from the first one by camera time (going on
+// after a reconnect), so a frame lost on USB leaves a gap; frame.utime is camera time mapped to host time (DeviceClockMapper).
 //
 // Depth: raw disparity -> mm (uint16, 0 = invalid, raw 2047 = invalid) with the device's
 // registration data (freenect_copy_registration: its raw -> mm table and depth -> colour tables),
