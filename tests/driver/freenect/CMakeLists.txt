@@ -1,6 +1,7 @@
 # The `freenect` source (libfreenect), its Kinect depth model and fakenect dumps.
 #  freenect_unit_test     the real libfreenect (no Kinect here): model, registration, dumps,
 #                         "no freenect device", `ropetrack devices`.
+#  freenect_vdevice_test  a virtual Kinect v1 behind libfreenect's API (below).
 #  freenect_fakenect_test the same binary kind, linked against libfreenect as usual, run with
 #                         Debian's fakenect first on LD_LIBRARY_PATH (on its ctest entries only), so
 #                         that fakenect's libfreenect.so.0.5 (same SONAME) is loaded in its place and
@@ -20,3 +21,16 @@ ropetrack_add_test(freenect_fakenect_test SOURCES freenect_fakenect_test.cpp
 add_dependencies(freenect_fakenect_test ropetrackd ropetrack)
 target_include_directories(freenect_fakenect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/service)
 target_compile_definitions(freenect_fakenect_test PRIVATE ROPETRACK_FAKENECT_DIR="${ROPETRACK_FAKENECT_DIR}")
+
+# A virtual Kinect v1 behind libfreenect's API (registration data, unplug / replug, lost frames,
+# clock wrap: what fakenect cannot replay), built as libfreenect.so.0.5 into its own folder and
+# loaded in libfreenect's place by freenect_vdevice_test's ctest entries.
+add_library(ropetrack_virtual_freenect SHARED virtual_freenect.cpp)
+set_target_properties(ropetrack_virtual_freenect PROPERTIES OUTPUT_NAME freenect VERSION 0.5.3 SOVERSION 0.5
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/virtual_freenect)
+ropetrack_warnings(ropetrack_virtual_freenect)
+ropetrack_add_test(freenect_vdevice_test SOURCES freenect_vdevice_test.cpp LIBS ropetrack_driver
+                   ENVIRONMENT "LD_LIBRARY_PATH=${CMAKE_CURRENT_BINARY_DIR}/virtual_freenect")
+add_dependencies(freenect_vdevice_test ropetrack_virtual_freenect)
+target_compile_definitions(freenect_vdevice_test PRIVATE
+  ROPETRACK_VFREENECT_DIR="${CMAKE_CURRENT_BINARY_DIR}/virtual_freenect")
