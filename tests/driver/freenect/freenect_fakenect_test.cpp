@@ -249,7 +249,7 @@ TEST_CASE("fakenect: an unset, empty or corrupt dump folder is refused before fa
   CHECK(source->read(frame) == SourceStatus::kEndOfStream);
 }
 
-TEST_CASE("fakenect: a camera_info YAML in SourceOptions gives the intrinsics; a bad one is refused", "[freenect]") {
+TEST_CASE("fakenect: a camera_info YAML in SourceOptions gives the intrinsics, a bad one is refused", "[freenect]") {
   require_fakenect();
   const auto scene = make_scene();
   use_dump(write_dump(scene, "fakenect_camera_info"));

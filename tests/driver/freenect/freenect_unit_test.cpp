@@ -94,7 +94,7 @@ TEST_CASE("Kinect default depth model: disparity <-> mm round trip within roundi
   }
 }
 
-TEST_CASE("Kinect depth model from a device table; the table's size is checked", "[freenect]") {
+TEST_CASE("Kinect depth model from a device table, whose size is checked", "[freenect]") {
   std::vector<uint16_t> table(2048);
   for (size_t i = 0; i < table.size(); ++i) table[i] = static_cast<uint16_t>(i * 7);
   const KinectDepthModel model = KinectDepthModel::from_table(table);

@@ -138,7 +138,7 @@ TEST_CASE("virtual Kinect v1: an unplug is kDeviceLost once, then kReconnecting,
   for (int i = 0; i < 3; ++i) CHECK(source->read(frame) == SourceStatus::kFrame);
 }
 
-TEST_CASE("virtual Kinect v1: device by index or serial; an absent one is recoverable, naming what is there",
+TEST_CASE("virtual Kinect v1: device by index or serial, an absent one is recoverable naming what is there",
           "[freenect]") {
   require_virtual_device();
   Control control;
