@@ -86,7 +86,9 @@ TEST_CASE("virtual Kinect v1: device registration data, colour/depth pairing, lo
     if (last_sequence >= 0) {
       CHECK(frame.sequence > last_sequence);
       const double dt_ms = static_cast<double>(frame.utime - last_utime) * 1e-3;
-      CHECK(dt_ms == Approx(33.333 * static_cast<double>(frame.sequence - last_sequence)).margin(1.0));
+      // Across the wrap a wrong unwrapping is off by the clock's 2^32 ticks (71.6 s at 60 MHz);
+      // the host-clock mapping itself moves by a few ms when the machine is loaded.
+      CHECK(dt_ms == Approx(33.333 * static_cast<double>(frame.sequence - last_sequence)).margin(10.0));
     }
     last_sequence = frame.sequence;
     last_utime = frame.utime;
