@@ -361,7 +361,7 @@ ChannelNames ChannelNames::with_prefix(const std::string& prefix) {
   return {prefix + "_ROPE_STATE", prefix + "_CLOUD", prefix + "_STATUS", prefix + "_FRAME"};
 }
 
-ropetrack::rope_state_t make_rope_state_msg(const TrackResult& result, const std::string& frame_name,
+ropetrack::rope_state_t make_rope_state_msg(const tracker::TrackResult& result, const std::string& frame_name,
                                             int64_t publish_utime, float latency_ms) {
   ropetrack::rope_state_t msg;
   msg.utime = result.utime;
@@ -383,7 +383,7 @@ ropetrack::rope_state_t make_rope_state_msg(const TrackResult& result, const std
   return msg;
 }
 
-ropetrack::point_cloud_t make_point_cloud_msg(const TrackResult& result, const std::string& frame_name) {
+ropetrack::point_cloud_t make_point_cloud_msg(const tracker::TrackResult& result, const std::string& frame_name) {
   ropetrack::point_cloud_t msg;
   msg.utime = result.utime;
   msg.frame_name = frame_name;
@@ -411,7 +411,7 @@ bool from_lcm(const ropetrack::rope_state_t& msg, RopeStateValues& values, std::
   if (msg.num_nodes < 0 || msg.positions.size() != n || msg.velocities.size() != n || msg.visible.size() != n) {
     return fail("num_nodes = " + std::to_string(msg.num_nodes) + " disagrees with the node arrays");
   }
-  if (!tracking_status_from_int(msg.status, values.status)) {
+  if (!tracker::tracking_status_from_int(msg.status, values.status)) {
     return fail("status = " + std::to_string(int(msg.status)) + " is not a tracking status");
   }
   values.utime = msg.utime;

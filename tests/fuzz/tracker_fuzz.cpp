@@ -106,7 +106,7 @@ RgbdFrame make_frame(fuzz::Bytes& b, const Scene& scene, int64_t& utime, bool ba
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes b(data, size);
-  TrackerConfig config;
+  tracker::TrackerConfig config;
   config.perception.background.frames = 1 + static_cast<int>(b.pick(3));
   config.perception.background.erosion_px = static_cast<int>(b.pick(3));
   config.tracking.num_nodes = 20 - static_cast<int>(b.pick(18));
@@ -116,7 +116,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   config.tracking.simulation_enabled = b.pick(2) == 0;
   std::string error;
   if (!config.is_valid(&error)) fuzz::violation("fuzz config invalid: " + error);
-  Tracker tracker(config);
+  tracker::Tracker tracker(config);
   const Scene scene{64 - static_cast<int>(b.pick(64)), 48 - static_cast<int>(b.pick(48)),
                     static_cast<uint16_t>(600 + b.pick(8) * 100)};
   int64_t utime = 1'000'000;
@@ -124,7 +124,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const bool background_first = b.pick(2) == 0;
   for (int i = 0; i < frames; ++i) {
     const RgbdFrame frame = make_frame(b, scene, utime, background_first && i < config.perception.background.frames);
-    TrackResult r;
+    tracker::TrackResult r;
     try {
       r = tracker.step(frame);
     } catch (const std::exception& e) {

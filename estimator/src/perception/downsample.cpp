@@ -7,7 +7,7 @@
 
 #include "ropetrack/estimator/perception/recovery.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 int LabeledCloud::recovered_count() const {
   return static_cast<int>(std::count(recovered.begin(), recovered.end(), uint8_t{1}));
@@ -87,4 +87,4 @@ void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
   flush();
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

@@ -6,7 +6,7 @@
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 BackgroundModel::BackgroundModel(const BackgroundOptions& options) : options_(options) {
   const int k = 2 * options_.erosion_px + 1;
@@ -152,4 +152,4 @@ void BackgroundModel::foreground(const cv::Mat& bgr, const cv::Mat& depth_mm, cv
   }
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

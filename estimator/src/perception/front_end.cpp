@@ -2,7 +2,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 const char* to_string(FrontEndStatus status) {
   switch (status) {
@@ -81,4 +81,4 @@ FrontEndResult PerceptionFrontEnd::process(const RgbdFrame& frame, FrontEndStage
   return result;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

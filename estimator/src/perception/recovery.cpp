@@ -7,7 +7,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace ropetrack {
+namespace ropetrack::perception {
 namespace {
 bool zero8(const uint8_t* p) {
   uint64_t word;
@@ -144,4 +144,4 @@ int CloudRecovery::drop_unconnected(const cv::Rect& roi, const cv::Mat& rope_mas
   }
   return dropped;
 }
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 bool SegmentationOptions::check_fields(std::string* error) const {
   if (value_min > value_max) {
@@ -95,4 +95,4 @@ void ColorSegmenter::segment(const cv::Mat& bgr, const cv::Mat& depth_mm, const 
   }
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

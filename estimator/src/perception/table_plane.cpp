@@ -6,7 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 Eigen::Isometry3d world_frame_from_plane(const Eigen::Vector4d& plane) {
   const Eigen::Vector3d n = plane.head<3>().normalized();
@@ -103,4 +103,4 @@ TablePlane estimate_table_plane(const cv::Mat& depth_mm, const CameraIntrinsics&
   return result;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

@@ -8,7 +8,7 @@
 #include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 
-namespace ropetrack {
+namespace ropetrack::tracker {
 namespace {
 
 // Dijkstra over the neighbour graph from `source`; returns distances and predecessors.
@@ -106,4 +106,4 @@ std::vector<int> rope_like_points(const Eigen::MatrixX3d& cloud, double link, do
   return kept;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::tracker

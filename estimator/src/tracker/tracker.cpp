@@ -11,7 +11,7 @@
 #include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/registration/postprocess.hpp"
 
-namespace ropetrack {
+namespace ropetrack::tracker {
 
 const char* to_string(TrackingStatus status) {
   switch (status) {
@@ -31,7 +31,7 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 // Stage timing is the one use of a clock in the estimator: durations are reported, never used in
 // a decision, so the state stays deterministic.
-struct StageTimer : FrontEndStageHook {
+struct StageTimer : perception::FrontEndStageHook {
   std::array<Clock::time_point, 4> start{};
   std::array<double, 4> ms{};
   void begin(int s) override { start[static_cast<size_t>(s)] = Clock::now(); }
@@ -126,7 +126,7 @@ class Tracker::Impl {
   bool make_simulation(TrackResult& r);
 
   TrackerConfig config_;
-  PerceptionFrontEnd front_;
+  perception::PerceptionFrontEnd front_;
   registration::RopeRegistration registration_;
   std::optional<simulation::RopeSim> sim_;
   bool has_state_ = false;
@@ -287,8 +287,8 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   r.utime = frame.utime;
   r.sequence = frame.sequence;
   StageTimer timer;
-  FrontEndResult fe = front_.process(frame, &timer);
-  for (size_t s = 0; s < 4; ++s) r.timings.push_back({kFrontEndStageNames[s], timer.ms[s]});
+  perception::FrontEndResult fe = front_.process(frame, &timer);
+  for (size_t s = 0; s < 4; ++s) r.timings.push_back({perception::kFrontEndStageNames[s], timer.ms[s]});
   r.table = front_.table();
   double registration_ms = 0, simulation_ms = 0;
   auto finish = [&]() {
@@ -300,19 +300,19 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   };
 
   switch (fe.status) {
-    case FrontEndStatus::kCapturingBackground:
-    case FrontEndStatus::kBackgroundRejected:
+    case perception::FrontEndStatus::kCapturingBackground:
+    case perception::FrontEndStatus::kBackgroundRejected:
       status_ = TrackingStatus::kCapturingBackground;
       r.message = fe.message;
       return finish();
-    case FrontEndStatus::kBadFrame:
-    case FrontEndStatus::kSizeMismatch:
-    case FrontEndStatus::kNoValidDepth:
+    case perception::FrontEndStatus::kBadFrame:
+    case perception::FrontEndStatus::kSizeMismatch:
+    case perception::FrontEndStatus::kNoValidDepth:
       // The frame is skipped; the last state is published again so consumers see every frame.
       r.message = std::string(to_string(fe.status)) + ": " + fe.message;
       if (has_state_) fill_state(r, Eigen::MatrixX3d(0, 3), {});
       return finish();
-    case FrontEndStatus::kOk:
+    case perception::FrontEndStatus::kOk:
       break;
   }
   ++front_frames_;  // the recovery aged its pixels by one frame
@@ -457,4 +457,4 @@ TrackResult Tracker::step(const RgbdFrame& frame) { return impl_->step(frame); }
 void Tracker::reset() { impl_->reset(); }
 const TrackerConfig& Tracker::config() const { return impl_->config(); }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::tracker

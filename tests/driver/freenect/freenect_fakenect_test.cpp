@@ -79,7 +79,7 @@ std::vector<TrackFrame> truth_of(const synthetic::Scene& scene) {
 tools::Evaluation track_and_score(const std::string& uri, const synthetic::Scene& scene, int* frames) {
   std::vector<TrackFrame> track;
   tools::PlaybackOptions options;
-  const auto summary = tools::run_playback(uri, TrackerConfig{}, options, [&](const RgbdFrame& frame, const TrackResult& r) {
+  const auto summary = tools::run_playback(uri, tracker::TrackerConfig{}, options, [&](const RgbdFrame& frame, const tracker::TrackResult& r) {
     if (r.has_state) track.push_back({static_cast<double>(frame.sequence) / 30.0, r.nodes});
   });
   *frames = summary.frames;

@@ -11,13 +11,13 @@ TEST_CASE("voxel downsampling averages per voxel, keeps labels, bounds the size"
   cv::Mat depth = cv::Mat::zeros(480, 640, CV_16UC1);
   // A horizontal line of 400 pixels at 1 m: 400 px * 1/525 m = 0.76 m.
   for (int x = 100; x < 500; ++x) {
-    labels.at<uint8_t>(240, x) = x < 300 ? kPixelObserved : kPixelRecovered;
+    labels.at<uint8_t>(240, x) = x < 300 ? perception::kPixelObserved : perception::kPixelRecovered;
     depth.at<uint16_t>(240, x) = 1000;
   }
-  DownsampleOptions o;
+  perception::DownsampleOptions o;
   o.voxel_size = 0.01;
-  VoxelDownsampler ds(o);
-  LabeledCloud cloud;
+  perception::VoxelDownsampler ds(o);
+  perception::LabeledCloud cloud;
   ds.run(labels, depth, k, cloud);
   CHECK(cloud.size() >= 76);
   CHECK(cloud.size() <= 78);
@@ -31,20 +31,20 @@ TEST_CASE("voxel downsampling averages per voxel, keeps labels, bounds the size"
   CHECK(recovered <= 40);
 
   o.max_points = 20;
-  VoxelDownsampler bounded(o);
+  perception::VoxelDownsampler bounded(o);
   bounded.run(labels, depth, k, cloud);
   CHECK(cloud.size() <= 20);
   CHECK(bounded.last_voxel_size() > 0.01);
 
   // Deterministic.
-  LabeledCloud again;
+  perception::LabeledCloud again;
   bounded.run(labels, depth, k, again);
   CHECK(again.points == cloud.points);
 }
 
 TEST_CASE("an empty label image gives an empty cloud", "[perception][downsample]") {
-  VoxelDownsampler ds(DownsampleOptions{});
-  LabeledCloud cloud;
+  perception::VoxelDownsampler ds(perception::DownsampleOptions{});
+  perception::LabeledCloud cloud;
   ds.run(cv::Mat::zeros(48, 64, CV_8UC1), cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, cloud);
   CHECK(cloud.size() == 0);
 }
@@ -56,10 +56,10 @@ TEST_CASE("absurd intrinsics (tiny focal length) give a bounded, finite cloud", 
   for (const double fx : {1e-6, 1e-30}) {
     CameraIntrinsics k;
     k.fx = k.fy = fx;
-    cv::Mat labels(48, 64, CV_8UC1, cv::Scalar(kPixelObserved));
+    cv::Mat labels(48, 64, CV_8UC1, cv::Scalar(perception::kPixelObserved));
     cv::Mat depth(48, 64, CV_16UC1, cv::Scalar(1000));
-    VoxelDownsampler ds(DownsampleOptions{});
-    LabeledCloud cloud;
+    perception::VoxelDownsampler ds(perception::DownsampleOptions{});
+    perception::LabeledCloud cloud;
     ds.run(labels, depth, k, cloud);
     CHECK(cloud.size() > 0);  // at least the pixels on the principal axis' column and row
     CHECK(cloud.points.allFinite());

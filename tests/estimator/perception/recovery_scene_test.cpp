@@ -14,7 +14,7 @@ using namespace ropetrack;
 namespace {
 
 // Fraction of the true centreline (finely resampled) with a cloud point within `radius`.
-double coverage(const LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double radius, bool observed_only) {
+double coverage(const perception::LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double radius, bool observed_only) {
   int covered = 0, total = 0;
   for (Eigen::Index i = 0; i + 1 < truth.rows(); ++i) {
     for (int k = 0; k < 4; ++k) {
@@ -37,15 +37,15 @@ double coverage(const LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double
 
 TEST_CASE("arm over half the rope: recovered cloud covers >= 90 %, raw <= 60 %", "[perception][recovery][scene]") {
   const auto scene = synthetic::Scene::make("arm_over");
-  PerceptionOptions o;
+  perception::PerceptionOptions o;
   o.background.frames = scene.background_frames();
-  PerceptionFrontEnd fe(o);
+  perception::PerceptionFrontEnd fe(o);
   int checked = 0;
   double worst_recovered = 1.0, best_raw = 0.0;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
     const auto r = fe.process(sf.frame);
-    if (r.status != FrontEndStatus::kOk || sf.truth.occluded_fraction < 0.45) continue;
+    if (r.status != perception::FrontEndStatus::kOk || sf.truth.occluded_fraction < 0.45) continue;
     ++checked;
     worst_recovered = std::min(worst_recovered, coverage(r.cloud, sf.truth.nodes, 0.01, false));
     best_raw = std::max(best_raw, coverage(r.cloud, sf.truth.nodes, 0.01, true));
@@ -58,7 +58,7 @@ TEST_CASE("arm over half the rope: recovered cloud covers >= 90 %, raw <= 60 %",
 }
 
 TEST_CASE("a recovered piece no longer touching the observed rope is dropped", "[perception][recovery]") {
-  CloudRecovery recovery(RecoveryOptions{});
+  perception::CloudRecovery recovery(perception::RecoveryOptions{});
   cv::Mat depth(40, 80, CV_16UC1, cv::Scalar(900));
   cv::Mat fg = cv::Mat::zeros(40, 80, CV_8UC1);
   fg(cv::Rect(30, 0, 20, 40)).setTo(255);  // a still occluder over x in [30, 50)

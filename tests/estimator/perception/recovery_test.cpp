@@ -20,7 +20,7 @@ cv::Mat rope_row(int x0, int x1) {
 }  // namespace
 
 TEST_CASE("Fig. 4: moved-away part dropped, occluded part kept, new part added", "[perception][recovery]") {
-  CloudRecovery recovery(RecoveryOptions{});
+  perception::CloudRecovery recovery(perception::RecoveryOptions{});
   cv::Mat depth(20, 40, CV_16UC1, cv::Scalar(900));
   cv::Mat no_fg = cv::Mat::zeros(20, 40, CV_8UC1);
 
@@ -42,13 +42,13 @@ TEST_CASE("Fig. 4: moved-away part dropped, occluded part kept, new part added",
   CHECK(c1.discarded == 10);
 
   const cv::Mat& labels = recovery.labels();
-  for (int x = 0; x < 10; ++x) CHECK(labels.at<uint8_t>(10, x) == kPixelObserved);
+  for (int x = 0; x < 10; ++x) CHECK(labels.at<uint8_t>(10, x) == perception::kPixelObserved);
   for (int x = 10; x < 20; ++x) {
-    CHECK(labels.at<uint8_t>(10, x) == kPixelRecovered);
+    CHECK(labels.at<uint8_t>(10, x) == perception::kPixelRecovered);
     CHECK(recovery.depth_mm().at<uint16_t>(10, x) == 900);  // the rope's depth, not the occluder's
   }
-  for (int x = 20; x < 30; ++x) CHECK(labels.at<uint8_t>(10, x) == kPixelNone);
-  for (int x = 30; x < 35; ++x) CHECK(labels.at<uint8_t>(10, x) == kPixelObserved);
+  for (int x = 20; x < 30; ++x) CHECK(labels.at<uint8_t>(10, x) == perception::kPixelNone);
+  for (int x = 30; x < 35; ++x) CHECK(labels.at<uint8_t>(10, x) == perception::kPixelObserved);
 
   // t+1: the occluder stays; recovered points stay recovered (history of the *recovered* cloud).
   const auto c2 = recovery.update(seen, depth_t, fg);
@@ -64,16 +64,16 @@ TEST_CASE("recovery disabled keeps only the observed cloud; max age drops old po
   cv::Mat fg(20, 40, CV_8UC1, cv::Scalar(255));
   cv::Mat nothing = cv::Mat::zeros(20, 40, CV_8UC1);
   {
-    RecoveryOptions o;
+    perception::RecoveryOptions o;
     o.enabled = false;
-    CloudRecovery r(o);
+    perception::CloudRecovery r(o);
     r.update(rope_row(0, 30), depth, fg);
     CHECK(r.update(nothing, depth, fg).recovered == 0);
   }
   {
-    RecoveryOptions o;
+    perception::RecoveryOptions o;
     o.max_age_frames = 2;
-    CloudRecovery r(o);
+    perception::CloudRecovery r(o);
     r.update(rope_row(0, 30), depth, fg);
     CHECK(r.update(nothing, depth, fg).recovered == 30);
     CHECK(r.update(nothing, depth, fg).recovered == 30);
@@ -82,15 +82,15 @@ TEST_CASE("recovery disabled keeps only the observed cloud; max age drops old po
 }
 
 TEST_CASE("background model and eroded foreground mask", "[perception][mask]") {
-  BackgroundOptions o;
+  perception::BackgroundOptions o;
   o.frames = 3;
   o.erosion_px = 1;
-  BackgroundModel bg(o);
+  perception::BackgroundModel bg(o);
   cv::Mat table(30, 30, CV_8UC3, cv::Scalar(40, 160, 40));
   cv::Mat depth(30, 30, CV_16UC1, cv::Scalar(1000));
-  CHECK(bg.add(table, depth) == BackgroundStatus::kCapturing);
-  CHECK(bg.add(table, depth) == BackgroundStatus::kCapturing);
-  CHECK(bg.add(table, depth) == BackgroundStatus::kReady);
+  CHECK(bg.add(table, depth) == perception::BackgroundStatus::kCapturing);
+  CHECK(bg.add(table, depth) == perception::BackgroundStatus::kCapturing);
+  CHECK(bg.add(table, depth) == perception::BackgroundStatus::kReady);
   CHECK(bg.mean_depth_mm().at<uint16_t>(5, 5) == 1000);
 
   // An occluder 10x10 nearer and of another colour; a 1-pixel speck of noise.
@@ -118,17 +118,17 @@ TEST_CASE("background model and eroded foreground mask", "[perception][mask]") {
 }
 
 TEST_CASE("background capture refuses a change of size", "[perception][mask]") {
-  BackgroundOptions o;
+  perception::BackgroundOptions o;
   o.frames = 3;
-  BackgroundModel bg(o);
+  perception::BackgroundModel bg(o);
   cv::Mat a(10, 10, CV_8UC3, cv::Scalar::all(0)), da(10, 10, CV_16UC1, cv::Scalar(1000));
   cv::Mat b(12, 10, CV_8UC3, cv::Scalar::all(0)), db(12, 10, CV_16UC1, cv::Scalar(1000));
   std::string error;
-  CHECK(bg.add(a, da) == BackgroundStatus::kCapturing);
-  CHECK(bg.add(b, db, &error) == BackgroundStatus::kRejected);
+  CHECK(bg.add(a, da) == perception::BackgroundStatus::kCapturing);
+  CHECK(bg.add(b, db, &error) == perception::BackgroundStatus::kRejected);
   CHECK(error.find("size") != std::string::npos);
   cv::Mat bad;
-  CHECK(bg.add(bad, da, &error) == BackgroundStatus::kRejected);
+  CHECK(bg.add(bad, da, &error) == perception::BackgroundStatus::kRejected);
 }
 
 TEST_CASE("the raw foreground equals the per-pixel rule on random images of any width", "[perception][mask]") {
@@ -137,18 +137,18 @@ TEST_CASE("the raw foreground equals the per-pixel rule on random images of any 
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> byte(0, 255), depth(0, 65535), small(-40, 40);
   for (const int width : {1, 15, 16, 17, 37, 64}) {
-    BackgroundOptions o;
+    perception::BackgroundOptions o;
     o.frames = 1;
     o.erosion_px = 0;
     o.depth_threshold_per_m2_mm = 100.0;  // thresholds up to ~0.43 m at 65 m: saturating sums
-    BackgroundModel bg(o);
+    perception::BackgroundModel bg(o);
     cv::Mat bgr0(9, width, CV_8UC3), depth0(9, width, CV_16UC1);
     for (int y = 0; y < 9; ++y)
       for (int x = 0; x < width; ++x) {
         bgr0.at<cv::Vec3b>(y, x) = cv::Vec3b(uint8_t(byte(rng)), uint8_t(byte(rng)), uint8_t(byte(rng)));
         depth0.at<uint16_t>(y, x) = uint16_t((x + y) % 5 == 0 ? 0 : depth(rng));
       }
-    REQUIRE(bg.add(bgr0, depth0) == BackgroundStatus::kReady);
+    REQUIRE(bg.add(bgr0, depth0) == perception::BackgroundStatus::kReady);
     cv::Mat bgr = bgr0.clone(), d = depth0.clone();
     for (int y = 0; y < 9; ++y)
       for (int x = 0; x < width; ++x) {

@@ -9,8 +9,8 @@
 using namespace ropetrack;
 
 TEST_CASE("red wraps around hue 0", "[perception][segmentation]") {
-  SegmentationOptions o;  // 170..10
-  ColorSegmenter seg(o);
+  perception::SegmentationOptions o;  // 170..10
+  perception::ColorSegmenter seg(o);
   CHECK(seg.is_rope_color(30, 30, 200));    // pure-ish red, hue ~0
   CHECK(seg.is_rope_color(60, 20, 200));    // magenta-leaning red, hue ~175
   CHECK(seg.is_rope_color(20, 50, 200));    // orange-leaning red, hue ~5
@@ -21,23 +21,23 @@ TEST_CASE("red wraps around hue 0", "[perception][segmentation]") {
 }
 
 TEST_CASE("the lookup table agrees with the HSV rule away from thresholds", "[perception][segmentation]") {
-  SegmentationOptions o;
-  ColorSegmenter seg(o);
+  perception::SegmentationOptions o;
+  perception::ColorSegmenter seg(o);
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> c(0, 255);
   int agree = 0, total = 0;
   for (int i = 0; i < 20000; ++i) {
     const auto b = static_cast<uint8_t>(c(rng)), g = static_cast<uint8_t>(c(rng)), r = static_cast<uint8_t>(c(rng));
     ++total;
-    agree += seg.is_rope_color(b, g, r) == hsv_in_range(b, g, r, o);
+    agree += seg.is_rope_color(b, g, r) == perception::hsv_in_range(b, g, r, o);
   }
   // Cells of 8 levels: only colours within half a cell of a threshold may differ.
   CHECK(agree > 0.97 * total);
 }
 
 TEST_CASE("segment marks rope colour with valid depth, and without depth apart", "[perception][segmentation]") {
-  SegmentationOptions o;
-  ColorSegmenter seg(o);
+  perception::SegmentationOptions o;
+  perception::ColorSegmenter seg(o);
   cv::Mat bgr(4, 4, CV_8UC3, cv::Scalar(40, 160, 40));
   cv::Mat depth(4, 4, CV_16UC1, cv::Scalar(1000));
   bgr.at<cv::Vec3b>(1, 1) = {30, 30, 200};
@@ -48,7 +48,7 @@ TEST_CASE("segment marks rope colour with valid depth, and without depth apart",
   cv::Mat mask;
   seg.segment(bgr, depth, mask);
   CHECK(mask.at<uint8_t>(1, 1) == 255);
-  CHECK(mask.at<uint8_t>(2, 2) == kRopeColorNoDepth);  // seen, but no depth: not a cloud point
+  CHECK(mask.at<uint8_t>(2, 2) == perception::kRopeColorNoDepth);  // seen, but no depth: not a cloud point
   CHECK(mask.at<uint8_t>(3, 3) == 0);
   CHECK(cv::countNonZero(mask == 255) == 1);
 }
@@ -56,7 +56,7 @@ TEST_CASE("segment marks rope colour with valid depth, and without depth apart",
 TEST_CASE("gated segmentation equals segmentation AND the gate", "[perception][segmentation]") {
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> byte(0, 255), depth(0, 3000), coin(0, 9);
-  ColorSegmenter seg(SegmentationOptions{});
+  perception::ColorSegmenter seg(perception::SegmentationOptions{});
   for (const int width : {5, 8, 19, 40}) {
     cv::Mat bgr(7, width, CV_8UC3), d(7, width, CV_16UC1), gate(7, width, CV_8UC1);
     for (int y = 0; y < 7; ++y)
@@ -77,7 +77,7 @@ TEST_CASE("gated segmentation equals segmentation AND the gate", "[perception][s
 }
 
 TEST_CASE("segmentation options are validated", "[perception][segmentation]") {
-  SegmentationOptions o;
+  perception::SegmentationOptions o;
   std::string error;
   CHECK(o.is_valid(&error));
   o.hue_min = 200;

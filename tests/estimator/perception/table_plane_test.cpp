@@ -20,7 +20,7 @@ TEST_CASE("table plane of a tilted view and its world frame", "[perception][tabl
       depth.at<uint16_t>(v, u) = (z > 0 && z < 5) ? static_cast<uint16_t>(std::lround(z * 1000)) : 0;
     }
   }
-  const TablePlane t = estimate_table_plane(depth, k, TablePlaneOptions{});
+  const perception::TablePlane t = perception::estimate_table_plane(depth, k, perception::TablePlaneOptions{});
   REQUIRE(t.valid);
   CHECK(t.plane.head<3>().dot(n) > 0.9999);
   CHECK(t.plane[3] == Approx(h).margin(0.002));
@@ -32,7 +32,7 @@ TEST_CASE("table plane of a tilted view and its world frame", "[perception][tabl
 }
 
 TEST_CASE("no table in an all-invalid background", "[perception][table]") {
-  const TablePlane t = estimate_table_plane(cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, TablePlaneOptions{});
+  const perception::TablePlane t = perception::estimate_table_plane(cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, perception::TablePlaneOptions{});
   CHECK_FALSE(t.valid);
   CHECK_FALSE(t.message.empty());
 }

@@ -26,21 +26,21 @@ double node_error(const Eigen::MatrixX3d& tracked, const Eigen::MatrixX3d& truth
 }
 
 struct Run {
-  std::vector<TrackingStatus> status;
+  std::vector<tracker::TrackingStatus> status;
   std::vector<double> error;          // frames with truth and state
   std::vector<double> occluded;       // truth occluded fraction of those frames
-  std::vector<TrackingStatus> status_with_error;
+  std::vector<tracker::TrackingStatus> status_with_error;
   std::vector<Eigen::MatrixX3d> nodes;
   int frames_without_result_state = 0;
 };
 
-Run run_scene(const std::string& name, const TrackerConfig& config = {}) {
+Run run_scene(const std::string& name, const tracker::TrackerConfig& config = {}) {
   const auto scene = synthetic::Scene::make(name);
-  Tracker tracker(config);
+  tracker::Tracker tracker(config);
   Run run;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
-    const TrackResult r = tracker.step(sf.frame);
+    const tracker::TrackResult r = tracker.step(sf.frame);
     run.status.push_back(r.status);
     if (r.has_state) run.nodes.push_back(r.nodes);
     if (r.has_state && sf.truth.rope_present) {
@@ -62,7 +62,7 @@ double p95(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))];
 }
-int count(const std::vector<TrackingStatus>& v, TrackingStatus s) {
+int count(const std::vector<tracker::TrackingStatus>& v, tracker::TrackingStatus s) {
   return static_cast<int>(std::count(v.begin(), v.end(), s));
 }
 
@@ -70,9 +70,9 @@ int count(const std::vector<TrackingStatus>& v, TrackingStatus s) {
 
 TEST_CASE("static rope: background, then tracking within 5 mm", "[tracker]") {
   const Run run = run_scene("static");
-  for (int i = 0; i < 10; ++i) CHECK(run.status[static_cast<size_t>(i)] == TrackingStatus::kCapturingBackground);
-  CHECK(count(run.status, TrackingStatus::kLost) == 0);
-  CHECK(count(run.status, TrackingStatus::kOccluded) == 0);
+  for (int i = 0; i < 10; ++i) CHECK(run.status[static_cast<size_t>(i)] == tracker::TrackingStatus::kCapturingBackground);
+  CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
+  CHECK(count(run.status, tracker::TrackingStatus::kOccluded) == 0);
   REQUIRE(run.error.size() > 100);
   INFO("mean node error " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
   CHECK(mean(run.error) < 0.005);
@@ -81,7 +81,7 @@ TEST_CASE("static rope: background, then tracking within 5 mm", "[tracker]") {
 
 TEST_CASE("slow motion: mean node error within 5 mm", "[tracker]") {
   const Run run = run_scene("slow_motion");
-  CHECK(count(run.status, TrackingStatus::kLost) == 0);
+  CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
   INFO("mean node error " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
   CHECK(mean(run.error) < 0.005);
   CHECK(p95(run.error) < 0.015);
@@ -89,12 +89,12 @@ TEST_CASE("slow motion: mean node error within 5 mm", "[tracker]") {
 
 TEST_CASE("arm over half the rope: OCCLUDED while covered, never LOST, within 10 mm", "[tracker]") {
   const Run run = run_scene("arm_over");
-  CHECK(count(run.status, TrackingStatus::kLost) == 0);
+  CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
   int covered = 0, covered_occluded = 0;
   for (size_t i = 0; i < run.occluded.size(); ++i) {
     if (run.occluded[i] > 0.3) {
       ++covered;
-      covered_occluded += run.status_with_error[i] == TrackingStatus::kOccluded;
+      covered_occluded += run.status_with_error[i] == tracker::TrackingStatus::kOccluded;
     }
   }
   REQUIRE(covered > 20);
@@ -108,7 +108,7 @@ TEST_CASE("objects of the rope's colour do not capture the tracker", "[tracker]"
   for (const char* name : {"distractor_static", "distractor_later"}) {
     DYNAMIC_SECTION(name) {
       const Run run = run_scene(name);
-      CHECK(count(run.status, TrackingStatus::kLost) == 0);
+      CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
       INFO("mean node error " << mean(run.error) * 1e3 << " mm, max " << *std::max_element(run.error.begin(), run.error.end()) * 1e3);
       REQUIRE_FALSE(run.error.empty());
       CHECK(mean(run.error) < 0.006);
@@ -119,13 +119,13 @@ TEST_CASE("objects of the rope's colour do not capture the tracker", "[tracker]"
 
 TEST_CASE("rope leaves and returns in another shape: LOST, then a fresh initialisation", "[tracker]") {
   const Run run = run_scene("leave_return");
-  CHECK(count(run.status, TrackingStatus::kLost) > 0);
+  CHECK(count(run.status, tracker::TrackingStatus::kLost) > 0);
   // The last second is tracked again, close to the truth (not a stretched chain).
   REQUIRE(run.error.size() > 30);
   const std::vector<double> tail(run.error.end() - 30, run.error.end());
   INFO("mean node error over the last 30 frames " << mean(tail) * 1e3 << " mm");
   CHECK(mean(tail) < 0.006);
-  CHECK(run.status.back() == TrackingStatus::kTracking);
+  CHECK(run.status.back() == tracker::TrackingStatus::kTracking);
 }
 
 namespace {
@@ -135,13 +135,13 @@ struct MoveoutRun {
   std::vector<double> errors;
 };
 
-MoveoutRun run_moveout(const TrackerConfig& config) {
+MoveoutRun run_moveout(const tracker::TrackerConfig& config) {
   const auto scene = synthetic::Scene::make("occluder_moveout");
-  Tracker tracker{config};
+  tracker::Tracker tracker{config};
   MoveoutRun run;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
-    const TrackResult r = tracker.step(sf.frame);
+    const tracker::TrackResult r = tracker.step(sf.frame);
     if (!sf.truth.rope_present) continue;
     const PolylineDistance to_truth(sf.truth.nodes);
     for (int p = 0; p < r.cloud.size(); ++p) {
@@ -158,7 +158,7 @@ MoveoutRun run_moveout(const TrackerConfig& config) {
 }  // namespace
 
 TEST_CASE("rope sliding out from under a still occluder: stale recovered points are pruned", "[tracker]") {
-  const MoveoutRun run = run_moveout(TrackerConfig{});
+  const MoveoutRun run = run_moveout(tracker::TrackerConfig{});
   INFO("recovered points " << run.recovered << " (worst in frame " << run.worst_frame << "), farthest from the true centreline "
                            << run.worst * 1e3 << " mm; node error mean " << mean(run.errors) * 1e3 << " mm, p95 "
                            << p95(run.errors) * 1e3);
@@ -170,7 +170,7 @@ TEST_CASE("rope sliding out from under a still occluder: stale recovered points 
   // What makes it hold: the rope seen beside the hidden piece moved (tracking.stale_motion). The
   // camera sees the table obliquely, so the rope, slid 1-2 cm out, lies a few pixels beside its old
   // place and still touches it in the image; without the motion test the piece stays longer.
-  TrackerConfig without;
+  tracker::TrackerConfig without;
   without.tracking.stale_motion = 0;
   const MoveoutRun old = run_moveout(without);
   INFO("without the motion test: farthest " << old.worst * 1e3 << " mm in frame " << old.worst_frame);
@@ -179,15 +179,15 @@ TEST_CASE("rope sliding out from under a still occluder: stale recovered points 
 
 TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") {
   const auto scene = synthetic::Scene::make("static");
-  Tracker tracker{TrackerConfig{}};
+  tracker::Tracker tracker{tracker::TrackerConfig{}};
   for (int i = 0; i < 40; ++i) tracker.step(scene.render(i).frame);
   RgbdFrame good = scene.render(40).frame;
-  const TrackResult before = tracker.step(good);
+  const tracker::TrackResult before = tracker.step(good);
   REQUIRE(before.has_state);
 
   RgbdFrame empty = good;
   empty.bgr.release();
-  TrackResult r = tracker.step(empty);
+  tracker::TrackResult r = tracker.step(empty);
   CHECK_FALSE(r.message.empty());
   CHECK(r.has_state);  // the last state is published again
   CHECK(r.status == before.status);
@@ -214,7 +214,7 @@ TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") 
 
   // Tracking carries on afterwards.
   r = tracker.step(scene.render(41).frame);
-  CHECK(r.status == TrackingStatus::kTracking);
+  CHECK(r.status == tracker::TrackingStatus::kTracking);
 }
 
 TEST_CASE("the tracker is deterministic", "[tracker]") {
@@ -225,10 +225,10 @@ TEST_CASE("the tracker is deterministic", "[tracker]") {
 }
 
 TEST_CASE("an invalid config is refused with the key's name", "[tracker]") {
-  TrackerConfig c;
+  tracker::TrackerConfig c;
   c.tracking.gate_distance = -1;
   try {
-    Tracker t(c);
+    tracker::Tracker t(c);
     FAIL("no exception");
   } catch (const std::invalid_argument& e) {
     CHECK(std::string(e.what()).find("tracking.gate_distance") != std::string::npos);
@@ -237,14 +237,14 @@ TEST_CASE("an invalid config is refused with the key's name", "[tracker]") {
 
 TEST_CASE("a rope too short for simulation.num_links is simulated with fewer links, and says so", "[tracker]") {
   // 0.3 m of 5 mm radius: 50 links would be 6 mm long, shorter than the 10 mm diameter.
-  TrackerConfig config;
+  tracker::TrackerConfig config;
   config.rope.length = 0.3;
   const auto scene = synthetic::Scene::make("static");
-  Tracker tracker(config);
+  tracker::Tracker tracker(config);
   bool said = false;
   int rows = 0;
   for (int i = 0; i < scene.frame_count() && rows == 0; ++i) {
-    const TrackResult r = tracker.step(scene.render(i).frame);
+    const tracker::TrackResult r = tracker.step(scene.render(i).frame);
     if (r.has_state) {
       rows = static_cast<int>(r.nodes.rows());
       said = r.message.find("simulated with 30 links") != std::string::npos;

@@ -41,19 +41,19 @@ TEST_CASE("play is deterministic and export reproduces its track", "[tools][play
   for (const char* run : {"a", "b"}) {
     o.out_log = (dir / (std::string(run) + ".lcmlog")).string();
     o.out_track = (dir / (std::string(run) + ".txt")).string();
-    const auto summary = run_playback("synthetic:static", TrackerConfig{}, o);
+    const auto summary = run_playback("synthetic:static", tracker::TrackerConfig{}, o);
     CHECK(summary.frames == 60);
-    CHECK(summary.status_counts[static_cast<size_t>(TrackingStatus::kCapturingBackground)] == 10);
+    CHECK(summary.status_counts[static_cast<size_t>(tracker::TrackingStatus::kCapturingBackground)] == 10);
   }
   // Each output on its own.
   PlaybackOptions log_only;
   log_only.max_frames = 20;
   log_only.out_log = (dir / "only.lcmlog").string();
-  CHECK(run_playback("synthetic:static", TrackerConfig{}, log_only).frames == 20);
+  CHECK(run_playback("synthetic:static", tracker::TrackerConfig{}, log_only).frames == 20);
   PlaybackOptions track_only;
   track_only.max_frames = 20;
   track_only.out_track = (dir / "only.txt").string();
-  CHECK(run_playback("synthetic:static", TrackerConfig{}, track_only).frames == 20);
+  CHECK(run_playback("synthetic:static", tracker::TrackerConfig{}, track_only).frames == 20);
 
   const std::string log_a = slurp(dir / "a.lcmlog");
   CHECK(log_a.size() > 1000);

@@ -38,11 +38,11 @@ RgbdFrame tiny_frame(int64_t sequence) {
   return f;
 }
 
-TrackResult fake_step(const RgbdFrame& frame) {
-  TrackResult r;
+tracker::TrackResult fake_step(const RgbdFrame& frame) {
+  tracker::TrackResult r;
   r.utime = frame.utime;
   r.sequence = frame.sequence;
-  r.status = TrackingStatus::kTracking;
+  r.status = tracker::TrackingStatus::kTracking;
   r.has_state = true;
   r.nodes = Eigen::MatrixX3d::Constant(4, 3, static_cast<double>(frame.sequence));
   r.timings = {{"segmentation", 0.5}, {"total", 1.0}};

@@ -159,10 +159,10 @@ TEST_CASE("logging: journal lines carry the priority and no timestamp, rate limi
 }
 
 TEST_CASE("messages: a track result becomes rope_state_t and point_cloud_t", "[service]") {
-  TrackResult r;
+  tracker::TrackResult r;
   r.utime = 1234567;
   r.sequence = 42;
-  r.status = TrackingStatus::kOccluded;
+  r.status = tracker::TrackingStatus::kOccluded;
   r.has_state = true;
   r.nodes = Eigen::MatrixX3d::Random(3, 3);
   r.velocities = Eigen::MatrixX3d::Constant(3, 3, 0.5);
@@ -195,7 +195,7 @@ TEST_CASE("messages: a track result becomes rope_state_t and point_cloud_t", "[s
   CHECK(cloud.points[1][2] == static_cast<float>(r.cloud.points(1, 2)));
   CHECK(cloud.source == std::vector<int8_t>{ropetrack::point_cloud_t::SOURCE_OBSERVED, ropetrack::point_cloud_t::SOURCE_RECOVERED});
 
-  TrackResult empty;  // no state yet (background capture)
+  tracker::TrackResult empty;  // no state yet (background capture)
   const auto none = wire::make_rope_state_msg(empty, "camera_optical", 0, 0);
   CHECK(none.num_nodes == 0);
   CHECK(none.status == +ropetrack::rope_state_t::STATUS_CAPTURING_BACKGROUND);
@@ -208,7 +208,7 @@ TEST_CASE("messages: the status snapshot becomes tracker_status_t", "[service]")
   s.utime = 5;
   s.source_uri = "openni:VK0001";
   s.device = DeviceState::kLost;
-  s.tracking = TrackingStatus::kTracking;
+  s.tracking = tracker::TrackingStatus::kTracking;
   s.frame_rate_hz = 29.5;
   s.frames_received = 100;
   s.frames_tracked = 99;

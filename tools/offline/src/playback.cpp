@@ -25,10 +25,10 @@ void write_event(wire::LcmLogWriter& log, const std::string& channel, int64_t ut
 
 }  // namespace
 
-PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig& config, const PlaybackOptions& options,
+PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
                              const ResultCallback& on_result) {
   auto source = open_source(source_uri, options.source);
-  Tracker tracker(config);
+  tracker::Tracker tracker(config);
   std::unique_ptr<wire::LcmLogWriter> log;
   if (!options.out_log.empty()) {
     std::string error;
@@ -49,7 +49,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig&
     const SourceStatus s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
-    const TrackResult r = tracker.step(frame);
+    const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
     if (r.has_state) {
       if (track.is_open()) {
@@ -72,7 +72,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig&
   return summary;
 }
 
-void PlaybackSummary::add(const TrackResult& result) {
+void PlaybackSummary::add(const tracker::TrackResult& result) {
   ++frames;
   ++status_counts[static_cast<size_t>(result.status)];
   for (const auto& t : result.timings) {
@@ -85,7 +85,7 @@ std::string format_summary(const PlaybackSummary& s) {
   std::ostringstream out;
   out << "frames: " << s.frames << "\nstatus:";
   for (int i = 0; i < 5; ++i) {
-    if (s.status_counts[static_cast<size_t>(i)]) out << " " << to_string(static_cast<TrackingStatus>(i)) << "=" << s.status_counts[static_cast<size_t>(i)];
+    if (s.status_counts[static_cast<size_t>(i)]) out << " " << to_string(static_cast<tracker::TrackingStatus>(i)) << "=" << s.status_counts[static_cast<size_t>(i)];
   }
   out << "\n\n| stage | median ms | p99 ms |\n|---|---:|---:|\n";
   char line[128];

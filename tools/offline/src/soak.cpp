@@ -79,7 +79,7 @@ class FramePlan {
 
 }  // namespace
 
-SoakResult run_soak(const SoakOptions& o, const TrackerConfig& config,
+SoakResult run_soak(const SoakOptions& o, const tracker::TrackerConfig& config,
                     const std::function<void(const MemorySample&)>& on_sample) {
   if (o.frames <= 0 || o.sample_every <= 0 || o.warmup < 0)
     throw std::invalid_argument("soak: frames and sample-every must be positive, warm-up not negative");
@@ -87,7 +87,7 @@ SoakResult run_soak(const SoakOptions& o, const TrackerConfig& config,
     throw std::invalid_argument("soak: the warm-up (" + std::to_string(o.warmup) + " frames) must be shorter than the run (" +
                                 std::to_string(o.frames) + ")");
   const FramePlan plan(o);
-  Tracker tracker(config);
+  tracker::Tracker tracker(config);
   SoakResult result;
   bool have_baseline = false;
   const auto take_sample = [&](int64_t frame) {
@@ -111,7 +111,7 @@ SoakResult run_soak(const SoakOptions& o, const TrackerConfig& config,
     synthetic::SceneFrame sf = plan.render(k);
     sf.frame.utime = 1'000'000'000LL + std::llround(static_cast<double>(k) * 1e6 / kFps);
     sf.frame.sequence = k;
-    const TrackResult r = tracker.step(sf.frame);
+    const tracker::TrackResult r = tracker.step(sf.frame);
     ++result.status_counts[static_cast<size_t>(r.status)];
     const int64_t done = k + 1;
     if (done % o.sample_every == 0 || done == o.warmup || done == o.frames) take_sample(done);

@@ -20,13 +20,13 @@ constexpr auto kStopGrace = std::chrono::milliseconds(600);  // for the capture 
 // A source that reports lost/timeout without blocking must not make the capture thread spin.
 constexpr auto kMinFaultPeriod = std::chrono::milliseconds(50);
 
-const char* tracking_name(TrackingStatus status) {
+const char* tracking_name(tracker::TrackingStatus status) {
   switch (status) {
-    case TrackingStatus::kCapturingBackground: return "capturing background";
-    case TrackingStatus::kInitializing: return "initializing";
-    case TrackingStatus::kTracking: return "tracking";
-    case TrackingStatus::kOccluded: return "occluded";
-    case TrackingStatus::kLost: return "lost";
+    case tracker::TrackingStatus::kCapturingBackground: return "capturing background";
+    case tracker::TrackingStatus::kInitializing: return "initializing";
+    case tracker::TrackingStatus::kTracking: return "tracking";
+    case tracker::TrackingStatus::kOccluded: return "occluded";
+    case tracker::TrackingStatus::kLost: return "lost";
   }
   return "?";
 }
@@ -246,9 +246,9 @@ void Daemon::capture_loop() {
   wake_.notify_all();
 }
 
-void Daemon::record_timings(const TrackResult& result) {
+void Daemon::record_timings(const tracker::TrackResult& result) {
   // Caller holds mutex_.
-  for (const StageTime& stage : result.timings) {
+  for (const tracker::StageTime& stage : result.timings) {
     if (!stage.name) continue;
     auto it = std::find_if(stage_ms_.begin(), stage_ms_.end(), [&](const auto& s) { return s.first == stage.name; });
     if (it == stage_ms_.end()) it = stage_ms_.insert(stage_ms_.end(), {stage.name, {}});
@@ -280,7 +280,7 @@ void Daemon::tracking_loop() {
         std::lock_guard lock(mutex_);
         live = source_live_;  // a frame came, so the source is open
       }
-      TrackResult result;
+      tracker::TrackResult result;
       bool ok = true;
       try {
         result = step_(item.frame);

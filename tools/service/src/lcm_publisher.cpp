@@ -68,7 +68,7 @@ LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
 
 LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }
 
-void LcmPublisher::enqueue(TrackResult result, const RgbdFrame* frame,
+void LcmPublisher::enqueue(tracker::TrackResult result, const RgbdFrame* frame,
                            std::chrono::steady_clock::time_point received, bool lossless) {
   {
     std::unique_lock lock(mutex_);

@@ -91,9 +91,9 @@ int main(int argc, char** argv) {
   parse_log_level(d.log_level, log_config.level);
   configure_logging(log_config);
 
-  std::unique_ptr<ropetrack::Tracker> tracker;
+  std::unique_ptr<ropetrack::tracker::Tracker> tracker;
   try {
-    tracker = std::make_unique<ropetrack::Tracker>(config.tracker);
+    tracker = std::make_unique<ropetrack::tracker::Tracker>(config.tracker);
   } catch (const std::exception& e) {
     return startup_error(journal, config_path + ": " + e.what(), kExitConfig);
   }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-namespace ropetrack::tools {
+namespace ropetrack {
 
 /// Nearest-rank percentile (q in [0, 1]) of `values`; 0 for an empty set.
 inline double percentile(std::vector<double> values, double q) {
@@ -14,4 +14,4 @@ inline double percentile(std::vector<double> values, double q) {
   return values[std::min(values.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack

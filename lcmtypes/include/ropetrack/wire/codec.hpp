@@ -35,15 +35,15 @@ struct ChannelNames {
 inline constexpr size_t kMaxChannelNameLength = 63;
 
 /// The published state of one frame. Nodes are zero rows when the result has no state.
-ropetrack::rope_state_t make_rope_state_msg(const TrackResult& result, const std::string& frame_name,
+ropetrack::rope_state_t make_rope_state_msg(const tracker::TrackResult& result, const std::string& frame_name,
                                             int64_t publish_utime, float latency_ms);
-ropetrack::point_cloud_t make_point_cloud_msg(const TrackResult& result, const std::string& frame_name);
+ropetrack::point_cloud_t make_point_cloud_msg(const tracker::TrackResult& result, const std::string& frame_name);
 
 /// A rope_state_t as values (what export and view read back).
 struct RopeStateValues {
   int64_t utime = 0;
   int64_t sequence = 0;
-  TrackingStatus status = TrackingStatus::kCapturingBackground;
+  tracker::TrackingStatus status = tracker::TrackingStatus::kCapturingBackground;
   Eigen::MatrixX3d nodes;
   Eigen::MatrixX3d velocities;
   std::vector<bool> visible;

@@ -20,7 +20,7 @@ std::vector<BenchRow> bench_tracker(const BenchOptions& options) {
   std::vector<double> points;
   int timed = 0;
   while (timed < options.frames) {
-    Tracker tracker{TrackerConfig{}};
+    tracker::Tracker tracker{tracker::TrackerConfig{}};
     for (const auto& f : frames) {
       const auto r = tracker.step(f);
       if (!r.has_state) continue;

@@ -43,7 +43,7 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
     for (const auto& variant : kVariants) {
       if (full_only && &variant != &kVariants.back()) continue;
       const auto config = load_config(config_path, variant.sets);
-      Tracker tracker(config.tracker);
+      tracker::Tracker tracker(config.tracker);
       std::vector<TrackFrame> truth, tracked;
       std::vector<double> occlusion;
       PlaybackSummary summary;

@@ -28,7 +28,7 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
   fs::create_directories(out_dir);
   const auto config = load_config(config_path, sets);
   const auto scene = synthetic::Scene::make(scene_name);
-  Tracker tracker(config.tracker);
+  tracker::Tracker tracker(config.tracker);
   std::ofstream track(out_dir + "/track.txt"), truth_file(out_dir + "/groundtruth.txt");
   if (!track || !truth_file) throw std::runtime_error(out_dir + ": cannot write");
   std::vector<TrackFrame> truth, tracked;
@@ -37,7 +37,7 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
   int overlays = 0;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto sf = scene.render(i);
-    const TrackResult r = tracker.step(sf.frame);
+    const tracker::TrackResult r = tracker.step(sf.frame);
     summary.add(r);
     const double stamp = utime_to_seconds(sf.frame.utime);
     if (sf.truth.rope_present) {

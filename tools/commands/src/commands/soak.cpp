@@ -52,7 +52,7 @@ int run_soak_command(const SoakCli& cli) {
   std::printf("frames: %lld\n", static_cast<long long>(r.frames));
   std::printf("statuses:");
   for (int s = 0; s < 5; ++s)
-    std::printf(" %s %lld", to_string(static_cast<TrackingStatus>(s)), static_cast<long long>(r.status_counts[static_cast<size_t>(s)]));
+    std::printf(" %s %lld", to_string(static_cast<tracker::TrackingStatus>(s)), static_cast<long long>(r.status_counts[static_cast<size_t>(s)]));
   std::printf("\n");
   std::printf("rss after warm-up (frame %lld): %lld kB\n", static_cast<long long>(r.baseline.frame),
               static_cast<long long>(r.baseline.rss_kb));

@@ -10,7 +10,7 @@
 #include "ropetrack/estimator/frame.hpp"
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 struct DownsampleOptions {
   double voxel_size = 0.005;   ///< m
@@ -53,4 +53,4 @@ class VoxelDownsampler {
   double last_voxel_ = 0;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

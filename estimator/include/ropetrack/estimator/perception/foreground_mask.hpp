@@ -8,7 +8,7 @@
 
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 struct BackgroundOptions {
   int frames = 10;                   ///< K: frames averaged into the background
@@ -73,4 +73,4 @@ class BackgroundModel {
   bool ready_ = false;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

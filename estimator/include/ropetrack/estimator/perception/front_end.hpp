@@ -13,7 +13,7 @@
 #include "ropetrack/estimator/perception/segmentation.hpp"
 #include "ropetrack/estimator/perception/table_plane.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 struct PerceptionOptions {
   SegmentationOptions segmentation;
@@ -85,4 +85,4 @@ class PerceptionFrontEnd {
   cv::Mat rope_mask_, foreground_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

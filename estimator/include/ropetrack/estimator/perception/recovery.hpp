@@ -23,7 +23,7 @@
 #include "ropetrack/estimator/frame.hpp"
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 struct RecoveryOptions {
   bool enabled = true;        ///< false: the raw colour-filtered cloud (the ablation of Fig. 5)
@@ -81,4 +81,4 @@ class CloudRecovery {
   int drop_unconnected(const cv::Rect& roi, const cv::Mat& rope_mask);
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

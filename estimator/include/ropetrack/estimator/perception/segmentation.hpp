@@ -8,7 +8,7 @@
 
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 /// Mask value of a rope-coloured pixel without valid depth.
 inline constexpr uint8_t kRopeColorNoDepth = 128;
@@ -65,4 +65,4 @@ class ColorSegmenter {
 /// Reference classification of one colour by the HSV rule (used to build the table and by tests).
 bool hsv_in_range(uint8_t b, uint8_t g, uint8_t r, const SegmentationOptions& options);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

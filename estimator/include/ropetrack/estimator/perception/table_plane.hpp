@@ -10,7 +10,7 @@
 #include "ropetrack/estimator/frame.hpp"
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack {
+namespace ropetrack::perception {
 
 struct TablePlaneOptions {
   int pixel_step = 8;               ///< use every n-th pixel in x and y
@@ -47,4 +47,4 @@ TablePlane estimate_table_plane(const cv::Mat& depth_mm, const CameraIntrinsics&
 /// projected onto the plane.
 Eigen::Isometry3d world_frame_from_plane(const Eigen::Vector4d& plane);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::perception

@@ -10,7 +10,7 @@
 #include "ropetrack/estimator/perception/downsample.hpp"
 #include "ropetrack/estimator/perception/table_plane.hpp"
 
-namespace ropetrack {
+namespace ropetrack::tracker {
 
 /// Values equal the STATUS_ constants of ropetrack.rope_state_t.
 enum class TrackingStatus : int8_t {
@@ -44,9 +44,9 @@ struct TrackResult {
   Eigen::MatrixX3d registered_nodes;   ///< SPR + post-processing, before simulation
   std::vector<uint8_t> node_visible;   ///< 1 where the node has observed cloud points nearby
   double rope_length = 0;              ///< m
-  LabeledCloud cloud;                  ///< recovered, downsampled cloud
+  perception::LabeledCloud cloud;                  ///< recovered, downsampled cloud
   std::vector<StageTime> timings;      ///< per stage, in pipeline order, plus "total"
-  TablePlane table;
+  perception::TablePlane table;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::tracker

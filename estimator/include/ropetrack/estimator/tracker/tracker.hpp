@@ -13,7 +13,7 @@
 #include "ropetrack/estimator/tracker/track_result.hpp"
 #include "ropetrack/estimator/tracker/tracker_config.hpp"
 
-namespace ropetrack {
+namespace ropetrack::tracker {
 
 class Tracker {
  public:
@@ -39,4 +39,4 @@ class Tracker {
 /// colour at initialisation.
 std::vector<int> rope_like_points(const Eigen::MatrixX3d& cloud, double link, double min_length, double max_width);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::tracker

@@ -8,7 +8,7 @@
 #include "ropetrack/estimator/registration/registration.hpp"
 #include "ropetrack/estimator/simulation/rope_sim.hpp"
 
-namespace ropetrack {
+namespace ropetrack::tracker {
 
 /// The tracker's own decisions: status machine, gating, visibility, radius correction, ablations.
 struct TrackingOptions {
@@ -77,7 +77,7 @@ inline simulation::RopeSimOptions tracker_simulation_defaults() {
 
 struct TrackerConfig {
   RopeOptions rope;
-  PerceptionOptions perception;
+  perception::PerceptionOptions perception;
   registration::RegistrationOptions registration;
   simulation::RopeSimOptions simulation = tracker_simulation_defaults();
   simulation::ControllerOptions controller;
@@ -95,4 +95,4 @@ struct TrackerConfig {
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::tracker

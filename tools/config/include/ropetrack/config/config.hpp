@@ -12,7 +12,7 @@ namespace ropetrack::tools {
 
 struct RopetrackConfig {
   DaemonOptions daemon;
-  TrackerConfig tracker;
+  tracker::TrackerConfig tracker;
 
   template <class V>
   void visit(V& v) {

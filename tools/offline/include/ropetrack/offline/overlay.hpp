@@ -14,7 +14,7 @@ namespace ropetrack::tools {
 struct OverlayInput {
   Eigen::MatrixX3d nodes;              ///< camera frame
   std::vector<uint8_t> node_visible;
-  LabeledCloud cloud;
+  perception::LabeledCloud cloud;
   std::string status;
 };
 

@@ -25,18 +25,18 @@ struct PlaybackOptions {
 
 struct PlaybackSummary {
   int frames = 0;
-  std::array<int, 5> status_counts{};  ///< indexed by TrackingStatus
+  std::array<int, 5> status_counts{};  ///< indexed by tracker::TrackingStatus
   std::map<std::string, std::vector<double>> stage_ms;
   std::vector<std::string> stage_order;
 
   /// Counts one tracker result: its status and every stage's time.
-  void add(const TrackResult& result);
+  void add(const tracker::TrackResult& result);
 };
 
-using ResultCallback = std::function<void(const RgbdFrame&, const TrackResult&)>;
+using ResultCallback = std::function<void(const RgbdFrame&, const tracker::TrackResult&)>;
 
 /// Throws SourceError / std::runtime_error (naming the path) at the edges.
-PlaybackSummary run_playback(const std::string& source_uri, const TrackerConfig& config, const PlaybackOptions& options,
+PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
                              const ResultCallback& on_result = {});
 
 /// The summary as printed by `ropetrack play` (frames, statuses, per-stage median / p99).

@@ -19,7 +19,7 @@ struct SoakOptions {
   /// from frame 0, then its rope-present frames back and forth (ping-pong), so the rope's motion
   /// stays continuous and the tracker never sees a jump.
   std::string scene;
-  int64_t frames = 100000;      ///< frames through Tracker::step
+  int64_t frames = 100000;      ///< frames through tracker::Tracker::step
   int64_t sample_every = 1000;  ///< resident memory sampled every this many frames (and at the end)
   int64_t warmup = 3000;        ///< growth is measured from the first sample at or after this frame
   int width = 640;              ///< synthetic image size, pixels
@@ -35,7 +35,7 @@ struct MemorySample {
 
 struct SoakResult {
   int64_t frames = 0;
-  std::array<int64_t, 5> status_counts{};  ///< indexed by TrackingStatus
+  std::array<int64_t, 5> status_counts{};  ///< indexed by tracker::TrackingStatus
   std::vector<MemorySample> samples;
   MemorySample baseline;                   ///< the first sample at or after the warm-up
   MemorySample end;                        ///< the last sample (after the last frame)
@@ -49,7 +49,7 @@ MemorySample sample_memory(int64_t frame);
 
 /// Runs the soak. `on_sample` (optional) is called with every sample as it is taken. Throws
 /// std::invalid_argument for bad options (unknown scene, non-positive counts).
-SoakResult run_soak(const SoakOptions& options, const TrackerConfig& config,
+SoakResult run_soak(const SoakOptions& options, const tracker::TrackerConfig& config,
                     const std::function<void(const MemorySample&)>& on_sample = {});
 
 }  // namespace ropetrack::tools

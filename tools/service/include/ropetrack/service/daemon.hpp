@@ -42,7 +42,7 @@ inline constexpr int kExitFailure = 1;   ///< runtime failure (LCM cannot start,
 inline constexpr int kExitConfig = 78;   ///< EX_CONFIG: bad config, unknown source URI; a restart cannot help
 
 /// One tracker step (Tracker::step in the daemon; a stand-in in tests).
-using TrackStep = std::function<TrackResult(const RgbdFrame&)>;
+using TrackStep = std::function<tracker::TrackResult(const RgbdFrame&)>;
 using SourceOpener = std::function<std::unique_ptr<FrameSource>(const std::string&, const SourceOptions&)>;
 
 struct DaemonStats {
@@ -93,7 +93,7 @@ class Daemon {
   void tracking_loop();
   bool open_source_with_retry();
   void set_device_state(DeviceState state);
-  void record_timings(const TrackResult& result);
+  void record_timings(const tracker::TrackResult& result);
   /// `periodic`: a status period ended (frame rate over it); otherwise an extra status for an event.
   StatusSnapshot snapshot(std::chrono::steady_clock::time_point now, bool periodic);
   std::string status_text(const StatusSnapshot& s) const;
@@ -120,8 +120,8 @@ class Daemon {
   int fatal_exit_ = kExitOk;
   std::vector<DeviceState> device_changes_;  // each change gets its own status message
   DeviceState device_ = DeviceState::kStarting;
-  TrackingStatus tracking_ = TrackingStatus::kCapturingBackground;
-  TablePlane table_;
+  tracker::TrackingStatus tracking_ = tracker::TrackingStatus::kCapturingBackground;
+  perception::TablePlane table_;
   std::vector<std::pair<std::string, std::vector<double>>> stage_ms_;  // pipeline order; rolling windows
   DaemonStats stats_;
   int64_t tracked_at_last_status_ = 0;

@@ -38,14 +38,14 @@ struct StatusSnapshot {
   int64_t utime = 0;   ///< host clock, µs
   std::string source_uri;
   DeviceState device = DeviceState::kStarting;
-  TrackingStatus tracking = TrackingStatus::kCapturingBackground;
+  tracker::TrackingStatus tracking = tracker::TrackingStatus::kCapturingBackground;
   double frame_rate_hz = 0;
   int64_t frames_received = 0;
   int64_t frames_tracked = 0;
   int64_t frames_dropped = 0;     ///< capture queue (tracker behind)
   int64_t publish_failures = 0;   ///< lcm publish errors + results dropped by the publish queue
   std::vector<StageStats> stages;
-  TablePlane table;
+  perception::TablePlane table;
 };
 
 /// Host wall clock in µs (the LCM convention for utime).
@@ -93,7 +93,7 @@ class LcmPublisher {
   /// copied). `received` is when the source delivered the frame: latency = publish − received.
   /// Live sources (`lossless` false): never waits, a full queue drops its oldest result (counted).
   /// Recordings (`lossless` true): waits for room, so an offline run publishes every result.
-  void enqueue(TrackResult result, const RgbdFrame* frame, std::chrono::steady_clock::time_point received,
+  void enqueue(tracker::TrackResult result, const RgbdFrame* frame, std::chrono::steady_clock::time_point received,
                bool lossless = false);
   /// Queues a status message (published before waiting results; at most 16 wait, oldest dropped).
   void enqueue_status(StatusSnapshot status);
@@ -107,7 +107,7 @@ class LcmPublisher {
 
  private:
   struct Item {
-    TrackResult result;
+    tracker::TrackResult result;
     std::optional<RgbdFrame> frame;
     std::chrono::steady_clock::time_point received;
   };
