@@ -182,6 +182,124 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
 
 SprRegistration::SprRegistration(SprOptions options) : options_(std::move(options)) {}
 
+RegistrationStatus SprRegistration::prepare(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
+                                            SprResult& result) {
+  // Centre on the prior's centroid (translation only); drop non-finite points.
+  centroid_ = prior_nodes.colwise().mean();
+  if (y_.rows() < cloud.rows()) y_.resize(cloud.rows(), 3);
+  Eigen::Index n = 0;
+  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+    if (!cloud.row(p).allFinite()) continue;
+    const double range = cloud.row(p).norm();
+    const double scale = range > 0 ? (range + options_.surface_offset) / range : 1.0;
+    y_.row(n++) = scale * cloud.row(p) - centroid_;
+  }
+  n_ = n;
+  result.dropped_points = static_cast<int>(cloud.rows() - n);
+  if (n < options_.min_points) return RegistrationStatus::kTooFewPoints;
+  x_ = prior_nodes.rowwise() - centroid_;
+  if (bbox_diagonal(y_.topRows(n)) < options_.single_blob_ratio * bbox_diagonal(x_)) {
+    return RegistrationStatus::kSingleBlob;
+  }
+  return RegistrationStatus::kOk;
+}
+
+RegistrationStatus SprRegistration::precheck(double& sigma2) {
+  const auto y = y_.topRows(n_);
+  const Eigen::Index n = n_, m = x_.rows();
+  if (static_cast<Eigen::Index>(nearest_.size()) < n) nearest_.resize(static_cast<size_t>(n));
+  double sum_all = 0, sum_nearest = 0;
+  // Structure-of-arrays node coordinates so the inner loop vectorises.
+  sx_ = x_.col(0).array();
+  sy_ = x_.col(1).array();
+  sz_ = x_.col(2).array();
+  for (Eigen::Index p = 0; p < n; ++p) {
+    const double yx = y(p, 0), yy = y(p, 1), yz = y(p, 2);
+    double d2_min = std::numeric_limits<double>::infinity(), d2_sum = 0;
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const double dx = sx_[k] - yx, dy = sy_[k] - yy, dz = sz_[k] - yz;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      d2_min = std::min(d2_min, d2);
+      d2_sum += d2;
+    }
+    nearest_[static_cast<size_t>(p)] = d2_min;
+    sum_nearest += d2_min;
+    sum_all += d2_sum;
+  }
+  auto middle = nearest_.begin() + n / 2;
+  std::nth_element(nearest_.begin(), middle, nearest_.begin() + n);
+  if (std::sqrt(*middle) > options_.max_prior_distance) return RegistrationStatus::kDiverged;
+  sigma2 = options_.sigma2_init_mode == Sigma2Init::kAllPairs ? sum_all / (static_cast<double>(m * n) * kDim)
+                                                              : sum_nearest / (static_cast<double>(n) * kDim);
+  sigma2 = std::max(sigma2, options_.sigma2_init_min);
+  return RegistrationStatus::kOk;
+}
+
+void SprRegistration::build_priors() {
+  const Eigen::Index m = x_.rows();
+  g_.resize(m, m);
+  const double inv_2b2 = 1.0 / (2.0 * options_.beta * options_.beta);
+  for (Eigen::Index i = 0; i < m; ++i)
+    for (Eigen::Index j = i; j < m; ++j)
+      g_(i, j) = g_(j, i) = std::exp(-(x_.row(i) - x_.row(j)).squaredNorm() * inv_2b2);
+  if (options_.tau > 0) {
+    phi_ = mlle_weights(x_, options_.mlle_neighbours, options_.mlle_dimension, options_.mlle_chain_neighbours);
+    phi_g_.noalias() = phi_ * g_;
+    phi_x_.noalias() = phi_ * x_;
+  }
+}
+
+SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, SprResult& result) {
+  const auto y = y_.topRows(n_);
+  const bool use_mlle = options_.tau > 0;
+  const EStepSums& s = e_step_.run(y, t_, em.sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0);
+  em.evaluated += s.evaluated_terms;
+  // Objective L (docs/spr.md "Objective and stopping") at the current T, σ², W.
+  double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(em.sigma2) +
+                     em.lambda / 2.0 * (w_.transpose() * g_ * w_).trace() +
+                     options_.prior_anchor_points / (2.0 * em.sigma2) * (t_ - x_).squaredNorm();
+  if (use_mlle) {
+    const Eigen::MatrixX3d& structure = options_.mlle_relative ? (t_minus_x_ = t_ - x_) : t_;
+    objective += em.tau / 2.0 * (structure.transpose() * phi_ * structure).trace();
+  }
+
+  // M-step: (d(P1)G + λσ²I + τσ²ΦG) W = PY − d(P1)X − τσ²ΦX
+  // With μ anchor points per node at X: P1 + μ and PY + μX, so the right side is unchanged.
+  const double mu = options_.prior_anchor_points;
+  p1_anchored_ = s.p1.array() + mu;
+  a_.noalias() = p1_anchored_.asDiagonal() * g_;
+  a_.diagonal().array() += em.lambda * em.sigma2;
+  rhs_.noalias() = s.py - s.p1.asDiagonal() * x_;
+  if (use_mlle) {
+    a_.noalias() += (em.tau * em.sigma2) * phi_g_;
+    if (!options_.mlle_relative) rhs_.noalias() -= (em.tau * em.sigma2) * phi_x_;
+  }
+  lu_.compute(a_);
+  w_ = lu_.solve(rhs_);
+  t_prev_ = t_;
+  t_.noalias() = x_ + g_ * w_;
+  // σ² = (Σ Pᵀ1‖y‖² + Σ P1‖t‖² − 2 tr(PYᵀT)) / (N_P D)
+  const double np = std::max(s.np, 1e-12);
+  em.sigma2 = (s.pt1.head(n_).dot(y.rowwise().squaredNorm()) + s.p1.dot(t_.rowwise().squaredNorm()) -
+               2.0 * (s.py.array() * t_.array()).sum()) / (np * kDim);
+  ++em.iterations;
+  if (!t_.allFinite() || !std::isfinite(em.sigma2)) return EmOutcome::kDiverged;
+  if (em.sigma2 < options_.sigma2_min) {
+    em.sigma2 = options_.sigma2_min;
+    return EmOutcome::kConverged;
+  }
+  const double relative_change = it > 0 ? std::abs((objective - em.objective_prev) / objective) : 1.0;
+  em.objective_prev = objective;
+  result.objective = objective;
+  const double step = std::sqrt((t_ - t_prev_).rowwise().squaredNorm().maxCoeff());
+  if (em.iterations >= options_.min_iterations &&
+      (relative_change < options_.tolerance || (options_.max_node_step > 0 && step < options_.max_node_step)))
+    return EmOutcome::kConverged;
+  em.lambda *= options_.anneal;
+  em.tau *= options_.anneal;
+  return EmOutcome::kContinue;
+}
+
 SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes) {
   SprResult result;
   result.nodes = prior_nodes;
@@ -190,143 +308,34 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
     return result;
   }
   if ((result.status = check_nodes(prior_nodes)) != RegistrationStatus::kOk) return result;
-  const Eigen::Index m = prior_nodes.rows();
+  if ((result.status = prepare(cloud, prior_nodes, result)) != RegistrationStatus::kOk) return result;
+  EmState em;
+  if ((result.status = precheck(em.sigma2)) != RegistrationStatus::kOk) return result;
+  build_priors();
 
-  // Centre on the prior's centroid (translation only); drop non-finite points.
-  const Eigen::RowVector3d centroid = prior_nodes.colwise().mean();
-  if (y_.rows() < cloud.rows()) y_.resize(cloud.rows(), 3);
-  Eigen::Index n = 0;
-  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
-    if (!cloud.row(p).allFinite()) continue;
-    const double range = cloud.row(p).norm();
-    const double scale = range > 0 ? (range + options_.surface_offset) / range : 1.0;
-    y_.row(n++) = scale * cloud.row(p) - centroid;
-  }
-  result.dropped_points = static_cast<int>(cloud.rows() - n);
-  if (n < options_.min_points) {
-    result.status = RegistrationStatus::kTooFewPoints;
-    return result;
-  }
-  const auto y = y_.topRows(n);
-  x_ = prior_nodes.rowwise() - centroid;
-  if (bbox_diagonal(y) < options_.single_blob_ratio * bbox_diagonal(x_)) {
-    result.status = RegistrationStatus::kSingleBlob;
-    return result;
-  }
-
-  // Nearest-node distances: divergence test before registering, and the warm-start σ².
-  if (static_cast<Eigen::Index>(nearest_.size()) < n) nearest_.resize(static_cast<size_t>(n));
-  double sum_all = 0, sum_nearest = 0;
-  {
-    // Structure-of-arrays node coordinates so the inner loop vectorises.
-    sx_ = x_.col(0).array();
-    sy_ = x_.col(1).array();
-    sz_ = x_.col(2).array();
-    for (Eigen::Index p = 0; p < n; ++p) {
-      const double yx = y(p, 0), yy = y(p, 1), yz = y(p, 2);
-      double d2_min = std::numeric_limits<double>::infinity(), d2_sum = 0;
-      for (Eigen::Index k = 0; k < m; ++k) {
-        const double dx = sx_[k] - yx, dy = sy_[k] - yy, dz = sz_[k] - yz;
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        d2_min = std::min(d2_min, d2);
-        d2_sum += d2;
-      }
-      nearest_[static_cast<size_t>(p)] = d2_min;
-      sum_nearest += d2_min;
-      sum_all += d2_sum;
-    }
-  }
-  {
-    auto middle = nearest_.begin() + n / 2;
-    std::nth_element(nearest_.begin(), middle, nearest_.begin() + n);
-    if (std::sqrt(*middle) > options_.max_prior_distance) {
-      result.status = RegistrationStatus::kDiverged;
-      return result;
-    }
-  }
-  double sigma2 = options_.sigma2_init_mode == Sigma2Init::kAllPairs ? sum_all / (static_cast<double>(m * n) * kDim)
-                                                 : sum_nearest / (static_cast<double>(n) * kDim);
-  sigma2 = std::max(sigma2, options_.sigma2_init_min);
-
-  // Priors from the template: Gaussian kernel G and MLLE Φ (fixed within the frame).
-  g_.resize(m, m);
-  const double inv_2b2 = 1.0 / (2.0 * options_.beta * options_.beta);
-  for (Eigen::Index i = 0; i < m; ++i)
-    for (Eigen::Index j = i; j < m; ++j)
-      g_(i, j) = g_(j, i) = std::exp(-(x_.row(i) - x_.row(j)).squaredNorm() * inv_2b2);
-  const bool use_mlle = options_.tau > 0;
-  if (use_mlle) {
-    phi_ = mlle_weights(x_, options_.mlle_neighbours, options_.mlle_dimension, options_.mlle_chain_neighbours);
-    phi_g_.noalias() = phi_ * g_;
-    phi_x_.noalias() = phi_ * x_;
-  }
-
+  const Eigen::Index m = x_.rows();
   w_.setZero(m, 3);
   t_ = x_;
-  double objective_prev = 0;
-  double lambda = options_.lambda, tau = options_.tau;
-  long evaluated = 0;
-  int iterations = 0;
+  em.lambda = options_.lambda;
+  em.tau = options_.tau;
   for (int it = 0; it < options_.max_iterations; ++it) {
-    const EStepSums& s = e_step_.run(y, t_, sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0);
-    evaluated += s.evaluated_terms;
-    // Objective L (docs/spr.md "Objective and stopping") at the current T, σ², W.
-    double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(sigma2) +
-                       lambda / 2.0 * (w_.transpose() * g_ * w_).trace() +
-                       options_.prior_anchor_points / (2.0 * sigma2) * (t_ - x_).squaredNorm();
-    if (use_mlle) {
-      const Eigen::MatrixX3d& structure = options_.mlle_relative ? (t_minus_x_ = t_ - x_) : t_;
-      objective += tau / 2.0 * (structure.transpose() * phi_ * structure).trace();
-    }
-
-    // M-step: (d(P1)G + λσ²I + τσ²ΦG) W = PY − d(P1)X − τσ²ΦX
-    // With μ anchor points per node at X: P1 + μ and PY + μX, so the right side is unchanged.
-    const double mu = options_.prior_anchor_points;
-    p1_anchored_ = s.p1.array() + mu;
-    a_.noalias() = p1_anchored_.asDiagonal() * g_;
-    a_.diagonal().array() += lambda * sigma2;
-    rhs_.noalias() = s.py - s.p1.asDiagonal() * x_;
-    if (use_mlle) {
-      a_.noalias() += (tau * sigma2) * phi_g_;
-      if (!options_.mlle_relative) rhs_.noalias() -= (tau * sigma2) * phi_x_;
-    }
-    lu_.compute(a_);
-    w_ = lu_.solve(rhs_);
-    t_prev_ = t_;
-    t_.noalias() = x_ + g_ * w_;
-    // σ² = (Σ Pᵀ1‖y‖² + Σ P1‖t‖² − 2 tr(PYᵀT)) / (N_P D)
-    const double np = std::max(s.np, 1e-12);
-    sigma2 = (s.pt1.head(n).dot(y.rowwise().squaredNorm()) + s.p1.dot(t_.rowwise().squaredNorm()) -
-              2.0 * (s.py.array() * t_.array()).sum()) / (np * kDim);
-    ++iterations;
-    if (!t_.allFinite() || !std::isfinite(sigma2)) {
+    const EmOutcome outcome = em_iteration(it, em, result);
+    if (outcome == EmOutcome::kDiverged) {
       result.status = RegistrationStatus::kDiverged;
-      result.iterations = iterations;
+      result.iterations = em.iterations;
       return result;
     }
-    if (sigma2 < options_.sigma2_min) {
-      sigma2 = options_.sigma2_min;
-      break;
-    }
-    const double relative_change = it > 0 ? std::abs((objective - objective_prev) / objective) : 1.0;
-    objective_prev = objective;
-    result.objective = objective;
-    const double step = std::sqrt((t_ - t_prev_).rowwise().squaredNorm().maxCoeff());
-    if (iterations >= options_.min_iterations &&
-        (relative_change < options_.tolerance || (options_.max_node_step > 0 && step < options_.max_node_step)))
-      break;
-    lambda *= options_.anneal;
-    tau *= options_.anneal;
+    if (outcome == EmOutcome::kConverged) break;
   }
-  result.iterations = iterations;
-  result.sigma2 = sigma2;
-  result.e_step_term_fraction = static_cast<double>(evaluated) / (static_cast<double>(m * n) * iterations);
+  result.iterations = em.iterations;
+  result.sigma2 = em.sigma2;
+  result.e_step_term_fraction = static_cast<double>(em.evaluated) / (static_cast<double>(m * n_) * em.iterations);
   result.mean_node_move = (t_ - x_).rowwise().norm().mean();
-  if (std::sqrt(sigma2) > options_.max_final_sigma || result.mean_node_move > options_.max_mean_node_move) {
+  if (std::sqrt(em.sigma2) > options_.max_final_sigma || result.mean_node_move > options_.max_mean_node_move) {
     result.status = RegistrationStatus::kDiverged;
     return result;
   }
-  result.nodes = t_.rowwise() + centroid;
+  result.nodes = t_.rowwise() + centroid_;
   return result;
 }
 

@@ -124,6 +124,19 @@ class Tracker::Impl {
     return r;
   }
   bool make_simulation(TrackResult& r);
+  // The steps of one tracked frame (step()).
+  struct GatedCloud {
+    Eigen::MatrixX3d points;
+    std::vector<uint8_t> observed;  // 1: seen this frame, 0: recovered from history
+  };
+  Eigen::MatrixX3d correct_radius(const Eigen::MatrixX3d& surface) const;
+  GatedCloud gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered, const Eigen::MatrixX3d& prior) const;
+  bool register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated,
+                      const Eigen::MatrixX3d& prior, std::string& message);
+  bool assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, std::string& message) const;
+  void prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated);
+  std::vector<bool> supported_nodes(const Eigen::MatrixX3d& gated) const;
+  TrackingStatus classify(const TrackResult& r) const;
 
   TrackerConfig config_;
   perception::PerceptionFrontEnd front_;
@@ -281,6 +294,114 @@ void Tracker::Impl::fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, co
   r.node_visible = node_visibility(r.nodes, cloud, observed, config_.tracking.visibility_radius);
 }
 
+Eigen::MatrixX3d Tracker::Impl::correct_radius(const Eigen::MatrixX3d& surface) const {
+  // Surface → centreline: the camera sees the near half of the rope. For pixels spread evenly
+  // across the rope's projected width, the surface lies r·cos θ nearer than the axis with
+  // x = r·sin θ uniform, whose mean is r·π/4; push each point that far along its viewing ray.
+  Eigen::MatrixX3d cloud = surface;
+  if (config_.tracking.radius_correction && cloud.rows() > 0) {
+    const double shift = config_.rope.radius * M_PI / 4.0;
+    cloud += (cloud.rowwise().normalized() * shift).eval();
+  }
+  return cloud;
+}
+
+Tracker::Impl::GatedCloud Tracker::Impl::gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered,
+                                              const Eigen::MatrixX3d& prior) const {
+  // Only points near the prior take part (an object of the rope's colour elsewhere does not).
+  const double gate2 = config_.tracking.gate_distance * config_.tracking.gate_distance;
+  std::vector<int> index;
+  index.reserve(static_cast<size_t>(cloud.rows()));
+  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+    if (((prior.rowwise() - cloud.row(p)).rowwise().squaredNorm().array() < gate2).any()) {
+      index.push_back(static_cast<int>(p));
+    }
+  }
+  GatedCloud g;
+  g.points.resize(static_cast<Eigen::Index>(index.size()), 3);
+  g.observed.resize(index.size());
+  for (size_t i = 0; i < index.size(); ++i) {
+    g.points.row(static_cast<Eigen::Index>(i)) = cloud.row(index[i]);
+    g.observed[i] = !recovered[static_cast<size_t>(index[i])];
+  }
+  return g;
+}
+
+bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, std::string& message) const {
+  // How well the registered rope explains the gated cloud: a bad frame when the mean distance, or
+  // the fraction of points far from the rope, is too large.
+  const auto& t = config_.tracking;
+  double sum = 0;
+  int far = 0;
+  const PolylineDistance to_registered(nodes);
+  for (Eigen::Index p = 0; p < gated.rows(); ++p) {
+    const double d = to_registered(gated.row(p).transpose());
+    sum += d;
+    far += d > t.lost_distance;
+  }
+  const double mean = sum / static_cast<double>(gated.rows());
+  const double far_fraction = far / static_cast<double>(gated.rows());
+  if (mean > t.lost_distance || far_fraction > t.lost_unexplained_fraction) {
+    message = "poor fit: mean cloud-to-rope distance " + std::to_string(mean * 1000).substr(0, 5) + " mm";
+    return false;
+  }
+  return true;
+}
+
+void Tracker::Impl::prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated) {
+  // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near (the
+  // rope slid out from under a still occluder) is stale history, not rope.
+  const auto& t = config_.tracking;
+  if (fe.counts.recovered == 0) return;  // nothing hidden: nothing to prune
+  if (t.prune_distance > 0) {
+    const double limit = t.prune_distance + config_.rope.radius;
+    const PolylineDistance to_rope(registered_);
+    front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {
+      return to_rope(p) > limit;
+    });
+  }
+  if (t.stale_motion > 0) drop_moved_history(frame, gated.points, gated.observed);
+}
+
+std::vector<bool> Tracker::Impl::supported_nodes(const Eigen::MatrixX3d& gated) const {
+  // Nodes with cloud support (observed or recovered) drive the sim; the others follow physics.
+  std::vector<bool> valid(static_cast<size_t>(targets_.rows()), false);
+  const double sup2 = config_.tracking.support_radius * config_.tracking.support_radius;
+  for (Eigen::Index i = 0; i < targets_.rows(); ++i) {
+    valid[static_cast<size_t>(i)] = ((gated.rowwise() - targets_.row(i)).rowwise().squaredNorm().array() < sup2).any();
+  }
+  return valid;
+}
+
+TrackingStatus Tracker::Impl::classify(const TrackResult& r) const {
+  const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
+  return unseen > config_.tracking.occluded_fraction * static_cast<double>(r.node_visible.size())
+             ? TrackingStatus::kOccluded
+             : TrackingStatus::kTracking;
+}
+
+bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated,
+                                   const Eigen::MatrixX3d& prior, std::string& message) {
+  if (gated.points.rows() < config_.tracking.min_points) {
+    message = "rope not seen: " + std::to_string(gated.points.rows()) + " cloud points near the rope";
+    return false;
+  }
+  const auto reg = registration_.register_frame(gated.points, prior, rope_length_);
+  if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
+    message = std::string("registration: ") + registration::to_string(reg.status);
+    return false;
+  }
+  if (!assess_fit(gated.points, reg.nodes, message)) return false;
+  registered_ = reg.nodes;
+  const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
+  if (!sim_ && last_utime_ != 0 && frame.utime > last_utime_) {
+    velocities_ = (new_targets - targets_) / (static_cast<double>(frame.utime - last_utime_) * 1e-6);
+  }
+  targets_ = new_targets;
+  prune_recovered(frame, fe, gated);
+  return true;
+}
+
 TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   const auto t_start = Clock::now();
   TrackResult r;
@@ -319,100 +440,33 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   if (status_ == TrackingStatus::kCapturingBackground) status_ = TrackingStatus::kInitializing;
   if (!r.table.valid && r.message.empty()) r.message = r.table.message;
 
-  // Surface → centreline: the camera sees the near half of the rope. For pixels spread evenly
-  // across the rope's projected width, the surface lies r·cos θ nearer than the axis with
-  // x = r·sin θ uniform, whose mean is r·π/4; push each point that far along its viewing ray.
-  Eigen::MatrixX3d cloud = fe.cloud.points;
-  if (config_.tracking.radius_correction && cloud.rows() > 0) {
-    const double shift = config_.rope.radius * M_PI / 4.0;
-    cloud += (cloud.rowwise().normalized() * shift).eval();
-  }
+  const Eigen::MatrixX3d cloud = correct_radius(fe.cloud.points);
   r.cloud = fe.cloud;
   r.cloud.points = cloud;
 
   const auto t_reg = Clock::now();
   if (!has_state_) {
-    if (!try_initialize(cloud, r)) {
-      registration_ms = ms_since(t_reg);
+    const bool initialized = try_initialize(cloud, r);
+    registration_ms = ms_since(t_reg);
+    if (!initialized) {
       status_ = initialized_once_ ? TrackingStatus::kLost : TrackingStatus::kInitializing;
       return finish();
     }
-    registration_ms = ms_since(t_reg);
     std::vector<uint8_t> observed(static_cast<size_t>(cloud.rows()));
     for (size_t i = 0; i < observed.size(); ++i) observed[i] = !fe.cloud.recovered[i];
     fill_state(r, cloud, observed);
     history_.push(front_frames_, targets_);
-    const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
-    status_ = unseen > config_.tracking.occluded_fraction * static_cast<double>(r.node_visible.size())
-                  ? TrackingStatus::kOccluded
-                  : TrackingStatus::kTracking;
+    status_ = classify(r);
     last_utime_ = frame.utime;
     return finish();
   }
 
-  // Gate: only points near the prior take part (an object of the rope's colour elsewhere does not).
-  const auto& t = config_.tracking;
   const Eigen::MatrixX3d prior = prior_nodes();
-  const double gate2 = t.gate_distance * t.gate_distance;
-  std::vector<int> gated_index;
-  gated_index.reserve(static_cast<size_t>(cloud.rows()));
-  for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
-    if (((prior.rowwise() - cloud.row(p)).rowwise().squaredNorm().array() < gate2).any()) {
-      gated_index.push_back(static_cast<int>(p));
-    }
-  }
-  Eigen::MatrixX3d gated(static_cast<Eigen::Index>(gated_index.size()), 3);
-  std::vector<uint8_t> observed(gated_index.size());
-  for (size_t i = 0; i < gated_index.size(); ++i) {
-    gated.row(static_cast<Eigen::Index>(i)) = cloud.row(gated_index[i]);
-    observed[i] = !fe.cloud.recovered[static_cast<size_t>(gated_index[i])];
-  }
-
-  bool good = false;
-  if (gated.rows() < t.min_points) {
-    r.message = "rope not seen: " + std::to_string(gated.rows()) + " cloud points near the rope";
-  } else {
-    const auto reg = registration_.register_frame(gated, prior, rope_length_);
-    if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
-      r.message = std::string("registration: ") + registration::to_string(reg.status);
-    } else {
-      // Quality: how well the registered rope explains the gated cloud.
-      double sum = 0;
-      int far = 0;
-      const PolylineDistance to_registered(reg.nodes);
-      for (Eigen::Index p = 0; p < gated.rows(); ++p) {
-        const double d = to_registered(gated.row(p).transpose());
-        sum += d;
-        far += d > t.lost_distance;
-      }
-      const double mean = sum / static_cast<double>(gated.rows());
-      const double far_fraction = far / static_cast<double>(gated.rows());
-      if (mean > t.lost_distance || far_fraction > t.lost_unexplained_fraction) {
-        r.message = "poor fit: mean cloud-to-rope distance " + std::to_string(mean * 1000).substr(0, 5) + " mm";
-      } else {
-        good = true;
-        registered_ = reg.nodes;
-        const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
-        if (!sim_ && last_utime_ != 0 && frame.utime > last_utime_) {
-          velocities_ = (new_targets - targets_) / (static_cast<double>(frame.utime - last_utime_) * 1e-6);
-        }
-        targets_ = new_targets;
-        // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near
-        // (the rope slid out from under a still occluder) is stale history, not rope.
-        if (t.prune_distance > 0 && fe.counts.recovered > 0) {  // nothing hidden: nothing to prune
-          const double limit = t.prune_distance + config_.rope.radius;
-          const PolylineDistance to_rope(registered_);
-          front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {
-            return to_rope(p) > limit;
-          });
-        }
-        if (t.stale_motion > 0 && fe.counts.recovered > 0) drop_moved_history(frame, gated, observed);
-      }
-    }
-  }
+  const GatedCloud gated = gate(cloud, fe.cloud.recovered, prior);
+  const bool good = register_frame(frame, fe, gated, prior, r.message);
   registration_ms = ms_since(t_reg);
   bad_frames_ = good ? 0 : bad_frames_ + 1;
-  if (bad_frames_ >= t.lost_frames) {
+  if (bad_frames_ >= config_.tracking.lost_frames) {
     drop_state();
     status_ = TrackingStatus::kLost;
     r.message += r.message.empty() ? "lost" : "; lost";
@@ -421,14 +475,8 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
 
   const auto t_sim = Clock::now();
   if (sim_) {
-    // Nodes with cloud support (observed or recovered) drive the sim; the others follow physics.
-    std::vector<bool> valid(static_cast<size_t>(targets_.rows()), false);
-    if (good) {
-      const double sup2 = t.support_radius * t.support_radius;
-      for (Eigen::Index i = 0; i < targets_.rows(); ++i) {
-        valid[static_cast<size_t>(i)] = ((gated.rowwise() - targets_.row(i)).rowwise().squaredNorm().array() < sup2).any();
-      }
-    }
+    const std::vector<bool> valid = good ? supported_nodes(gated.points)
+                                         : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
     const auto s = sim_->step(targets_, valid, frame.utime);
     if (!s.ok() && r.message.empty()) r.message = "simulation: " + s.describe();
   } else if (!good) {
@@ -437,11 +485,9 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   simulation_ms = ms_since(t_sim);
   last_utime_ = frame.utime;
 
-  fill_state(r, gated, observed);
+  fill_state(r, gated.points, gated.observed);
   history_.push(front_frames_, targets_);
-  const auto unseen = std::count(r.node_visible.begin(), r.node_visible.end(), 0);
-  status_ = unseen > t.occluded_fraction * static_cast<double>(r.node_visible.size()) ? TrackingStatus::kOccluded
-                                                                                       : TrackingStatus::kTracking;
+  status_ = classify(r);
   return finish();
 }
 

@@ -417,7 +417,7 @@ void Daemon::shutdown_threads() {
   if (tracking_thread_.joinable()) tracking_thread_.join();
 }
 
-int Daemon::run() {
+int Daemon::start() {
   // The first attempt here, so a wrong URI or a missing file ends the daemon with one line.
   const OpenResult opened = try_open_source(true);
   if (opened == OpenResult::kFatal) return kExitConfig;
@@ -464,21 +464,22 @@ int Daemon::run() {
   last_status_time_ = Clock::now();
   capture_thread_ = std::thread([this] { capture_loop(); });
   tracking_thread_ = std::thread([this] { tracking_loop(); });
+  return kExitOk;
+}
 
+bool Daemon::supervise() {
+  // Status on every device change and every status period, until a stop request, the end of the
+  // stream or a fatal error. True when a stop was asked for.
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
   auto next_status = Clock::now() + period;
-  bool stop_asked = false;
   for (;;) {
     std::vector<DeviceState> changes;
     {
       std::unique_lock lock(mutex_);
       wake_.wait_until(lock, next_status,
                        [&] { return stop_requested_ || tracking_finished_ || fatal_ || !device_changes_.empty(); });
-      if (fatal_ || tracking_finished_) break;
-      if (stop_requested_) {
-        stop_asked = true;
-        break;
-      }
+      if (fatal_ || tracking_finished_) return false;
+      if (stop_requested_) return true;
       changes.swap(device_changes_);
     }
     const auto now = Clock::now();
@@ -496,12 +497,9 @@ int Daemon::run() {
       notifier_.status(status_text(s));
     }
   }
+}
 
-  int exit_status = kExitOk;
-  {
-    std::lock_guard lock(mutex_);
-    if (fatal_) exit_status = fatal_exit_;
-  }
+void Daemon::stop_and_report(bool stop_asked) {
   if (stop_asked) {
     notifier_.stopping();
     log_info("stopping");
@@ -532,6 +530,17 @@ int Daemon::run() {
              std::to_string(r.events_dropped) + " dropped, " + std::to_string(r.write_errors) + " write errors" +
              (r.current_file.empty() ? std::string() : ", last file " + r.current_file));
   }
+}
+
+int Daemon::run() {
+  if (const int started = start(); started != kExitOk) return started;
+  const bool stop_asked = supervise();
+  int exit_status = kExitOk;
+  {
+    std::lock_guard lock(mutex_);
+    if (fatal_) exit_status = fatal_exit_;
+  }
+  stop_and_report(stop_asked);
   return exit_status;
 }
 

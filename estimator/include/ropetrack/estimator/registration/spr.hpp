@@ -169,7 +169,25 @@ class SprRegistration {
   SprResult register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes);
 
  private:
+  // The steps of register_nodes (docs/spr.md "Set-up", "E-step", "M-step").
+  struct EmState {
+    double sigma2 = 0, lambda = 0, tau = 0, objective_prev = 0;
+    long evaluated = 0;
+    int iterations = 0;
+  };
+  enum class EmOutcome { kContinue, kConverged, kDiverged };
+  /// Centres the cloud on the prior's centroid into y_ (non-finite points dropped); x_ = prior.
+  RegistrationStatus prepare(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes, SprResult& result);
+  /// Nearest-node distances: the divergence test before registering, and the initial σ².
+  RegistrationStatus precheck(double& sigma2);
+  /// The priors of the template, fixed within the frame: kernel G and MLLE Φ.
+  void build_priors();
+  /// One EM iteration (E-step, objective, M-step, σ²) and the stopping tests.
+  EmOutcome em_iteration(int it, EmState& em, SprResult& result);
+
   SprOptions options_;
+  Eigen::Index n_ = 0;          // valid rows of y_ this frame
+  Eigen::RowVector3d centroid_ = Eigen::RowVector3d::Zero();
   SprEStep e_step_;
   Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
   Eigen::MatrixX3d t_minus_x_;

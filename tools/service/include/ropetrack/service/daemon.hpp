@@ -82,6 +82,10 @@ class Daemon {
   bool capture_stuck() const { return capture_stuck_; }
 
  private:
+  // The phases of run().
+  int start();                           ///< open the source, recorder and publisher; start the threads
+  bool supervise();                      ///< status until stop/end/fatal; true when a stop was asked
+  void stop_and_report(bool stop_asked);  ///< join, flush, and log the summary
   struct Captured {
     RgbdFrame frame;
     std::chrono::steady_clock::time_point received;
