@@ -1,5 +1,5 @@
-# The frame sources (openni, oni, freenect, lcmlog, tum, synthetic), the OpenNI2 device code and the libusb
-# camera watcher. The formats, synthetic scenes and the virtual Kinect plugin are their own
+# The frame sources (openni, oni, freenect, lcmlog, tum; synthetic through its plugin), the
+# OpenNI2 device code and the libusb camera watcher. The formats, synthetic scenes and the virtual Kinect plugin are their own
 # libraries in the subfolders (added by the top-level CMakeLists.txt in dependency order).
 pkg_check_modules(ROPETRACK_OPENNI2 REQUIRED IMPORTED_TARGET libopenni2)
 pkg_check_modules(ROPETRACK_LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
@@ -11,7 +11,7 @@ add_library(ropetrack_driver
   src/source_factory.cpp
   src/lcmlog_source.cpp
   src/tum_source.cpp
-  src/synthetic_source.cpp
+  src/plugins.cpp
   src/openni/openni_device.cpp
   src/openni/openni_source.cpp
   src/openni/openni_recorder.cpp
@@ -23,6 +23,8 @@ add_library(ropetrack::driver ALIAS ropetrack_driver)
 target_include_directories(ropetrack_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_driver
   PUBLIC ropetrack_estimator_core ropetrack_formats ropetrack_wire
-  PRIVATE ropetrack_synthetic PkgConfig::ROPETRACK_OPENNI2 PkgConfig::ROPETRACK_LIBUSB PkgConfig::ROPETRACK_LIBFREENECT Threads::Threads
+  PRIVATE PkgConfig::ROPETRACK_OPENNI2 PkgConfig::ROPETRACK_LIBUSB PkgConfig::ROPETRACK_LIBFREENECT Threads::Threads
           ${CMAKE_DL_LIBS})
+target_compile_definitions(ropetrack_driver PRIVATE
+  ROPETRACK_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/lib/ropetrack")
 ropetrack_warnings(ropetrack_driver)

@@ -12,11 +12,12 @@ function(ropetrack_add_test name)
   ropetrack_warnings(${name})
   target_compile_definitions(${name} PRIVATE
     ROPETRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" ROPETRACK_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  if(T_ENVIRONMENT)
-    catch_discover_tests(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${T_ENVIRONMENT}")
-  else()
-    catch_discover_tests(${name} PROPERTIES TIMEOUT 300)
+  # In-process `synthetic:` sources load the camera plugin from the build tree.
+  add_dependencies(${name} ropetrack_synthetic_camera)
+  if(NOT T_ENVIRONMENT)
+    set(T_ENVIRONMENT "ROPETRACK_PLUGIN_DIR=${PROJECT_BINARY_DIR}/lib/ropetrack")
   endif()
+  catch_discover_tests(${name} PROPERTIES TIMEOUT 300 ENVIRONMENT "${T_ENVIRONMENT}")
 endfunction()
 
 # One folder per library, mirroring the tree; cross-cutting suites under reliability/ and fuzz/.

@@ -3,7 +3,7 @@
 #include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/driver/openni_source.hpp"
-#include "ropetrack/driver/synthetic_source.hpp"
+#include "ropetrack/driver/plugins.hpp"
 #include "ropetrack/driver/tum_source.hpp"
 
 namespace ropetrack {
@@ -20,7 +20,7 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
   if (scheme == "oni") return OpenNiSource::open_file(rest, options);
   if (scheme == "tum") return std::make_unique<TumSource>(rest, options);
   if (scheme == "lcmlog") return std::make_unique<LcmLogSource>(rest, options);
-  if (scheme == "synthetic") return std::make_unique<SyntheticSource>(rest, options);
+  if (scheme == "synthetic") return open_synthetic_camera(rest, options);
   throw SourceError(SourceError::Kind::kFatal,
                     "source '" + uri + "': unknown scheme '" + scheme +
                         "' (expected openni, freenect, oni:, lcmlog:, tum: or synthetic:)");

@@ -10,6 +10,7 @@ ropetrack_warnings(ropetrack_service)
 
 add_executable(ropetrackd src/ropetrackd_main.cpp)
 target_link_libraries(ropetrackd PRIVATE ropetrack_service CLI11::CLI11)
+add_dependencies(ropetrackd ropetrack_synthetic_camera)  # `synthetic:` sources, loaded at run time
 target_compile_definitions(ropetrackd PRIVATE ROPETRACK_VERSION="${PROJECT_VERSION}")
 ropetrack_warnings(ropetrackd)
 install(TARGETS ropetrackd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

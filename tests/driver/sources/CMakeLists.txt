@@ -1,1 +1,1 @@
-ropetrack_add_test(sources_test SOURCES tum_source_test.cpp LIBS ropetrack_driver ropetrack_synthetic)
+ropetrack_add_test(sources_test SOURCES tum_source_test.cpp plugins_test.cpp LIBS ropetrack_driver ropetrack_synthetic)

@@ -1,4 +1,4 @@
-#include "ropetrack/driver/synthetic_source.hpp"
+#include "synthetic_camera.hpp"
 
 #include <stdexcept>
 
@@ -27,3 +27,15 @@ SourceStatus SyntheticSource::read(RgbdFrame& frame) {
 }
 
 }  // namespace ropetrack
+
+// The plugin's one entry point (driver/src/plugins.cpp): a new source, or nullptr with `error`
+// naming the scene (no exception crosses the library boundary).
+extern "C" __attribute__((visibility("default"))) ropetrack::FrameSource* ropetrack_open_synthetic_camera(
+    const std::string* scene, const ropetrack::SourceOptions* options, std::string* error) {
+  try {
+    return new ropetrack::SyntheticSource(*scene, *options);
+  } catch (const std::exception& e) {
+    *error = e.what();
+    return nullptr;
+  }
+}

@@ -1,5 +1,7 @@
 #pragma once
-// `synthetic:SCENE`: a scene of ropetrack::synthetic rendered on the fly (ground truth available).
+// `synthetic:SCENE`: a scene of ropetrack::synthetic rendered on the fly, as a camera plugin
+// (libropetrack_synthetic_camera.so) that the driver loads when a `synthetic:` URI is opened, so
+// that programs which never open one (ropetrackd on a robot) carry no renderer.
 #include <memory>
 #include <string>
 
