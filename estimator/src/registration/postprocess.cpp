@@ -221,10 +221,9 @@ struct InextensibleRefiner::Impl {
     // curvature over a step is |Δx|²/ℓ with steps of a fraction of a millimetre against ℓ = 2 cm),
     // and the start — the spline-resampled nodes — is close to the optimum, so Gauss–Newton steps
     // converge in about two iterations. Ceres' default radius (1e4) makes the first LM steps
-    // heavily damped: with 5 iterations the cost was still falling when the cap stopped it, on
-    // every frame of `ropetrack bench registration`. With 1e8 it stops by function_tolerance after
-    // 2 iterations (Ceres 0.66 → 0.42 ms a frame there); `ropetrack accuracy` then matches a run
-    // with 20 damped iterations to 0.1 mm in the mean of every scene compared.
+    // heavily damped, so that the iteration cap, not convergence, would end the solve. With a
+    // large radius it stops by function_tolerance after about two iterations, with the accuracy of
+    // many damped iterations (docs/performance.md).
     solver.initial_trust_region_radius = options.initial_trust_region;
     solver.num_threads = 1;
     solver.logging_type = ceres::SILENT;

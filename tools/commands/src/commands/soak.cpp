@@ -1,6 +1,6 @@
 // `ropetrack soak [--scene NAME] [--frames N] [--sample-every K] [--warmup W] [--csv FILE]`:
 // synthetic frames through one Tracker for N frames with resident memory sampled; exits 1 when the
-// resident set grew by 1 MB or more after the warm-up (issue 8's soak criterion; --growth-limit-kb).
+// resident set grew by 1 MB or more after the warm-up (the soak criterion; --growth-limit-kb).
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 

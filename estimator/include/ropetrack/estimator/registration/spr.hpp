@@ -35,7 +35,7 @@ struct SprOptions {
   double tau = 1e6;                  ///< MLLE weight τ0, 1/m²
   /// λ_k = λ0·a^k, τ_k = τ0·a^k (k = iteration in the frame). 1 (off) by default: over a
   /// warm-started frame, annealing weakens the structure priors exactly when parts are hidden
-  /// (measured: raw segment errors 3 % → 7 % with a = 0.95); 0.95–0.97 suits cold starts.
+  /// (the raw segments grow uneven); 0.95–0.97 suits cold starts.
   double anneal = 1.0;
   int mlle_neighbours = 6;           ///< k of MLLE
   int mlle_dimension = 1;            ///< intrinsic dimension d of MLLE

@@ -1,6 +1,6 @@
 #pragma once
 // Soak run: synthetic frames through one Tracker for many frames, resident memory sampled, to show
-// that the tracker loop does not grow (issue 8: growth < 1 MB after warm-up over >= 100,000 frames).
+// that the tracker loop does not grow (the criterion: growth < 1 MB after warm-up over >= 100,000 frames).
 // Used by `ropetrack soak` and by tests/reliability/soak.
 #include <array>
 #include <cstddef>
