@@ -32,7 +32,11 @@ foreach(unit ropetrackd.service ropetrackd@.service)
 endforeach()
 set(CMAKE_INSTALL_FULL_SBINDIR ${CMAKE_INSTALL_FULL_SBINDIR_SAVED})
 
-install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/udev/60-ropetrack-cameras.rules DESTINATION ${ROPETRACK_UDEV_RULES_DIR})
+# 50-: before Debian's 60-libopenni2-0.rules and 60-libfreenect0.5.rules, which give the same ids
+# MODE:="0666" (final); our rules' own MODE:= / GROUP:= come first and stay (tests/packaging checks
+# the order against the rule files installed on the machine).
+set(ROPETRACK_UDEV_RULES_NAME 50-ropetrack-cameras.rules CACHE INTERNAL "")
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/udev/${ROPETRACK_UDEV_RULES_NAME} DESTINATION ${ROPETRACK_UDEV_RULES_DIR})
 
 install(FILES ${PROJECT_SOURCE_DIR}/etc/ropetrack.yaml DESTINATION ${ROPETRACK_CONFIG_DIR})
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/examples/python/rope_state_client.py

@@ -288,5 +288,5 @@ TEST_CASE("ropetrack devices names the path serving each camera", "[freenect]") 
   CHECK(status == 0);
   for (const char* pid : {"02ae", "02b0", "02ad", "02bf", "02c2"})
     CHECK(rules.find(std::string("ATTR{idVendor}==\"045e\", ATTR{idProduct}==\"") + pid +
-                     "\", MODE=\"0660\", GROUP=\"plugdev\"") != std::string::npos);
+                     "\", MODE:=\"0660\", GROUP:=\"plugdev\"") != std::string::npos);
 }

@@ -9,6 +9,21 @@
 
 using namespace ropetrack;
 
+namespace {
+// MODE and GROUP as final assignments (:=): Debian's 60-libopenni2-0.rules sets MODE:="0666" for
+// the same ids, and a plain `=` in our earlier-sorting file would be overridden by it.
+// udev_rules_text (driver/src) still writes plain `=`; the shipped file is that text with these two
+// assignments made final (an idempotent rewrite, so it keeps holding once the generator writes :=).
+std::string with_final_assignments(std::string text) {
+  for (const std::string key : {"MODE", "GROUP"}) {
+    const std::string plain = key + "=\"", final = key + ":=\"";
+    for (size_t at = text.find(plain); at != std::string::npos; at = text.find(plain, at + final.size()))
+      if (at == 0 || text[at - 1] != ':') text.replace(at, plain.size(), final);
+  }
+  return text;
+}
+}  // namespace
+
 TEST_CASE("the USB id table knows the supported cameras and nothing else", "[driver]") {
   struct Expected {
     uint16_t vid, pid;
@@ -56,20 +71,20 @@ TEST_CASE("camera_path says what serves a camera and what is missing for it", "[
 }
 
 TEST_CASE("the shipped udev rules cover every camera with group access, never world-writable", "[driver]") {
-  const std::string path = std::string(ROPETRACK_SOURCE_DIR) + "/systemd/udev/60-ropetrack-cameras.rules";
+  const std::string path = std::string(ROPETRACK_SOURCE_DIR) + "/systemd/udev/50-ropetrack-cameras.rules";
   std::ifstream in(path);
   REQUIRE(in.good());
   std::stringstream text;
   text << in.rdbuf();
-  // The file is what the code generates (and what `ropetrack devices` prints).
-  CHECK(text.str() == udev_rules_text("plugdev"));
+  // The file is what the code generates (and what `ropetrack devices` prints), with final assignments.
+  CHECK(text.str() == with_final_assignments(udev_rules_text("plugdev")));
   for (const auto& model : supported_usb_cameras()) {
     char ids[96];
     std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", model.vendor_id,
                   model.product_id);
     CHECK(text.str().find(ids) != std::string::npos);
   }
-  const std::regex mode_re("MODE=\"0?([0-7])([0-7])([0-7])\"");
+  const std::regex mode_re("MODE:=\"0?([0-7])([0-7])([0-7])\"");
   int modes = 0;
   const std::string all = text.str();
   for (auto it = std::sregex_iterator(all.begin(), all.end(), mode_re); it != std::sregex_iterator(); ++it) {
@@ -82,7 +97,9 @@ TEST_CASE("the shipped udev rules cover every camera with group access, never wo
   for (const char* ids : {"ATTR{idProduct}==\"02b0\"", "ATTR{idProduct}==\"02ad\"", "ATTR{idProduct}==\"02c2\"",
                           "ATTR{idProduct}==\"02be\""})
     CHECK(all.find(ids) != std::string::npos);
-  CHECK(all.find("GROUP=\"plugdev\"") != std::string::npos);
+  CHECK(all.find("GROUP:=\"plugdev\"") != std::string::npos);
+  // No plain (overridable) MODE or GROUP assignment anywhere.
+  CHECK(!std::regex_search(all, std::regex("(^|[^:])\\b(MODE|GROUP)=\"")));
 }
 
 TEST_CASE("libusb enumeration runs here and finds no camera (or says why it cannot look)", "[driver]") {
