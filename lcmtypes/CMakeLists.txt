@@ -1,5 +1,6 @@
 # LCM message types, generated at build time for C++ (header-only), Python and Java (a jar that
-# lets lcm-spy decode every channel), and the wire library: every conversion between the
+# lets lcm-spy decode every channel, with lcm-spy plugins that draw the rope and the cloud), the
+# pkg-config and CMake package files for C++ consumers, ropetrack-spy, and the wire library: every conversion between the
 # estimator's values and the messages, bounded decoding, the LCM log reader and writer, channels.
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
 # The lcm-gen of the LCM we link (a PyPI `lcm` wheel on PATH brings another version's lcm-gen,
@@ -19,42 +20,70 @@ set(ROPETRACK_LCM_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_rope_state_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_tracker_status_t.lcm)
 set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+# Python: lcm-gen writes packages `ropetrack` and `bot_core` into python-lcmgen/; the tree that is
+# used (PYTHONPATH=gen/python) and installed has `ropetrack` only, with our bot_core copies inside
+# it as ropetrack/_bot_core_compat/bot_core, put on sys.path (at its end) by ropetrack/__init__.py
+# only when no other `bot_core` (libbot2's) is importable. No top-level bot_core that could shadow
+# libbot2's (lcmtypes/python_package.cmake).
 set(hpp_outputs "")
-set(py_outputs "")
+set(py_outputs ${gen}/python/ropetrack/__init__.py ${gen}/python/ropetrack/_bot_core_compat/bot_core/__init__.py)
 set(java_outputs "")
+set(java_bot_core_outputs "")
 foreach(file ${ROPETRACK_LCM_FILES})
   get_filename_component(base ${file} NAME_WE)        # e.g. bot_core_image_t
   string(REGEX MATCH "^(bot_core|ropetrack)_" pkg_prefix ${base})
   string(REGEX REPLACE "_$" "" pkg ${pkg_prefix})
   string(REGEX REPLACE "^${pkg_prefix}" "" type ${base})
   list(APPEND hpp_outputs ${gen}/cpp/${pkg}/${type}.hpp)
-  list(APPEND py_outputs ${gen}/python/${pkg}/${type}.py)
+  if(pkg STREQUAL "bot_core")
+    list(APPEND py_outputs ${gen}/python/ropetrack/_bot_core_compat/bot_core/${type}.py)
+    list(APPEND java_bot_core_outputs ${gen}/java/${pkg}/${type}.java)
+  else()
+    list(APPEND py_outputs ${gen}/python/${pkg}/${type}.py)
+  endif()
   list(APPEND java_outputs ${gen}/java/${pkg}/${type}.java)
 endforeach()
 
 add_custom_command(
   OUTPUT ${hpp_outputs} ${py_outputs} ${java_outputs}
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${gen}
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/cpp ${gen}/python ${gen}/java
-  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${gen}/cpp --python --ppath ${gen}/python
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/cpp ${gen}/python-lcmgen ${gen}/java
+  COMMAND ${LCM_GEN} --cpp --cpp-hpath ${gen}/cpp --python --ppath ${gen}/python-lcmgen
           --java --jpath ${gen}/java ${ROPETRACK_LCM_FILES}
-  DEPENDS ${ROPETRACK_LCM_FILES}
+  COMMAND ${CMAKE_COMMAND} -DLCMGEN_DIR=${gen}/python-lcmgen -DOUT_DIR=${gen}/python
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/python_package.cmake
+  DEPENDS ${ROPETRACK_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/python_package.cmake
   COMMENT "lcm-gen: C++, Python and Java types"
   VERBATIM)
 
+# Java: two jars. ropetrack_lcmtypes.jar: the ropetrack.* types and the lcm-spy plugins
+# (ropetrack.lcmspy.*, found by lcm-spy on the class path). ropetrack_bot_core_compat.jar: our
+# copies of bot_core.image_t / image_metadata_t (byte-compatible with libbot2's), for class paths
+# without libbot2's lcmtypes_bot2-core.jar (ropetrack-spy chooses).
+set(ROPETRACK_SPY_PLUGIN_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/SceneView.java
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/ViewerAction.java
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/RopeStatePlugin.java
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/PointCloudPlugin.java)
 set(ROPETRACK_TYPES_JAR ${CMAKE_CURRENT_BINARY_DIR}/ropetrack_lcmtypes.jar CACHE INTERNAL "")
+set(ROPETRACK_BOT_CORE_COMPAT_JAR ${CMAKE_CURRENT_BINARY_DIR}/ropetrack_bot_core_compat.jar CACHE INTERNAL "")
+set(classes ${CMAKE_CURRENT_BINARY_DIR}/classes)
 add_custom_command(
-  OUTPUT ${ROPETRACK_TYPES_JAR}
-  COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/classes
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/classes
-  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -source 11 -target 11 -cp ${LCM_JAR}
-          -d ${CMAKE_CURRENT_BINARY_DIR}/classes ${java_outputs}
-  COMMAND ${Java_JAR_EXECUTABLE} cf ${ROPETRACK_TYPES_JAR} -C ${CMAKE_CURRENT_BINARY_DIR}/classes .
-  DEPENDS ${java_outputs}
-  COMMENT "javac + jar: ropetrack_lcmtypes.jar"
+  OUTPUT ${ROPETRACK_TYPES_JAR} ${ROPETRACK_BOT_CORE_COMPAT_JAR}
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${classes}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${classes}
+  # lcm-gen's Java is not ours to fix: -nowarn there, all warnings as errors in the plugins.
+  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn --release 11 -cp ${LCM_JAR} -d ${classes} ${java_outputs}
+  COMMAND ${Java_JAVAC_EXECUTABLE} -Xlint:all -Werror --release 11 -cp ${LCM_JAR}:${classes}
+          -d ${classes} ${ROPETRACK_SPY_PLUGIN_SOURCES}
+  COMMAND ${Java_JAR_EXECUTABLE} cf ${ROPETRACK_TYPES_JAR} -C ${classes} ropetrack
+  COMMAND ${Java_JAR_EXECUTABLE} cf ${ROPETRACK_BOT_CORE_COMPAT_JAR} -C ${classes} bot_core
+  DEPENDS ${java_outputs} ${ROPETRACK_SPY_PLUGIN_SOURCES}
+  COMMENT "javac + jar: ropetrack_lcmtypes.jar (types, lcm-spy plugins), ropetrack_bot_core_compat.jar"
   VERBATIM)
 
-add_custom_target(ropetrack_lcmtypes_gen ALL DEPENDS ${hpp_outputs} ${py_outputs} ${ROPETRACK_TYPES_JAR})
+add_custom_target(ropetrack_lcmtypes_gen ALL
+  DEPENDS ${hpp_outputs} ${py_outputs} ${ROPETRACK_TYPES_JAR} ${ROPETRACK_BOT_CORE_COMPAT_JAR})
 
 add_library(ropetrack_lcmtypes INTERFACE)
 add_library(ropetrack::lcmtypes ALIAS ropetrack_lcmtypes)
@@ -68,8 +97,37 @@ target_link_libraries(ropetrack_lcmtypes INTERFACE PkgConfig::LCM)
 target_compile_options(ropetrack_lcmtypes INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 set(ROPETRACK_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "")
-install(FILES ${ROPETRACK_TYPES_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
+install(FILES ${ROPETRACK_TYPES_JAR} ${ROPETRACK_BOT_CORE_COMPAT_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
 install(DIRECTORY ${gen}/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ropetrack/lcmtypes)
+
+# For C++ consumers of the generated headers: pkg-config (ropetrack-lcmtypes.pc) and a CMake
+# package (find_package(ropetrack-lcmtypes) -> ropetrack::lcmtypes), both relocatable (paths
+# relative to where they are installed). Header-only, so both go under share/.
+set(ROPETRACK_LCMTYPES_INCLUDE_SUBDIR ropetrack/lcmtypes)
+configure_file(ropetrack-lcmtypes.pc.in ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypes.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypes.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+include(CMakePackageConfigHelpers)
+configure_file(ropetrack-lcmtypesConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfig.cmake @ONLY)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/ropetrack-lcmtypes)
+
+# ropetrack-spy: lcm-spy with our jars (Debian's lcm-spy script passes -Xincgc, which Java 17
+# refuses). The installed script names the installed jars; the build-tree copy the jars here.
+set(ROPETRACK_SPY_LCM_JAR ${LCM_JAR})
+set(ROPETRACK_SPY_JCHART2D_JAR /usr/share/java/jchart2d.jar)
+set(ROPETRACK_SPY_TYPES_JAR ${CMAKE_INSTALL_FULL_DATADIR}/java/ropetrack_lcmtypes.jar)
+set(ROPETRACK_SPY_COMPAT_JAR ${CMAKE_INSTALL_FULL_DATADIR}/java/ropetrack_bot_core_compat.jar)
+configure_file(ropetrack-spy.in ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-spy @ONLY
+              FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-spy DESTINATION ${CMAKE_INSTALL_BINDIR})
+set(ROPETRACK_SPY_TYPES_JAR ${ROPETRACK_TYPES_JAR})
+set(ROPETRACK_SPY_COMPAT_JAR ${ROPETRACK_BOT_CORE_COMPAT_JAR})
+set(ROPETRACK_SPY_BUILD_TREE ${CMAKE_CURRENT_BINARY_DIR}/build-tree/ropetrack-spy CACHE INTERNAL "")
+configure_file(ropetrack-spy.in ${ROPETRACK_SPY_BUILD_TREE} @ONLY
+              FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 
 add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp)
 add_library(ropetrack::wire ALIAS ropetrack_wire)

@@ -10,8 +10,10 @@ import sys
 here = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, sys.argv[1])
 import lcm  # noqa: E402
-from bot_core import image_t, image_metadata_t  # noqa: E402
 from ropetrack import rgbd_frame_t, rope_state_t, point_cloud_t  # noqa: E402
+# bot_core after ropetrack: libbot2's if installed, else ropetrack's private copies (put on the path
+# by `import ropetrack`; there is no top-level bot_core in the generated tree).
+from bot_core import image_t, image_metadata_t  # noqa: E402
 
 RGB, BGR, MJPEG, GRAY16 = 859981650, 861030210, 1196444237, 909199180
 

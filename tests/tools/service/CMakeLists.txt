@@ -13,7 +13,8 @@ find_file(ROPETRACK_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java)
 ropetrack_add_test(service_clients_test SOURCES service_clients_test.cpp LIBS ropetrack_wire)
 add_dependencies(service_clients_test ropetrackd ropetrack_lcmtypes_gen)
 target_compile_definitions(service_clients_test PRIVATE
-  ROPETRACK_TYPES_JAR="${ROPETRACK_TYPES_JAR}" ROPETRACK_LCM_JAR="${LCM_JAR}"
+  ROPETRACK_TYPES_JAR="${ROPETRACK_TYPES_JAR}" ROPETRACK_BOT_CORE_COMPAT_JAR="${ROPETRACK_BOT_CORE_COMPAT_JAR}"
+  ROPETRACK_LCM_JAR="${LCM_JAR}"
   ROPETRACK_JCHART2D_JAR="${ROPETRACK_JCHART2D_JAR}" ROPETRACK_LCM_PYTHON_DIR="${ROPETRACK_LCM_PYTHON_DIR}"
   ROPETRACK_PYTHON="${ROPETRACK_PYTHON}")
 

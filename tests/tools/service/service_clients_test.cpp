@@ -1,6 +1,7 @@
-// The clients of the bus: the types' jar decodes every channel as lcm-spy does (type found by
-// fingerprint in lcm.spy.LCMTypeDatabase over the class path), and the Python example prints the
-// rope state from a daemon's log.
+// The clients of the bus: the types' jars decode every channel as lcm-spy does (type found by
+// fingerprint in lcm.spy.LCMTypeDatabase over the class path; bot_core.image_t from
+// ropetrack_bot_core_compat.jar), and the Python example prints the rope state from a daemon's log
+// (bot_core from the ropetrack package's private fallback).
 #include <catch2/catch.hpp>
 
 #include "service_test_util.hpp"
@@ -31,7 +32,9 @@ const fs::path& session_log() {
 TEST_CASE("lcm-spy's type lookup decodes every channel of a daemon session with the types jar", "[service]") {
   const fs::path log = session_log();
   const auto classes = svc_test::make_temp_dir("javac");
-  const std::string classpath = std::string(ROPETRACK_LCM_JAR) + ":" + ROPETRACK_JCHART2D_JAR + ":" + ROPETRACK_TYPES_JAR;
+  // The class path ropetrack-spy gives lcm-spy without libbot2: our types, then our bot_core copies.
+  const std::string classpath = std::string(ROPETRACK_LCM_JAR) + ":" + ROPETRACK_JCHART2D_JAR + ":" + ROPETRACK_TYPES_JAR +
+                                ":" + ROPETRACK_BOT_CORE_COMPAT_JAR;
   std::string output;
   REQUIRE(svc_test::run_command("javac -nowarn -cp " + classpath + " -d " + classes.string() + " " +
                                     ROPETRACK_SOURCE_DIR + "/tests/tools/service/java/DecodeLog.java",
