@@ -56,6 +56,7 @@ add_subdirectory(tools/service)
 add_subdirectory(tools/offline)
 add_subdirectory(tools/commands)
 add_subdirectory(systemd)
+add_subdirectory(packaging)
 
 if(ROPETRACK_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,7 @@ PACKAGES=(
   default-jdk-headless python3 python3-venv
   clang libclang-rt-14-dev
   iproute2 util-linux valgrind procps time
+  help2man xvfb xauth default-jre
 )
 $SUDO apt-get update -qq   # always first: the package lists of a new machine may be stale
 missing=()
