@@ -73,7 +73,9 @@ add_test(NAME packaging.lcmspy_plugins_render_under_xvfb
 add_test(NAME packaging.ropetrack_spy_starts_lcm_spy
          COMMAND bash ${here}/check_spy_wrapper.sh ${ROPETRACK_SPY_BUILD_TREE} ${spy_test_classes}:${spy_classpath}
                  ${CMAKE_CURRENT_BINARY_DIR}/spy-wrapper)
-set_tests_properties(packaging.lcmspy_plugins_render_under_xvfb packaging.ropetrack_spy_starts_lcm_spy PROPERTIES TIMEOUT 180)
+# One Xvfb at a time: `xvfb-run -a` picks a free display number racily when two start together.
+set_tests_properties(packaging.lcmspy_plugins_render_under_xvfb packaging.ropetrack_spy_starts_lcm_spy PROPERTIES
+                     TIMEOUT 180 RESOURCE_LOCK xvfb_display)
 
 get_property(packaging_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${packaging_tests} PROPERTIES LABELS packaging)
