@@ -78,7 +78,7 @@ std::string udev_rules_text(const std::string& group) {
     char ids[64];
     std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", vendor_id, product_id);
     out << "# " << name << "\n"
-        << "SUBSYSTEM==\"usb\", " << ids << ", MODE=\"0660\", GROUP=\"" << group << "\", TAG+=\"uaccess\"\n";
+        << "SUBSYSTEM==\"usb\", " << ids << ", MODE:=\"0660\", GROUP:=\"" << group << "\", TAG+=\"uaccess\"\n";
   };
   for (const auto& model : supported_usb_cameras()) rule(model.vendor_id, model.product_id, model.name);
   for (const auto& device : kinect_companion_devices()) rule(device.vendor_id, device.product_id, device.name);

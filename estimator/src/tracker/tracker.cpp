@@ -124,6 +124,9 @@ class Tracker::Impl {
     return r;
   }
   bool make_simulation(TrackResult& r);
+  /// A frame with no usable data while tracking is a bad frame like an unexplained one: the last
+  /// state is published again with no node seen, as OCCLUDED, and LOST after tracking.lost_frames.
+  void unusable_frame(TrackResult& r);
   // The steps of one tracked frame (step()).
   struct GatedCloud {
     Eigen::MatrixX3d points;
@@ -249,6 +252,19 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   initialized_once_ = true;
   bad_frames_ = 0;
   return true;
+}
+
+void Tracker::Impl::unusable_frame(TrackResult& r) {
+  if (!has_state_) return;
+  if (++bad_frames_ >= config_.tracking.lost_frames) {
+    drop_state();
+    status_ = TrackingStatus::kLost;
+    r.message += "; lost";
+    return;
+  }
+  fill_state(r, Eigen::MatrixX3d(0, 3), {});
+  std::fill(r.node_visible.begin(), r.node_visible.end(), 0);
+  status_ = TrackingStatus::kOccluded;
 }
 
 bool Tracker::Impl::make_simulation(TrackResult& r) {
@@ -429,12 +445,19 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     case perception::FrontEndStatus::kBadFrame:
     case perception::FrontEndStatus::kSizeMismatch:
     case perception::FrontEndStatus::kNoValidDepth:
-      // The frame is skipped; the last state is published again so consumers see every frame.
       r.message = std::string(to_string(fe.status)) + ": " + fe.message;
-      if (has_state_) fill_state(r, Eigen::MatrixX3d(0, 3), {});
+      unusable_frame(r);
       return finish();
     case perception::FrontEndStatus::kOk:
       break;
+  }
+  if (last_utime_ != 0 && frame.utime <= last_utime_) {
+    // A source whose clock went backwards (or repeats a frame): the frame is not used, so the
+    // simulation never steps back in time; the message says what happened.
+    r.message = "frame time " + std::to_string(frame.utime) + " us is not after the last frame's " +
+                std::to_string(last_utime_) + " us: frame skipped";
+    unusable_frame(r);
+    return finish();
   }
   ++front_frames_;  // the recovery aged its pixels by one frame
   if (status_ == TrackingStatus::kCapturingBackground) status_ = TrackingStatus::kInitializing;

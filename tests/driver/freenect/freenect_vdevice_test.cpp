@@ -86,9 +86,11 @@ TEST_CASE("virtual Kinect v1: device registration data, colour/depth pairing, lo
     if (last_sequence >= 0) {
       CHECK(frame.sequence > last_sequence);
       const double dt_ms = static_cast<double>(frame.utime - last_utime) * 1e-3;
-      // Across the wrap a wrong unwrapping is off by the clock's 2^32 ticks (71.6 s at 60 MHz);
-      // the host-clock mapping itself moves by a few ms when the machine is loaded.
-      CHECK(dt_ms == Approx(33.333 * static_cast<double>(frame.sequence - last_sequence)).margin(10.0));
+      // Across the wrap a wrong unwrapping is off by the clock's 2^32 ticks (71.6 s at 60 MHz).
+      // The mapping to the host clock follows frame arrival, which a loaded machine delays by
+      // tens of ms, so only order and the absence of a wrap-sized jump are checked here.
+      CHECK(dt_ms > 0.0);
+      CHECK(dt_ms < 1000.0 * static_cast<double>(frame.sequence - last_sequence));
     }
     last_sequence = frame.sequence;
     last_utime = frame.utime;

@@ -9,20 +9,6 @@
 
 using namespace ropetrack;
 
-namespace {
-// MODE and GROUP as final assignments (:=): Debian's 60-libopenni2-0.rules sets MODE:="0666" for
-// the same ids, and a plain `=` in our earlier-sorting file would be overridden by it.
-// udev_rules_text (driver/src) still writes plain `=`; the shipped file is that text with these two
-// assignments made final (an idempotent rewrite, so it keeps holding once the generator writes :=).
-std::string with_final_assignments(std::string text) {
-  for (const std::string key : {"MODE", "GROUP"}) {
-    const std::string plain = key + "=\"", final = key + ":=\"";
-    for (size_t at = text.find(plain); at != std::string::npos; at = text.find(plain, at + final.size()))
-      if (at == 0 || text[at - 1] != ':') text.replace(at, plain.size(), final);
-  }
-  return text;
-}
-}  // namespace
 
 TEST_CASE("the USB id table knows the supported cameras and nothing else", "[driver]") {
   struct Expected {
@@ -77,7 +63,9 @@ TEST_CASE("the shipped udev rules cover every camera with group access, never wo
   std::stringstream text;
   text << in.rdbuf();
   // The file is what the code generates (and what `ropetrack devices` prints), with final assignments.
-  CHECK(text.str() == with_final_assignments(udev_rules_text("plugdev")));
+  // MODE and GROUP are final assignments (:=): Debian's 60-libopenni2-0.rules sets MODE:="0666"
+  // for the same ids, and a plain `=` in our earlier-sorting file would be overridden by it.
+  CHECK(text.str() == udev_rules_text("plugdev"));
   for (const auto& model : supported_usb_cameras()) {
     char ids[96];
     std::snprintf(ids, sizeof(ids), "ATTR{idVendor}==\"%04x\", ATTR{idProduct}==\"%04x\"", model.vendor_id,

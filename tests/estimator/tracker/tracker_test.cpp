@@ -2,6 +2,8 @@
 // bad frames, determinism.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -189,8 +191,9 @@ TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") 
   empty.bgr.release();
   tracker::TrackResult r = tracker.step(empty);
   CHECK_FALSE(r.message.empty());
-  CHECK(r.has_state);  // the last state is published again
-  CHECK(r.status == before.status);
+  CHECK(r.has_state);  // the last state is published again, with no node seen: OCCLUDED, not TRACKING
+  CHECK(r.status == tracker::TrackingStatus::kOccluded);
+  CHECK(std::count(r.node_visible.begin(), r.node_visible.end(), 0) == static_cast<long>(r.node_visible.size()));
 
   RgbdFrame nan = good;
   nan.intrinsics.fx = std::nan("");
@@ -252,4 +255,39 @@ TEST_CASE("a rope too short for simulation.num_links is simulated with fewer lin
   }
   CHECK(rows == 31);
   CHECK(said);
+}
+
+TEST_CASE("frames without usable depth while tracking are bad frames: OCCLUDED and then LOST", "[tracker]") {
+  const auto scene = synthetic::Scene::make("static");
+  tracker::TrackerConfig config;
+  tracker::Tracker tracker{config};
+  int i = 0;
+  for (; i < 41; ++i) tracker.step(scene.render(i).frame);
+  REQUIRE(tracker.step(scene.render(i++).frame).status == tracker::TrackingStatus::kTracking);
+  // A camera whose depth died: every frame has no valid depth.
+  std::vector<tracker::TrackingStatus> statuses;
+  for (int k = 0; k < config.tracking.lost_frames + 3; ++k) {
+    RgbdFrame dead = scene.render(i++).frame;
+    dead.depth_mm.setTo(0);
+    statuses.push_back(tracker.step(dead).status);
+  }
+  for (int k = 0; k + 1 < config.tracking.lost_frames; ++k) CHECK(statuses[static_cast<size_t>(k)] == tracker::TrackingStatus::kOccluded);
+  for (size_t k = static_cast<size_t>(config.tracking.lost_frames) - 1; k < statuses.size(); ++k) {
+    CHECK(statuses[k] == tracker::TrackingStatus::kLost);
+  }
+}
+
+TEST_CASE("a frame whose time is not after the last one is skipped with a message", "[tracker]") {
+  const auto scene = synthetic::Scene::make("static");
+  tracker::Tracker tracker{tracker::TrackerConfig{}};
+  for (int i = 0; i < 41; ++i) tracker.step(scene.render(i).frame);
+  const tracker::TrackResult last = tracker.step(scene.render(41).frame);
+  REQUIRE(last.status == tracker::TrackingStatus::kTracking);
+  RgbdFrame back = scene.render(42).frame;
+  back.utime = last.utime - 1000000;  // the source's clock went back a second
+  const tracker::TrackResult r = tracker.step(back);
+  CHECK(r.message.find("is not after the last frame") != std::string::npos);
+  CHECK(r.status == tracker::TrackingStatus::kOccluded);
+  // The next frame in order is tracked again.
+  CHECK(tracker.step(scene.render(43).frame).status == tracker::TrackingStatus::kTracking);
 }

@@ -20,3 +20,7 @@ target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tes
 add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
 target_compile_definitions(faults_vkinect_test PRIVATE
   ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+
+ropetrack_add_test(faults_signals_test SOURCES faults_signals_test.cpp LIBS ropetrack_service ropetrack_wire)
+target_include_directories(faults_signals_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
+add_dependencies(faults_signals_test ropetrackd)

@@ -462,8 +462,8 @@ int Daemon::start() {
            (options_.publish_frames ? " (raw frames on " + publisher_options.channels.frame + ")" : ""));
 
   last_status_time_ = Clock::now();
-  capture_thread_ = std::thread([this] { capture_loop(); });
-  tracking_thread_ = std::thread([this] { tracking_loop(); });
+  capture_thread_ = std::thread([this] { run_or_exit_on_oom("the capture thread", [this] { capture_loop(); }); });
+  tracking_thread_ = std::thread([this] { run_or_exit_on_oom("the tracking thread", [this] { tracking_loop(); }); });
   return kExitOk;
 }
 

@@ -63,7 +63,7 @@ std::string resolve_lcm_url(const std::string& configured) {
 LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
   lcm_ = std::make_unique<lcm::LCM>(options_.url);
   if (!lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] { run_or_exit_on_oom("the publishing thread", [this] { run(); }); });
 }
 
 LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -115,6 +116,18 @@ bool RateLimitedLog::log_at(LogLevel level, const std::string& message,
     tools::log(level, message);
   }
   return true;
+}
+
+void exit_out_of_memory(const char* where) {
+  // No allocation here: the message is written with write(2) from a fixed buffer.
+  char line[160];
+  const int n = std::snprintf(line, sizeof line, "%sropetrackd error: out of memory in %s: exiting with status %d\n",
+                              stderr_is_journal() ? "<3>" : "", where, kExitNoMemory);
+  if (n > 0) {
+    const ssize_t ignored = ::write(2, line, static_cast<size_t>(std::min<int>(n, sizeof line - 1)));
+    (void)ignored;
+  }
+  std::_Exit(kExitNoMemory);
 }
 
 }  // namespace ropetrack::tools

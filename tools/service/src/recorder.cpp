@@ -70,7 +70,7 @@ Recorder::Recorder(Options options) : options_(std::move(options)) {
                          "; under systemd give the unit ReadWritePaths= or StateDirectory= for it)");
   }
   if (options_.dir.size() > 1 && options_.dir.back() == '/') options_.dir.pop_back();
-  thread_ = std::thread([this] { run(); });
+  thread_ = std::thread([this] { run_or_exit_on_oom("the recording thread", [this] { run(); }); });
 }
 
 Recorder::~Recorder() {

@@ -7,6 +7,9 @@
 #include <cstdlib>
 #include <exception>
 #include <string>
+#include <atomic>
+#include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -31,6 +34,137 @@ int startup_error(bool journal, const std::string& message, int status) {
   return status;
 }
 
+// The config as the command line gives it: the file, then --set, then the flags.
+struct ConfigInputs {
+  std::string path;
+  std::vector<std::string> overrides;
+  std::string source, lcm_url, channel_prefix, log_level, record_dir;
+  bool publish_frames = false, realtime = false;
+};
+
+RopetrackConfig load_daemon_config(const ConfigInputs& in) {
+  RopetrackConfig config = load_config(in.path, in.overrides);
+  DaemonOptions& d = config.daemon;
+  if (!in.source.empty()) d.source = in.source;
+  if (!in.lcm_url.empty()) d.lcm_url = in.lcm_url;
+  if (!in.channel_prefix.empty()) d.channel_prefix = in.channel_prefix;
+  if (!in.log_level.empty()) d.log_level = in.log_level;
+  if (!in.record_dir.empty()) d.record_dir = in.record_dir;
+  if (in.publish_frames) d.publish_frames = true;
+  if (in.realtime) d.realtime = true;
+  if (std::string error; !config.is_valid(&error)) {
+    throw ConfigError(in.path + " with command-line overrides: " + error);
+  }
+  return config;
+}
+
+const char* signal_name(int signal) {
+  switch (signal) {
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGQUIT: return "SIGQUIT";
+    case SIGHUP: return "SIGHUP";
+    case SIGUSR1: return "SIGUSR1";
+    case SIGUSR2: return "SIGUSR2";
+    case SIGALRM: return "SIGALRM";
+  }
+  return "a signal";
+}
+
+// What the signal thread shares with main: the running daemon (to stop it) and a reloaded config.
+struct Control {
+  std::mutex mutex;
+  Daemon* daemon = nullptr;
+  std::optional<RopetrackConfig> reloaded;  // set by SIGHUP with a valid config; main restarts with it
+  std::atomic<bool> exiting{false};
+};
+
+int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal) {
+  LogConfig log_config;
+  log_config.journal = journal;
+  parse_log_level(config.daemon.log_level, log_config.level);
+  configure_logging(log_config);
+
+  // Signals are taken by one thread with sigwait (so the "handler" may do anything); every other
+  // thread, started after this, inherits the blocked mask. The documented set (README, Service):
+  // TERM, INT and QUIT stop; HUP reloads the config; USR1, USR2 and ALRM are logged and ignored.
+  // No signal ends that thread: main wakes it at exit with SIGUSR1 and `exiting` set.
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (const int sig : {SIGTERM, SIGINT, SIGQUIT, SIGHUP, SIGUSR1, SIGUSR2, SIGALRM}) sigaddset(&signals, sig);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  Control control;
+  std::thread signal_thread([&] {
+    pthread_setname_np(pthread_self(), "rt-signal");
+    run_or_exit_on_oom("the signal thread", [&] {
+      for (;;) {
+        int received = 0;
+        if (sigwait(&signals, &received) != 0) continue;
+        if (control.exiting.load()) return;
+        const std::string name = signal_name(received);
+        if (received == SIGTERM || received == SIGINT || received == SIGQUIT) {
+          log_info("received " + name + ": stopping");
+          std::lock_guard lock(control.mutex);
+          control.reloaded.reset();
+          if (control.daemon) control.daemon->request_stop();
+        } else if (received == SIGHUP) {
+          try {
+            RopetrackConfig next = load_daemon_config(inputs);
+            ropetrack::tracker::Tracker check(next.tracker);  // a config the tracker refuses is refused here
+            log_info("received SIGHUP: " + inputs.path + " is valid; restarting the source and the tracker with it");
+            std::lock_guard lock(control.mutex);
+            control.reloaded = std::move(next);
+            if (control.daemon) control.daemon->request_stop();
+          } catch (const std::exception& e) {
+            log_error(std::string("received SIGHUP: the new config is not used, the daemon goes on with the old one: ") +
+                      e.what());
+          }
+        } else {
+          log_info("received " + name + ": ignored (TERM, INT or QUIT stop; HUP reloads the config)");
+        }
+      }
+    });
+  });
+
+  int status = kExitOk;
+  bool stuck = false;
+  for (;;) {
+    std::unique_ptr<ropetrack::tracker::Tracker> tracker;
+    try {
+      tracker = std::make_unique<ropetrack::tracker::Tracker>(config.tracker);
+    } catch (const std::exception& e) {
+      log_error(inputs.path + ": " + e.what());
+      status = kExitConfig;
+      break;
+    }
+    Daemon daemon(config.daemon, [&tracker](const ropetrack::RgbdFrame& frame) { return tracker->step(frame); });
+    {
+      std::lock_guard lock(control.mutex);
+      control.daemon = &daemon;
+    }
+    status = daemon.run();
+    stuck = daemon.capture_stuck();
+    std::lock_guard lock(control.mutex);
+    control.daemon = nullptr;
+    if (!control.reloaded || stuck) break;
+    config = std::move(*control.reloaded);
+    control.reloaded.reset();
+    configure_logging([&] {
+      LogConfig c = log_config;
+      parse_log_level(config.daemon.log_level, c.level);
+      return c;
+    }());
+    log_info("reloaded: starting again with the new config");
+  }
+  control.exiting = true;
+  pthread_kill(signal_thread.native_handle(), SIGUSR1);
+  signal_thread.join();
+  if (stuck) std::_Exit(status);  // a driver thread still inside read()
+  return status;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -38,24 +172,26 @@ int main(int argc, char** argv) {
       "ropetrackd: the rope tracking service. Reads a camera (or a recording), tracks the rope and\n"
       "publishes PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS (and PREFIX_FRAME with\n"
       "--publish-frames) over LCM. Runs under systemd as Type=notify (READY=1 after the first\n"
-      "tracked frame, WATCHDOG=1, STATUS=). Stops cleanly on SIGTERM or SIGINT.\n"
-      "Exit status: 0 stopped or end of recording; 1 runtime failure; 78 bad config or source URI."};
+      "tracked frame, WATCHDOG=1, STATUS=). SIGTERM, SIGINT or SIGQUIT stop it cleanly; SIGHUP\n"
+      "reloads the config (a bad one is logged and the old one kept); SIGUSR1, SIGUSR2 and SIGALRM\n"
+      "are logged and ignored.\n"
+      "Exit status: 0 stopped or end of recording; 1 runtime failure; 71 out of memory;\n"
+      "78 bad config or source URI."};
   app.set_version_flag("--version", std::string("ropetrackd ") + ROPETRACK_VERSION);
-  std::string config_path = kDefaultConfigPath;
-  std::string source, lcm_url, channel_prefix, log_level, record_dir;
-  std::vector<std::string> overrides;
-  bool publish_frames = false, realtime = false, check_only = false;
-  app.add_option("-c,--config", config_path, "YAML config file (every key: `ropetrack config --defaults`)")
+  ConfigInputs inputs;
+  inputs.path = kDefaultConfigPath;
+  bool check_only = false;
+  app.add_option("-c,--config", inputs.path, "YAML config file (every key: `ropetrack config --defaults`)")
       ->capture_default_str();
-  app.add_option("--source", source, "frame source URI, overrides daemon.source (openni, oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE)");
-  app.add_option("--lcm-url", lcm_url, "LCM provider URL, overrides daemon.lcm_url (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
-  app.add_option("--channel-prefix", channel_prefix, "channel prefix, overrides daemon.channel_prefix");
-  app.add_flag("--publish-frames", publish_frames, "also publish every raw frame on PREFIX_FRAME (for lcm-logger)");
-  app.add_flag("--realtime", realtime, "offline sources: pace frames by their timestamps");
-  app.add_option("--record-dir", record_dir,
+  app.add_option("--source", inputs.source, "frame source URI, overrides daemon.source (openni, freenect, oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE)");
+  app.add_option("--lcm-url", inputs.lcm_url, "LCM provider URL, overrides daemon.lcm_url (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
+  app.add_option("--channel-prefix", inputs.channel_prefix, "channel prefix, overrides daemon.channel_prefix");
+  app.add_flag("--publish-frames", inputs.publish_frames, "also publish every raw frame on PREFIX_FRAME (for lcm-logger)");
+  app.add_flag("--realtime", inputs.realtime, "offline sources: pace frames by their timestamps");
+  app.add_option("--record-dir", inputs.record_dir,
                  "record everything published to DIR/ropetrack-<UTC time>.lcmlog (an existing directory, absolute path); overrides daemon.record_dir");
-  app.add_option("--log-level", log_level, "error, warning, info or debug; overrides daemon.log_level");
-  app.add_option("--set", overrides, "override one config key, e.g. --set tracking.num_nodes=40 (repeatable)");
+  app.add_option("--log-level", inputs.log_level, "error, warning, info or debug; overrides daemon.log_level");
+  app.add_option("--set", inputs.overrides, "override one config key, e.g. --set tracking.num_nodes=40 (repeatable)");
   app.add_flag("--check-config", check_only, "load and validate the config, print the result and exit");
   try {
     app.parse(argc, argv);
@@ -64,64 +200,27 @@ int main(int argc, char** argv) {
   }
 
   const bool journal = stderr_is_journal();
-  RopetrackConfig config;
-  try {
-    config = load_config(config_path, overrides);
-  } catch (const std::exception& e) {
-    return startup_error(journal, e.what(), kExitConfig);
-  }
-  DaemonOptions& d = config.daemon;
-  if (!source.empty()) d.source = source;
-  if (!lcm_url.empty()) d.lcm_url = lcm_url;
-  if (!channel_prefix.empty()) d.channel_prefix = channel_prefix;
-  if (!log_level.empty()) d.log_level = log_level;
-  if (!record_dir.empty()) d.record_dir = record_dir;
-  if (publish_frames) d.publish_frames = true;
-  if (realtime) d.realtime = true;
-  if (std::string error; !config.is_valid(&error)) {
-    return startup_error(journal, config_path + " with command-line overrides: " + error, kExitConfig);
-  }
-  if (check_only) {
-    std::printf("%s: OK (source %s, channels %s_*)\n", config_path.c_str(), d.source.c_str(), d.channel_prefix.c_str());
-    return kExitOk;
-  }
-
-  LogConfig log_config;
-  log_config.journal = journal;
-  parse_log_level(d.log_level, log_config.level);
-  configure_logging(log_config);
-
-  std::unique_ptr<ropetrack::tracker::Tracker> tracker;
-  try {
-    tracker = std::make_unique<ropetrack::tracker::Tracker>(config.tracker);
-  } catch (const std::exception& e) {
-    return startup_error(journal, config_path + ": " + e.what(), kExitConfig);
-  }
-
-  // Signals are taken by one thread with sigwait (so the handler may do anything); every other
-  // thread, started after this, inherits the blocked mask. SIGUSR1 ends that thread at exit.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGTERM);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGUSR1);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  ::signal(SIGPIPE, SIG_IGN);
-
-  Daemon daemon(config.daemon, [&tracker](const ropetrack::RgbdFrame& frame) { return tracker->step(frame); });
-  std::thread signal_thread([&] {
-    pthread_setname_np(pthread_self(), "rt-signal");
-    for (;;) {
-      int received = 0;
-      if (sigwait(&signals, &received) != 0) continue;
-      if (received == SIGUSR1) return;
-      log_info(std::string("received ") + (received == SIGTERM ? "SIGTERM" : "SIGINT"));
-      daemon.request_stop();
+  int status = kExitOk;
+  run_or_exit_on_oom("start-up", [&] {
+    RopetrackConfig config;
+    try {
+      config = load_daemon_config(inputs);
+    } catch (const std::exception& e) {
+      status = startup_error(journal, e.what(), kExitConfig);
+      return;
     }
+    try {
+      ropetrack::tracker::Tracker check(config.tracker);
+    } catch (const std::exception& e) {
+      status = startup_error(journal, inputs.path + ": " + e.what(), kExitConfig);
+      return;
+    }
+    if (check_only) {
+      std::printf("%s: OK (source %s, channels %s_*)\n", inputs.path.c_str(), config.daemon.source.c_str(),
+                  config.daemon.channel_prefix.c_str());
+      return;
+    }
+    status = run_daemon(inputs, std::move(config), journal);
   });
-  const int status = daemon.run();
-  pthread_kill(signal_thread.native_handle(), SIGUSR1);
-  signal_thread.join();
-  if (daemon.capture_stuck()) std::_Exit(status);  // a driver thread still inside read()
   return status;
 }

@@ -23,24 +23,11 @@ struct DevicesArgs {
   std::string group = "plugdev";
 };
 
-/// udev_rules_text with MODE and GROUP as final assignments (`:=`), as in the shipped
-/// 50-ropetrack-cameras.rules: Debian's 60-libopenni2-0.rules gives the same ids MODE:="0666", and
-/// only a final assignment in a file that sorts before it keeps them at 0660. Idempotent.
-std::string final_udev_rules(const std::string& group) {
-  std::string text = udev_rules_text(group);
-  for (const std::string key : {"MODE", "GROUP"}) {
-    const std::string plain = key + "=\"", final = key + ":=\"";
-    for (size_t at = text.find(plain); at != std::string::npos; at = text.find(plain, at + final.size()))
-      text.replace(at, plain.size(), final);
-  }
-  return text;
-}
-
 void print_udev_hint(const std::string& group) {
   std::cout << "\nTo let group '" << group << "' open these cameras, install this udev rule "
             << "(also shipped as systemd/udev/50-ropetrack-cameras.rules; its name must sort before "
             << "Debian's 60-libopenni2-0.rules and 60-libfreenect0.5.rules):\n\n"
-            << final_udev_rules(group) << "\n"
+            << udev_rules_text(group) << "\n"
             << "  sudo install -m 644 50-ropetrack-cameras.rules /etc/udev/rules.d/\n"
             << "  sudo udevadm control --reload-rules && sudo udevadm trigger\n"
             << "  sudo usermod -aG " << group << " $USER   # then log in again; re-plug the camera\n";
@@ -61,7 +48,7 @@ void print_path(const UsbCameraModel& model, const std::string& library_dir, con
 
 int run_devices(const DevicesArgs& args) {
   if (args.rules) {
-    std::cout << final_udev_rules(args.group);
+    std::cout << udev_rules_text(args.group);
     return 0;
   }
   std::vector<UsbCamera> cameras;

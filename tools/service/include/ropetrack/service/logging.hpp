@@ -7,6 +7,8 @@
 #include <chrono>
 #include <cstdint>
 #include <mutex>
+#include <new>
+#include <system_error>
 #include <string>
 
 #include "ropetrack/config/log_level.hpp"
@@ -32,6 +34,26 @@ inline void log_error(const std::string& m) { log(LogLevel::kError, m); }
 inline void log_warning(const std::string& m) { log(LogLevel::kWarning, m); }
 inline void log_info(const std::string& m) { log(LogLevel::kInfo, m); }
 inline void log_debug(const std::string& m) { log(LogLevel::kDebug, m); }
+
+/// Exit status of ropetrackd when memory runs out (EX_OSERR): logged, never an abort.
+inline constexpr int kExitNoMemory = 71;
+/// Logs "out of memory in WHERE" and ends the process with kExitNoMemory (no unwinding: the other
+/// threads may hold locks; the recording is flushed event by event, so nothing written is lost).
+[[noreturn]] void exit_out_of_memory(const char* where);
+/// Runs `body` (a thread's or the frame loop's whole work); std::bad_alloc, or a thread that
+/// cannot be started for want of memory (EAGAIN), ends the process through exit_out_of_memory
+/// instead of std::terminate's abort.
+template <class F>
+void run_or_exit_on_oom(const char* where, F&& body) {
+  try {
+    body();
+  } catch (const std::bad_alloc&) {
+    exit_out_of_memory(where);
+  } catch (const std::system_error& e) {
+    if (e.code() != std::errc::resource_unavailable_try_again) throw;
+    exit_out_of_memory(where);
+  }
+}
 
 /// At most one line per `period`; lines suppressed in between are counted and reported with the
 /// next one ("... (12 more since the last report)"). For per-frame faults (publish failures,

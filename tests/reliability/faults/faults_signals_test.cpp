@@ -1,0 +1,111 @@
+// ropetrackd's signals (README, Service): TERM, INT and QUIT stop; HUP reloads the config (a bad
+// one is logged and the old one kept); USR1, USR2 and ALRM are logged and ignored. No signal can
+// leave the daemon unstoppable. Out of memory ends it with status 71, never an abort.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <thread>
+#include <fstream>
+
+#include "faults_util.hpp"
+#include "ropetrack/service/logging.hpp"
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using faults_test::StderrPipe;
+using svc_test::Child;
+using svc_test::NotifySocket;
+
+namespace {
+
+fs::path write_yaml(const fs::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+  return path;
+}
+
+struct RunningDaemon {
+  fs::path dir;
+  std::unique_ptr<NotifySocket> notify;
+  std::unique_ptr<StderrPipe> err;
+  std::unique_ptr<Child> child;
+  explicit RunningDaemon(const std::string& tag) : dir(svc_test::make_temp_dir(tag)) {
+    notify = std::make_unique<NotifySocket>(dir / "notify.sock");
+    err = std::make_unique<StderrPipe>(dir / "err.fifo");
+    const auto config = write_yaml(dir / "c.yaml", "daemon:\n  source: synthetic:slow_motion\n  realtime: true\n");
+    child = std::make_unique<Child>(std::vector<std::string>{svc_test::ropetrackd_path(), "--config", config.string()},
+                                    std::vector<std::string>{"NOTIFY_SOCKET=" + notify->path(), "LCM_DEFAULT_URL=memq://"},
+                                    dir / "out", err->path());
+  }
+  ~RunningDaemon() {
+    child.reset();
+    fs::remove_all(dir);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("ropetrackd: USR1, USR2 and ALRM are logged and ignored, and SIGTERM still stops it", "[faults][signals]") {
+  RunningDaemon d("sig-ignored");
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  for (const int sig : {SIGUSR1, SIGUSR2, SIGALRM}) {
+    d.child->signal(sig);
+    const std::string name = sig == SIGUSR1 ? "SIGUSR1" : sig == SIGUSR2 ? "SIGUSR2" : "SIGALRM";
+    CHECK(d.err->wait_for("received " + name + ": ignored", 5s));
+  }
+  CHECK_FALSE(d.child->wait_exit(0ms));  // still running
+  d.child->signal(SIGTERM);
+  const auto status = d.child->wait_exit(2000ms);
+  REQUIRE(status);
+  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(d.err->wait_for("stopped:", 2s));
+}
+
+TEST_CASE("ropetrackd: SIGQUIT stops it like SIGTERM", "[faults][signals]") {
+  RunningDaemon d("sig-quit");
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  d.child->signal(SIGQUIT);
+  const auto status = d.child->wait_exit(2000ms);
+  REQUIRE(status);
+  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(d.err->wait_for("received SIGQUIT: stopping", 2s));
+}
+
+TEST_CASE("ropetrackd: SIGHUP restarts with a valid new config and keeps the old one when it is bad",
+          "[faults][signals]") {
+  RunningDaemon d("sig-hup");
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  // A bad config: logged, the daemon goes on (still publishing WATCHDOG-less status: alive).
+  write_yaml(d.dir / "c.yaml", "daemon:\n  source: synthetic:slow_motion\n  queue_depth: 99\n");
+  d.child->signal(SIGHUP);
+  CHECK(d.err->wait_for("the new config is not used", 5s));
+  CHECK(d.err->wait_for("daemon.queue_depth = 99", 1s));
+  CHECK_FALSE(d.child->wait_exit(0ms));
+  // A valid one: the source and tracker restart with it (the new channel prefix shows it is used).
+  write_yaml(d.dir / "c.yaml", "daemon:\n  source: synthetic:static\n  realtime: true\n  channel_prefix: RELOADED\n");
+  d.child->signal(SIGHUP);
+  CHECK(d.err->wait_for("restarting the source and the tracker", 5s));
+  CHECK(d.err->wait_for("channels RELOADED_*", 10s));
+  CHECK(d.notify->wait_for("READY=1", 30s));  // the new pipeline tracked its first frame
+  d.child->signal(SIGTERM);
+  const auto status = d.child->wait_exit(2000ms);
+  REQUIRE(status);
+  CHECK(svc_test::exit_code(*status) == 0);
+}
+
+TEST_CASE("out of memory in a daemon thread ends the process with status 71 and a line, not an abort",
+          "[faults][signals]") {
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    std::thread t([] { ropetrack::tools::run_or_exit_on_oom("a test thread", [] { throw std::bad_alloc(); }); });
+    t.join();
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
+}
