@@ -36,6 +36,16 @@ void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
       entries_.push_back({0, px, py, static_cast<float>(z), static_cast<uint8_t>(l[x] == kPixelRecovered)});
     }
   }
+  // Bounded cost at any cloud size (an all-rope view: ~300 k pixels): beyond kMaxEntriesPerPoint
+  // pixels per output point, every k-th pixel in image order is kept. A rope's own few thousand
+  // pixels never reach it, so ordinary frames are unchanged.
+  const size_t max_entries = static_cast<size_t>(options_.max_points) * kMaxEntriesPerPoint;
+  if (entries_.size() > max_entries) {
+    const size_t stride = (entries_.size() + max_entries - 1) / max_entries;
+    size_t kept = 0;
+    for (size_t i = 0; i < entries_.size(); i += stride) entries_[kept++] = entries_[i];
+    entries_.resize(kept);
+  }
   double voxel = options_.voxel_size;
   size_t n_voxels = 0;
   for (int attempt = 0; attempt < 40; ++attempt) {
@@ -54,7 +64,9 @@ void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
     n_voxels = 0;
     for (size_t i = 0; i < entries_.size(); ++i) n_voxels += (i == 0 || entries_[i].key != entries_[i - 1].key);
     if (n_voxels <= static_cast<size_t>(options_.max_points)) break;
-    voxel *= 1.25;
+    // A surface's voxel count falls with the square of the voxel edge: jump close to the size
+    // that fits (at least the old 1.25 step), so a huge cloud takes a few sorts, not 40.
+    voxel *= std::max(1.25, std::sqrt(static_cast<double>(n_voxels) / options_.max_points));
   }
   last_voxel_ = voxel;
   out.points.resize(static_cast<Eigen::Index>(n_voxels), 3);

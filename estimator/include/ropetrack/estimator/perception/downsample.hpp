@@ -14,7 +14,7 @@ namespace ropetrack::perception {
 
 struct DownsampleOptions {
   double voxel_size = 0.005;   ///< m
-  int max_points = 1500;       ///< the voxel grows (×1.25 steps) until the cloud fits
+  int max_points = 1500;       ///< the voxel grows (steps of at least ×1.25) until the cloud fits
 
   template <class V>
   void visit(V& v) {
@@ -36,6 +36,9 @@ struct LabeledCloud {
 /// them per voxel. Deterministic: voxels come out in the order of their grid keys.
 class VoxelDownsampler {
  public:
+  /// Pixels kept per output point at most before voxelising (docs/performance.md, worst case).
+  static constexpr size_t kMaxEntriesPerPoint = 32;
+
   explicit VoxelDownsampler(const DownsampleOptions& options) : options_(options) {}
   void run(const cv::Mat& labels, const cv::Mat& depth_mm, const CameraIntrinsics& intrinsics,
            LabeledCloud& out);
