@@ -441,6 +441,18 @@ std::vector<Eigen::Vector3d> detail::integrate_centreline(const RopeSpec& spec, 
   return points;
 }
 
+std::vector<Eigen::Vector3d> detail::sample_material_centreline(const Eigen::Matrix3Xd& points, int steps) {
+  const Eigen::Index segments = points.cols() - 1;
+  std::vector<Eigen::Vector3d> samples(static_cast<size_t>(steps) + 1);
+  for (int k = 0; k <= steps; ++k) {
+    const double u = static_cast<double>(k) * static_cast<double>(segments) / steps;
+    const Eigen::Index i = std::min<Eigen::Index>(static_cast<Eigen::Index>(u), segments - 1);
+    const double a = u - static_cast<double>(i);
+    samples[static_cast<size_t>(k)] = (1.0 - a) * points.col(i) + a * points.col(i + 1);
+  }
+  return samples;
+}
+
 std::vector<std::string> Scene::names() { return detail::script_names(); }
 
 Scene Scene::make(const std::string& name, const SceneOptions& options) {
@@ -529,9 +541,25 @@ SceneFrame Scene::render(int index) const {
   cv::Mat3b bgr(m.intrinsics.height, m.intrinsics.width);
 
   std::vector<Eigen::Vector3d> centre;  // camera frame
+  const bool explicit_rope = world.centreline.cols() >= 2;
+  bool in_view = true;  // an explicit rope's truth is present only while all of it is in the image
   if (world.rope_present) {
-    centre = detail::integrate_centreline(world.rope, o.rope_length, o.rope_radius, kCentrelineSteps);
+    centre = explicit_rope ? detail::sample_material_centreline(world.centreline, kCentrelineSteps)
+                           : detail::integrate_centreline(world.rope, o.rope_length, o.rope_radius, kCentrelineSteps);
     for (Eigen::Vector3d& p : centre) p = m.world_to_camera * p;
+    if (explicit_rope)
+      for (const Eigen::Vector3d& p : centre) {
+        if (p.z() < 0.05) {
+          in_view = false;
+          break;
+        }
+        const Eigen::Vector2d px = m.intrinsics.project(p);
+        if (!(px.x() >= 0.0 && px.x() <= m.intrinsics.width - 1.0 && px.y() >= 0.0 &&
+              px.y() <= m.intrinsics.height - 1.0)) {
+          in_view = false;
+          break;
+        }
+      }
     for (int k = 0; k + kCapsuleStride <= kCentrelineSteps; k += kCapsuleStride)
       m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, touched, zbuf, bgr, kRopeAlbedo);
     if (kCentrelineSteps % kCapsuleStride != 0)
@@ -548,11 +576,11 @@ SceneFrame Scene::render(int index) const {
   frame.depth_mm = depth;
 
   GroundTruth& truth = out.truth;
-  truth.rope_present = world.rope_present;
+  truth.rope_present = world.rope_present && in_view;
   const int n = o.truth_nodes;
   truth.nodes = Eigen::MatrixX3d::Zero(n, 3);
   truth.node_occluded.assign(n, false);
-  if (world.rope_present) {
+  if (truth.rope_present) {
     for (int i = 0; i < n; ++i) {
       // Equal arc length: node i at s = i·L/(n−1), linear between the 0.5 mm samples.
       const double f = static_cast<double>(i) * kCentrelineSteps / (n - 1);

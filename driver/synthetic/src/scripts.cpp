@@ -7,14 +7,14 @@
 #include <cmath>
 #include <functional>
 #include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "physics_scripts.hpp"
+#include "props.hpp"
 
 namespace ropetrack::synthetic::detail {
 namespace {
-
-const Albedo kSleeveBlue{165, 95, 45};     // arm: blue sleeve (hue ≈ 215°)
-const Albedo kGloveGrey{178, 172, 168};    // hand: light grey glove
-const Albedo kOccluderGrey{140, 118, 104};  // a bluish-grey box
-const Albedo kDistractorRed{38, 38, 200};   // same red as the rope
 
 struct Context {
   SceneOptions options;
@@ -34,33 +34,6 @@ Curvature gentle(double length, double mean = 0.9, double wave = 1.6) {
 Eigen::Vector2d drift(double t, double amplitude_m) {
   if (t <= 0.0) return Eigen::Vector2d::Zero();
   return amplitude_m * Eigen::Vector2d(std::sin(2.0 * M_PI * t / 6.0), std::sin(2.0 * M_PI * t / 8.5));
-}
-
-Box make_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, double yaw,
-             const Albedo& albedo, bool prop = false) {
-  Box box;
-  box.centre = centre;
-  box.half = half;
-  box.axes = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  box.albedo = albedo;
-  box.prop = prop;
-  return box;
-}
-
-// A box whose long axis (its local z) runs from `from` along unit `direction` for `length`.
-Box make_beam(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, double length,
-              double half_section, const Albedo& albedo) {
-  Box box;
-  const Eigen::Vector3d z = direction.normalized();
-  const Eigen::Vector3d x_raw = Eigen::Vector3d::UnitX() - z * z.x();  // world x, ⟂ to z
-  const Eigen::Vector3d x = x_raw.norm() > 1e-6 ? x_raw.normalized() : Eigen::Vector3d::UnitY();
-  box.axes.col(0) = x;
-  box.axes.col(1) = z.cross(x);
-  box.axes.col(2) = z;
-  box.half = Eigen::Vector3d(half_section, half_section, 0.5 * length);
-  box.centre = from + 0.5 * length * z;
-  box.albedo = albedo;
-  return box;
 }
 
 // An axis-aligned hovering box (bottom at z_bottom) that hides `points` from the camera: its
@@ -371,6 +344,7 @@ Eigen::Isometry3d look_at(const CameraPlacement& placement) {
 std::vector<std::string> script_names() {
   std::vector<std::string> names;
   for (const Entry& e : kScenes) names.emplace_back(e.name);
+  for (std::string& name : physics_script_names()) names.push_back(std::move(name));
   return names;
 }
 
@@ -378,8 +352,9 @@ ScriptInfo make_script(const std::string& name, const SceneOptions& options,
                        const CameraPlacement& camera) {
   for (const Entry& e : kScenes)
     if (name == e.name) return e.make(Context{options, camera});
+  if (is_physics_script(name)) return make_physics_scene(name, options, camera).info;
   std::string list;
-  for (const Entry& e : kScenes) list += (list.empty() ? "" : ", ") + std::string(e.name);
+  for (const std::string& known : script_names()) list += (list.empty() ? "" : ", ") + known;
   throw std::invalid_argument("unknown synthetic scene '" + name + "' (known: " + list + ")");
 }
 

@@ -41,6 +41,12 @@ struct RopeSpec {
 struct WorldState {
   bool rope_present = false;
   RopeSpec rope;
+  /// An explicit rope instead of `rope` when it has at least 2 columns (the physics scenes): the
+  /// centreline in the world frame, its points at equal material spacing (point j is the piece of
+  /// rope at arc length j·L/(m−1) of the rope at rest, the same piece in every frame), straight in
+  /// between. Drawn and sampled like a RopeSpec's centreline; the truth of such a rope counts as
+  /// present only while all of it is inside the image (see Scene::render).
+  Eigen::Matrix3Xd centreline;
   std::vector<Box> boxes;
 };
 
@@ -51,6 +57,11 @@ using Script = std::function<WorldState(double t)>;
 /// long; resting parts at z = radius.
 std::vector<Eigen::Vector3d> integrate_centreline(const RopeSpec& spec, double length,
                                                   double radius, int steps);
+
+/// `steps + 1` samples of an explicit centreline (`WorldState::centreline`), equally spaced in the
+/// material parameter: sample k at k/steps of the way from point 0 to point m−1, linear between
+/// points. Sample k therefore lies at arc length k·L/steps of the rope at rest.
+std::vector<Eigen::Vector3d> sample_material_centreline(const Eigen::Matrix3Xd& points, int steps);
 
 /// Slab test of a ray (origin o, direction d, both in the box's own frame) against an
 /// axis-aligned box of half extents `half`. On a hit returns the entry and exit parameters.

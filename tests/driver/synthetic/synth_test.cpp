@@ -55,7 +55,10 @@ TEST_CASE("all scenes exist, unknown names throw naming the scene", "[synth]") {
   const std::vector<std::string> expected = {
       "static",         "slow_motion",  "arm_over",       "tip_occluded",     "hand_move",
       "occluder_moveout", "shape_straight", "shape_u",    "shape_s",          "shape_spiral",
-      "distractor_static", "distractor_later", "leave_return"};
+      "distractor_static", "distractor_later", "leave_return",
+      // Moved by the scenes' rope physics (physics_scenes_test.cpp).
+      "phys_drag_slow", "phys_drag_fast", "phys_pull_fast", "phys_lift_middle", "phys_fold_u",
+      "phys_lift_away", "phys_push_distractor", "phys_drag_occluder"};
   const auto names = Scene::names();
   CHECK(std::set<std::string>(names.begin(), names.end()) ==
         std::set<std::string>(expected.begin(), expected.end()));
@@ -66,6 +69,8 @@ TEST_CASE("all scenes exist, unknown names throw naming the scene", "[synth]") {
     CHECK(scene.background_frames() == 10);
     if (name.rfind("shape_", 0) == 0)
       CHECK(scene.frame_count() == 40);
+    else if (name.rfind("phys_", 0) == 0)
+      CHECK((scene.frame_count() >= 150 && scene.frame_count() <= 330));
     else
       CHECK((scene.frame_count() >= 150 && scene.frame_count() <= 300));
   }
@@ -215,6 +220,12 @@ TEST_CASE("rope depth at projected truth nodes matches the geometry", "[synth]")
 TEST_CASE("ground truth: 1 m, uniform spacing, in view, on the table, no self-intersection",
           "[synth]") {
   for (const auto& name : Scene::names()) {
+    // The physics scenes' truth is the simulated rope's material points: its chords are checked
+    // against its arc length in physics_scenes_test.cpp (it stretches by up to 1 % and a hand can
+    // crumple its last centimetres). phys_lift_away's truth is present exactly while all of the
+    // rope is inside the image.
+    const bool physics = name.rfind("phys_", 0) == 0;
+    const double margin_px = name == "phys_lift_away" ? 0.0 : 20.0;
     SceneOptions o;
     o.depth_noise = false;
     o.color_noise = false;
@@ -236,17 +247,22 @@ TEST_CASE("ground truth: 1 m, uniform spacing, in view, on the table, no self-in
         min_seg = std::min(min_seg, seg);
         max_seg = std::max(max_seg, seg);
       }
-      CHECK(length == Approx(1.0).margin(0.001));
-      CHECK(max_seg <= 1.0 / 49 + 1e-9);          // chords never exceed the arc
-      CHECK(min_seg >= 1.0 / 49 - 0.0003);        // and are uniform
+      if (!physics) {
+        CHECK(length == Approx(1.0).margin(0.001));
+        CHECK(max_seg <= 1.0 / 49 + 1e-9);          // chords never exceed the arc
+        CHECK(min_seg >= 1.0 / 49 - 0.0003);        // and are uniform
+      } else {
+        CHECK(length <= 1.01);
+        CHECK(length >= 0.99);
+      }
       double min_far = 1e9;
       for (int a = 0; a < 50; ++a) {
         const Eigen::Vector3d p = n.row(a).transpose();
         const Eigen::Vector2d px = k.project(p);
-        CHECK(px.x() >= 20);
-        CHECK(px.x() <= k.width - 21);
-        CHECK(px.y() >= 20);
-        CHECK(px.y() <= k.height - 21);
+        CHECK(px.x() >= margin_px);
+        CHECK(px.x() <= k.width - 1 - margin_px);
+        CHECK(px.y() >= margin_px);
+        CHECK(px.y() <= k.height - 1 - margin_px);
         CHECK(world_z(scene, p) >= 0.005 - 1e-9);  // resting on the table or lifted
         for (int b = a + 4; b < 50; ++b) min_far = std::min(min_far, (n.row(a) - n.row(b)).norm());
       }
