@@ -1,6 +1,7 @@
 // play → log/track, export, eval: deterministic files, consistent formats.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -116,6 +117,85 @@ TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the 
   // Occluded subset.
   const auto occ = evaluate_track(truth, shifted, std::vector<double>(20, 0.5));
   CHECK(occ.node_occluded.frames == 20);
+}
+
+namespace {
+// 20 frames of a 1 m rope lying on a circle of radius 0.4 m in the plane z = 1 m (camera frame),
+// node k at arc length k/49 + shift, radius 0.4 m + offset.
+std::vector<TrackFrame> arc_track(double shift, double offset = 0.0, double z_offset = 0.0) {
+  std::vector<TrackFrame> frames;
+  const double radius = 0.4;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::MatrixX3d nodes(50, 3);
+    for (int k = 0; k < 50; ++k) {
+      const double angle = (k / 49.0 + shift) / radius + 0.01 * i;  // the rope turns slowly
+      nodes.row(k) << (radius + offset) * std::cos(angle), (radius + offset) * std::sin(angle), 1.0 + z_offset;
+    }
+    frames.push_back({1000.0 + i / 30.0, nodes});
+  }
+  return frames;
+}
+}  // namespace
+
+TEST_CASE("eval: order flips count frames whose node order turned around", "[tools][eval]") {
+  const auto truth = arc_track(0.0);
+  // Right for 10 frames, then reversed without a gap: 10 flips, each scored as it is.
+  std::vector<TrackFrame> turning = truth;
+  for (size_t i = 10; i < turning.size(); ++i) turning[i].nodes = turning[i].nodes.colwise().reverse().eval();
+  const auto ev = evaluate_track(truth, turning);
+  CHECK(ev.matched_frames == 20);
+  CHECK(ev.segments == 1);
+  CHECK_FALSE(ev.reversed);
+  CHECK(ev.order_flips == 10);
+  REQUIRE(ev.flipped.size() == 20);
+  for (size_t i = 0; i < 20; ++i) CHECK(ev.flipped[i] == (i >= 10));
+  CHECK(ev.node_error[5] < 1e-9);
+  CHECK(ev.node_error[15] > 0.2);
+  // Reversed from the first frame on: the evaluation reverses it, no flip.
+  std::vector<TrackFrame> reversed = truth;
+  for (auto& f : reversed) f.nodes = f.nodes.colwise().reverse().eval();
+  const auto all = evaluate_track(truth, reversed);
+  CHECK(all.reversed);
+  CHECK(all.order_flips == 0);
+  CHECK(all.node.max < 1e-9);
+  // After a gap (a re-initialisation) the ordering is decided again: no flip either.
+  std::vector<TrackFrame> gapped;
+  for (size_t i = 0; i < 20; ++i)
+    if (i < 8 || i >= 12) gapped.push_back(i < 8 ? truth[i] : reversed[i]);
+  const auto seg = evaluate_track(truth, gapped);
+  CHECK(seg.segments == 2);
+  CHECK(seg.order_flips == 0);
+  // The truth itself never flips.
+  CHECK(evaluate_track(truth, truth).order_flips == 0);
+}
+
+TEST_CASE("eval: slip along the rope is the tangential part of the node error", "[tools][eval]") {
+  const auto truth = arc_track(0.0);
+  SECTION("a track shifted along the rope slips by the shift") {
+    for (double shift : {0.01, -0.01, 0.03}) {
+      const auto ev = evaluate_track(truth, arc_track(shift));
+      INFO("shift " << shift);
+      REQUIRE(ev.slip_along.size() == 20);
+      for (double v : ev.slip_along) CHECK(v == Approx(shift).epsilon(0.01));
+      CHECK(ev.slip.mean == Approx(std::abs(shift)).epsilon(0.01));
+      CHECK(ev.slip.frames == 20);
+      CHECK(ev.node.mean == Approx(std::abs(shift)).epsilon(0.01));  // all of the node error is slip
+      CHECK(ev.order_flips == 0);
+    }
+  }
+  SECTION("a track offset across the rope does not slip") {
+    const auto ev = evaluate_track(truth, arc_track(0.0, 0.005));
+    CHECK(ev.node.mean == Approx(0.005).epsilon(1e-6));
+    CHECK(ev.slip.max < 1e-4);
+    const auto up = evaluate_track(truth, arc_track(0.0, 0.0, 0.004));
+    CHECK(up.node.mean == Approx(0.004).epsilon(1e-6));
+    CHECK(up.slip.max < 1e-12);
+  }
+  SECTION("shifted and offset: the slip is the shift") {
+    const auto ev = evaluate_track(truth, arc_track(0.02, 0.006, 0.003));
+    CHECK(ev.slip.mean == Approx(0.02).epsilon(0.03));
+    CHECK(ev.node.mean > 0.02);
+  }
 }
 
 TEST_CASE("export skips a hostile message in a log instead of allocating what it asks for", "[tools][export]") {

@@ -36,6 +36,20 @@ ErrorSummary summarise(const std::vector<double>& e) {
   return s;
 }
 
+// Mean over nodes of (track − truth) · the truth's unit tangent there (central differences,
+// one-sided at the ends).
+double tangential_error(const Eigen::MatrixX3d& track, const Eigen::MatrixX3d& truth) {
+  const Eigen::Index n = truth.rows();
+  double sum = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index a = std::max<Eigen::Index>(k - 1, 0), b = std::min<Eigen::Index>(k + 1, n - 1);
+    const Eigen::Vector3d tangent = (truth.row(b) - truth.row(a)).transpose();
+    const double norm = tangent.norm();
+    if (norm > 0) sum += (track.row(k) - truth.row(k)).dot(tangent.transpose()) / norm;
+  }
+  return sum / static_cast<double>(n);
+}
+
 }  // namespace
 
 Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n) {
@@ -84,6 +98,10 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
     }
     if (ev.reversed) r = r.colwise().reverse().eval();
     const double node = mean_node_distance(r, t);
+    const bool flipped = mean_node_distance(r.colwise().reverse(), t) < node;
+    ev.order_flips += flipped ? 1 : 0;
+    ev.flipped.push_back(flipped);
+    ev.slip_along.push_back(tangential_error(r, t));
     double a = 0, b = 0;
     for (Eigen::Index i = 0; i < f.nodes.rows(); ++i) a += distance_to_polyline(f.nodes.row(i).transpose(), t);
     for (Eigen::Index i = 0; i < t.rows(); ++i) b += distance_to_polyline(t.row(i).transpose(), f.nodes);
@@ -103,6 +121,9 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
   ev.curve = summarise(ev.curve_error);
   ev.node_occluded = summarise(node_occ);
   ev.curve_occluded = summarise(curve_occ);
+  std::vector<double> slip_magnitude;
+  for (double v : ev.slip_along) slip_magnitude.push_back(std::abs(v));
+  ev.slip = summarise(slip_magnitude);
   return ev;
 }
 

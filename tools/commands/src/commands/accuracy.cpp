@@ -34,8 +34,9 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
   cv::setNumThreads(1);
   std::vector<std::string> scenes = scenes_in;
   if (scenes.empty()) scenes = synthetic::Scene::names();
-  std::printf("| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm |\n");
-  std::printf("|---|---|---:|---|---:|---:|---:|---:|\n");
+  std::printf("| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm "
+              "| curve mm | flips | slip mm |\n");
+  std::printf("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& name : scenes) {
     const auto scene = synthetic::Scene::make(name);
     std::vector<synthetic::SceneFrame> frames;
@@ -60,10 +61,10 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       const auto ev = evaluate_track(truth, tracked, occlusion);
       char occl[32] = "—";
       if (ev.node_occluded.frames > 0) std::snprintf(occl, sizeof occl, "%.1f", ev.node_occluded.mean * 1e3);
-      std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s |\n", name.c_str(), variant.name,
-                  ev.matched_frames, summary.status_counts[2], summary.status_counts[3],
-                  summary.status_counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3,
-                  ev.node.max * 1e3, occl);
+      std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s | %.1f | %d | %.1f |\n", name.c_str(),
+                  variant.name, ev.matched_frames, summary.status_counts[2], summary.status_counts[3],
+                  summary.status_counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3, ev.node.max * 1e3, occl,
+                  ev.curve.mean * 1e3, ev.order_flips, ev.slip.mean * 1e3);
       std::fflush(stdout);
     }
   }

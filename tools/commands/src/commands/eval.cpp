@@ -1,4 +1,5 @@
-// `ropetrack eval --truth groundtruth.txt --track FILE [--json]`
+// `ropetrack eval --truth groundtruth.txt --track FILE [--json]`: node and curve error, order flips,
+// slip along the rope.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -21,7 +22,7 @@ void json_summary(const char* name, const ErrorSummary& s, bool last) {
 }
 
 const CommandRegistration registration{
-    "eval", "score a text track against ground truth (node and curve error)", [](CLI::App& sub) {
+    "eval", "score a text track against ground truth (node and curve error, order flips, slip)", [](CLI::App& sub) {
       auto truth = std::make_shared<std::string>();
       auto track = std::make_shared<std::string>();
       auto occlusion = std::make_shared<std::string>();
@@ -49,7 +50,9 @@ const CommandRegistration registration{
           json_summary("node", ev.node, false);
           json_summary("curve", ev.curve, false);
           json_summary("node_occluded", ev.node_occluded, false);
-          json_summary("curve_occluded", ev.curve_occluded, true);
+          json_summary("curve_occluded", ev.curve_occluded, false);
+          std::printf("  \"order_flips\": %d,\n", ev.order_flips);
+          json_summary("slip", ev.slip, true);
           std::printf("}\n");
         } else {
           std::printf("matched %d frames (%d track frames without truth)\n", ev.matched_frames, ev.unmatched_frames);
@@ -57,6 +60,9 @@ const CommandRegistration registration{
           print_summary("curve error", ev.curve);
           print_summary("node error, occl>30%", ev.node_occluded);
           print_summary("curve error, occl>30%", ev.curve_occluded);
+          std::printf("%-22s frames %5d of %d (track node order reversed against the truth)\n", "order flips",
+                      ev.order_flips, ev.matched_frames);
+          print_summary("slip along the rope", ev.slip);
         }
         return 0;
       };

@@ -1,6 +1,8 @@
 #pragma once
 // Scoring a track against ground truth (`ropetrack eval`): per-frame node error and symmetric
-// curve error, summarised over all frames and over occluded frames.
+// curve error, summarised over all frames and over occluded frames; order flips (the track's node
+// order turned around against the truth) and slip along the rope (the tangential part of the node
+// error).
 #include <string>
 #include <vector>
 
@@ -21,9 +23,20 @@ struct Evaluation {
   int segments = 1;            ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
   std::vector<double> timestamps, node_error, curve_error, occluded_fraction;
   ErrorSummary node, curve, node_occluded, curve_occluded;  ///< *_occluded: truth > 30 % occluded
+  /// Order flips: matched frames where the track, in its segment's ordering, fits the truth
+  /// reversed better than the truth (mean node distance of the reversed node sequence below that of
+  /// the sequence itself): its node order has turned around since the segment's first frame. Such
+  /// a frame's node error is scored as it is, not reversed.
+  int order_flips = 0;
+  std::vector<bool> flipped;  ///< per matched frame
+  /// Slip along the rope, per matched frame: the mean over nodes of the node error's component
+  /// along the truth's local tangent (central difference of the truth nodes), signed, m; positive
+  /// when the track's nodes lie towards the truth's last node.
+  std::vector<double> slip_along;
+  ErrorSummary slip;  ///< of |slip_along| over matched frames
 };
 
-/// Node error: mean distance between corresponding nodes after resampling both to the truth's N
+/// Node error: mean distance between corresponding nodes after resampling the track to the truth's N
 /// by arc length, ordering fixed on the first matched frame (of each track segment: after a gap of
 /// more than 0.1 s without a state, i.e. a re-initialisation, the ordering is decided again). Curve error: ½ (mean track-node →
 /// truth polyline + mean truth-node → track polyline). `occlusion` (optional, may be empty): the
