@@ -98,7 +98,7 @@ double horizontal_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-TEST_CASE("physics scenes: each renders; the rope is simulated, never taut, and settled at the start",
+TEST_CASE("physics scenes: each renders, and its rope is simulated, never taut and settled at the start",
           "[synthetic][physics_scenes]") {
   const std::vector<std::string> names = detail::physics_script_names();
   REQUIRE(names.size() == 8);

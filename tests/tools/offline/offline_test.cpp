@@ -83,7 +83,7 @@ TEST_CASE("play is deterministic and export reproduces its track", "[tools][play
   CHECK(rows == static_cast<int>(played.size()) * static_cast<int>(played[0].nodes.rows()));
 }
 
-TEST_CASE("eval: the truth scores zero; a shifted and reversed track scores the shift", "[tools][eval]") {
+TEST_CASE("eval: the truth scores zero, a shifted and reversed track scores the shift", "[tools][eval]") {
   const auto scene = synthetic::Scene::make("static");
   std::vector<TrackFrame> truth, shifted;
   for (int i = scene.background_frames(); i < scene.background_frames() + 20; ++i) {
