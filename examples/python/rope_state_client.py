@@ -83,12 +83,22 @@ def main():
     lc = lcm.LCM(args.url) if args.url else lcm.LCM()
     plot = Plot() if args.plot else None
     received = 0
+    malformed = 0
 
     def on_rope_state(channel, data):
-        nonlocal received
-        msg = rope_state_t.decode(data)
+        # Anyone on the multicast group can send on this channel: a message that does not decode
+        # (wrong type, truncated, inconsistent counts) is skipped and counted, never fatal.
+        nonlocal received, malformed
+        try:
+            msg = rope_state_t.decode(data)
+            text = describe(msg, args.all_nodes)
+        except Exception as e:  # noqa: BLE001 - any decoding fault of outside input
+            malformed += 1
+            print("skipped a malformed message on %s (%d so far): %s" % (channel, malformed, e),
+                  file=sys.stderr, flush=True)
+            return
         received += 1
-        print(describe(msg, args.all_nodes), flush=True)
+        print(text, flush=True)
         if plot:
             plot.update(msg)
 

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "ropetrack/estimator/perception/downsample.hpp"
 #include "ropetrack/estimator/perception/recovery.hpp"
 
@@ -64,4 +66,27 @@ TEST_CASE("absurd intrinsics (tiny focal length) give a bounded, finite cloud", 
     CHECK(cloud.size() > 0);  // at least the pixels on the principal axis' column and row
     CHECK(cloud.points.allFinite());
   }
+}
+
+TEST_CASE("an all-rope view gives a bounded cloud from a bounded number of pixels", "[perception][downsample]") {
+  // A view that is rope-coloured everywhere (or a colour filter that accepts everything): 307,200
+  // labelled pixels. The cloud stays within max_points, and the voxel grew in few steps.
+  CameraIntrinsics k;
+  k.fx = k.fy = 525;
+  k.cx = 320;
+  k.cy = 240;
+  k.width = 640;
+  k.height = 480;
+  cv::Mat labels(480, 640, CV_8UC1, cv::Scalar(perception::kPixelObserved));
+  cv::Mat depth(480, 640, CV_16UC1, cv::Scalar(900));
+  perception::DownsampleOptions options;
+  perception::VoxelDownsampler ds(options);
+  perception::LabeledCloud cloud;
+  ds.run(labels, depth, k, cloud);
+  CHECK(cloud.size() > 0);
+  CHECK(cloud.size() <= options.max_points);
+  // The square-root step lands near the fitting size: within two 1.25 steps of the smallest
+  // voxel that fits a 0.98 m x 0.74 m plane into max_points voxels.
+  const double fitting = std::sqrt((640 * 0.9 / 525) * (480 * 0.9 / 525) / options.max_points);
+  CHECK(ds.last_voxel_size() < fitting * 1.25 * 1.25);
 }

@@ -18,7 +18,7 @@ RgbdFrame table_frame(int w = 64, int h = 48) {
 }
 }  // namespace
 
-TEST_CASE("front end: background capture, then clouds; bad frames give statuses", "[perception][front_end]") {
+TEST_CASE("front end: background capture then clouds, and bad frames give statuses", "[perception][front_end]") {
   perception::PerceptionOptions o;
   o.background.frames = 2;
   perception::PerceptionFrontEnd fe(o);

@@ -59,7 +59,7 @@ TEST_CASE("Fig. 4: moved-away part dropped, occluded part kept, new part added",
   CHECK(c3.discarded == 10);
 }
 
-TEST_CASE("recovery disabled keeps only the observed cloud; max age drops old points", "[perception][recovery]") {
+TEST_CASE("recovery disabled keeps only the observed cloud, and max age drops old points", "[perception][recovery]") {
   cv::Mat depth(20, 40, CV_16UC1, cv::Scalar(900));
   cv::Mat fg(20, 40, CV_8UC1, cv::Scalar(255));
   cv::Mat nothing = cv::Mat::zeros(20, 40, CV_8UC1);

@@ -247,7 +247,7 @@ TEST_CASE("FL converges from a straight rope to an S on the table and stays stab
   CHECK((pd_same_step.diverged_at_s > 0 || pd_same_step.steady_error_m > fl.steady_error_m + 0.0005));
 }
 
-TEST_CASE("A target moving at 0.3 m/s is followed; FL lags less than PD", "[simulation]") {
+TEST_CASE("A target moving at 0.3 m/s is followed and FL lags less than PD", "[simulation]") {
   const RopeSimOptions defaults;
   const MovingRun fl = run_moving(ControlLaw::kFeedbackLinearization, defaults.substeps_per_frame, 0.3, 0);
   const MovingRun fl_fine = run_moving(ControlLaw::kFeedbackLinearization, 4 * defaults.substeps_per_frame, 0.3, 0);

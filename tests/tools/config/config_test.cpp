@@ -121,7 +121,7 @@ TEST_CASE("an out-of-range value is named by its full key path in every section"
   CHECK_THAT(load_error("daemon:\n  channel_prefix: 'a b'\n"), Catch::Contains("daemon.channel_prefix"));
 }
 
-TEST_CASE("enum options are written by name; numbers and unknown names are refused", "[config]") {
+TEST_CASE("enum options are written by name, and numbers or unknown names are refused", "[config]") {
   RopetrackConfig c;
   load_options_yaml_text("controller:\n  law: pd\nregistration:\n  postprocess:\n    linear_solver: dense_qr\n",
                          c, "t.yaml");
@@ -139,7 +139,7 @@ TEST_CASE("enum options are written by name; numbers and unknown names are refus
   CHECK_THAT(dump, Catch::Contains("linear_solver: sparse_normal_cholesky"));
 }
 
-TEST_CASE("one rope section describes the rope; the old keys still work with a warning", "[config]") {
+TEST_CASE("one rope section describes the rope and the old keys still work with a warning", "[config]") {
   const std::string dump = default_config_yaml();
   CHECK_THAT(dump, Catch::Contains("rope:\n"));
   // The five old keys are gone from the file format.
@@ -174,4 +174,13 @@ TEST_CASE("cross-key rules are checked after every --set, whatever their order",
   CHECK(load_config_error("", {"registration.spr.max_iterations=30", "registration.spr.min_iterations=20"}).empty());
   CHECK_THAT(load_config_error("", {"registration.spr.min_iterations=40"}),
              Catch::Contains("registration.spr.min_iterations: must not exceed max_iterations"));
+}
+
+TEST_CASE("a channel prefix LCM cannot publish and an oversized frame name are refused", "[config]") {
+  CHECK_THAT(load_error("daemon:\n  channel_prefix: " + std::string(100, 'A') + "\n"),
+             Catch::Contains("daemon.channel_prefix: 100 characters is too long"));
+  CHECK(load_error("daemon:\n  channel_prefix: " + std::string(52, 'A') + "\n").empty());  // 52 + 11 = 63
+  CHECK_THAT(load_error("daemon:\n  channel_prefix: " + std::string(53, 'A') + "\n"), Catch::Contains("too long"));
+  CHECK_THAT(load_error("daemon:\n  frame_name: " + std::string(1000, 'f') + "\n"),
+             Catch::Contains("daemon.frame_name: 1000 characters is too long"));
 }

@@ -5,6 +5,9 @@
 #include <catch2/catch.hpp>
 
 #include "service_test_util.hpp"
+#include "ropetrack/estimator/tracker/track_result.hpp"
+#include "ropetrack/wire/codec.hpp"
+#include "ropetrack/wire/lcm_log.hpp"
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
@@ -69,4 +72,45 @@ TEST_CASE("the Python client example prints the rope nodes from the daemon's out
   CHECK(states == 150);
   CHECK(tracking > 100);
   CHECK(node_lines >= 3 * tracking);
+}
+
+TEST_CASE("the Python client skips and counts a malformed message from anyone on the channel", "[service]") {
+  std::string output;
+  if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) != 0) {
+    WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
+    return;
+  }
+  const fs::path dir = svc_test::make_temp_dir("pyclient-malformed");
+  const fs::path log = dir / "mixed.lcmlog";
+  {
+    std::string error;
+    auto writer = ropetrack::wire::LcmLogWriter::create_path(log.string(), &error);
+    REQUIRE(writer);
+    ropetrack::tracker::TrackResult r;
+    r.has_state = true;
+    r.status = ropetrack::tracker::TrackingStatus::kTracking;
+    r.nodes = Eigen::MatrixX3d::Random(5, 3);
+    r.velocities = Eigen::MatrixX3d::Zero(5, 3);
+    r.node_visible.assign(5, 1);
+    const std::string junk = "not a rope state";
+    for (int i = 0; i < 3; ++i) {
+      r.utime = 1000000 * (i + 1);
+      const auto msg = ropetrack::wire::make_rope_state_msg(r, "camera", r.utime, 0.0f);
+      std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+      msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime, buf.data(), buf.size(), &error));
+      if (i == 0) REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime + 1, junk.data(), junk.size(), &error));
+    }
+    REQUIRE(writer->close(&error));
+  }
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
+                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
+                              log.string() + "?mode=r' --count 3 2>&1";
+  REQUIRE(svc_test::run_command(command, &output) == 0);
+  INFO(output);
+  int states = 0;
+  for (const auto& line : svc_test::lines_of(output)) states += line.rfind("t=", 0) == 0;
+  CHECK(states == 3);
+  CHECK(output.find("skipped a malformed message on ROPETRACK_ROPE_STATE (1 so far)") != std::string::npos);
+  fs::remove_all(dir);
 }

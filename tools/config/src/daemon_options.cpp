@@ -18,7 +18,18 @@ bool DaemonOptions::check_fields(std::string* error) const {
     const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
     if (!ok) return fail("channel_prefix = '" + channel_prefix + "': only letters, digits and '_' are allowed");
   }
+  // LCM refuses channel names over 63 characters (LCM_MAX_CHANNEL_NAME_LENGTH); the longest of
+  // ours is PREFIX_ROPE_STATE.
+  constexpr size_t kMaxChannel = 63, kLongestSuffix = sizeof("_ROPE_STATE") - 1;
+  if (channel_prefix.size() + kLongestSuffix > kMaxChannel) {
+    return fail("channel_prefix: " + std::to_string(channel_prefix.size()) + " characters is too long: LCM channel names are at most " +
+                std::to_string(kMaxChannel) + " characters, and " + channel_prefix.substr(0, 8) + "..._ROPE_STATE would be " +
+                std::to_string(channel_prefix.size() + kLongestSuffix));
+  }
   if (frame_name.empty()) return fail("frame_name: must not be empty");
+  if (frame_name.size() > 256) {
+    return fail("frame_name: " + std::to_string(frame_name.size()) + " characters is too long (at most 256; it is sent with every message)");
+  }
   LogLevel level;
   if (!parse_log_level(log_level, level)) {
     return fail("log_level = '" + log_level + "': expected error, warning, info or debug");
