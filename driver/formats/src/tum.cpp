@@ -18,6 +18,7 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
   while (std::getline(in, line)) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // a UTF-8 byte-order mark
     const auto first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
     std::istringstream fields(line.substr(first));
@@ -30,6 +31,11 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
     auto [p, ec] = std::from_chars(stamp.data(), stamp.data() + stamp.size(), t);
     if (ec != std::errc() || p != stamp.data() + stamp.size() || !std::isfinite(t) || t < 0) {
       throw std::runtime_error(where + ": bad timestamp '" + stamp + "'");
+    }
+    // Frame times are int64 microseconds: beyond ~9.2e12 s they cannot be represented.
+    if (t > kMaxTumTimestamp) {
+      throw std::runtime_error(where + ": timestamp '" + stamp + "' is beyond " + std::to_string(static_cast<long long>(kMaxTumTimestamp)) +
+                               " s (frame times are int64 microseconds)");
     }
     if (file.find("..") != std::string::npos || file.front() == '/') {
       throw std::runtime_error(where + ": file '" + file + "' must be a relative path inside the folder");

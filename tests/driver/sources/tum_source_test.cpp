@@ -1,3 +1,5 @@
+#include <sys/stat.h>
+
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -81,4 +83,22 @@ TEST_CASE("unknown source schemes are refused", "[driver]") {
   CHECK_THROWS_WITH(open_source("foo:bar"), Catch::Contains("unknown scheme 'foo'"));
   CHECK_THROWS_WITH(open_source("synthetic:nope"), Catch::Contains("synthetic:nope"));
   CHECK_THROWS_WITH(open_source("lcmlog:/nonexistent.lcmlog"), Catch::Contains("not a file"));
+}
+
+TEST_CASE("tum: index files are read with bounds and named when they cannot be", "[sources]") {
+  const auto dir = std::filesystem::temp_directory_path() / "ropetrack-tum-bounds";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "camera.yaml") << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [525, 0, 320, 0, 525, 240, 0, 0, 1]\n";
+  std::ofstream(dir / "depth.txt") << "1.0 depth/a.png\n";
+  // rgb.txt a directory, then a FIFO (never read: it would block), then a BOM and a huge time.
+  std::filesystem::create_directories(dir / "rgb.txt");
+  CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("rgb.txt: is a directory, expected a file"));
+  std::filesystem::remove(dir / "rgb.txt");
+  REQUIRE(::mkfifo((dir / "rgb.txt").c_str(), 0600) == 0);
+  CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("rgb.txt: not a regular file"));
+  std::filesystem::remove(dir / "rgb.txt");
+  CHECK(parse_tum_index("\xEF\xBB\xBF" "1.0 rgb/a.png\n", "rgb.txt").size() == 1);
+  CHECK_THROWS_WITH(parse_tum_index("1e300 rgb/a.png\n", "rgb.txt"), Catch::Contains("is beyond"));
+  std::filesystem::remove_all(dir);
 }

@@ -4,7 +4,10 @@
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/config/options_io.hpp"
 
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cstdio>
 
 #include <cstdlib>
 
@@ -183,4 +186,25 @@ TEST_CASE("a channel prefix LCM cannot publish and an oversized frame name are r
   CHECK_THAT(load_error("daemon:\n  channel_prefix: " + std::string(53, 'A') + "\n"), Catch::Contains("too long"));
   CHECK_THAT(load_error("daemon:\n  frame_name: " + std::string(1000, 'f') + "\n"),
              Catch::Contains("daemon.frame_name: 1000 characters is too long"));
+}
+
+TEST_CASE("a config file is read with a size limit and a directory or FIFO is named", "[config]") {
+  char dir_template[] = "/tmp/ropetrack-config-bounds-XXXXXX";
+  const std::string dir = mkdtemp(dir_template);
+  const std::string big = dir + "/big.yaml";
+  {
+    FILE* f = std::fopen(big.c_str(), "w");
+    REQUIRE(f);
+    std::fputs("# ", f);
+    for (int i = 0; i < (2 << 20); ++i) std::fputc('x', f);
+    std::fclose(f);
+  }
+  CHECK_THROWS_WITH(load_config(big), Catch::Contains("larger than the 1 MB limit of a config file"));
+  CHECK_THROWS_WITH(load_config(dir), Catch::Contains("is a directory, expected a config file"));
+  const std::string fifo = dir + "/fifo.yaml";
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK_THROWS_WITH(load_config(fifo), Catch::Contains("not a regular file"));
+  unlink(fifo.c_str());
+  unlink(big.c_str());
+  rmdir(dir.c_str());
 }

@@ -14,6 +14,12 @@ struct TumIndexEntry {
   std::string file;       ///< relative to the folder
 };
 
+/// The largest timestamp accepted, s (int64 µs hold 9.2e12 s; this leaves headroom for sums).
+inline constexpr double kMaxTumTimestamp = 1e12;
+/// Index files and camera.yaml larger than this are refused before they are read (a file that
+/// never ends, e.g. a FIFO or /dev/zero, is read only this far), bytes.
+inline constexpr long long kMaxTumTextBytes = 64LL << 20;
+
 /// Parses rgb.txt / depth.txt text: "timestamp path" per line, '#' comments. Throws
 /// std::runtime_error naming `name`, the line and the fault.
 std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name);
