@@ -1,6 +1,7 @@
 #include "ropetrack/wire/lcm_log.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -180,6 +181,50 @@ std::unique_ptr<LcmLogWriter> LcmLogWriter::create_path(const std::string& path,
   return writer;
 }
 
+std::unique_ptr<LcmLogWriter> LcmLogWriter::create_locked(const std::string& path, bool overwrite, std::string* error) {
+  const int flags = O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (overwrite ? 0 : O_EXCL);
+  const int fd = ::open(path.c_str(), flags, 0644);
+  if (fd < 0) {
+    const int e = errno;
+    struct stat lst {};
+    if (e == EEXIST && ::lstat(path.c_str(), &lst) == 0 && S_ISLNK(lst.st_mode)) {
+      if (error) *error = "cannot create " + path + ": " + open_error_text(ELOOP);
+    } else if (e == EEXIST) {
+      if (error) *error = "cannot create " + path + ": the file already exists (refused: give --force to overwrite it)";
+    } else if (error) {
+      *error = "cannot create " + path + ": " + open_error_text(e);
+    }
+    return nullptr;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    if (error) *error = "cannot record to " + path + ": not a regular file";
+    return nullptr;
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int e = errno;
+    ::close(fd);
+    if (error) {
+      *error = "cannot record to " + path + ": " +
+               (e == EWOULDBLOCK ? std::string("it is being written by another process (locked)") : std::strerror(e));
+    }
+    return nullptr;
+  }
+  if (overwrite && ::ftruncate(fd, 0) != 0) {
+    const int e = errno;
+    ::close(fd);
+    if (error) *error = "cannot truncate " + path + ": " + std::strerror(e);
+    return nullptr;
+  }
+  std::unique_ptr<LcmLogWriter> writer(new LcmLogWriter(fd, path));
+  if (!writer->reopen_stream()) {
+    if (error) *error = "cannot open a stream on " + path + ": " + std::strerror(errno);
+    return nullptr;
+  }
+  return writer;
+}
+
 bool LcmLogWriter::reopen_stream() {
   // The stream writes through a duplicate of fd_ (same open file, same offset): closing the
   // stream after a failed write leaves fd_ to cut the torn tail with.
@@ -242,24 +287,22 @@ bool LcmLogWriter::write(const std::string& channel, int64_t timestamp_utime, co
 bool LcmLogWriter::close(std::string* error) {
   bool ok = true;
   int e = 0;
+  auto fail = [&](int error_number) {
+    if (ok) e = error_number;
+    ok = false;
+  };
   if (stream_) {
-    if (std::fflush(stream_) != 0) {
-      ok = false;
-      e = errno;
-    }
-    std::fclose(stream_);
+    if (std::fflush(stream_) != 0) fail(errno);
+    if (std::fclose(stream_) != 0) fail(errno);
     stream_ = nullptr;
     log_.f = nullptr;
   }
   if (fd_ >= 0) {
-    if (ok && ::fdatasync(fd_) != 0 && errno != EINVAL) {  // EINVAL: a file that cannot sync
-      ok = false;
-      e = errno;
-    }
-    ::close(fd_);
+    if (::fdatasync(fd_) != 0 && errno != EINVAL) fail(errno);  // EINVAL: a file that cannot sync
+    if (::close(fd_) != 0) fail(errno);
     fd_ = -1;
   }
-  if (!ok && error) *error = "cannot complete " + path_ + ": " + std::strerror(e);
+  if (!ok && error) *error = "cannot complete " + path_ + ": " + errno_text(e);
   return ok;
 }
 

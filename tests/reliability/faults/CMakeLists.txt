@@ -20,3 +20,9 @@ target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tes
 add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
 target_compile_definitions(faults_vkinect_test PRIVATE
   ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+
+# The offline commands' outputs (play, record, export, view): an output that is an input refused,
+# temporary + rename, record's O_EXCL + flock, a full disk at the final flush, SIGINT/SIGTERM/SIGHUP.
+ropetrack_add_test(faults_outputs_test SOURCES faults_outputs_test.cpp LIBS ropetrack_driver ropetrack_wire)
+target_include_directories(faults_outputs_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
+add_dependencies(faults_outputs_test ropetrack ropetrack_synthetic_camera)

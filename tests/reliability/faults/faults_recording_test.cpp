@@ -306,7 +306,7 @@ TEST_CASE("faults: SIGTERM at random moments during `ropetrack record`: the log 
       r.err->drain(1s);
       const std::string out = svc_test::read_text(r.dir / "out");
       INFO("pair " << pair << ", delay " << r.delay_ms << " ms\n" << out << r.err->text());
-      CHECK(svc_test::exit_code(*status) == 0);
+      CHECK(svc_test::exit_code(*status) == 143);  // 128 + SIGTERM: interrupted, the file finalised
       const int64_t reported = faults_test::find_number(out, "recorded ([0-9]+) frames");
       const int64_t last_utime = faults_test::find_number(out, "last utime ([0-9]+)");
       const fs::path log = r.dir / "session.lcmlog";

@@ -11,6 +11,7 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
 #include "ropetrack/estimator/statistics.hpp"
+#include "ropetrack/offline/output_files.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -27,36 +28,44 @@ void write_event(wire::LcmLogWriter& log, const std::string& channel, int64_t ut
 
 PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
                              const ResultCallback& on_result) {
+  std::vector<OutputPath> outputs;
+  if (!options.out_log.empty()) outputs.push_back({options.out_log, "--out-log"});
+  if (!options.out_track.empty()) outputs.push_back({options.out_track, "--out-track"});
+  check_outputs(source_inputs(source_uri), outputs);
   auto source = open_source(source_uri, options.source);
   tracker::Tracker tracker(config);
+  // Both outputs go to temporaries beside their destinations, renamed into place at the end (also
+  // after an interrupt); a failure or a kill leaves the destinations as they were.
+  std::unique_ptr<AtomicOutput> log_file, track_file;
   std::unique_ptr<wire::LcmLogWriter> log;
   if (!options.out_log.empty()) {
-    std::string error;
-    log = wire::LcmLogWriter::create_path(options.out_log, &error);
-    if (!log) throw std::runtime_error(error);
+    log_file = std::make_unique<AtomicOutput>(options.out_log);
+    log = log_file->open_log();
   }
-  std::ofstream track;
+  std::ostream* track = nullptr;
   if (!options.out_track.empty()) {
-    track.open(options.out_track);
-    if (!track) throw std::runtime_error(options.out_track + ": cannot open for writing");
-    track << "# ropetrack track: timestamp[s] then x y z per node (camera optical frame, m); source " << source_uri << "\n";
+    track_file = std::make_unique<AtomicOutput>(options.out_track);
+    track = &track_file->open_text();
+    *track << "# ropetrack track: timestamp[s] then x y z per node (camera optical frame, m); source " << source_uri << "\n";
   }
   const auto channels = wire::ChannelNames::with_prefix(options.channel_prefix);
   PlaybackSummary summary;
   RgbdFrame frame;
   const bool tty = options.progress && isatty(STDERR_FILENO);
   while (options.max_frames == 0 || summary.frames < options.max_frames) {
+    if ((summary.interrupted = interrupt_signal()) != 0) break;
     const SourceStatus s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
     if (r.has_state) {
-      if (track.is_open()) {
-        write_track_line(track, utime_to_seconds(r.utime), r.nodes);
-        if (!track) throw std::runtime_error(options.out_track + ": write failed (disk full?)");
+      if (track) {
+        write_track_line(*track, utime_to_seconds(r.utime), r.nodes);
+        if (!*track) throw std::runtime_error(track_file->error());
       }
       if (log) write_event(*log, channels.rope_state, r.utime, wire::make_rope_state_msg(r, options.frame_name, r.utime, 0.0f));
+      ++summary.states_written;
     }
     if (log && r.cloud.size() > 0) write_event(*log, channels.cloud, r.utime, wire::make_point_cloud_msg(r, options.frame_name));
     if (on_result) on_result(frame, r);
@@ -64,11 +73,14 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
       std::fprintf(stderr, "\r%s: %d frames, %s   ", source_uri.c_str(), summary.frames, to_string(r.status));
     }
   }
+  if (!summary.interrupted) summary.interrupted = interrupt_signal();
   if (tty) std::fprintf(stderr, "\n");
   if (log) {
     std::string error;
     if (!log->close(&error)) throw std::runtime_error(error);
+    log_file->commit();
   }
+  if (track_file) track_file->commit();
   return summary;
 }
 

@@ -70,6 +70,12 @@ class LcmLogWriter {
                                                  std::string* error, int* error_number = nullptr);
   /// Creates or truncates `path` (O_NOFOLLOW: a symlink as the last component is refused).
   static std::unique_ptr<LcmLogWriter> create_path(const std::string& path, std::string* error);
+  /// For a writer that streams into its final file (`ropetrack record`): creates `path` with
+  /// O_CREAT|O_EXCL|O_NOFOLLOW (an existing file is refused unless `overwrite`, a symlink always)
+  /// and holds an exclusive flock on it while open, so a second writer of the same file fails
+  /// ("being written by another process") instead of both interleaving; with `overwrite` the file
+  /// is truncated only once the lock is held.
+  static std::unique_ptr<LcmLogWriter> create_locked(const std::string& path, bool overwrite, std::string* error);
   ~LcmLogWriter();
   LcmLogWriter(const LcmLogWriter&) = delete;
   LcmLogWriter& operator=(const LcmLogWriter&) = delete;
@@ -78,7 +84,8 @@ class LcmLogWriter {
   /// "cannot write to PATH: <errno text>" in `error`, and the file is cut back to its last
   /// complete event (so it stays readable, and a later write() may be retried).
   bool write(const std::string& channel, int64_t timestamp_utime, const void* data, size_t size, std::string* error);
-  /// fdatasync + close (idempotent). False with `error` if data could not be committed.
+  /// Flush, fdatasync + close, every step checked (idempotent). False with
+  /// "cannot complete PATH: <errno text>" in `error` if data could not be committed.
   bool close(std::string* error);
 
   const std::string& path() const { return path_; }

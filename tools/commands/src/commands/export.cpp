@@ -14,6 +14,7 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
+#include "ropetrack/offline/output_files.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -21,21 +22,24 @@ namespace {
 int run_export(const std::string& log_path, const std::string& track_path, const std::string& csv_path,
                const std::string& channel) {
   if (track_path.empty() == csv_path.empty()) throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
+  const std::string& out_path = track_path.empty() ? csv_path : track_path;
+  check_outputs({{log_path, false, "log"}}, {{out_path, track_path.empty() ? "--csv" : "--track"}});
   if (!std::filesystem::is_regular_file(log_path)) throw std::runtime_error(log_path + ": not a file");
   std::ifstream file(log_path, std::ios::binary);
   if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
   wire::LcmLogReader log(file, log_path);
-  const std::string& out_path = track_path.empty() ? csv_path : track_path;
-  std::ofstream out(out_path);
-  if (!out) throw std::runtime_error(out_path + ": cannot open for writing");
+  // A temporary beside out_path, renamed into place at the end: a failed run leaves no half file.
+  AtomicOutput out_file(out_path);
+  std::ostream& out = out_file.open_text();
+  const InterruptHandlers handlers;
   if (!csv_path.empty()) {
     out << "timestamp,sequence,status,node,x,y,z,vx,vy,vz,visible\n";
     out << std::setprecision(std::numeric_limits<double>::max_digits10);
   }
   int frames = 0, bad = 0;
   wire::LcmLogEvent e;
-  while (log.next(e)) {
+  while (!interrupt_signal() && log.next(e)) {
     if (e.channel != channel) continue;
     ropetrack::rope_state_t msg;
     wire::RopeStateValues s;
@@ -55,13 +59,20 @@ int run_export(const std::string& log_path, const std::string& track_path, const
       }
     }
     ++frames;
+    if (!out) throw std::runtime_error(out_file.error());
   }
-  if (!out) throw std::runtime_error(out_path + ": write failed");
+  if (!out) throw std::runtime_error(out_file.error());
+  if (frames == 0 && !interrupt_signal()) throw std::runtime_error(log_path + ": no " + channel + " messages");
+  out_file.commit();
+  if (const int sig = interrupt_signal()) {
+    std::cerr << "ropetrack export: interrupted (" << signal_name(sig) << "): " << frames << " frames written to "
+              << out_path << " (kept: what was written before the signal)\n";
+    return 128 + sig;
+  }
   std::cerr << "exported " << frames << " rope states from " << channel << " to " << out_path;
   if (bad) std::cerr << " (" << bad << " malformed messages skipped)";
   if (log.corrupt_regions() > 0) std::cerr << " (" << log.corrupt_regions() << " corrupt log regions skipped: " << log.last_error() << ")";
   std::cerr << "\n";
-  if (frames == 0) throw std::runtime_error(log_path + ": no " + channel + " messages");
   return 0;
 }
 

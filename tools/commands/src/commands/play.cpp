@@ -6,6 +6,7 @@
 
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/playback.hpp"
 
 namespace ropetrack::tools {
@@ -35,8 +36,19 @@ const CommandRegistration registration{
         a->options.progress = !a->quiet;
         a->options.channel_prefix = config.daemon.channel_prefix;
         a->options.frame_name = config.daemon.frame_name;
+        const InterruptHandlers handlers;  // SIGINT/SIGTERM/SIGHUP: stop after the frame, keep the outputs
         const auto summary = run_playback(a->source, config.tracker, a->options);
         std::cout << format_summary(summary);
+        if (summary.interrupted) {
+          std::string files;
+          for (const std::string* f : {&a->options.out_log, &a->options.out_track}) {
+            if (!f->empty()) files += (files.empty() ? "" : " and ") + *f;
+          }
+          std::cerr << "ropetrack play: interrupted (" << signal_name(summary.interrupted) << "): " << summary.states_written
+                    << " frames written to " << (files.empty() ? std::string("no output") : files)
+                    << (files.empty() ? "" : " (kept: what was written before the signal, renamed into place)") << "\n";
+          return 128 + summary.interrupted;
+        }
         return summary.frames > 0 ? 0 : 1;
       };
     }};

@@ -1,14 +1,16 @@
 // `ropetrack record --source openni[:URI-or-serial] --out FILE.oni|FILE.lcmlog`: records a live
 // camera to an OpenNI2 recording (openni::Recorder) or to an LCM log of ropetrack.rgbd_frame_t;
 // `--format fakenect --out DIR` writes a fakenect dump folder (any 640x480 source, e.g. freenect).
-// Stops after --frames N, --duration S, or at SIGINT/SIGTERM (the file is finalised either way).
+// Stops after --frames N, --duration S, or at SIGINT/SIGTERM/SIGHUP (the file is finalised either
+// way; an interrupt says how many frames were written and exits 128 + the signal). An existing
+// --out is refused unless --force; the .lcmlog is locked (flock) while it is written.
 // .lcmlog: each frame is flushed to the kernel as it is written (wire::LcmLogWriter), so a signal, even
 // SIGKILL, loses at most the frame being written and the file reads to its last complete frame; a
 // write error (disk full) stops the recording with the file's name and the errno text, the file
 // cut back to its last complete frame.
 #include <CLI/CLI.hpp>
 
-#include <atomic>
+#include <filesystem>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -25,13 +27,14 @@
 #include "ropetrack/driver/openni_recorder.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 #include "command.hpp"
+#include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/service/recorder.hpp"
 
 namespace ropetrack::tools {
 namespace {
 
-std::atomic<bool> g_stop{false};
-extern "C" void on_stop_signal(int) { g_stop = true; }
+// SIGINT / SIGTERM / SIGHUP set a flag (output_files.hpp) polled once per frame.
+bool stop_requested() { return interrupt_signal() != 0; }
 
 struct RecordArgs {
   std::string source = "openni";
@@ -42,6 +45,7 @@ struct RecordArgs {
   std::string channel = "ROPETRACK_FRAME";
   bool lossy_color = false;
   bool realtime = false;
+  bool force = false;       ///< overwrite an existing --out
   std::string format;       ///< "": from --out's extension
   std::string camera_info;  ///< freenect: camera_info YAML
 };
@@ -73,7 +77,7 @@ RecordCount record_frames(const RecordArgs& args, FrameSource& source,
   const auto start = std::chrono::steady_clock::now();
   RecordCount count;
   std::string error;
-  while (!g_stop) {
+  while (!stop_requested()) {
     if (args.frames > 0 && count.written >= args.frames) break;
     if (args.duration_s > 0 &&
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= args.duration_s)
@@ -97,10 +101,21 @@ RecordCount record_frames(const RecordArgs& args, FrameSource& source,
   return count;
 }
 
+/// After an interrupt: says so and how much was kept; 128 + the signal unless the run had failed.
+int interrupted_status(int status_code, int64_t written, const std::string& out) {
+  const int sig = interrupt_signal();
+  if (!sig) return status_code;
+  std::cerr << "ropetrack record: interrupted (" << signal_name(sig) << "): " << written << " frames written to " << out
+            << (status_code == 0 ? " (complete up to the last frame)" : "") << "\n";
+  return status_code == 0 ? 128 + sig : status_code;
+}
+
 int record_lcmlog(const RecordArgs& args) {
   auto source = open_source(args.source, source_options(args));
   std::string error;
-  auto log = wire::LcmLogWriter::create_path(args.out, &error);
+  // Streams into its final file: created O_EXCL (an existing file only with --force) and locked,
+  // so two recordings of the same file cannot both run.
+  auto log = wire::LcmLogWriter::create_locked(args.out, args.force, &error);
   if (!log) throw std::runtime_error(error);
   std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
   std::vector<uint8_t> buffer;
@@ -117,7 +132,7 @@ int record_lcmlog(const RecordArgs& args) {
   }
   std::cout << "recorded " << count.written << " frames to " << args.out << " (channel " << args.channel
             << ", last utime " << count.last_utime << ")" << std::endl;
-  return status_code;
+  return interrupted_status(status_code, count.written, args.out);
 }
 
 /// --format fakenect: a dump folder libfreenect's fakenect replays (fakenect_dump.hpp): colour
@@ -139,7 +154,7 @@ int record_fakenect_dump(const RecordArgs& args) {
   std::cout << "recorded " << count.written << " frames to the fakenect dump " << args.out
             << " (replay: LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/fakenect FAKENECT_PATH=" << args.out
             << " ... --source freenect)" << std::endl;
-  return count.write_failed ? 1 : 0;
+  return interrupted_status(count.write_failed ? 1 : 0, count.written, args.out);
 }
 
 int record_oni_file(const RecordArgs& args) {
@@ -154,16 +169,18 @@ int record_oni_file(const RecordArgs& args) {
   options.max_frames = args.frames;
   options.max_seconds = args.duration_s;
   options.lossy_color = args.lossy_color;
-  const OniFileInfo info = record_oni(device, args.out, options, [] { return g_stop.load(); });
+  if (!args.force && std::filesystem::exists(std::filesystem::symlink_status(args.out))) {
+    throw std::runtime_error("cannot create " + args.out + ": the file already exists (refused: give --force to overwrite it)");
+  }
+  const OniFileInfo info = record_oni(device, args.out, options, stop_requested);
   std::cout << "recorded " << info.depth_frames << " depth and " << info.color_frames << " colour frames ("
             << info.width << "x" << info.height << ") to " << args.out << "\n";
-  return 0;
+  return interrupted_status(0, info.depth_frames, args.out);
 }
 
 int run_record(const RecordArgs& args) {
-  g_stop = false;
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+  check_outputs(source_inputs(args.source), {{args.out, "--out"}});
+  const InterruptHandlers handlers;
   if (args.format == "fakenect") return record_fakenect_dump(args);
   if (args.format == "lcmlog") return record_lcmlog(args);
   if (args.format == "oni") return record_oni_file(args);
@@ -189,6 +206,7 @@ const CommandRegistration registration{
       sub.add_option("--fps", args->fps, "video mode frame rate")->check(CLI::PositiveNumber);
       sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
       sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
+      sub.add_flag("--force", args->force, "overwrite an existing --out (otherwise refused)");
       sub.add_flag("--realtime", args->realtime, "offline sources: pace frames by their timestamps");
       return [args] { return run_record(*args); };
     }};

@@ -16,12 +16,16 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
+#include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/overlay.hpp"
 
 namespace ropetrack::tools {
 namespace {
 
 int run_view(const std::string& uri, const std::string& log_path, const std::string& out, const std::string& prefix) {
+  std::vector<InputPath> inputs = source_inputs(uri);
+  inputs.push_back({log_path, false, "--log"});
+  check_outputs(inputs, {{out, "--out"}});
   std::ifstream file(log_path, std::ios::binary);
   if (!std::filesystem::is_regular_file(log_path) || !file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).

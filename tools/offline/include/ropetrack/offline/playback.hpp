@@ -28,6 +28,8 @@ struct PlaybackSummary {
   std::array<int, 5> status_counts{};  ///< indexed by tracker::TrackingStatus
   std::map<std::string, std::vector<double>> stage_ms;
   std::vector<std::string> stage_order;
+  int64_t states_written = 0;          ///< rope states written to --out-log / --out-track
+  int interrupted = 0;                 ///< the signal that stopped the run (outputs kept), or 0
 
   /// Counts one tracker result: its status and every stage's time.
   void add(const tracker::TrackResult& result);
@@ -35,7 +37,11 @@ struct PlaybackSummary {
 
 using ResultCallback = std::function<void(const RgbdFrame&, const tracker::TrackResult&)>;
 
-/// Throws SourceError / std::runtime_error (naming the path) at the edges.
+/// Throws SourceError / std::runtime_error (naming the path) at the edges; refuses (before opening
+/// anything) an output that is an input or the other output (output_files.hpp). The outputs are
+/// written to temporaries and renamed into place at the end; at an interrupt (interrupt_signal(),
+/// polled once per frame) the run stops after the current frame, keeps what it wrote and sets
+/// `interrupted`.
 PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
                              const ResultCallback& on_result = {});
 
