@@ -154,7 +154,7 @@ TEST_CASE("outputs: an output that is an input or the other output is refused, n
   fs::remove_all(dir);
 }
 
-TEST_CASE("outputs: a killed play leaves the old outputs intact; record refuses an existing or locked --out",
+TEST_CASE("outputs: a killed play leaves the old outputs intact, and record refuses an existing or locked --out",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("outatomic");
   const std::string rt = svc_test::ropetrack_path();
