@@ -24,3 +24,8 @@ target_compile_definitions(faults_vkinect_test PRIVATE
 ropetrack_add_test(faults_signals_test SOURCES faults_signals_test.cpp LIBS ropetrack_service ropetrack_wire)
 target_include_directories(faults_signals_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
 add_dependencies(faults_signals_test ropetrackd)
+# The offline commands' outputs (play, record, export, view): an output that is an input refused,
+# temporary + rename, record's O_EXCL + flock, a full disk at the final flush, SIGINT/SIGTERM/SIGHUP.
+ropetrack_add_test(faults_outputs_test SOURCES faults_outputs_test.cpp LIBS ropetrack_driver ropetrack_wire)
+target_include_directories(faults_outputs_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
+add_dependencies(faults_outputs_test ropetrack ropetrack_synthetic_camera)
