@@ -83,7 +83,7 @@ Status publishing_again(NotifySocket& notify) {
 
 }  // namespace
 
-TEST_CASE("faults: an LCM URL that cannot be opened at start exits 1 with a line naming the URL and no READY",
+TEST_CASE("faults: an LCM URL that cannot be opened at start exits 78 with a line naming the URL and no READY",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("badurl");
   std::ofstream(dir / "c.yaml") << "";
@@ -111,7 +111,7 @@ TEST_CASE("faults: an LCM URL that cannot be opened at start exits 1 with a line
     REQUIRE(status);
     const std::string err = svc_test::read_text(dir / "err");
     INFO(url << "\n" << err);
-    CHECK(svc_test::exit_code(*status) == 1);
+    CHECK(svc_test::exit_code(*status) == 78);  // EX_CONFIG: not restarted by the unit
     CHECK(err.find("ropetrackd error: LCM URL '" + url + "': cannot initialise LCM with it") != std::string::npos);
     CHECK_FALSE(notify.wait_for("READY=1", 0ms));
   }

@@ -14,3 +14,7 @@ add_test(NAME cli.eval_missing_file COMMAND ${tool} eval --truth /nonexistent/gt
 set_tests_properties(cli.eval_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "/nonexistent/gt.txt: cannot open track file")
 add_test(NAME cli.bench_list COMMAND ${tool} bench --list)
 set_tests_properties(cli.bench_list PROPERTIES PASS_REGULAR_EXPRESSION "front_end")
+# A negative count is refused with the rule and the value (not CLI11's 309-digit bound of a double).
+add_test(NAME cli.play_negative_max_frames COMMAND ${tool} play --source synthetic:static --max-frames -1)
+set_tests_properties(cli.play_negative_max_frames PROPERTIES PASS_REGULAR_EXPRESSION "--max-frames: must be 0 or more, got -1")
+add_test(NAME cli.play_negative_max_frames_short COMMAND sh -c "! ${tool} play --source synthetic:static --max-frames -1 2>&1 | grep -q '[0-9]\\{30\\}'")

@@ -394,7 +394,7 @@ TEST_CASE("daemon: stop interrupts a blocking read well within a second", "[serv
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("daemon: an unusable source URI is fatal (78), an absent camera is retried", "[service]") {
+TEST_CASE("daemon: an unusable source or LCM URL is fatal (78), an absent camera is retried", "[service]") {
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("open");
   {
@@ -420,7 +420,7 @@ TEST_CASE("daemon: an unusable source URI is fatal (78), an absent camera is ret
     options.lcm_url = "nonsense://";
     auto source = std::make_unique<ScriptedSource>(frames(1), false);
     Daemon daemon(options, fake_step, SystemdNotifier("", std::nullopt), give(source));
-    CHECK(daemon.run() == kExitFailure);
+    CHECK(daemon.run() == kExitConfig);  // an LCM URL LCM cannot open: a config error, not retried
   }
   std::filesystem::remove_all(dir);
 }

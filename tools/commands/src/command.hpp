@@ -1,5 +1,5 @@
 #pragma once
-// Subcommands of `ropetrack` register themselves: each lives in tools/src/commands/<name>.cpp and
+// Subcommands of `ropetrack` register themselves: each lives in tools/commands/src/commands/<name>.cpp and
 // defines one static CommandRegistration. Adding a command touches no other file.
 #include <functional>
 #include <string>

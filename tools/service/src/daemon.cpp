@@ -454,9 +454,11 @@ int Daemon::start() {
   try {
     publisher_ = std::make_unique<LcmPublisher>(publisher_options);
   } catch (const std::exception& e) {
+    // An LCM URL that LCM cannot open is a config error (EX_CONFIG): restarting the unit with
+    // the same URL cannot help, and Restart=on-failure does not retry 78.
     log_error(e.what());
     if (recorder_) recorder_->stop(std::chrono::milliseconds(0));
-    return kExitFailure;
+    return kExitConfig;
   }
   log_info("source " + options_.source + ", LCM " + url + ", channels " + options_.channel_prefix + "_*" +
            (options_.publish_frames ? " (raw frames on " + publisher_options.channels.frame + ")" : ""));

@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
       "reloads the config (a bad one is logged and the old one kept); SIGUSR1, SIGUSR2 and SIGALRM\n"
       "are logged and ignored.\n"
       "Exit status: 0 stopped or end of recording; 1 runtime failure; 71 out of memory;\n"
-      "78 bad config or source URI."};
+      "78 bad config, source URI or LCM URL."};
   app.set_version_flag("--version", std::string("ropetrackd ") + ROPETRACK_VERSION);
   ConfigInputs inputs;
   inputs.path = kDefaultConfigPath;

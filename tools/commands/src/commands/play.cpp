@@ -4,6 +4,7 @@
 
 #include <iostream>
 
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/output_files.hpp"
@@ -26,7 +27,7 @@ const CommandRegistration registration{
       sub.add_option("--set", a->sets, "key=value config overrides (e.g. tracking.simulation_enabled=false)");
       sub.add_option("--out-log", a->options.out_log, "write an LCM log of the rope state and cloud channels");
       sub.add_option("--out-track", a->options.out_track, "write the rope states as a text track");
-      sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)");
+      sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)")->check(non_negative());
       sub.add_flag("--realtime", a->realtime, "pace the source by its timestamps");
       sub.add_flag("--quiet", a->quiet, "no progress bar");
       return [a]() {

@@ -26,6 +26,7 @@
 #include "ropetrack/wire/lcm_log.hpp"
 #include "ropetrack/driver/openni_recorder.hpp"
 #include "ropetrack/driver/source_factory.hpp"
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/service/recorder.hpp"
@@ -199,11 +200,11 @@ const CommandRegistration registration{
       sub.add_option("--format", args->format, "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
           ->check(CLI::IsMember({"lcmlog", "oni", "fakenect"}));
       sub.add_option("--camera-info", args->camera_info, "freenect: ROS camera_info YAML of the colour camera");
-      sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(CLI::NonNegativeNumber);
-      sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(CLI::NonNegativeNumber);
-      sub.add_option("--width", args->width, "video mode width")->check(CLI::PositiveNumber);
-      sub.add_option("--height", args->height, "video mode height")->check(CLI::PositiveNumber);
-      sub.add_option("--fps", args->fps, "video mode frame rate")->check(CLI::PositiveNumber);
+      sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(non_negative());
+      sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(non_negative());
+      sub.add_option("--width", args->width, "video mode width")->check(positive());
+      sub.add_option("--height", args->height, "video mode height")->check(positive());
+      sub.add_option("--fps", args->fps, "video mode frame rate")->check(positive());
       sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
       sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
       sub.add_flag("--force", args->force, "overwrite an existing --out (otherwise refused)");

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "ropetrack/estimator/tracker/tracker.hpp"
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/soak.hpp"
@@ -77,17 +78,17 @@ const CommandRegistration registration{
       auto cli = std::make_shared<SoakCli>();
       sub.add_option("--scene", cli->options.scene,
                      "loop one scene back and forth (default: every scene in turn, with its empty-table frames)");
-      sub.add_option("--frames", cli->options.frames, "frames through the tracker")->check(CLI::PositiveNumber)->capture_default_str();
+      sub.add_option("--frames", cli->options.frames, "frames through the tracker")->check(positive())->capture_default_str();
       sub.add_option("--sample-every", cli->options.sample_every, "sample resident memory every K frames")
-          ->check(CLI::PositiveNumber)
+          ->check(positive())
           ->capture_default_str();
       sub.add_option("--warmup", cli->options.warmup, "frames before the growth baseline")
-          ->check(CLI::NonNegativeNumber)
+          ->check(non_negative())
           ->capture_default_str();
       sub.add_option("--growth-limit-kb", cli->growth_limit_kb,
                      "fail when the resident set grows by this much after the warm-up, kB; 0: report only (e.g. under "
                      "ASan, whose quarantine keeps freed memory resident)")
-          ->check(CLI::NonNegativeNumber)
+          ->check(non_negative())
           ->capture_default_str();
       sub.add_option("--csv", cli->csv_path, "write every sample (frame,rss_kb,heap_in_use_bytes) to this file");
       sub.add_option("--config", cli->config_path, "YAML config file");

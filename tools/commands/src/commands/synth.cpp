@@ -6,6 +6,7 @@
 #include <string>
 
 #include "ropetrack/synthetic/scene.hpp"
+#include "cli_checks.hpp"
 #include "command.hpp"
 
 namespace ropetrack::tools {
@@ -33,7 +34,7 @@ const CommandRegistration kSynth(
       sub.add_option("scene", flags->scene, "scene name (see --list)");
       sub.add_option("outdir", flags->out_dir, "output folder (created)");
       sub.add_option("--frames", flags->frames, "number of frames (default: the scene's length)")
-          ->check(CLI::NonNegativeNumber);
+          ->check(non_negative());
       sub.add_flag("--no-noise", flags->no_noise, "no depth or colour noise (exact mm depth)");
       sub.add_option("--seed", flags->seed, "noise seed (default 1)");
       sub.add_flag("--list", flags->list, "list the scenes with one line each and exit");
