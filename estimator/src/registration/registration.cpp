@@ -6,14 +6,14 @@ RopeRegistration::RopeRegistration(RegistrationOptions options)
     : options_(std::move(options)), spr_(options_.spr), refiner_(options_.postprocess) {}
 
 RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                                    double rope_length) {
+                                                    double rope_length, const SprVisibility* visibility) {
   RegistrationResult result;
   result.nodes = prior_nodes;
   if (!options_.is_valid()) {
     result.status = RegistrationStatus::kInvalidOptions;
     return result;
   }
-  result.spr = spr_.register_nodes(cloud, prior_nodes);
+  result.spr = spr_.register_nodes(cloud, prior_nodes, visibility);
   result.spr_nodes = result.spr.nodes;
   result.status = result.spr.status;
   if (result.status != RegistrationStatus::kOk) return result;

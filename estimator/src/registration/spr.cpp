@@ -44,7 +44,8 @@ RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes, dou
 }
 
 const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes,
-                               double sigma2, double outlier_weight, double epsilon, bool reuse_candidates) {
+                               double sigma2, double outlier_weight, double epsilon, bool reuse_candidates,
+                               const uint8_t* hidden_nodes, const uint8_t* seen_points) {
   const Eigen::Index m = nodes.rows();
   const Eigen::Index n = cloud.rows();
   if (sums_.p1.size() != m) {
@@ -61,6 +62,14 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
   tx_ = nodes.col(0).array();
   ty_ = nodes.col(1).array();
   tz_ = nodes.col(2).array();
+  const bool masked = hidden_nodes && seen_points;
+  if (masked) {
+    // Out of reach: d² ≈ 1e12 m², far beyond any cutoff, so such a node is never a candidate.
+    constexpr double kFar = 1e6;
+    hx_ = tx_, hy_ = ty_, hz_ = tz_;
+    for (Eigen::Index k = 0; k < m; ++k)
+      if (hidden_nodes[k]) hx_[k] = hy_[k] = hz_[k] = kFar;
+  }
   sums_.p1.setZero();
   sums_.py.setZero();
   sums_.neg_log_likelihood = 0;
@@ -96,10 +105,11 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
   long log_product_exponent = 0;
   int product_count = 0;
   double* d2 = d2_.data();
-  const double* tx = tx_.data();
-  const double* ty = ty_.data();
-  const double* tz = tz_.data();
   for (Eigen::Index p = 0; p < n; ++p) {
+    const bool seen_only = masked && seen_points[p];
+    const double* tx = seen_only ? hx_.data() : tx_.data();
+    const double* ty = seen_only ? hy_.data() : ty_.data();
+    const double* tz = seen_only ? hz_.data() : tz_.data();
     const double yx = cloud(p, 0), yy = cloud(p, 1), yz = cloud(p, 2);
     double d2_min = std::numeric_limits<double>::infinity();
     const int* list = nullptr;
@@ -183,13 +193,25 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
 SprRegistration::SprRegistration(SprOptions options) : options_(std::move(options)) {}
 
 RegistrationStatus SprRegistration::prepare(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                            SprResult& result) {
+                                            const SprVisibility* visibility, SprResult& result) {
   // Centre on the prior's centroid (translation only); drop non-finite points.
   centroid_ = prior_nodes.colwise().mean();
   if (y_.rows() < cloud.rows()) y_.resize(cloud.rows(), 3);
+  seen_.clear();
+  hidden_.clear();
+  const bool visible_info = visibility && !visibility->hidden_nodes.empty();
+  if (visible_info) {
+    if (static_cast<Eigen::Index>(visibility->hidden_nodes.size()) != prior_nodes.rows() ||
+        static_cast<Eigen::Index>(visibility->seen_points.size()) != cloud.rows())
+      return RegistrationStatus::kInvalidOptions;
+    hidden_ = visibility->hidden_nodes;
+    // All nodes hidden: no node could explain a seen point, so the mask says nothing.
+    if (std::all_of(hidden_.begin(), hidden_.end(), [](uint8_t h) { return h != 0; })) hidden_.clear();
+  }
   Eigen::Index n = 0;
   for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
     if (!cloud.row(p).allFinite()) continue;
+    if (!hidden_.empty()) seen_.push_back(visibility->seen_points[static_cast<size_t>(p)]);
     const double range = cloud.row(p).norm();
     const double scale = range > 0 ? (range + options_.surface_offset) / range : 1.0;
     y_.row(n++) = scale * cloud.row(p) - centroid_;
@@ -252,7 +274,9 @@ void SprRegistration::build_priors() {
 SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, SprResult& result) {
   const auto y = y_.topRows(n_);
   const bool use_mlle = options_.tau > 0;
-  const EStepSums& s = e_step_.run(y, t_, em.sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0);
+  const bool masked = !hidden_.empty();
+  const EStepSums& s = e_step_.run(y, t_, em.sigma2, options_.outlier_weight, options_.e_step_epsilon, it > 0,
+                                   masked ? hidden_.data() : nullptr, masked ? seen_.data() : nullptr);
   em.evaluated += s.evaluated_terms;
   // Objective L (docs/spr.md "Objective and stopping") at the current T, σ², W.
   double objective = s.neg_log_likelihood + s.np * kDim / 2.0 * std::log(em.sigma2) +
@@ -300,7 +324,8 @@ SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, Sp
   return EmOutcome::kContinue;
 }
 
-SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes) {
+SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
+                                          const SprVisibility* visibility) {
   SprResult result;
   result.nodes = prior_nodes;
   if (!options_.is_valid()) {
@@ -308,7 +333,7 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
     return result;
   }
   if ((result.status = check_nodes(prior_nodes)) != RegistrationStatus::kOk) return result;
-  if ((result.status = prepare(cloud, prior_nodes, result)) != RegistrationStatus::kOk) return result;
+  if ((result.status = prepare(cloud, prior_nodes, visibility, result)) != RegistrationStatus::kOk) return result;
   EmState em;
   if ((result.status = precheck(em.sigma2)) != RegistrationStatus::kOk) return result;
   build_priors();

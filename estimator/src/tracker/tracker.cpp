@@ -103,7 +103,10 @@ class Tracker::Impl {
 
  private:
   void drop_state() {
-    if (has_state_) lost_nodes_ = prior_nodes();
+    // The state at a loss orients the next initialisation. A track lost again soon after it began
+    // (a re-initialisation on a rope still moving) is not trusted to: the older state stays.
+    constexpr int kTrustedTrackFrames = 15;
+    if (has_state_ && (good_frames_ >= kTrustedTrackFrames || lost_nodes_.rows() == 0)) lost_nodes_ = prior_nodes();
     has_state_ = false;
     sim_.reset();
     bad_frames_ = 0;
@@ -113,6 +116,7 @@ class Tracker::Impl {
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   Eigen::MatrixX3d prior_nodes() const;
+  Eigen::MatrixX3d predicted_prior(int64_t utime) const;
   int sim_nodes() const { return sim_links_ + 1; }
   // The registration as the tracker runs it: the cloud is corrected for the rope's radius before
   // registration (TrackingOptions::radius_correction), so SPR's own surface offset is off, and
@@ -151,6 +155,7 @@ class Tracker::Impl {
   double rope_length_ = 0;
   int sim_links_ = config_.simulation.num_links;  // links of the simulated rope (simulation.num_links, or fewer for a short rope)
   int bad_frames_ = 0;
+  int good_frames_ = 0;             // well-registered frames since the last initialisation
   TrackingStatus status_ = TrackingStatus::kCapturingBackground;
   Eigen::MatrixX3d registered_;     // N registered nodes (last good frame)
   Eigen::MatrixX3d lost_nodes_;     // the state when the rope was lost (orients a re-initialisation)
@@ -159,6 +164,8 @@ class Tracker::Impl {
   int64_t last_utime_ = 0;
   int64_t front_frames_ = 0;        // frames through the recovery (the clock of its pixel ages)
   StateHistory history_;            // targets_ of the last frames, by front_frames_
+  EndSlide last_slide_;             // this frame's end anchoring (diagnostics)
+  double anchor_ms_ = 0;
 };
 
 void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
@@ -202,6 +209,21 @@ void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::Matr
   });
 }
 
+Eigen::MatrixX3d Tracker::Impl::predicted_prior(int64_t utime) const {
+  // The simulated rope moved on by its own velocity to this frame's time (docs/design.md
+  // "Prediction"), each node by at most tracking.prediction_max_step: under a fast pull the
+  // registration then starts near where the rope is now, not where it was a frame ago.
+  const auto& t = config_.tracking;
+  if (!t.prediction || !sim_ || last_utime_ == 0 || utime <= last_utime_) return prior_nodes();
+  const double dt = static_cast<double>(utime - last_utime_) * 1e-6;
+  Eigen::MatrixX3d step = sim_->node_velocities() * dt;
+  for (Eigen::Index i = 0; i < step.rows(); ++i) {
+    const double norm = step.row(i).norm();
+    if (norm > t.prediction_max_step) step.row(i) *= t.prediction_max_step / norm;
+  }
+  return registration::resample_equal_arc_length(sim_->nodes() + step, t.num_nodes);
+}
+
 Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
   if (sim_) return registration::resample_equal_arc_length(sim_->nodes(), config_.tracking.num_nodes);
   return registered_;
@@ -227,22 +249,40 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   }
   // The cloud's geodesic extent runs over the end caps (the surface reaches one radius past the
   // centreline's ends), so an estimated length is one diameter long.
-  rope_length_ = config_.rope.length > 0 ? config_.rope.length
-                                         : std::max(init.length - 2.0 * config_.rope.radius, 0.5 * init.length);
-  // The simulated rope's links must be at least one diameter long (capsules): a rope too short
-  // for simulation.num_links gets fewer links, said in the result's message.
-  sim_links_ = config_.simulation.num_links;
-  if (2.0 * config_.rope.radius * sim_links_ > rope_length_) {
-    sim_links_ = std::max(2, static_cast<int>(std::floor(rope_length_ / (2.0 * config_.rope.radius))));
+  const double seen_length = std::max(init.length - 2.0 * config_.rope.radius, 0.5 * init.length);
+  const bool known_rope = t.reinit_keeps_rope && initialized_once_ && rope_length_ > 0;
+  if (known_rope) {
+    // A re-initialisation is of the rope already measured: its length stays, and only a view of
+    // (nearly) all of it starts the track again; a part would be stretched over the whole length.
+    if (seen_length < t.reinit_min_fraction * rope_length_) {
+      r.message = "waiting for the whole rope: a rope-like cluster of " + std::to_string(seen_length).substr(0, 5) +
+                  " m, the rope is " + std::to_string(rope_length_).substr(0, 5) + " m";
+      return false;
+    }
+  } else {
+    rope_length_ = config_.rope.length > 0 ? config_.rope.length : seen_length;
+    // The simulated rope's links must be at least one diameter long (capsules): a rope too short
+    // for simulation.num_links gets fewer links, said in the result's message.
+    sim_links_ = config_.simulation.num_links;
+    if (2.0 * config_.rope.radius * sim_links_ > rope_length_) {
+      sim_links_ = std::max(2, static_cast<int>(std::floor(rope_length_ / (2.0 * config_.rope.radius))));
+    }
   }
   registered_ = init.nodes;
   // Which end is node 0 is arbitrary for a fresh initialisation; after a loss keep the old
-  // convention (node 0 nearer to where node 0 was), so consumers see no flip.
+  // convention, so consumers see no flip: node 0 goes to the end nearer to where node 0 was (the
+  // ends' places, not the whole shape, which may have changed while the rope was lost).
   if (lost_nodes_.rows() == registered_.rows()) {
-    const Eigen::MatrixX3d reversed = registered_.colwise().reverse();
-    if ((reversed - lost_nodes_).rowwise().norm().mean() < (registered_ - lost_nodes_).rowwise().norm().mean()) {
-      registered_ = reversed;
+    const Eigen::Index last = registered_.rows() - 1;
+    double keep = 0, swap = 0;
+    if (t.reinit_match_ends) {
+      keep = (registered_.row(0) - lost_nodes_.row(0)).norm() + (registered_.row(last) - lost_nodes_.row(last)).norm();
+      swap = (registered_.row(0) - lost_nodes_.row(last)).norm() + (registered_.row(last) - lost_nodes_.row(0)).norm();
+    } else {
+      keep = (registered_ - lost_nodes_).rowwise().norm().mean();
+      swap = (registered_.colwise().reverse() - lost_nodes_).rowwise().norm().mean();
     }
+    if (swap < keep) registered_ = registered_.colwise().reverse().eval();
   }
   targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
@@ -251,6 +291,7 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   has_state_ = true;
   initialized_once_ = true;
   bad_frames_ = 0;
+  good_frames_ = 0;
   return true;
 }
 
@@ -402,13 +443,28 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
     message = "rope not seen: " + std::to_string(gated.points.rows()) + " cloud points near the rope";
     return false;
   }
-  const auto reg = registration_.register_frame(gated.points, prior, rope_length_);
+  ImageEvidence image;
+  image.rope_mask = &front_.rope_mask();
+  image.raw_foreground = &front_.background().raw_foreground();
+  image.intrinsics = frame.intrinsics;
+  registration::SprVisibility visibility;
+  if (config_.tracking.hidden_node_mask) {
+    visibility.seen_points = gated.observed;
+    visibility.hidden_nodes.resize(static_cast<size_t>(prior.rows()));
+    for (Eigen::Index i = 0; i < prior.rows(); ++i)
+      visibility.hidden_nodes[static_cast<size_t>(i)] = image.at(prior.row(i).transpose()) == PixelEvidence::kHidden;
+  }
+  const auto reg = registration_.register_frame(gated.points, prior, rope_length_,
+                                                config_.tracking.hidden_node_mask ? &visibility : nullptr);
   if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
     message = std::string("registration: ") + registration::to_string(reg.status);
     return false;
   }
   if (!assess_fit(gated.points, reg.nodes, message)) return false;
   registered_ = reg.nodes;
+  const auto t_anchor = Clock::now();
+  last_slide_ = anchor_ends(registered_, gated.points, image, config_.tracking.end_anchor);
+  anchor_ms_ = ms_since(t_anchor);
   const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
   if (!sim_ && last_utime_ != 0 && frame.utime > last_utime_) {
     velocities_ = (new_targets - targets_) / (static_cast<double>(frame.utime - last_utime_) * 1e-6);
@@ -424,12 +480,14 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   r.utime = frame.utime;
   r.sequence = frame.sequence;
   StageTimer timer;
+  anchor_ms_ = 0;
   perception::FrontEndResult fe = front_.process(frame, &timer);
   for (size_t s = 0; s < 4; ++s) r.timings.push_back({perception::kFrontEndStageNames[s], timer.ms[s]});
   r.table = front_.table();
   double registration_ms = 0, simulation_ms = 0;
   auto finish = [&]() {
-    r.timings.push_back({"registration", registration_ms});
+    r.timings.push_back({"registration", registration_ms - anchor_ms_});
+    r.timings.push_back({"end_anchor", anchor_ms_});
     r.timings.push_back({"simulation", simulation_ms});
     r.timings.push_back({"total", ms_since(t_start)});
     r.status = status_;
@@ -484,11 +542,12 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     return finish();
   }
 
-  const Eigen::MatrixX3d prior = prior_nodes();
+  const Eigen::MatrixX3d prior = predicted_prior(frame.utime);
   const GatedCloud gated = gate(cloud, fe.cloud.recovered, prior);
   const bool good = register_frame(frame, fe, gated, prior, r.message);
   registration_ms = ms_since(t_reg);
   bad_frames_ = good ? 0 : bad_frames_ + 1;
+  good_frames_ += good ? 1 : 0;
   if (bad_frames_ >= config_.tracking.lost_frames) {
     drop_state();
     status_ = TrackingStatus::kLost;

@@ -273,3 +273,22 @@ TEST_CASE("SPR keeps the structure with the tip or half of the rope missing", "[
     CHECK(mean_node_error(state.topRows(visible), truth.topRows(visible)) < 0.006);
   }
 }
+
+TEST_CASE("SPR visibility: recovered points are explained by every node and sizes are checked", "[registration][spr]") {
+  const Eigen::MatrixX3d prior = make_curve(Shape::kU, 1.0, 50, 0.0);
+  const Eigen::MatrixX3d cloud = tube_cloud(make_curve(Shape::kU, 1.0, 1000), 600, 0.005, 0.001, 9, true, 0.8, 1.0);
+  SprVisibility visibility;
+  visibility.seen_points.assign(static_cast<size_t>(cloud.rows()), 0);  // every point recovered
+  visibility.hidden_nodes.assign(50, 0);
+  for (int k = 35; k < 50; ++k) visibility.hidden_nodes[static_cast<size_t>(k)] = 1;
+  SprRegistration plain, recovered;
+  const SprResult a = plain.register_nodes(cloud, prior);
+  const SprResult b = recovered.register_nodes(cloud, prior, &visibility);
+  REQUIRE(a.status == RegistrationStatus::kOk);
+  CHECK((b.nodes - a.nodes).cwiseAbs().maxCoeff() < 1e-12);
+
+  SprVisibility wrong = visibility;
+  wrong.hidden_nodes.pop_back();
+  SprRegistration refused;
+  CHECK(refused.register_nodes(cloud, prior, &wrong).status == RegistrationStatus::kInvalidOptions);
+}

@@ -1,1 +1,2 @@
 ropetrack_add_test(tracker_test SOURCES tracker_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)
+ropetrack_add_test(end_anchor_test SOURCES end_anchor_test.cpp LIBS ropetrack_estimator opencv_imgproc)

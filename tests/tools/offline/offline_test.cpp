@@ -105,7 +105,7 @@ TEST_CASE("eval: the truth scores zero, a shifted and reversed track scores the 
   CHECK(ev.reversed);
   CHECK(ev.node.mean == Approx(0.004).margin(3e-4));
   CHECK(ev.curve.mean == Approx(0.004).margin(3e-4));
-  // A gap in the track (LOST) starts a segment whose ordering is decided again.
+  // A gap in the track (LOST) starts a segment, scored in its own ordering.
   std::vector<TrackFrame> gapped;
   for (size_t i = 0; i < truth.size(); ++i) {
     if (i >= 8 && i < 12) continue;  // 4 frames (0.13 s) without state
@@ -158,13 +158,25 @@ TEST_CASE("eval: order flips count frames whose node order turned around", "[too
   CHECK(all.reversed);
   CHECK(all.order_flips == 0);
   CHECK(all.node.max < 1e-9);
-  // After a gap (a re-initialisation) the ordering is decided again: no flip either.
+  // A re-initialisation (after a gap) that turns the order around flips every frame after it,
+  // though each is scored in its segment's ordering.
   std::vector<TrackFrame> gapped;
   for (size_t i = 0; i < 20; ++i)
     if (i < 8 || i >= 12) gapped.push_back(i < 8 ? truth[i] : reversed[i]);
   const auto seg = evaluate_track(truth, gapped);
   CHECK(seg.segments == 2);
-  CHECK(seg.order_flips == 0);
+  CHECK(seg.order_flips == 8);
+  CHECK(seg.node.max < 1e-9);
+  // Reversed from the start and reversed again at the re-initialisation: the second segment flips.
+  std::vector<TrackFrame> back;
+  for (size_t i = 0; i < 20; ++i)
+    if (i < 8 || i >= 12) back.push_back(i < 8 ? reversed[i] : truth[i]);
+  CHECK(evaluate_track(truth, back).order_flips == 8);
+  // A re-initialisation that keeps the order: no flip.
+  std::vector<TrackFrame> kept;
+  for (size_t i = 0; i < 20; ++i)
+    if (i < 8 || i >= 12) kept.push_back(truth[i]);
+  CHECK(evaluate_track(truth, kept).order_flips == 0);
   // The truth itself never flips.
   CHECK(evaluate_track(truth, truth).order_flips == 0);
 }

@@ -72,7 +72,7 @@ Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n) {
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
                           const std::vector<double>& occlusion) {
   Evaluation ev;
-  bool ordering_fixed = false;
+  bool ordering_fixed = false, segment_reversed = false;
   double last_timestamp = 0;
   size_t j = 0;
   std::vector<double> node_occ, curve_occ;
@@ -84,21 +84,23 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
     }
     const Eigen::MatrixX3d& t = truth[j].nodes;
     Eigen::MatrixX3d r = resample_polyline(f.nodes, static_cast<int>(t.rows()));
-    // A gap in the track (frames without a state: the tracker was LOST) starts a new track segment,
-    // whose ordering is fixed again on its first frame: a fresh initialisation cannot know which end
-    // the truth calls node 0.
+    // A gap in the track (frames without a state: the tracker was LOST) starts a new track segment.
+    // Its errors are scored in its own first frame's ordering, but a segment whose ordering differs
+    // from the track's first one has turned node 0 around at the re-initialisation: every frame of
+    // it counts as an order flip.
     if (ordering_fixed && f.timestamp - last_timestamp > 0.1) {
       ordering_fixed = false;
       ++ev.segments;
     }
     last_timestamp = f.timestamp;
     if (!ordering_fixed) {
-      ev.reversed = mean_node_distance(r.colwise().reverse(), t) < mean_node_distance(r, t);
+      segment_reversed = mean_node_distance(r.colwise().reverse(), t) < mean_node_distance(r, t);
+      if (ev.segments == 1) ev.reversed = segment_reversed;
       ordering_fixed = true;
     }
-    if (ev.reversed) r = r.colwise().reverse().eval();
+    if (segment_reversed) r = r.colwise().reverse().eval();
     const double node = mean_node_distance(r, t);
-    const bool flipped = mean_node_distance(r.colwise().reverse(), t) < node;
+    const bool flipped = (mean_node_distance(r.colwise().reverse(), t) < node) != (segment_reversed != ev.reversed);
     ev.order_flips += flipped ? 1 : 0;
     ev.flipped.push_back(flipped);
     ev.slip_along.push_back(tangential_error(r, t));

@@ -45,7 +45,7 @@ class RopeRegistration {
   /// One frame: SPR from `prior_nodes`, then post-processing to `rope_length` (m; ≤ 0: the
   /// options' rope_length, else the prior's polyline length). On failure `nodes` = the prior.
   RegistrationResult register_frame(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                    double rope_length = 0.0);
+                                    double rope_length = 0.0, const SprVisibility* visibility = nullptr);
 
   /// First frame: nodes and L from the cloud alone (InitResult::length is the configured
   /// rope_length when that is > 0).

@@ -9,6 +9,7 @@
 // coordinates are translated by the prior's centroid (exact: SPR is translation invariant) only to
 // keep the σ² update free of cancellation.
 #include <string>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -125,11 +126,16 @@ struct EStepSums {
 /// cloud evaluates only those, which provably contain every node that passes the cutoff as long as
 /// no node moved more than margin/2 since the scan and the cutoff has not grown; otherwise it
 /// rescans. The terms evaluated, and their order, are the same as a full scan's: same result.
+///
+/// Visibility (docs/spr.md "Hidden nodes"): with `hidden_nodes` (M flags) and `seen_points` (N
+/// flags), a hidden node takes no part in explaining a seen point; recovered points (flag 0) are
+/// explained by every node. Either null: every node explains every point.
 class SprEStep {
  public:
   /// `cloud` N×3, `nodes` M×3, both in the same (centred) frame.
   const EStepSums& run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, const Eigen::MatrixX3d& nodes, double sigma2,
-                       double outlier_weight, double epsilon, bool reuse_candidates = false);
+                       double outlier_weight, double epsilon, bool reuse_candidates = false,
+                       const uint8_t* hidden_nodes = nullptr, const uint8_t* seen_points = nullptr);
   const EStepSums& sums() const { return sums_; }
   /// Full scans done (the rest of the calls used candidate lists).
   long full_scans() const { return full_scans_; }
@@ -139,6 +145,7 @@ class SprEStep {
  private:
   EStepSums sums_;
   Eigen::ArrayXd tx_, ty_, tz_, d2_, e_;
+  Eigen::ArrayXd hx_, hy_, hz_;  // the nodes with the hidden ones moved out of reach (seen points)
   std::vector<int> active_;
   // Candidate lists in CSR form, the nodes and the cutoff they were built for.
   std::vector<int> candidate_offsets_, candidates_;
@@ -158,6 +165,13 @@ struct SprResult {
   RegistrationStatus status = RegistrationStatus::kOk;
 };
 
+/// Which nodes the image shows hidden, and which cloud points were seen this frame (not recovered);
+/// see SprEStep. Empty vectors: no visibility information.
+struct SprVisibility {
+  std::vector<uint8_t> hidden_nodes;   ///< per prior node: 1 = something in front of it hides it
+  std::vector<uint8_t> seen_points;    ///< per cloud point: 1 = seen this frame, 0 = recovered
+};
+
 /// SPR on one frame. Keeps its buffers between calls (no per-frame allocation at fixed sizes).
 class SprRegistration {
  public:
@@ -166,7 +180,10 @@ class SprRegistration {
 
   /// Registers `prior_nodes` (X, the previous rope state, M × 3) to `cloud` (Y, N × 3). On any
   /// status but kOk, `nodes` holds the prior unchanged.
-  SprResult register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes);
+  /// With `visibility`, hidden nodes do not explain seen points (sizes must match the cloud's and
+  /// the prior's, else kInvalidOptions).
+  SprResult register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
+                           const SprVisibility* visibility = nullptr);
 
  private:
   // The steps of register_nodes (docs/spr.md "Set-up", "E-step", "M-step").
@@ -177,7 +194,8 @@ class SprRegistration {
   };
   enum class EmOutcome { kContinue, kConverged, kDiverged };
   /// Centres the cloud on the prior's centroid into y_ (non-finite points dropped); x_ = prior.
-  RegistrationStatus prepare(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes, SprResult& result);
+  RegistrationStatus prepare(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
+                             const SprVisibility* visibility, SprResult& result);
   /// Nearest-node distances: the divergence test before registering, and the initial σ².
   RegistrationStatus precheck(double& sigma2);
   /// The priors of the template, fixed within the frame: kernel G and MLLE Φ.
@@ -190,6 +208,7 @@ class SprRegistration {
   Eigen::RowVector3d centroid_ = Eigen::RowVector3d::Zero();
   SprEStep e_step_;
   Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
+  std::vector<uint8_t> seen_, hidden_;  // visibility of y_'s rows and the nodes (empty: none)
   Eigen::MatrixX3d t_minus_x_;
   Eigen::VectorXd p1_anchored_;
   Eigen::ArrayXd sx_, sy_, sz_;

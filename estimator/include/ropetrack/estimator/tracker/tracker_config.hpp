@@ -7,6 +7,7 @@
 #include "ropetrack/estimator/perception/front_end.hpp"
 #include "ropetrack/estimator/registration/registration.hpp"
 #include "ropetrack/estimator/simulation/rope_sim.hpp"
+#include "ropetrack/estimator/tracker/end_anchor.hpp"
 
 namespace ropetrack::tracker {
 
@@ -29,6 +30,13 @@ struct TrackingOptions {
   double max_rope_width = 0.03;       ///< m, clusters wider on average are not rope (blobs, boxes)
   double prune_distance = 0.015;      ///< m, recovered points this far from the registered rope are dropped (0 = off)
   double stale_motion = 0.010;        ///< m, recovered points are dropped once the rope seen beside them moved this far (0 = off)
+  bool prediction = false;            ///< the prior moves on by the registered rope's last velocity
+  double prediction_max_step = 0.05;  ///< m, largest predicted move of a node in one frame
+  bool reinit_keeps_rope = true;      ///< a re-initialisation keeps the measured length and needs most of the rope in view
+  double reinit_min_fraction = 0.9;   ///< ... this fraction of its length
+  bool reinit_match_ends = true;      ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
+  bool hidden_node_mask = true;       ///< nodes an occluder hides in the image explain no point seen this frame
+  EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +57,13 @@ struct TrackingOptions {
     v("max_rope_width", max_rope_width, "clusters wider than this on average are not rope, m", 0.001, 1.0);
     v("prune_distance", prune_distance, "drop recovered points farther than this from the registered rope, m (0 = off)", 0.0, 1.0);
     v("stale_motion", stale_motion, "drop recovered points once the rope seen beside them has moved this far since, m (0 = off)", 0.0, 1.0);
+    v("prediction", prediction, "start each registration from the state moved on by the registered rope's last velocity", false, true);
+    v("prediction_max_step", prediction_max_step, "largest predicted move of a node in one frame, m", 0.0, 1.0);
+    v("reinit_keeps_rope", reinit_keeps_rope, "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
+    v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1, 1.0);
+    v("reinit_match_ends", reinit_match_ends, "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
+    v("hidden_node_mask", hidden_node_mask, "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)", false, true);
+    v.section("end_anchor", end_anchor);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };

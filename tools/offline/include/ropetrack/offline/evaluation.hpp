@@ -19,13 +19,14 @@ struct ErrorSummary {
 struct Evaluation {
   int matched_frames = 0;      ///< track frames with a truth frame at the same time (±5 ms)
   int unmatched_frames = 0;
-  bool reversed = false;       ///< track ordering was flipped (decided on the first frame of a segment)
+  bool reversed = false;       ///< track ordering was flipped (decided on the first matched frame)
   int segments = 1;            ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
   std::vector<double> timestamps, node_error, curve_error, occluded_fraction;
   ErrorSummary node, curve, node_occluded, curve_occluded;  ///< *_occluded: truth > 30 % occluded
-  /// Order flips: matched frames where the track, in its segment's ordering, fits the truth
-  /// reversed better than the truth (mean node distance of the reversed node sequence below that of
-  /// the sequence itself): its node order has turned around since the segment's first frame. Such
+  /// Order flips: matched frames whose node order has turned around since the track's first frame:
+  /// within a segment, a frame that fits the truth reversed better than the truth (mean node
+  /// distance of the reversed node sequence below that of the sequence itself); and every frame of a
+  /// segment whose re-initialisation put node 0 on the other end. Such
   /// a frame's node error is scored as it is, not reversed.
   int order_flips = 0;
   std::vector<bool> flipped;  ///< per matched frame
@@ -37,8 +38,9 @@ struct Evaluation {
 };
 
 /// Node error: mean distance between corresponding nodes after resampling the track to the truth's N
-/// by arc length, ordering fixed on the first matched frame (of each track segment: after a gap of
-/// more than 0.1 s without a state, i.e. a re-initialisation, the ordering is decided again). Curve error: ½ (mean track-node →
+/// by arc length, ordering fixed on the first matched frame of each track segment (after a gap of
+/// more than 0.1 s without a state, i.e. a re-initialisation; a segment in the other ordering than
+/// the first counts as order flips). Curve error: ½ (mean track-node →
 /// truth polyline + mean truth-node → track polyline). `occlusion` (optional, may be empty): the
 /// truth's occluded fraction per truth frame, same order as `truth`.
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,

@@ -1,0 +1,170 @@
+#include "ropetrack/estimator/tracker/end_anchor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace ropetrack::tracker {
+
+PixelEvidence ImageEvidence::at(const Eigen::Vector3d& p) const {
+  if (!rope_mask || !raw_foreground || !(p.z() > 0) || !p.allFinite()) return PixelEvidence::kUnknown;
+  const Eigen::Vector2d uv = intrinsics.project(p);
+  const long u = std::lround(uv.x()), v = std::lround(uv.y());
+  const int w = window_px;
+  if (u - w < 0 || v - w < 0 || u + w >= rope_mask->cols || v + w >= rope_mask->rows) return PixelEvidence::kUnknown;
+  // Rope pixels anywhere in the window: rope. Otherwise the majority decides, so that a few
+  // pixels of depth noise in the raw (uneroded) foreground do not hide empty table.
+  int foreground = 0;
+  for (long y = v - w; y <= v + w; ++y) {
+    const uint8_t* rope = rope_mask->ptr<uint8_t>(static_cast<int>(y));
+    const uint8_t* fg = raw_foreground->ptr<uint8_t>(static_cast<int>(y));
+    for (long x = u - w; x <= u + w; ++x) {
+      if (rope[x]) return PixelEvidence::kRope;
+      foreground += fg[x] != 0;
+    }
+  }
+  return 2 * foreground > (2 * w + 1) * (2 * w + 1) ? PixelEvidence::kHidden : PixelEvidence::kFree;
+}
+
+namespace {
+
+/// A polyline with its arc length: projection of points to arc length, and points at any arc
+/// length, continued along the end segments' directions beyond [0, length].
+class ArcLine {
+ public:
+  explicit ArcLine(const Eigen::MatrixX3d& nodes) : nodes_(nodes), s_(static_cast<size_t>(nodes.rows()), 0.0) {
+    for (Eigen::Index i = 1; i < nodes.rows(); ++i)
+      s_[static_cast<size_t>(i)] = s_[static_cast<size_t>(i - 1)] + (nodes.row(i) - nodes.row(i - 1)).norm();
+  }
+  double length() const { return s_.back(); }
+
+  /// Arc length of the nearest point on the line, and the distance to it.
+  std::pair<double, double> project(const Eigen::Vector3d& p) const {
+    double best_d2 = INFINITY, best_s = 0;
+    for (Eigen::Index i = 0; i + 1 < nodes_.rows(); ++i) {
+      const Eigen::Vector3d a = nodes_.row(i).transpose();
+      const Eigen::Vector3d ab = nodes_.row(i + 1).transpose() - a;
+      const double len2 = ab.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      const double d2 = (a + t * ab - p).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best_s = s_[static_cast<size_t>(i)] + t * std::sqrt(len2);
+      }
+    }
+    return {best_s, std::sqrt(best_d2)};
+  }
+
+  Eigen::Vector3d at(double s) const {
+    const Eigen::Index n = nodes_.rows();
+    Eigen::Index seg = 0;
+    if (s >= s_.back()) {
+      seg = n - 2;
+    } else if (s > 0) {
+      seg = static_cast<Eigen::Index>(std::upper_bound(s_.begin(), s_.end(), s) - s_.begin()) - 1;
+      seg = std::clamp<Eigen::Index>(seg, 0, n - 2);
+    }
+    const double len = s_[static_cast<size_t>(seg + 1)] - s_[static_cast<size_t>(seg)];
+    const double t = len > 0 ? (s - s_[static_cast<size_t>(seg)]) / len : 0.0;  // beyond the ends: t < 0 or > 1
+    return ((1 - t) * nodes_.row(seg) + t * nodes_.row(seg + 1)).transpose();
+  }
+
+ private:
+  const Eigen::MatrixX3d& nodes_;
+  std::vector<double> s_;
+};
+
+/// Share of the samples along [from, to] (arc length, either order) that show empty table, among
+/// those the image says anything about; -1 when it says nothing.
+double free_share(const ArcLine& line, double from, double to, const ImageEvidence& image) {
+  constexpr double kStep = 0.005;
+  const double lo = std::min(from, to), hi = std::max(from, to);
+  int known = 0, free = 0;
+  for (double s = lo; s <= hi + 1e-12; s += kStep) {
+    const PixelEvidence e = image.at(line.at(s));
+    if (e == PixelEvidence::kUnknown) continue;
+    ++known;
+    free += e == PixelEvidence::kFree;
+  }
+  return known == 0 ? -1.0 : static_cast<double>(free) / known;
+}
+
+}  // namespace
+
+EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, const ImageEvidence& image,
+                     const EndAnchorOptions& options) {
+  EndSlide out;
+  if (!options.enabled || nodes.rows() < 2 || support.rows() == 0) return out;
+  const ArcLine line(nodes);
+  const double length = line.length();
+  double s_min = INFINITY, s_max = -INFINITY;
+  for (Eigen::Index p = 0; p < support.rows(); ++p) {
+    const auto [s, d] = line.project(support.row(p).transpose());
+    if (d > options.support_distance) continue;
+    s_min = std::min(s_min, s);
+    s_max = std::max(s_max, s);
+  }
+  if (!(s_max >= s_min)) return out;
+  out.overhang_first = s_min;
+  out.overhang_last = length - s_max;
+  auto contradicted = [&](double overhang, double from, double to) {
+    if (overhang <= options.tolerance) return false;
+    // The first `tolerance` past the cloud's end is left out: the rope's own end cap is there.
+    const double share = from < to ? free_share(line, from + options.tolerance, to, image)
+                                   : free_share(line, to, from - options.tolerance, image);
+    return share >= options.free_fraction;
+  };
+  out.first_contradicted = contradicted(out.overhang_first, s_min, 0.0);
+  out.last_contradicted = contradicted(out.overhang_last, s_max, length);
+  // A contradicted overhang may only be bent the wrong way (the hidden end of a rope held by a
+  // hand, shaped by coherence alone): continued straight from where the cloud ends, along the
+  // seen rope's direction there, it may lie where something hides it. Then that is its shape.
+  const double h = length / static_cast<double>(nodes.rows() - 1);
+  auto straighten = [&](bool last) {
+    const double s_end = last ? s_max : s_min;
+    const double back = std::min(options.tangent_length, last ? s_end : length - s_end);
+    if (back <= 0) return false;
+    const Eigen::Vector3d p_end = line.at(s_end);
+    const Eigen::Vector3d tangent = (p_end - line.at(last ? s_end - back : s_end + back)).normalized();
+    Eigen::MatrixX3d bent = nodes;
+    std::vector<Eigen::Vector3d> samples;
+    for (Eigen::Index k = 0; k < nodes.rows(); ++k) {
+      const double beyond = last ? static_cast<double>(k) * h - s_end : s_end - static_cast<double>(k) * h;
+      if (beyond > 0) bent.row(k) = (p_end + beyond * tangent).transpose();
+    }
+    const double reach = last ? length - s_end : s_end;
+    int known = 0, free = 0;
+    for (double d = options.tolerance; d <= reach + 1e-12; d += 0.005) {
+      const PixelEvidence e = image.at(p_end + d * tangent);
+      if (e == PixelEvidence::kUnknown) continue;
+      ++known;
+      free += e == PixelEvidence::kFree;
+    }
+    if (known > 0 && static_cast<double>(free) / known >= options.free_fraction) return false;
+    nodes = bent;
+    return true;
+  };
+  const bool all_hidden = options.straighten_hidden;
+  if ((out.first_contradicted || (all_hidden && out.overhang_first > options.tolerance)) && straighten(false)) {
+    out.first_contradicted = false;
+    out.straightened_first = true;
+  }
+  if ((out.last_contradicted || (all_hidden && out.overhang_last > options.tolerance)) && straighten(true)) {
+    out.last_contradicted = false;
+    out.straightened_last = true;
+  }
+  if (out.first_contradicted == out.last_contradicted) return out;  // neither, or the length is wrong
+  // The overhang moves to the other end: node 0 goes to s_min (a slide towards the last node, +),
+  // or the last node to s_max (−). The rope continued past the other end must not be contradicted.
+  const double slide = out.first_contradicted ? std::min(out.overhang_first, options.max_slide)
+                                              : -std::min(out.overhang_last, options.max_slide);
+  const double share = slide > 0 ? free_share(line, length, length + slide, image) : free_share(line, slide, 0.0, image);
+  if (share >= options.free_fraction) return out;
+  Eigen::MatrixX3d moved(nodes.rows(), 3);
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k) moved.row(k) = line.at(static_cast<double>(k) * h + slide).transpose();
+  nodes = moved;
+  out.slide = slide;
+  return out;
+}
+
+}  // namespace ropetrack::tracker

@@ -1,0 +1,131 @@
+// End anchoring: a rope whose nodes slid along it is moved back when the image shows one end
+// running onto empty table while the other is hidden by a hand; nothing moves otherwise.
+#include <catch2/catch.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include "ropetrack/estimator/tracker/end_anchor.hpp"
+
+using namespace ropetrack;
+using namespace ropetrack::tracker;
+
+namespace {
+
+constexpr double kDepth = 1.0;  // the rope lies along x at y = 0, 1 m in front of the camera
+
+// Nodes from x0 to x1, equally spaced.
+Eigen::MatrixX3d rope_nodes(double x0, double x1, int n = 51) {
+  Eigen::MatrixX3d nodes(n, 3);
+  for (int k = 0; k < n; ++k) nodes.row(k) << x0 + (x1 - x0) * k / (n - 1), 0.0, kDepth;
+  return nodes;
+}
+
+Eigen::MatrixX3d cloud_between(double x0, double x1) {
+  const int n = static_cast<int>((x1 - x0) / 0.005) + 1;
+  return rope_nodes(x0, x1, n);
+}
+
+struct Scene {
+  CameraIntrinsics intrinsics;
+  cv::Mat rope = cv::Mat::zeros(480, 640, CV_8UC1);
+  cv::Mat foreground = cv::Mat::zeros(480, 640, CV_8UC1);
+
+  int u(double x) const { return static_cast<int>(std::lround(intrinsics.fx * x / kDepth + intrinsics.cx)); }
+  int v0() const { return static_cast<int>(std::lround(intrinsics.cy)); }
+  void seen_rope(double x0, double x1) {
+    cv::line(rope, {u(x0), v0()}, {u(x1), v0()}, 255, 5);
+    cv::line(foreground, {u(x0), v0()}, {u(x1), v0()}, 255, 5);
+  }
+  void hand(double x0, double x1) {  // an occluder over the rope between x0 and x1, 4 cm wide
+    cv::rectangle(foreground, cv::Point(u(x0), v0() - 21), cv::Point(u(x1), v0() + 21), 255, cv::FILLED);
+  }
+  ImageEvidence evidence() const {
+    ImageEvidence e;
+    e.rope_mask = &rope;
+    e.raw_foreground = &foreground;
+    e.intrinsics = intrinsics;
+    return e;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("pixel evidence tells rope from occluder from empty table", "[tracker][end_anchor]") {
+  Scene scene;
+  scene.seen_rope(-0.2, 0.0);
+  scene.hand(0.1, 0.2);
+  const ImageEvidence e = scene.evidence();
+  CHECK(e.at({-0.1, 0.0, kDepth}) == PixelEvidence::kRope);
+  CHECK(e.at({0.15, 0.0, kDepth}) == PixelEvidence::kHidden);
+  CHECK(e.at({0.3, 0.0, kDepth}) == PixelEvidence::kFree);
+  CHECK(e.at({0.0, 0.0, -1.0}) == PixelEvidence::kUnknown);   // behind the camera
+  CHECK(e.at({5.0, 0.0, kDepth}) == PixelEvidence::kUnknown);  // outside the image
+}
+
+TEST_CASE("nodes slid past the free end move back under the hand that hides the other end", "[tracker][end_anchor]") {
+  // The rope runs from -0.55 to 0.45; a hand hides it left of -0.50. The nodes slid 5 cm to the
+  // right: they run from -0.50 to 0.50, 5 cm onto empty table.
+  Scene scene;
+  scene.seen_rope(-0.50, 0.45);
+  scene.hand(-0.62, -0.50);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.45), scene.evidence(), {});
+  CHECK(slide.last_contradicted);
+  CHECK_FALSE(slide.first_contradicted);
+  CHECK(slide.slide == Approx(-0.05).margin(0.004));
+  CHECK(nodes(50, 0) == Approx(0.45).margin(0.004));
+  CHECK(nodes(0, 0) == Approx(-0.55).margin(0.004));
+  CHECK(nodes.col(1).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("the same overhang is left alone when the other end is seen free too", "[tracker][end_anchor]") {
+  // No hand: both ends are in view, so the overhang says the length is wrong, not the nodes' places.
+  Scene scene;
+  scene.seen_rope(-0.50, 0.45);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  const Eigen::MatrixX3d before = nodes;
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.45), scene.evidence(), {});
+  CHECK(slide.last_contradicted);
+  CHECK(slide.slide == 0.0);
+  CHECK(nodes == before);
+}
+
+TEST_CASE("an overhang under an occluder is not moved", "[tracker][end_anchor]") {
+  // A box hides the rope right of 0.45: the nodes there are where the rope may well be.
+  Scene scene;
+  scene.seen_rope(-0.50, 0.45);
+  scene.hand(0.45, 0.60);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  const Eigen::MatrixX3d before = nodes;
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.45), scene.evidence(), {});
+  CHECK_FALSE(slide.last_contradicted);
+  CHECK(nodes == before);
+}
+
+TEST_CASE("a hidden end bent onto empty table is continued straight under the hand", "[tracker][end_anchor]") {
+  // Seen from -0.50 to 0.40, held by a hand right of 0.40; the last 10 cm of nodes bend away
+  // (in y) onto the table, the straight continuation runs under the hand.
+  Scene scene;
+  scene.seen_rope(-0.50, 0.40);
+  scene.hand(0.40, 0.55);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k)
+    if (nodes(k, 0) > 0.40) nodes(k, 1) = 1.5 * (nodes(k, 0) - 0.40);  // 15 cm off at the end
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.40), scene.evidence(), {});
+  CHECK(slide.straightened_last);
+  CHECK(slide.slide == 0.0);
+  CHECK(std::abs(nodes(50, 1)) < 0.002);
+  CHECK(nodes(50, 0) > 0.48);
+}
+
+TEST_CASE("end anchoring off changes nothing", "[tracker][end_anchor]") {
+  Scene scene;
+  scene.seen_rope(-0.50, 0.45);
+  scene.hand(-0.62, -0.50);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  const Eigen::MatrixX3d before = nodes;
+  EndAnchorOptions off;
+  off.enabled = false;
+  anchor_ends(nodes, cloud_between(-0.50, 0.45), scene.evidence(), off);
+  CHECK(nodes == before);
+}
