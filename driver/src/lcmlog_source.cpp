@@ -33,6 +33,36 @@ LcmLogSource::LcmLogSource(const std::string& path, const SourceOptions& options
 
 LcmLogSource::~LcmLogSource() = default;
 
+int64_t LcmLogSource::length() const {
+  if (length_ != -2) return length_;
+  // LCM's event header: magic (0xEDA1DA01), eventnum, timestamp, channel length, data length
+  // (big-endian), then the channel and the data.
+  std::ifstream in(path_, std::ios::binary);
+  std::error_code ec;
+  const auto size = static_cast<int64_t>(std::filesystem::file_size(path_, ec));
+  int64_t count = 0, at = 0;
+  auto be = [](const unsigned char* p, int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
+    return v;
+  };
+  std::array<unsigned char, 28> header{};
+  std::string channel;
+  while (!ec && in && at + 28 <= size) {
+    if (!in.read(reinterpret_cast<char*>(header.data()), 28) || be(header.data(), 4) != 0xEDA1DA01u) break;
+    const auto channel_len = static_cast<int64_t>(static_cast<int32_t>(be(header.data() + 20, 4)));
+    const auto data_len = static_cast<int64_t>(static_cast<int32_t>(be(header.data() + 24, 4)));
+    if (channel_len < 0 || channel_len > 1024 || data_len < 0 || at + 28 + channel_len + data_len > size) break;
+    channel.resize(static_cast<size_t>(channel_len));
+    if (!in.read(channel.data(), channel_len)) break;
+    if (channel == channel_) ++count;
+    at += 28 + channel_len + data_len;
+    in.seekg(at);
+  }
+  length_ = count;
+  return length_;
+}
+
 SourceStatus LcmLogSource::read(RgbdFrame& frame) {
   // A truncated last event ends the stream; a corrupt header is skipped (counted in
   // malformed_messages(), named in last_error()).

@@ -1,5 +1,8 @@
 #include "ropetrack/driver/source_factory.hpp"
 
+#include <cctype>
+#include <filesystem>
+
 #include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/driver/openni_source.hpp"
@@ -8,13 +11,46 @@
 
 namespace ropetrack {
 
+namespace {
+
+bool known_scheme(const std::string& scheme) {
+  for (const char* s : {"openni", "freenect", "oni", "lcmlog", "tum", "synthetic"}) {
+    if (scheme == s) return true;
+  }
+  return false;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() > suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+}  // namespace
+
 SourceUri SourceUri::parse(const std::string& uri) {
   const auto colon = uri.find(':');
-  return {uri.substr(0, colon), colon == std::string::npos ? "" : uri.substr(colon + 1)};
+  SourceUri u{uri.substr(0, colon), colon == std::string::npos ? "" : uri.substr(colon + 1)};
+  if (known_scheme(u.scheme) || uri.empty()) return u;
+  // A bare path, recognised by its extension or, for a folder, by its rgb.txt.
+  std::string lower = uri;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ends_with(lower, ".oni")) return {"oni", uri};
+  if (ends_with(lower, ".lcmlog") || ends_with(lower, ".lcm")) return {"lcmlog", uri};
+  std::error_code ec;
+  if (std::filesystem::is_directory(uri, ec) && std::filesystem::is_regular_file(std::filesystem::path(uri) / "rgb.txt", ec)) {
+    return {"tum", uri};
+  }
+  return u;
 }
 
 std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options) {
   const auto [scheme, rest] = SourceUri::parse(uri);
+  // A calibration file given for a source that carries its own intrinsics would be ignored: refuse it.
+  if (!options.camera_info_path.empty() && known_scheme(scheme) && scheme != "openni" && scheme != "oni" && scheme != "freenect") {
+    throw SourceError(SourceError::Kind::kFatal,
+                      "source '" + uri + "': a camera_info file (" + options.camera_info_path +
+                          ") applies to openni, oni: and freenect sources only; " + scheme +
+                          ": carries its own intrinsics");
+  }
   if (scheme == "openni") return OpenNiSource::open_live(rest, options);
   if (scheme == "freenect") return FreenectSource::open(rest, options);
   if (scheme == "oni") return OpenNiSource::open_file(rest, options);
@@ -23,7 +59,8 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
   if (scheme == "synthetic") return open_synthetic_camera(rest, options);
   throw SourceError(SourceError::Kind::kFatal,
                     "source '" + uri + "': unknown scheme '" + scheme +
-                        "' (expected openni, freenect, oni:, lcmlog:, tum: or synthetic:)");
+                        "' (expected openni, freenect, oni:, lcmlog:, tum: or synthetic:, or a path to a .oni, a "
+                        ".lcmlog or a folder with rgb.txt)");
 }
 
 }  // namespace ropetrack

@@ -1,5 +1,6 @@
 #include "ropetrack/driver/tum_source.hpp"
 
+#include "ropetrack/driver/camera_info.hpp"  // read_source_text_file
 #include "ropetrack/formats/tum.hpp"
 
 #include <algorithm>
@@ -14,29 +15,6 @@
 namespace ropetrack {
 namespace {
 
-// Bounded: a regular file of at most kMaxTumTextBytes; anything else (a directory, a FIFO, a
-// device) is refused by name before reading.
-std::string read_text(const std::string& path) {
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw SourceError(SourceError::Kind::kFatal, path + ": cannot open (no such file)");
-  if (std::filesystem::is_directory(status)) throw SourceError(SourceError::Kind::kFatal, path + ": is a directory, expected a file");
-  if (!std::filesystem::is_regular_file(status)) {
-    throw SourceError(SourceError::Kind::kFatal, path + ": not a regular file (a FIFO or device is not read)");
-  }
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && static_cast<long long>(size) > kMaxTumTextBytes) {
-    throw SourceError(SourceError::Kind::kFatal, path + ": " + std::to_string(size) + " bytes is larger than the " +
-                                                     std::to_string(kMaxTumTextBytes >> 20) + " MB limit of an index or camera file");
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SourceError(SourceError::Kind::kFatal, path + ": cannot open");
-  std::string text(static_cast<size_t>(std::min<long long>(static_cast<long long>(size), kMaxTumTextBytes)), '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<size_t>(in.gcount()));
-  return text;
-}
-
 constexpr double kMaxPairGap = 0.02;  // s, as TUM's associate.py
 
 }  // namespace
@@ -47,9 +25,9 @@ TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir
     throw SourceError(SourceError::Kind::kFatal, "source 'tum:" + dir + "': not a directory");
   }
   try {
-    camera_ = parse_tum_camera_yaml(read_text(dir + "/camera.yaml"), dir + "/camera.yaml");
-    const auto rgb = parse_tum_index(read_text(dir + "/rgb.txt"), dir + "/rgb.txt");
-    const auto depth = parse_tum_index(read_text(dir + "/depth.txt"), dir + "/depth.txt");
+    camera_ = parse_tum_camera_yaml(read_source_text_file(dir + "/camera.yaml"), dir + "/camera.yaml");
+    const auto rgb = parse_tum_index(read_source_text_file(dir + "/rgb.txt"), dir + "/rgb.txt");
+    const auto depth = parse_tum_index(read_source_text_file(dir + "/depth.txt"), dir + "/depth.txt");
     // Pair each colour image with the nearest depth image (both lists are sorted).
     size_t j = 0;
     for (const auto& c : rgb) {

@@ -157,7 +157,7 @@ struct FakenectDumpWriter::Impl {
         << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy
         << ", " << k.cy << ", 0, 0, 0, 1, 0]\n";
     out.close();
-    if (!out) throw std::runtime_error("fakenect dump: cannot write " + path);
+    if (!out) throw std::runtime_error("fakenect dump: cannot write " + path + ": " + errno_text());
     camera_info_written = true;
   }
 };

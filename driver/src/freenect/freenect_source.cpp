@@ -26,7 +26,7 @@
 #include "ropetrack/driver/fakenect_dump.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
 #include "ropetrack/driver/openni_source.hpp"  // DeviceClockMapper
-#include "ropetrack/formats/tum.hpp"     // parse_tum_camera_yaml: the camera_info reader
+#include "ropetrack/driver/camera_info.hpp"  // load_camera_info: the camera_info reader
 #include "ropetrack/driver/usb_watcher.hpp"
 
 namespace ropetrack {
@@ -291,18 +291,11 @@ struct FreenectSource::Impl {
       if (std::filesystem::is_regular_file(dump_yaml, ec)) path = dump_yaml;
     }
     if (path.empty()) return;
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(SourceError::Kind::kFatal, "cannot open camera_info '" + path + "'");
-    std::ostringstream text;
-    text << in.rdbuf();
     try {
-      intrinsics = parse_tum_camera_yaml(text.str(), path).intrinsics;
-    } catch (const std::exception& e) {
+      intrinsics = load_camera_info(path, kinect::kWidth, kinect::kHeight, "the Kinect's colour grid");
+    } catch (const SourceError& e) {
       fail(SourceError::Kind::kFatal, e.what());
     }
-    if (intrinsics.width != kinect::kWidth || intrinsics.height != kinect::kHeight)
-      fail(SourceError::Kind::kFatal, path + ": image " + std::to_string(intrinsics.width) + "x" +
-                                          std::to_string(intrinsics.height) + ", but the Kinect's colour grid is 640x480");
     intrinsics_from_yaml = true;
   }
 

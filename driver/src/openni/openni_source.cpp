@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "openni_device.hpp"
+#include "ropetrack/driver/camera_info.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
 namespace ropetrack {
@@ -71,6 +72,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   bool software_registration = false;
   openni::PixelFormat depth_format = openni::PIXEL_FORMAT_DEPTH_1_MM;
   CameraIntrinsics intrinsics;
+  std::optional<CameraIntrinsics> calibration;  // SourceOptions::camera_info_path, read once
   int64_t period_us = 33333;
 
   // Pairing depth and colour
@@ -243,6 +245,14 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
     intrinsics.cx = (intrinsics.width - 1) / 2.0;
     intrinsics.cy = (intrinsics.height - 1) / 2.0;
     intrinsics.distortion = {0, 0, 0, 0, 0};
+    // A calibration file replaces the nominal model; it must be of this stream's size (read once,
+    // checked at every open: a reconnect may come back in another mode).
+    if (!options.camera_info_path.empty()) {
+      const std::string grid = "the colour stream of " + source_uri;
+      if (!calibration) calibration = load_camera_info(options.camera_info_path);
+      check_camera_info_size(*calibration, options.camera_info_path, intrinsics.width, intrinsics.height, grid);
+      intrinsics = *calibration;
+    }
 
     if (depth.start() != openni::STATUS_OK || color.start() != openni::STATUS_OK)
       throw SourceError(SourceError::Kind::kRecoverable,
@@ -438,6 +448,7 @@ SourceStatus OpenNiSource::read(RgbdFrame& frame) {
 }
 
 bool OpenNiSource::is_live() const { return !impl_->file; }
+int64_t OpenNiSource::length() const { return impl_->file ? std::min(impl_->depth_total, impl_->color_total) : -1; }
 std::string OpenNiSource::uri() const { return impl_->source_uri; }
 void OpenNiSource::interrupt() {
   impl_->interrupted = true;

@@ -13,7 +13,9 @@
 //   groundtruth_occlusion.txt
 //                          `timestamp occluded_fraction b0 b1 ... b(N-1)` with b_i = 1 when an
 //                          occluder hides node i from the camera; only frames with the rope present.
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -37,24 +39,28 @@ std::string timestamp_text(int64_t utime) {
 
 std::ofstream open_text(const std::filesystem::path& path) {
   std::ofstream out(path);
-  if (!out) throw std::runtime_error("synth: cannot write " + path.string());
+  if (!out) throw std::runtime_error("synth: cannot open " + path.string() + " for writing: " + std::strerror(errno));
   return out;
 }
 
 void close_text(std::ofstream& out, const std::filesystem::path& path) {
   out.close();
-  if (!out) throw std::runtime_error("synth: error writing " + path.string());
+  if (!out) throw std::runtime_error("synth: error writing " + path.string() + ": " + std::strerror(errno ? errno : EIO));
 }
 
 void write_png(const std::filesystem::path& path, const cv::Mat& image) {
   const std::vector<int> params = {cv::IMWRITE_PNG_COMPRESSION, 1};
   bool ok = false;
+  errno = 0;
   try {
     ok = cv::imwrite(path.string(), image, params);
   } catch (const cv::Exception& e) {
     throw std::runtime_error("synth: cannot write " + path.string() + ": " + e.what());
   }
-  if (!ok) throw std::runtime_error("synth: cannot write " + path.string());
+  if (!ok) {
+    throw std::runtime_error("synth: cannot write " + path.string() + ": " +
+                             (errno != 0 ? std::strerror(errno) : "OpenCV could not write the PNG"));
+  }
 }
 
 void write_camera_yaml(const std::filesystem::path& path, const Scene& scene) {
@@ -86,6 +92,21 @@ void write_camera_yaml(const std::filesystem::path& path, const Scene& scene) {
 
 }  // namespace
 
+void write_occlusion_header(std::ostream& out, const Scene& scene) {
+  out << "# ground truth occlusion: fraction of the centreline hidden by occluders, then per "
+         "node 1 = hidden by an occluder\n"
+      << "# ropetrack synthetic scene '" << scene.name() << "': " << scene.description() << "\n"
+      << "# timestamp occluded_fraction node_occluded_0 ... node_occluded_N-1\n";
+}
+
+void write_occlusion_line(std::ostream& out, const SceneFrame& f) {
+  const auto precision = out.precision(6);
+  out << timestamp_text(f.frame.utime) << ' ' << f.truth.occluded_fraction;
+  for (bool hidden : f.truth.node_occluded) out << (hidden ? " 1" : " 0");
+  out << '\n';
+  out.precision(precision);
+}
+
 void write_tum(const Scene& scene, const std::string& out_dir) {
   namespace fs = std::filesystem;
   const fs::path root(out_dir);
@@ -109,10 +130,7 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
   depth << "# depth maps (16-bit PNG, millimetres, 0 = invalid)\n" << header << "# timestamp filename\n";
   truth << "# ground truth rope nodes, camera optical frame (x right, y down, z forward), metres\n"
         << header << "# timestamp x0 y0 z0 x1 y1 z1 ...\n";
-  occlusion << "# ground truth occlusion: fraction of the centreline hidden by occluders, then per "
-               "node 1 = hidden by an occluder\n"
-            << header << "# timestamp occluded_fraction node_occluded_0 ... node_occluded_N-1\n";
-  occlusion << std::setprecision(6);
+  write_occlusion_header(occlusion, scene);
 
   for (int i = 0; i < scene.frame_count(); ++i) {
     const SceneFrame f = scene.render(i);
@@ -125,9 +143,7 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
     depth << stamp << ' ' << depth_name << '\n';
     if (f.truth.rope_present) {
       write_track_line(truth, utime_to_seconds(f.frame.utime), f.truth.nodes);
-      occlusion << stamp << ' ' << f.truth.occluded_fraction;
-      for (bool hidden : f.truth.node_occluded) occlusion << (hidden ? " 1" : " 0");
-      occlusion << '\n';
+      write_occlusion_line(occlusion, f);
     }
   }
   close_text(rgb, rgb_list);

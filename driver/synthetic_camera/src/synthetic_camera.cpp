@@ -18,6 +18,7 @@ SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& 
 SyntheticSource::~SyntheticSource() = default;
 
 std::string SyntheticSource::uri() const { return "synthetic:" + scene_->name(); }
+int64_t SyntheticSource::length() const { return scene_->frame_count(); }
 
 SourceStatus SyntheticSource::read(RgbdFrame& frame) {
   if (next_ >= scene_->frame_count()) return SourceStatus::kEndOfStream;

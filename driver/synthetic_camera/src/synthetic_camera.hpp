@@ -22,6 +22,7 @@ class SyntheticSource : public FrameSource {
   SourceStatus read(RgbdFrame& frame) override;
   bool is_live() const override { return false; }
   std::string uri() const override;
+  int64_t length() const override;
   const synthetic::Scene& scene() const { return *scene_; }
 
  private:

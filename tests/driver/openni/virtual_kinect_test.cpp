@@ -521,3 +521,125 @@ TEST_CASE("oni: with realtime paces playback at the recorded rate", "[driver]") 
   CHECK(frames >= 14);
   CHECK(seconds > (frames - 2) / 30.0 * 0.8);  // about one frame period per frame, not as fast as possible
 }
+
+namespace {
+
+/// A ROS camera_info YAML of a `width` x `height` stream with distinct, non-nominal numbers.
+fs::path write_camera_info(const std::string& name, int width, int height) {
+  const fs::path path = env().dir / name;
+  std::ofstream(path) << "image_width: " << width << "\nimage_height: " << height
+                      << "\ncamera_name: calibrated\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
+                      << "  data: [600.5, 0, " << width / 2 - 1.75 << ", 0, 601.75, " << height / 2 + 1.5 << ", 0, 0, 1]\n"
+                         "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
+                         "  data: [0.05, -0.1, 0.001, 0.002, 0]\n";
+  return path;
+}
+
+void check_calibrated(const CameraIntrinsics& k) {
+  CHECK(k.width == 640);
+  CHECK(k.height == 480);
+  CHECK(k.fx == 600.5);
+  CHECK(k.fy == 601.75);
+  CHECK(k.cx == 318.25);
+  CHECK(k.cy == 241.5);
+  CHECK(k.distortion[0] == 0.05);
+  CHECK(k.distortion[3] == 0.002);
+}
+
+}  // namespace
+
+TEST_CASE("openni and oni: take their intrinsics from a camera_info YAML of the stream's size", "[driver][camera_info]") {
+  env();
+  control("plug");
+  SourceOptions options;
+  options.camera_info_path = write_camera_info("calibrated.yaml", 640, 480).string();
+  {
+    auto source = open_source(std::string("openni:") + kUri, options);
+    RgbdFrame frame;
+    REQUIRE(source->read(frame) == SourceStatus::kFrame);
+    check_calibrated(frame.intrinsics);
+    // The images are the device's, unchanged: only the model is replaced.
+    CHECK(equals_scene_frame(frame, static_cast<int>((frame.sequence - 1) % scene().frame_count())));
+  }
+  const fs::path oni = env().dir / "calibrated.oni";
+  OniRecordOptions record_options;
+  record_options.max_frames = 5;
+  REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 5);
+  auto source = open_source("oni:" + oni.string(), options);
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+  check_calibrated(frame.intrinsics);
+  // Without the file: the nominal model from the field of view.
+  auto nominal = open_source("oni:" + oni.string());
+  REQUIRE(nominal->read(frame) == SourceStatus::kFrame);
+  CHECK(frame.intrinsics.fx == Approx(scene().intrinsics().fx).epsilon(1e-5));
+}
+
+TEST_CASE("a camera_info YAML of another size or a broken one is refused naming the file and both sizes", "[driver][camera_info]") {
+  env();
+  control("plug");
+  SourceOptions options;
+  const fs::path small = write_camera_info("small.yaml", 320, 240);
+  options.camera_info_path = small.string();
+  const std::string uri = std::string("openni:") + kUri;
+  try {
+    open_source(uri, options);
+    FAIL("a 320x240 calibration was taken for a 640x480 stream");
+  } catch (const SourceError& e) {
+    CHECK(e.kind() == SourceError::Kind::kFatal);
+    CHECK_THAT(e.what(), Catch::Contains(small.string() + ": image 320x240, but the colour stream of " + uri + " is 640x480"));
+  }
+  const fs::path oni = env().dir / "sized.oni";
+  OniRecordOptions record_options;
+  record_options.max_frames = 3;
+  REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 3);
+  CHECK_THROWS_WITH(open_source("oni:" + oni.string(), options),
+                    Catch::Contains(small.string() + ": image 320x240, but the colour stream of oni:" + oni.string() + " is 640x480"));
+  const fs::path broken = env().dir / "broken.yaml";
+  std::ofstream(broken) << "image_width: 640\nimage_height: 480\n";
+  options.camera_info_path = broken.string();
+  CHECK_THROWS_WITH(open_source(uri, options), Catch::Contains(broken.string()) && Catch::Contains("camera_matrix"));
+  options.camera_info_path = (env().dir / "no_such.yaml").string();
+  CHECK_THROWS_WITH(open_source("oni:" + oni.string(), options), Catch::Contains("no_such.yaml: cannot open"));
+  // Sources with intrinsics of their own refuse a calibration rather than ignore it.
+  options.camera_info_path = small.string();
+  CHECK_THROWS_WITH(open_source("lcmlog:" + oni.string(), options),
+                    Catch::Contains("applies to openni, oni: and freenect sources only"));
+}
+
+TEST_CASE("play and record take --camera-info: the frames of a recorded lcmlog carry it", "[driver][camera_info]") {
+  env();
+  control("plug");
+  const fs::path yaml = write_camera_info("cli.yaml", 640, 480);
+  const fs::path small = write_camera_info("cli_small.yaml", 320, 240);
+  const fs::path log = env().dir / "calibrated.lcmlog";
+  int rc = -1;
+  std::string output = run_tool(std::string("record --source openni:") + kUri + " --out " + log.string() +
+                                    " --frames 4 --camera-info " + yaml.string(),
+                                &rc);
+  INFO(output);
+  REQUIRE(rc == 0);
+  auto replay = open_source("lcmlog:" + log.string());
+  RgbdFrame frame;
+  REQUIRE(replay->read(frame) == SourceStatus::kFrame);
+  check_calibrated(frame.intrinsics);
+
+  output = run_tool(std::string("record --source openni:") + kUri + " --out " + (env().dir / "c.oni").string() +
+                        " --frames 4 --camera-info " + yaml.string(),
+                    &rc);
+  CHECK(rc == 1);
+  CHECK_THAT(output, Catch::Contains("a .oni recording holds no calibration"));
+  CHECK_FALSE(fs::exists(env().dir / "c.oni"));
+
+  const fs::path oni = env().dir / "cli.oni";
+  OniRecordOptions record_options;
+  record_options.max_frames = 3;
+  REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 3);
+  output = run_tool("play --quiet --source oni:" + oni.string() + " --camera-info " + small.string(), &rc);
+  CHECK(rc == 1);
+  CHECK_THAT(output, Catch::Contains(small.string() + ": image 320x240, but the colour stream of oni:" + oni.string() +
+                                     " is 640x480"));
+  output = run_tool("play --quiet --source oni:" + oni.string() + " --camera-info " + yaml.string(), &rc);
+  CHECK(rc == 0);
+  CHECK_THAT(output, Catch::Contains("frames: "));
+}

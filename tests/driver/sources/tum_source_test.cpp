@@ -102,3 +102,30 @@ TEST_CASE("tum: index files are read with bounds and named when they cannot be",
   CHECK_THROWS_WITH(parse_tum_index("1e300 rgb/a.png\n", "rgb.txt"), Catch::Contains("is beyond"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("a bare path is recognised by its extension or its rgb.txt", "[driver]") {
+  CHECK(SourceUri::parse("/data/session.oni").scheme == "oni");
+  CHECK(SourceUri::parse("/data/session.oni").rest == "/data/session.oni");
+  CHECK(SourceUri::parse("rec/Session.ONI").scheme == "oni");
+  CHECK(SourceUri::parse("out.lcmlog").scheme == "lcmlog");
+  CHECK(SourceUri::parse("out.lcmlog").rest == "out.lcmlog");
+  const fs::path dir = temp_dir("bare_tum");
+  CHECK(SourceUri::parse(dir.string()).scheme != "tum");  // a folder without rgb.txt
+  write(dir / "rgb.txt", "");
+  CHECK(SourceUri::parse(dir.string()).scheme == "tum");
+  CHECK(SourceUri::parse(dir.string()).rest == dir.string());
+  // Schemes stay schemes, and unknown ones stay unknown.
+  CHECK(SourceUri::parse("openni").scheme == "openni");
+  CHECK(SourceUri::parse("lcmlog:x.oni").scheme == "lcmlog");
+  CHECK(SourceUri::parse("foo:bar").scheme == "foo");
+  // Opening one: the bare path is the same source as its URI.
+  const auto scene = synthetic::Scene::make("static");
+  const fs::path tum = temp_dir("bare_tum_scene");
+  synthetic::write_tum(scene, tum.string());
+  auto source = open_source(tum.string());
+  RgbdFrame frame;
+  REQUIRE(source->read(frame) == SourceStatus::kFrame);
+  CHECK(source->uri() == "tum:" + tum.string());
+  CHECK(source->length() == scene.frame_count());
+  CHECK_THROWS_WITH(open_source((tum / "missing.lcmlog").string()), Catch::Contains("source 'lcmlog:"));
+}

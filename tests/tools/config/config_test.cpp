@@ -10,6 +10,7 @@
 #include <cstdio>
 
 #include <cstdlib>
+#include <sstream>
 
 using namespace ropetrack::tools;
 
@@ -207,4 +208,44 @@ TEST_CASE("a config file is read with a size limit and a directory or FIFO is na
   unlink(fifo.c_str());
   unlink(big.c_str());
   rmdir(dir.c_str());
+}
+
+TEST_CASE("an unknown key is answered with the nearest known key of its section", "[config]") {
+  CHECK(load_error("daemon:\n  publish_frame: true\n") ==
+        "test.yaml: daemon.publish_frame: unknown key; did you mean 'daemon.publish_frames'?");
+  CHECK(load_error("trackin:\n  num_nodes: 40\n") == "test.yaml: trackin: unknown key; did you mean 'tracking'?");
+  CHECK(load_error("tracking:\n  num_nods: 40\n") == "test.yaml: tracking.num_nods: unknown key; did you mean 'tracking.num_nodes'?");
+  // Nothing near: no guess.
+  CHECK(load_error("tracking:\n  colour_of_the_sky: 1\n") == "test.yaml: tracking.colour_of_the_sky: unknown key");
+  RopetrackConfig c;
+  CHECK_THROWS_WITH(apply_option_override(c, "tracking.num_node=40"),
+                    "--set tracking.num_node: unknown key; did you mean 'tracking.num_nodes'?");
+  CHECK_THROWS_WITH(apply_option_override(c, "trackng.num_nodes=40"),
+                    "--set trackng.num_nodes: unknown key; did you mean 'tracking.num_nodes'?");
+  CHECK_THROWS_WITH(apply_option_override(c, "tracking.nope=1"), "--set tracking.nope: unknown key");
+}
+
+TEST_CASE("config --defaults writes the shortest numbers that read back exactly", "[config]") {
+  CHECK(detail::shortest_number(0.005) == "0.005");
+  CHECK(detail::shortest_number(1.0 / 30.0) == "0.03333333333333333");
+  CHECK(detail::shortest_number(1e-6) == "1e-06");
+  CHECK(detail::shortest_number(2.0) == "2");
+  const std::string dump = default_config_yaml();
+  CHECK(dump.find("0.0050000000000000001") == std::string::npos);
+  // No number of the dump has more significant digits than its value needs: every value line
+  // re-printed by the shortest form is unchanged.
+  std::istringstream lines(dump);
+  std::string line;
+  int numbers = 0;
+  while (std::getline(lines, line)) {
+    const auto colon = line.find(": ");
+    if (line.find('#') != std::string::npos || colon == std::string::npos) continue;
+    const std::string value = line.substr(colon + 2);
+    char* end = nullptr;
+    const double v = std::strtod(value.c_str(), &end);
+    if (end == value.c_str() || *end != '\0') continue;
+    CHECK(detail::shortest_number(v) == value);
+    ++numbers;
+  }
+  CHECK(numbers > 50);
 }

@@ -1,4 +1,4 @@
-ropetrack_add_test(offline_tools_test SOURCES offline_test.cpp LIBS ropetrack_offline ropetrack_synthetic)
+ropetrack_add_test(offline_tools_test SOURCES offline_test.cpp LIBS ropetrack_offline ropetrack_synthetic opencv_videoio)
 target_compile_definitions(offline_tools_test PRIVATE ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
 add_dependencies(offline_tools_test ropetrack)
 

@@ -1,6 +1,7 @@
 // play → log/track, export, eval: deterministic files, consistent formats.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -9,12 +10,18 @@
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
+#include <opencv2/videoio.hpp>
+#include <sys/wait.h>
 
 #include "ropetrack/formats/text_track.hpp"
+#include "ropetrack/rgbd_frame_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/wire/codec.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 #include "ropetrack/offline/evaluation.hpp"
+#include "ropetrack/offline/overlay.hpp"
 #include "ropetrack/offline/playback.hpp"
+#include "ropetrack/driver/source_factory.hpp"
 
 using namespace ropetrack;
 using namespace ropetrack::tools;
@@ -237,4 +244,178 @@ TEST_CASE("export skips a hostile message in a log instead of allocating what it
   REQUIRE(std::system(cmd.c_str()) == 0);
   CHECK(read_track_file((dir / "out.txt").string()).size() == 2);
   CHECK(slurp(dir / "err.txt").find("1 malformed messages skipped") != std::string::npos);
+}
+
+namespace {
+/// An lcmlog of the synthetic scene's frames with these sequence numbers (frame i = the scene's i),
+/// stamped as the scene stamps them or, with `period_us`, every `period_us` from 5 s.
+fs::path frame_log(const fs::path& dir, const std::vector<int>& sequences, int64_t period_us = 0) {
+  const auto scene = synthetic::Scene::make("static");
+  const fs::path path = dir / "frames.lcmlog";
+  lcm::LogFile log(path.string(), "w");
+  REQUIRE(log.good());
+  int64_t n = 0;
+  for (const int i : sequences) {
+    RgbdFrame frame = scene.render(i).frame;
+    frame.sequence = i;
+    if (period_us > 0) frame.utime = 5000000 + i * period_us;
+    const rgbd_frame_t msg = wire::to_lcm(frame);
+    std::vector<uint8_t> data(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(data.data(), 0, static_cast<int>(data.size()));
+    lcm::LogEvent e{};
+    e.eventnum = n++;
+    e.timestamp = frame.utime;
+    e.channel = "ROPETRACK_FRAME";
+    e.datalen = static_cast<int32_t>(data.size());
+    e.data = data.data();
+    REQUIRE(log.writeEvent(&e) == 0);
+  }
+  return path;
+}
+}  // namespace
+
+TEST_CASE("play of an lcmlog counts the gaps in the frame sequence numbers and warns in one line", "[tools][play]") {
+  const fs::path dir = temp_dir("play_gaps");
+  const fs::path log = frame_log(dir, {0, 1, 2, 3, 6, 7, 8, 10, 11});
+  const auto summary = run_playback("lcmlog:" + log.string(), tracker::TrackerConfig{}, PlaybackOptions{});
+  CHECK(summary.frames == 9);
+  CHECK(summary.sequence_gaps == 2);
+  CHECK(summary.sequence_missing == 3);
+  CHECK(summary.first_gap_after == 3);
+  CHECK(summary.first_gap_next == 6);
+  const std::string cmd = std::string(ROPETRACK_TOOL) + " play --quiet --source lcmlog:" + log.string() + " > " +
+                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string err = slurp(dir / "err.txt");
+  INFO(err);
+  CHECK(err.find("warning: lcmlog:" + log.string() +
+                 ": 2 gaps in the frame sequence numbers (3 frames missing), the first after frame 3 (next 6)") == 0);
+  CHECK(std::count(err.begin(), err.end(), '\n') == 1);  // one line
+
+  // A complete log: no warning.
+  const fs::path whole = frame_log(temp_dir("play_no_gaps"), {0, 1, 2, 3, 4});
+  CHECK(run_playback("lcmlog:" + whole.string(), tracker::TrackerConfig{}, PlaybackOptions{}).sequence_gaps == 0);
+  const std::string cmd2 = std::string(ROPETRACK_TOOL) + " play --quiet --source lcmlog:" + whole.string() + " > " +
+                           (dir / "out2.txt").string() + " 2> " + (dir / "err2.txt").string();
+  REQUIRE(std::system(cmd2.c_str()) == 0);
+  CHECK(slurp(dir / "err2.txt").find("gap") == std::string::npos);
+}
+
+namespace {
+/// Runs the tool with `args`; returns its exit status and puts stdout + stderr in `output`.
+int tool(const std::string& args, const fs::path& dir, std::string* output) {
+  const std::string cmd = std::string(ROPETRACK_TOOL) + " " + args + " > " + (dir / "tool.out").string() + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  *output = slurp(dir / "tool.out");
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+}  // namespace
+
+TEST_CASE("file sources know their length and the progress line shows done/total with fps and ETA", "[tools][play]") {
+  const fs::path dir = temp_dir("progress");
+  const fs::path log = frame_log(dir, {0, 1, 2, 3, 4, 5, 6});
+  CHECK(open_source("lcmlog:" + log.string())->length() == 7);
+  CHECK(open_source("synthetic:static")->length() == synthetic::Scene::make("static").frame_count());
+  CHECK(format_progress("lcmlog:a.lcmlog", 50, 200, 2.0, "TRACKING") ==
+        "lcmlog:a.lcmlog: 50/200 frames (25 %), 25.0 fps, ETA 0:06, TRACKING");
+  CHECK(format_progress("tum:d", 30, 9030, 1.0, "OCCLUDED") == "tum:d: 30/9030 frames (0 %), 30.0 fps, ETA 5:00, OCCLUDED");
+  CHECK(format_progress("openni", 10, -1, 0.5, "LOST") == "openni: 10 frames, 20.0 fps, LOST");
+}
+
+TEST_CASE("view: the video is H.264 (or says it is not) at the frames' own rate", "[tools][view]") {
+  const fs::path dir = temp_dir("view_rate");
+  const fs::path frames = frame_log(dir, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19}, 80000);  // 12.5 Hz
+  std::string out;
+  REQUIRE(tool("play --quiet --source lcmlog:" + frames.string() + " --out-log " + (dir / "states.lcmlog").string(), dir, &out) == 0);
+  const fs::path video = dir / "view.mp4";
+  REQUIRE(tool("view --source lcmlog:" + frames.string() + " --log " + (dir / "states.lcmlog").string() + " --out " + video.string(),
+               dir, &out) == 0);
+  INFO(out);
+  cv::VideoCapture capture(video.string());
+  REQUIRE(capture.isOpened());
+  CHECK(capture.get(cv::CAP_PROP_FPS) == Approx(12.5).epsilon(0.01));
+  int decoded = 0;
+  for (cv::Mat image; capture.read(image);) ++decoded;
+  CHECK(decoded == 20);
+  const int fourcc = static_cast<int>(capture.get(cv::CAP_PROP_FOURCC));
+  const std::string codec{static_cast<char>(fourcc & 0xff), static_cast<char>((fourcc >> 8) & 0xff),
+                          static_cast<char>((fourcc >> 16) & 0xff), static_cast<char>((fourcc >> 24) & 0xff)};
+  if (out.find("cannot write H.264") == std::string::npos) {
+    CHECK((codec == "avc1" || codec == "h264" || codec == "H264"));
+    CHECK_THAT(out, Catch::Contains("(H.264, 12.5 fps from the frames' timestamps)"));
+  } else {
+    CHECK(codec == "mp4v");  // the one-line fallback was said
+  }
+}
+
+TEST_CASE("view: no matching frame or a text track as --log or a wrong prefix exits 1 with the reason", "[tools][view]") {
+  const fs::path dir = temp_dir("view_errors");
+  std::string out;
+  REQUIRE(tool("play --quiet --source synthetic:static --max-frames 20 --out-log " + (dir / "states.lcmlog").string() +
+                   " --out-track " + (dir / "track.txt").string(),
+               dir, &out) == 0);
+  // Frames of another source: same images, other times.
+  const fs::path other = frame_log(dir, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19}, 40000);
+  CHECK(tool("view --source lcmlog:" + other.string() + " --log " + (dir / "states.lcmlog").string() + " --out " +
+                 (dir / "png").string(),
+             dir, &out) == 1);
+  CHECK_THAT(out, Catch::Contains("no frame of lcmlog:" + other.string() + " has a state in " + (dir / "states.lcmlog").string()));
+  CHECK(tool("view --source synthetic:static --log " + (dir / "track.txt").string() + " --out " + (dir / "png2").string(), dir,
+             &out) == 1);
+  CHECK_THAT(out, Catch::Contains((dir / "track.txt").string() + ": is a text track") && Catch::Contains("not an LCM log"));
+  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() + " --channel-prefix OTHER --out " +
+                 (dir / "png3").string(),
+             dir, &out) == 1);
+  CHECK_THAT(out, Catch::Contains("no OTHER_ROPE_STATE or OTHER_CLOUD message"));
+  // The matching source: exit 0, one PNG a frame.
+  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() + " --out " + (dir / "png4").string(), dir,
+             &out) == 0);
+  CHECK_THAT(out, Catch::Contains("with a logged state"));
+}
+
+TEST_CASE("overlay: node 0 and the last node are marked and nodes contrast with the points with a legend and the time", "[tools][view]") {
+  const auto scene = synthetic::Scene::make("static");
+  const auto sf = scene.render(20);
+  OverlayInput in;
+  in.nodes = sf.truth.nodes;
+  in.node_visible.assign(static_cast<size_t>(in.nodes.rows()), 1);
+  in.node_visible[25] = 0;
+  in.status = "TRACKING";
+  const cv::Mat plain = draw_overlay(sf.frame, in);
+  in.frame = 20;
+  in.time_s = 0.667;
+  const cv::Mat img = draw_overlay(sf.frame, in);
+  auto at = [&](const cv::Mat& m, int node) {
+    const Eigen::Vector2d px = sf.frame.intrinsics.project(sf.truth.nodes.row(node).transpose());
+    return m.at<cv::Vec3b>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x())));
+  };
+  auto is = [](const cv::Vec3b& got, const cv::Scalar& want) {
+    return std::abs(got[0] - want[0]) < 40 && std::abs(got[1] - want[1]) < 40 && std::abs(got[2] - want[2]) < 40;
+  };
+  CHECK(is(at(img, 0), overlay_colors::kFirst));
+  CHECK(is(at(img, static_cast<int>(in.nodes.rows()) - 1), overlay_colors::kLast));
+  // The node colour is far from the cloud's cyan (in every channel sum).
+  const cv::Scalar node = overlay_colors::kNode, cyan = overlay_colors::kObserved;
+  CHECK(std::abs(node[0] - cyan[0]) + std::abs(node[1] - cyan[1]) + std::abs(node[2] - cyan[2]) > 300);
+  // The legend darkens the bottom-left corner; frame and time add text under the status.
+  const cv::Rect corner(8, img.rows - 90, 100, 80);
+  CHECK(cv::mean(img(corner))[1] < cv::mean(sf.frame.bgr(corner))[1]);
+  const cv::Rect when(10, 32, 200, 18);
+  CHECK(cv::countNonZero(cv::Mat(cv::abs(img(when) - plain(when))).reshape(1)) > 50);
+}
+
+TEST_CASE("write errors carry the errno text", "[tools]") {
+  const fs::path dir = temp_dir("write_errno");
+  {
+    std::ofstream cloud(dir / "cloud.xyz");
+    for (int i = 0; i < 400; ++i) cloud << i * 0.0025 << " " << 0.01 * std::sin(i * 0.02) << " 1\n";
+  }
+  std::string out;
+  CHECK(tool("register --cloud " + (dir / "cloud.xyz").string() + " --num-nodes 5 -o " + (dir / "no_dir" / "n.xyz").string(), dir,
+             &out) != 0);
+  CHECK_THAT(out, Catch::Contains("n.xyz: cannot open for writing: No such file or directory"));
+  fs::create_directories(dir / "demo" / "summary.json");  // a folder where the demo writes a file
+  CHECK(tool("demo --scene static --overlay-every 0 --out " + (dir / "demo").string(), dir, &out) == 1);
+  CHECK_THAT(out, Catch::Contains("summary.json: cannot open for writing: Is a directory"));
+  CHECK(fs::exists(dir / "demo" / "groundtruth_occlusion.txt"));
 }

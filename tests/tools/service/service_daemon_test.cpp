@@ -362,6 +362,7 @@ TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is 
   CHECK(notify.count_for("WATCHDOG=1", 600ms) == 0);
 
   src->set_after(ScriptedSource::After::kLost);      // unplugged: the source reconnects
+  CHECK(notify.wait_for("STATUS=waiting for camera: scripted: lost, device reconnecting, ", 2s));
   CHECK(notify.wait_for("WATCHDOG=1", 2s));
 
   src->set_after(ScriptedSource::After::kFrames);    // back
@@ -422,5 +423,77 @@ TEST_CASE("daemon: an unusable source or LCM URL is fatal (78), an absent camera
     Daemon daemon(options, fake_step, SystemdNotifier("", std::nullopt), give(source));
     CHECK(daemon.run() == kExitConfig);  // an LCM URL LCM cannot open: a config error, not retried
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: with no camera STATUS= says waiting for camera and why until it streams", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("nocamera");
+  svc_test::NotifySocket notify(dir / "notify.sock");
+  std::atomic<bool> plugged{false};
+  auto opener = [&](const std::string&, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+    if (!plugged) throw SourceError(SourceError::Kind::kRecoverable, "source 'openni': no OpenNI2 device attached");
+    return std::make_unique<ScriptedSource>(frames(3), false);
+  };
+  Daemon daemon(test_options(dir / "out.lcmlog"), fake_step, SystemdNotifier(notify.path(), std::nullopt), opener);
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  std::string line;
+  for (int i = 0; i < 50 && line.empty(); ++i) {
+    const auto m = notify.receive(2s);
+    if (m && m->rfind("STATUS=", 0) == 0) line = *m;
+  }
+  CHECK(line.rfind("STATUS=waiting for camera: source 'openni': no OpenNI2 device attached, device reconnecting, 0 frames", 0) == 0);
+  CHECK(line.find("capturing background") == std::string::npos);
+  plugged = true;  // the next retry opens it
+  CHECK(notify.wait_for("READY=1", 5s));
+  runner.join();  // the recording ends
+  CHECK(status == kExitOk);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("check_startup: the source is opened and the LCM URL tried without touching a log file", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("check");
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  int opened = 0;
+  auto ok = [&](const std::string&, const SourceOptions& o) -> std::unique_ptr<FrameSource> {
+    ++opened;
+    CHECK(o.camera_info_path == "/calib.yaml");
+    return std::make_unique<ScriptedSource>(frames(1), false);
+  };
+  options.camera_info = "/calib.yaml";
+  StartupCheck check = check_startup(options, ok);
+  CHECK(check.error.empty());
+  CHECK(check.note.empty());
+  CHECK(opened == 1);
+  CHECK_FALSE(std::filesystem::exists(dir / "out.lcmlog"));  // mode=w would have created (or truncated) it
+
+  auto fatal = [](const std::string& uri, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+    throw SourceError(SourceError::Kind::kFatal, "source '" + uri + "': no such scene");
+  };
+  CHECK(check_startup(options, fatal).error == "source 'scripted:': no such scene");
+  auto absent = [](const std::string&, const SourceOptions&) -> std::unique_ptr<FrameSource> {
+    throw SourceError(SourceError::Kind::kRecoverable, "no device");
+  };
+  check = check_startup(options, absent);
+  CHECK(check.error.empty());
+  CHECK(check.note == "waiting for camera: no device");
+
+  const std::vector<std::pair<std::string, std::string>> bad_urls{
+      {"nonsense://", "cannot initialise LCM"},
+      {"file://" + (dir / "missing" / "x.lcmlog").string() + "?mode=w", "cannot create a file in"},
+      {"file://" + dir.string() + "?mode=w", "is a directory"},
+      {"file://" + (dir / "absent.lcmlog").string(), "No such file or directory"},
+      {"file://" + (dir / "x.lcmlog").string() + "?mode=q", "mode 'q' is not one of r, w or a"},
+  };
+  for (const auto& [url, expect] : bad_urls) {
+    options.lcm_url = url;
+    check = check_startup(options, ok);
+    INFO(url << " -> " << check.error);
+    CHECK_THAT(check.error, Catch::Contains("LCM URL '" + url + "'") && Catch::Contains(expect));
+  }
+  options.lcm_url = "memq://";
+  CHECK(check_startup(options, ok).error.empty());
   std::filesystem::remove_all(dir);
 }

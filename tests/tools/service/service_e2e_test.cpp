@@ -180,6 +180,46 @@ TEST_CASE("ropetrackd: a bad config, a missing file or an unknown source exits 7
   fs::remove_all(dir);
 }
 
+TEST_CASE("ropetrackd --check-config opens the source and tries the LCM URL: 78 naming what is unusable", "[service]") {
+  const auto dir = svc_test::make_temp_dir("checkcfg");
+  const auto config = write_config(dir, "daemon:\n  source: synthetic:static\n");
+  const std::string log = (dir / "out.lcmlog").string();
+  struct Case {
+    std::vector<std::string> extra;
+    std::string expect;
+  };
+  const std::vector<Case> cases{
+      {{"--source", "synthetic:no_such_scene"}, "no_such_scene"},
+      {{"--source", "lcmlog:" + (dir / "absent.lcmlog").string()}, (dir / "absent.lcmlog").string()},
+      {{"--source", "tum:" + (dir / "no_folder").string()}, "not a directory"},
+      {{"--lcm-url", "bogus://"}, "LCM URL 'bogus://': cannot initialise LCM with it"},
+      {{"--lcm-url", "file://" + (dir / "no_dir" / "x.lcmlog").string() + "?mode=w"}, "cannot create a file in"},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> args{"--config", config.string(), "--check-config"};
+    args.insert(args.end(), c.extra.begin(), c.extra.end());
+    int code = 0;
+    const std::string err = one_line_error(args, &code);
+    INFO("args: " << c.extra.back() << "\nstderr:\n" << err);
+    CHECK(code == 78);
+    // One line of ours (LCM itself may print its own before it, e.g. "LCM provider not found").
+    const auto lines = svc_test::lines_of(err);
+    CHECK(std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("ropetrackd", 0) == 0; }) == 1);
+    CHECK(err.find(c.expect) != std::string::npos);
+  }
+  // Usable: OK, and the file:// log is neither created nor truncated by the check.
+  Child child({svc_test::ropetrackd_path(), "--config", config.string(), "--check-config", "--lcm-url",
+               "file://" + log + "?mode=w"},
+              {}, dir / "out", dir / "err");
+  const auto status = child.wait_exit(10s);
+  REQUIRE(status);
+  INFO(svc_test::read_text(dir / "err"));
+  CHECK(svc_test::exit_code(*status) == 0);
+  CHECK(svc_test::read_text(dir / "out").find(": OK (source synthetic:static, LCM file://") != std::string::npos);
+  CHECK_FALSE(fs::exists(log));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("ropetrackd: UDP multicast in a private network namespace, another process subscribing", "[service]") {
   std::string output;
   if (svc_test::run_command("unshare -n true", &output) != 0) {

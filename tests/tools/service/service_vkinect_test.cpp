@@ -156,3 +156,36 @@ TEST_CASE("virtual Kinect faults: frozen stops the watchdog, unplugged is DEVICE
   CHECK(std::find(lost, states.end(), +ropetrack::tracker_status_t::DEVICE_STREAMING) != states.end());
   fs::remove_all(dir);
 }
+
+TEST_CASE("ropetrackd --check-config on the virtual Kinect: daemon.camera_info of another size is 78 and no camera is a note", "[service]") {
+  const auto dir = svc_test::make_temp_dir("vkcheck");
+  NotifySocket notify(dir / "notify.sock");
+  const fs::path small = dir / "small.yaml";
+  std::ofstream(small) << "image_width: 320\nimage_height: 240\ncamera_matrix: {data: [300, 0, 160, 0, 300, 120, 0, 0, 1]}\n";
+  const fs::path good = dir / "good.yaml";
+  std::ofstream(good) << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [600, 0, 320, 0, 600, 240, 0, 0, 1]}\n";
+  std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n";
+  auto check = [&](const fs::path& camera_info, int* code) {
+    Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--check-config", "--set",
+                 "daemon.camera_info=" + camera_info.string()},
+                vkinect_env(dir, notify), dir / "out", dir / "err");
+    const auto status = child.wait_exit(20s);
+    REQUIRE(status);
+    *code = svc_test::exit_code(*status);
+    return svc_test::read_text(dir / "out") + svc_test::read_text(dir / "err");
+  };
+  control(dir, "plug\n");
+  int code = -1;
+  std::string output = check(small, &code);
+  INFO(output);
+  CHECK(code == 78);
+  CHECK(output.find(small.string() + ": image 320x240, but the colour stream of openni is 640x480") != std::string::npos);
+  output = check(good, &code);
+  CHECK(code == 0);
+  CHECK(output.find(": OK (source openni") != std::string::npos);
+  control(dir, "unplug\n");
+  output = check(good, &code);
+  CHECK(code == 0);  // the daemon would wait for the camera
+  CHECK(output.find("note: waiting for camera: ") != std::string::npos);
+  fs::remove_all(dir);
+}

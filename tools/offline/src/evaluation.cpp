@@ -1,5 +1,7 @@
 #include "ropetrack/offline/evaluation.hpp"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -143,6 +145,32 @@ std::vector<std::pair<double, double>> read_occlusion_file(const std::string& pa
     }
     out.emplace_back(t, f);
   }
+  return out;
+}
+
+namespace {
+std::string json_summary(const char* name, const ErrorSummary& s) {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "\"%s\": {\"frames\": %d, \"mean_m\": %.6f, \"median_m\": %.6f, \"p95_m\": %.6f, \"max_m\": %.6f, "
+                "\"under_1cm\": %.4f, \"under_2cm\": %.4f}",
+                name, s.frames, s.mean, s.median, s.p95, s.max, s.under_1cm, s.under_2cm);
+  return text;
+}
+}  // namespace
+
+std::string evaluation_json(const Evaluation& ev, const std::string& indent) {
+  const std::string in = indent + "  ";
+  std::string out = "{\n";
+  out += in + "\"matched_frames\": " + std::to_string(ev.matched_frames) + ",\n";
+  out += in + "\"unmatched_frames\": " + std::to_string(ev.unmatched_frames) + ",\n";
+  out += in + json_summary("node", ev.node) + ",\n";
+  out += in + json_summary("curve", ev.curve) + ",\n";
+  out += in + json_summary("node_occluded", ev.node_occluded) + ",\n";
+  out += in + json_summary("curve_occluded", ev.curve_occluded) + ",\n";
+  out += in + "\"order_flips\": " + std::to_string(ev.order_flips) + ",\n";
+  out += in + json_summary("slip", ev.slip) + "\n";
+  out += indent + "}";
   return out;
 }
 

@@ -17,6 +17,8 @@
 #include "ropetrack/wire/lcm_log.hpp"
 
 namespace ropetrack::tools {
+
+std::string errno_suffix(const char* fallback) { return std::string(": ") + (errno != 0 ? std::strerror(errno) : fallback); }
 namespace fs = std::filesystem;
 
 std::vector<InputPath> source_inputs(const std::string& uri) {

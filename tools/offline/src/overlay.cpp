@@ -1,9 +1,16 @@
 #include "ropetrack/offline/overlay.hpp"
 
+#include <cstdio>
+
 #include <opencv2/imgproc.hpp>
 
 namespace ropetrack::tools {
 namespace {
+
+namespace c = overlay_colors;
+const cv::Scalar kBlack(0, 0, 0);
+const cv::Scalar kWhite(255, 255, 255);
+
 bool to_pixel(const CameraIntrinsics& k, const Eigen::Vector3d& p, cv::Point& out) {
   if (!(p.z() > 1e-3) || !p.allFinite()) return false;
   const Eigen::Vector2d uv = k.project(p);
@@ -11,6 +18,49 @@ bool to_pixel(const CameraIntrinsics& k, const Eigen::Vector3d& p, cv::Point& ou
   out = cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
   return true;
 }
+
+/// Text with a dark outline, readable on any background.
+void label(cv::Mat& img, const std::string& text, cv::Point at, double scale, const cv::Scalar& color = kWhite) {
+  cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, kBlack, 3, cv::LINE_AA);
+  cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, color, 1, cv::LINE_AA);
+}
+
+void first_marker(cv::Mat& img, cv::Point px) {
+  cv::circle(img, px, 6, kBlack, cv::FILLED, cv::LINE_AA);
+  cv::circle(img, px, 5, c::kFirst, cv::FILLED, cv::LINE_AA);
+}
+void last_marker(cv::Mat& img, cv::Point px) {
+  cv::rectangle(img, px - cv::Point(6, 6), px + cv::Point(6, 6), kBlack, cv::FILLED);
+  cv::rectangle(img, px - cv::Point(5, 5), px + cv::Point(5, 5), c::kLast, cv::FILLED);
+}
+
+/// The legend, bottom left on a dark box.
+void legend(cv::Mat& img) {
+  const int row = 16, width = 150, rows = 6;
+  const cv::Point origin(6, img.rows - 6 - rows * row - 6);
+  if (origin.y < 40 || img.cols < width + 12) return;  // too small an image for it
+  cv::Mat box = img(cv::Rect(origin.x, origin.y, width, rows * row + 6));
+  box *= 0.35;
+  int y = origin.y + row - 2;
+  const int x = origin.x + 10, tx = origin.x + 24;
+  auto text = [&](const char* s) {
+    cv::putText(img, s, cv::Point(tx, y + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, kWhite, 1, cv::LINE_AA);
+    y += row;
+  };
+  cv::circle(img, cv::Point(x, y), 2, c::kObserved, cv::FILLED);
+  text("observed points");
+  cv::circle(img, cv::Point(x, y), 2, c::kRecovered, cv::FILLED);
+  text("recovered points");
+  cv::circle(img, cv::Point(x, y), 3, c::kNode, 2, cv::LINE_AA);
+  text("node (seen)");
+  cv::circle(img, cv::Point(x, y), 3, c::kUnseen, 2, cv::LINE_AA);
+  text("node (unseen)");
+  first_marker(img, cv::Point(x, y));
+  text("node 0");
+  last_marker(img, cv::Point(x, y));
+  text("last node");
+}
+
 }  // namespace
 
 cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
@@ -20,23 +70,43 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
   for (int i = 0; i < in.cloud.size(); ++i) {
     if (!to_pixel(k, in.cloud.points.row(i).transpose(), px)) continue;
     const bool recovered = static_cast<size_t>(i) < in.cloud.recovered.size() && in.cloud.recovered[static_cast<size_t>(i)];
-    cv::circle(img, px, 1, recovered ? cv::Scalar(0, 255, 255) : cv::Scalar(255, 255, 0), cv::FILLED);
+    cv::circle(img, px, 1, recovered ? c::kRecovered : c::kObserved, cv::FILLED);
   }
-  cv::Point prev;
-  bool have_prev = false;
+  // The polyline (dark under orange), then the nodes, then the two ends on top.
+  std::vector<std::pair<Eigen::Index, cv::Point>> pixels;
   for (Eigen::Index i = 0; i < in.nodes.rows(); ++i) {
-    if (!to_pixel(k, in.nodes.row(i).transpose(), px)) {
-      have_prev = false;
-      continue;
-    }
-    if (have_prev) cv::line(img, prev, px, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
-    const bool visible = static_cast<size_t>(i) >= in.node_visible.size() || in.node_visible[static_cast<size_t>(i)];
-    cv::circle(img, px, 3, visible ? cv::Scalar(255, 255, 255) : cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
-    prev = px;
-    have_prev = true;
+    if (to_pixel(k, in.nodes.row(i).transpose(), px)) pixels.emplace_back(i, px);
   }
-  cv::putText(img, in.status, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
-  cv::putText(img, in.status, cv::Point(10, 24), cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+  for (size_t j = 1; j < pixels.size(); ++j) {
+    if (pixels[j].first != pixels[j - 1].first + 1) continue;  // a node behind the camera breaks the line
+    cv::line(img, pixels[j - 1].second, pixels[j].second, kBlack, 3, cv::LINE_AA);
+    cv::line(img, pixels[j - 1].second, pixels[j].second, c::kNode, 1, cv::LINE_AA);
+  }
+  for (const auto& [i, p] : pixels) {
+    const bool visible = static_cast<size_t>(i) >= in.node_visible.size() || in.node_visible[static_cast<size_t>(i)];
+    cv::circle(img, p, 4, kBlack, 1, cv::LINE_AA);
+    cv::circle(img, p, 3, visible ? c::kNode : c::kUnseen, 2, cv::LINE_AA);
+  }
+  if (!pixels.empty() && in.nodes.rows() > 1) {
+    if (pixels.front().first == 0) {
+      first_marker(img, pixels.front().second);
+      label(img, "0", pixels.front().second + cv::Point(8, -8), 0.45, c::kFirst);
+    }
+    if (pixels.back().first == in.nodes.rows() - 1) {
+      last_marker(img, pixels.back().second);
+      label(img, std::to_string(in.nodes.rows() - 1), pixels.back().second + cv::Point(8, -8), 0.45, c::kLast);
+    }
+  }
+  label(img, in.status, cv::Point(10, 24), 0.7);
+  std::string when;
+  if (in.frame >= 0) when = "frame " + std::to_string(in.frame);
+  if (std::isfinite(in.time_s)) {
+    char t[48];
+    std::snprintf(t, sizeof t, "t = %.3f s", in.time_s);
+    when += (when.empty() ? "" : "   ") + std::string(t);
+  }
+  if (!when.empty()) label(img, when, cv::Point(10, 46), 0.5);
+  legend(img);
   return img;
 }
 

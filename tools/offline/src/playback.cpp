@@ -1,5 +1,8 @@
 #include "ropetrack/offline/playback.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -52,11 +55,28 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
   PlaybackSummary summary;
   RgbdFrame frame;
   const bool tty = options.progress && isatty(STDERR_FILENO);
+  const bool check_sequence = SourceUri::parse(source_uri).scheme == "lcmlog";
+  const auto started = std::chrono::steady_clock::now();
+  int64_t total = tty ? source->length() : -1;
+  if (options.max_frames > 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
+  bool have_sequence = false;
+  int64_t last_sequence = 0;
   while (options.max_frames == 0 || summary.frames < options.max_frames) {
     if ((summary.interrupted = interrupt_signal()) != 0) break;
     const SourceStatus s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
+    if (check_sequence) {
+      if (have_sequence && frame.sequence != last_sequence + 1) {
+        if (summary.sequence_gaps++ == 0) {
+          summary.first_gap_after = last_sequence;
+          summary.first_gap_next = frame.sequence;
+        }
+        if (frame.sequence > last_sequence) summary.sequence_missing += frame.sequence - last_sequence - 1;
+      }
+      have_sequence = true;
+      last_sequence = frame.sequence;
+    }
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
     if (r.has_state) {
@@ -70,7 +90,8 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     if (log && r.cloud.size() > 0) write_event(*log, channels.cloud, r.utime, wire::make_point_cloud_msg(r, options.frame_name));
     if (on_result) on_result(frame, r);
     if (tty && summary.frames % 10 == 0) {
-      std::fprintf(stderr, "\r%s: %d frames, %s   ", source_uri.c_str(), summary.frames, to_string(r.status));
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      std::fprintf(stderr, "\r%s   ", format_progress(source_uri, summary.frames, total, elapsed, to_string(r.status)).c_str());
     }
   }
   if (!summary.interrupted) summary.interrupted = interrupt_signal();
@@ -91,6 +112,33 @@ void PlaybackSummary::add(const tracker::TrackResult& result) {
     if (!stage_ms.count(t.name)) stage_order.push_back(t.name);
     stage_ms[t.name].push_back(t.ms);
   }
+}
+
+std::string format_progress(const std::string& source_uri, int64_t done, int64_t total, double elapsed_s,
+                            const std::string& status) {
+  const double fps = elapsed_s > 0 ? static_cast<double>(done) / elapsed_s : 0.0;
+  char text[160];
+  if (total > 0) {
+    const int64_t left = std::max<int64_t>(0, total - done);
+    const int64_t eta_s = fps > 0 ? static_cast<int64_t>(std::llround(static_cast<double>(left) / fps)) : 0;
+    std::snprintf(text, sizeof text, ": %lld/%lld frames (%.0f %%), %.1f fps, ETA %lld:%02lld, ", static_cast<long long>(done),
+                  static_cast<long long>(total), 100.0 * static_cast<double>(done) / static_cast<double>(total), fps,
+                  static_cast<long long>(eta_s / 60), static_cast<long long>(eta_s % 60));
+  } else {
+    std::snprintf(text, sizeof text, ": %lld frames, %.1f fps, ", static_cast<long long>(done), fps);
+  }
+  return source_uri + text + status;
+}
+
+std::string format_sequence_gaps(const std::string& source_uri, const PlaybackSummary& s) {
+  if (s.sequence_gaps == 0) return {};
+  std::ostringstream out;
+  out << "warning: " << source_uri << ": " << s.sequence_gaps << (s.sequence_gaps == 1 ? " gap" : " gaps")
+      << " in the frame sequence numbers (" << s.sequence_missing << " frames missing), the first after frame "
+      << s.first_gap_after << " (next " << s.first_gap_next
+      << "): the log lacks frames the source made (dropped by a live camera or the daemon's queue, or lost by "
+         "lcm-logger over multicast: daemon.record_dir records without loss)\n";
+  return out.str();
 }
 
 std::string format_summary(const PlaybackSummary& s) {

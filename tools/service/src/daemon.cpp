@@ -1,10 +1,17 @@
 #include "ropetrack/service/daemon.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <cstdio>
 #include <exception>
 #include <pthread.h>
 #include <utility>
+
+#include <lcm/lcm-cpp.hpp>
 
 #include "ropetrack/service/logging.hpp"
 #include "ropetrack/estimator/statistics.hpp"
@@ -118,16 +125,84 @@ void Daemon::set_device_state(DeviceState state) {
   }
 }
 
-SourceOptions Daemon::source_options() const {
+SourceOptions daemon_source_options(const DaemonOptions& options) {
   SourceOptions source_options;
-  source_options.realtime = options_.realtime;
-  source_options.lcm_channel = wire::ChannelNames::with_prefix(options_.channel_prefix).frame;
-  source_options.width = options_.camera_width;
-  source_options.height = options_.camera_height;
-  source_options.fps = options_.camera_fps;
-  source_options.read_timeout_ms = options_.read_timeout_ms;
-  source_options.camera_info_path = options_.camera_info;
+  source_options.realtime = options.realtime;
+  source_options.lcm_channel = wire::ChannelNames::with_prefix(options.channel_prefix).frame;
+  source_options.width = options.camera_width;
+  source_options.height = options.camera_height;
+  source_options.fps = options.camera_fps;
+  source_options.read_timeout_ms = options.read_timeout_ms;
+  source_options.camera_info_path = options.camera_info;
   return source_options;
+}
+
+SourceOptions Daemon::source_options() const { return daemon_source_options(options_); }
+
+namespace {
+
+/// A file:// URL's path and mode ("r" when the URL gives none, as LCM's file provider).
+bool parse_file_url(const std::string& url, std::string* path, std::string* mode) {
+  const std::string scheme = "file://";
+  if (url.compare(0, scheme.size(), scheme) != 0) return false;
+  const std::string rest = url.substr(scheme.size());
+  const auto query = rest.find('?');
+  *path = rest.substr(0, query);
+  *mode = "r";
+  if (query == std::string::npos) return true;
+  std::string options = rest.substr(query + 1);
+  size_t start = 0;
+  while (start <= options.size()) {
+    const auto end = std::min(options.find('&', start), options.size());
+    const std::string pair = options.substr(start, end - start);
+    if (pair.rfind("mode=", 0) == 0) *mode = pair.substr(5);
+    start = end + 1;
+  }
+  return true;
+}
+
+std::string check_lcm_url(const std::string& url) {
+  std::string path, mode;
+  if (parse_file_url(url, &path, &mode)) {
+    const std::string what = "LCM URL '" + url + "': ";
+    if (path.empty()) return what + "no file named";
+    std::error_code ec;
+    if (mode == "w") {
+      if (std::filesystem::is_directory(path, ec)) return what + path + " is a directory";
+      std::string dir = std::filesystem::path(path).parent_path().string();
+      if (dir.empty()) dir = ".";
+      if (::access(dir.c_str(), W_OK | X_OK) != 0) return what + "cannot create a file in " + dir + ": " + std::strerror(errno);
+      return {};
+    }
+    if (mode == "r" || mode == "a") {
+      if (::access(path.c_str(), mode == "r" ? R_OK : W_OK) != 0) return what + "cannot open " + path + ": " + std::strerror(errno);
+      return {};
+    }
+    return what + "mode '" + mode + "' is not one of r, w or a";
+  }
+  lcm::LCM lcm(url);
+  if (!lcm.good()) return "LCM URL '" + url + "': cannot initialise LCM with it";
+  return {};
+}
+
+}  // namespace
+
+StartupCheck check_startup(const DaemonOptions& options, const SourceOpener& opener) {
+  StartupCheck check;
+  try {
+    opener(options.source, daemon_source_options(options));
+  } catch (const SourceError& e) {
+    if (e.kind() == SourceError::Kind::kFatal) {
+      check.error = e.what();
+      return check;
+    }
+    check.note = std::string("waiting for camera: ") + e.what();
+  } catch (const std::exception& e) {
+    check.error = std::string("source '") + options.source + "': " + e.what();
+    return check;
+  }
+  check.error = check_lcm_url(resolve_lcm_url(options.lcm_url));
+  return check;
 }
 
 Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
@@ -142,6 +217,10 @@ Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
     if (e.kind() == SourceError::Kind::kFatal) {
       log_error(e.what());
       return OpenResult::kFatal;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      last_open_error_ = e.what();
     }
     if (log_recoverable) {
       log_warning(std::string(e.what()) + "; retrying every " + fixed(options_.reopen_interval_s, 1) + " s");
@@ -371,15 +450,22 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
 }
 
 std::string Daemon::status_text(const StatusSnapshot& s) const {
-  std::string text = std::string(tracking_name(s.tracking)) + " at " + fixed(s.frame_rate_hz, 1) + " Hz, device " +
-                     to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " +
-                     std::to_string(s.frames_dropped) + " dropped";
-  if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
   int64_t device_losses;
+  std::string waiting;  // why there is no camera, if there is none
   {
     std::lock_guard lock(mutex_);
     device_losses = stats_.device_losses;
+    if (!source_ && !last_open_error_.empty()) {
+      waiting = last_open_error_;
+    } else if (s.device == DeviceState::kLost || s.device == DeviceState::kReconnecting) {
+      waiting = s.source_uri + " lost";
+    }
   }
+  // Without a camera the tracker's state says nothing: the reason comes first.
+  std::string text = waiting.empty() ? std::string(tracking_name(s.tracking)) + " at " + fixed(s.frame_rate_hz, 1) + " Hz"
+                                     : "waiting for camera: " + waiting;
+  text += std::string(", device ") + to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " + std::to_string(s.frames_dropped) + " dropped";
+  if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
   if (device_losses > 0) text += ", " + std::to_string(device_losses) + " device losses";
   if (recorder_) {
     const auto r = recorder_->counters();

@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
                  "record everything published to DIR/ropetrack-<UTC time>.lcmlog (an existing directory, absolute path); overrides daemon.record_dir");
   app.add_option("--log-level", inputs.log_level, "error, warning, info or debug; overrides daemon.log_level");
   app.add_option("--set", inputs.overrides, "override one config key, e.g. --set tracking.num_nodes=40 (repeatable)");
-  app.add_flag("--check-config", check_only, "load and validate the config, print the result and exit");
+  app.add_flag("--check-config", check_only, "load and validate the config, open the source once and try the LCM URL, print the result and exit (78 if unusable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -216,8 +216,15 @@ int main(int argc, char** argv) {
       return;
     }
     if (check_only) {
-      std::printf("%s: OK (source %s, channels %s_*)\n", inputs.path.c_str(), config.daemon.source.c_str(),
-                  config.daemon.channel_prefix.c_str());
+      // The source and the LCM URL are tried as the daemon would use them (EX_CONFIG if unusable).
+      const StartupCheck check = check_startup(config.daemon);
+      if (!check.error.empty()) {
+        status = startup_error(journal, check.error, kExitConfig);
+        return;
+      }
+      std::printf("%s: OK (source %s, LCM %s, channels %s_*)\n", inputs.path.c_str(), config.daemon.source.c_str(),
+                  resolve_lcm_url(config.daemon.lcm_url).c_str(), config.daemon.channel_prefix.c_str());
+      if (!check.note.empty()) std::printf("note: %s (the daemon retries every %g s)\n", check.note.c_str(), config.daemon.reopen_interval_s);
       return;
     }
     status = run_daemon(inputs, std::move(config), journal);

@@ -53,6 +53,9 @@ class FrameSource {
   virtual std::string uri() const = 0;
   /// Asks a blocking read() to return soon (from another thread). Default: nothing to interrupt.
   virtual void interrupt() {}
+  /// Recordings: how many frames the source holds in all (for progress and ETA), or -1 when it
+  /// does not know (cameras; an lcmlog counts its frame events without decoding them).
+  virtual int64_t length() const { return -1; }
 };
 
 }  // namespace ropetrack

@@ -24,6 +24,9 @@ class LcmLogSource : public FrameSource {
   SourceStatus read(RgbdFrame& frame) override;
   bool is_live() const override { return false; }
   std::string uri() const override { return "lcmlog:" + path_; }
+  /// The events on the frame channel, counted from the event headers alone (data skipped) on the
+  /// first call; a corrupt header ends the count there.
+  int64_t length() const override;
   /// Frame messages that did not decode plus corrupt regions of the log.
   int64_t malformed_messages() const { return malformed_ + reader_.corrupt_regions(); }
   const std::string& last_error() const { return last_error_.empty() ? reader_.last_error() : last_error_; }
@@ -37,6 +40,7 @@ class LcmLogSource : public FrameSource {
   Pacer pacer_;
   int64_t malformed_ = 0;
   std::string last_error_;
+  mutable int64_t length_ = -2;  // -2: not counted yet
 };
 
 }  // namespace ropetrack

@@ -13,7 +13,9 @@
 // repeat off; end of file gives kEndOfStream; utime = file timestamp minus the file's first one.
 //
 // Intrinsics: OpenNI2 exposes no calibration, so fx = w / (2 tan(hfov / 2)), fy likewise from the
-// vertical FOV, principal point at the image centre ((w - 1) / 2, (h - 1) / 2), no distortion.
+// vertical FOV, principal point at the image centre ((w - 1) / 2, (h - 1) / 2), no distortion;
+// SourceOptions::camera_info_path replaces them with a ROS camera_info YAML of the colour stream's
+// size (a different size is kFatal, naming the file and both sizes).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -66,6 +68,8 @@ class OpenNiSource : public FrameSource {
   bool is_live() const override;
   std::string uri() const override;
   void interrupt() override;
+  /// Files: the matched depth and colour frames it holds (the smaller count); live: -1.
+  int64_t length() const override;
 
   OpenNiStats stats() const;
   /// The OpenNI URI of the device in use (for files: the path).

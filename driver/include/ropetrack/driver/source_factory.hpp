@@ -15,14 +15,18 @@ struct SourceOptions {
   int height = 480;
   int fps = 30;
   int read_timeout_ms = 2000;     ///< live sources: read() returns kTimeout after this
-  /// freenect: a ROS camera_info YAML (the tum: camera.yaml reader) with the colour grid's
-  /// intrinsics; empty: the device's registration data, a fakenect dump's camera_info.yaml, or the
-  /// nominal Kinect v1 colour camera (freenect_source.hpp).
+  /// openni, oni:, freenect: a ROS camera_info YAML (the tum: camera.yaml reader, camera_info.hpp)
+  /// with the colour grid's intrinsics, of the stream's size. Empty: openni and oni: from the field
+  /// of view (openni_source.hpp); freenect the device's registration data, a fakenect dump's
+  /// camera_info.yaml, or the nominal Kinect v1 colour camera (freenect_source.hpp). Refused for the
+  /// other sources, which carry their own intrinsics.
   std::string camera_info_path;
 };
 
-/// A source URI split once: `scheme` ("openni", "oni", "lcmlog", "tum", "synthetic") and the rest
-/// after the first ':' (a device, path or scene; empty for a bare "openni").
+/// A source URI split once: `scheme` ("openni", "freenect", "oni", "lcmlog", "tum", "synthetic")
+/// and the rest after the first ':' (a device, path or scene; empty for a bare "openni"). A bare
+/// path without a known scheme is recognised by its extension: `.oni` is oni:PATH, `.lcmlog` (or
+/// `.lcm`) lcmlog:PATH, and a folder holding rgb.txt tum:PATH; anything else keeps its unknown scheme.
 struct SourceUri {
   std::string scheme;
   std::string rest;

@@ -21,6 +21,7 @@ class TumSource : public FrameSource {
   bool is_live() const override { return false; }
   std::string uri() const override { return "tum:" + dir_; }
   size_t frame_count() const { return pairs_.size(); }
+  int64_t length() const override { return static_cast<int64_t>(pairs_.size()); }
   const TumCamera& camera() const { return camera_; }
   /// Pairs skipped because an image was unreadable or of the wrong size/type.
   size_t skipped() const { return skipped_; }

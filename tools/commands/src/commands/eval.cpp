@@ -15,11 +15,6 @@ void print_summary(const char* name, const ErrorSummary& s) {
   std::printf("%-22s frames %5d  mean %6.2f  median %6.2f  p95 %6.2f  max %6.2f mm  <1cm %5.1f%%  <2cm %5.1f%%\n", name,
               s.frames, s.mean * 1e3, s.median * 1e3, s.p95 * 1e3, s.max * 1e3, 100 * s.under_1cm, 100 * s.under_2cm);
 }
-void json_summary(const char* name, const ErrorSummary& s, bool last) {
-  std::printf("  \"%s\": {\"frames\": %d, \"mean_m\": %.6f, \"median_m\": %.6f, \"p95_m\": %.6f, \"max_m\": %.6f, "
-              "\"under_1cm\": %.4f, \"under_2cm\": %.4f}%s\n", name, s.frames, s.mean, s.median, s.p95, s.max,
-              s.under_1cm, s.under_2cm, last ? "" : ",");
-}
 
 const CommandRegistration registration{
     "eval", "score a text track against ground truth (node and curve error, order flips, slip)", [](CLI::App& sub) {
@@ -38,6 +33,10 @@ const CommandRegistration registration{
         std::string occ_path = *occlusion;
         if (occ_path.empty()) occ_path = (std::filesystem::path(*truth).parent_path() / "groundtruth_occlusion.txt").string();
         const auto occ = read_occlusion_file(occ_path);
+        if (occ.empty()) {
+          std::fprintf(stderr, "ropetrack eval: warning: no occlusion data (%s absent or empty): the occluded rows count no frame\n",
+                       occ_path.c_str());
+        }
         std::vector<double> fractions(truth_frames.size(), 0.0);
         for (size_t i = 0, k = 0; i < truth_frames.size(); ++i) {
           while (k < occ.size() && occ[k].first < truth_frames[i].timestamp - 1e-4) ++k;
@@ -46,14 +45,7 @@ const CommandRegistration registration{
         const auto ev = evaluate_track(truth_frames, track_frames, fractions);
         if (ev.matched_frames == 0) throw std::runtime_error(*track + ": no frame matches a ground-truth timestamp");
         if (*json) {
-          std::printf("{\n  \"matched_frames\": %d,\n  \"unmatched_frames\": %d,\n", ev.matched_frames, ev.unmatched_frames);
-          json_summary("node", ev.node, false);
-          json_summary("curve", ev.curve, false);
-          json_summary("node_occluded", ev.node_occluded, false);
-          json_summary("curve_occluded", ev.curve_occluded, false);
-          std::printf("  \"order_flips\": %d,\n", ev.order_flips);
-          json_summary("slip", ev.slip, true);
-          std::printf("}\n");
+          std::printf("%s\n", evaluation_json(ev).c_str());
         } else {
           std::printf("matched %d frames (%d track frames without truth)\n", ev.matched_frames, ev.unmatched_frames);
           print_summary("node error", ev.node);

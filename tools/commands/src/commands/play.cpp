@@ -1,4 +1,4 @@
-// `ropetrack play --source URI [--config FILE] [--set k=v] [--out-log FILE] [--out-track FILE] [--realtime]`
+// `ropetrack play --source URI [--config FILE] [--set k=v] [--camera-info YAML] [--out-log FILE] [--out-track FILE] [--realtime]`
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
@@ -27,6 +27,8 @@ const CommandRegistration registration{
       sub.add_option("--set", a->sets, "key=value config overrides (e.g. tracking.simulation_enabled=false)");
       sub.add_option("--out-log", a->options.out_log, "write an LCM log of the rope state and cloud channels");
       sub.add_option("--out-track", a->options.out_track, "write the rope states as a text track");
+      sub.add_option("--camera-info", a->options.source.camera_info_path,
+                     "openni, oni:, freenect: ROS camera_info YAML of the colour stream (its intrinsics)");
       sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)")->check(non_negative());
       sub.add_flag("--realtime", a->realtime, "pace the source by its timestamps");
       sub.add_flag("--quiet", a->quiet, "no progress bar");
@@ -40,6 +42,7 @@ const CommandRegistration registration{
         const InterruptHandlers handlers;  // SIGINT/SIGTERM/SIGHUP: stop after the frame, keep the outputs
         const auto summary = run_playback(a->source, config.tracker, a->options);
         std::cout << format_summary(summary);
+        std::cerr << format_sequence_gaps(a->source, summary);
         if (summary.interrupted) {
           std::string files;
           for (const std::string* f : {&a->options.out_log, &a->options.out_track}) {

@@ -48,7 +48,7 @@ struct RecordArgs {
   bool realtime = false;
   bool force = false;       ///< overwrite an existing --out
   std::string format;       ///< "": from --out's extension
-  std::string camera_info;  ///< freenect: camera_info YAML
+  std::string camera_info;  ///< openni, freenect: camera_info YAML (SourceOptions::camera_info_path)
 };
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -162,6 +162,11 @@ int record_oni_file(const RecordArgs& args) {
   const SourceUri uri = SourceUri::parse(args.source);
   if (!uri.is_live_camera()) throw std::runtime_error("--out *.oni records a live OpenNI2 device: --source openni[:URI-or-serial], not '" +
                                 args.source + "'");
+  if (!args.camera_info.empty()) {
+    throw std::runtime_error("--camera-info " + args.camera_info + ": a .oni recording holds no calibration (give it to "
+                             "`ropetrack play --source oni:" + args.out + " --camera-info` or daemon.camera_info when replaying, "
+                             "or record to .lcmlog, whose frames carry it)");
+  }
   const std::string& device = uri.rest;
   OniRecordOptions options;
   options.width = args.width;
@@ -199,7 +204,8 @@ const CommandRegistration registration{
       sub.add_option("--out", args->out, "output FILE.oni, FILE.lcmlog, or a folder for --format fakenect")->required();
       sub.add_option("--format", args->format, "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
           ->check(CLI::IsMember({"lcmlog", "oni", "fakenect"}));
-      sub.add_option("--camera-info", args->camera_info, "freenect: ROS camera_info YAML of the colour camera");
+      sub.add_option("--camera-info", args->camera_info,
+                     "openni, freenect: ROS camera_info YAML of the colour stream, in the frames of a .lcmlog (a .oni holds none: give it to play)");
       sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(non_negative());
       sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(non_negative());
       sub.add_option("--width", args->width, "video mode width")->check(positive());

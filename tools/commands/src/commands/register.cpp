@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -67,9 +69,10 @@ int run_register(const RegisterArgs& a) {
     std::cout.flush();
   } else {
     std::ofstream out(a.output);
-    if (!out) throw std::runtime_error(a.output + ": cannot open for writing");
+    if (!out) throw std::runtime_error(a.output + ": cannot open for writing: " + std::strerror(errno));
     write_xyz(out, nodes);
-    if (!out) throw std::runtime_error(a.output + ": write error");
+    out.close();
+    if (!out) throw std::runtime_error("cannot write to " + a.output + ": " + std::strerror(errno ? errno : EIO));
   }
   return 0;
 }

@@ -5,12 +5,17 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <iostream>
 #include <map>
 
 #include "ropetrack/driver/source_factory.hpp"
+#include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/wire/codec.hpp"
@@ -22,6 +27,79 @@
 namespace ropetrack::tools {
 namespace {
 
+/// Why `path` is not an LCM log, for the message: a text track (play --out-track) or anything else.
+std::string not_a_log(const std::string& path) {
+  try {
+    const auto track = read_track_file(path);
+    return path + ": is a text track (" + std::to_string(track.size()) +
+           " states), not an LCM log; --log needs the --out-log of `ropetrack play` or the daemon's recording";
+  } catch (const std::exception&) {
+    return path + ": not an LCM log (no event header at byte 0)";
+  }
+}
+
+/// The frame rate of the frames' timestamps (µs): 1 / the median interval; 30 when unknown.
+double rate_of(std::vector<int64_t> utimes, bool* known) {
+  std::vector<double> dt;
+  for (size_t i = 1; i < utimes.size(); ++i) {
+    if (utimes[i] > utimes[i - 1]) dt.push_back(static_cast<double>(utimes[i] - utimes[i - 1]) * 1e-6);
+  }
+  *known = !dt.empty();
+  if (dt.empty()) return 30.0;
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  return std::clamp(1.0 / dt[dt.size() / 2], 0.1, 1000.0);
+}
+
+/// MP4 output: H.264 (avc1) where this OpenCV build writes it, else MPEG-4 Part 2 (mp4v), said in
+/// one line. The first frames are buffered until the rate is known from their timestamps.
+class VideoOut {
+ public:
+  explicit VideoOut(std::string path) : path_(std::move(path)) {}
+  void add(const cv::Mat& img, int64_t utime) {
+    if (!writer_.isOpened()) {
+      pending_.push_back(img);
+      utimes_.push_back(utime);
+      if (pending_.size() >= kRateFrames) open();  // writes the buffered frames, this one with them
+      return;
+    }
+    writer_.write(img);
+  }
+  /// Flushes what is buffered; returns what was written, e.g. "H.264, 29.97 fps from the frames' timestamps".
+  std::string finish() {
+    if (!writer_.isOpened() && !pending_.empty()) open();
+    writer_.release();
+    return description_;
+  }
+
+ private:
+  static constexpr size_t kRateFrames = 16;
+  void open() {
+    bool known = false;
+    const double fps = rate_of(utimes_, &known);
+    const cv::Size size = pending_.front().size();
+    std::string codec = "H.264";
+    if (!writer_.open(path_, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size)) {
+      codec = "MPEG-4 Part 2";
+      std::cerr << "ropetrack view: this OpenCV build cannot write H.264 (avc1); writing MPEG-4 Part 2 (mp4v) to " << path_
+                << " instead\n";
+      if (!writer_.open(path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size)) {
+        throw std::runtime_error(path_ + ": cannot open a video writer, neither H.264 nor mp4v (try a folder for PNG frames)");
+      }
+    }
+    char text[96];
+    std::snprintf(text, sizeof text, "%s, %.3g fps %s", codec.c_str(), fps,
+                  known ? "from the frames' timestamps" : "(one frame: 30 fps assumed)");
+    description_ = text;
+    for (const cv::Mat& img : pending_) writer_.write(img);
+    pending_.clear();
+  }
+  std::string path_;
+  cv::VideoWriter writer_;
+  std::vector<cv::Mat> pending_;
+  std::vector<int64_t> utimes_;
+  std::string description_;
+};
+
 int run_view(const std::string& uri, const std::string& log_path, const std::string& out, const std::string& prefix) {
   std::vector<InputPath> inputs = source_inputs(uri);
   inputs.push_back({log_path, false, "--log"});
@@ -30,6 +108,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   if (!std::filesystem::is_regular_file(log_path) || !file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
   wire::LcmLogReader log(file, log_path);
+  if (!log.starts_with_event()) throw std::runtime_error(not_a_log(log_path));
   std::map<int64_t, OverlayInput> by_utime;
   wire::LcmLogEvent event;
   const wire::LcmLogEvent* e = &event;
@@ -54,32 +133,49 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
       }
     }
   }
+  if (by_utime.empty()) {
+    throw std::runtime_error(log_path + ": no " + prefix + "_ROPE_STATE or " + prefix +
+                             "_CLOUD message (another --channel-prefix?)");
+  }
   auto source = open_source(uri);
   const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
-  cv::VideoWriter writer;
-  if (!video) std::filesystem::create_directories(out);
+  std::unique_ptr<VideoOut> writer;
+  if (video) writer = std::make_unique<VideoOut>(out);
+  else std::filesystem::create_directories(out);
   RgbdFrame frame;
-  int written = 0;
+  int written = 0, matched = 0;
+  std::optional<int64_t> first_utime;
   while (true) {
     const auto s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     OverlayInput in;
-    if (auto it = by_utime.find(frame.utime); it != by_utime.end()) in = it->second;
+    if (auto it = by_utime.find(frame.utime); it != by_utime.end()) {
+      in = it->second;
+      ++matched;
+    }
     if (in.status.empty()) in.status = "no state";
+    if (!first_utime) first_utime = frame.utime;
+    in.frame = frame.sequence;
+    in.time_s = static_cast<double>(frame.utime - *first_utime) * 1e-6;
     const cv::Mat img = draw_overlay(frame, in);
-    if (video) {
-      if (!writer.isOpened() && !writer.open(out, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 30.0, img.size())) {
-        throw std::runtime_error(out + ": cannot open a video writer (try a folder for PNG frames)");
-      }
-      writer.write(img);
+    if (writer) {
+      writer->add(img, frame.utime);
     } else {
       const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
-      if (!cv::imwrite(path, img)) throw std::runtime_error(path + ": cannot write");
+      errno = 0;
+      if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
     }
     ++written;
   }
-  std::cerr << "wrote " << written << " frames to " << out << " (" << by_utime.size() << " logged states)\n";
+  const std::string codec = writer ? writer->finish() : std::string();
+  if (matched == 0) {
+    throw std::runtime_error("no frame of " + uri + " has a state in " + log_path + " (" + std::to_string(written) +
+                             " frames, " + std::to_string(by_utime.size()) +
+                             " logged times): the log was made from another source");
+  }
+  std::cerr << "wrote " << written << " frames to " << out << (codec.empty() ? "" : " (" + codec + ")") << ", " << matched
+            << " with a logged state (" << by_utime.size() << " logged times)\n";
   return 0;
 }
 

@@ -3,6 +3,7 @@
 // camera, scripted rope motion and box occluders, and a depth-noise model. Deterministic.
 #include <string>
 #include <memory>
+#include <ostream>
 #include <vector>
 
 #include <Eigen/Core>
@@ -72,5 +73,10 @@ class Scene {
 /// depth_scale) plus groundtruth.txt in the text-track format. Throws std::runtime_error naming the
 /// path on I/O failure.
 void write_tum(const Scene& scene, const std::string& out_dir);
+
+/// groundtruth_occlusion.txt (docs/design.md, "File formats"), as write_tum writes it: the comment
+/// header, then one line per frame with the rope present (`timestamp occluded_fraction b0 ...`).
+void write_occlusion_header(std::ostream& out, const Scene& scene);
+void write_occlusion_line(std::ostream& out, const SceneFrame& frame);
 
 }  // namespace ropetrack::synthetic

@@ -53,7 +53,7 @@ struct DaemonOptions {
     v("camera_width", camera_width, "openni: requested video mode width, pixels", 160, 4096);
     v("camera_height", camera_height, "openni: requested video mode height, pixels", 120, 4096);
     v("camera_fps", camera_fps, "openni: requested frame rate, Hz", 1, 120);
-    v("camera_info", camera_info, "freenect: ROS camera_info YAML of the colour camera (intrinsics); empty: the device's registration data");
+    v("camera_info", camera_info, "openni, oni:, freenect: ROS camera_info YAML of the colour stream (intrinsics), of its image size; empty: openni/oni: from the field of view, freenect from the device's registration data");
     v("log_level", log_level, "error, warning, info or debug");
     v("record_dir", record_dir, "record every published message (state, cloud, status, frames if publish_frames) to DIR/ropetrack-<UTC time>.lcmlog; an absolute path of an existing directory; empty: off");
     v("record_max_mb", record_max_mb, "start a new recording file before one would exceed this size, MB", 1, 1048576);

@@ -24,6 +24,14 @@ class ConfigError : public std::runtime_error {
 
 namespace detail {
 
+/// "; did you mean 'PREFIX+KEY'?" for the candidate nearest to `key` by edit distance (at most a
+/// quarter of the key's last component, 1 to 3), else "".
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates, const std::string& prefix = "");
+
+/// A number as the shortest text that reads back to the same value (std::to_chars): 0.005, not
+/// 0.0050000000000000001.
+std::string shortest_number(double value);
+
 template <class T>
 bool parse_scalar(const YAML::Node& node, T& out) {
   if (!node.IsScalar()) return false;
@@ -57,6 +65,7 @@ class YamlLoadVisitor {
 
   template <class T>
   void operator()(const char* name, T& value, const char* /*doc*/, T /*min*/, T /*max*/) {
+    known_.push_back(name);
     const YAML::Node field = node_[name];
     if (!field) return;
     used_.insert(name);
@@ -66,6 +75,7 @@ class YamlLoadVisitor {
     }
   }
   void operator()(const char* name, std::string& value, const char* /*doc*/) {
+    known_.push_back(name);
     const YAML::Node field = node_[name];
     if (!field) return;
     used_.insert(name);
@@ -74,6 +84,7 @@ class YamlLoadVisitor {
   }
   template <NamedEnum E>
   void operator()(const char* name, E& value, const char* /*doc*/) {
+    known_.push_back(name);
     const YAML::Node field = node_[name];
     if (!field) return;
     used_.insert(name);
@@ -84,6 +95,7 @@ class YamlLoadVisitor {
   }
   template <class Options>
   void section(const char* name, Options& options) {
+    known_.push_back(name);
     const YAML::Node sub = node_[name];
     if (!sub) return;
     used_.insert(name);
@@ -102,7 +114,7 @@ class YamlLoadVisitor {
       }
       const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
-        throw ConfigError(where_ + ": " + prefix_ + key + ": unknown key");
+        throw ConfigError(where_ + ": " + prefix_ + key + ": unknown key" + did_you_mean(key, known_, prefix_));
       }
     }
   }
@@ -118,6 +130,7 @@ class YamlLoadVisitor {
   std::string where_;
   std::string prefix_;
   std::set<std::string> used_;
+  std::vector<std::string> known_;  // every key of this section, for "did you mean"
 };
 
 /// Sets one field by its dotted path; `found` tells whether any field matched.
@@ -126,6 +139,7 @@ class OverrideVisitor {
   OverrideVisitor(std::string path, std::string value) : path_(std::move(path)), value_(std::move(value)) {}
   template <class T>
   void operator()(const char* name, T& field, const char*, T, T) {
+    paths_.push_back(prefix_ + name);
     if (prefix_ + name != path_) return;
     found_ = true;
     YAML::Node node;
@@ -138,12 +152,14 @@ class OverrideVisitor {
     }
   }
   void operator()(const char* name, std::string& field, const char*) {
+    paths_.push_back(prefix_ + name);
     if (prefix_ + name != path_) return;
     found_ = true;
     field = value_;
   }
   template <NamedEnum E>
   void operator()(const char* name, E& field, const char*) {
+    paths_.push_back(prefix_ + name);
     if (prefix_ + name != path_) return;
     found_ = true;
     if (!parse_enum(value_, field)) {
@@ -158,10 +174,13 @@ class OverrideVisitor {
     prefix_ = saved;
   }
   bool found() const { return found_; }
+  /// Every key path visited, for "did you mean".
+  const std::vector<std::string>& paths() const { return paths_; }
 
  private:
   std::string path_, value_, prefix_;
   bool found_ = false;
+  std::vector<std::string> paths_;
 };
 
 /// Writes defaults with their documentation as commented YAML.
@@ -170,10 +189,14 @@ class YamlDumpVisitor {
   explicit YamlDumpVisitor(std::ostream& out) : out_(out) {}
   template <class T>
   void operator()(const char* name, T& value, const char* doc, T min, T max) {
-    out_ << indent() << "# " << doc << " [" << +min << ", " << +max << "]\n";
+    if constexpr (std::is_floating_point_v<T>) {
+      out_ << indent() << "# " << doc << " [" << shortest_number(min) << ", " << shortest_number(max) << "]\n";
+    } else {
+      out_ << indent() << "# " << doc << " [" << +min << ", " << +max << "]\n";
+    }
     out_ << indent() << name << ": ";
     if constexpr (std::is_same_v<T, bool>) out_ << (value ? "true" : "false");
-    else if constexpr (std::is_floating_point_v<T>) out_ << YAML::Node(value).Scalar();
+    else if constexpr (std::is_floating_point_v<T>) out_ << shortest_number(value);
     else out_ << +value;
     out_ << "\n";
   }
@@ -245,7 +268,10 @@ void apply_option_override(Options& options, const std::string& assignment, bool
   }
   detail::OverrideVisitor visitor(assignment.substr(0, eq), assignment.substr(eq + 1));
   options.visit(visitor);
-  if (!visitor.found()) throw ConfigError("--set " + assignment.substr(0, eq) + ": unknown key");
+  if (!visitor.found()) {
+    const std::string key = assignment.substr(0, eq);
+    throw ConfigError("--set " + key + ": unknown key" + detail::did_you_mean(key, visitor.paths()));
+  }
   if (validate) detail::validate_or_throw(options, "--set " + assignment);
 }
 

@@ -44,6 +44,11 @@ struct Evaluation {
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
                           const std::vector<double>& occlusion = {});
 
+/// The evaluation as a JSON object (`ropetrack eval --json`, the demo's summary.json): matched and
+/// unmatched frames, node / curve error over all and over occluded frames, order flips, slip; in
+/// metres. Each line after the first starts with `indent`.
+std::string evaluation_json(const Evaluation& ev, const std::string& indent = "");
+
 /// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent.
 std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path);
 

@@ -25,6 +25,10 @@ class LcmLogWriter;
 
 namespace ropetrack::tools {
 
+/// ": <errno text>" after a failed write through an API that leaves the failing system call's
+/// errno (std::ofstream, cv::imwrite: set errno to 0 before the call), else ": " + `fallback`.
+std::string errno_suffix(const char* fallback = "unknown error (errno not set)");
+
 /// A file or folder a command reads; `tree`: a folder whose every file is an input (tum:).
 struct InputPath {
   std::string path;

@@ -30,6 +30,13 @@ struct PlaybackSummary {
   std::vector<std::string> stage_order;
   int64_t states_written = 0;          ///< rope states written to --out-log / --out-track
   int interrupted = 0;                 ///< the signal that stopped the run (outputs kept), or 0
+  /// lcmlog: sources: jumps in the frames' sequence numbers (frames lost before the log was
+  /// written, e.g. by lcm-logger over multicast). The first gap: after `first_gap_after` came
+  /// `first_gap_next`.
+  int64_t sequence_gaps = 0;
+  int64_t sequence_missing = 0;        ///< frames missing in all gaps (forward jumps only)
+  int64_t first_gap_after = 0;
+  int64_t first_gap_next = 0;
 
   /// Counts one tracker result: its status and every stage's time.
   void add(const tracker::TrackResult& result);
@@ -47,5 +54,13 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
 
 /// The summary as printed by `ropetrack play` (frames, statuses, per-stage median / p99).
 std::string format_summary(const PlaybackSummary& summary);
+
+/// The progress line (without the leading carriage return): "URI: done/total frames (P %), R fps,
+/// ETA m:ss, STATUS" when the total is known (> 0), else "URI: done frames, R fps, STATUS".
+std::string format_progress(const std::string& source_uri, int64_t done, int64_t total, double elapsed_s,
+                            const std::string& status);
+
+/// One warning line about the gaps in the frame sequence numbers, or "" when there were none.
+std::string format_sequence_gaps(const std::string& source_uri, const PlaybackSummary& summary);
 
 }  // namespace ropetrack::tools

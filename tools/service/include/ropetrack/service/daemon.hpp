@@ -9,7 +9,8 @@
 // tracked since the last ping, or the source is reporting a lost device it is reconnecting to
 // (a known fault the daemon rides out). A source that stops delivering without saying so (frozen
 // camera, hung driver) or a hung tracker stops the pings and systemd restarts the service.
-// STATUS= about once per status period; STOPPING=1 when asked to stop.
+// STATUS= about once per status period and at each device change; while there is no camera (not
+// opened yet, or lost) it starts "waiting for camera: <reason>"; STOPPING=1 when asked to stop.
 //
 // Recording (daemon.record_dir): every message handed to LCM is also given to a Recorder, which
 // writes it from its own thread to an LCM log in that directory (see recorder.hpp); a full disk
@@ -62,6 +63,23 @@ struct DaemonStats {
   DeviceState device = DeviceState::kStarting;
   std::vector<double> latencies_ms;  ///< capture -> publish of every published rope state (capped)
 };
+
+/// The source options the daemon opens `options.source` with.
+SourceOptions daemon_source_options(const DaemonOptions& options);
+
+/// `ropetrackd --check-config` beyond the config file: the source URI is opened once (and closed)
+/// and the LCM URL is tried. `error`: why the daemon would exit 78 (a fatal SourceError, an LCM URL
+/// LCM cannot open); `note`: a camera that is absent or busy now (the daemon would wait for it).
+/// A file:// LCM URL is checked without creating or truncating its file: mode w (LCM's default
+/// for publishing is r) needs a writable existing folder, mode r or a a readable file.
+struct StartupCheck {
+  std::string error;
+  std::string note;
+};
+StartupCheck check_startup(const DaemonOptions& options,
+                           const SourceOpener& opener = [](const std::string& uri, const SourceOptions& o) {
+                             return open_source(uri, o);
+                           });
 
 class Daemon {
  public:
@@ -116,6 +134,7 @@ class Daemon {
   std::condition_variable capture_wake_;  // capture thread: stop during reopen back-off
   std::unique_ptr<FrameSource> source_;
   std::string source_uri_;
+  std::string last_open_error_;  // why the source could not be opened (absent, busy), for STATUS=
   bool source_live_ = false;
   bool stop_requested_ = false;
   bool tracking_finished_ = false;
