@@ -41,7 +41,7 @@ TEST_CASE("a config file sets the keys it names and keeps the other defaults", "
 TEST_CASE("bad config files are refused with the file and the key", "[config]") {
   CHECK(load_error("tracking:\n  num_nodes: 2\n").find("test.yaml: tracking.num_nodes = 2 is out of range") == 0);
   CHECK(load_error("tracking:\n  nodes: 40\n") == "test.yaml: tracking.nodes: unknown key");
-  CHECK(load_error("trackin:\n  num_nodes: 40\n") == "test.yaml: trackin: unknown key");
+  CHECK(load_error("trackin:\n  num_nodes: 40\n").find("test.yaml: trackin: unknown key") == 0);  // + a guess, below
   CHECK(load_error("tracking:\n  num_nodes: forty\n") == "test.yaml: tracking.num_nodes: expected an integer, got 'forty'");
   CHECK(load_error("perception:\n  recovery:\n    enabled: maybe\n").find("expected true or false") != std::string::npos);
   CHECK(load_error("tracking: 3\n") == "test.yaml: tracking: expected a mapping");

@@ -360,6 +360,10 @@ TEST_CASE("view: no matching frame or a text track as --log or a wrong prefix ex
                  (dir / "png").string(),
              dir, &out) == 1);
   CHECK_THAT(out, Catch::Contains("no frame of lcmlog:" + other.string() + " has a state in " + (dir / "states.lcmlog").string()));
+  CHECK(tool("view --source lcmlog:" + other.string() + " --log " + (dir / "states.lcmlog").string() + " --out " +
+                 (dir / "none.mp4").string(),
+             dir, &out) == 1);
+  CHECK_FALSE(fs::exists(dir / "none.mp4"));
   CHECK(tool("view --source synthetic:static --log " + (dir / "track.txt").string() + " --out " + (dir / "png2").string(), dir,
              &out) == 1);
   CHECK_THAT(out, Catch::Contains((dir / "track.txt").string() + ": is a text track") && Catch::Contains("not an LCM log"));

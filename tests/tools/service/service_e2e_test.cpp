@@ -193,6 +193,7 @@ TEST_CASE("ropetrackd --check-config opens the source and tries the LCM URL: 78 
       {{"--source", "lcmlog:" + (dir / "absent.lcmlog").string()}, (dir / "absent.lcmlog").string()},
       {{"--source", "tum:" + (dir / "no_folder").string()}, "not a directory"},
       {{"--lcm-url", "bogus://"}, "LCM URL 'bogus://': cannot initialise LCM with it"},
+      {{"--lcm-url", "udpm://999.1.1.1:7667?ttl=0"}, "LCM URL 'udpm://999.1.1.1:7667?ttl=0': cannot initialise LCM"},
       {{"--lcm-url", "file://" + (dir / "no_dir" / "x.lcmlog").string() + "?mode=w"}, "cannot create a file in"},
   };
   for (const auto& c : cases) {

@@ -205,7 +205,7 @@ const CommandRegistration registration{
       sub.add_option("--format", args->format, "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
           ->check(CLI::IsMember({"lcmlog", "oni", "fakenect"}));
       sub.add_option("--camera-info", args->camera_info,
-                     "openni, freenect: ROS camera_info YAML of the colour stream, in the frames of a .lcmlog (a .oni holds none: give it to play)");
+                     "openni, oni:, freenect: ROS camera_info YAML of the colour stream, carried by the frames of a .lcmlog (a .oni holds none: give it to play)");
       sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(non_negative());
       sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(non_negative());
       sub.add_option("--width", args->width, "video mode width")->check(positive());

@@ -170,6 +170,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   }
   const std::string codec = writer ? writer->finish() : std::string();
   if (matched == 0) {
+    if (writer) std::filesystem::remove(out);  // a video of nothing but "no state" frames
     throw std::runtime_error("no frame of " + uri + " has a state in " + log_path + " (" + std::to_string(written) +
                              " frames, " + std::to_string(by_utime.size()) +
                              " logged times): the log was made from another source");
