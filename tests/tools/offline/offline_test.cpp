@@ -423,3 +423,31 @@ TEST_CASE("write errors carry the errno text", "[tools]") {
   CHECK_THAT(out, Catch::Contains("summary.json: cannot open for writing: Is a directory"));
   CHECK(fs::exists(dir / "demo" / "groundtruth_occlusion.txt"));
 }
+
+TEST_CASE("demo writes the occlusion truth and summary.json and eval on its folder counts occluded frames", "[tools][demo]") {
+  const fs::path dir = temp_dir("demo_outputs");
+  std::string out;
+  REQUIRE(tool("demo --scene arm_over --overlay-every 100 --out " + dir.string(), dir, &out) == 0);
+  INFO(out);
+  for (const char* name : {"track.txt", "groundtruth.txt", "groundtruth_occlusion.txt", "summary.json", "overlay_000.png"}) {
+    CHECK(fs::exists(dir / name));
+  }
+  const std::string json = slurp(dir / "summary.json");
+  CHECK_THAT(json, Catch::Contains("\"scene\": \"arm_over\"") && Catch::Contains("\"frames\": 240") &&
+                       Catch::Contains("\"CAPTURING_BACKGROUND\": 10") && Catch::Contains("\"node_occluded\": {\"frames\": "));
+  CHECK(std::count(json.begin(), json.end(), '{') == std::count(json.begin(), json.end(), '}'));
+  // The occlusion file lines up with the truth: one line per truth frame, 51 node flags each.
+  const auto truth = read_track_file((dir / "groundtruth.txt").string());
+  const auto occlusion = read_occlusion_file((dir / "groundtruth_occlusion.txt").string());
+  REQUIRE(occlusion.size() == truth.size());
+  CHECK(occlusion.front().first == Approx(truth.front().timestamp));
+  CHECK(std::count_if(occlusion.begin(), occlusion.end(), [](const auto& o) { return o.second > 0.3; }) > 30);
+  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string() + " --json", dir,
+               &out) == 0);
+  CHECK(out.find("no occlusion data") == std::string::npos);
+  CHECK(out.find("\"node_occluded\": {\"frames\": 0,") == std::string::npos);
+  // Without the occlusion file eval says why its occluded rows are empty.
+  fs::remove(dir / "groundtruth_occlusion.txt");
+  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string(), dir, &out) == 0);
+  CHECK_THAT(out, Catch::Contains("warning: no occlusion data"));
+}
