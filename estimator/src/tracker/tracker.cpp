@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ropetrack/estimator/polyline.hpp"
+#include "ropetrack/estimator/statistics.hpp"
 #include "ropetrack/estimator/registration/postprocess.hpp"
 
 namespace ropetrack::tracker {
@@ -106,7 +107,7 @@ class Tracker::Impl {
     // The state at a loss orients the next initialisation. A track lost again soon after it began
     // (a re-initialisation on a rope still moving) is not trusted to: the older state stays.
     constexpr int kTrustedTrackFrames = 15;
-    if (has_state_ && (good_frames_ >= kTrustedTrackFrames || lost_nodes_.rows() == 0)) lost_nodes_ = prior_nodes();
+    if (has_state_ && (good_frames_ >= kTrustedTrackFrames || lost_nodes_.rows() == 0)) lost_nodes_ = registered_;
     has_state_ = false;
     sim_.reset();
     bad_frames_ = 0;
@@ -258,6 +259,20 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
       r.message = "waiting for the whole rope: a rope-like cluster of " + std::to_string(seen_length).substr(0, 5) +
                   " m, the rope is " + std::to_string(rope_length_).substr(0, 5) + " m";
       return false;
+    }
+    // A rope still in the air (carried, hanging, being laid down) is seen as a 3D curve the
+    // initialisation cannot order reliably; it waits until the rope lies on the table.
+    if (t.reinit_max_height > 0 && front_.table().valid) {
+      const Eigen::Isometry3d& world = front_.table().camera_to_world;
+      std::vector<double> height(static_cast<size_t>(rope.rows()));
+      for (Eigen::Index p = 0; p < rope.rows(); ++p)
+        height[static_cast<size_t>(p)] = (world * Eigen::Vector3d(rope.row(p).transpose())).z();
+      const double high = percentile(height, 0.9);
+      if (high > t.reinit_max_height) {
+        r.message = "waiting for the rope to lie on the table: 10 % of it is over " + std::to_string(high).substr(0, 5) +
+                    " m above it";
+        return false;
+      }
     }
   } else {
     rope_length_ = config_.rope.length > 0 ? config_.rope.length : seen_length;

@@ -13,6 +13,7 @@
 #include "ropetrack/estimator/registration/postprocess.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/synthetic/scene.hpp"
+#include "run_stats.hpp"
 
 using namespace ropetrack;
 
@@ -55,15 +56,8 @@ Run run_scene(const std::string& name, const tracker::TrackerConfig& config = {}
   return run;
 }
 
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0 : s / static_cast<double>(v.size());
-}
-double p95(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0 : v[static_cast<size_t>(0.95 * static_cast<double>(v.size() - 1))];
-}
+using test::mean;
+using test::p95;
 int count(const std::vector<tracker::TrackingStatus>& v, tracker::TrackingStatus s) {
   return static_cast<int>(std::count(v.begin(), v.end(), s));
 }

@@ -33,7 +33,7 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
 
   // The tool's defaults are the config file's, i.e. the tracker's (SPR's surface offset off there,
   // because the tracker corrects the cloud itself).
-  RegistrationOptions options;
+  RegistrationOptions options = ropetrack::tracker::tracker_registration_defaults();
   options.spr.surface_offset = 0.0;
   const RegistrationResult expected = RopeRegistration(options).register_frame(cloud_read, prior);
   REQUIRE(expected.status == RegistrationStatus::kOk);

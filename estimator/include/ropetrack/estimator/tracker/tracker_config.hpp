@@ -16,7 +16,7 @@ struct TrackingOptions {
   int num_nodes = 50;                 ///< N nodes registered by SPR
   bool radius_correction = true;
   bool simulation_enabled = true;     ///< false: publish the registered nodes (ablation)
-  double gate_distance = 0.08;        ///< cloud points farther than this from the prior are ignored, m
+  double gate_distance = 0.05;        ///< cloud points farther than this from the prior are ignored, m
   double visibility_radius = 0.015;   ///< a node is visible with an observed point this close, m
   double support_radius = 0.02;       ///< a node is supported (drives the sim) with any point this close, m
   double occluded_fraction = 0.1;     ///< more unseen nodes than this: OCCLUDED
@@ -34,6 +34,7 @@ struct TrackingOptions {
   double prediction_max_step = 0.05;  ///< m, largest predicted move of a node in one frame
   bool reinit_keeps_rope = true;      ///< a re-initialisation keeps the measured length and needs most of the rope in view
   double reinit_min_fraction = 0.9;   ///< ... this fraction of its length
+  double reinit_max_height = 0.05;    ///< m: ... and lies within this of the table (90 % of it; 0 = off)
   bool reinit_match_ends = true;      ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
   bool hidden_node_mask = true;       ///< nodes an occluder hides in the image explain no point seen this frame
   EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
@@ -61,6 +62,7 @@ struct TrackingOptions {
     v("prediction_max_step", prediction_max_step, "largest predicted move of a node in one frame, m", 0.0, 1.0);
     v("reinit_keeps_rope", reinit_keeps_rope, "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
     v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1, 1.0);
+    v("reinit_max_height", reinit_max_height, "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off)", 0.0, 10.0);
     v("reinit_match_ends", reinit_match_ends, "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
     v("hidden_node_mask", hidden_node_mask, "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)", false, true);
     v.section("end_anchor", end_anchor);
@@ -90,10 +92,21 @@ inline simulation::RopeSimOptions tracker_simulation_defaults() {
   return s;
 }
 
+/// Weaker structure priors in the tracker than SPR's own defaults (λ = τ = 1e6 m⁻², which suit a
+/// cold start and `ropetrack register`): with the ends anchoring the nodes (EndAnchorOptions) a
+/// rope pulled at 1 m/s is followed frame to frame, and the tighter gate keeps a rope-coloured
+/// object beside the rope out (docs/accuracy.md, "Manipulation").
+inline registration::RegistrationOptions tracker_registration_defaults() {
+  registration::RegistrationOptions r;
+  r.spr.lambda = 1000.0;
+  r.spr.tau = 1000.0;
+  return r;
+}
+
 struct TrackerConfig {
   RopeOptions rope;
   perception::PerceptionOptions perception;
-  registration::RegistrationOptions registration;
+  registration::RegistrationOptions registration = tracker_registration_defaults();
   simulation::RopeSimOptions simulation = tracker_simulation_defaults();
   simulation::ControllerOptions controller;
   TrackingOptions tracking;

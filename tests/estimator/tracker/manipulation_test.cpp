@@ -1,0 +1,102 @@
+// The tracker on ropes moved by hands in the independent physics scenes (driver/synthetic's
+// position-based rope, not the tracker's Bullet model): material points, node order, re-acquiring.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <string>
+
+#include "ropetrack/estimator/registration/postprocess.hpp"
+#include "ropetrack/estimator/tracker/tracker.hpp"
+#include "ropetrack/synthetic/scene.hpp"
+#include "run_stats.hpp"
+
+using namespace ropetrack;
+
+namespace {
+
+// Node k against truth node k (both resampled to the truth's N by arc length), in the ordering
+// fixed on the first frame with a state: a slide along the rope or a reversed node order after a
+// re-initialisation counts in full.
+struct MaterialRun {
+  std::vector<double> error;             // per frame with a state and a truth
+  std::vector<tracker::TrackingStatus> status;
+  std::vector<std::string> messages;
+  std::vector<double> rope_length;       // per frame with a state
+};
+
+MaterialRun run_material(const std::string& name, const tracker::TrackerConfig& config = {}) {
+  const auto scene = synthetic::Scene::make(name);
+  tracker::Tracker tracker(config);
+  MaterialRun run;
+  int reversed = -1;
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    const auto sf = scene.render(i);
+    const tracker::TrackResult r = tracker.step(sf.frame);
+    run.status.push_back(r.status);
+    run.messages.push_back(r.message);
+    if (!r.has_state || !sf.truth.rope_present) continue;
+    REQUIRE(r.nodes.allFinite());
+    run.rope_length.push_back(r.rope_length);
+    const Eigen::MatrixX3d& truth = sf.truth.nodes;
+    Eigen::MatrixX3d nodes = registration::resample_equal_arc_length(r.nodes, static_cast<int>(truth.rows()));
+    if (reversed < 0)
+      reversed = (nodes.colwise().reverse() - truth).rowwise().norm().mean() < (nodes - truth).rowwise().norm().mean();
+    if (reversed) nodes = nodes.colwise().reverse().eval();
+    run.error.push_back((nodes - truth).rowwise().norm().mean());
+  }
+  return run;
+}
+
+using test::mean;
+using test::p95;
+
+}  // namespace
+
+TEST_CASE("an end dragged by a hand at 0.3 m/s: the nodes stay on their piece of rope", "[tracker][manipulation]") {
+  const MaterialRun run = run_material("phys_drag_fast");
+  CHECK(std::count(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost) == 0);
+  REQUIRE(run.error.size() > 150);
+  INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.010);
+  CHECK(p95(run.error) < 0.020);
+
+  // Without end anchoring the hidden end's length piles up at the free end: the nodes slide.
+  tracker::TrackerConfig no_anchor;
+  no_anchor.tracking.end_anchor.enabled = false;
+  const MaterialRun sliding = run_material("phys_drag_fast", no_anchor);
+  INFO("without end anchoring: mean " << mean(sliding.error) * 1e3 << " mm, p95 " << p95(sliding.error) * 1e3 << " mm");
+  CHECK(p95(sliding.error) > p95(run.error) + 0.005);
+}
+
+TEST_CASE("an end pulled 0.5 m in 1 s: followed with no loss and no order flip", "[tracker][manipulation]") {
+  const MaterialRun run = run_material("phys_pull_fast");
+  CHECK(std::count(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost) == 0);
+  INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm, max "
+       << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.010);
+  CHECK(p95(run.error) < 0.020);
+  CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);  // a flip would be ~0.5 m
+}
+
+TEST_CASE("a rope lifted out of view and laid back: re-acquired on the table with its node 0 and length",
+          "[tracker][manipulation]") {
+  const MaterialRun run = run_material("phys_lift_away");
+  const auto lost = std::find(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost);
+  REQUIRE(lost != run.status.end());
+  // While it comes back in the air, the tracker says what it waits for instead of initialising.
+  CHECK(std::any_of(run.messages.begin(), run.messages.end(), [](const std::string& m) {
+    return m.find("waiting for the rope to lie on the table") != std::string::npos;
+  }));
+  CHECK(std::any_of(run.messages.begin(), run.messages.end(), [](const std::string& m) {
+    return m.find("waiting for the whole rope") != std::string::npos;
+  }));
+  // The rope's length is the one measured first, after every re-initialisation.
+  REQUIRE(!run.rope_length.empty());
+  for (double length : run.rope_length) CHECK(length == run.rope_length.front());
+  // Once it lies still again, node k is the same piece of rope as before the loss (no reversed order).
+  REQUIRE(run.error.size() > 60);
+  const std::vector<double> last(run.error.end() - 30, run.error.end());
+  INFO("material node error over the last 30 frames: mean " << mean(last) * 1e3 << " mm, worst "
+       << *std::max_element(last.begin(), last.end()) * 1e3 << " mm");
+  CHECK(*std::max_element(last.begin(), last.end()) < 0.010);
+}
