@@ -19,8 +19,8 @@ variants=(
   "reinit_by_shape|tracking: {reinit_match_ends: false}"
   "prediction_on|tracking: {prediction: true}"
 )
-echo "| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30% mean mm | curve mm | flips | slip mm |"
-echo "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|"
+echo "| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30% mean mm | curve mm | flips | slip mm | LOST in view |"
+echo "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"
 for v in "${variants[@]}"; do
   name=${v%%|*}
   printf '%s\n' "${v#*|}" > "$dir/$name.yaml"

@@ -35,8 +35,8 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
   std::vector<std::string> scenes = scenes_in;
   if (scenes.empty()) scenes = synthetic::Scene::names();
   std::printf("| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm "
-              "| curve mm | flips | slip mm |\n");
-  std::printf("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|\n");
+              "| curve mm | flips | slip mm | LOST in view |\n");
+  std::printf("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& name : scenes) {
     const auto scene = synthetic::Scene::make(name);
     std::vector<synthetic::SceneFrame> frames;
@@ -48,9 +48,12 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       std::vector<TrackFrame> truth, tracked;
       std::vector<double> occlusion;
       PlaybackSummary summary;
+      int lost_in_view = 0;  // LOST while the whole rope is in the image and at most 30 % of it hidden
       for (const auto& sf : frames) {
         const auto r = tracker.step(sf.frame);
         summary.add(r);
+        lost_in_view += r.status == tracker::TrackingStatus::kLost && sf.truth.rope_present &&
+                        sf.truth.occluded_fraction <= 0.3;
         const double stamp = utime_to_seconds(sf.frame.utime);
         if (sf.truth.rope_present) {
           truth.push_back({stamp, sf.truth.nodes});
@@ -61,10 +64,10 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       const auto ev = evaluate_track(truth, tracked, occlusion);
       char occl[32] = "—";
       if (ev.node_occluded.frames > 0) std::snprintf(occl, sizeof occl, "%.1f", ev.node_occluded.mean * 1e3);
-      std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s | %.1f | %d | %.1f |\n", name.c_str(),
+      std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s | %.1f | %d | %.1f | %d |\n", name.c_str(),
                   variant.name, ev.matched_frames, summary.status_counts[2], summary.status_counts[3],
                   summary.status_counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3, ev.node.max * 1e3, occl,
-                  ev.curve.mean * 1e3, ev.order_flips, ev.slip.mean * 1e3);
+                  ev.curve.mean * 1e3, ev.order_flips, ev.slip.mean * 1e3, lost_in_view);
       std::fflush(stdout);
     }
   }
