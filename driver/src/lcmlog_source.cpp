@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <istream>
 
+#include "ropetrack/estimator/printable.hpp"
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/wire/codec.hpp"
 
 namespace ropetrack {
@@ -11,8 +13,8 @@ namespace {
 
 // Opens the file first so that the reader's stream is ready when it is constructed.
 std::ifstream& opened(std::ifstream& file, const std::string& path) {
-  if (path.empty() || !std::filesystem::is_regular_file(path)) {
-    throw SourceError(SourceError::Kind::kFatal, "source 'lcmlog:" + path + "': not a file");
+  if (const std::string problem = input_file_problem(path); !problem.empty()) {
+    throw SourceError(SourceError::Kind::kFatal, "source 'lcmlog:" + path + "': not a file: " + problem);
   }
   file.open(path, std::ios::binary);
   if (!file) throw SourceError(SourceError::Kind::kFatal, "source 'lcmlog:" + path + "': cannot open");
@@ -41,7 +43,7 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
     std::string error;
     if (!wire::decode_rgbd_frame(event_.data.data(), event_.data.size(), frame, &error)) {
       ++malformed_;
-      last_error_ = path_ + ": event " + std::to_string(event_.eventnum) + " on " + event_.channel + ": " + error;
+      last_error_ = path_ + ": event " + std::to_string(event_.eventnum) + " on " + printable(event_.channel) + ": " + error;
       continue;
     }
     pacer_.wait_for(frame.utime);

@@ -1,5 +1,7 @@
 #include "ropetrack/driver/tum_source.hpp"
 
+#include "ropetrack/estimator/printable.hpp"
+#include "ropetrack/formats/image_header.hpp"
 #include "ropetrack/formats/tum.hpp"
 
 #include <algorithm>
@@ -63,21 +65,70 @@ TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir
   } catch (const std::exception& e) {
     throw SourceError(SourceError::Kind::kFatal, e.what());
   }
+  for (const std::string& w : camera_.warnings) events_.push_back({dir + "/camera.yaml", w});
   if (pairs_.empty()) {
     throw SourceError(SourceError::Kind::kFatal, "source 'tum:" + dir + "': no colour/depth pairs within 20 ms");
   }
 }
 
+std::string TumSource::check_headers(const Pair& p, std::string& subject) {
+  const int want_w = camera_.intrinsics.width, want_h = camera_.intrinsics.height;
+  const std::string camera_size = std::to_string(want_w) + "x" + std::to_string(want_h);
+  for (const std::string* file : {&p.rgb, &p.depth}) {
+    const bool is_depth = file == &p.depth;
+    subject = *file;
+    ImageHeader h;
+    std::string error;
+    if (!read_image_header(dir_ + "/" + *file, h, &error)) return (is_depth ? "depth image: " : "colour image: ") + error;
+    const std::string size = std::to_string(h.width) + "x" + std::to_string(h.height);
+    int* last = last_size_[is_depth ? 1 : 0];
+    const bool changed = last[0] != 0 && (h.width != last[0] || h.height != last[1]);
+    const std::string previous = std::to_string(last[0]) + "x" + std::to_string(last[1]);
+    last[0] = h.width;
+    last[1] = h.height;
+    if (h.width != want_w || h.height != want_h) {
+      // The first image of a new size says so; later ones of that size say only that they differ.
+      return (changed ? "image size changed from " + previous + " to " + size : size + " image") + ", camera.yaml says " + camera_size;
+    }
+    if (is_depth && (h.format != ImageHeader::Format::kPng || h.bit_depth != 16 || h.channels != 1)) {
+      return "depth image is " + std::to_string(h.bit_depth) + "-bit " + std::to_string(h.channels) + "-channel " +
+             to_string(h.format) + ", expected a 16-bit 1-channel PNG";
+    }
+  }
+  subject.clear();
+  return "";
+}
+
+std::vector<SourceEvent> TumSource::take_events() {
+  std::vector<SourceEvent> out;
+  out.swap(events_);
+  return out;
+}
+
 SourceStatus TumSource::read(RgbdFrame& frame) {
-  // A bad image ends the stream for this frame only: it is skipped and the next one tried.
+  // A bad pair is skipped (and reported as an event naming the file) and the next one tried. The
+  // headers are checked first: an image of another size or type is never decoded.
   while (next_ < pairs_.size()) {
     const Pair& p = pairs_[next_];
     const auto index = next_++;
-    cv::Mat bgr = cv::imread(dir_ + "/" + p.rgb, cv::IMREAD_COLOR);
-    cv::Mat depth = cv::imread(dir_ + "/" + p.depth, cv::IMREAD_ANYDEPTH);
-    if (bgr.empty() || depth.empty() || depth.type() != CV_16UC1 || bgr.size() != depth.size() ||
-        bgr.cols != camera_.intrinsics.width || bgr.rows != camera_.intrinsics.height) {
+    std::string subject;
+    std::string why = check_headers(p, subject);
+    cv::Mat bgr, depth;
+    if (why.empty()) {
+      bgr = cv::imread(dir_ + "/" + p.rgb, cv::IMREAD_COLOR);
+      depth = bgr.empty() ? cv::Mat() : cv::imread(dir_ + "/" + p.depth, cv::IMREAD_ANYDEPTH);
+      if (bgr.empty() || depth.empty()) {
+        subject = bgr.empty() ? p.rgb : p.depth;
+        why = "cannot be decoded (truncated or corrupt)";
+      } else if (depth.type() != CV_16UC1 || bgr.cols != camera_.intrinsics.width || bgr.rows != camera_.intrinsics.height ||
+                 depth.size() != bgr.size()) {
+        subject = p.depth;  // the header said otherwise
+        why = "decoded image does not match its header";
+      }
+    }
+    if (!why.empty()) {
       ++skipped_;
+      events_.push_back({printable(subject), why + ": pair skipped"});
       continue;
     }
     frame.bgr = bgr;

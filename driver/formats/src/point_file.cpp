@@ -10,6 +10,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ropetrack/estimator/printable.hpp"
+#include "ropetrack/formats/input_file.hpp"
+
 namespace ropetrack {
 namespace {
 
@@ -48,8 +51,8 @@ double to_double(const std::string& token, const std::string& name, size_t line_
   errno = 0;
   char* end = nullptr;
   const double value = std::strtod(token.c_str(), &end);
-  if (end == token.c_str() || *end != '\0') fail(name, line_index, "'" + token + "' is not a number");
-  if (errno == ERANGE && std::abs(value) > 1.0) fail(name, line_index, "'" + token + "' is out of range");
+  if (token.empty() || end != token.c_str() + token.size()) fail(name, line_index, quote_input(token, 40) + " is not a number");
+  if (errno == ERANGE && std::abs(value) > 1.0) fail(name, line_index, quote_input(token, 40) + " is out of range");
   return value;
 }
 
@@ -58,8 +61,8 @@ long to_count(const std::string& token, const std::string& name, size_t line_ind
   char* end = nullptr;
   const long value = std::strtol(token.c_str(), &end, 10);
   // ERANGE: a count beyond long (e.g. 10^20) is a hostile or corrupt header, not LONG_MAX.
-  if (end == token.c_str() || *end != '\0' || value < 0 || errno == ERANGE) {
-    fail(name, line_index, "'" + token + "' is not a count");
+  if (end != token.c_str() + token.size() || token.empty() || value < 0 || errno == ERANGE) {  // a NUL inside is not an end
+    fail(name, line_index, quote_input(token, 40) + " is not a count");
   }
   return value;
 }
@@ -122,7 +125,7 @@ Eigen::MatrixX3d parse_ply(const Lines& text, const std::string& name) {
       ++i;
       break;
     } else if (tokens[0] != "comment" && tokens[0] != "obj_info") {
-      fail(name, i, "unknown PLY header line '" + tokens[0] + "'");
+      fail(name, i, "unknown PLY header line " + quote_input(tokens[0], 40));
     }
   }
   if (!ascii) fail(name, 0, "PLY header has no 'format ascii' line");
@@ -188,7 +191,7 @@ Eigen::MatrixX3d parse_pcd(const Lines& text, const std::string& name) {
       break;
     } else if (key != "VERSION" && key != "SIZE" && key != "TYPE" && key != "WIDTH" && key != "HEIGHT" &&
                key != "VIEWPOINT") {
-      fail(name, i, "unknown PCD header line '" + key + "'");
+      fail(name, i, "unknown PCD header line " + quote_input(key, 40));
     }
   }
   if (!data) fail(name, text.lines.size() == 0 ? 0 : text.lines.size() - 1, "PCD header has no DATA line");
@@ -242,6 +245,9 @@ Eigen::MatrixX3d parse_point_text(const std::string& text, const std::string& na
 }
 
 Eigen::MatrixX3d read_point_file(const std::string& path) {
+  if (const std::string problem = input_file_problem(path); !problem.empty() && problem != "no such file") {
+    throw std::runtime_error(path + ": " + problem);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open");
   std::ostringstream buffer;

@@ -9,6 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ropetrack/estimator/printable.hpp"
+#include "ropetrack/formats/input_file.hpp"
+
 namespace ropetrack {
 
 void write_track_line(std::ostream& out, double timestamp, const Eigen::MatrixX3d& nodes) {
@@ -43,11 +46,18 @@ std::vector<TrackFrame> read_track(std::istream& in, const std::string& name) {
       double v = 0;
       auto [next, ec] = std::from_chars(p, end, v);
       if (ec != std::errc() || (next < end && *next != ' ' && *next != '\t')) {
-        throw std::runtime_error(name + ":" + std::to_string(line_no) + ": not a number: '" +
-                                 std::string(p, std::find(p, end, ' ')) + "'");
+        throw std::runtime_error(name + ":" + std::to_string(line_no) + ": not a number: " +
+                                 quote_input(std::string_view(p, static_cast<size_t>(std::find(p, end, ' ') - p)), 40));
       }
       if (!std::isfinite(v)) {
         throw std::runtime_error(name + ":" + std::to_string(line_no) + ": NaN or Inf value");
+      }
+      // The first number is the timestamp; the rest are coordinates, m.
+      if (!values.empty() && std::abs(v) > kMaxTrackCoordinate) {
+        std::ostringstream text;
+        text << v;
+        throw std::runtime_error(name + ":" + std::to_string(line_no) + ": coordinate " + text.str() + " is beyond " +
+                                 std::to_string(static_cast<int>(kMaxTrackCoordinate)) + " m");
       }
       values.push_back(v);
       p = next;
@@ -63,6 +73,14 @@ std::vector<TrackFrame> read_track(std::istream& in, const std::string& name) {
                                " nodes, but earlier lines have " + std::to_string(node_count));
     }
     node_count = n;
+    if (!frames.empty() && values[0] <= frames.back().timestamp) {
+      std::ostringstream text;
+      text << std::setprecision(std::numeric_limits<double>::max_digits10) << values[0] << " is "
+           << (values[0] == frames.back().timestamp ? "the same as" : "before") << " the previous line's "
+           << frames.back().timestamp;
+      throw std::runtime_error(name + ":" + std::to_string(line_no) + ": timestamp " + text.str() +
+                               " (a track is in time order, one line per time)");
+    }
     TrackFrame f;
     f.timestamp = values[0];
     f.nodes.resize(n, 3);
@@ -75,6 +93,9 @@ std::vector<TrackFrame> read_track(std::istream& in, const std::string& name) {
 }
 
 std::vector<TrackFrame> read_track_file(const std::string& path) {
+  if (const std::string problem = input_file_problem(path); !problem.empty() && problem != "no such file") {
+    throw std::runtime_error(path + ": " + problem);
+  }
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open track file");
   return read_track(in, path);

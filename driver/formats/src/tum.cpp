@@ -8,6 +8,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ropetrack/estimator/printable.hpp"
+
 namespace ropetrack {
 
 std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name) {
@@ -26,19 +28,20 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
     fields >> stamp >> file;
     const auto where = name + ":" + std::to_string(line_no);
     if (file.empty()) throw std::runtime_error(where + ": expected 'timestamp file'");
-    if (fields >> extra) throw std::runtime_error(where + ": unexpected third field '" + extra + "'");
+    if (fields >> extra) throw std::runtime_error(where + ": unexpected third field " + quote_input(extra));
     double t = 0;
     auto [p, ec] = std::from_chars(stamp.data(), stamp.data() + stamp.size(), t);
     if (ec != std::errc() || p != stamp.data() + stamp.size() || !std::isfinite(t) || t < 0) {
-      throw std::runtime_error(where + ": bad timestamp '" + stamp + "'");
+      throw std::runtime_error(where + ": bad timestamp " + quote_input(stamp));
     }
     // Frame times are int64 microseconds: beyond ~9.2e12 s they cannot be represented.
     if (t > kMaxTumTimestamp) {
-      throw std::runtime_error(where + ": timestamp '" + stamp + "' is beyond " + std::to_string(static_cast<long long>(kMaxTumTimestamp)) +
+      throw std::runtime_error(where + ": timestamp " + quote_input(stamp) + " is beyond " + std::to_string(static_cast<long long>(kMaxTumTimestamp)) +
                                " s (frame times are int64 microseconds)");
     }
+    if (file.find('\0') != std::string::npos) throw std::runtime_error(where + ": file " + quote_input(file) + " has a NUL byte in its name");
     if (file.find("..") != std::string::npos || file.front() == '/') {
-      throw std::runtime_error(where + ": file '" + file + "' must be a relative path inside the folder");
+      throw std::runtime_error(where + ": file " + quote_input(file) + " must be a relative path inside the folder");
     }
     if (!entries.empty() && t < entries.back().timestamp) {
       throw std::runtime_error(where + ": timestamps go backwards");
@@ -49,6 +52,12 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
 }
 
 namespace {
+std::string format_number(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
 TumCamera parse_camera(const std::string& text, const std::string& name) {
   TumCamera cam;
   YAML::Node root;
@@ -101,6 +110,10 @@ TumCamera parse_camera(const std::string& text, const std::string& name) {
   cam.intrinsics.cy = k[5];
   const auto dist = get_data("distortion_coefficients", 0, false);
   for (size_t i = 0; i < std::min<size_t>(5, dist.size()); ++i) cam.intrinsics.distortion[i] = dist[i];
+  if (std::any_of(dist.begin(), dist.end(), [](double v) { return v != 0; })) {
+    cam.warnings.push_back("distortion_coefficients are not zero and are ignored (the images are taken as rectified)");
+  }
+  if (k[1] != 0) cam.warnings.push_back("camera_matrix skew " + format_number(k[1]) + " is not zero and is ignored");
   if (const YAML::Node s = root["depth_scale"]) {
     try {
       cam.depth_scale = s.as<double>();
@@ -109,6 +122,10 @@ TumCamera parse_camera(const std::string& text, const std::string& name) {
     }
     if (!std::isfinite(cam.depth_scale) || cam.depth_scale <= 0) {
       throw std::runtime_error(name + ": depth_scale must be a positive number");
+    }
+    if (cam.depth_scale < kMinDepthScale || cam.depth_scale > kMaxDepthScale) {
+      throw std::runtime_error(name + ": depth_scale " + format_number(cam.depth_scale) + " is out of range [" +
+                               format_number(kMinDepthScale) + ", " + format_number(kMaxDepthScale) + "] (depth units per metre)");
     }
   }
   std::string error;

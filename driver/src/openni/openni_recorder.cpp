@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "openni_device.hpp"
+#include "ropetrack/formats/input_file.hpp"
 
 namespace ropetrack {
 
@@ -17,9 +18,8 @@ using openni_detail::extended_error;
 namespace {
 
 void check_oni_file(const std::string& path, const std::string& what) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw SourceError(SourceError::Kind::kFatal, what + ": no such file '" + path + "'");
+  if (const std::string problem = input_file_problem(path); !problem.empty())
+    throw SourceError(SourceError::Kind::kFatal, what + ": '" + path + "': " + problem);
   std::ifstream in(path, std::ios::binary);
   char magic[4] = {0, 0, 0, 0};
   in.read(magic, 4);

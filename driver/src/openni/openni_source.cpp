@@ -17,6 +17,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "openni_device.hpp"
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
 namespace ropetrack {
@@ -167,9 +168,8 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   }
 
   void open_file() {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(spec, ec))
-      throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': no such file '" + spec + "'");
+    if (const std::string problem = input_file_problem(spec); !problem.empty())
+      throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': '" + spec + "': " + problem);
     {
       // OpenNI's file device would accept a zero-length or foreign file only to fail later; check
       // the "NI10" magic of an ONI recording first for a clear message.

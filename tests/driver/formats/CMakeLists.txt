@@ -1,1 +1,1 @@
-ropetrack_add_test(formats_test SOURCES text_track_test.cpp point_file_test.cpp LIBS ropetrack_formats)
+ropetrack_add_test(formats_test SOURCES text_track_test.cpp point_file_test.cpp image_header_test.cpp LIBS ropetrack_formats)

@@ -80,3 +80,9 @@ TEST_CASE("read_point_file names a missing file", "[registration][point_file]") 
   std::ofstream(path) << "1 2 3\n";
   CHECK(ropetrack::read_point_file(path).rows() == 1);
 }
+
+TEST_CASE("point files: a NUL inside a number is an error that shows it", "[registration][point_file]") {
+  // strtod stops at the NUL: "1\0x" used to read as 1, and the message was cut at the NUL.
+  CHECK_THROWS_WITH(parse_point_text(std::string("0 1\0x 2\n", 8), "f.xyz"), "f.xyz:1: '1\\x00x' is not a number");
+  CHECK_THROWS_WITH(ropetrack::read_point_file("/"), "/: is a directory, expected a file");
+}

@@ -29,3 +29,21 @@ TEST_CASE("text track round trip and errors", "[driver][track]") {
   CHECK(read_track(comments, "t").size() == 1);
   CHECK_THROWS_WITH(read_track_file("/nonexistent/track.txt"), "/nonexistent/track.txt: cannot open track file");
 }
+
+TEST_CASE("text track refuses absurd coordinates and unsorted or repeated times", "[driver][track]") {
+  std::stringstream huge("1.0 0 0 1\n2.0 1e308 0 1\n");
+  CHECK_THROWS_WITH(read_track(huge, "t"), "t:2: coordinate 1e+308 is beyond 1000 m");
+  std::stringstream negative("1.0 0 -2000 1\n");
+  CHECK_THROWS_WITH(read_track(negative, "t"), "t:1: coordinate -2000 is beyond 1000 m");
+  std::stringstream backwards("2.0 0 0 1\n1.0 0 0 1\n");
+  CHECK_THROWS_WITH(read_track(backwards, "t"), Catch::StartsWith("t:2: timestamp 1 is before the previous line's 2"));
+  std::stringstream repeated("1.5 0 0 1\n1.5 0 0 1\n");
+  CHECK_THROWS_WITH(read_track(repeated, "t"), Catch::StartsWith("t:2: timestamp 1.5 is the same as the previous line's 1.5"));
+  std::stringstream edge("1.0 1000 -1000 0\n2.0 0 0 0\n");  // the limit itself is accepted
+  CHECK(read_track(edge, "t").size() == 2);
+}
+
+TEST_CASE("text track quotes a bad field with its control bytes escaped", "[driver][track]") {
+  std::stringstream nul(std::string("1.0 0 0\0x 1\n", 12));
+  CHECK_THROWS_WITH(read_track(nul, "t"), "t:1: not a number: '0\\x00x'");
+}

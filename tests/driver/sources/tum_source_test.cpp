@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/driver/tum_source.hpp"
@@ -101,4 +104,125 @@ TEST_CASE("tum: index files are read with bounds and named when they cannot be",
   CHECK(parse_tum_index("\xEF\xBB\xBF" "1.0 rgb/a.png\n", "rgb.txt").size() == 1);
   CHECK_THROWS_WITH(parse_tum_index("1e300 rgb/a.png\n", "rgb.txt"), Catch::Contains("is beyond"));
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+// A folder of `n` pairs at 30 Hz; camera.yaml says 4x3; every image made by `make(i, depth?)`.
+fs::path image_folder(const std::string& name, int n, const std::function<void(const fs::path&, int, bool)>& make,
+                      const std::string& camera_extra = "") {
+  const fs::path dir = temp_dir(name);
+  fs::create_directories(dir / "rgb");
+  fs::create_directories(dir / "depth");
+  write(dir / "camera.yaml", "image_width: 4\nimage_height: 3\ncamera_matrix: {data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}\ndepth_scale: 1000\n" +
+                                 camera_extra);
+  std::string rgb, depth;
+  for (int i = 0; i < n; ++i) {
+    const std::string t = std::to_string(1.0 + i / 30.0);
+    rgb += t + " rgb/" + std::to_string(i) + ".png\n";
+    depth += t + " depth/" + std::to_string(i) + ".png\n";
+    make(dir / "rgb" / (std::to_string(i) + ".png"), i, false);
+    make(dir / "depth" / (std::to_string(i) + ".png"), i, true);
+  }
+  write(dir / "rgb.txt", rgb);
+  write(dir / "depth.txt", depth);
+  return dir;
+}
+void good_image(const fs::path& p, int /*i*/, bool depth, int width = 4, int height = 3) {
+  REQUIRE(cv::imwrite(p.string(), depth ? cv::Mat(height, width, CV_16UC1, cv::Scalar(800)) : cv::Mat(height, width, CV_8UC3, cv::Scalar(1, 2, 3))));
+}
+struct Read {
+  int frames = 0;
+  size_t skipped = 0;
+  std::vector<SourceEvent> events;
+};
+Read read_all(const fs::path& dir) {
+  TumSource source(dir.string(), {});
+  Read r;
+  RgbdFrame frame;
+  for (;;) {
+    const auto status = source.read(frame);
+    for (auto& e : source.take_events()) r.events.push_back(e);
+    if (status != SourceStatus::kFrame) break;
+    ++r.frames;
+  }
+  r.skipped = source.skipped();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("tum: skipped images are events that name the file and the reason", "[driver][tum]") {
+  // Every depth image 8-bit: refused from its header, each pair named.
+  auto r = read_all(image_folder("tum_depth8", 3, [](const fs::path& p, int, bool depth) {
+    REQUIRE(cv::imwrite(p.string(), depth ? cv::Mat(3, 4, CV_8UC1, cv::Scalar(80)) : cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
+  }));
+  CHECK(r.frames == 0);
+  CHECK(r.skipped == 3);
+  REQUIRE(r.events.size() == 3);
+  CHECK(r.events[0].subject == "depth/0.png");
+  CHECK(r.events[2].subject == "depth/2.png");
+  CHECK(r.events[0].what == "depth image is 8-bit 1-channel PNG, expected a 16-bit 1-channel PNG: pair skipped");
+  // A zero-byte colour image, a truncated depth image, a JPEG depth image; the other pairs read.
+  r = read_all(image_folder("tum_broken", 5, [](const fs::path& p, int i, bool depth) {
+    good_image(p, i, depth);
+    if (i == 1 && !depth) write(p, "");
+    if (i == 2 && depth) fs::resize_file(p, 40);
+    if (i == 3 && depth) {
+      std::vector<unsigned char> jpg;
+      REQUIRE(cv::imencode(".jpg", cv::Mat(3, 4, CV_8UC1, cv::Scalar(80)), jpg));
+      std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+    }
+  }));
+  CHECK(r.frames == 2);
+  CHECK(r.skipped == 3);
+  REQUIRE(r.events.size() == 3);
+  CHECK(r.events[0].text() == "rgb/1.png: colour image: empty file: pair skipped");
+  CHECK(r.events[1].text() == "depth/2.png: cannot be decoded (truncated or corrupt): pair skipped");
+  CHECK(r.events[2].text() == "depth/3.png: depth image is 8-bit 1-channel JPEG, expected a 16-bit 1-channel PNG: pair skipped");
+}
+
+TEST_CASE("tum: image sizes are checked from the header before decoding and a size change is named", "[driver][tum]") {
+  // Pair 1 is 8x6, pair 2 a PNG header claiming 20000x20000 (1.2 GB decoded) with no image data.
+  auto r = read_all(image_folder("tum_sizes", 4, [](const fs::path& p, int i, bool depth) {
+    if (i == 1) {
+      good_image(p, i, depth, 8, 6);
+    } else if (i == 2 && !depth) {
+      std::string b = "\x89PNG\r\n\x1a\n";
+      b += std::string("\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x4e\x20\x08\x02\0\0\0\0\0\0\0", 25);
+      write(p, b);
+    } else {
+      good_image(p, i, depth);
+    }
+  }));
+  CHECK(r.frames == 2);
+  REQUIRE(r.events.size() == 2);
+  CHECK(r.events[0].text() == "rgb/1.png: image size changed from 4x3 to 8x6, camera.yaml says 4x3: pair skipped");
+  CHECK(r.events[1].text() == "rgb/2.png: image size changed from 8x6 to 20000x20000, camera.yaml says 4x3: pair skipped");
+}
+
+TEST_CASE("tum: depth_scale out of range is refused and ignored calibration is said", "[driver][tum]") {
+  const std::string base = "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n";
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "depth_scale: 1e30\n", "camera.yaml"),
+                    "camera.yaml: depth_scale 1e+30 is out of range [1, 100000] (depth units per metre)");
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "depth_scale: 1e-30\n", "camera.yaml"),
+                    "camera.yaml: depth_scale 1e-30 is out of range [1, 100000] (depth units per metre)");
+  CHECK(parse_tum_camera_yaml(base + "depth_scale: 100000\n", "camera.yaml").warnings.empty());
+  const auto cam = parse_tum_camera_yaml(
+      "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0.5,320,0,525,240,0,0,1]}\n"
+      "distortion_coefficients: {data: [0.1, 0, 0, 0, 0]}\n", "camera.yaml");
+  REQUIRE(cam.warnings.size() == 2);
+  CHECK(cam.warnings[0] == "distortion_coefficients are not zero and are ignored (the images are taken as rectified)");
+  CHECK(cam.warnings[1] == "camera_matrix skew 0.5 is not zero and is ignored");
+  // The source reports them as events of camera.yaml.
+  const auto dir = image_folder("tum_distortion", 1, [](const fs::path& p, int i, bool depth) { good_image(p, i, depth); },
+                                "distortion_coefficients: {data: [0, 0.2, 0, 0, 0]}\n");
+  const auto r = read_all(dir);
+  CHECK(r.frames == 1);
+  REQUIRE(r.events.size() == 1);
+  CHECK(r.events[0].subject == (dir / "camera.yaml").string());
+  CHECK_THAT(r.events[0].what, Catch::StartsWith("distortion_coefficients are not zero"));
+}
+
+TEST_CASE("tum: index errors show control bytes escaped", "[driver][tum]") {
+  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0\0x rgb/a.png\n", 16), "rgb.txt"), "rgb.txt:1: bad timestamp '1.0\\x00x'");
+  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0 rgb/a\0.png\n", 15), "rgb.txt"), "rgb.txt:1: file 'rgb/a\\x00.png' has a NUL byte in its name");
 }

@@ -21,6 +21,8 @@
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/config/options_io.hpp"
 
+#include <opencv2/imgcodecs.hpp>
+
 // The largest single allocation while `g_track_allocations` is set: a decoder handed a few bytes
 // must not allocate megabytes because a size field says so. (GCC flags the replaced operator
 // delete's free() of memory from the replaced operator new as mismatched; here it is the pair.)
@@ -529,6 +531,24 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
   fx.file("garbage.oni", "not an ONI recording\n");
   const fs::path tum = fx.tum("tum_nan", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"));
   const std::string lcm_url = "file://" + d + "/out.lcmlog?mode=w";
+  // A TUM folder whose every depth image is 8-bit: each pair skipped, named, and the reason given.
+  const fs::path tum8 = fx.tum("tum_depth8", "1.0 rgb/1.png\n1.033 rgb/2.png\n", "1.0 depth/1.png\n1.033 depth/2.png\n", kCamera);
+  fs::create_directories(tum8 / "rgb");
+  fs::create_directories(tum8 / "depth");
+  for (const char* n : {"1.png", "2.png"}) {
+    REQUIRE(cv::imwrite((tum8 / "rgb" / n).string(), cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
+    REQUIRE(cv::imwrite((tum8 / "depth" / n).string(), cv::Mat(3, 4, CV_8UC1, cv::Scalar(80))));
+  }
+  const fs::path tum_scale = fx.tum("tum_scale", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "depth_scale: 5000", "depth_scale: 1e30"));
+  // Tracks for eval: one with 1e308, one out of time order, one with a repeated time.
+  fx.file("truth.txt", "1.0 0 0 1 0.1 0 1\n2.0 0 0 1 0.1 0 1\n");
+  fx.file("huge.txt", "1.0 0 0 1 0.1 0 1\n2.0 1e308 0 1 0.1 0 1\n");
+  fx.file("unsorted.txt", "2.0 0 0 1 0.1 0 1\n1.0 0 0 1 0.1 0 1\n");
+  fx.file("repeated.txt", "1.0 0 0 1 0.1 0 1\n1.0 0 0 1 0.1 0 1\n");
+  fs::create_directories(fx.dir / "a_folder");
+  fs::create_directories(fx.dir / "full");
+  fx.file("full/x.txt", "");
+  const std::string folder = d + "/a_folder";
   const std::vector<CliRow> rows = {
       {"ropetrack config --check FILE", "unknown key", {rt, "config", "--check", d + "/unknown.yaml"}, 1,
        {d + "/unknown.yaml: tracking.nmu_nodes: unknown key"}},
@@ -556,6 +576,31 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
        {d + "/text.lcmlog", "wrong magic"}},
       {"ropetrack play --source tum:DIR", "NaN in camera.yaml", {rt, "play", "--quiet", "--source", "tum:" + tum.string()}, 1,
        {tum.string() + "/camera.yaml: camera_matrix.data: NaN or Inf"}},
+      {"ropetrack play --source tum:DIR", "every depth image 8-bit", {rt, "play", "--quiet", "--source", "tum:" + tum8.string()}, 1,
+       {"depth/1.png: depth image is 8-bit 1-channel PNG, expected a 16-bit 1-channel PNG: pair skipped", "depth/2.png",
+        "frames: 0: no frame was read; the source reported 2 x depth image is 8-bit"}},
+      {"ropetrack play --source tum:DIR", "depth_scale 1e30", {rt, "play", "--quiet", "--source", "tum:" + tum_scale.string()}, 1,
+       {tum_scale.string() + "/camera.yaml: depth_scale 1e+30 is out of range [1, 100000]"}},
+      {"ropetrack eval --track FILE", "coordinate 1e308", {rt, "eval", "--json", "--truth", d + "/truth.txt", "--track", d + "/huge.txt"}, 1,
+       {d + "/huge.txt:2: coordinate 1e+308 is beyond 1000 m"}},
+      {"ropetrack eval --track FILE", "timestamps not in order", {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/unsorted.txt"}, 1,
+       {d + "/unsorted.txt:2: timestamp 1 is before the previous line's 2"}},
+      {"ropetrack eval --truth FILE", "timestamp repeated", {rt, "eval", "--truth", d + "/repeated.txt", "--track", d + "/truth.txt"}, 1,
+       {d + "/repeated.txt:2: timestamp 1 is the same as the previous line's 1"}},
+      {"ropetrack eval --track DIR", "a directory", {rt, "eval", "--truth", d + "/truth.txt", "--track", folder}, 1,
+       {folder + ": is a directory, expected a file"}},
+      {"ropetrack eval --occlusion DIR", "a directory", {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/truth.txt", "--occlusion", folder}, 1,
+       {folder + ": is a directory, expected a file"}},
+      {"ropetrack register --cloud DIR", "a directory", {rt, "register", "--cloud", folder}, 1, {folder + ": is a directory, expected a file"}},
+      {"ropetrack export LOG", "a directory", {rt, "export", folder, "--track", d + "/exported.txt"}, 1, {folder + ": is a directory, expected a file"}},
+      {"ropetrack play --source lcmlog:DIR", "a directory", {rt, "play", "--quiet", "--source", "lcmlog:" + folder}, 1,
+       {folder + "': not a file: is a directory, expected a file"}},
+      {"ropetrack play --source oni:DIR", "a directory", {rt, "play", "--quiet", "--source", "oni:" + folder}, 1,
+       {folder + "': is a directory, expected a file"}},
+      {"ropetrack play --config DIR", "a directory", {rt, "play", "--quiet", "--source", "synthetic:static", "--config", folder}, 1,
+       {folder + ": is a directory, expected a config file"}},
+      {"ropetrack synth SCENE DIR", "folder not empty", {rt, "synth", "static", d + "/full", "--frames", "1"}, 1,
+       {d + "/full: folder is not empty", "--force"}},
       {"ropetrack play --source oni:FILE", "not an ONI file", {rt, "play", "--quiet", "--source", "oni:" + d + "/garbage.oni"}, 1,
        {d + "/garbage.oni", "is not an OpenNI recording (.oni)"}},
   };

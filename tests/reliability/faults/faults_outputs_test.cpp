@@ -154,6 +154,37 @@ TEST_CASE("outputs: an output that is an input or the other output is refused, n
   fs::remove_all(dir);
 }
 
+TEST_CASE("outputs: a FIFO as an output is refused at once by name and left a FIFO", "[faults]") {
+  // Without a reader, opening a FIFO for writing blocks with no message (register, soak); play's
+  // temporary-and-rename would replace the FIFO by a file. Every command refuses it, naming it.
+  const auto dir = svc_test::make_temp_dir("outfifo");
+  const std::string rt = svc_test::ropetrack_path();
+  const fs::path fifo = dir / "pipe";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  std::ofstream(dir / "cloud.xyz") << "0 0 0.8\n0.1 0 0.8\n0.2 0 0.8\n0.3 0 0.8\n0.4 0 0.8\n";
+  const fs::path rec = dir / "R.lcmlog";
+  make_recording(rec, dir);
+  const std::vector<std::vector<std::string>> cases = {
+      {rt, "play", "--quiet", "--source", "synthetic:static", "--max-frames", "2", "--out-track", fifo.string()},
+      {rt, "play", "--quiet", "--source", "synthetic:static", "--max-frames", "2", "--out-log", fifo.string()},
+      {rt, "register", "--cloud", (dir / "cloud.xyz").string(), "--num-nodes", "4", "--output", fifo.string()},
+      {rt, "soak", "--frames", "2", "--warmup", "1", "--sample-every", "1", "--csv", fifo.string()},
+      {rt, "export", rec.string(), "--track", fifo.string()},
+      {rt, "record", "--source", "synthetic:static", "--frames", "2", "--out", fifo.string(), "--force", "--format", "lcmlog"},
+  };
+  for (const auto& argv : cases) {
+    INFO(argv[1] << " " << argv.back());
+    const Run r = run(argv, dir, 20s);  // a blocked open would run into this timeout
+    INFO("stderr: " << r.err);
+    CHECK(svc_test::exit_code(r.status) == 1);
+    CHECK_THAT(r.err, Catch::Contains(fifo.string() + ") is a FIFO: refused, nothing was written"));
+    struct stat st {};
+    REQUIRE(::stat(fifo.c_str(), &st) == 0);
+    CHECK(S_ISFIFO(st.st_mode));
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("outputs: a killed play leaves the old outputs intact, and record refuses an existing or locked --out",
           "[faults]") {
   const auto dir = svc_test::make_temp_dir("outatomic");

@@ -213,6 +213,9 @@ TEST_CASE("export skips a hostile message in a log instead of allocating what it
   std::vector<uint8_t> good(static_cast<size_t>(s.getEncodedSize()));
   REQUIRE(s.encode(good.data(), 0, static_cast<int>(good.size())) == static_cast<int>(good.size()));
   std::vector<uint8_t> hostile = good;
+  s.utime = 1000000;  // the last state a second later: a text track is in time order (no repeated time)
+  std::vector<uint8_t> later(static_cast<size_t>(s.getEncodedSize()));
+  REQUIRE(s.encode(later.data(), 0, static_cast<int>(later.size())) == static_cast<int>(later.size()));
   // fingerprint 8, utime/publish_utime/sequence 24, frame_name 4 + 15, status 1, rope_length 8.
   const size_t num_nodes_at = 8 + 24 + 4 + s.frame_name.size() + 1 + 1 + 8;
   REQUIRE(hostile[num_nodes_at + 3] == 2);  // big-endian int32 2
@@ -222,7 +225,7 @@ TEST_CASE("export skips a hostile message in a log instead of allocating what it
     lcm::LogFile log((dir / "in.lcmlog").string(), "w");
     REQUIRE(log.good());
     int64_t n = 0;
-    for (auto* data : {&good, &hostile, &good}) {
+    for (auto* data : {&good, &hostile, &later}) {
       lcm::LogEvent e{};
       e.eventnum = n;
       e.timestamp = 1000 + n++;

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "ropetrack/config/log_level.hpp"
+#include "ropetrack/estimator/printable.hpp"
 
 namespace ropetrack::tools {
 
@@ -16,14 +17,14 @@ bool DaemonOptions::check_fields(std::string* error) const {
   if (channel_prefix.empty()) return fail("channel_prefix: must not be empty");
   for (const char c : channel_prefix) {
     const bool ok = (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
-    if (!ok) return fail("channel_prefix = '" + channel_prefix + "': only letters, digits and '_' are allowed");
+    if (!ok) return fail("channel_prefix = " + quote_input(channel_prefix) + ": only letters, digits and '_' are allowed");
   }
   // LCM refuses channel names over 63 characters (LCM_MAX_CHANNEL_NAME_LENGTH); the longest of
   // ours is PREFIX_ROPE_STATE.
   constexpr size_t kMaxChannel = 63, kLongestSuffix = sizeof("_ROPE_STATE") - 1;
   if (channel_prefix.size() + kLongestSuffix > kMaxChannel) {
     return fail("channel_prefix: " + std::to_string(channel_prefix.size()) + " characters is too long: LCM channel names are at most " +
-                std::to_string(kMaxChannel) + " characters, and " + channel_prefix.substr(0, 8) + "..._ROPE_STATE would be " +
+                std::to_string(kMaxChannel) + " characters, and " + printable(channel_prefix.substr(0, 8)) + "..._ROPE_STATE would be " +
                 std::to_string(channel_prefix.size() + kLongestSuffix));
   }
   if (frame_name.empty()) return fail("frame_name: must not be empty");
@@ -32,10 +33,10 @@ bool DaemonOptions::check_fields(std::string* error) const {
   }
   LogLevel level;
   if (!parse_log_level(log_level, level)) {
-    return fail("log_level = '" + log_level + "': expected error, warning, info or debug");
+    return fail("log_level = " + quote_input(log_level) + ": expected error, warning, info or debug");
   }
   if (!record_dir.empty()) {
-    const std::string what = "record_dir = '" + record_dir + "': ";
+    const std::string what = "record_dir = " + quote_input(record_dir) + ": ";
     if (record_dir.front() != '/') return fail(what + "must be an absolute path of an existing directory");
     std::error_code ec;
     const auto status = std::filesystem::status(record_dir, ec);  // follows a symlinked directory

@@ -8,6 +8,7 @@
 
 #include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/statistics.hpp"
+#include "ropetrack/formats/input_file.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -129,8 +130,11 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
 
 std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path) {
   std::vector<std::pair<double, double>> out;
+  const std::string problem = input_file_problem(path);
+  if (problem == "no such file") return out;
+  if (!problem.empty()) throw std::runtime_error(path + ": " + problem);
   std::ifstream in(path);
-  if (!in) return out;
+  if (!in) throw std::runtime_error(path + ": cannot open occlusion file");
   std::string line;
   int line_no = 0;
   while (std::getline(in, line)) {

@@ -68,10 +68,22 @@ bool same(const Identity& a, const Identity& b) {
 }  // namespace
 
 void check_outputs(const std::vector<InputPath>& inputs, const std::vector<OutputPath>& outputs) {
+  // A FIFO, socket or device as an output: opening a FIFO with no reader would block without a
+  // word, and the temporary-and-rename of AtomicOutput would replace the node with a plain file
+  // (as root, /dev/null too). Outputs are files (or folders where a folder is written).
+  for (const OutputPath& out : outputs) {
+    struct stat st {};
+    if (::stat(out.path.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode)) continue;
+    const char* kind = S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISSOCK(st.st_mode) ? "a socket" : "a device";
+    throw std::runtime_error("output " + out.label + " (" + out.path + ") is " + kind +
+                             ": refused, nothing was written (outputs are regular files, written to a temporary and "
+                             "renamed into place: write to a file, then copy it)");
+  }
   std::vector<Identity> ids;
   for (const OutputPath& out : outputs) ids.push_back(identify(out.path));
   for (size_t i = 0; i < outputs.size(); ++i) {
     for (const InputPath& in : inputs) {
+      if (in.path.empty()) continue;  // an optional input not given
       const Identity in_id = identify(in.path);
       if (!in_id.exists) continue;  // the source reports a missing input
       if (same(ids[i], in_id)) refuse(outputs[i], in.path, "the input " + in.label);

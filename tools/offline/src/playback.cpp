@@ -1,5 +1,6 @@
 #include "ropetrack/offline/playback.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -22,6 +23,21 @@ void write_event(wire::LcmLogWriter& log, const std::string& channel, int64_t ut
   msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
   std::string error;
   if (!log.write(channel, utime, buf.data(), buf.size(), &error)) throw std::runtime_error(error);
+}
+
+// Counts the source's events and prints the first `limit` of them, one line each.
+void drain_events(FrameSource& source, const std::string& uri, int limit, PlaybackSummary& summary) {
+  for (SourceEvent& e : source.take_events()) {
+    if (summary.source_events < limit) {
+      std::fprintf(stderr, "warning: %s: %s\n", uri.c_str(), e.text().c_str());
+    } else if (summary.source_events == limit) {
+      std::fprintf(stderr, "warning: %s: more source events are counted in the summary, not printed\n", uri.c_str());
+    }
+    ++summary.source_events;
+    auto it = std::find_if(summary.event_counts.begin(), summary.event_counts.end(), [&](const auto& c) { return c.first == e.what; });
+    if (it == summary.event_counts.end()) summary.event_counts.emplace_back(std::move(e.what), 1);
+    else ++it->second;
+  }
 }
 
 }  // namespace
@@ -55,6 +71,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
   while (options.max_frames == 0 || summary.frames < options.max_frames) {
     if ((summary.interrupted = interrupt_signal()) != 0) break;
     const SourceStatus s = source->read(frame);
+    drain_events(*source, source_uri, options.event_warnings, summary);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     const tracker::TrackResult r = tracker.step(frame);
@@ -99,6 +116,10 @@ std::string format_summary(const PlaybackSummary& s) {
   for (int i = 0; i < 5; ++i) {
     if (s.status_counts[static_cast<size_t>(i)]) out << " " << to_string(static_cast<tracker::TrackingStatus>(i)) << "=" << s.status_counts[static_cast<size_t>(i)];
   }
+  if (s.source_events) {
+    out << "\nsource events: " << s.source_events;
+    for (const auto& [what, count] : s.event_counts) out << "\n  " << count << " x " << what;
+  }
   out << "\n\n| stage | median ms | p99 ms |\n|---|---:|---:|\n";
   char line[128];
   for (const auto& name : s.stage_order) {
@@ -107,6 +128,15 @@ std::string format_summary(const PlaybackSummary& s) {
     out << line;
   }
   return out.str();
+}
+
+std::string no_frames_reason(const PlaybackSummary& s) {
+  if (s.event_counts.empty()) return "the source gave no frame";
+  std::string out = "no frame was read; the source reported ";
+  for (size_t i = 0; i < s.event_counts.size(); ++i) {
+    out += (i ? "; " : "") + std::to_string(s.event_counts[i].second) + " x " + s.event_counts[i].first;
+  }
+  return out;
 }
 
 }  // namespace ropetrack::tools

@@ -19,6 +19,7 @@ constexpr size_t kMaxLatencySamples = 1000000;   // about 9 h at 30 Hz
 constexpr auto kStopGrace = std::chrono::milliseconds(600);  // for the capture thread to return
 // A source that reports lost/timeout without blocking must not make the capture thread spin.
 constexpr auto kMinFaultPeriod = std::chrono::milliseconds(50);
+constexpr int64_t kEventLines = 10;  // source events logged one line each before rate limiting
 
 const char* tracking_name(tracker::TrackingStatus status) {
   switch (status) {
@@ -181,6 +182,8 @@ void Daemon::capture_loop() {
   if (open_source_with_retry()) {
     RateLimitedLog timeout_log(std::chrono::seconds(10));
     RateLimitedLog drop_log(std::chrono::seconds(10));
+    RateLimitedLog event_log(std::chrono::seconds(10));
+    int64_t events = 0;
     FrameSource* source;
     bool live;
     {
@@ -197,6 +200,13 @@ void Daemon::capture_loop() {
       const auto started = Clock::now();
       const SourceStatus status = source->read(frame);
       const auto received = Clock::now();
+      // Source events (a skipped file, an image size change): the first ones each get a line, then
+      // one line per 10 s with the count.
+      for (const SourceEvent& e : source->take_events()) {
+        const std::string line = source->uri() + ": " + e.text();
+        if (++events <= kEventLines) log_warning(line);
+        else event_log.log(LogLevel::kWarning, line);
+      }
       {
         std::lock_guard lock(mutex_);
         if (stop_requested_) break;  // interrupted (or a frame nobody will track)

@@ -4,6 +4,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "ropetrack/estimator/frame.hpp"
 
@@ -42,6 +43,16 @@ class SourceError : public std::runtime_error {
   Kind kind_;
 };
 
+/// Something a source wants its user to know of, not an error: a file of a recording skipped (and
+/// why), an image size change, a calibration value it ignores. `subject` names the file or stream
+/// ("rgb/5.png"; may be empty), `what` says what happened; several events with the same `what`
+/// can be counted together.
+struct SourceEvent {
+  std::string subject;
+  std::string what;
+  std::string text() const { return subject.empty() ? what : subject + ": " + what; }
+};
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
@@ -53,6 +64,8 @@ class FrameSource {
   virtual std::string uri() const = 0;
   /// Asks a blocking read() to return soon (from another thread). Default: nothing to interrupt.
   virtual void interrupt() {}
+  /// The events since the last call, oldest first (moved out). Default: none.
+  virtual std::vector<SourceEvent> take_events() { return {}; }
 };
 
 }  // namespace ropetrack

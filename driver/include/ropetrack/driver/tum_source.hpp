@@ -22,8 +22,11 @@ class TumSource : public FrameSource {
   std::string uri() const override { return "tum:" + dir_; }
   size_t frame_count() const { return pairs_.size(); }
   const TumCamera& camera() const { return camera_; }
-  /// Pairs skipped because an image was unreadable or of the wrong size/type.
+  /// Pairs skipped because an image was unreadable or of the wrong size/type. Each skip is also a
+  /// source event naming the file and why (take_events()); the image headers are checked against
+  /// camera.yaml before anything is decoded.
   size_t skipped() const { return skipped_; }
+  std::vector<SourceEvent> take_events() override;
 
  private:
   struct Pair {
@@ -35,6 +38,10 @@ class TumSource : public FrameSource {
   std::vector<Pair> pairs_;
   size_t next_ = 0;
   size_t skipped_ = 0;
+  int last_size_[2][2] = {};  // width, height of the last colour [0] and depth [1] header read
+  std::vector<SourceEvent> events_;
+  /// Why the pair `p` cannot be used, from the headers alone ("" = decode it); sets `subject`.
+  std::string check_headers(const Pair& p, std::string& subject);
   Pacer pacer_;
 };
 

@@ -2,10 +2,13 @@
 // slip along the rope.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <filesystem>
 
 #include "command.hpp"
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/evaluation.hpp"
 
 namespace ropetrack::tools {
@@ -15,10 +18,19 @@ void print_summary(const char* name, const ErrorSummary& s) {
   std::printf("%-22s frames %5d  mean %6.2f  median %6.2f  p95 %6.2f  max %6.2f mm  <1cm %5.1f%%  <2cm %5.1f%%\n", name,
               s.frames, s.mean * 1e3, s.median * 1e3, s.p95 * 1e3, s.max * 1e3, 100 * s.under_1cm, 100 * s.under_2cm);
 }
+// JSON has no NaN or Inf: such a value (none should reach here, the track reader refuses what
+// would make one) is written as null, so the output always parses.
+std::string json_number(double v, int digits) {
+  if (!std::isfinite(v)) return "null";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
+  return text;
+}
 void json_summary(const char* name, const ErrorSummary& s, bool last) {
-  std::printf("  \"%s\": {\"frames\": %d, \"mean_m\": %.6f, \"median_m\": %.6f, \"p95_m\": %.6f, \"max_m\": %.6f, "
-              "\"under_1cm\": %.4f, \"under_2cm\": %.4f}%s\n", name, s.frames, s.mean, s.median, s.p95, s.max,
-              s.under_1cm, s.under_2cm, last ? "" : ",");
+  std::printf("  \"%s\": {\"frames\": %d, \"mean_m\": %s, \"median_m\": %s, \"p95_m\": %s, \"max_m\": %s, "
+              "\"under_1cm\": %s, \"under_2cm\": %s}%s\n", name, s.frames, json_number(s.mean, 6).c_str(),
+              json_number(s.median, 6).c_str(), json_number(s.p95, 6).c_str(), json_number(s.max, 6).c_str(),
+              json_number(s.under_1cm, 4).c_str(), json_number(s.under_2cm, 4).c_str(), last ? "" : ",");
 }
 
 const CommandRegistration registration{
@@ -35,6 +47,9 @@ const CommandRegistration registration{
         const auto truth_frames = read_track_file(*truth);
         const auto track_frames = read_track_file(*track);
         if (truth_frames.empty()) throw std::runtime_error(*truth + ": no frames");
+        if (!occlusion->empty()) {  // given: it must be there (the default beside --truth may be absent)
+          if (const std::string problem = input_file_problem(*occlusion); !problem.empty()) throw std::runtime_error(*occlusion + ": " + problem);
+        }
         std::string occ_path = *occlusion;
         if (occ_path.empty()) occ_path = (std::filesystem::path(*truth).parent_path() / "groundtruth_occlusion.txt").string();
         const auto occ = read_occlusion_file(occ_path);

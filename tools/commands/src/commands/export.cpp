@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/wire/codec.hpp"
@@ -24,7 +25,7 @@ int run_export(const std::string& log_path, const std::string& track_path, const
   if (track_path.empty() == csv_path.empty()) throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
   const std::string& out_path = track_path.empty() ? csv_path : track_path;
   check_outputs({{log_path, false, "log"}}, {{out_path, track_path.empty() ? "--csv" : "--track"}});
-  if (!std::filesystem::is_regular_file(log_path)) throw std::runtime_error(log_path + ": not a file");
+  if (const std::string problem = input_file_problem(log_path); !problem.empty()) throw std::runtime_error(log_path + ": " + problem);
   std::ifstream file(log_path, std::ios::binary);
   if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).

@@ -50,7 +50,11 @@ const CommandRegistration registration{
                     << (files.empty() ? "" : " (kept: what was written before the signal, renamed into place)") << "\n";
           return 128 + summary.interrupted;
         }
-        return summary.frames > 0 ? 0 : 1;
+        if (summary.frames == 0) {
+          std::cerr << "ropetrack play: frames: 0: " << no_frames_reason(summary) << "\n";
+          return 1;
+        }
+        return 0;
       };
     }};
 

@@ -13,6 +13,7 @@
 #include "ropetrack/estimator/registration/registration.hpp"
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/output_files.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -27,6 +28,10 @@ struct RegisterArgs {
 };
 
 int run_register(const RegisterArgs& a) {
+  // Before any work: an output that is an input, or a FIFO, is refused by name.
+  if (!a.output.empty()) {
+    check_outputs({{a.cloud, false, "--cloud"}, {a.nodes, false, "--nodes"}, {a.config, false, "--config"}}, {{a.output, "--output"}});
+  }
   registration::RegistrationOptions options = load_config(a.config, a.sets).tracker.registration;
   // As in the tracker: the cloud is taken as given (the tracker corrects the surface to the
   // centreline itself, before registration), so SPR's own surface offset is off.

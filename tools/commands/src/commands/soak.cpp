@@ -13,6 +13,7 @@
 #include "cli_checks.hpp"
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
+#include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/soak.hpp"
 
 namespace ropetrack::tools {
@@ -31,6 +32,7 @@ int run_soak_command(const SoakCli& cli) {
   const auto config = load_config(cli.config_path, cli.sets);
   std::ofstream csv;
   if (!cli.csv_path.empty()) {
+    check_outputs({{cli.config_path, false, "--config"}}, {{cli.csv_path, "--csv"}});
     csv.open(cli.csv_path);
     if (!csv) throw std::runtime_error(cli.csv_path + ": cannot open CSV file for writing");
     csv << "frame,rss_kb,heap_in_use_bytes\n";

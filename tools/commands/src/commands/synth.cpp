@@ -1,6 +1,7 @@
-// `ropetrack synth SCENE OUTDIR`: writes a synthetic scene with ground truth as a `tum:` folder.
+// `ropetrack synth SCENE OUTDIR [--force]`: writes a synthetic scene with ground truth as a `tum:` folder.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -19,7 +20,20 @@ struct SynthFlags {
   bool no_noise = false;
   unsigned seed = 1;
   bool list = false;
+  bool force = false;
 };
+
+// A folder that holds anything is not written into unless --force: the scene's files would mix
+// with what is there (an older scene's images beside the new index files).
+void check_out_dir(const std::string& dir, bool force) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(dir, ec);
+  if (!std::filesystem::exists(status)) return;  // created
+  if (!std::filesystem::is_directory(status)) throw std::runtime_error(dir + ": exists and is not a folder");
+  if (force || std::filesystem::is_empty(dir, ec)) return;
+  throw std::runtime_error(dir + ": folder is not empty (give an empty or new folder, or --force to write into it: "
+                                 "files of the same names are replaced, others are left)");
+}
 
 std::string scene_list() {
   std::string list;
@@ -32,12 +46,13 @@ const CommandRegistration kSynth(
     [](CLI::App& sub) -> CommandAction {
       auto flags = std::make_shared<SynthFlags>();
       sub.add_option("scene", flags->scene, "scene name (see --list)");
-      sub.add_option("outdir", flags->out_dir, "output folder (created)");
+      sub.add_option("outdir", flags->out_dir, "output folder (created; refused if not empty, unless --force)");
       sub.add_option("--frames", flags->frames, "number of frames (default: the scene's length)")
           ->check(non_negative());
       sub.add_flag("--no-noise", flags->no_noise, "no depth or colour noise (exact mm depth)");
       sub.add_option("--seed", flags->seed, "noise seed (default 1)");
       sub.add_flag("--list", flags->list, "list the scenes with one line each and exit");
+      sub.add_flag("--force", flags->force, "write into a folder that is not empty");
       return [flags]() -> int {
         if (flags->list) {
           for (const std::string& name : synthetic::Scene::names())
@@ -50,6 +65,7 @@ const CommandRegistration kSynth(
                     << scene_list() << "\n";
           return 1;
         }
+        check_out_dir(flags->out_dir, flags->force);
         synthetic::SceneOptions options;
         options.frames = flags->frames;
         options.depth_noise = !flags->no_noise;

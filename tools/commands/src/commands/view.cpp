@@ -17,6 +17,7 @@
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
 #include "ropetrack/offline/output_files.hpp"
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/overlay.hpp"
 
 namespace ropetrack::tools {
@@ -26,8 +27,9 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   std::vector<InputPath> inputs = source_inputs(uri);
   inputs.push_back({log_path, false, "--log"});
   check_outputs(inputs, {{out, "--out"}});
+  if (const std::string problem = input_file_problem(log_path); !problem.empty()) throw std::runtime_error(log_path + ": " + problem);
   std::ifstream file(log_path, std::ios::binary);
-  if (!std::filesystem::is_regular_file(log_path) || !file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
+  if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
   wire::LcmLogReader log(file, log_path);
   std::map<int64_t, OverlayInput> by_utime;

@@ -15,11 +15,16 @@ struct TrackFrame {
   Eigen::MatrixX3d nodes;   ///< N x 3
 };
 
+/// Coordinates beyond this are refused when a track is read, m: a camera sees a few metres; a
+/// value such as 1e308 would turn the errors computed from it into Inf and NaN.
+inline constexpr double kMaxTrackCoordinate = 1e3;
+
 /// Writes one line; full round-trip precision (max_digits10), so reading it back is exact.
 void write_track_line(std::ostream& out, double timestamp, const Eigen::MatrixX3d& nodes);
 /// Reads a whole track. Throws std::runtime_error naming `path`, the line and the fault
-/// (unreadable file, non-numeric field, coordinate count not a multiple of 3, NaN/Inf, node count
-/// changing between lines).
+/// (unreadable file or a directory, non-numeric field, coordinate count not a multiple of 3, NaN/Inf,
+/// a coordinate beyond kMaxTrackCoordinate, node count changing between lines, a timestamp not
+/// after the previous line's: unsorted or duplicated).
 std::vector<TrackFrame> read_track_file(const std::string& path);
 /// Same from a stream; `name` is used in messages.
 std::vector<TrackFrame> read_track(std::istream& in, const std::string& name);

@@ -24,9 +24,16 @@ inline constexpr long long kMaxTumTextBytes = 64LL << 20;
 /// std::runtime_error naming `name`, the line and the fault.
 std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name);
 
+/// depth_scale's range, units per metre: from 1 (a unit is a metre) to 1e5 (10 µm); beyond it a
+/// 16-bit depth image holds nothing a camera sees (a typo such as 1e30 left every frame empty).
+inline constexpr double kMinDepthScale = 1.0, kMaxDepthScale = 1e5;
+
 struct TumCamera {
   CameraIntrinsics intrinsics;
   double depth_scale = 5000.0;   ///< depth PNG units per metre
+  /// Values read but not used, said once: non-zero distortion coefficients or skew (ropetrack
+  /// takes the images as rectified, the pinhole model without skew).
+  std::vector<std::string> warnings;
 };
 /// Parses camera.yaml (ROS camera_info YAML + depth_scale). Throws std::runtime_error naming
 /// `name` and the key.

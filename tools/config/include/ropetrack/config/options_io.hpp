@@ -13,6 +13,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/printable.hpp"
 
 namespace ropetrack::tools {
 
@@ -102,14 +103,14 @@ class YamlLoadVisitor {
       }
       const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
-        throw ConfigError(where_ + ": " + prefix_ + key + ": unknown key");
+        throw ConfigError(where_ + ": " + prefix_ + printable(key) + ": unknown key");
       }
     }
   }
 
  private:
   static std::string describe(const YAML::Node& n) {
-    if (n.IsScalar()) return n.Scalar();
+    if (n.IsScalar()) return printable(n.Scalar());
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a mapping";
     return "null";
@@ -134,7 +135,7 @@ class OverrideVisitor {
     } catch (const YAML::Exception&) {
     }
     if (!parse_scalar(node, field)) {
-      throw ConfigError("--set " + path_ + "=" + value_ + ": expected " + type_name<T>());
+      throw ConfigError("--set " + printable(path_) + "=" + printable(value_) + ": expected " + type_name<T>());
     }
   }
   void operator()(const char* name, std::string& field, const char*) {
@@ -147,7 +148,7 @@ class OverrideVisitor {
     if (prefix_ + name != path_) return;
     found_ = true;
     if (!parse_enum(value_, field)) {
-      throw ConfigError("--set " + path_ + "=" + value_ + ": expected " + enum_choices(field));
+      throw ConfigError("--set " + printable(path_) + "=" + printable(value_) + ": expected " + enum_choices(field));
     }
   }
   template <class Options>
@@ -241,12 +242,12 @@ template <class Options>
 void apply_option_override(Options& options, const std::string& assignment, bool validate = true) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set " + assignment + ": expected key=value");
+    throw ConfigError("--set " + printable(assignment) + ": expected key=value");
   }
   detail::OverrideVisitor visitor(assignment.substr(0, eq), assignment.substr(eq + 1));
   options.visit(visitor);
-  if (!visitor.found()) throw ConfigError("--set " + assignment.substr(0, eq) + ": unknown key");
-  if (validate) detail::validate_or_throw(options, "--set " + assignment);
+  if (!visitor.found()) throw ConfigError("--set " + printable(assignment.substr(0, eq)) + ": unknown key");
+  if (validate) detail::validate_or_throw(options, "--set " + printable(assignment));
 }
 
 /// The defaults of `options` as commented YAML (the documented default config file).

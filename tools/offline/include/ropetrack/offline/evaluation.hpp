@@ -44,7 +44,8 @@ struct Evaluation {
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
                           const std::vector<double>& occlusion = {});
 
-/// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent.
+/// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent;
+/// throws naming the path for a directory or another non-file, or a bad line.
 std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path);
 
 /// Equal-arc-length resampling of a polyline to n points.

@@ -20,6 +20,7 @@ struct PlaybackOptions {
   std::string frame_name = "camera_optical";
   bool progress = false;               ///< a progress line on stderr
   int max_frames = 0;                  ///< 0 = all
+  int event_warnings = 10;             ///< source events (a skipped file, ...) printed to stderr, one line each; then counted only
   SourceOptions source;
 };
 
@@ -30,6 +31,9 @@ struct PlaybackSummary {
   std::vector<std::string> stage_order;
   int64_t states_written = 0;          ///< rope states written to --out-log / --out-track
   int interrupted = 0;                 ///< the signal that stopped the run (outputs kept), or 0
+  int64_t source_events = 0;           ///< events the source reported (skipped files, size changes, ...)
+  /// The events counted by what happened (SourceEvent::what), in the order first seen.
+  std::vector<std::pair<std::string, int64_t>> event_counts;
 
   /// Counts one tracker result: its status and every stage's time.
   void add(const tracker::TrackResult& result);
@@ -45,7 +49,10 @@ using ResultCallback = std::function<void(const RgbdFrame&, const tracker::Track
 PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
                              const ResultCallback& on_result = {});
 
-/// The summary as printed by `ropetrack play` (frames, statuses, per-stage median / p99).
+/// The summary as printed by `ropetrack play` (frames, statuses, source events, per-stage median / p99).
 std::string format_summary(const PlaybackSummary& summary);
+/// Why a run tracked no frame, for `frames: 0` ("every pair was skipped: 2 x depth image is 8-bit
+/// ...", or "the source gave no frame").
+std::string no_frames_reason(const PlaybackSummary& summary);
 
 }  // namespace ropetrack::tools
