@@ -58,6 +58,7 @@ std::unique_ptr<FrameSource> open_synthetic_camera(const std::string& scene, con
   const OpenSynthetic open = load_synthetic(error);
   if (!open) throw SourceError(SourceError::Kind::kFatal, "source 'synthetic:" + scene + "': " + error);
   std::unique_ptr<FrameSource> source(open(&scene, &options, &error));
+  if (!source && error.rfind(kOutOfMemoryPrefix, 0) == 0) throw SourceOutOfMemory("source 'synthetic:" + scene + "': " + error);
   if (!source) throw SourceError(SourceError::Kind::kFatal, error);
   return source;
 }

@@ -35,7 +35,7 @@ extern "C" __attribute__((visibility("default"))) ropetrack::FrameSource* ropetr
   try {
     return new ropetrack::SyntheticSource(*scene, *options);
   } catch (const std::exception& e) {
-    *error = e.what();
+    *error = (ropetrack::is_out_of_memory(e) ? std::string(ropetrack::kOutOfMemoryPrefix) : std::string()) + e.what();
     return nullptr;
   }
 }

@@ -1,5 +1,6 @@
 #include "bullet_rope.hpp"
 
+#include <Bullet3Common/b3AlignedAllocator.h>
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -14,7 +15,10 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <stdexcept>
 #include <vector>
 
@@ -123,7 +127,30 @@ struct BulletRope::State {
   }
 };
 
+namespace {
+
+// Bullet's default allocators (LinearMath's and Bullet3Common's) return NULL when memory runs out and Bullet writes through it (a
+// segfault in btDefaultCollisionConfiguration's pools under `ulimit -v`). This one throws
+// std::bad_alloc instead, which the daemon ends on with its out-of-memory status. Installed at
+// static initialisation, before any Bullet allocation, so every block is freed by the allocator
+// that made it.
+void* aligned_alloc_or_throw(size_t size, int alignment) {
+  void* p = nullptr;
+  const size_t align = std::max<size_t>(static_cast<size_t>(alignment), sizeof(void*));
+  if (::posix_memalign(&p, align, size ? size : 1) != 0) throw std::bad_alloc();
+  return p;
+}
+void aligned_free(void* p) { std::free(p); }
+const bool kAllocatorInstalled = [] {
+  btAlignedAllocSetCustomAligned(aligned_alloc_or_throw, aligned_free);
+  b3AlignedAllocSetCustomAligned(aligned_alloc_or_throw, aligned_free);  // the inverse dynamics' arrays
+  return true;
+}();
+
+}  // namespace
+
 BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<State>()) {
+  (void)kAllocatorInstalled;
   State& s = *s_;
   s.params = params;
   const int n = params.num_links;

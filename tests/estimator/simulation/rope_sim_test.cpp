@@ -4,6 +4,12 @@
 #include <random>
 #include <sstream>
 
+#include <Bullet3Common/b3AlignedAllocator.h>
+#include <LinearMath/btAlignedAllocator.h>
+
+#include <cstdint>
+#include <new>
+
 #include "ropetrack/estimator/simulation/rope_sim.hpp"
 #include "sim_test_util.hpp"
 
@@ -411,4 +417,16 @@ TEST_CASE("Invalid options are refused at construction", "[simulation]") {
   CHECK_THROWS_AS(RopeSim(RopeSimOptions{}, ControllerOptions{}, skewed), std::invalid_argument);
   RopeSim sim(RopeSimOptions{}, ControllerOptions{}, Eigen::Isometry3d::Identity());
   CHECK_THROWS_AS(sim.reset(Eigen::MatrixX3d::Zero(3, 3)), std::invalid_argument);
+}
+
+TEST_CASE("Bullet's allocations that cannot be met throw bad_alloc instead of returning NULL", "[simulation]") {
+  // Bullet writes through what btAlignedAlloc returns; with its default allocator a failed malloc
+  // under `ulimit -v` was a segfault in btDefaultCollisionConfiguration. The simulation installs
+  // one that throws (the daemon then exits 71).
+  CHECK_THROWS_AS(btAlignedAlloc(size_t{1} << 62, 16), std::bad_alloc);
+  CHECK_THROWS_AS(b3AlignedAlloc(size_t{1} << 62, 16), std::bad_alloc);  // Bullet3Common's, for the inverse dynamics
+  void* p = btAlignedAlloc(100, 16);
+  REQUIRE(p != nullptr);
+  CHECK(reinterpret_cast<uintptr_t>(p) % 16 == 0);
+  btAlignedFree(p);
 }

@@ -11,6 +11,8 @@
 #include <fstream>
 
 #include "faults_util.hpp"
+#include <opencv2/core.hpp>
+
 #include "ropetrack/service/logging.hpp"
 
 namespace fs = std::filesystem;
@@ -95,17 +97,73 @@ TEST_CASE("ropetrackd: SIGHUP restarts with a valid new config and keeps the old
   CHECK(svc_test::exit_code(*status) == 0);
 }
 
-TEST_CASE("out of memory in a daemon thread ends the process with status 71 and a line, not an abort",
-          "[faults][signals]") {
+namespace {
+// Runs `body` under run_or_exit_on_oom in a thread of a forked child; the child's wait status.
+int oom_child_status(void (*body)()) {
   const pid_t child = fork();
   REQUIRE(child >= 0);
   if (child == 0) {
-    std::thread t([] { ropetrack::tools::run_or_exit_on_oom("a test thread", [] { throw std::bad_alloc(); }); });
+    std::thread t([body] { ropetrack::tools::run_or_exit_on_oom("a test thread", body); });
     t.join();
     _exit(0);  // not reached
   }
   int status = 0;
   REQUIRE(waitpid(child, &status, 0) == child);
+  return status;
+}
+}  // namespace
+
+TEST_CASE("out of memory in a daemon thread ends the process with status 71 and a line, not an abort",
+          "[faults][signals]") {
+  const int status = oom_child_status([] { throw std::bad_alloc(); });
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
 }
+
+TEST_CASE("an OpenCV out-of-memory error in a daemon thread ends the process with status 71", "[faults][signals]") {
+  // cv::Mat allocates through fastMalloc, which throws cv::Exception (StsNoMem), not bad_alloc:
+  // it escaped the thread (std::terminate, an abort) or was reported as a bad source (78).
+  const int status = oom_child_status([] { cv::Mat huge(1 << 30, 1 << 30, CV_8UC3); });
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
+  CHECK(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsNoMem, "x", "f", "file", 1)));
+  CHECK_FALSE(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsBadArg, "x", "f", "file", 1)));
+  CHECK(ropetrack::is_out_of_memory(std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
+}
+
+#if !defined(__SANITIZE_ADDRESS__)  // ASan reserves terabytes of address space: no ulimit -v run
+TEST_CASE("ropetrackd under an address-space limit exits 0 or 71 and never aborts", "[faults][signals]") {
+  // Out of memory strikes a different place at each limit: the source's first image, the
+  // publisher's thread, the daemon's threads, Bullet's pools, the capture thread. Every one must
+  // end in status 71 with a line (or 0 when the limit is enough). Below about 205 MB the loader
+  // cannot map the libraries (127); a library's own static initialiser that runs out (before
+  // main, no ropetrackd line) is outside the daemon and allowed.
+  const auto dir = svc_test::make_temp_dir("oom-limits");
+  const auto config = write_yaml(dir / "c.yaml", "daemon:\n  source: synthetic:static\n");
+  int out_of_memory = 0;
+  for (int limit_kb = 214000; limit_kb <= 304000; limit_kb += 6000) {
+    INFO("ulimit -v " << limit_kb);
+    Child child({"/bin/bash", "-c", "ulimit -v " + std::to_string(limit_kb) + " && exec \"$0\" \"$@\"", svc_test::ropetrackd_path(),
+                 "--config", config.string()},
+                {"LCM_DEFAULT_URL=memq://"}, dir / "out", dir / "err");
+    const auto status = child.wait_exit(60s);
+    REQUIRE(status);
+    const std::string err = svc_test::read_text(dir / "err");
+    INFO("stderr: " << err);
+    const bool before_main = err.find("ropetrackd") == std::string::npos;
+    if (WIFSIGNALED(*status) || (WIFEXITED(*status) && WEXITSTATUS(*status) == 134)) {
+      CHECK(before_main);
+      continue;
+    }
+    REQUIRE(WIFEXITED(*status));
+    const int code = WEXITSTATUS(*status);
+    CHECK((code == 0 || code == ropetrack::tools::kExitNoMemory || (code == 127 && before_main)));
+    if (code == ropetrack::tools::kExitNoMemory) {
+      ++out_of_memory;
+      CHECK_THAT(err, Catch::Contains("out of memory in "));
+    }
+  }
+  CHECK(out_of_memory >= 3);  // the sweep reached the daemon's own allocations
+  fs::remove_all(dir);
+}
+#endif

@@ -151,6 +151,7 @@ Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
     }
     return OpenResult::kRetry;
   } catch (const std::exception& e) {
+    if (is_out_of_memory(e)) exit_out_of_memory("opening the source");
     log_error(std::string("source '") + options_.source + "': " + e.what());
     return OpenResult::kFailed;
   }
@@ -295,6 +296,8 @@ void Daemon::tracking_loop() {
       try {
         result = step_(item.frame);
       } catch (const std::exception& e) {
+        // Out of memory ends the daemon with its documented status (systemd restarts it).
+        if (is_out_of_memory(e)) exit_out_of_memory("the tracking thread");
         // Tracker::step reports statuses; a throw is a bug, but one frame must not end the service.
         error_log.log(LogLevel::kError, std::string("tracker step failed: ") + e.what());
         ok = false;
@@ -464,6 +467,7 @@ int Daemon::start() {
   try {
     publisher_ = std::make_unique<LcmPublisher>(publisher_options);
   } catch (const std::exception& e) {
+    if (is_out_of_memory(e)) exit_out_of_memory("starting the publisher");  // its thread, its queue
     // An LCM URL that LCM cannot open is a config error (EX_CONFIG): restarting the unit with
     // the same URL cannot help, and Restart=on-failure does not retry 78.
     log_error(e.what());
@@ -474,8 +478,12 @@ int Daemon::start() {
            (options_.publish_frames ? " (raw frames on " + publisher_options.channels.frame + ")" : ""));
 
   last_status_time_ = Clock::now();
-  capture_thread_ = std::thread([this] { run_or_exit_on_oom("the capture thread", [this] { capture_loop(); }); });
-  tracking_thread_ = std::thread([this] { run_or_exit_on_oom("the tracking thread", [this] { tracking_loop(); }); });
+  // A thread that cannot be started (EAGAIN under a memory limit) ends the process here: unwinding
+  // would destroy the joinable capture thread and the signal thread (std::terminate).
+  run_or_exit_on_oom("starting the daemon's threads", [this] {
+    capture_thread_ = std::thread([this] { run_or_exit_on_oom("the capture thread", [this] { capture_loop(); }); });
+    tracking_thread_ = std::thread([this] { run_or_exit_on_oom("the tracking thread", [this] { tracking_loop(); }); });
+  });
   return kExitOk;
 }
 

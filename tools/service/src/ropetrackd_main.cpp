@@ -128,6 +128,19 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
     });
   });
 
+  // Whatever ends this function, the signal thread is told to return and joined first: a joinable
+  // std::thread destroyed by unwinding would call std::terminate (an abort, not a status).
+  struct SignalThreadStop {
+    Control& control;
+    std::thread& thread;
+    ~SignalThreadStop() {
+      if (!thread.joinable()) return;
+      control.exiting = true;
+      pthread_kill(thread.native_handle(), SIGUSR1);
+      thread.join();
+    }
+  } signal_thread_stop{control, signal_thread};
+
   int status = kExitOk;
   bool stuck = false;
   for (;;) {
@@ -135,6 +148,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
     try {
       tracker = std::make_unique<ropetrack::tracker::Tracker>(config.tracker);
     } catch (const std::exception& e) {
+      if (ropetrack::is_out_of_memory(e)) exit_out_of_memory("creating the tracker");
       log_error(inputs.path + ": " + e.what());
       status = kExitConfig;
       break;
@@ -167,7 +181,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
 
 }  // namespace
 
-int main(int argc, char** argv) {
+static int daemon_main(int argc, char** argv) {
   CLI::App app{
       "ropetrackd: the rope tracking service. Reads a camera (or a recording), tracks the rope and\n"
       "publishes PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS (and PREFIX_FRAME with\n"
@@ -206,12 +220,14 @@ int main(int argc, char** argv) {
     try {
       config = load_daemon_config(inputs);
     } catch (const std::exception& e) {
+      if (ropetrack::is_out_of_memory(e)) throw;  // exit 71, not a config error
       status = startup_error(journal, e.what(), kExitConfig);
       return;
     }
     try {
       ropetrack::tracker::Tracker check(config.tracker);
     } catch (const std::exception& e) {
+      if (ropetrack::is_out_of_memory(e)) throw;
       status = startup_error(journal, inputs.path + ": " + e.what(), kExitConfig);
       return;
     }
@@ -222,5 +238,12 @@ int main(int argc, char** argv) {
     }
     status = run_daemon(inputs, std::move(config), journal);
   });
+  return status;
+}
+
+int main(int argc, char** argv) {
+  // Out of memory anywhere in main, the flag parsing included, is status 71 with a line.
+  int status = kExitFailure;
+  run_or_exit_on_oom("start-up", [&] { status = daemon_main(argc, argv); });
   return status;
 }

@@ -2,9 +2,13 @@
 // FrameSource: every camera and every recording. The tracker cannot tell them apart.
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "ropetrack/estimator/frame.hpp"
 
@@ -52,6 +56,30 @@ struct SourceEvent {
   std::string what;
   std::string text() const { return subject.empty() ? what : subject + ": " + what; }
 };
+
+/// Memory ran out: std::bad_alloc, OpenCV's cv::Exception with StsNoMem (cv::Mat allocates
+/// through fastMalloc, which throws that, not bad_alloc), or a thread that cannot be started
+/// (EAGAIN). The daemon ends on these with its out-of-memory status instead of reporting them as
+/// a bad source or config.
+inline bool is_out_of_memory(const std::exception& e) {
+  if (dynamic_cast<const std::bad_alloc*>(&e)) return true;
+  if (const auto* cv_error = dynamic_cast<const cv::Exception*>(&e)) return cv_error->code == cv::Error::StsNoMem;
+  if (const auto* sys = dynamic_cast<const std::system_error*>(&e)) return sys->code() == std::errc::resource_unavailable_try_again;
+  return false;
+}
+
+/// A source that could not be opened for want of memory; thrown where the cause would otherwise
+/// be lost (a plugin reports errors as text). A std::bad_alloc with the message kept.
+class SourceOutOfMemory : public std::bad_alloc {
+ public:
+  explicit SourceOutOfMemory(std::string what) : what_(std::move(what)) {}
+  const char* what() const noexcept override { return what_.c_str(); }
+
+ private:
+  std::string what_;
+};
+/// How a plugin's error text says "out of memory" across the library boundary.
+inline constexpr const char* kOutOfMemoryPrefix = "out of memory: ";
 
 class FrameSource {
  public:

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "ropetrack/config/log_level.hpp"
+#include "ropetrack/driver/frame_source.hpp"  // is_out_of_memory
 
 namespace ropetrack::tools {
 
@@ -40,17 +41,15 @@ inline constexpr int kExitNoMemory = 71;
 /// Logs "out of memory in WHERE" and ends the process with kExitNoMemory (no unwinding: the other
 /// threads may hold locks; the recording is flushed event by event, so nothing written is lost).
 [[noreturn]] void exit_out_of_memory(const char* where);
-/// Runs `body` (a thread's or the frame loop's whole work); std::bad_alloc, or a thread that
-/// cannot be started for want of memory (EAGAIN), ends the process through exit_out_of_memory
-/// instead of std::terminate's abort.
+/// Runs `body` (a thread's or the frame loop's whole work); running out of memory there
+/// (std::bad_alloc, OpenCV's StsNoMem, a thread that cannot be started: is_out_of_memory()) ends
+/// the process through exit_out_of_memory instead of std::terminate's abort.
 template <class F>
 void run_or_exit_on_oom(const char* where, F&& body) {
   try {
     body();
-  } catch (const std::bad_alloc&) {
-    exit_out_of_memory(where);
-  } catch (const std::system_error& e) {
-    if (e.code() != std::errc::resource_unavailable_try_again) throw;
+  } catch (const std::exception& e) {
+    if (!is_out_of_memory(e)) throw;
     exit_out_of_memory(where);
   }
 }
