@@ -124,6 +124,15 @@ put("tum", "index_rgb", b"\x00" + rgb.encode())
 put("tum", "index_depth_crlf", b"\x00" + depth.replace("\n", "\r\n").encode())
 put("tum", "camera_yaml", b"\x01" + camera.encode())
 put("tum", "folder", b"\x02" + rgb.encode() + b"\x00" + depth.encode() + b"\x00" + camera.encode())
+# 3: the first bytes of an image file (PNG signature + IHDR; JPEG SOI, APP0, SOF0).
+png_ihdr = b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + struct.pack(">IIBBBBB", 64, 48, 16, 0, 0, 0, 0) + b"\0\0\0\0"
+put("tum", "image_png16", b"\x03" + png_ihdr)
+put("tum", "image_jpeg", b"\x03" + b"\xff\xd8\xff\xe0\x00\x10JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00"
+    + b"\xff\xc0\x00\x11\x08\x00\x30\x00\x40\x03\x01\x22\x00\x02\x11\x01\x03\x11\x01")
+
+# text_track
+put("text_track", "two_nodes", "# ropetrack track\n1.000000 0 0 0.8 0.1 0 0.8\n1.033333 0.01 0 0.8 0.11 0 0.8\n")
+put("text_track", "crlf_comments", "# c\r\n\r\n2.5 -0.2 0.1 1.2\r\n2.6 -0.2 0.1 1.25\r\n")
 
 # point_file
 put("point_file", "xyz", "# x y z\n0 0 0.8\n0.1,0.0,0.8\n0.2\t0.01\t0.79\nnan 0 1\n")

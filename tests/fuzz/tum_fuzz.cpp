@@ -1,7 +1,10 @@
-// Fuzz target: the TUM folder: rgb.txt / depth.txt index files, camera.yaml, and a whole folder
-// opened as a TumSource (the input split into its three files).
+// Fuzz target: the TUM folder: rgb.txt / depth.txt index files, camera.yaml, a whole folder
+// opened as a TumSource (the input split into its three files), and the PNG / JPEG header check
+// that runs before an image is decoded.
 // Contract: parsed values, or std::runtime_error (SourceError for the folder) whose message starts
-// with the file's name; the folder never reads outside itself.
+// with the file's name; the folder never reads outside itself; an accepted camera has a
+// depth_scale in range; an accepted image header has a size, depth and channel count a decoder
+// could produce, a refused one says why.
 #include <unistd.h>
 
 #include <cmath>
@@ -14,6 +17,7 @@
 
 #include "fuzz_util.hpp"
 #include "ropetrack/driver/tum_source.hpp"
+#include "ropetrack/formats/image_header.hpp"
 
 using namespace ropetrack;
 
@@ -59,7 +63,10 @@ void camera(const std::string& text) {
     const TumCamera cam = parse_tum_camera_yaml(text, "camera.yaml");
     std::string error;
     if (!cam.intrinsics.is_valid(&error)) fuzz::violation("invalid intrinsics accepted: " + error);
-    if (!std::isfinite(cam.depth_scale) || cam.depth_scale <= 0) fuzz::violation("bad depth_scale accepted");
+    if (!(cam.depth_scale >= kMinDepthScale && cam.depth_scale <= kMaxDepthScale)) fuzz::violation("bad depth_scale accepted");
+    for (const auto& w : cam.warnings) {
+      if (w.empty()) fuzz::violation("empty camera warning");
+    }
   } catch (const std::runtime_error& e) {
     if (!fuzz::names_input(e.what(), "camera.yaml:")) fuzz::violation(std::string("error does not name camera.yaml: ") + e.what());
   }
@@ -91,14 +98,30 @@ void folder(const std::string& text) {
   }
 }
 
+void image_header(const std::string& bytes) {
+  ImageHeader h;
+  std::string error;
+  if (parse_image_header(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), h, &error)) {
+    const bool png = h.format == ImageHeader::Format::kPng;
+    if (h.width <= 0 || h.height <= 0 || (!png && (h.width > 65535 || h.height > 65535))) fuzz::violation("image size accepted: " + describe(h));
+    if (h.channels < 1 || h.channels > 4) fuzz::violation("channel count accepted: " + describe(h));
+    const bool depth_ok = png ? (h.bit_depth == 1 || h.bit_depth == 2 || h.bit_depth == 4 || h.bit_depth == 8 || h.bit_depth == 16)
+                              : (h.bit_depth == 8 || h.bit_depth == 12 || h.bit_depth == 16);
+    if (!depth_ok) fuzz::violation("bit depth accepted: " + describe(h));
+  } else if (error.empty()) {
+    fuzz::violation("image header refused without a reason");
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes bytes(data, size);
-  const unsigned mode = bytes.pick(3);
+  const unsigned mode = bytes.pick(4);
   const std::string text = bytes.rest_text();
   if (mode == 0) index(text);
   else if (mode == 1) camera(text);
-  else folder(text);
+  else if (mode == 2) folder(text);
+  else image_header(text);
   return 0;
 }

@@ -79,6 +79,7 @@ bool parse_jpeg(const unsigned char* d, size_t size, ImageHeader& h, std::string
       const unsigned ht = be16(f + 1), w = be16(f + 3);
       const int components = f[5];
       if (w == 0 || ht == 0) return fail(error, "JPEG size " + std::to_string(w) + "x" + std::to_string(ht) + " is not valid");
+      if (precision != 8 && precision != 12 && precision != 16) return fail(error, "JPEG precision " + std::to_string(precision) + " is not valid");
       if (components != 1 && components != 3 && components != 4) {
         return fail(error, "JPEG with " + std::to_string(components) + " components");
       }
