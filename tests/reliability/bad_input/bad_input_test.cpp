@@ -539,6 +539,13 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
     REQUIRE(cv::imwrite((tum8 / "rgb" / n).string(), cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
     REQUIRE(cv::imwrite((tum8 / "depth" / n).string(), cv::Mat(3, 4, CV_8UC1, cv::Scalar(80))));
   }
+  // Twelve bad pairs: ten warning lines, then one saying the rest are only counted.
+  std::string rgb12, depth12;
+  for (int i = 0; i < 12; ++i) {
+    rgb12 += std::to_string(1 + i) + ".0 rgb/" + std::to_string(i) + ".png\n";
+    depth12 += std::to_string(1 + i) + ".0 depth/" + std::to_string(i) + ".png\n";
+  }
+  const fs::path tum12 = fx.tum("tum_twelve", rgb12, depth12, kCamera);  // no image exists
   const fs::path tum_scale = fx.tum("tum_scale", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "depth_scale: 5000", "depth_scale: 1e30"));
   // Tracks for eval: one with 1e308, one out of time order, one with a repeated time.
   fx.file("truth.txt", "1.0 0 0 1 0.1 0 1\n2.0 0 0 1 0.1 0 1\n");
@@ -579,6 +586,11 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
       {"ropetrack play --source tum:DIR", "every depth image 8-bit", {rt, "play", "--quiet", "--source", "tum:" + tum8.string()}, 1,
        {"depth/1.png: depth image is 8-bit 1-channel PNG, expected a 16-bit 1-channel PNG: pair skipped", "depth/2.png",
         "frames: 0: no frame was read; the source reported 2 x depth image is 8-bit"}},
+      {"ropetrack play --source tum:DIR", "12 missing images", {rt, "play", "--quiet", "--source", "tum:" + tum12.string()}, 1,
+       {"rgb/9.png: colour image: no such file: pair skipped", "more source events are counted in the summary, not printed",
+        "frames: 0: no frame was read; the source reported 12 x colour image: no such file: pair skipped"}},
+      {"ropetrackd --source tum:DIR", "12 missing images", {rtd, "--config", d + "/good.yaml", "--source", "tum:" + tum12.string(), "--lcm-url", lcm_url}, 0,
+       {"warning: tum:" + tum12.string() + ": rgb/0.png: colour image: no such file: pair skipped", "rgb/9.png", "12 source events"}},
       {"ropetrack play --source tum:DIR", "depth_scale 1e30", {rt, "play", "--quiet", "--source", "tum:" + tum_scale.string()}, 1,
        {tum_scale.string() + "/camera.yaml: depth_scale 1e+30 is out of range [1, 100000]"}},
       {"ropetrack eval --track FILE", "coordinate 1e308", {rt, "eval", "--json", "--truth", d + "/truth.txt", "--track", d + "/huge.txt"}, 1,

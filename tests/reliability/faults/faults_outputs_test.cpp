@@ -182,6 +182,13 @@ TEST_CASE("outputs: a FIFO as an output is refused at once by name and left a FI
     REQUIRE(::stat(fifo.c_str(), &st) == 0);
     CHECK(S_ISFIFO(st.st_mode));
   }
+  // The daemon's file:// log: refused as a config error (78), not an open that blocks.
+  std::ofstream(dir / "c.yaml") << "daemon:\n  source: synthetic:static\n";
+  const Run d = run({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--lcm-url", "file://" + fifo.string() + "?mode=w"},
+                    dir, 20s);
+  INFO("stderr: " << d.err);
+  CHECK(svc_test::exit_code(d.status) == 78);
+  CHECK_THAT(d.err, Catch::Contains(fifo.string() + " is a FIFO: refused"));
   fs::remove_all(dir);
 }
 

@@ -207,6 +207,8 @@ void Daemon::capture_loop() {
         const std::string line = source->uri() + ": " + e.text();
         if (++events <= kEventLines) log_warning(line);
         else event_log.log(LogLevel::kWarning, line);
+        std::lock_guard lock(mutex_);
+        ++stats_.source_events;
       }
       {
         std::lock_guard lock(mutex_);
@@ -538,6 +540,7 @@ void Daemon::stop_and_report(bool stop_asked) {
                         " dropped by the capture queue, " + std::to_string(s.publish_queue_drops) +
                         " by the publish queue, " + std::to_string(s.publish_failures) + " publish failures, " +
                         std::to_string(s.device_losses) + " device losses";
+  if (s.source_events > 0) summary += ", " + std::to_string(s.source_events) + " source events (skipped files, ...)";
   if (!s.latencies_ms.empty()) {
     summary += "; capture-to-publish latency median " + fixed(percentile(s.latencies_ms, 0.5), 2) + " ms, p99 " +
                fixed(percentile(s.latencies_ms, 0.99), 2) + " ms";

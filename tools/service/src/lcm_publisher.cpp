@@ -1,6 +1,7 @@
 #include "ropetrack/service/lcm_publisher.hpp"
 
 #include <pthread.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include <cerrno>
@@ -61,6 +62,17 @@ std::string resolve_lcm_url(const std::string& configured) {
 }
 
 LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
+  // A file:// log that is a FIFO (or a device): LCM's fopen would block until a reader comes,
+  // with no message; it is refused by name like every other output.
+  if (options_.url.rfind("file://", 0) == 0) {
+    const std::string path = options_.url.substr(7, options_.url.find('?') == std::string::npos ? std::string::npos : options_.url.find('?') - 7);
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+      throw std::runtime_error("LCM URL '" + options_.url + "': " + path + " is " +
+                               (S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISDIR(st.st_mode) ? "a directory" : "not a regular file") +
+                               ": refused (a file:// log is a regular file)");
+    }
+  }
   lcm_ = std::make_unique<lcm::LCM>(options_.url);
   if (!lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
   thread_ = std::thread([this] { run_or_exit_on_oom("the publishing thread", [this] { run(); }); });

@@ -54,6 +54,7 @@ struct DaemonStats {
   int64_t results_published = 0;
   int64_t watchdog_pings = 0;
   int64_t source_timeouts = 0;
+  int64_t source_events = 0;         ///< files skipped by a recording source, size changes, ... (logged)
   int64_t device_losses = 0;         ///< transitions streaming -> lost or reconnecting
   int64_t record_events_written = 0; ///< daemon.record_dir: events in the recording files
   int64_t record_events_dropped = 0; ///< not recorded: queue full, write failing, left at stop
