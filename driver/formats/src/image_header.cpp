@@ -121,12 +121,16 @@ bool read_image_header(const std::string& path, ImageHeader& header, std::string
     return fail(error, "not a regular file");
   }
   std::vector<unsigned char> buf(static_cast<size_t>(std::min<off_t>(st.st_size, static_cast<off_t>(kImageHeaderBytes))));
+  // A PNG's header is in its first 33 bytes: read 64 first, the rest (a JPEG's segments) only if needed.
   size_t got = 0;
-  while (got < buf.size()) {
-    const ssize_t n = ::read(fd, buf.data() + got, buf.size() - got);
+  for (size_t want = std::min<size_t>(64, buf.size()); got < buf.size();) {
+    const ssize_t n = ::read(fd, buf.data() + got, want - got);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) break;
     got += static_cast<size_t>(n);
+    if (got < want) continue;
+    if (got >= 8 && buf[0] == 0x89 && buf[1] == 'P') break;  // PNG: enough
+    want = buf.size();
   }
   ::close(fd);
   return parse_image_header(buf.data(), got, header, error);

@@ -129,6 +129,9 @@ TEST_CASE("an OpenCV out-of-memory error in a daemon thread ends the process wit
   CHECK(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsNoMem, "x", "f", "file", 1)));
   CHECK_FALSE(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsBadArg, "x", "f", "file", 1)));
   CHECK(ropetrack::is_out_of_memory(std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
+  // TBB's (OpenCV's parallel loops) thread that cannot start, seen at ulimit -v 280000.
+  CHECK(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Resource temporarily unavailable")));
+  CHECK_FALSE(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Invalid argument")));
 }
 
 #if !defined(__SANITIZE_ADDRESS__)  // ASan reserves terabytes of address space: no ulimit -v run

@@ -5,6 +5,7 @@
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -59,13 +60,16 @@ struct SourceEvent {
 
 /// Memory ran out: std::bad_alloc, OpenCV's cv::Exception with StsNoMem (cv::Mat allocates
 /// through fastMalloc, which throws that, not bad_alloc), or a thread that cannot be started
-/// (EAGAIN). The daemon ends on these with its out-of-memory status instead of reporting them as
-/// a bad source or config.
+/// (EAGAIN: std::system_error, or the std::runtime_error "pthread_create has failed: Resource
+/// temporarily unavailable" of TBB's worker threads, which OpenCV's parallel loops start). The
+/// daemon ends on these with its out-of-memory status instead of reporting them as a bad source
+/// or config, or going on with a library that cannot recover.
 inline bool is_out_of_memory(const std::exception& e) {
   if (dynamic_cast<const std::bad_alloc*>(&e)) return true;
   if (const auto* cv_error = dynamic_cast<const cv::Exception*>(&e)) return cv_error->code == cv::Error::StsNoMem;
   if (const auto* sys = dynamic_cast<const std::system_error*>(&e)) return sys->code() == std::errc::resource_unavailable_try_again;
-  return false;
+  const std::string_view what = e.what();
+  return what.find("pthread_create") != std::string_view::npos && what.find("Resource temporarily unavailable") != std::string_view::npos;
 }
 
 /// A source that could not be opened for want of memory; thrown where the cause would otherwise
