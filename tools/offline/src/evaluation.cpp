@@ -10,6 +10,7 @@
 
 #include "ropetrack/estimator/polyline.hpp"
 #include "ropetrack/estimator/statistics.hpp"
+#include "ropetrack/formats/input_file.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -133,8 +134,11 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
 
 std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path) {
   std::vector<std::pair<double, double>> out;
+  const std::string problem = input_file_problem(path);
+  if (problem == "no such file") return out;
+  if (!problem.empty()) throw std::runtime_error(path + ": " + problem);
   std::ifstream in(path);
-  if (!in) return out;
+  if (!in) throw std::runtime_error(path + ": cannot open occlusion file");
   std::string line;
   int line_no = 0;
   while (std::getline(in, line)) {
@@ -151,13 +155,20 @@ std::vector<std::pair<double, double>> read_occlusion_file(const std::string& pa
 }
 
 namespace {
-std::string json_summary(const char* name, const ErrorSummary& s) {
-  char text[320];
-  std::snprintf(text, sizeof text,
-                "\"%s\": {\"frames\": %d, \"mean_m\": %.6f, \"median_m\": %.6f, \"p95_m\": %.6f, \"max_m\": %.6f, "
-                "\"under_1cm\": %.4f, \"under_2cm\": %.4f}",
-                name, s.frames, s.mean, s.median, s.p95, s.max, s.under_1cm, s.under_2cm);
+// JSON has no NaN or Inf: such a value (none should reach here, the track reader refuses what
+// would make one) is written as null, so the output always parses.
+std::string json_number(double v, int digits) {
+  if (!std::isfinite(v)) return "null";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, v);
   return text;
+}
+
+std::string json_summary(const char* name, const ErrorSummary& s) {
+  return std::string("\"") + name + "\": {\"frames\": " + std::to_string(s.frames) + ", \"mean_m\": " +
+         json_number(s.mean, 6) + ", \"median_m\": " + json_number(s.median, 6) + ", \"p95_m\": " +
+         json_number(s.p95, 6) + ", \"max_m\": " + json_number(s.max, 6) + ", \"under_1cm\": " +
+         json_number(s.under_1cm, 4) + ", \"under_2cm\": " + json_number(s.under_2cm, 4) + "}";
 }
 }  // namespace
 

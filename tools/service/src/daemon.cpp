@@ -26,6 +26,7 @@ constexpr size_t kMaxLatencySamples = 1000000;   // about 9 h at 30 Hz
 constexpr auto kStopGrace = std::chrono::milliseconds(600);  // for the capture thread to return
 // A source that reports lost/timeout without blocking must not make the capture thread spin.
 constexpr auto kMinFaultPeriod = std::chrono::milliseconds(50);
+constexpr int64_t kEventLines = 10;  // source events logged one line each before rate limiting
 
 const char* tracking_name(tracker::TrackingStatus status) {
   switch (status) {
@@ -229,6 +230,7 @@ Daemon::OpenResult Daemon::try_open_source(bool log_recoverable) {
     }
     return OpenResult::kRetry;
   } catch (const std::exception& e) {
+    if (is_out_of_memory(e)) exit_out_of_memory("opening the source");
     log_error(std::string("source '") + options_.source + "': " + e.what());
     return OpenResult::kFailed;
   }
@@ -260,6 +262,8 @@ void Daemon::capture_loop() {
   if (open_source_with_retry()) {
     RateLimitedLog timeout_log(std::chrono::seconds(10));
     RateLimitedLog drop_log(std::chrono::seconds(10));
+    RateLimitedLog event_log(std::chrono::seconds(10));
+    int64_t events = 0;
     FrameSource* source;
     bool live;
     {
@@ -276,6 +280,15 @@ void Daemon::capture_loop() {
       const auto started = Clock::now();
       const SourceStatus status = source->read(frame);
       const auto received = Clock::now();
+      // Source events (a skipped file, an image size change): the first ones each get a line, then
+      // one line per 10 s with the count.
+      for (const SourceEvent& e : source->take_events()) {
+        const std::string line = source->uri() + ": " + e.text();
+        if (++events <= kEventLines) log_warning(line);
+        else event_log.log(LogLevel::kWarning, line);
+        std::lock_guard lock(mutex_);
+        ++stats_.source_events;
+      }
       {
         std::lock_guard lock(mutex_);
         if (stop_requested_) break;  // interrupted (or a frame nobody will track)
@@ -364,6 +377,8 @@ void Daemon::tracking_loop() {
       try {
         result = step_(item.frame);
       } catch (const std::exception& e) {
+        // Out of memory ends the daemon with its documented status (systemd restarts it).
+        if (is_out_of_memory(e)) exit_out_of_memory("the tracking thread");
         // Tracker::step reports statuses; a throw is a bug, but one frame must not end the service.
         error_log.log(LogLevel::kError, std::string("tracker step failed: ") + e.what());
         ok = false;
@@ -540,6 +555,7 @@ int Daemon::start() {
   try {
     publisher_ = std::make_unique<LcmPublisher>(publisher_options);
   } catch (const std::exception& e) {
+    if (is_out_of_memory(e)) exit_out_of_memory("starting the publisher");  // its thread, its queue
     // An LCM URL that LCM cannot open is a config error (EX_CONFIG): restarting the unit with
     // the same URL cannot help, and Restart=on-failure does not retry 78.
     log_error(e.what());
@@ -550,8 +566,12 @@ int Daemon::start() {
            (options_.publish_frames ? " (raw frames on " + publisher_options.channels.frame + ")" : ""));
 
   last_status_time_ = Clock::now();
-  capture_thread_ = std::thread([this] { run_or_exit_on_oom("the capture thread", [this] { capture_loop(); }); });
-  tracking_thread_ = std::thread([this] { run_or_exit_on_oom("the tracking thread", [this] { tracking_loop(); }); });
+  // A thread that cannot be started (EAGAIN under a memory limit) ends the process here: unwinding
+  // would destroy the joinable capture thread and the signal thread (std::terminate).
+  run_or_exit_on_oom("starting the daemon's threads", [this] {
+    capture_thread_ = std::thread([this] { run_or_exit_on_oom("the capture thread", [this] { capture_loop(); }); });
+    tracking_thread_ = std::thread([this] { run_or_exit_on_oom("the tracking thread", [this] { tracking_loop(); }); });
+  });
   return kExitOk;
 }
 
@@ -606,6 +626,7 @@ void Daemon::stop_and_report(bool stop_asked) {
                         " dropped by the capture queue, " + std::to_string(s.publish_queue_drops) +
                         " by the publish queue, " + std::to_string(s.publish_failures) + " publish failures, " +
                         std::to_string(s.device_losses) + " device losses";
+  if (s.source_events > 0) summary += ", " + std::to_string(s.source_events) + " source events (skipped files, ...)";
   if (!s.latencies_ms.empty()) {
     summary += "; capture-to-publish latency median " + fixed(percentile(s.latencies_ms, 0.5), 2) + " ms, p99 " +
                fixed(percentile(s.latencies_ms, 0.99), 2) + " ms";

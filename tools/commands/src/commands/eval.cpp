@@ -2,10 +2,13 @@
 // slip along the rope.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <string>
 #include <filesystem>
 
 #include "command.hpp"
+#include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/evaluation.hpp"
 
 namespace ropetrack::tools {
@@ -30,6 +33,9 @@ const CommandRegistration registration{
         const auto truth_frames = read_track_file(*truth);
         const auto track_frames = read_track_file(*track);
         if (truth_frames.empty()) throw std::runtime_error(*truth + ": no frames");
+        if (!occlusion->empty()) {  // given: it must be there (the default beside --truth may be absent)
+          if (const std::string problem = input_file_problem(*occlusion); !problem.empty()) throw std::runtime_error(*occlusion + ": " + problem);
+        }
         std::string occ_path = *occlusion;
         if (occ_path.empty()) occ_path = (std::filesystem::path(*truth).parent_path() / "groundtruth_occlusion.txt").string();
         const auto occ = read_occlusion_file(occ_path);

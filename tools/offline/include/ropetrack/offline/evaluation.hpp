@@ -51,7 +51,8 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
 /// metres. Each line after the first starts with `indent`.
 std::string evaluation_json(const Evaluation& ev, const std::string& indent = "");
 
-/// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent.
+/// Reads groundtruth_occlusion.txt ("timestamp fraction bits..."); empty if the file is absent;
+/// throws naming the path for a directory or another non-file, or a bad line.
 std::vector<std::pair<double, double>> read_occlusion_file(const std::string& path);
 
 /// Equal-arc-length resampling of a polyline to n points.
