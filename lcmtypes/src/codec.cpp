@@ -351,6 +351,27 @@ bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, s
   return decode_checked(data, size, msg, w, error);
 }
 
+bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg, std::string* error) {
+  WireCheck w(data, size, "tracker_status_t");
+  if (w.fingerprint(ropetrack::tracker_status_t::getHash())) {
+    int32_t num_stages = 0;
+    w.skip("utime", 8);
+    w.string("source_uri");
+    w.skip("device_state, tracking_status", 2);
+    w.skip("frame_rate_hz", 4);
+    w.skip("frames_received..publish_failures", 4 * 8);
+    w.read_i32("num_stages", num_stages);
+    // each stage: a name (at least length + NUL) and two floats
+    if (w.count("num_stages", num_stages, 4 + 1 + 2 * 4)) {
+      for (int32_t i = 0; i < num_stages && w.ok(); ++i) w.string("stage_names[" + std::to_string(i) + "]");
+      w.array("num_stages", num_stages, 2 * 4);  // stage_median_ms, stage_p99_ms
+    }
+    w.skip("table_valid", 1);
+    w.skip("table_plane, camera_to_world", (4 + 16) * 8);
+  }
+  return decode_checked(data, size, msg, w, error);
+}
+
 bool decode_rgbd_frame(const void* data, size_t size, RgbdFrame& frame, std::string* error) {
   ropetrack::rgbd_frame_t msg;
   if (!safe_decode(data, size, msg, error)) return false;

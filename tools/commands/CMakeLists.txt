@@ -23,7 +23,8 @@ add_executable(ropetrack
   src/bench/tracker.cpp)
 target_link_libraries(ropetrack PRIVATE
   ropetrack_offline ropetrack_service ropetrack_config ropetrack_driver ropetrack_synthetic
-  ropetrack_formats ropetrack_wire ropetrack_estimator CLI11::CLI11 Threads::Threads)
+  ropetrack_formats ropetrack_wire ropetrack_estimator CLI11::CLI11 Threads::Threads
+  opencv_highgui)  # view --live --window
 add_dependencies(ropetrack ropetrack_synthetic_camera)  # `synthetic:` sources, loaded at run time
 target_include_directories(ropetrack PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(ropetrack PRIVATE ROPETRACK_VERSION="${PROJECT_VERSION}")

@@ -3,3 +3,20 @@ ropetrack_add_test(registration_cli_test SOURCES register_cli_test.cpp LIBS rope
 add_dependencies(registration_cli_test ropetrack)
 target_include_directories(registration_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/estimator/registration)
 target_compile_definitions(registration_cli_test PRIVATE ROPETRACK_TOOL="$<TARGET_FILE:ropetrack>")
+# `view --live`: --window without a display is refused with the reason; the log options are
+# refused with --live, and the live options without it.
+set(tool $<TARGET_FILE:ropetrack>)
+add_test(NAME cli.view_live_window_needs_display COMMAND env -u DISPLAY ${tool} view --live --window --lcm-url memq://)
+set_tests_properties(cli.view_live_window_needs_display PROPERTIES PASS_REGULAR_EXPRESSION "--window needs a display, and DISPLAY is not set")
+add_test(NAME cli.view_live_refuses_log COMMAND ${tool} view --live --log x.lcmlog --lcm-url memq://)
+set_tests_properties(cli.view_live_refuses_log PROPERTIES PASS_REGULAR_EXPRESSION "--log is for a recorded log, not with --live")
+add_test(NAME cli.view_http_needs_live COMMAND ${tool} view --source synthetic:static --log x.lcmlog --out d --http 127.0.0.1:0)
+set_tests_properties(cli.view_http_needs_live PROPERTIES PASS_REGULAR_EXPRESSION "--http goes with --live only")
+add_test(NAME cli.view_needs_log_or_live COMMAND ${tool} view --source synthetic:static)
+set_tests_properties(cli.view_needs_log_or_live PROPERTIES PASS_REGULAR_EXPRESSION "--log is required \\(or --live")
+# The command end to end: LCM's file:// provider plays a log made by `play` as if it came from a
+# daemon (no network but loopback for the HTTP server on a free port).
+set(live_dir ${PROJECT_BINARY_DIR}/test-data/view_live_cli)
+add_test(NAME cli.view_live_from_log COMMAND sh -c
+  "rm -rf ${live_dir} && mkdir -p ${live_dir} && ${tool} play --source synthetic:static --max-frames 20 --quiet --out-log ${live_dir}/s.lcmlog >/dev/null && ${tool} view --live --lcm-url 'file://${live_dir}/s.lcmlog?speed=0' --http 127.0.0.1:0 --port-file ${live_dir}/port --max-frames 5 && grep -Eq '^[0-9]+$' ${live_dir}/port && echo port-file-ok")
+set_tests_properties(cli.view_live_from_log PROPERTIES PASS_REGULAR_EXPRESSION "drew 5 frames \\(5 states.*port-file-ok")

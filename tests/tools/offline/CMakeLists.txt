@@ -18,3 +18,4 @@ set_tests_properties(cli.bench_list PROPERTIES PASS_REGULAR_EXPRESSION "front_en
 add_test(NAME cli.play_negative_max_frames COMMAND ${tool} play --source synthetic:static --max-frames -1)
 set_tests_properties(cli.play_negative_max_frames PROPERTIES PASS_REGULAR_EXPRESSION "--max-frames: must be 0 or more, got -1")
 add_test(NAME cli.play_negative_max_frames_short COMMAND sh -c "! ${tool} play --source synthetic:static --max-frames -1 2>&1 | grep -q '[0-9]\\{30\\}'")
+ropetrack_add_test(live_view_test SOURCES live_view_test.cpp LIBS ropetrack_offline opencv_imgcodecs)

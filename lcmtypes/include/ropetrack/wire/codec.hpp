@@ -23,6 +23,7 @@
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
+#include "ropetrack/tracker_status_t.hpp"
 
 namespace ropetrack::wire {
 
@@ -66,5 +67,6 @@ bool safe_decode(const void* data, size_t size, bot_core::image_t& msg, std::str
 bool safe_decode(const void* data, size_t size, ropetrack::rgbd_frame_t& msg, std::string* error);
 bool safe_decode(const void* data, size_t size, ropetrack::rope_state_t& msg, std::string* error);
 bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, std::string* error);
+bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg, std::string* error);
 
 }  // namespace ropetrack::wire

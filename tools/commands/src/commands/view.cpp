@@ -1,11 +1,17 @@
 // `ropetrack view --source URI --log FILE --out DIR|FILE.mp4`: the colour image with the recovered
 // cloud (observed cyan, recovered yellow), the rope nodes and the status, from an output log.
+// `ropetrack view --live`: the same overlay of a running daemon's LCM messages, served as MJPEG
+// over HTTP (default) or shown in a window (--window).
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
+#include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +28,8 @@
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
 #include "ropetrack/offline/output_files.hpp"
+#include "ropetrack/offline/live_view.hpp"
+#include "ropetrack/offline/mjpeg_server.hpp"
 #include "ropetrack/offline/overlay.hpp"
 
 namespace ropetrack::tools {
@@ -117,20 +125,11 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
       ropetrack::rope_state_t msg;
       wire::RopeStateValues s;
       if (!wire::safe_decode(e->data.data(), e->data.size(), msg, nullptr) || !wire::from_lcm(msg, s, nullptr)) continue;
-      auto& in = by_utime[s.utime];
-      in.nodes = s.nodes;
-      in.node_visible.assign(s.visible.begin(), s.visible.end());
-      in.status = to_string(s.status);
+      set_overlay_state(s, by_utime[s.utime]);
     } else if (e->channel == prefix + "_CLOUD") {
       ropetrack::point_cloud_t c;
       if (!wire::safe_decode(e->data.data(), e->data.size(), c, nullptr)) continue;
-      auto& in = by_utime[c.utime];
-      in.cloud.points.resize(c.num_points, 3);
-      in.cloud.recovered.resize(static_cast<size_t>(c.num_points));
-      for (int i = 0; i < c.num_points; ++i) {
-        for (int k = 0; k < 3; ++k) in.cloud.points(i, k) = c.points[static_cast<size_t>(i)][static_cast<size_t>(k)];
-        in.cloud.recovered[static_cast<size_t>(i)] = c.source[static_cast<size_t>(i)] == ropetrack::point_cloud_t::SOURCE_RECOVERED;
-      }
+      set_overlay_cloud(c, by_utime[c.utime]);
     }
   }
   if (by_utime.empty()) {
@@ -180,17 +179,110 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   return 0;
 }
 
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop_signal(int) { g_stop = true; }
+
+struct LiveOptions {
+  std::string lcm_url, prefix, http = "127.0.0.1:8090", port_file;
+  bool window = false;
+  int64_t max_frames = 0;
+};
+
+int run_live(const LiveOptions& o) {
+  if (o.max_frames < 0) throw std::runtime_error("--max-frames: must be 0 or more, got " + std::to_string(o.max_frames));
+  const char* display = std::getenv("DISPLAY");
+  if (o.window && (display == nullptr || *display == '\0')) {
+    throw std::runtime_error("--window needs a display, and DISPLAY is not set; without --window the view is served "
+                             "as MJPEG over HTTP (--http, default 127.0.0.1:8090)");
+  }
+  lcm::LCM lcm(o.lcm_url);
+  if (!lcm.good()) throw std::runtime_error("--lcm-url " + (o.lcm_url.empty() ? std::string("(LCM's default)") : o.lcm_url) + ": LCM cannot open it");
+  LiveSubscriber live(lcm, o.prefix);
+  std::unique_ptr<MjpegServer> server;
+  const std::string window = "ropetrack " + o.prefix;
+  auto show = [&](const cv::Mat& img) {
+    if (server) server->publish(encode_jpeg(img));
+    else {
+      cv::imshow(window, img);
+      cv::waitKey(1);
+    }
+  };
+  if (!o.window) {
+    server = std::make_unique<MjpegServer>(o.http);
+    if (!o.port_file.empty()) {
+      std::ofstream f(o.port_file);
+      f << server->port() << "\n";
+      if (!f.flush()) throw std::runtime_error("cannot write to " + o.port_file + errno_suffix("write failed"));
+    }
+    std::cerr << "ropetrack view: serving http://" << server->host() << ":" << server->port()
+              << "/ (MJPEG; /frame.jpg for one image), channels " << o.prefix << "_*\n";
+  }
+  show(live.renderer().render());  // "waiting for a rope state" until the first one
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  int64_t drawn = 0;
+  std::string lcm_error;
+  while (!g_stop && (o.max_frames == 0 || drawn < o.max_frames)) {
+    std::optional<cv::Mat> img;
+    try {
+      img = live.poll(100);
+    } catch (const std::exception& e) {
+      lcm_error = e.what();  // also the end of a file:// log
+      break;
+    }
+    if (img) {
+      show(*img);
+      ++drawn;
+    } else if (o.window) {
+      cv::waitKey(1);
+    }
+  }
+  if (server) server->stop();
+  const auto& c = live.renderer().counters();
+  std::cerr << "ropetrack view: drew " << drawn << " frames (" << c.states << " states, " << c.clouds << " clouds, "
+            << c.frames << " camera frames, " << c.statuses << " statuses, " << c.malformed << " malformed messages skipped"
+            << (c.malformed ? ": last " + live.renderer().last_error() : std::string()) << ")\n";
+  // A file:// provider (LCM playing a log) ends with the log: that is not a failure.
+  if (!lcm_error.empty() && o.lcm_url.rfind("file://", 0) != 0) throw std::runtime_error(lcm_error);
+  return 0;
+}
+
 const CommandRegistration registration{
-    "view", "draw the rope and the recovered cloud over the colour images (PNG frames or MP4)", [](CLI::App& sub) {
+    "view", "draw the rope and the recovered cloud over the colour images (PNG frames or MP4), or live", [](CLI::App& sub) {
       auto uri = std::make_shared<std::string>();
       auto log = std::make_shared<std::string>();
       auto out = std::make_shared<std::string>();
-      auto prefix = std::make_shared<std::string>("ROPETRACK");
-      sub.add_option("--source", *uri, "the source the log was made from")->required();
-      sub.add_option("--log", *log, "LCM log from `ropetrack play --out-log` or the daemon")->required();
-      sub.add_option("--out", *out, "output folder (PNG frames) or FILE.mp4")->required();
-      sub.add_option("--channel-prefix", *prefix, "channel prefix of the log");
-      return [=]() { return run_view(*uri, *log, *out, *prefix); };
+      auto live = std::make_shared<bool>(false);
+      auto lo = std::make_shared<LiveOptions>();
+      lo->prefix = "ROPETRACK";
+      CLI::App* app = &sub;
+      sub.add_option("--source", *uri, "the source the log was made from (not with --live)");
+      sub.add_option("--log", *log, "LCM log from `ropetrack play --out-log` or the daemon (not with --live)");
+      sub.add_option("--out", *out, "output folder (PNG frames) or FILE.mp4 (not with --live)");
+      sub.add_option("--channel-prefix", lo->prefix, "channel prefix of the log or of the daemon (default ROPETRACK)");
+      sub.add_flag("--live", *live, "subscribe to a running daemon's channels and show the overlay as it comes");
+      sub.add_option("--lcm-url", lo->lcm_url, "with --live: the LCM URL (default: LCM's default, $LCM_DEFAULT_URL)");
+      sub.add_flag("--window", lo->window, "with --live: show it in a window (needs DISPLAY) instead of serving HTTP");
+      sub.add_option("--http", lo->http,
+                     "with --live: serve MJPEG at http://HOST:PORT/ (and /frame.jpg); default 127.0.0.1:8090, this "
+                     "computer only; 0.0.0.0 exposes it to every network the computer is on");
+      sub.add_option("--max-frames", lo->max_frames, "with --live: stop after N drawn frames (0: until SIGINT/SIGTERM)");
+      sub.add_option("--port-file", lo->port_file, "with --live: write the bound HTTP port to this file (for --http HOST:0)");
+      return [=]() {
+        if (*live) {
+          for (const auto& [value, name] : {std::pair{*uri, "--source"}, {*log, "--log"}, {*out, "--out"}}) {
+            if (!value.empty()) throw std::runtime_error(std::string(name) + " is for a recorded log, not with --live");
+          }
+          return run_live(*lo);
+        }
+        for (const auto& [name, given] : {std::pair{"--source", !uri->empty()}, {"--log", !log->empty()}, {"--out", !out->empty()}}) {
+          if (!given) throw std::runtime_error(std::string(name) + " is required (or --live for a running daemon)");
+        }
+        for (const char* name : {"--lcm-url", "--http", "--max-frames", "--port-file", "--window"}) {
+          if (app->count(name) > 0) throw std::runtime_error(std::string(name) + " goes with --live only");
+        }
+        return run_view(*uri, *log, *out, lo->prefix);
+      };
     }};
 
 }  // namespace

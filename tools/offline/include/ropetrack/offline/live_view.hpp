@@ -1,0 +1,81 @@
+#pragma once
+// `ropetrack view --live`: the overlay of a running daemon's messages. LiveRenderer keeps the last
+// decoded message of each channel and draws the overlay when a rope state arrives (the daemon
+// publishes a frame's PREFIX_FRAME and PREFIX_CLOUD before its PREFIX_ROPE_STATE). LiveSubscriber
+// feeds it from an lcm::LCM. A malformed message is counted and skipped.
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <lcm/lcm-cpp.hpp>
+#include <opencv2/core.hpp>
+
+#include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/offline/overlay.hpp"
+#include "ropetrack/point_cloud_t.hpp"
+#include "ropetrack/wire/codec.hpp"
+
+namespace ropetrack::tools {
+
+/// The overlay input of a decoded rope state (nodes, visibility, status name).
+void set_overlay_state(const wire::RopeStateValues& state, OverlayInput& in);
+/// The overlay cloud of a decoded point_cloud_t (observed / recovered per point).
+void set_overlay_cloud(const ropetrack::point_cloud_t& msg, OverlayInput& in);
+
+class LiveRenderer {
+ public:
+  struct Counters {
+    int64_t states = 0, clouds = 0, statuses = 0, frames = 0, malformed = 0;
+  };
+  /// Each takes an LCM message body; false (counted in `malformed`, `last_error` says why) when
+  /// it does not decode. on_rope_state returns true when it decoded, and a new image is due.
+  bool on_rope_state(const void* data, size_t size);
+  bool on_cloud(const void* data, size_t size);
+  bool on_status(const void* data, size_t size);
+  bool on_frame(const void* data, size_t size);
+
+  /// The overlay of the last rope state over the last camera frame, or over a dark canvas of the
+  /// camera's size (the last frame's intrinsics, else 640x480) when no frame was received.
+  cv::Mat render() const;
+  const Counters& counters() const { return counters_; }
+  const std::string& last_error() const { return last_error_; }
+
+ private:
+  bool malformed(const std::string& error);
+  OverlayInput in_;
+  int64_t cloud_utime_ = -1;  // utime of the cloud in in_
+  std::optional<RgbdFrame> frame_;
+  CameraIntrinsics intrinsics_;  // of the last frame (default 640x480 until one arrives)
+  std::string device_;           // from the last status message, e.g. "STREAMING 29.9 Hz"
+  Counters counters_;
+  std::string last_error_;
+};
+
+/// JPEG bytes of an image (cv::imencode); throws if OpenCV cannot encode it.
+std::vector<uint8_t> encode_jpeg(const cv::Mat& bgr, int quality = 80);
+
+/// Subscribes a LiveRenderer to PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS and PREFIX_FRAME.
+class LiveSubscriber {
+ public:
+  LiveSubscriber(lcm::LCM& lcm, const std::string& prefix);
+  ~LiveSubscriber();
+  LiveSubscriber(const LiveSubscriber&) = delete;
+  LiveSubscriber& operator=(const LiveSubscriber&) = delete;
+  /// Handles the messages that arrive within `timeout_ms` and those queued after them, up to the
+  /// next rope state; the new overlay when one arrived, else nothing. Throws when LCM fails.
+  std::optional<cv::Mat> poll(int timeout_ms);
+  const LiveRenderer& renderer() const { return renderer_; }
+
+ private:
+  struct Handler;
+  lcm::LCM& lcm_;
+  LiveRenderer renderer_;
+  std::unique_ptr<Handler> handler_;
+  std::vector<lcm::Subscription*> subscriptions_;
+  bool new_state_ = false;
+};
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,153 @@
+#include "ropetrack/offline/live_view.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "ropetrack/tracker_status_t.hpp"
+
+namespace ropetrack::tools {
+
+void set_overlay_state(const wire::RopeStateValues& s, OverlayInput& in) {
+  in.nodes = s.nodes;
+  in.node_visible.assign(s.visible.begin(), s.visible.end());
+  in.status = to_string(s.status);
+}
+
+void set_overlay_cloud(const ropetrack::point_cloud_t& c, OverlayInput& in) {
+  in.cloud.points.resize(c.num_points, 3);
+  in.cloud.recovered.resize(static_cast<size_t>(c.num_points));
+  for (int i = 0; i < c.num_points; ++i) {
+    const auto u = static_cast<size_t>(i);
+    for (int k = 0; k < 3; ++k) in.cloud.points(i, k) = c.points[u][static_cast<size_t>(k)];
+    in.cloud.recovered[u] = c.source[u] == ropetrack::point_cloud_t::SOURCE_RECOVERED;
+  }
+}
+
+namespace {
+const char* device_name(int8_t state) {
+  using S = ropetrack::tracker_status_t;
+  switch (state) {
+    case S::DEVICE_STREAMING: return "streaming";
+    case S::DEVICE_LOST: return "camera lost";
+    case S::DEVICE_RECONNECTING: return "reconnecting";
+    case S::DEVICE_END_OF_STREAM: return "end of stream";
+    case S::DEVICE_STARTING: return "starting";
+    default: return "device state ?";
+  }
+}
+}  // namespace
+
+bool LiveRenderer::malformed(const std::string& error) {
+  ++counters_.malformed;
+  last_error_ = error;
+  return false;
+}
+
+bool LiveRenderer::on_rope_state(const void* data, size_t size) {
+  ropetrack::rope_state_t msg;
+  wire::RopeStateValues s;
+  std::string error;
+  if (!wire::safe_decode(data, size, msg, &error) || !wire::from_lcm(msg, s, &error)) return malformed(error);
+  ++counters_.states;
+  const int64_t cloud_utime = cloud_utime_;
+  set_overlay_state(s, in_);
+  if (cloud_utime != s.utime) in_.cloud = {};  // the cloud belongs to another frame
+  in_.frame = s.sequence;
+  return true;
+}
+
+bool LiveRenderer::on_cloud(const void* data, size_t size) {
+  ropetrack::point_cloud_t msg;
+  std::string error;
+  if (!wire::safe_decode(data, size, msg, &error)) return malformed(error);
+  ++counters_.clouds;
+  set_overlay_cloud(msg, in_);
+  cloud_utime_ = msg.utime;
+  return true;
+}
+
+bool LiveRenderer::on_status(const void* data, size_t size) {
+  ropetrack::tracker_status_t msg;
+  std::string error;
+  if (!wire::safe_decode(data, size, msg, &error)) return malformed(error);
+  ++counters_.statuses;
+  char text[96];
+  std::snprintf(text, sizeof text, "camera %s, %.1f fps tracked, %lld dropped", device_name(msg.device_state),
+                static_cast<double>(msg.frame_rate_hz), static_cast<long long>(msg.frames_dropped));
+  device_ = text;
+  return true;
+}
+
+bool LiveRenderer::on_frame(const void* data, size_t size) {
+  RgbdFrame frame;
+  std::string error;
+  if (!wire::decode_rgbd_frame(data, size, frame, &error)) return malformed(error);
+  ++counters_.frames;
+  intrinsics_ = frame.intrinsics;
+  frame_ = std::move(frame);
+  return true;
+}
+
+cv::Mat LiveRenderer::render() const {
+  RgbdFrame canvas;
+  const RgbdFrame* frame = frame_ ? &*frame_ : &canvas;
+  if (!frame_) {
+    canvas.intrinsics = intrinsics_;
+    canvas.bgr = cv::Mat(intrinsics_.height, intrinsics_.width, CV_8UC3, cv::Scalar(40, 40, 40));
+  }
+  OverlayInput in = in_;
+  if (counters_.states == 0) in.status = "waiting for a rope state";
+  if (!device_.empty()) in.status += " (" + device_ + ")";
+  if (counters_.malformed > 0) in.status += ", " + std::to_string(counters_.malformed) + " malformed";
+  return draw_overlay(*frame, in);
+}
+
+std::vector<uint8_t> encode_jpeg(const cv::Mat& bgr, int quality) {
+  std::vector<uint8_t> jpeg;
+  if (!cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, quality})) {
+    throw std::runtime_error("OpenCV cannot encode a JPEG");
+  }
+  return jpeg;
+}
+
+struct LiveSubscriber::Handler {
+  LiveSubscriber* self;
+  void state(const lcm::ReceiveBuffer* b, const std::string&) {
+    if (self->renderer_.on_rope_state(b->data, b->data_size)) self->new_state_ = true;
+  }
+  void cloud(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_cloud(b->data, b->data_size); }
+  void status(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_status(b->data, b->data_size); }
+  void frame(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_frame(b->data, b->data_size); }
+};
+
+LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix)
+    : lcm_(lcm), handler_(std::make_unique<Handler>(Handler{this})) {
+  if (!lcm_.good()) throw std::runtime_error("LCM is not usable (bad --lcm-url?)");
+  const auto ch = wire::ChannelNames::with_prefix(prefix);
+  subscriptions_ = {lcm_.subscribe(ch.rope_state, &Handler::state, handler_.get()),
+                    lcm_.subscribe(ch.cloud, &Handler::cloud, handler_.get()),
+                    lcm_.subscribe(ch.status, &Handler::status, handler_.get()),
+                    lcm_.subscribe(ch.frame, &Handler::frame, handler_.get())};
+  for (lcm::Subscription* s : subscriptions_) {
+    if (!s) throw std::runtime_error("cannot subscribe to the " + prefix + "_* channels");
+  }
+}
+
+LiveSubscriber::~LiveSubscriber() {
+  for (lcm::Subscription* s : subscriptions_) lcm_.unsubscribe(s);
+}
+
+std::optional<cv::Mat> LiveSubscriber::poll(int timeout_ms) {
+  new_state_ = false;
+  int handled = lcm_.handleTimeout(timeout_ms);
+  // Then what is already queued, up to the next rope state (bounded, so that a fast bus cannot
+  // keep it here): each state is drawn once, with the frame and cloud sent before it.
+  for (int i = 0; handled > 0 && !new_state_ && i < 64; ++i) handled = lcm_.handleTimeout(0);
+  if (new_state_) return renderer_.render();  // a failure, if any, comes again on the next call
+  if (handled < 0) throw std::runtime_error("LCM stopped receiving (the provider failed, or a file:// log ended)");
+  return std::nullopt;
+}
+
+}  // namespace ropetrack::tools
