@@ -243,7 +243,8 @@ int run_live(const LiveOptions& o) {
             << c.frames << " camera frames, " << c.statuses << " statuses, " << c.malformed << " malformed messages skipped"
             << (c.malformed ? ": last " + live.renderer().last_error() : std::string()) << ")\n";
   // A file:// provider (LCM playing a log) ends with the log: that is not a failure.
-  if (!lcm_error.empty() && o.lcm_url.rfind("file://", 0) != 0) throw std::runtime_error(lcm_error);
+  // A signal during LCM's wait shows as a failed handle(): a stop, too.
+  if (!lcm_error.empty() && !g_stop && o.lcm_url.rfind("file://", 0) != 0) throw std::runtime_error(lcm_error);
   return 0;
 }
 
