@@ -633,13 +633,15 @@ TEST_CASE("play and record take --camera-info: the frames of a recorded lcmlog c
 
   const fs::path oni = env().dir / "cli.oni";
   OniRecordOptions record_options;
-  record_options.max_frames = 3;
-  REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 3);
+  // Enough frames that, on a loaded machine, the recording still holds colour and depth pairs.
+  record_options.max_frames = 12;
+  REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 12);
   output = run_tool("play --quiet --source oni:" + oni.string() + " --camera-info " + small.string(), &rc);
   CHECK(rc == 1);
   CHECK_THAT(output, Catch::Contains(small.string() + ": image 320x240, but the colour stream of oni:" + oni.string() +
                                      " is 640x480"));
   output = run_tool("play --quiet --source oni:" + oni.string() + " --camera-info " + yaml.string(), &rc);
+  INFO(output);
   CHECK(rc == 0);
   CHECK_THAT(output, Catch::Contains("frames: "));
 }
