@@ -32,9 +32,9 @@ namespace {
 /// length, continued along the end segments' directions beyond [0, length].
 class ArcLine {
  public:
-  explicit ArcLine(const Eigen::MatrixX3d& nodes) : nodes_(nodes), s_(static_cast<size_t>(nodes.rows()), 0.0) {
-    for (Eigen::Index i = 1; i < nodes.rows(); ++i)
-      s_[static_cast<size_t>(i)] = s_[static_cast<size_t>(i - 1)] + (nodes.row(i) - nodes.row(i - 1)).norm();
+  explicit ArcLine(Eigen::MatrixX3d nodes) : nodes_(std::move(nodes)), s_(static_cast<size_t>(nodes_.rows()), 0.0) {
+    for (Eigen::Index i = 1; i < nodes_.rows(); ++i)
+      s_[static_cast<size_t>(i)] = s_[static_cast<size_t>(i - 1)] + (nodes_.row(i) - nodes_.row(i - 1)).norm();
   }
   double length() const { return s_.back(); }
 
@@ -70,23 +70,28 @@ class ArcLine {
   }
 
  private:
-  const Eigen::MatrixX3d& nodes_;
+  Eigen::MatrixX3d nodes_;
   std::vector<double> s_;
 };
 
-/// Share of the samples along [from, to] (arc length, either order) that show empty table, among
+/// Share of the points `at(d)`, d = from, from + 5 mm, ... ≤ to, that show empty table, among
 /// those the image says anything about; -1 when it says nothing.
-double free_share(const ArcLine& line, double from, double to, const ImageEvidence& image) {
+template <class PointAt>
+double free_share(const PointAt& at, double from, double to, const ImageEvidence& image) {
   constexpr double kStep = 0.005;
-  const double lo = std::min(from, to), hi = std::max(from, to);
   int known = 0, free = 0;
-  for (double s = lo; s <= hi + 1e-12; s += kStep) {
-    const PixelEvidence e = image.at(line.at(s));
+  for (double d = from; d <= to + 1e-12; d += kStep) {
+    const PixelEvidence e = image.at(at(d));
     if (e == PixelEvidence::kUnknown) continue;
     ++known;
     free += e == PixelEvidence::kFree;
   }
   return known == 0 ? -1.0 : static_cast<double>(free) / known;
+}
+
+/// The same along the line's arc length between `from` and `to` (either order).
+double free_share(const ArcLine& line, double from, double to, const ImageEvidence& image) {
+  return free_share([&](double s) { return line.at(s); }, std::min(from, to), std::max(from, to), image);
 }
 
 }  // namespace
@@ -126,22 +131,13 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
     if (back <= 0) return false;
     const Eigen::Vector3d p_end = line.at(s_end);
     const Eigen::Vector3d tangent = (p_end - line.at(last ? s_end - back : s_end + back)).normalized();
-    Eigen::MatrixX3d bent = nodes;
-    std::vector<Eigen::Vector3d> samples;
+    const double reach = last ? length - s_end : s_end;
+    const auto straight = [&](double d) -> Eigen::Vector3d { return p_end + d * tangent; };
+    if (free_share(straight, options.tolerance, reach, image) >= options.free_fraction) return false;
     for (Eigen::Index k = 0; k < nodes.rows(); ++k) {
       const double beyond = last ? static_cast<double>(k) * h - s_end : s_end - static_cast<double>(k) * h;
-      if (beyond > 0) bent.row(k) = (p_end + beyond * tangent).transpose();
+      if (beyond > 0) nodes.row(k) = straight(beyond).transpose();
     }
-    const double reach = last ? length - s_end : s_end;
-    int known = 0, free = 0;
-    for (double d = options.tolerance; d <= reach + 1e-12; d += 0.005) {
-      const PixelEvidence e = image.at(p_end + d * tangent);
-      if (e == PixelEvidence::kUnknown) continue;
-      ++known;
-      free += e == PixelEvidence::kFree;
-    }
-    if (known > 0 && static_cast<double>(free) / known >= options.free_fraction) return false;
-    nodes = bent;
     return true;
   };
   const bool all_hidden = options.straighten_hidden;
@@ -158,11 +154,14 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   // or the last node to s_max (−). The rope continued past the other end must not be contradicted.
   const double slide = out.first_contradicted ? std::min(out.overhang_first, options.max_slide)
                                               : -std::min(out.overhang_last, options.max_slide);
-  const double share = slide > 0 ? free_share(line, length, length + slide, image) : free_share(line, slide, 0.0, image);
+  // The rope as it is now: the other end may just have been straightened.
+  const ArcLine rope(nodes);
+  const double rope_length = rope.length();
+  const double share = slide > 0 ? free_share(rope, rope_length, rope_length + slide, image)
+                                 : free_share(rope, slide, 0.0, image);
   if (share >= options.free_fraction) return out;
-  Eigen::MatrixX3d moved(nodes.rows(), 3);
-  for (Eigen::Index k = 0; k < nodes.rows(); ++k) moved.row(k) = line.at(static_cast<double>(k) * h + slide).transpose();
-  nodes = moved;
+  const double spacing = rope_length / static_cast<double>(nodes.rows() - 1);
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
   out.slide = slide;
   return out;
 }
