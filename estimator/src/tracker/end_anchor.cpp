@@ -94,10 +94,34 @@ double free_share(const ArcLine& line, double from, double to, const ImageEviden
   return free_share([&](double s) { return line.at(s); }, std::min(from, to), std::max(from, to), image);
 }
 
+/// Both ends unseen: a slide along the rope changes nothing the camera sees, so the nodes keep
+/// the prior's places. The prior's node k projects onto the registered rope at σ_k; the nodes
+/// move by the mean of σ_k − s_k, as far as the seen stretch [s_min, s_max] stays covered and
+/// the rope continued past its end is not seen as empty table.
+void hold_prior_places(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& prior, double s_min, double s_max,
+                       const ImageEvidence& image, const EndAnchorOptions& options, EndSlide& out) {
+  const ArcLine rope(nodes);
+  const double length = rope.length();
+  const double spacing = length / static_cast<double>(nodes.rows() - 1);
+  double sum = 0;
+  for (Eigen::Index k = 0; k < prior.rows(); ++k)
+    sum += rope.project(prior.row(k).transpose()).first - static_cast<double>(k) * spacing;
+  double slide = sum / static_cast<double>(prior.rows());
+  // Node 0 may not move into the seen rope, nor the last node back from its end.
+  slide = std::clamp(slide, s_max - length, s_min);
+  slide = std::clamp(slide, -options.max_slide, options.max_slide);
+  if (std::abs(slide) < 1e-4) return;
+  const double share = slide > 0 ? free_share(rope, length, length + slide, image) : free_share(rope, slide, 0.0, image);
+  if (share >= options.free_fraction) return;
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
+  out.slide = slide;
+  out.held = true;
+}
+
 }  // namespace
 
 EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, const ImageEvidence& image,
-                     const EndAnchorOptions& options) {
+                     const EndAnchorOptions& options, const Eigen::MatrixX3d* prior) {
   EndSlide out;
   if (!options.enabled || nodes.rows() < 2 || support.rows() == 0) return out;
   const ArcLine line(nodes);
@@ -119,6 +143,13 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
                                    : free_share(line, to, from - options.tolerance, image);
     return share >= options.free_fraction;
   };
+  // An end the camera sees as an end: the cloud reaches it and the table is seen just past it
+  // (not the image border, nor a hand over it).
+  constexpr double kBeyond = 0.02;
+  out.first_seen = out.overhang_first <= options.tolerance &&
+                   free_share(line, -options.tolerance - kBeyond, -options.tolerance, image) >= options.free_fraction;
+  out.last_seen = out.overhang_last <= options.tolerance &&
+                  free_share(line, length + options.tolerance, length + options.tolerance + kBeyond, image) >= options.free_fraction;
   out.first_contradicted = contradicted(out.overhang_first, s_min, 0.0);
   out.last_contradicted = contradicted(out.overhang_last, s_max, length);
   // A contradicted overhang may only be bent the wrong way (the hidden end of a rope held by a
@@ -148,6 +179,11 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   if ((out.last_contradicted || (all_hidden && out.overhang_last > options.tolerance)) && straighten(true)) {
     out.last_contradicted = false;
     out.straightened_last = true;
+  }
+  if (!out.first_contradicted && !out.last_contradicted && options.hold_when_hidden && prior &&
+      prior->rows() == nodes.rows() && out.overhang_first > options.tolerance && out.overhang_last > options.tolerance) {
+    hold_prior_places(nodes, *prior, s_min, s_max, image, options, out);
+    return out;
   }
   if (out.first_contradicted == out.last_contradicted) return out;  // neither, or the length is wrong
   // The overhang moves to the other end: node 0 goes to s_min (a slide towards the last node, +),

@@ -86,6 +86,27 @@ class StateHistory {
   std::deque<Entry> states_;
 };
 
+Eigen::MatrixX3d extend_ends_to_length(const Eigen::MatrixX3d& nodes, double length) {
+  // A re-initialisation sees 90-100 % of a rope whose length is known; the rest is hidden at its
+  // ends (hands, the image border). Both ends are continued straight along their last 3 cm by
+  // half the difference each, so that the simulated rope (of the known length) fits the nodes;
+  // end anchoring corrects the split on the next frames.
+  const double missing = length - registration::polyline_length(nodes);
+  const Eigen::Index n = nodes.rows();
+  if (!(missing > 1e-4) || n < 4) return nodes;
+  auto direction = [&](Eigen::Index end, Eigen::Index inward) {
+    const Eigen::Index k = std::min<Eigen::Index>(std::max<Eigen::Index>(2, n / 30), n - 1);
+    const Eigen::Vector3d d = nodes.row(end) - nodes.row(end + inward * k);
+    return d.norm() > 1e-9 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::Zero();
+  };
+  Eigen::MatrixX3d extended(n + 2, 3);
+  extended.row(0) = nodes.row(0) + 0.5 * missing * direction(0, 1).transpose();
+  extended.middleRows(1, n) = nodes;
+  extended.row(n + 1) = nodes.row(n - 1) + 0.5 * missing * direction(n - 1, -1).transpose();
+  Eigen::MatrixX3d out = registration::resample_equal_arc_length(extended, static_cast<int>(n));
+  return out.rows() == n && all_finite(out) ? out : nodes;
+}
+
 }  // namespace
 
 class Tracker::Impl {
@@ -129,6 +150,8 @@ class Tracker::Impl {
     return r;
   }
   bool make_simulation(TrackResult& r);
+  double high_height(const Eigen::MatrixX3d& points) const;
+  void follow_lifted_rope(TrackResult& r);
   /// A frame with no usable data while tracking is a bad frame like an unexplained one: the last
   /// state is published again with no node seen, as OCCLUDED, and LOST after tracking.lost_frames.
   void unusable_frame(TrackResult& r);
@@ -166,6 +189,8 @@ class Tracker::Impl {
   int64_t front_frames_ = 0;        // frames through the recovery (the clock of its pixel ages)
   StateHistory history_;            // targets_ of the last frames, by front_frames_
   EndSlide last_slide_;             // this frame's end anchoring (diagnostics)
+  bool end_seen_ = false;           // an end of the rope was seen since the last initialisation ...
+  int end_seen_frames_ = 0;         // ... on this many frames in a row
   double anchor_ms_ = 0;
 };
 
@@ -230,6 +255,33 @@ Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
   return registered_;
 }
 
+double Tracker::Impl::high_height(const Eigen::MatrixX3d& points) const {
+  // The 90th-percentile height above the table: a rope lifted by hands, not a few noisy nodes.
+  const Eigen::Isometry3d& world = front_.table().camera_to_world;
+  std::vector<double> height(static_cast<size_t>(points.rows()));
+  for (Eigen::Index p = 0; p < points.rows(); ++p)
+    height[static_cast<size_t>(p)] = (world * Eigen::Vector3d(points.row(p).transpose())).z();
+  return percentile(height, 0.9);
+}
+
+void Tracker::Impl::follow_lifted_rope(TrackResult& r) {
+  // The simulated rope lies on its table (docs/design.md, "A lifted rope"): a rope lifted and
+  // carried by hands is not one it can follow (it lags and, partly on the table, can be thrown
+  // off). While 10 % of the registered rope is higher than tracking.sim_max_height, the
+  // registered nodes are published; the simulation restarts from them once the rope lies down.
+  const double limit = config_.tracking.sim_max_height;
+  if (limit <= 0 || !sim_available_ || !front_.table().valid) return;
+  const double high = high_height(targets_);
+  if (sim_ && high > limit) {
+    sim_.reset();
+    velocities_.setZero();
+    r.message += std::string(r.message.empty() ? "" : "; ") + "rope lifted: simulation suspended";
+  } else if (!sim_ && high < 0.5 * limit) {
+    TrackResult ignored;
+    if (make_simulation(ignored)) r.message += std::string(r.message.empty() ? "" : "; ") + "rope down: simulation restarted";
+  }
+}
+
 bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r) {
   const auto& t = config_.tracking;
   if (cloud.rows() < t.init_min_points) {
@@ -263,11 +315,7 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
     // A rope still in the air (carried, hanging, being laid down) is seen as a 3D curve the
     // initialisation cannot order reliably; it waits until the rope lies on the table.
     if (t.reinit_max_height > 0 && front_.table().valid) {
-      const Eigen::Isometry3d& world = front_.table().camera_to_world;
-      std::vector<double> height(static_cast<size_t>(rope.rows()));
-      for (Eigen::Index p = 0; p < rope.rows(); ++p)
-        height[static_cast<size_t>(p)] = (world * Eigen::Vector3d(rope.row(p).transpose())).z();
-      const double high = percentile(height, 0.9);
+      const double high = high_height(rope);
       if (high > t.reinit_max_height) {
         r.message = "waiting for the rope to lie on the table: 10 % of it is over " + std::to_string(high).substr(0, 5) +
                     " m above it";
@@ -283,7 +331,7 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
       sim_links_ = std::max(2, static_cast<int>(std::floor(rope_length_ / (2.0 * config_.rope.radius))));
     }
   }
-  registered_ = init.nodes;
+  registered_ = known_rope ? extend_ends_to_length(init.nodes, rope_length_) : init.nodes;
   // Which end is node 0 is arbitrary for a fresh initialisation; after a loss keep the old
   // convention, so consumers see no flip: node 0 goes to the end nearer to where node 0 was (the
   // ends' places, not the whole shape, which may have changed while the rope was lost).
@@ -303,10 +351,13 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
   sim_.reset();
   sim_available_ = t.simulation_enabled && front_.table().valid && make_simulation(r);
+  follow_lifted_rope(r);
   has_state_ = true;
   initialized_once_ = true;
   bad_frames_ = 0;
   good_frames_ = 0;
+  end_seen_ = false;
+  end_seen_frames_ = 0;
   return true;
 }
 
@@ -478,7 +529,15 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   if (!assess_fit(gated.points, reg.nodes, message)) return false;
   registered_ = reg.nodes;
   const auto t_anchor = Clock::now();
-  last_slide_ = anchor_ends(registered_, gated.points, image, config_.tracking.end_anchor);
+  // With both ends hidden the prior's places along the rope are kept, once an end seen since the
+  // (re-)initialisation has anchored them: a rope re-initialised with both ends under the hands
+  // split its hidden length by a guess, which the registration corrects better than a hold.
+  const auto& anchor = config_.tracking.end_anchor;
+  last_slide_ = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
+  // One frame's end can be a gap in the cloud; an end seen on a few frames in a row is one.
+  constexpr int kEndSeenFrames = 5;
+  end_seen_frames_ = last_slide_.first_seen || last_slide_.last_seen ? end_seen_frames_ + 1 : 0;
+  end_seen_ = end_seen_ || end_seen_frames_ >= kEndSeenFrames;
   anchor_ms_ = ms_since(t_anchor);
   const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
   if (!sim_ && last_utime_ != 0 && frame.utime > last_utime_) {
@@ -571,6 +630,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   }
 
   const auto t_sim = Clock::now();
+  if (good) follow_lifted_rope(r);
   if (sim_) {
     const std::vector<bool> valid = good ? supported_nodes(gated.points)
                                          : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);

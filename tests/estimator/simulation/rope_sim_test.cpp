@@ -430,3 +430,48 @@ TEST_CASE("Bullet's allocations that cannot be met throw bad_alloc instead of re
   CHECK(reinterpret_cast<uintptr_t>(p) % 16 == 0);
   btAlignedFree(p);
 }
+
+namespace {
+// A rope hanging in the air as a U in the world xz plane: heading from −1.2 to +1.2 rad (a
+// circular arc 0.27 m deep), its ends `height` above the table, moved up by `lift_speed`.
+Eigen::MatrixX3d hanging_u(int num_links, double link_length, double height) {
+  Eigen::MatrixX3d nodes(num_links + 1, 3);
+  Eigen::Vector3d p(0, 0, height);
+  nodes.row(0) = p.transpose();
+  for (int k = 0; k < num_links; ++k) {
+    const double heading = -1.2 + 2.4 * (k + 0.5) / num_links;
+    p += link_length * Eigen::Vector3d(std::cos(heading), 0, std::sin(heading));
+    nodes.row(k + 1) = p.transpose();
+  }
+  const double mid_x = 0.5 * (nodes(0, 0) + nodes(num_links, 0));
+  nodes.col(0).array() -= mid_x;
+  return nodes;
+}
+}  // namespace
+
+TEST_CASE("FL holds a rope hanging in the air and follows it lifted at 1 m/s", "[simulation]") {
+  RopeSimOptions options;
+  options.substeps_per_frame = GENERATE(1, 2);
+  const Eigen::Isometry3d world_from_camera = test::world_from_camera();
+  RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), world_from_camera);
+  const int n = options.num_links;
+  const double L = options.link_length_m();
+  const double height = GENERATE(0.35, 0.27, 0.262);
+  const Eigen::MatrixX3d held = hanging_u(n, L, height);
+  sim.reset(test::to_camera(world_from_camera, held));
+  double worst_hold = 0, worst_lift = 0;
+  for (int f = 1; f <= 30; ++f) {
+    sim.step(test::to_camera(world_from_camera, held), {}, f * kFrameUs);
+    worst_hold = std::max(worst_hold, mean_node_error(sim.nodes_world(), held));
+  }
+  for (int f = 31; f <= 45; ++f) {
+    Eigen::MatrixX3d lifted = held;
+    lifted.col(2).array() += 1.0 * (f - 30) / 30.0;
+    sim.step(test::to_camera(world_from_camera, lifted), {}, f * kFrameUs);
+    worst_lift = std::max(worst_lift, mean_node_error(sim.nodes_world(), lifted));
+  }
+  WARN(options.substeps_per_frame << " sub-steps, lowest node " << held.col(2).minCoeff() << " m: hanging hold worst " << worst_hold * 1e3 << " mm, lift worst "
+                                  << worst_lift * 1e3 << " mm");
+  CHECK(worst_hold < 0.005);
+  CHECK(worst_lift < 0.02);
+}

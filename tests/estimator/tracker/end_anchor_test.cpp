@@ -39,6 +39,11 @@ struct Scene {
   void hand(double x0, double x1) {  // an occluder over the rope between x0 and x1, 4 cm wide
     cv::rectangle(foreground, cv::Point(u(x0), v0() - 21), cv::Point(u(x1), v0() + 21), 255, cv::FILLED);
   }
+  void held_by_two_hands(double x0, double x1) {  // seen between x0 and x1, a hand past each end
+    seen_rope(x0, x1);
+    hand(x0 - 0.15, x0);
+    hand(x1, x1 + 0.18);
+  }
   ImageEvidence evidence() const {
     ImageEvidence e;
     e.rope_mask = &rope;
@@ -128,4 +133,52 @@ TEST_CASE("end anchoring off changes nothing", "[tracker][end_anchor]") {
   off.enabled = false;
   anchor_ends(nodes, cloud_between(-0.50, 0.45), scene.evidence(), off);
   CHECK(nodes == before);
+}
+
+TEST_CASE("with both ends under hands the nodes keep the prior's places along the rope", "[tracker][end_anchor]") {
+  // The rope runs from -0.52 to 0.48; hands hide it left of -0.45 and right of 0.40. The prior
+  // had the nodes right; the registration slid them 3 cm to the left, which nothing in the image
+  // contradicts: both ends still end under a hand.
+  Scene scene;
+  scene.held_by_two_hands(-0.45, 0.40);
+  const Eigen::MatrixX3d prior = rope_nodes(-0.52, 0.48);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.55, 0.45);
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.45, 0.40), scene.evidence(), {}, &prior);
+  CHECK(slide.held);
+  CHECK_FALSE(slide.first_seen);
+  CHECK_FALSE(slide.last_seen);
+  CHECK(slide.slide == Approx(0.03).margin(0.002));
+  CHECK((nodes - prior).rowwise().norm().maxCoeff() < 0.002);
+
+  // Without the prior (or with the hold off) the frame alone decides: nothing moves.
+  Eigen::MatrixX3d alone = rope_nodes(-0.55, 0.45);
+  const EndSlide no_prior = anchor_ends(alone, cloud_between(-0.45, 0.40), scene.evidence(), {});
+  CHECK_FALSE(no_prior.held);
+  CHECK((alone - rope_nodes(-0.55, 0.45)).cwiseAbs().maxCoeff() < 1e-9);  // straightened in place
+  EndAnchorOptions no_hold;
+  no_hold.hold_when_hidden = false;
+  Eigen::MatrixX3d off = rope_nodes(-0.55, 0.45);
+  CHECK_FALSE(anchor_ends(off, cloud_between(-0.45, 0.40), scene.evidence(), no_hold, &prior).held);
+  CHECK((off - rope_nodes(-0.55, 0.45)).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("the hold never moves a node into the seen rope", "[tracker][end_anchor]") {
+  // The prior lies 8 cm to the right, but the cloud starts 2 cm after node 0: the slide stops
+  // there, so the seen rope stays covered.
+  Scene scene;
+  scene.held_by_two_hands(-0.48, 0.40);
+  const Eigen::MatrixX3d prior = rope_nodes(-0.42, 0.58);
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  CHECK(anchor_ends(nodes, cloud_between(-0.48, 0.40), scene.evidence(), {}, &prior).held);
+  CHECK(nodes(0, 0) == Approx(-0.48).margin(0.003));
+}
+
+TEST_CASE("an end is seen when the cloud reaches it and the table is seen past it", "[tracker][end_anchor]") {
+  Scene scene;
+  scene.seen_rope(-0.50, 0.50);
+  scene.hand(0.50, 0.60);  // the last end runs into a hand: not seen as an end
+  Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.50), scene.evidence(), {});
+  CHECK(slide.first_seen);
+  CHECK_FALSE(slide.last_seen);
 }

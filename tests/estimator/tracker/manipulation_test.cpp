@@ -78,25 +78,46 @@ TEST_CASE("an end pulled 0.5 m in 1 s: followed with no loss and no order flip",
   CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);  // a flip would be ~0.5 m
 }
 
-TEST_CASE("a rope lifted out of view and laid back: re-acquired on the table with its node 0 and length",
+TEST_CASE("a rope lifted out of view and laid back: followed in the air, re-acquired with its node 0 and length",
           "[tracker][manipulation]") {
+  const auto scene = synthetic::Scene::make("phys_lift_away");
   const MaterialRun run = run_material("phys_lift_away");
-  const auto lost = std::find(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost);
-  REQUIRE(lost != run.status.end());
-  // While it comes back in the air, the tracker says what it waits for instead of initialising.
-  CHECK(std::any_of(run.messages.begin(), run.messages.end(), [](const std::string& m) {
-    return m.find("waiting for the rope to lie on the table") != std::string::npos;
-  }));
-  CHECK(std::any_of(run.messages.begin(), run.messages.end(), [](const std::string& m) {
-    return m.find("waiting for the whole rope") != std::string::npos;
-  }));
+  // LOST only while part of the rope is out of the image or hidden (never with 70 % of it in view).
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    if (run.status[static_cast<size_t>(i)] != tracker::TrackingStatus::kLost) continue;
+    const auto truth = scene.render(i).truth;
+    INFO("frame " << i);
+    CHECK((!truth.rope_present || truth.occluded_fraction > 0.3));
+  }
+  REQUIRE(std::count(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost) > 0);
+  auto said = [&](const std::string& what) {
+    return std::any_of(run.messages.begin(), run.messages.end(),
+                       [&](const std::string& m) { return m.find(what) != std::string::npos; });
+  };
+  // It waits for most of the rope before re-initialising, and the lifted rope is followed by
+  // registration alone: the simulation is suspended while it is in the air and restarted on the table.
+  CHECK(said("waiting for the whole rope"));
+  CHECK(said("rope lifted: simulation suspended"));
+  CHECK(said("rope down: simulation restarted"));
   // The rope's length is the one measured first, after every re-initialisation.
   REQUIRE(!run.rope_length.empty());
   for (double length : run.rope_length) CHECK(length == run.rope_length.front());
-  // Once it lies still again, node k is the same piece of rope as before the loss (no reversed order).
-  REQUIRE(run.error.size() > 60);
+  // Node k is the same piece of rope throughout, in the first frame's order (a flip would be ~0.5 m).
+  REQUIRE(run.error.size() > 150);
+  INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm, max "
+       << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
+  CHECK(mean(run.error) < 0.010);
+  CHECK(p95(run.error) < 0.020);
+  CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);
   const std::vector<double> last(run.error.end() - 30, run.error.end());
-  INFO("material node error over the last 30 frames: mean " << mean(last) * 1e3 << " mm, worst "
-       << *std::max_element(last.begin(), last.end()) * 1e3 << " mm");
   CHECK(*std::max_element(last.begin(), last.end()) < 0.010);
+}
+
+TEST_CASE("without suspending the simulation the lifted rope is followed worse", "[tracker][manipulation]") {
+  tracker::TrackerConfig always_simulated;
+  always_simulated.tracking.sim_max_height = 0;
+  const MaterialRun suspended = run_material("phys_lift_away");
+  const MaterialRun simulated = run_material("phys_lift_away", always_simulated);
+  INFO("p95 with suspension " << p95(suspended.error) * 1e3 << " mm, without " << p95(simulated.error) * 1e3 << " mm");
+  CHECK(p95(simulated.error) > p95(suspended.error) + 0.005);
 }

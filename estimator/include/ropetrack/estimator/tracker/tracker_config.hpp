@@ -34,7 +34,8 @@ struct TrackingOptions {
   double prediction_max_step = 0.05;  ///< m, largest predicted move of a node in one frame
   bool reinit_keeps_rope = true;      ///< a re-initialisation keeps the measured length and needs most of the rope in view
   double reinit_min_fraction = 0.9;   ///< ... this fraction of its length
-  double reinit_max_height = 0.05;    ///< m: ... and lies within this of the table (90 % of it; 0 = off)
+  double reinit_max_height = 0.0;     ///< m: ... and lies within this of the table (90 % of it; 0 = off)
+  double sim_max_height = 0.05;       ///< m: the simulation is suspended while 10 % of the rope is higher above the table (0 = never)
   bool reinit_match_ends = true;      ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
   bool hidden_node_mask = true;       ///< nodes an occluder hides in the image explain no point seen this frame
   EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
@@ -63,6 +64,7 @@ struct TrackingOptions {
     v("reinit_keeps_rope", reinit_keeps_rope, "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
     v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1, 1.0);
     v("reinit_max_height", reinit_max_height, "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off)", 0.0, 10.0);
+    v("sim_max_height", sim_max_height, "suspend the simulation (publish registered nodes) while 10 % of the rope is more than this above the table, restart it from them below half of it, m (0 = never)", 0.0, 10.0);
     v("reinit_match_ends", reinit_match_ends, "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
     v("hidden_node_mask", hidden_node_mask, "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)", false, true);
     v.section("end_anchor", end_anchor);
