@@ -15,7 +15,9 @@ variants=(
   "gate_8cm|tracking: {gate_distance: 0.08}"
   "no_hidden_node_mask|tracking: {hidden_node_mask: false}"
   "no_reinit_keeps_rope|tracking: {reinit_keeps_rope: false}"
-  "no_reinit_height|tracking: {reinit_max_height: 0}"
+  "reinit_height_5cm|tracking: {reinit_max_height: 0.05}"
+  "no_sim_suspension|tracking: {sim_max_height: 0}"
+  "no_hold_when_hidden|tracking: {end_anchor: {hold_when_hidden: false}}"
   "reinit_by_shape|tracking: {reinit_match_ends: false}"
   "prediction_on|tracking: {prediction: true}"
 )

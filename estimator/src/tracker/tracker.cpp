@@ -88,8 +88,8 @@ class StateHistory {
 
 Eigen::MatrixX3d extend_ends_to_length(const Eigen::MatrixX3d& nodes, double length) {
   // A re-initialisation sees 90-100 % of a rope whose length is known; the rest is hidden at its
-  // ends (hands, the image border). Both ends are continued straight along their last 3 cm by
-  // half the difference each, so that the simulated rope (of the known length) fits the nodes;
+  // ends (hands, the image border). Both ends are continued straight along their last two
+  // segments' direction by half the difference each, so that the simulated rope (of the known length) fits the nodes;
   // end anchoring corrects the split on the next frames.
   const double missing = length - registration::polyline_length(nodes);
   const Eigen::Index n = nodes.rows();
