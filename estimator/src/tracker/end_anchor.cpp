@@ -94,7 +94,7 @@ double free_share(const ArcLine& line, double from, double to, const ImageEviden
   return free_share([&](double s) { return line.at(s); }, std::min(from, to), std::max(from, to), image);
 }
 
-/// Both ends unseen: a slide along the rope changes nothing the camera sees, so the nodes keep
+/// Neither end seen as an end: a slide along the rope changes nothing the camera sees, so the nodes keep
 /// the prior's places. The prior's node k projects onto the registered rope at σ_k; the nodes
 /// move by the mean of σ_k − s_k, as far as the seen stretch [s_min, s_max] stays covered and
 /// the rope continued past its end is not seen as empty table.
@@ -181,7 +181,7 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
     out.straightened_last = true;
   }
   if (!out.first_contradicted && !out.last_contradicted && options.hold_when_hidden && prior &&
-      prior->rows() == nodes.rows() && out.overhang_first > options.tolerance && out.overhang_last > options.tolerance) {
+      prior->rows() == nodes.rows() && !out.first_seen && !out.last_seen) {
     hold_prior_places(nodes, *prior, s_min, s_max, image, options, out);
     return out;
   }

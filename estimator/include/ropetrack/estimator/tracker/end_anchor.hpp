@@ -20,7 +20,7 @@ struct EndAnchorOptions {
   double support_distance = 0.02;  ///< m: cloud points this close to the rope mark its extent
   double tangent_length = 0.03;    ///< m of seen rope that give its direction where the cloud ends
   bool straighten_hidden = true;   ///< every unseen end (not only one on empty table) is continued straight
-  bool hold_when_hidden = true;    ///< both ends unseen: keep the prior's places along the rope
+  bool hold_when_hidden = true;    ///< neither end seen: keep the prior's places along the rope
 
   template <class V>
   void visit(V& v) {
@@ -30,7 +30,7 @@ struct EndAnchorOptions {
     v("free_fraction", free_fraction, "share of an overhang seen as empty table that contradicts it", 0.05, 1.0);
     v("support_distance", support_distance, "cloud points this close to the rope mark where it is seen, m", 0.001, 0.2);
     v("straighten_hidden", straighten_hidden, "continue every unseen end straight from where the cloud ends (else only one seen on empty table)", false, true);
-    v("hold_when_hidden", hold_when_hidden, "with both ends unseen (under hands), keep the nodes where the prior had them along the rope", false, true);
+    v("hold_when_hidden", hold_when_hidden, "with neither end seen as an end (both under hands), keep the nodes where the prior had them along the rope", false, true);
     v("tangent_length", tangent_length, "seen rope that gives the direction to continue a hidden end, m", 0.005, 0.5);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
@@ -64,15 +64,16 @@ struct EndSlide {
   bool straightened_last = false;
   bool first_seen = false;     ///< the cloud reaches node 0 and empty table is seen just past it: a seen end
   bool last_seen = false;
-  bool held = false;           ///< both ends unseen: `slide` restored the prior's places along the rope
+  bool held = false;           ///< neither end seen: `slide` restored the prior's places along the rope
 };
 
 /// Slides `nodes` (a polyline, node 0 to N-1) along themselves so that a contradicted overhang at
 /// one end moves to the other end, where the image must not contradict it in turn. `support` are
-/// the cloud points (seen and recovered) the rope was registered to. When neither end is seen
-/// (both run past the cloud where something hides them) and `prior` (the registration's prior,
-/// as many nodes) is given, nothing in the frame says where the nodes lie along the rope: they
-/// are slid to where the prior's nodes project onto the registered rope, on average.
+/// the cloud points (seen and recovered) the rope was registered to. When neither end is seen as
+/// an end (each stops at something that hides it, or at the image's border) and `prior` (the
+/// registration's prior, as many nodes) is given, nothing in the frame says where the nodes lie
+/// along the rope: they are slid to where the prior's nodes project onto the registered rope, on
+/// average.
 EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, const ImageEvidence& image,
                      const EndAnchorOptions& options, const Eigen::MatrixX3d* prior = nullptr);
 
