@@ -89,8 +89,8 @@ class StateHistory {
 Eigen::MatrixX3d extend_ends_to_length(const Eigen::MatrixX3d& nodes, double length) {
   // A re-initialisation sees 90-100 % of a rope whose length is known; the rest is hidden at its
   // ends (hands, the image border). Both ends are continued straight along their last two
-  // segments' direction by half the difference each, so that the simulated rope (of the known length) fits the nodes;
-  // end anchoring corrects the split on the next frames.
+  // segments' direction by half the difference each, so that the simulated rope (of the known
+  // length) fits the nodes; end anchoring and the registration correct the split later.
   const double missing = length - registration::polyline_length(nodes);
   const Eigen::Index n = nodes.rows();
   if (!(missing > 1e-4) || n < 4) return nodes;
@@ -312,8 +312,9 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
                   " m, the rope is " + std::to_string(rope_length_).substr(0, 5) + " m";
       return false;
     }
-    // A rope still in the air (carried, hanging, being laid down) is seen as a 3D curve the
-    // initialisation cannot order reliably; it waits until the rope lies on the table.
+    // Optionally (off by default) a rope still in the air waits until it lies on the table; by
+    // default it is re-initialised in the air and followed without the simulation
+    // (follow_lifted_rope).
     if (t.reinit_max_height > 0 && front_.table().valid) {
       const double high = high_height(rope);
       if (high > t.reinit_max_height) {
@@ -529,9 +530,10 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   if (!assess_fit(gated.points, reg.nodes, message)) return false;
   registered_ = reg.nodes;
   const auto t_anchor = Clock::now();
-  // With both ends hidden the prior's places along the rope are kept, once an end seen since the
+  // With neither end seen the prior's places along the rope are kept, once an end seen since the
   // (re-)initialisation has anchored them: a rope re-initialised with both ends under the hands
-  // split its hidden length by a guess, which the registration corrects better than a hold.
+  // split its hidden length by a guess, which a hold would keep (docs/design.md, "Sliding along
+  // the rope").
   const auto& anchor = config_.tracking.end_anchor;
   last_slide_ = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
   // One frame's end can be a gap in the cloud; an end seen on a few frames in a row is one.
