@@ -127,9 +127,9 @@ def cmd_layout(a):
                 if found:
                     owners = found.split(":")[0].split(", ")
                     break
-            if not any(o.strip() in names for o in owners) and not (lib.startswith("liblapack") or lib.startswith("libf77blas")):
+            if not any(o.strip() in names for o in owners) and not lib.startswith(("liblapack", "libf77blas", "libblas")):
                 unmet.append(f"{binary}: {lib} ({owners})")
-            elif lib.startswith(("liblapack", "libf77blas")) and not any(n.startswith(("liblapack", "libatlas", "libblas")) for n in names):
+            elif lib.startswith(("liblapack", "libf77blas", "libblas")) and not any(n.startswith(("liblapack", "libatlas", "libblas")) for n in names):
                 unmet.append(f"{binary}: {lib}")
     check(not unmet, f"every NEEDED library of the binaries is provided by Depends {unmet}")
     check("Recommends" in control and "liblcm-java" in control["Recommends"], f"Recommends: {control.get('Recommends')}")

@@ -112,24 +112,34 @@ std::vector<uint8_t> encode_jpeg(const cv::Mat& bgr, int quality) {
   return jpeg;
 }
 
+// Static functions with a context, not LCM's member-function subscribe: with LCM 1.3.1 that
+// template's callback fails UBSan's vptr check on every message (a minimal program with memq://
+// reproduces it), while subscribeFunction is clean.
 struct LiveSubscriber::Handler {
   LiveSubscriber* self;
-  void state(const lcm::ReceiveBuffer* b, const std::string&) {
-    if (self->renderer_.on_rope_state(b->data, b->data_size)) self->new_state_ = true;
+  static void state(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
+    if (h->self->renderer_.on_rope_state(b->data, b->data_size)) h->self->new_state_ = true;
   }
-  void cloud(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_cloud(b->data, b->data_size); }
-  void status(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_status(b->data, b->data_size); }
-  void frame(const lcm::ReceiveBuffer* b, const std::string&) { self->renderer_.on_frame(b->data, b->data_size); }
+  static void cloud(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
+    h->self->renderer_.on_cloud(b->data, b->data_size);
+  }
+  static void status(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
+    h->self->renderer_.on_status(b->data, b->data_size);
+  }
+  static void frame(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
+    h->self->renderer_.on_frame(b->data, b->data_size);
+  }
 };
 
 LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix)
     : lcm_(lcm), handler_(std::make_unique<Handler>(Handler{this})) {
   if (!lcm_.good()) throw std::runtime_error("LCM is not usable (bad --lcm-url?)");
   const auto ch = wire::ChannelNames::with_prefix(prefix);
-  subscriptions_ = {lcm_.subscribe(ch.rope_state, &Handler::state, handler_.get()),
-                    lcm_.subscribe(ch.cloud, &Handler::cloud, handler_.get()),
-                    lcm_.subscribe(ch.status, &Handler::status, handler_.get()),
-                    lcm_.subscribe(ch.frame, &Handler::frame, handler_.get())};
+  Handler* h = handler_.get();
+  subscriptions_ = {lcm_.subscribeFunction(ch.rope_state, &Handler::state, h),
+                    lcm_.subscribeFunction(ch.cloud, &Handler::cloud, h),
+                    lcm_.subscribeFunction(ch.status, &Handler::status, h),
+                    lcm_.subscribeFunction(ch.frame, &Handler::frame, h)};
   for (lcm::Subscription* s : subscriptions_) {
     if (!s) throw std::runtime_error("cannot subscribe to the " + prefix + "_* channels");
   }
