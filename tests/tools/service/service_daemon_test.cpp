@@ -368,12 +368,19 @@ TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is 
   src->set_after(ScriptedSource::After::kFrames);    // back
   CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
 
-  const auto before = std::chrono::steady_clock::now();
-  daemon.request_stop();
-  runner.join();
-  CHECK(std::chrono::steady_clock::now() - before < 1s);
+  // Read while it stops: the notify socket queues only net.unix.max_dgram_qlen (10 here)
+  // datagrams, and the pings and STATUS= lines of a slow stop would crowd STOPPING=1 out.
+  std::chrono::steady_clock::duration stop_took{};
+  std::thread stopper([&] {
+    const auto before = std::chrono::steady_clock::now();
+    daemon.request_stop();
+    runner.join();
+    stop_took = std::chrono::steady_clock::now() - before;
+  });
+  CHECK(notify.wait_for("STOPPING=1", 2s));
+  stopper.join();
+  CHECK(stop_took < 1s);
   CHECK(status == kExitOk);
-  CHECK(notify.wait_for("STOPPING=1", 1s));
   std::filesystem::remove_all(dir);
 }
 

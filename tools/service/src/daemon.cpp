@@ -586,8 +586,11 @@ bool Daemon::supervise() {
       std::unique_lock lock(mutex_);
       wake_.wait_until(lock, next_status,
                        [&] { return stop_requested_ || tracking_finished_ || fatal_ || !device_changes_.empty(); });
-      if (fatal_ || tracking_finished_) return false;
+      // A stop request first: it also ends the tracking thread, and a supervisor woken only after
+      // that must still report the stop (STOPPING=1, the short flush), not an end of stream.
+      if (fatal_) return false;
       if (stop_requested_) return true;
+      if (tracking_finished_) return false;
       changes.swap(device_changes_);
     }
     const auto now = Clock::now();
