@@ -94,6 +94,18 @@ double free_share(const ArcLine& line, double from, double to, const ImageEviden
   return free_share([&](double s) { return line.at(s); }, std::min(from, to), std::max(from, to), image);
 }
 
+/// Moves every node of the rope as it is now `slide` along it (+: towards the last node), unless
+/// the rope continued past the end it moves towards is seen as empty table. True when moved.
+bool slide_along(Eigen::MatrixX3d& nodes, double slide, const ImageEvidence& image, const EndAnchorOptions& options) {
+  const ArcLine rope(nodes);
+  const double length = rope.length();
+  const double share = slide > 0 ? free_share(rope, length, length + slide, image) : free_share(rope, slide, 0.0, image);
+  if (share >= options.free_fraction) return false;
+  const double spacing = length / static_cast<double>(nodes.rows() - 1);
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
+  return true;
+}
+
 /// Neither end seen as an end: a slide along the rope changes nothing the camera sees, so the nodes keep
 /// the prior's places. The prior's node k projects onto the registered rope at σ_k; the nodes
 /// move by the mean of σ_k − s_k, as far as the seen stretch [s_min, s_max] stays covered and
@@ -110,10 +122,7 @@ void hold_prior_places(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& prior, d
   // Node 0 may not move into the seen rope, nor the last node back from its end.
   slide = std::clamp(slide, s_max - length, s_min);
   slide = std::clamp(slide, -options.max_slide, options.max_slide);
-  if (std::abs(slide) < 1e-4) return;
-  const double share = slide > 0 ? free_share(rope, length, length + slide, image) : free_share(rope, slide, 0.0, image);
-  if (share >= options.free_fraction) return;
-  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
+  if (std::abs(slide) < 1e-4 || !slide_along(nodes, slide, image, options)) return;
   out.slide = slide;
   out.held = true;
 }
@@ -190,15 +199,8 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   // or the last node to s_max (−). The rope continued past the other end must not be contradicted.
   const double slide = out.first_contradicted ? std::min(out.overhang_first, options.max_slide)
                                               : -std::min(out.overhang_last, options.max_slide);
-  // The rope as it is now: the other end may just have been straightened.
-  const ArcLine rope(nodes);
-  const double rope_length = rope.length();
-  const double share = slide > 0 ? free_share(rope, rope_length, rope_length + slide, image)
-                                 : free_share(rope, slide, 0.0, image);
-  if (share >= options.free_fraction) return out;
-  const double spacing = rope_length / static_cast<double>(nodes.rows() - 1);
-  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
-  out.slide = slide;
+  // Along the rope as it is now: the other end may just have been straightened.
+  if (slide_along(nodes, slide, image, options)) out.slide = slide;
   return out;
 }
 
