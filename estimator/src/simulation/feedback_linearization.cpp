@@ -33,15 +33,31 @@ double* field(ControlTimings* timings, double ControlTimings::*member) {
 FeedbackLinearization::FeedbackLinearization(const ControllerOptions& options, double time_step)
     : options_(options), h_(time_step) {}
 
+const Eigen::VectorXd& FeedbackLinearization::bounded_feed_forward(const Eigen::VectorXd& du) {
+  // The desired acceleration is a second difference of ChainIK's joint angles, which turns a few
+  // millimetres of target jitter into tens of rad/s² per joint; the feed-forward makes the rope
+  // accelerate by exactly that, and along a chain the joints' lever arms add it up (random
+  // registration-like targets: node speeds of 10-70 m/s at one sub-step). What a hand does to a
+  // rope is bounded in node space, so q̈_d is scaled down as a whole until no node is asked to
+  // accelerate faster than max_desired_acceleration (same direction, a smaller magnitude).
+  du_ = du;
+  const double limit = options_.max_desired_acceleration;
+  if (limit <= 0) {
+    du_.setZero();
+  } else if (prepared_) {
+    const double peak = (jacobian_ * du_).reshaped(3, jacobian_.rows() / 3).colwise().norm().maxCoeff();
+    if (peak > limit) du_ *= limit / peak;
+  }
+  return du_;
+}
+
 void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorXd& node_weights,
                                           ControlTimings* timings) {
   if (!options_.implicit_pd) return;
-  node_weights_ = node_weights;
   {
     StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
     rope.mass_matrix(&mass_);
     rope.node_jacobian(&jacobian_, &spin_jacobian_);
-    rope.node_kinematics(&prepared_nodes_, &node_velocities_);
   }
   StageTimer timer(field(timings, &ControlTimings::implicit_solve_ms));
   const double damping = options_.kd_n_s_per_m + h_ * options_.kp_n_per_m;  // D
@@ -53,6 +69,9 @@ void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorX
       (jacobian_.array().colwise() * weights_.array().sqrt()).matrix().transpose(), h_ * damping);
   if (options_.spin_damping > 0)
     system_.selfadjointView<Eigen::Lower>().rankUpdate(spin_jacobian_.transpose(), h_ * options_.spin_damping);
+  // Base roll PD and joint damping, integrated like the node PD (apply()).
+  system_(0, 0) += h_ * (options_.roll_kd + h_ * options_.roll_kp);
+  system_.diagonal().tail(system_.rows() - 6).array() += h_ * options_.joint_damping;
   factor_.compute(system_);
   prepared_ = factor_.info() == Eigen::Success;
 }
@@ -66,15 +85,11 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
     StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
     rope.node_kinematics(&nodes_, &node_velocities_, &spin_rates_);
   }
-  if (options_.implicit_pd && prepared_ &&
-      (nodes_ - prepared_nodes_).rowwise().norm().maxCoeff() > options_.implicit_refresh_m) {
-    prepare_frame(rope, node_weights_, timings);
-  }
   {
     StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
     if (options_.control_law() == ControlLaw::kFeedbackLinearization) {
       // M(q) q̈_d + c(q,q̇) q̇ + g(q): one RNEA pass of MultiBodyTree.
-      rope.inverse_dynamics(desired.du, &tau_);
+      rope.inverse_dynamics(bounded_feed_forward(desired.du), &tau_);
     } else {
       tau_.setZero(rope.num_dofs());
     }
@@ -86,8 +101,13 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
   const ChainConfiguration q = rope.configuration();
   const Eigen::AngleAxisd roll_error(q.base_orientation.conjugate() * desired.base_orientation);
   const Eigen::VectorXd u = rope.velocity();
-  tau_(0) += options_.roll_kp * (roll_error.angle() * roll_error.axis().x()) +
-             options_.roll_kd * (desired.u(0) - u(0));
+  const double roll_angle = roll_error.angle() * roll_error.axis().x();
+  // Explicitly only without the implicit system: the roll mode's inertia can be a single capsule's
+  // spin (~2.5e-8 kg·m²), so roll_kp = 1e-3 N·m/rad alone is a 200 rad/s oscillator that an
+  // explicit 33 ms step amplifies (the base spin grew 1.37x a frame on a still, folded target and
+  // threw the rope off); with implicit_pd it is integrated backward Euler with the PD below.
+  if (!(options_.implicit_pd && prepared_))
+    tau_(0) += options_.roll_kp * roll_angle + options_.roll_kd * (desired.u(0) - u(0));
 
   // Node errors, the position error saturated so that a far target gives a bounded force.
   int saturated = 0;
@@ -109,7 +129,7 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
     // the table and velocity-product terms, left to Bullet (v_free = v).
     Eigen::MatrixX3d v_free = node_velocities_;
     if (options_.control_law() == ControlLaw::kFeedbackLinearization) {
-      const Eigen::VectorXd dv = h_ * (jacobian_ * desired.du);
+      const Eigen::VectorXd dv = h_ * (jacobian_ * du_);
       for (int i = 0; i < num_nodes; ++i) v_free.row(i) += dv.segment<3>(3 * i).transpose();
     }
     // b − D v_free per node, then Δu from (M + h D JᵀWJ) Δu = h JᵀW (b − D v_free),
@@ -121,10 +141,26 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
       weighted.segment<3>(3 * i) = desired.node_weights(i) * residual.row(i).transpose();
     // Spin damping acts on the spin rate relative to the desired one, S q̇_d.
     Eigen::VectorXd spin_error = spin_rates_ - spin_jacobian_ * desired.u;
-    if (options_.control_law() == ControlLaw::kFeedbackLinearization) spin_error += h_ * (spin_jacobian_ * desired.du);
+    if (options_.control_law() == ControlLaw::kFeedbackLinearization) spin_error += h_ * (spin_jacobian_ * du_);
     Eigen::VectorXd rhs = jacobian_.transpose() * weighted;
     if (options_.spin_damping > 0) rhs -= options_.spin_damping * (spin_jacobian_.transpose() * spin_error);
+    // Base roll at the end of the step: τ⁺ = kp θ⁺ + kd (u_d − u⁺), θ⁺ = θ + h (u_d − u⁺); joint
+    // damping τ⁺ = c_J (q̇_d − q̇⁺) on every joint axis.
+    Eigen::VectorXd u_free = u;
+    if (options_.control_law() == ControlLaw::kFeedbackLinearization) u_free += h_ * du_;
+    const double roll_damping = options_.roll_kd + h_ * options_.roll_kp;
+    auto roll_torque = [&](double rate) {
+      return options_.roll_kp * roll_angle + roll_damping * (desired.u(0) - rate);
+    };
+    rhs(0) += roll_torque(u_free(0));
+    const Eigen::Index joints = u.size() - 6;
+    auto joint_torques = [&](const Eigen::VectorXd& rates) -> Eigen::VectorXd {
+      return options_.joint_damping * (desired.u.tail(joints) - rates);
+    };
+    rhs.tail(joints) += joint_torques(u_free.tail(joints));
     const Eigen::VectorXd delta_u = factor_.solve(h_ * rhs);
+    tau_(0) += roll_torque(u_free(0) + delta_u(0));
+    tau_.tail(joints) += joint_torques(u_free.tail(joints) + delta_u.tail(joints));
     const Eigen::VectorXd delta_v = jacobian_ * delta_u;
     spin_torques_ = -options_.spin_damping * (spin_error + spin_jacobian_ * delta_u);
     for (int i = 0; i < num_nodes; ++i) {

@@ -44,10 +44,10 @@
 // the discrete stand-in for the rope's rolling resistance/twist stiffness, integrated implicitly;
 // and apply F⁺ as node forces in Bullet's step, which then reproduces u⁺ (backward Euler for the
 // PD: unconditionally stable). M and J come from MultiBodyTree (calculateMassMatrix,
-// calculateJacobians) once per camera frame; the Cholesky factor of M + h D Jᵀ W J is reused by the
-// frame's sub-steps (the configuration moves little in 33 ms; during fast transients it is
-// re-factorised once a node has moved `implicit_refresh_m`), the spring/damper arguments x, v are
-// always the current ones.
+// calculateJacobians) and the Cholesky factor of M + h D Jᵀ W J are made at every sub-step's state.
+// (A factor reused by a frame's later sub-steps made the applied forces disagree with the motion
+// they were solved for; the rope then ran away at 2 sub-steps on a fold or on registration-like
+// jitter: 19 and 299 m/s in tests/estimator/simulation/sim_property_test.cpp.)
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -74,23 +74,24 @@ struct ControlTimings {
 class FeedbackLinearization {
  public:
   FeedbackLinearization(const ControllerOptions& options, double time_step);
-  /// Once per frame (implicit PD): M, J at the current state and the factorisation.
+  /// Before every sub-step (implicit PD): M, J at the current state and the factorisation.
   void prepare_frame(BulletRope& rope, const Eigen::VectorXd& node_weights, ControlTimings* timings);
   /// Adds this sub-step's generalised forces and node forces to `rope`; returns the number of
   /// nodes whose error was saturated.
   int apply(BulletRope& rope, const DesiredState& desired, ControlTimings* timings);
 
  private:
+  /// q̈_d scaled so that no node's feed-forward acceleration J q̈_d exceeds max_desired_acceleration.
+  const Eigen::VectorXd& bounded_feed_forward(const Eigen::VectorXd& du);
   ControllerOptions options_;
   double h_;
   bool prepared_ = false;
   Eigen::MatrixXd mass_, jacobian_, spin_jacobian_, system_;
   Eigen::VectorXd spin_rates_, spin_torques_;
   Eigen::LLT<Eigen::MatrixXd> factor_;
-  Eigen::VectorXd weights_, node_weights_;
-  Eigen::MatrixX3d prepared_nodes_;  ///< node positions when the system was factorised
+  Eigen::VectorXd weights_;
   Eigen::MatrixX3d nodes_, node_velocities_;
-  Eigen::VectorXd tau_;
+  Eigen::VectorXd tau_, du_;
 };
 
 }  // namespace ropetrack::simulation::detail

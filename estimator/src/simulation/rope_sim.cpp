@@ -214,9 +214,9 @@ class RopeSim::Impl {
     detail::ControlTimings* ct = measure_ ? &control_timings : nullptr;
     detail::DesiredState desired;
     desired.node_weights = weights_;
-    if (have_target_) control_.prepare_frame(rope_, weights_, ct);
     for (int j = 0; j < substeps; ++j) {
       if (have_target_) {
+        control_.prepare_frame(rope_, weights_, ct);
         desired_at(j, &desired);
         status->saturated_nodes = control_.apply(rope_, desired, ct);
       }
@@ -291,9 +291,7 @@ class RopeSim::Impl {
       const Eigen::VectorXd raw_u = chain_difference(target_q_, fit.q) / dt;
       const Eigen::VectorXd new_u = u_d_ + alpha * (raw_u - u_d_);
       const Eigen::VectorXd raw_du = (new_u - u_d_) / dt;
-      du_d_ += alpha * (raw_du - du_d_);
-      const double a_max = controller_.max_desired_acceleration;
-      du_d_ = du_d_.cwiseMax(-a_max).cwiseMin(a_max);
+      du_d_ += alpha * (raw_du - du_d_);  // bounded in node space by the controller
       u_d_ = new_u;
       const Eigen::MatrixX3d raw_v = (fit.nodes - target_nodes_) / dt;
       node_velocity_d_ += alpha * (raw_v - node_velocity_d_);

@@ -25,6 +25,15 @@ const char* to_string(TrackingStatus status) {
   return "UNKNOWN";
 }
 
+const char* to_string(TrackEvent event) {
+  switch (event) {
+    case TrackEvent::kSimulationRestarted: return "simulation restarted from the registration";
+    case TrackEvent::kStateContradicted: return "state contradicted by the image";
+    case TrackEvent::kReinitialized: return "re-initialised";
+  }
+  return "unknown event";
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -120,6 +129,7 @@ class Tracker::Impl {
     drop_state();
     lost_nodes_.resize(0, 3);
     initialized_once_ = false;
+    counters_ = {};
   }
   const TrackerConfig& config() const { return config_; }
 
@@ -132,6 +142,7 @@ class Tracker::Impl {
     has_state_ = false;
     sim_.reset();
     bad_frames_ = 0;
+    contradicted_run_ = 0;
     history_.clear();
   }
   void drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
@@ -159,6 +170,8 @@ class Tracker::Impl {
   struct GatedCloud {
     Eigen::MatrixX3d points;
     std::vector<uint8_t> observed;  // 1: seen this frame, 0: recovered from history
+    std::vector<int> outside_seen;  // cloud indices of the seen points beyond the gate
+    int seen_total = 0;             // seen points in the whole cloud
   };
   Eigen::MatrixX3d correct_radius(const Eigen::MatrixX3d& surface) const;
   GatedCloud gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered, const Eigen::MatrixX3d& prior) const;
@@ -168,6 +181,11 @@ class Tracker::Impl {
   void prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated);
   std::vector<bool> supported_nodes(const Eigen::MatrixX3d& gated) const;
   TrackingStatus classify(const TrackResult& r) const;
+  void guard_simulation(TrackResult& r, bool registered);
+  StateEvidence weigh_evidence(const RgbdFrame& frame, const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const;
+  bool rope_elsewhere(const Eigen::MatrixX3d& cloud, const GatedCloud& gated) const;
+  void restart_from_cloud(TrackResult& r, const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
+                          const std::vector<uint8_t>& recovered);
 
   TrackerConfig config_;
   perception::PerceptionFrontEnd front_;
@@ -192,6 +210,8 @@ class Tracker::Impl {
   bool end_seen_ = false;           // an end of the rope was seen since the last initialisation ...
   int end_seen_frames_ = 0;         // ... on this many frames in a row
   double anchor_ms_ = 0;
+  TrackCounters counters_;
+  int contradicted_run_ = 0;        // contradicted frames in a row
 };
 
 void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
@@ -353,10 +373,13 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   sim_.reset();
   sim_available_ = t.simulation_enabled && front_.table().valid && make_simulation(r);
   follow_lifted_rope(r);
+  if (initialized_once_) r.events.push_back(TrackEvent::kReinitialized);
+  ++counters_.initializations;
   has_state_ = true;
   initialized_once_ = true;
   bad_frames_ = 0;
   good_frames_ = 0;
+  contradicted_run_ = 0;
   end_seen_ = false;
   end_seen_frames_ = 0;
   return true;
@@ -436,12 +459,16 @@ Tracker::Impl::GatedCloud Tracker::Impl::gate(const Eigen::MatrixX3d& cloud, con
   const double gate2 = config_.tracking.gate_distance * config_.tracking.gate_distance;
   std::vector<int> index;
   index.reserve(static_cast<size_t>(cloud.rows()));
+  GatedCloud g;
   for (Eigen::Index p = 0; p < cloud.rows(); ++p) {
+    const bool seen = !recovered[static_cast<size_t>(p)];
+    g.seen_total += seen;
     if (((prior.rowwise() - cloud.row(p)).rowwise().squaredNorm().array() < gate2).any()) {
       index.push_back(static_cast<int>(p));
+    } else if (seen) {
+      g.outside_seen.push_back(static_cast<int>(p));
     }
   }
-  GatedCloud g;
   g.points.resize(static_cast<Eigen::Index>(index.size()), 3);
   g.observed.resize(index.size());
   for (size_t i = 0; i < index.size(); ++i) {
@@ -567,6 +594,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     r.timings.push_back({"simulation", simulation_ms});
     r.timings.push_back({"total", ms_since(t_start)});
     r.status = status_;
+    r.counters = counters_;
     return r;
   };
 
@@ -638,6 +666,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
                                          : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
     const auto s = sim_->step(targets_, valid, frame.utime);
     if (!s.ok() && r.message.empty()) r.message = "simulation: " + s.describe();
+    guard_simulation(r, good);
   } else if (!good) {
     velocities_.setZero();
   }
@@ -645,9 +674,96 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   last_utime_ = frame.utime;
 
   fill_state(r, gated.points, gated.observed);
+  r.evidence = weigh_evidence(frame, r.nodes, gated);
+  const auto& t = config_.tracking;
+  const bool contradicted = r.evidence.free_fraction > t.contradicted_fraction ||
+                            (r.evidence.unexplained_fraction > t.unexplained_cloud_fraction && rope_elsewhere(cloud, gated));
+  if (contradicted) {
+    // A state the image contradicts is not promised as TRACKING or OCCLUDED (docs/design.md, "A
+    // state the image contradicts"): LOST, and after a few such frames the track starts again.
+    r.events.push_back(TrackEvent::kStateContradicted);
+    ++counters_.contradictions;
+    if (++contradicted_run_ >= t.contradicted_frames) {
+      restart_from_cloud(r, frame, cloud, fe.cloud.recovered);
+      return finish();
+    }
+    history_.push(front_frames_, targets_);
+    status_ = TrackingStatus::kLost;
+    return finish();
+  }
+  contradicted_run_ = 0;
   history_.push(front_frames_, targets_);
   status_ = classify(r);
   return finish();
+}
+
+void Tracker::Impl::guard_simulation(TrackResult& r, bool registered) {
+  // The simulated rope is the published state and the next prior, so a state that is not
+  // physical (a node faster than a hand moves a rope) or that has left this frame's registration
+  // by more than the gate (the next frame's cloud would fall outside it) is never used: the
+  // simulation restarts at rest on the registered nodes (docs/design.md, "The guard").
+  const auto& t = config_.tracking;
+  SimulationCheck& check = r.simulation_check;
+  check.peak_speed_m_s = sim_->node_velocities().rowwise().norm().maxCoeff();
+  check.divergence_m = registered && sim_->nodes().rows() == targets_.rows()
+                           ? (sim_->nodes() - targets_).rowwise().norm().maxCoeff()
+                           : 0.0;
+  const bool finite = sim_->nodes().allFinite() && sim_->node_velocities().allFinite();
+  if (finite && check.peak_speed_m_s <= t.max_node_speed && check.divergence_m <= t.gate_distance) return;
+  sim_->reset(targets_);
+  r.events.push_back(TrackEvent::kSimulationRestarted);
+  ++counters_.simulation_restarts;
+}
+
+StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen::MatrixX3d& nodes,
+                                            const GatedCloud& gated) const {
+  StateEvidence e;
+  ImageEvidence image;
+  image.rope_mask = &front_.rope_mask();
+  image.raw_foreground = &front_.background().raw_foreground();
+  image.intrinsics = frame.intrinsics;
+  int free = 0, judged = 0;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i) {
+    const PixelEvidence p = image.at(nodes.row(i).transpose());
+    if (p == PixelEvidence::kUnknown) continue;
+    ++judged;
+    free += p == PixelEvidence::kFree;
+  }
+  e.free_fraction = judged > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;  // of all nodes
+  e.unexplained_fraction =
+      gated.seen_total > 0 ? static_cast<double>(gated.outside_seen.size()) / gated.seen_total : 0.0;
+  return e;
+}
+
+bool Tracker::Impl::rope_elsewhere(const Eigen::MatrixX3d& cloud, const GatedCloud& gated) const {
+  // The seen points beyond the gate hold a rope (not a rope-coloured box, which is too wide).
+  const auto& t = config_.tracking;
+  if (static_cast<int>(gated.outside_seen.size()) < t.init_min_points) return false;
+  Eigen::MatrixX3d outside(static_cast<Eigen::Index>(gated.outside_seen.size()), 3);
+  for (size_t i = 0; i < gated.outside_seen.size(); ++i) outside.row(static_cast<Eigen::Index>(i)) = cloud.row(gated.outside_seen[i]);
+  return static_cast<int>(rope_like_points(outside, t.cluster_link, t.init_min_length, t.max_rope_width).size()) >=
+         t.init_min_points;
+}
+
+void Tracker::Impl::restart_from_cloud(TrackResult& r, const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
+                                       const std::vector<uint8_t>& recovered) {
+  // The contradicted state's hidden pieces are history of a rope that is not there: forgotten,
+  // and the track starts again from what this frame sees.
+  drop_state();
+  front_.recovery().drop_recovered_if(frame.intrinsics, [](const Eigen::Vector3d&, int) { return true; });
+  r.has_state = false;
+  std::vector<int> seen;
+  for (size_t i = 0; i < recovered.size(); ++i)
+    if (!recovered[i]) seen.push_back(static_cast<int>(i));
+  Eigen::MatrixX3d seen_cloud(static_cast<Eigen::Index>(seen.size()), 3);
+  for (size_t i = 0; i < seen.size(); ++i) seen_cloud.row(static_cast<Eigen::Index>(i)) = cloud.row(seen[i]);
+  if (!try_initialize(seen_cloud, r)) {
+    status_ = TrackingStatus::kLost;
+    return;
+  }
+  fill_state(r, seen_cloud, std::vector<uint8_t>(seen.size(), 1));
+  history_.push(front_frames_, targets_);
+  status_ = classify(r);
 }
 
 Tracker::Tracker(const TrackerConfig& config) {

@@ -330,7 +330,9 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
   WARN("after a 1.1 m jump: max KE " << max_ke << " J, mean error after 4 s "
        << mean_node_error(sim.nodes_world(), far) * 1e3 << " mm");
   CHECK(max_ke < 0.5);  // bounded: below a 0.1 kg rope at 3 m/s
-  CHECK(sim.nodes_world().col(2).minCoeff() > options.radius_m - 0.001);
+  // The simulated table lies table_clearance below the estimated one; the contact solve leaves
+  // a fraction of a millimetre of penetration.
+  CHECK(sim.nodes_world().col(2).minCoeff() > options.radius_m - options.table_clearance_m - 0.0005);
   CHECK(mean_node_error(sim.nodes_world(), far) < 0.05);
 }
 

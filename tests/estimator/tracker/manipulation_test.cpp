@@ -59,13 +59,6 @@ TEST_CASE("an end dragged by a hand at 0.3 m/s: the nodes stay on their piece of
   INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm");
   CHECK(mean(run.error) < 0.010);
   CHECK(p95(run.error) < 0.020);
-
-  // Without end anchoring the hidden end's length piles up at the free end: the nodes slide.
-  tracker::TrackerConfig no_anchor;
-  no_anchor.tracking.end_anchor.enabled = false;
-  const MaterialRun sliding = run_material("phys_drag_fast", no_anchor);
-  INFO("without end anchoring: mean " << mean(sliding.error) * 1e3 << " mm, p95 " << p95(sliding.error) * 1e3 << " mm");
-  CHECK(p95(sliding.error) > p95(run.error) + 0.005);
 }
 
 TEST_CASE("an end pulled 0.5 m in 1 s: followed with no loss and no order flip", "[tracker][manipulation]") {
@@ -76,6 +69,15 @@ TEST_CASE("an end pulled 0.5 m in 1 s: followed with no loss and no order flip",
   CHECK(mean(run.error) < 0.010);
   CHECK(p95(run.error) < 0.020);
   CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);  // a flip would be ~0.5 m
+
+  // Without end anchoring the hidden end's length piles up at the free end: the nodes slide.
+  // (Measured on the pull since issue 22: with the simulation no longer running away, the 0.3 m/s
+  // drag slides little without it, p95 7.3 against 6.8 mm; the pull 29.1 against 9.2 mm.)
+  tracker::TrackerConfig no_anchor;
+  no_anchor.tracking.end_anchor.enabled = false;
+  const MaterialRun sliding = run_material("phys_pull_fast", no_anchor);
+  INFO("without end anchoring: mean " << mean(sliding.error) * 1e3 << " mm, p95 " << p95(sliding.error) * 1e3 << " mm");
+  CHECK(p95(sliding.error) > p95(run.error) + 0.005);
 }
 
 TEST_CASE("a rope lifted out of view and laid back: followed in the air, re-acquired with its node 0 and length",

@@ -124,6 +124,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
 void PlaybackSummary::add(const tracker::TrackResult& result) {
   ++frames;
   ++status_counts[static_cast<size_t>(result.status)];
+  tracker_counters = result.counters;
   for (const auto& t : result.timings) {
     if (!stage_ms.count(t.name)) stage_order.push_back(t.name);
     stage_ms[t.name].push_back(t.ms);
@@ -163,6 +164,10 @@ std::string format_summary(const PlaybackSummary& s) {
   for (int i = 0; i < 5; ++i) {
     if (s.status_counts[static_cast<size_t>(i)]) out << " " << to_string(static_cast<tracker::TrackingStatus>(i)) << "=" << s.status_counts[static_cast<size_t>(i)];
   }
+  const tracker::TrackCounters& c = s.tracker_counters;
+  if (c.initializations > 1 || c.simulation_restarts || c.contradictions)
+    out << "\ntracker: " << c.initializations << " initialisations, " << c.simulation_restarts
+        << " simulation restarts, " << c.contradictions << " contradicted frames";
   if (s.source_events) {
     out << "\nsource events: " << s.source_events;
     for (const auto& [what, count] : s.event_counts) out << "\n  " << count << " x " << what;

@@ -389,6 +389,7 @@ void Daemon::tracking_loop() {
           std::lock_guard lock(mutex_);
           ++stats_.frames_tracked;
           tracking_ = result.status;
+          tracker_counters_ = result.counters;
           if (result.table.valid) table_ = result.table;
           record_timings(result);
         }
@@ -447,6 +448,7 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   s.source_uri = source_uri_.empty() ? options_.source : source_uri_;
   s.device = device_;
   s.tracking = tracking_;
+  s.tracker_counters = tracker_counters_;
   const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
   s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;
   if (periodic) {

@@ -52,6 +52,9 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) msg.camera_to_world[r][c] = transform(r, c);
   }
+  msg.simulation_restarts = status.tracker_counters.simulation_restarts;
+  msg.contradictions = status.tracker_counters.contradictions;
+  msg.initializations = status.tracker_counters.initializations;
   return msg;
 }
 

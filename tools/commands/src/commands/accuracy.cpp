@@ -26,7 +26,8 @@ const std::array<Variant, 4> kVariants{{
     {"SPR alone", {"perception.recovery.enabled=false", "tracking.simulation_enabled=false"}},
     {"+ recovery", {"tracking.simulation_enabled=false"}},
     // PD diverges at the tracker's one sub-step per frame (and at two); eight are stable for it.
-    {"+ sim (PD, 8 sub-steps)", {"controller.law=pd", "simulation.substeps_per_frame=8"}},
+    // Its rope has weight, so table friction matters to it (the full method's rope has none).
+    {"+ sim (PD, 8 sub-steps)", {"controller.law=pd", "simulation.substeps_per_frame=8", "simulation.friction=0.5"}},
     {"full (FL)", {}},
 }};
 

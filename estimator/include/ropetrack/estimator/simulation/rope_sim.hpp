@@ -102,7 +102,6 @@ struct ControllerOptions {
   double kp_n_per_m = 10.0;
   double kd_n_s_per_m = 0.5;
   bool implicit_pd = true;
-  double implicit_refresh_m = 0.005;
   double derivative_filter_s = 0.03;
   double max_node_error_m = 0.02;
   double max_target_jump_m = 0.05;
@@ -112,7 +111,8 @@ struct ControllerOptions {
   /// value from 0.05 to 1 gives 7.5 mm there (`ropetrack accuracy --full-only --config` with
   /// controller.occluded_gain set; the other scenes within 0.6 mm).
   double occluded_gain = 0.1;
-  double max_desired_acceleration = 50.0;
+  double max_desired_acceleration = 5.0;
+  double joint_damping = 1e-3;
   double spin_damping = 1e-4;
   double roll_kp = 1e-3;
   double roll_kd = 0.0;
@@ -125,10 +125,6 @@ struct ControllerOptions {
     v("implicit_pd", implicit_pd,
       "integrate the PD term linear-implicitly (stable at any sub-step; explicit needs ~1 ms)",
       false, true);
-    v("implicit_refresh", implicit_refresh_m,
-      "re-factorise the implicit-PD system within a frame once a node has moved this far since the "
-      "last factorisation (fast transients), m",
-      1e-5, 1.0);
     v("derivative_filter", derivative_filter_s,
       "time constant of the low-pass on target velocities/accelerations, s", 0.0, 1.0);
     v("max_node_error", max_node_error_m,
@@ -142,7 +138,13 @@ struct ControllerOptions {
     v("occluded_gain", occluded_gain,
       "PD gain scale for nodes marked invalid (occluded/frozen): 0 = free, 1 = tracked", 0.0, 1.0);
     v("max_desired_acceleration", max_desired_acceleration,
-      "clamp of |q̈_d| per coordinate in the feed-forward, rad/s^2 or m/s^2", 0.0, 1e4);
+      "largest node acceleration the feed-forward asks for: q̈_d is scaled down as a whole to it "
+      "(0: no feed-forward acceleration), m/s^2",
+      0.0, 1e4);
+    v("joint_damping", joint_damping,
+      "damping of every joint's rate relative to the target's (the rope's internal friction; "
+      "integrated implicitly), N·m·s/rad",
+      0.0, 1.0);
     v("spin_damping", spin_damping,
       "damping of each capsule's spin about its own axis (the chain's one unobservable, nearly "
       "inertia-free mode, which table friction would otherwise spin up), N·m·s/rad",

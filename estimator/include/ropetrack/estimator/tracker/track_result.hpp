@@ -28,6 +28,34 @@ inline bool tracking_status_from_int(int value, TrackingStatus& status) {
   return true;
 }
 
+/// What happened to the track on a frame, besides its status (the text is composed at the edge).
+enum class TrackEvent : uint8_t {
+  kSimulationRestarted = 0,  ///< the simulated rope ran away from the registration: restarted from it
+  kStateContradicted = 1,    ///< the image contradicts the state (empty table under it, rope elsewhere)
+  kReinitialized = 2,        ///< the track started again from the cloud
+};
+const char* to_string(TrackEvent event);
+
+/// Running counts since the tracker was made (or reset): what tracker_status_t reports.
+struct TrackCounters {
+  int64_t simulation_restarts = 0;  ///< TrackEvent::kSimulationRestarted
+  int64_t contradictions = 0;       ///< frames with TrackEvent::kStateContradicted
+  int64_t initializations = 0;      ///< first initialisation and every re-initialisation
+};
+
+/// Why a simulated state was not trusted (TrackEvent::kSimulationRestarted), measured before the
+/// restart.
+struct SimulationCheck {
+  double peak_speed_m_s = 0;       ///< fastest simulated node
+  double divergence_m = 0;         ///< largest distance of a simulated node from its registered one
+};
+
+/// The image's verdict on the state (docs/design.md, "A state the image contradicts").
+struct StateEvidence {
+  double free_fraction = 0;        ///< share of the state's nodes that project onto visible empty table
+  double unexplained_fraction = 0; ///< share of the seen cloud farther than the gate from the state
+};
+
 struct StageTime {
   const char* name;   ///< static string: "segmentation", "foreground_mask", "recovery", ...
   double ms = 0;
@@ -38,6 +66,10 @@ struct TrackResult {
   int64_t sequence = 0;
   TrackingStatus status = TrackingStatus::kCapturingBackground;
   std::string message;                 ///< why a frame was skipped / what happened, empty if nothing
+  std::vector<TrackEvent> events;      ///< this frame's events, in the order they happened
+  TrackCounters counters;              ///< running counts, this frame included
+  SimulationCheck simulation_check;    ///< the simulated state against the registration (tracked frames)
+  StateEvidence evidence;              ///< the image against the state (tracked frames)
   bool has_state = false;              ///< nodes/velocities hold a rope state
   Eigen::MatrixX3d nodes;              ///< simulated rope: link end points, camera frame, m
   Eigen::MatrixX3d velocities;         ///< m/s

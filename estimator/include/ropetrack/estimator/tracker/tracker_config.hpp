@@ -38,6 +38,10 @@ struct TrackingOptions {
   double sim_max_height = 0.05;       ///< m: the simulation is suspended while 10 % of the rope is higher above the table (0 = never)
   bool reinit_match_ends = true;      ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
   bool hidden_node_mask = true;       ///< nodes an occluder hides in the image explain no point seen this frame
+  double max_node_speed = 5.0;        ///< m/s: a simulated node faster than this restarts the simulation from the registration
+  double contradicted_fraction = 0.25;  ///< share of the state's nodes on visible empty table that contradicts it
+  double unexplained_cloud_fraction = 0.5;  ///< ... or share of the seen cloud beyond the gate, holding a rope-like cluster
+  int contradicted_frames = 2;        ///< contradicted frames in a row before the track starts again from the cloud
   EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
 
   template <class V>
@@ -67,6 +71,10 @@ struct TrackingOptions {
     v("sim_max_height", sim_max_height, "suspend the simulation (publish registered nodes) while 10 % of the rope is more than this above the table, restart it from them below half of it, m (0 = never)", 0.0, 10.0);
     v("reinit_match_ends", reinit_match_ends, "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
     v("hidden_node_mask", hidden_node_mask, "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)", false, true);
+    v("max_node_speed", max_node_speed, "a simulated node faster than this, or farther than gate_distance from its registered node, is not published: the simulation restarts from the registered nodes, m/s", 0.1, 100.0);
+    v("contradicted_fraction", contradicted_fraction, "share of the state's nodes projecting onto visible empty table that contradicts the state", 0.01, 1.0);
+    v("unexplained_cloud_fraction", unexplained_cloud_fraction, "share of the seen cloud farther than gate_distance from the state that contradicts it when it holds a rope-like cluster", 0.05, 1.0);
+    v("contradicted_frames", contradicted_frames, "contradicted frames in a row (published LOST) before the track re-initialises from the cloud", 1, 1000);
     v.section("end_anchor", end_anchor);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
@@ -88,9 +96,16 @@ struct RopeOptions {
 
 /// One Bullet sub-step per camera frame in the tracker: as accurate on the scenes here as two
 /// (docs/accuracy.md) at half the cost; the simulation's own default stays 2 (its tests).
+/// No table friction: under feedback linearization the rope is weightless (g(q) is cancelled), so
+/// friction acts only on the impulse of a contact, where it spins a capsule about its own axis (a
+/// mode of ~2.5e-8 kg·m²) and threw the rope off at 2 sub-steps under registration-like jitter
+/// (tests/estimator/simulation/sim_property_test.cpp); the accuracy table is unchanged by it to
+/// 0.1 mm (docs/simulation.md, "Why the simulated rope ran away"). The PD ablation, whose rope
+/// has weight, keeps μ = 0.5.
 inline simulation::RopeSimOptions tracker_simulation_defaults() {
   simulation::RopeSimOptions s;
   s.substeps_per_frame = 1;
+  s.friction = 0.0;
   return s;
 }
 

@@ -41,6 +41,7 @@ struct PlaybackSummary {
   int64_t source_events = 0;           ///< events the source reported (skipped files, size changes, ...)
   /// The events counted by what happened (SourceEvent::what), in the order first seen.
   std::vector<std::pair<std::string, int64_t>> event_counts;
+  tracker::TrackCounters tracker_counters;  ///< of the last result
 
   /// Counts one tracker result: its status and every stage's time.
   void add(const tracker::TrackResult& result);

@@ -145,6 +145,7 @@ class Daemon {
   std::vector<DeviceState> device_changes_;  // each change gets its own status message
   DeviceState device_ = DeviceState::kStarting;
   tracker::TrackingStatus tracking_ = tracker::TrackingStatus::kCapturingBackground;
+  tracker::TrackCounters tracker_counters_;
   perception::TablePlane table_;
   std::vector<std::pair<std::string, std::vector<double>>> stage_ms_;  // pipeline order; rolling windows
   DaemonStats stats_;

@@ -46,6 +46,7 @@ struct StatusSnapshot {
   int64_t publish_failures = 0;   ///< lcm publish errors + results dropped by the publish queue
   std::vector<StageStats> stages;
   perception::TablePlane table;
+  tracker::TrackCounters tracker_counters;  ///< of the last tracked frame
 };
 
 /// Host wall clock in µs (the LCM convention for utime).
