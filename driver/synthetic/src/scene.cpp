@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/hal/intrin.hpp>
 
+#include "family_scenes.hpp"
 #include "scripts.hpp"
 #include "world.hpp"
 
@@ -30,15 +31,13 @@ constexpr int kCentrelineSteps = 1960;
 // Render the tube from every 8th sample: capsules 4 mm long for a 5 mm radius look smooth.
 constexpr int kCapsuleStride = 8;
 
-// Lighting: from above, a little from the camera's side. Shade = ambient + diffuse · max(0, n·l).
-constexpr double kAmbient = 0.45;
-constexpr double kDiffuse = 0.55;
+// Lighting: from above, a little from the camera's side. Shade = ambient + diffuse · max(0, n·l),
+// the levels and the rope's colour from the scene's Look.
 const detail::Albedo kTableAlbedo{62, 150, 58};   // green
-const detail::Albedo kRopeAlbedo{38, 38, 200};    // red, hue ≈ 0
 
-// Depth noise (Kinect v1-like): sigma = 1.5 mm · (z / 1 m)², a shadow band left of foreground
-// edges as wide as the projector-camera parallax, 1 px invalid on the other sides, dropouts.
-constexpr double kDepthSigmaAt1mMm = 1.5;
+// Depth noise (Kinect v1-like): sigma = Look::depth_sigma_mm (1.5 mm) · (z / 1 m)², a shadow band
+// left of foreground edges as wide as the projector-camera parallax, 1 px invalid on the other
+// sides, dropouts.
 constexpr double kEdgeJumpM = 0.02;          // depth jump between neighbours that counts as an edge
 constexpr double kBaselineFocalPx = 0.075 * 525.0;  // IR baseline (m) · focal length (px)
 constexpr double kForegroundEdgeDropout = 0.3;      // probability a foreground edge pixel is lost
@@ -127,6 +126,8 @@ struct Scene::Impl {
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d world_to_camera = Eigen::Isometry3d::Identity();
   detail::Script script;
+  detail::Look look;
+  std::vector<std::pair<std::string, std::string>> parameters;
   Eigen::Vector3d light_camera;           // unit light direction in the camera frame
   std::vector<double> ray_x, ray_y;       // (u - cx) / fx per column, (v - cy) / fy per row
   cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
@@ -134,6 +135,17 @@ struct Scene::Impl {
   cv::Vec3b table_bgr;
   cv::Mat3b table_image;                  // the empty table's colour image (copied row by row per frame)
   std::shared_ptr<const NoiseFields> noise;  // shared by the scenes of one seed and image size
+
+  // Frame `index` without its images: its world, the rope's centreline samples and the boxes in
+  // the camera frame, and the ground truth that follows from them. Throws for an index outside the
+  // scene.
+  struct Geometry {
+    WorldState world;
+    std::vector<Eigen::Vector3d> centre;
+    std::vector<CameraBox> boxes;
+    GroundTruth truth;
+  };
+  Geometry geometry(int index) const;
 
   WorldState world_at(int index) const {
     const double t = (index - options.background_frames) / options.fps;
@@ -146,7 +158,7 @@ struct Scene::Impl {
   }
 
   cv::Vec3b shade(const detail::Albedo& albedo, const Eigen::Vector3d& normal_camera) const {
-    const double s = kAmbient + kDiffuse * std::max(0.0, normal_camera.dot(light_camera));
+    const double s = look.ambient + look.diffuse * std::max(0.0, normal_camera.dot(light_camera));
     return cv::Vec3b(cv::saturate_cast<uint8_t>(albedo[0] * s),
                      cv::saturate_cast<uint8_t>(albedo[1] * s),
                      cv::saturate_cast<uint8_t>(albedo[2] * s));
@@ -311,7 +323,7 @@ struct Scene::Impl {
     detail::splitmix64(state);
     const size_t depth_offset = detail::splitmix64(state) % kNoiseFieldSlack;
     const size_t color_offset = detail::splitmix64(state) % (3 * kNoiseFieldSlack);
-    const float sigma_at_1m_mm = static_cast<float>(kDepthSigmaAt1mMm);
+    const float sigma_at_1m_mm = static_cast<float>(look.depth_sigma_mm);
     // A row nothing was drawn on is the table's own row (zbuf and bgr hold no copy of it).
     const auto z_row = [&](int v) { return touched.contains(v) ? zbuf[v] : table_depth_m[v]; };
     for (int v = 0; v < h; ++v) {
@@ -453,7 +465,26 @@ std::vector<Eigen::Vector3d> detail::sample_material_centreline(const Eigen::Mat
   return samples;
 }
 
+CameraIntrinsics detail::scene_intrinsics(int width, int height) {
+  CameraIntrinsics k;
+  k.width = width;
+  k.height = height;
+  k.fx = k.fy = 525.0 * width / 640.0;
+  k.cx = (width - 1) / 2.0;
+  k.cy = (height - 1) / 2.0;
+  return k;
+}
+
+bool detail::in_image(const CameraIntrinsics& k, const Eigen::Vector3d& p, double margin_px) {
+  if (p.z() < 0.05) return false;
+  const Eigen::Vector2d px = k.project(p);
+  return px.x() >= margin_px && px.x() <= k.width - 1.0 - margin_px && px.y() >= margin_px &&
+         px.y() <= k.height - 1.0 - margin_px;
+}
+
 std::vector<std::string> Scene::names() { return detail::script_names(); }
+std::vector<std::string> Scene::families() { return detail::family_names(); }
+std::string Scene::family_description(const std::string& family) { return detail::family_description(family); }
 
 Scene Scene::make(const std::string& name, const SceneOptions& options) {
   if (options.width <= 0 || options.height <= 0 || options.fps <= 0 || options.truth_nodes < 2 ||
@@ -466,15 +497,16 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
   impl->name = name;
   impl->description = info.description;
   impl->options = options;
+  // A family scene draws its rope and its noise seed.
+  if (info.rope_length) impl->options.rope_length = *info.rope_length;
+  if (info.rope_radius) impl->options.rope_radius = *info.rope_radius;
+  if (info.noise_seed) impl->options.seed = *info.noise_seed;
   impl->frames = options.frames > 0 ? options.frames : info.frames;
   impl->script = std::move(info.script);
-  CameraIntrinsics& k = impl->intrinsics;
-  k.width = options.width;
-  k.height = options.height;
-  // Kinect v1 focal length at 640 x 480, scaled with the image width.
-  k.fx = k.fy = 525.0 * options.width / 640.0;
-  k.cx = (options.width - 1) / 2.0;
-  k.cy = (options.height - 1) / 2.0;
+  impl->look = info.look;
+  impl->parameters = std::move(info.parameters);
+  impl->intrinsics = detail::scene_intrinsics(options.width, options.height);
+  const CameraIntrinsics& k = impl->intrinsics;
   impl->camera_to_world = detail::look_at(placement);
   impl->world_to_camera = impl->camera_to_world.inverse();
   impl->light_camera =
@@ -505,7 +537,7 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
   impl->table_bgr = impl->shade(kTableAlbedo, impl->world_to_camera.linear().col(2));
   impl->table_image = cv::Mat3b(k.height, k.width, impl->table_bgr);
   if (options.depth_noise || options.color_noise)
-    impl->noise = shared_noise_fields(static_cast<size_t>(k.width) * k.height, options.seed);
+    impl->noise = shared_noise_fields(static_cast<size_t>(k.width) * k.height, impl->options.seed);
   return Scene(std::move(impl));
 }
 
@@ -518,16 +550,60 @@ const std::string& Scene::name() const { return impl_->name; }
 const std::string& Scene::description() const { return impl_->description; }
 int Scene::frame_count() const { return impl_->frames; }
 int Scene::background_frames() const { return impl_->options.background_frames; }
+double Scene::rope_length() const { return impl_->options.rope_length; }
+double Scene::rope_radius() const { return impl_->options.rope_radius; }
+const std::vector<std::pair<std::string, std::string>>& Scene::parameters() const { return impl_->parameters; }
 const CameraIntrinsics& Scene::intrinsics() const { return impl_->intrinsics; }
 const Eigen::Isometry3d& Scene::camera_to_world() const { return impl_->camera_to_world; }
 
+Scene::Impl::Geometry Scene::Impl::geometry(int index) const {
+  if (index < 0 || index >= frames)
+    throw std::out_of_range("synth scene '" + name + "': frame " + std::to_string(index) + " outside [0, " +
+                            std::to_string(frames) + ")");
+  const SceneOptions& o = options;
+  Geometry g;
+  g.world = world_at(index);
+  const WorldState& world = g.world;
+  const bool explicit_rope = world.centreline.cols() >= 2;
+  bool in_view = true;  // an explicit rope's truth is present only while all of it is in the image
+  if (world.rope_present) {
+    g.centre = explicit_rope ? detail::sample_material_centreline(world.centreline, kCentrelineSteps)
+                             : detail::integrate_centreline(world.rope, o.rope_length, o.rope_radius, kCentrelineSteps);
+    for (Eigen::Vector3d& p : g.centre) p = world_to_camera * p;
+    if (explicit_rope)
+      in_view = std::all_of(g.centre.begin(), g.centre.end(),
+                            [this](const Eigen::Vector3d& p) { return detail::in_image(intrinsics, p); });
+  }
+  for (const Box& box : world.boxes) g.boxes.push_back(to_camera(box));
+
+  GroundTruth& truth = g.truth;
+  truth.rope_present = world.rope_present && in_view;
+  const int n = o.truth_nodes;
+  truth.nodes = Eigen::MatrixX3d::Zero(n, 3);
+  truth.node_occluded.assign(n, false);
+  if (truth.rope_present) {
+    for (int i = 0; i < n; ++i) {
+      // Equal arc length: node i at s = i·L/(n−1), linear between the 0.5 mm samples.
+      const double f = static_cast<double>(i) * kCentrelineSteps / (n - 1);
+      const int k = std::min(static_cast<int>(f), kCentrelineSteps - 1);
+      const double a = f - k;
+      const Eigen::Vector3d p = (1.0 - a) * g.centre[k] + a * g.centre[k + 1];
+      truth.nodes.row(i) = p.transpose();
+      truth.node_occluded[i] = blocked(g.boxes, p);
+    }
+    int hidden = 0;
+    for (const Eigen::Vector3d& p : g.centre) hidden += blocked(g.boxes, p) ? 1 : 0;
+    truth.occluded_fraction = static_cast<double>(hidden) / static_cast<double>(g.centre.size());
+  }
+  return g;
+}
+
+GroundTruth Scene::truth(int index) const { return impl_->geometry(index).truth; }
+
 SceneFrame Scene::render(int index) const {
   const Impl& m = *impl_;
-  if (index < 0 || index >= m.frames)
-    throw std::out_of_range("synth scene '" + m.name + "': frame " + std::to_string(index) +
-                            " outside [0, " + std::to_string(m.frames) + ")");
+  Impl::Geometry g = m.geometry(index);
   const SceneOptions& o = m.options;
-  const WorldState world = m.world_at(index);
 
   SceneFrame out;
   RgbdFrame& frame = out.frame;
@@ -539,61 +615,21 @@ SceneFrame Scene::render(int index) const {
   DrawnRows touched;
   touched.copied.assign(static_cast<size_t>(m.intrinsics.height), 0);
   cv::Mat3b bgr(m.intrinsics.height, m.intrinsics.width);
-
-  std::vector<Eigen::Vector3d> centre;  // camera frame
-  const bool explicit_rope = world.centreline.cols() >= 2;
-  bool in_view = true;  // an explicit rope's truth is present only while all of it is in the image
-  if (world.rope_present) {
-    centre = explicit_rope ? detail::sample_material_centreline(world.centreline, kCentrelineSteps)
-                           : detail::integrate_centreline(world.rope, o.rope_length, o.rope_radius, kCentrelineSteps);
-    for (Eigen::Vector3d& p : centre) p = m.world_to_camera * p;
-    if (explicit_rope)
-      for (const Eigen::Vector3d& p : centre) {
-        if (p.z() < 0.05) {
-          in_view = false;
-          break;
-        }
-        const Eigen::Vector2d px = m.intrinsics.project(p);
-        if (!(px.x() >= 0.0 && px.x() <= m.intrinsics.width - 1.0 && px.y() >= 0.0 &&
-              px.y() <= m.intrinsics.height - 1.0)) {
-          in_view = false;
-          break;
-        }
-      }
+  if (g.world.rope_present) {
+    const std::vector<Eigen::Vector3d>& centre = g.centre;
     for (int k = 0; k + kCapsuleStride <= kCentrelineSteps; k += kCapsuleStride)
-      m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, touched, zbuf, bgr, kRopeAlbedo);
+      m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, touched, zbuf, bgr, m.look.rope);
     if (kCentrelineSteps % kCapsuleStride != 0)
       m.raster_capsule(centre[kCentrelineSteps - kCentrelineSteps % kCapsuleStride],
-                       centre[kCentrelineSteps], o.rope_radius, touched, zbuf, bgr, kRopeAlbedo);
+                       centre[kCentrelineSteps], o.rope_radius, touched, zbuf, bgr, m.look.rope);
   }
-  std::vector<CameraBox> boxes;
-  for (const Box& box : world.boxes) boxes.push_back(m.to_camera(box));
-  for (const CameraBox& box : boxes) m.raster_box(box, touched, zbuf, bgr);
+  for (const CameraBox& box : g.boxes) m.raster_box(box, touched, zbuf, bgr);
 
   cv::Mat1w depth(m.intrinsics.height, m.intrinsics.width);
   m.finish(index, zbuf, touched, bgr, depth);
   frame.bgr = bgr;
   frame.depth_mm = depth;
-
-  GroundTruth& truth = out.truth;
-  truth.rope_present = world.rope_present && in_view;
-  const int n = o.truth_nodes;
-  truth.nodes = Eigen::MatrixX3d::Zero(n, 3);
-  truth.node_occluded.assign(n, false);
-  if (truth.rope_present) {
-    for (int i = 0; i < n; ++i) {
-      // Equal arc length: node i at s = i·L/(n−1), linear between the 0.5 mm samples.
-      const double f = static_cast<double>(i) * kCentrelineSteps / (n - 1);
-      const int k = std::min(static_cast<int>(f), kCentrelineSteps - 1);
-      const double a = f - k;
-      const Eigen::Vector3d p = (1.0 - a) * centre[k] + a * centre[k + 1];
-      truth.nodes.row(i) = p.transpose();
-      truth.node_occluded[i] = Impl::blocked(boxes, p);
-    }
-    int hidden = 0;
-    for (const Eigen::Vector3d& p : centre) hidden += Impl::blocked(boxes, p) ? 1 : 0;
-    truth.occluded_fraction = static_cast<double>(hidden) / static_cast<double>(centre.size());
-  }
+  out.truth = std::move(g.truth);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <utility>
 
+#include "family_scenes.hpp"
 #include "physics_scripts.hpp"
 #include "props.hpp"
 
@@ -353,6 +354,7 @@ ScriptInfo make_script(const std::string& name, const SceneOptions& options,
   for (const Entry& e : kScenes)
     if (name == e.name) return e.make(Context{options, camera});
   if (is_physics_script(name)) return make_physics_scene(name, options, camera).info;
+  if (is_family_scene(name)) return make_family_script(name, options, camera);
   std::string list;
   for (const std::string& known : script_names()) list += (list.empty() ? "" : ", ") + known;
   throw std::invalid_argument("unknown synthetic scene '" + name + "' (known: " + list + ")");

@@ -10,6 +10,9 @@
 //                          rectification_matrix, projection_matrix) + `depth_scale: 1000`.
 //   groundtruth.txt        text-track format (ropetrack::write_track_line): `timestamp x0 y0 z0 ...`
 //                          camera optical frame, metres; only frames with the rope present.
+//   scene.yaml             a ropetrack config with what a user knows of the rope: rope.radius (the
+//                          length as a comment: a user who did not measure it leaves it to the
+//                          tracker), then the scene's drawn parameters as comments (families).
 //   groundtruth_occlusion.txt
 //                          `timestamp occluded_fraction b0 b1 ... b(N-1)` with b_i = 1 when an
 //                          occluder hides node i from the camera; only frames with the rope present.
@@ -90,6 +93,23 @@ void write_camera_yaml(const std::filesystem::path& path, const Scene& scene) {
   close_text(out, path);
 }
 
+void write_scene_yaml(const std::filesystem::path& path, const Scene& scene) {
+  std::ofstream out = open_text(path);
+  out << std::setprecision(6);
+  out << "# ropetrack synthetic scene '" << scene.name() << "': " << scene.description() << "\n"
+      << "# A ropetrack config with the rope's radius, as a user knows it:\n"
+      << "#   ropetrack play --source tum:DIR --config DIR/scene.yaml\n"
+      << "# The rope is " << scene.rope_length() << " m long; rope.length stays 0 (estimated by the tracker)\n"
+      << "# unless you add `length: " << scene.rope_length() << "` below.\n"
+      << "rope:\n"
+      << "  radius: " << scene.rope_radius() << "\n";
+  if (!scene.parameters().empty()) {
+    out << "# What the scene drew:\n";
+    for (const auto& [key, value] : scene.parameters()) out << "#   " << key << ": " << value << "\n";
+  }
+  close_text(out, path);
+}
+
 }  // namespace
 
 void write_occlusion_header(std::ostream& out, const Scene& scene) {
@@ -118,6 +138,7 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
                                (ec ? ": " + ec.message() : std::string()));
   }
   write_camera_yaml(root / "camera.yaml", scene);
+  write_scene_yaml(root / "scene.yaml", scene);
 
   const fs::path rgb_list = root / "rgb.txt", depth_list = root / "depth.txt";
   const fs::path truth_path = root / "groundtruth.txt";

@@ -12,6 +12,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "clean_options.hpp"
 #include "physics_scripts.hpp"
 #include "props.hpp"
 #include "ropetrack/synthetic/scene.hpp"
@@ -26,14 +27,6 @@ namespace {
 
 constexpr double kRadius = 0.005;
 constexpr int kParticles = 81;  // RopePhysicsParams::particles, the scenes' default
-
-SceneOptions clean_options(int truth_nodes = 50) {
-  SceneOptions o;
-  o.depth_noise = false;
-  o.color_noise = false;
-  o.truth_nodes = truth_nodes;
-  return o;
-}
 
 detail::PhysicsScene physics(const std::string& name, const SceneOptions& o = clean_options()) {
   return detail::make_physics_scene(name, o, detail::CameraPlacement{});

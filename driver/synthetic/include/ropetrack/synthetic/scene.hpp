@@ -4,6 +4,7 @@
 #include <string>
 #include <memory>
 #include <ostream>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -32,10 +33,11 @@ struct SceneOptions {
   double fps = 30.0;
   int background_frames = 10;   ///< empty-table frames at the start (background capture)
   int truth_nodes = 50;
-  double rope_length = 1.0;     ///< m
-  double rope_radius = 0.005;   ///< m
+  double rope_length = 1.0;     ///< m (a family scene draws its own)
+  double rope_radius = 0.005;   ///< m (a family scene draws its own)
   bool depth_noise = true;      ///< quantisation, z²-growing noise, invalid pixels at edges
-  unsigned seed = 1;            ///< noise seed; the same seed gives the same frames
+  unsigned seed = 1;            ///< noise seed; the same seed gives the same frames. A family
+                                ///< scene's noise seed is its family seed (this one is not used)
   // Added fields (after the fixed API):
   bool color_noise = true;      ///< small per-channel colour noise (about 2 grey levels sigma)
   int frames = 0;               ///< frame count; 0 = the scene's own length. Past their scripted
@@ -45,9 +47,16 @@ struct SceneOptions {
 /// A scripted scene. Rendering frame i does not depend on having rendered frames before it.
 class Scene {
  public:
-  /// Names accepted by `make` (e.g. "static", "slow_motion", "arm_over", ...).
+  /// Names accepted by `make` (e.g. "static", "slow_motion", "arm_over", ...), the fixed scenes.
   static std::vector<std::string> names();
-  /// Throws std::invalid_argument naming the scene when `name` is unknown.
+  /// Scene families (docs/synthetic.md, "Scene families"): `make` takes "family:NAME:SEED", a
+  /// scene of family NAME drawn at random from SEED (a whole number, 0 to 4294967295). The same
+  /// seed gives the same scene, bit for bit.
+  static std::vector<std::string> families();
+  /// One line on what a family's scenes do; throws std::invalid_argument for an unknown family.
+  static std::string family_description(const std::string& family);
+  /// Throws std::invalid_argument naming the scene when `name` is unknown (for a family scene:
+  /// an unknown family, a malformed name or a bad seed, each named).
   static Scene make(const std::string& name, const SceneOptions& options = {});
 
   const std::string& name() const;
@@ -57,7 +66,14 @@ class Scene {
   const CameraIntrinsics& intrinsics() const;
   /// Camera pose: the transform from camera optical frame to table/world frame (z up, table z=0).
   const Eigen::Isometry3d& camera_to_world() const;
+  /// The rope's length and radius, m: the options' for the fixed scenes, drawn for a family scene.
+  double rope_length() const;
+  double rope_radius() const;
+  /// What a family scene drew (name, value as text), in draw order; empty for the fixed scenes.
+  const std::vector<std::pair<std::string, std::string>>& parameters() const;
   SceneFrame render(int index) const;
+  /// render(index).truth without drawing the images (much cheaper).
+  GroundTruth truth(int index) const;
 
   ~Scene();
   Scene(Scene&&) noexcept;
