@@ -20,3 +20,26 @@ set(live_dir ${PROJECT_BINARY_DIR}/test-data/view_live_cli)
 add_test(NAME cli.view_live_from_log COMMAND sh -c
   "rm -rf ${live_dir} && mkdir -p ${live_dir} && ${tool} play --source synthetic:static --max-frames 20 --quiet --out-log ${live_dir}/s.lcmlog >/dev/null && ${tool} view --live --lcm-url 'file://${live_dir}/s.lcmlog?speed=0' --http 127.0.0.1:0 --port-file ${live_dir}/port --max-frames 5 && grep -Eq '^[0-9]+$' ${live_dir}/port && echo port-file-ok")
 set_tests_properties(cli.view_live_from_log PROPERTIES PASS_REGULAR_EXPRESSION "drew 5 frames \\(5 states.*port-file-ok")
+# Scene families: `synth --family NAME --seed K` and `accuracy --family NAME --seeds A-B`. Bad
+# input names the input and exits 1; a family scene's folder carries a scene.yaml that is a valid
+# config (rope.radius); one still scene's accuracy row. family_check: COMMAND run by sh, passing
+# when its output followed by "rc=<exit status>" matches REGEX.
+function(family_check name regex command)
+  add_test(NAME ${name} COMMAND sh -c "${command} 2>&1; echo rc=$?")
+  set_tests_properties(${name} PROPERTIES PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+set(family_dir ${PROJECT_BINARY_DIR}/test-data/cli_family)
+family_check(cli.synth_family_unknown "unknown scene family 'nope' in 'family:nope:3' \\(families: drag, pull.*rc=1"
+  "${tool} synth --family nope --seed 3 ${family_dir}/x")
+family_check(cli.synth_family_bad_seed "family scene 'family:drag:7x': seed '7x' is not a whole number.*rc=1"
+  "${tool} synth family:drag:7x ${family_dir}/x")
+family_check(cli.synth_family_two_seeds "--seed 3 differs from the seed of 'family:drag:7'.*rc=1"
+  "${tool} synth family:drag:7 ${family_dir}/x --seed 3")
+family_check(cli.synth_family_list "family:grasp_occluded:SEED  scene family: .*rc=0" "${tool} synth --list")
+family_check(cli.synth_family_scene_yaml "wrote 12 frames of 'family:lift:2'.*scene.yaml: ok.*rc=0"
+  "rm -rf ${family_dir}/s && ${tool} synth --family lift --seed 2 ${family_dir}/s --frames 12 && grep -q '^  radius: 0\\.00' ${family_dir}/s/scene.yaml && ${tool} config --check ${family_dir}/s/scene.yaml")
+family_check(cli.accuracy_family_unknown "unknown scene family 'nope'.*rc=1" "${tool} accuracy --family drag,nope --seeds 1-2")
+family_check(cli.accuracy_family_bad_seeds "--seeds '9-3': expected A-B.*rc=1" "${tool} accuracy --family drag --seeds 9-3")
+family_check(cli.accuracy_family_needs_seeds "--family needs --seeds A-B.*rc=1" "${tool} accuracy --family drag")
+family_check(cli.accuracy_family_row "\\| still \\| 4-4 \\| [0-9]+ \\|.*\\| still \\| 4 \\| 0.718 m, r 7.8 mm \\|.*rc=0"
+  "${tool} accuracy --family still --seeds 4 --per-scene")

@@ -19,3 +19,5 @@ add_test(NAME cli.play_negative_max_frames COMMAND ${tool} play --source synthet
 set_tests_properties(cli.play_negative_max_frames PROPERTIES PASS_REGULAR_EXPRESSION "--max-frames: must be 0 or more, got -1")
 add_test(NAME cli.play_negative_max_frames_short COMMAND sh -c "! ${tool} play --source synthetic:static --max-frames -1 2>&1 | grep -q '[0-9]\\{30\\}'")
 ropetrack_add_test(live_view_test SOURCES live_view_test.cpp LIBS ropetrack_offline opencv_imgcodecs)
+# `accuracy --family`: the frames scored, the seed range, evaluate_track's mask, the run in threads.
+ropetrack_add_test(family_accuracy_test SOURCES family_accuracy_test.cpp LIBS ropetrack_offline)

@@ -73,7 +73,7 @@ Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n) {
 }
 
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
-                          const std::vector<double>& occlusion) {
+                          const std::vector<double>& occlusion, const std::vector<bool>& scored) {
   Evaluation ev;
   bool ordering_fixed = false, segment_reversed = false;
   double last_timestamp = 0;
@@ -85,8 +85,6 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
       ++ev.unmatched_frames;
       continue;
     }
-    const Eigen::MatrixX3d& t = truth[j].nodes;
-    Eigen::MatrixX3d r = resample_polyline(f.nodes, static_cast<int>(t.rows()));
     // A gap in the track (frames without a state: the tracker was LOST) starts a new track segment.
     // Its errors are scored in its own first frame's ordering, but a segment whose ordering differs
     // from the track's first one has turned node 0 around at the re-initialisation: every frame of
@@ -96,6 +94,12 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
       ++ev.segments;
     }
     last_timestamp = f.timestamp;
+    if (!scored.empty() && !(j < scored.size() && scored[j])) {
+      ++ev.excluded_frames;
+      continue;
+    }
+    const Eigen::MatrixX3d& t = truth[j].nodes;
+    Eigen::MatrixX3d r = resample_polyline(f.nodes, static_cast<int>(t.rows()));
     if (!ordering_fixed) {
       segment_reversed = mean_node_distance(r.colwise().reverse(), t) < mean_node_distance(r, t);
       if (ev.segments == 1) ev.reversed = segment_reversed;

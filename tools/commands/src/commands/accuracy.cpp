@@ -1,17 +1,24 @@
 // `ropetrack accuracy [--scenes a,b,...]`: the accuracy table of docs/accuracy.md — every synthetic scene
 // through the tracker in four configurations (the paper's ablation: SPR alone, + recovery,
 // + simulation with PD, the full method with feedback linearization), scored against ground truth.
+// `ropetrack accuracy --family NAME[,NAME...] --seeds A-B [--per-scene] [--jobs N]`: the scene
+// families' table (docs/accuracy.md, "Scene families"), the full method only.
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <stdexcept>
+#include <tuple>
 
 #include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/evaluation.hpp"
+#include "ropetrack/offline/family_accuracy.hpp"
 #include "ropetrack/offline/playback.hpp"
 
 namespace ropetrack::tools {
@@ -30,7 +37,13 @@ const std::array<Variant, 4> kVariants{{
     {"full (FL)", {}},
 }};
 
-int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& config_path, bool full_only) {
+std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& config_path,
+                 const std::vector<std::string>& sets, bool full_only) {
   cv::setNumThreads(1);
   std::vector<std::string> scenes = scenes_in;
   if (scenes.empty()) scenes = synthetic::Scene::names();
@@ -43,7 +56,7 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
     for (int i = 0; i < scene.frame_count(); ++i) frames.push_back(scene.render(i));
     for (const auto& variant : kVariants) {
       if (full_only && &variant != &kVariants.back()) continue;
-      const auto config = load_config(config_path, variant.sets);
+      const auto config = load_config(config_path, joined(sets, variant.sets));
       tracker::Tracker tracker(config.tracker);
       std::vector<TrackFrame> truth, tracked;
       std::vector<double> occlusion;
@@ -74,15 +87,73 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
   return 0;
 }
 
+// Does `set` ("key=value") give the rope's radius (under its name or a renamed one)?
+bool sets_radius(const std::string& set) {
+  std::string key = set.substr(0, set.find('='));
+  key.erase(0, key.find_first_not_of(" \t"));
+  key.erase(key.find_last_not_of(" \t") + 1);
+  if (key == "rope.radius") return true;
+  for (const RenamedKey& renamed : renamed_keys())
+    if (key == renamed.old_path && std::string(renamed.new_path) == "rope.radius") return true;
+  return false;
+}
+
+int run_family_accuracy(const std::vector<std::string>& families, const std::string& seeds,
+                        const std::string& config_path, const std::vector<std::string>& sets, bool per_scene, int jobs) {
+  const auto start = std::chrono::steady_clock::now();
+  FamilyRunOptions options;
+  options.families = families;
+  if (families.size() == 1 && families.front() == "all") options.families = synthetic::Scene::families();
+  std::tie(options.first_seed, options.last_seed) = parse_seed_range(seeds);
+  options.config = load_config(config_path, sets).tracker;
+  // The tracker is told the rope's radius, as a user would be, unless --set gives one; its length
+  // stays the config's (0 by default: estimated).
+  options.radius_from_scene = std::none_of(sets.begin(), sets.end(), sets_radius);
+  options.jobs = jobs;
+  const std::vector<FamilySceneScore> scores = run_family_scenes(options);
+  std::printf("%s", family_table(scores).c_str());
+  if (per_scene) std::printf("\n%s", per_scene_table(scores).c_str());
+  std::fflush(stdout);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "accuracy: %zu scenes in %.1f s (%d job%s)\n", scores.size(), seconds, jobs, jobs == 1 ? "" : "s");
+  return 0;
+}
+
 const CommandRegistration registration{
-    "accuracy", "accuracy table on the synthetic scenes, with the paper's ablations", [](CLI::App& sub) {
+    "accuracy", "accuracy table on the synthetic scenes, with the paper's ablations; or on scene families", [](CLI::App& sub) {
       auto scenes = std::make_shared<std::vector<std::string>>();
       auto config = std::make_shared<std::string>();
+      auto sets = std::make_shared<std::vector<std::string>>();
+      auto families = std::make_shared<std::vector<std::string>>();
+      auto seeds = std::make_shared<std::string>();
+      auto per_scene = std::make_shared<bool>(false);
+      auto jobs = std::make_shared<int>(1);
       sub.add_option("--scenes", *scenes, "scenes (default: all)")->delimiter(',');
       auto full_only = std::make_shared<bool>(false);
       sub.add_option("--config", *config, "YAML config file (the variants override on top)");
+      sub.add_option("--set", *sets, "key=value config override (repeatable; the variants override on top)");
       sub.add_flag("--full-only", *full_only, "only the full pipeline (FL), no ablations");
-      return [=]() { return run_accuracy(*scenes, *config, *full_only); };
+      sub.add_option("--family", *families,
+                     "scene families instead of the scenes (NAME[,NAME...] or all; see `ropetrack synth --list`): one "
+                     "row per family, the full method only, frames with 90 % or more of the rope hidden and the 15 "
+                     "after are not scored; the tracker gets each scene's rope.radius (unless --set gives it), "
+                     "rope.length stays the config's (0: estimated)")
+          ->delimiter(',');
+      sub.add_option("--seeds", *seeds, "with --family: the seeds A-B (e.g. 21-70), or one seed");
+      sub.add_flag("--per-scene", *per_scene, "with --family: also one row per scene");
+      sub.add_option("--jobs", *jobs, "with --family: scenes tracked at once, one thread each (default 1); the "
+                                      "output is the same for any number")
+          ->check(CLI::Range(1, 64));
+      return [=]() {
+        if (!families->empty()) {
+          if (!scenes->empty()) throw std::runtime_error("give --scenes or --family, not both");
+          if (seeds->empty()) throw std::runtime_error("--family needs --seeds A-B (e.g. --seeds 21-70)");
+          return run_family_accuracy(*families, *seeds, *config, *sets, *per_scene, *jobs);
+        }
+        if (!seeds->empty() || *per_scene || *jobs != 1)
+          throw std::runtime_error("--seeds, --per-scene and --jobs go with --family");
+        return run_accuracy(*scenes, *config, *sets, *full_only);
+      };
     }};
 
 }  // namespace

@@ -17,8 +17,9 @@ struct ErrorSummary {
 };
 
 struct Evaluation {
-  int matched_frames = 0;      ///< track frames with a truth frame at the same time (±5 ms)
+  int matched_frames = 0;      ///< track frames with a truth frame at the same time (±5 ms), scored
   int unmatched_frames = 0;
+  int excluded_frames = 0;     ///< matched frames whose truth frame is not scored (`scored`)
   bool reversed = false;       ///< track ordering was flipped (decided on the first matched frame)
   int segments = 1;            ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
   std::vector<double> timestamps, node_error, curve_error, occluded_fraction;
@@ -42,9 +43,13 @@ struct Evaluation {
 /// more than 0.1 s without a state, i.e. a re-initialisation; a segment in the other ordering than
 /// the first counts as order flips). Curve error: ½ (mean track-node →
 /// truth polyline + mean truth-node → track polyline). `occlusion` (optional, may be empty): the
-/// truth's occluded fraction per truth frame, same order as `truth`.
+/// truth's occluded fraction per truth frame, same order as `truth`. `scored` (optional, may be
+/// empty: all): per truth frame, false to leave it out of every figure (the scene families leave
+/// out frames with 90 % of the rope hidden and the 15 after). A track frame matched to such a
+/// frame still continues its segment (no new segment starts after it) but does not decide the
+/// segment's ordering and is counted in excluded_frames only.
 Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
-                          const std::vector<double>& occlusion = {});
+                          const std::vector<double>& occlusion = {}, const std::vector<bool>& scored = {});
 
 /// The evaluation as a JSON object (`ropetrack eval --json`, the demo's summary.json): matched and
 /// unmatched frames, node / curve error over all and over occluded frames, order flips, slip; in

@@ -1,0 +1,65 @@
+#pragma once
+// Accuracy on scene families drawn at random (`ropetrack accuracy --family NAME --seeds A-B`,
+// docs/accuracy.md, "Scene families"): each seed's scene family:NAME:SEED through the tracker in
+// process, scored against its truth with evaluate_track, and summarised per family.
+#include <array>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ropetrack/estimator/tracker/tracker_config.hpp"
+#include "ropetrack/offline/evaluation.hpp"
+
+namespace ropetrack::tools {
+
+/// Frames after the rope reappears from 90 % or more hidden (or from out of view) that are not
+/// scored: no tracker can know where the rope went meanwhile (issue 22).
+inline constexpr int kFramesAfterHidden = 15;
+/// A frame with this share of the rope hidden is not scored.
+inline constexpr double kHiddenNotScored = 0.9;
+
+/// Per frame of a scene (background frames included): is it scored? A frame is not when the rope is
+/// out of view (`present` false) or at least kHiddenNotScored hidden after the background, nor
+/// the kFramesAfterHidden frames after such a frame.
+std::vector<bool> scored_frames(const std::vector<bool>& present, const std::vector<double>& occluded,
+                                int background_frames);
+
+/// "A-B" (A <= B) or "A": the seeds A to B; throws std::invalid_argument naming `text` otherwise.
+std::pair<unsigned, unsigned> parse_seed_range(const std::string& text);
+
+struct FamilySceneScore {
+  std::string family;
+  unsigned seed = 0;
+  std::string description;
+  double rope_length = 0, rope_radius = 0;  ///< m
+  int frames = 0;                 ///< scene frames, background included
+  Evaluation ev;                  ///< over the scored frames
+  std::array<int, 5> status_counts{};  ///< every frame's tracker status (tracker::TrackingStatus)
+  int lost_in_view = 0;           ///< scored frames LOST with the whole rope in view and at most 30 % hidden
+  int worst_frame = -1;           ///< scene frame of the largest node error (-1: nothing scored)
+  double worst_error = 0;         ///< m
+};
+
+struct FamilyRunOptions {
+  std::vector<std::string> families;
+  unsigned first_seed = 1, last_seed = 1;
+  tracker::TrackerConfig config;
+  /// Set rope.radius from each scene (a user knows their rope's radius); rope.length stays as
+  /// `config` has it (by default 0: estimated, like a user who did not measure it).
+  bool radius_from_scene = true;
+  int jobs = 1;                   ///< scenes tracked at once, each in its own thread
+  int max_frames = 0;             ///< 0: each scene's own length
+};
+
+/// Tracks and scores every scene; ordered by family (as given), then seed, whatever `jobs`.
+/// Throws (the first failing scene's error, naming it) if a scene cannot be made.
+std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options);
+
+/// Markdown: one row per family (seeds; mean of the scenes' mean node errors; the 95th percentile
+/// of those means; the worst scene and its mean; the worst frame; frames LOST in view; order flips;
+/// mean slip; mean curve error), with its header.
+std::string family_table(const std::vector<FamilySceneScore>& scores);
+/// Markdown: one row per scene (seed, mean, p95, max, worst frame, T/O/L, LOST in view, flips, ...).
+std::string per_scene_table(const std::vector<FamilySceneScore>& scores);
+
+}  // namespace ropetrack::tools

@@ -1,0 +1,224 @@
+#include "ropetrack/offline/family_accuracy.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <stdexcept>
+#include <thread>
+
+#include <opencv2/core.hpp>
+
+#include "ropetrack/estimator/statistics.hpp"
+#include "ropetrack/estimator/tracker/tracker.hpp"
+#include "ropetrack/formats/printf.hpp"
+#include "ropetrack/synthetic/scene.hpp"
+
+namespace ropetrack::tools {
+namespace {
+
+
+bool whole_number(const std::string& s, unsigned& value) {
+  if (s.empty() || s.size() > 10 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  const unsigned long long v = std::stoull(s);
+  if (v > std::numeric_limits<unsigned>::max()) return false;
+  value = static_cast<unsigned>(v);
+  return true;
+}
+
+FamilySceneScore score_scene(const std::string& family, unsigned seed, const FamilyRunOptions& options) {
+  const std::string name = "family:" + family + ":" + std::to_string(seed);
+  synthetic::SceneOptions scene_options;
+  scene_options.frames = options.max_frames;
+  const synthetic::Scene scene = synthetic::Scene::make(name, scene_options);
+  tracker::TrackerConfig config = options.config;
+  if (options.radius_from_scene) config.rope.radius = scene.rope_radius();
+  std::string error;
+  if (!config.is_valid(&error)) throw std::invalid_argument(name + ": " + error);
+  tracker::Tracker tracker(config);
+
+  FamilySceneScore out;
+  out.family = family;
+  out.seed = seed;
+  out.description = scene.description();
+  out.rope_length = scene.rope_length();
+  out.rope_radius = scene.rope_radius();
+  out.frames = scene.frame_count();
+  const size_t n = static_cast<size_t>(scene.frame_count());
+  std::vector<bool> present(n);
+  std::vector<double> occluded(n);
+  std::vector<tracker::TrackingStatus> status(n);
+  std::vector<TrackFrame> truth_all(n), tracked;
+  for (size_t i = 0; i < n; ++i) {
+    const synthetic::SceneFrame f = scene.render(static_cast<int>(i));
+    const tracker::TrackResult r = tracker.step(f.frame);
+    const double stamp = utime_to_seconds(f.frame.utime);
+    ++out.status_counts[static_cast<size_t>(r.status)];
+    status[i] = r.status;
+    present[i] = f.truth.rope_present;
+    occluded[i] = f.truth.occluded_fraction;
+    truth_all[i] = {stamp, f.truth.nodes};
+    if (r.has_state) tracked.push_back({stamp, r.nodes});
+  }
+  const std::vector<bool> scored = scored_frames(present, occluded, scene.background_frames());
+  std::vector<TrackFrame> truth;
+  std::vector<double> occlusion;
+  std::vector<bool> truth_scored;
+  std::vector<int> truth_frame;
+  for (size_t i = 0; i < n; ++i) {
+    out.lost_in_view += status[i] == tracker::TrackingStatus::kLost && present[i] && occluded[i] <= 0.3 && scored[i];
+    if (!present[i]) continue;
+    truth.push_back(std::move(truth_all[i]));
+    occlusion.push_back(occluded[i]);
+    truth_scored.push_back(scored[i]);
+    truth_frame.push_back(static_cast<int>(i));
+  }
+  out.ev = evaluate_track(truth, tracked, occlusion, truth_scored);
+  for (size_t k = 0; k < out.ev.node_error.size(); ++k) {
+    if (out.ev.node_error[k] <= out.worst_error) continue;
+    out.worst_error = out.ev.node_error[k];
+    // The scored frame's truth frame: the nearest timestamp (they are equal).
+    const auto at = std::lower_bound(truth.begin(), truth.end(), out.ev.timestamps[k] - 1e-4,
+                                     [](const TrackFrame& t, double s) { return t.timestamp < s; });
+    out.worst_frame = truth_frame[static_cast<size_t>(at - truth.begin())];
+  }
+  return out;
+}
+
+double mm(double m) { return 1e3 * m; }
+
+// A Markdown table's first two lines: the columns, then their alignment ('l' or 'r' each).
+std::string table_header(const std::vector<const char*>& columns, const char* align) {
+  std::string names = "|", rule = "|";
+  for (size_t i = 0; i < columns.size(); ++i) {
+    names += std::string(" ") + columns[i] + " |";
+    rule += align[i] == 'r' ? "---:|" : "---|";
+  }
+  return names + "\n" + rule + "\n";
+}
+
+bool scored_any(const FamilySceneScore& s) { return s.ev.matched_frames > 0; }
+
+}  // namespace
+
+std::vector<bool> scored_frames(const std::vector<bool>& present, const std::vector<double>& occluded,
+                                int background_frames) {
+  std::vector<bool> scored(present.size(), false);
+  int since = kFramesAfterHidden + 1;  // frames since the rope was last hidden or out of view
+  for (size_t i = static_cast<size_t>(std::max(0, background_frames)); i < present.size(); ++i) {
+    const bool hidden = !present[i] || occluded[i] >= kHiddenNotScored;
+    since = hidden ? 0 : since + 1;
+    scored[i] = since > kFramesAfterHidden;
+  }
+  return scored;
+}
+
+std::pair<unsigned, unsigned> parse_seed_range(const std::string& range) {
+  const size_t dash = range.find('-');
+  unsigned a = 0, b = 0;
+  const bool ok = dash == std::string::npos ? whole_number(range, a) && whole_number(range, b)
+                                            : whole_number(range.substr(0, dash), a) && whole_number(range.substr(dash + 1), b);
+  if (!ok || a > b)
+    throw std::invalid_argument("--seeds '" + range + "': expected A-B, whole numbers with A <= B (e.g. 21-70), or one seed");
+  return {a, b};
+}
+
+std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options) {
+  cv::setNumThreads(1);  // each scene's tracker on one core; the scenes share the cores
+  std::vector<std::pair<std::string, unsigned>> jobs;
+  for (const std::string& family : options.families) {
+    synthetic::Scene::family_description(family);  // an unknown family is refused before anything runs
+    for (unsigned seed = options.first_seed;; ++seed) {
+      jobs.emplace_back(family, seed);
+      if (seed == options.last_seed) break;
+    }
+  }
+  std::vector<FamilySceneScore> scores(jobs.size());
+  std::vector<std::exception_ptr> errors(jobs.size());
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  const auto work = [&] {
+    for (size_t k; !failed && (k = next++) < jobs.size();) {
+      try {
+        scores[k] = score_scene(jobs[k].first, jobs[k].second, options);
+      } catch (...) {
+        errors[k] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < std::min<int>(std::max(1, options.jobs), static_cast<int>(jobs.size())); ++t) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  for (const std::exception_ptr& e : errors)
+    if (e) std::rethrow_exception(e);
+  return scores;
+}
+
+std::string family_table(const std::vector<FamilySceneScore>& scores) {
+  std::string out = table_header({"family", "seeds", "frames", "mean mm", "p95 of scene means mm",
+                                  "worst scene (seed: mean mm)", "worst frame (seed/frame: mm)", "LOST in view", "flips",
+                                  "slip mm", "curve mm"},
+                                 "llrrrllrrrr");
+  for (size_t a = 0; a < scores.size();) {
+    size_t b = a;
+    while (b < scores.size() && scores[b].family == scores[a].family) ++b;
+    std::vector<double> means;
+    double slip = 0, curve = 0;
+    int frames = 0, lost = 0, flips = 0, untracked = 0;
+    const FamilySceneScore* worst_scene = nullptr;
+    const FamilySceneScore* worst_frame = nullptr;
+    for (size_t k = a; k < b; ++k) {
+      const FamilySceneScore& s = scores[k];
+      lost += s.lost_in_view;
+      flips += s.ev.order_flips;
+      if (!scored_any(s)) {
+        ++untracked;
+        continue;
+      }
+      frames += s.ev.matched_frames;
+      means.push_back(s.ev.node.mean);
+      slip += s.ev.slip.mean;
+      curve += s.ev.curve.mean;
+      if (!worst_scene || s.ev.node.mean > worst_scene->ev.node.mean) worst_scene = &s;
+      if (!worst_frame || s.worst_error > worst_frame->worst_error) worst_frame = &s;
+    }
+    std::string seeds = std::to_string(scores[a].seed) + "-" + std::to_string(scores[b - 1].seed);
+    if (untracked) seeds += printf_string(" (%d never tracked)", untracked);
+    const double count = static_cast<double>(std::max<size_t>(1, means.size()));
+    double sum = 0;
+    for (double m : means) sum += m;
+    out += printf_string("| %s | %s | %d | %.1f | %.1f | ", scores[a].family.c_str(), seeds.c_str(), frames, mm(sum / count),
+                mm(percentile(means, 0.95)));
+    out += worst_scene ? printf_string("%u: %.1f", worst_scene->seed, mm(worst_scene->ev.node.mean)) : std::string("—");
+    out += " | ";
+    out += worst_frame ? printf_string("%u/%d: %.1f", worst_frame->seed, worst_frame->worst_frame, mm(worst_frame->worst_error))
+                       : std::string("—");
+    out += printf_string(" | %d | %d | %.1f | %.1f |\n", lost, flips, mm(slip / count), mm(curve / count));
+    a = b;
+  }
+  return out;
+}
+
+std::string per_scene_table(const std::vector<FamilySceneScore>& scores) {
+  std::string out = table_header({"family", "seed", "rope", "frames", "excluded", "mean mm", "p95 mm", "max mm",
+                                  "worst frame (frame: mm)", "statuses (T/O/L)", "LOST in view", "flips", "slip mm",
+                                  "curve mm"},
+                                 "lrlrrrrrllrrrr");
+  for (const FamilySceneScore& s : scores) {
+    out += printf_string("| %s | %u | %.3f m, r %.1f mm | %d | %d | ", s.family.c_str(), s.seed, s.rope_length, mm(s.rope_radius),
+                s.ev.matched_frames, s.ev.excluded_frames);
+    out += scored_any(s) ? printf_string("%.1f | %.1f | %.1f | %d: %.1f", mm(s.ev.node.mean), mm(s.ev.node.p95), mm(s.ev.node.max),
+                                s.worst_frame, mm(s.worst_error))
+                         : std::string("— | — | — | —");
+    out += printf_string(" | %d/%d/%d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3], s.status_counts[4],
+                s.lost_in_view, s.ev.order_flips, mm(s.ev.slip.mean), mm(s.ev.curve.mean));
+  }
+  return out;
+}
+
+}  // namespace ropetrack::tools
