@@ -15,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <utility>
@@ -37,6 +38,7 @@ constexpr double kInViewShare = 0.95;   // of the frames with all of the rope in
 constexpr double kViewMargin = 10.0;    // px kept free around the rope for the in-view check
 constexpr double kApart = 0.12;         // m along the rope: pieces this far apart must not touch
 constexpr double kStartClearance = 0.03;  // m between such pieces in the starting shape (plan view)
+constexpr int kClearFrames = 10;        // the first frames show all of the rope, nothing over it
 
 // ---------------------------------------------------------------------------------------------
 // Draws: std::mt19937_64 (fully specified by the standard) and our own transforms of its output
@@ -260,8 +262,12 @@ struct Layout {
   double heading_lo = 0, heading_hi = 2 * M_PI;        ///< tangent at the middle of the rope
 };
 
+/// Thrown by a family's draw that cannot go on with what was drawn before (e.g. no shape of the
+/// drawn length fits): the whole scene is drawn again.
+struct Redraw {};
+
 /// Draws a shape and lays it on the table within the view, not crossing or touching itself, and
-/// settles it. Throws std::runtime_error when no shape fits (not seen for these ranges).
+/// settles it. Throws Redraw when no shape fits in 200 draws (not seen for these ranges).
 Draft lay_rope(Rng& rng, const Env& e, const std::vector<std::string>& kinds, const Layout& layout = {}) {
   const Ctx& c = e.c;
   const Viewer& view = e.view;
@@ -280,7 +286,7 @@ Draft lay_rope(Rng& rng, const Env& e, const std::vector<std::string>& kinds, co
     if (!view.sees_all(x, 2 * kViewMargin) || closest_apart(x, gap, true) < kStartClearance) continue;
     return Draft(stage(c, spec, "", 0), shape.kind);
   }
-  throw std::runtime_error("no starting shape fits the view");
+  throw Redraw{};
 }
 
 
@@ -743,7 +749,7 @@ Draft family_distractor(Rng& rng, const Env& e) {
   const Box placed = make_box(Vec3(spot.x(), spot.y(), half.z()), half, tangent, e.rope_colour);
   const bool from_start = rng.chance(0.25);  // on the table from the first (background) frame
   const double t_down = from_start ? 0.0 : rng.uniform(0.8, 2.0);
-  const double t_slide = t_down + rng.uniform(0.3, 0.8);
+  const double t_slide = (from_start ? 1.0 : t_down) + rng.uniform(0.3, 0.8);
   const double slide_speed = rng.uniform(0.05, 0.2), slide_ramp = rng.uniform(0.3, 0.5);
   const Cruise slide{t_slide, std::min(rng.uniform(0.05, 0.25), slide_speed * 2.0), slide_speed, slide_ramp};
   const Vec2 along = rng.sign() * direction(tangent);
@@ -1010,7 +1016,9 @@ bool accept(const PhysicsScene& ps, const Viewer& view, Draft& draft, FamilyDraw
     if (j > 0) fastest = std::max(fastest, (x - ps.particles[j - 1]).colwise().norm().maxCoeff() * fps);
     if (d.hidden_max <= draft.max_hidden) {
       const WorldState w = ps.info.script(static_cast<double>(j) / fps);
-      d.hidden_max = std::max(d.hidden_max, view.hidden(x, w.boxes));
+      const double hidden = view.hidden(x, w.boxes);
+      if (j < kClearFrames && hidden > 0) return false;  // the tracker starts from a clear view
+      d.hidden_max = std::max(d.hidden_max, hidden);
     }
   }
   d.in_view = static_cast<double>(in_view) / static_cast<double>(ps.particles.size());
@@ -1073,7 +1081,13 @@ FamilyScene make_family_scene(const std::string& name, const SceneOptions& optio
     Ctx& c = env.c;
     c.options.rope_length = d.length;
     c.options.rope_radius = d.radius;
-    Draft draft = parsed.family->draw(rng, env);
+    std::optional<Draft> drafted;
+    try {
+      drafted.emplace(parsed.family->draw(rng, env));
+    } catch (const Redraw&) {
+      continue;
+    }
+    Draft& draft = *drafted;
     d.shape = draft.shape;
     d.hands = draft.hands;
     const int script = static_cast<int>(std::ceil((draft.end + rng.uniform(0.8, 1.5)) * c.options.fps));

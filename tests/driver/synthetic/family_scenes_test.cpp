@@ -237,6 +237,7 @@ TEST_CASE("scene families: the truth agrees with the draws: hidden shares, the r
         most_hidden = std::max(most_hidden, t.occluded_fraction);
       }
       CHECK(present >= 0.95 * (scene.frame_count() - bg));
+      for (int i = bg; i < bg + 10; ++i) CHECK(scene.truth(i).occluded_fraction == 0.0);  // a clear view first
       CHECK(scene.truth(bg).rope_present);
       CHECK(scene.truth(scene.frame_count() - 1).rope_present);
       CHECK(most_hidden == Approx(s.draw.hidden_max).margin(0.05));
