@@ -289,7 +289,6 @@ Draft lay_rope(Rng& rng, const Env& e, const std::vector<std::string>& kinds, co
   throw Redraw{};
 }
 
-
 /// Azimuth of an arm reaching in from outside the rope: from the rope's centre through `at`,
 /// turned by up to ±0.8 rad.
 double outward_azimuth(Rng& rng, const RopePhysics& rope, const Vec3& at) {

@@ -2,6 +2,7 @@
 // `scored` mask, and the run over scenes: ordered by seed and the same for any number of jobs.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -99,6 +100,7 @@ TEST_CASE("family accuracy: scenes are tracked in order of family and seed, the 
   options.jobs = 1;
   const std::vector<FamilySceneScore> one = run_family_scenes(options);
   options.jobs = 2;
+  options.per_frame = true;
   const std::vector<FamilySceneScore> two = run_family_scenes(options);
   REQUIRE(one.size() == 4);
   CHECK(one[0].family == "push");
@@ -113,6 +115,28 @@ TEST_CASE("family accuracy: scenes are tracked in order of family and seed, the 
     CHECK(s.worst_frame >= 10);
     CHECK(s.worst_error == Approx(s.ev.node.max));
   }
+  // Per frame, when asked: every frame, the background without a state, the scored frames with one.
+  CHECK(one[0].per_frame.empty());
+  for (const FamilySceneScore& s : two) {
+    REQUIRE(s.per_frame.size() == 40);
+    for (const FamilyFrame& f : s.per_frame) {
+      INFO(s.family << " " << s.seed << " frame " << f.frame);
+      CHECK(f.frame == &f - s.per_frame.data());
+      if (f.frame < s.background_frames) {
+        CHECK(f.status == 0);
+        CHECK(f.error == -1);
+        CHECK_FALSE(f.scored);
+      }
+      if (f.error >= 0) {
+        CHECK(f.present);
+        CHECK(f.registered_error >= 0);
+        CHECK(f.speed >= 0);
+      }
+    }
+  }
+  const std::string frames = per_frame_table(two);
+  CHECK(frames.find("\n| push | 3 | 0 | CAPTURING_BACKGROUND | 0.00 | background | — |") != std::string::npos);
+  CHECK(std::count(frames.begin(), frames.end(), '\n') == 2 + 4 * 40);
   CHECK(family_table(one) == family_table(two));
   CHECK(per_scene_table(one) == per_scene_table(two));
   const std::string table = family_table(one);

@@ -19,7 +19,6 @@
 namespace ropetrack::tools {
 namespace {
 
-
 bool whole_number(const std::string& s, unsigned& value) {
   if (s.empty() || s.size() > 10 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return false;
@@ -27,6 +26,29 @@ bool whole_number(const std::string& s, unsigned& value) {
   if (v > std::numeric_limits<unsigned>::max()) return false;
   value = static_cast<unsigned>(v);
   return true;
+}
+
+// The better of the two node orders' mean node error, both resampled to the truth's nodes.
+double either_order_error(const Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& truth) {
+  const Eigen::MatrixX3d r = resample_polyline(nodes, static_cast<int>(truth.rows()));
+  const double forward = (r - truth).rowwise().norm().mean();
+  return std::min(forward, (Eigen::MatrixX3d(r.colwise().reverse()) - truth).rowwise().norm().mean());
+}
+
+FamilyFrame frame_record(int index, const synthetic::GroundTruth& truth, const tracker::TrackResult& r) {
+  FamilyFrame f;
+  f.frame = index;
+  f.status = static_cast<int>(r.status);
+  f.present = truth.rope_present;
+  f.occluded = truth.occluded_fraction;
+  f.message = r.message;
+  if (!r.has_state || !truth.rope_present || r.nodes.rows() < 2) return f;
+  f.error = either_order_error(r.nodes, truth.nodes);
+  if (r.registered_nodes.rows() >= 2) f.registered_error = either_order_error(r.registered_nodes, truth.nodes);
+  if (r.registered_nodes.rows() == r.nodes.rows())
+    f.sim_registered = (r.nodes - r.registered_nodes).rowwise().norm().maxCoeff();
+  if (r.velocities.rows() > 0) f.speed = r.velocities.rowwise().norm().maxCoeff();
+  return f;
 }
 
 FamilySceneScore score_scene(const std::string& family, unsigned seed, const FamilyRunOptions& options) {
@@ -47,6 +69,7 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
   out.rope_length = scene.rope_length();
   out.rope_radius = scene.rope_radius();
   out.frames = scene.frame_count();
+  out.background_frames = scene.background_frames();
   const size_t n = static_cast<size_t>(scene.frame_count());
   std::vector<bool> present(n);
   std::vector<double> occluded(n);
@@ -62,8 +85,10 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
     occluded[i] = f.truth.occluded_fraction;
     truth_all[i] = {stamp, f.truth.nodes};
     if (r.has_state) tracked.push_back({stamp, r.nodes});
+    if (options.per_frame) out.per_frame.push_back(frame_record(static_cast<int>(i), f.truth, r));
   }
   const std::vector<bool> scored = scored_frames(present, occluded, scene.background_frames());
+  for (FamilyFrame& f : out.per_frame) f.scored = scored[static_cast<size_t>(f.frame)];
   std::vector<TrackFrame> truth;
   std::vector<double> occlusion;
   std::vector<bool> truth_scored;
@@ -218,6 +243,24 @@ std::string per_scene_table(const std::vector<FamilySceneScore>& scores) {
     out += printf_string(" | %d/%d/%d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3], s.status_counts[4],
                 s.lost_in_view, s.ev.order_flips, mm(s.ev.slip.mean), mm(s.ev.curve.mean));
   }
+  return out;
+}
+
+std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
+  std::string out = table_header({"family", "seed", "frame", "status", "hidden", "scored", "node error mm",
+                                  "registered mm", "sim - registered mm", "fastest node m/s", "message"},
+                                 "lrrlrlrrrrl");
+  const auto value = [](double v, double scale) { return v < 0 ? std::string("—") : printf_string("%.1f", scale * v); };
+  for (const FamilySceneScore& s : scores)
+    for (const FamilyFrame& f : s.per_frame)
+      out += printf_string("| %s | %u | %d | %s | %.2f | %s | ", s.family.c_str(), s.seed, f.frame,
+                           tracker::to_string(static_cast<tracker::TrackingStatus>(f.status)), f.occluded,
+                           f.scored                           ? "yes"
+                           : f.frame < s.background_frames    ? "background"
+                           : f.present                        ? "no"
+                                                              : "out of view") +
+             value(f.error, 1e3) + " | " + value(f.registered_error, 1e3) + " | " + value(f.sim_registered, 1e3) +
+             " | " + value(f.speed, 1.0) + " | " + f.message + " |\n";
   return out;
 }
 

@@ -99,7 +99,8 @@ bool sets_radius(const std::string& set) {
 }
 
 int run_family_accuracy(const std::vector<std::string>& families, const std::string& seeds,
-                        const std::string& config_path, const std::vector<std::string>& sets, bool per_scene, int jobs) {
+                        const std::string& config_path, const std::vector<std::string>& sets, bool per_scene,
+                        bool per_frame, int jobs) {
   const auto start = std::chrono::steady_clock::now();
   FamilyRunOptions options;
   options.families = families;
@@ -110,9 +111,11 @@ int run_family_accuracy(const std::vector<std::string>& families, const std::str
   // stays the config's (0 by default: estimated).
   options.radius_from_scene = std::none_of(sets.begin(), sets.end(), sets_radius);
   options.jobs = jobs;
+  options.per_frame = per_frame;
   const std::vector<FamilySceneScore> scores = run_family_scenes(options);
   std::printf("%s", family_table(scores).c_str());
   if (per_scene) std::printf("\n%s", per_scene_table(scores).c_str());
+  if (per_frame) std::printf("\n%s", per_frame_table(scores).c_str());
   std::fflush(stdout);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "accuracy: %zu scenes in %.1f s (%d job%s)\n", scores.size(), seconds, jobs, jobs == 1 ? "" : "s");
@@ -127,6 +130,7 @@ const CommandRegistration registration{
       auto families = std::make_shared<std::vector<std::string>>();
       auto seeds = std::make_shared<std::string>();
       auto per_scene = std::make_shared<bool>(false);
+      auto per_frame = std::make_shared<bool>(false);
       auto jobs = std::make_shared<int>(1);
       sub.add_option("--scenes", *scenes, "scenes (default: all)")->delimiter(',');
       auto full_only = std::make_shared<bool>(false);
@@ -141,6 +145,10 @@ const CommandRegistration registration{
           ->delimiter(',');
       sub.add_option("--seeds", *seeds, "with --family: the seeds A-B (e.g. 21-70), or one seed");
       sub.add_flag("--per-scene", *per_scene, "with --family: also one row per scene");
+      sub.add_flag("--per-frame", *per_frame,
+                   "with --family: also one row per frame of every scene (status, hidden share, the published and "
+                   "the registered nodes' error, how far the simulation is from the registration, the fastest "
+                   "node, the tracker's message), to see what happens in a scene");
       sub.add_option("--jobs", *jobs, "with --family: scenes tracked at once, one thread each (default 1); the "
                                       "output is the same for any number")
           ->check(CLI::Range(1, 64));
@@ -148,10 +156,10 @@ const CommandRegistration registration{
         if (!families->empty()) {
           if (!scenes->empty()) throw std::runtime_error("give --scenes or --family, not both");
           if (seeds->empty()) throw std::runtime_error("--family needs --seeds A-B (e.g. --seeds 21-70)");
-          return run_family_accuracy(*families, *seeds, *config, *sets, *per_scene, *jobs);
+          return run_family_accuracy(*families, *seeds, *config, *sets, *per_scene, *per_frame, *jobs);
         }
-        if (!seeds->empty() || *per_scene || *jobs != 1)
-          throw std::runtime_error("--seeds, --per-scene and --jobs go with --family");
+        if (!seeds->empty() || *per_scene || *per_frame || *jobs != 1)
+          throw std::runtime_error("--seeds, --per-scene, --per-frame and --jobs go with --family");
         return run_accuracy(*scenes, *config, *sets, *full_only);
       };
     }};

@@ -27,17 +27,33 @@ std::vector<bool> scored_frames(const std::vector<bool>& present, const std::vec
 /// "A-B" (A <= B) or "A": the seeds A to B; throws std::invalid_argument naming `text` otherwise.
 std::pair<unsigned, unsigned> parse_seed_range(const std::string& text);
 
+/// One frame of a scene, for finding out what went wrong (`accuracy --per-frame`).
+struct FamilyFrame {
+  int frame = 0;
+  int status = 0;                 ///< tracker::TrackingStatus
+  bool present = false;           ///< the whole rope in the image
+  bool scored = false;
+  double occluded = 0;            ///< the truth's hidden share
+  /// With a state and the rope present, m: the published and the registered nodes' error (the
+  /// better of the two node orders, resampled as the evaluation does), the largest distance
+  /// between a published and its registered node, and the fastest node (m/s). -1: none.
+  double error = -1, registered_error = -1, sim_registered = -1, speed = -1;
+  std::string message;            ///< the tracker's message, if any
+};
+
 struct FamilySceneScore {
   std::string family;
   unsigned seed = 0;
   std::string description;
   double rope_length = 0, rope_radius = 0;  ///< m
   int frames = 0;                 ///< scene frames, background included
+  int background_frames = 0;
   Evaluation ev;                  ///< over the scored frames
   std::array<int, 5> status_counts{};  ///< every frame's tracker status (tracker::TrackingStatus)
   int lost_in_view = 0;           ///< scored frames LOST with the whole rope in view and at most 30 % hidden
   int worst_frame = -1;           ///< scene frame of the largest node error (-1: nothing scored)
   double worst_error = 0;         ///< m
+  std::vector<FamilyFrame> per_frame;  ///< every frame, when FamilyRunOptions::per_frame
 };
 
 struct FamilyRunOptions {
@@ -49,6 +65,7 @@ struct FamilyRunOptions {
   bool radius_from_scene = true;
   int jobs = 1;                   ///< scenes tracked at once, each in its own thread
   int max_frames = 0;             ///< 0: each scene's own length
+  bool per_frame = false;         ///< keep FamilySceneScore::per_frame
 };
 
 /// Tracks and scores every scene; ordered by family (as given), then seed, whatever `jobs`.
@@ -61,5 +78,7 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
 std::string family_table(const std::vector<FamilySceneScore>& scores);
 /// Markdown: one row per scene (seed, mean, p95, max, worst frame, T/O/L, LOST in view, flips, ...).
 std::string per_scene_table(const std::vector<FamilySceneScore>& scores);
+/// Markdown: one row per frame of every scene (FamilyFrame), in mm and m/s.
+std::string per_frame_table(const std::vector<FamilySceneScore>& scores);
 
 }  // namespace ropetrack::tools
