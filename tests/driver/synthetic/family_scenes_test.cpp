@@ -50,6 +50,14 @@ const Scene& cached_scene(const std::string& f, unsigned seed) {
   return it->second;
 }
 
+// A drawn value from Scene::parameters() (as text there).
+double parameter(const Scene& scene, const std::string& key) {
+  for (const auto& [name, value] : scene.parameters())
+    if (name == key) return std::stod(value);
+  FAIL("no parameter " << key);
+  return 0;
+}
+
 bool same_image(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a.reshape(1) != b.reshape(1)) == 0;
 }
@@ -226,7 +234,6 @@ TEST_CASE("scene families: the truth agrees with the draws: hidden shares, the r
   for (const std::string& f : detail::family_names()) {
     for (unsigned seed = 1; seed <= 5; ++seed) {
       const Scene& scene = cached_scene(f, seed);
-      const detail::FamilyScene& s = cached_draw(f, seed);
       INFO(scene.description());
       const int bg = scene.background_frames();
       int present = 0;
@@ -240,9 +247,9 @@ TEST_CASE("scene families: the truth agrees with the draws: hidden shares, the r
       for (int i = bg; i < bg + 10; ++i) CHECK(scene.truth(i).occluded_fraction == 0.0);  // a clear view first
       CHECK(scene.truth(bg).rope_present);
       CHECK(scene.truth(scene.frame_count() - 1).rope_present);
-      CHECK(most_hidden == Approx(s.draw.hidden_max).margin(0.05));
+      CHECK(most_hidden == Approx(parameter(scene, "hidden_max")).margin(0.05));
       if (f == "grasp_occluded") {  // the hold's median hidden share, from the truth
-        const detail::GraspRecord& g = s.physics.grasps.at(0);
+        const detail::GraspRecord& g = cached_draw(f, seed).physics.grasps.at(0);
         std::vector<double> shares;
         for (int j = g.grasp_frame; j <= g.release_frame; j += 2) shares.push_back(scene.truth(bg + j).occluded_fraction);
         std::sort(shares.begin(), shares.end());

@@ -43,3 +43,7 @@ family_check(cli.accuracy_family_bad_seeds "--seeds '9-3': expected A-B.*rc=1" "
 family_check(cli.accuracy_family_needs_seeds "--family needs --seeds A-B.*rc=1" "${tool} accuracy --family drag")
 family_check(cli.accuracy_family_row "\\| still \\| 4-4 \\| [0-9]+ \\|.*\\| still \\| 4 \\| 0.718 m, r 7.8 mm \\|.*rc=0"
   "${tool} accuracy --family still --seeds 4 --per-scene")
+family_check(cli.play_family_source "frames: 20\nstatus: CAPTURING_BACKGROUND=10 TRACKING=10.*rc=0"
+  "${tool} play --source synthetic:family:still:4 --max-frames 20 --quiet --set rope.radius=0.0078")
+family_check(cli.play_family_source_unknown "source 'synthetic:family:nope:1': unknown scene family 'nope'.*rc=1"
+  "${tool} play --source synthetic:family:nope:1 --max-frames 2")
