@@ -44,7 +44,7 @@ const Eigen::VectorXd& FeedbackLinearization::bounded_feed_forward(const Eigen::
   const double limit = options_.max_desired_acceleration;
   if (limit <= 0) {
     du_.setZero();
-  } else if (prepared_) {
+  } else if (prepared_) {  // the explicit-PD ablation has no Jacobian: its q̈_d is not bounded
     const double peak = (jacobian_ * du_).reshaped(3, jacobian_.rows() / 3).colwise().norm().maxCoeff();
     if (peak > limit) du_ *= limit / peak;
   }

@@ -722,14 +722,10 @@ StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen:
   image.rope_mask = &front_.rope_mask();
   image.raw_foreground = &front_.background().raw_foreground();
   image.intrinsics = frame.intrinsics;
-  int free = 0, judged = 0;
-  for (Eigen::Index i = 0; i < nodes.rows(); ++i) {
-    const PixelEvidence p = image.at(nodes.row(i).transpose());
-    if (p == PixelEvidence::kUnknown) continue;
-    ++judged;
-    free += p == PixelEvidence::kFree;
-  }
-  e.free_fraction = judged > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;  // of all nodes
+  // Of all nodes: a node outside the image or without depth (kUnknown) is not evidence either way.
+  int free = 0;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i) free += image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
+  e.free_fraction = nodes.rows() > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;
   e.unexplained_fraction =
       gated.seen_total > 0 ? static_cast<double>(gated.outside_seen.size()) / gated.seen_total : 0.0;
   return e;
