@@ -21,15 +21,15 @@ RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& clou
     result.nodes = result.spr_nodes;
     return result;
   }
-  result.length = rope_length > 0 ? rope_length
-                  : options_.postprocess.rope_length > 0 ? options_.postprocess.rope_length
-                                                         : polyline_length(prior_nodes);
   const Eigen::MatrixX3d resampled = resample_equal_arc_length(
       result.spr_nodes, static_cast<int>(result.spr_nodes.rows()), options_.postprocess.spline_samples_per_segment);
   if (resampled.rows() != result.spr_nodes.rows()) {
     result.status = RegistrationStatus::kPostprocessFailed;
     return result;
   }
+  result.length = rope_length > 0 ? rope_length
+                  : options_.postprocess.rope_length > 0 ? options_.postprocess.rope_length
+                                                         : polyline_length(resampled);
   result.refine = refiner_.refine(resampled, result.length);
   result.status = result.refine.status;
   if (result.status == RegistrationStatus::kOk) result.nodes = result.refine.nodes;

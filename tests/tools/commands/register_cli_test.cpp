@@ -31,9 +31,9 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   const Eigen::MatrixX3d cloud_read = ropetrack::read_point_file(dir + "cloud.xyz");
   REQUIRE(cloud_read == cloud);
 
-  // The tool's defaults are the config file's, i.e. the tracker's (SPR's surface offset off there,
-  // because the tracker corrects the cloud itself).
-  RegistrationOptions options = ropetrack::tracker::tracker_registration_defaults();
+  // The tool's defaults are one registration's (single_registration_defaults(), not the
+  // tracker's), with SPR's surface offset off as in the tracker, which corrects the cloud itself.
+  RegistrationOptions options = single_registration_defaults();
   options.spr.surface_offset = 0.0;
   const RegistrationResult expected = RopeRegistration(options).register_frame(cloud_read, prior);
   REQUIRE(expected.status == RegistrationStatus::kOk);
@@ -53,6 +53,16 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --config " + dir + "config.yaml -o " + dir +
               "cfg.xyz") == 0);
   CHECK(ropetrack::read_point_file(dir + "cfg.xyz") == with_set.nodes);
+
+  // The file overrides the tool's defaults: the tracker's structure priors and rope.length.
+  RegistrationOptions tracker_options = ropetrack::tracker::tracker_registration_defaults();
+  tracker_options.spr.surface_offset = 0.0;
+  const RegistrationResult as_tracker = RopeRegistration(tracker_options).register_frame(cloud_read, prior, 0.9);
+  REQUIRE(as_tracker.nodes != expected.nodes);
+  std::ofstream(dir + "tracker.yaml") << "rope:\n  length: 0.9\nregistration:\n  spr:\n    lambda: 1000\n    tau: 1000\n";
+  REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --config " + dir + "tracker.yaml -o " + dir +
+              "tracker.xyz") == 0);
+  CHECK(ropetrack::read_point_file(dir + "tracker.xyz") == as_tracker.nodes);
 
   // A degenerate input gives a non-zero exit status and no nodes.
   write(dir + "few.xyz", cloud.topRows(5));

@@ -95,9 +95,9 @@ const std::vector<RenamedKey>& renamed_keys() {
 }
 
 RopetrackConfig load_config(const std::string& path, const std::vector<std::string>& overrides,
-                            std::vector<std::string>* warnings) {
+                            std::vector<std::string>* warnings, const RopetrackConfig& defaults) {
   std::vector<std::string> notes;
-  RopetrackConfig config;
+  RopetrackConfig config = defaults;
   if (!path.empty()) {
     const std::string text = read_config_file(path);
     YAML::Node root;

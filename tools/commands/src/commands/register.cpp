@@ -34,7 +34,13 @@ int run_register(const RegisterArgs& a) {
   if (!a.output.empty()) {
     check_outputs({{a.cloud, false, "--cloud"}, {a.nodes, false, "--nodes"}, {a.config, false, "--config"}}, {{a.output, "--output"}});
   }
-  registration::RegistrationOptions options = load_config(a.config, a.sets).tracker.registration;
+  // One registration from a given prior, not a track: its own structure priors, which the file
+  // and --set override (registration::single_registration_defaults()).
+  RopetrackConfig defaults;
+  defaults.tracker.registration = registration::single_registration_defaults();
+  const RopetrackConfig config = load_config(a.config, a.sets, nullptr, defaults);
+  registration::RegistrationOptions options = config.tracker.registration;
+  const double length = a.length > 0 ? a.length : config.tracker.rope.length;
   // As in the tracker: the cloud is taken as given (the tracker corrects the surface to the
   // centreline itself, before registration), so SPR's own surface offset is off.
   options.spr.surface_offset = 0.0;
@@ -51,7 +57,7 @@ int run_register(const RegisterArgs& a) {
     if (a.verbose) std::fprintf(stderr, "initialised %d nodes, rope length %.6f m\n", a.num_nodes, init.length);
   } else {
     const Eigen::MatrixX3d prior = read_point_file(a.nodes);
-    const registration::RegistrationResult r = registration.register_frame(cloud, prior, a.length);
+    const registration::RegistrationResult r = registration.register_frame(cloud, prior, length);
     status = r.status;
     nodes = r.nodes;
     if (a.verbose) {
@@ -88,11 +94,12 @@ const CommandRegistration registration{
       auto a = std::make_shared<RegisterArgs>();
       sub.add_option("--cloud", a->cloud, "point cloud: xyz text (one 'x y z' per line), PLY or PCD ASCII, metres")->required();
       sub.add_option("--nodes", a->nodes, "initial nodes (the prior), same formats; omit to run the automatic initialisation");
-      sub.add_option("--config", a->config, "YAML config (the project's format; only registration.* is used)");
+      sub.add_option("--config", a->config, "YAML config (the project's format; registration.* and rope.length are used; "
+                     "registration.spr.lambda and tau default to 3e4 here, 1000 in the tracker)");
       sub.add_option("--set", a->sets, "key=value override, e.g. registration.spr.beta=0.08 (repeatable)");
       sub.add_flag("--no-postprocess", a->no_postprocess, "print SPR's raw nodes (no spline / inextensibility refinement)");
-      sub.add_option("--length", a->length, "rope length for the refinement, m (default: registration.postprocess.rope_length, "
-                     "else the initial nodes' polyline length)");
+      sub.add_option("--length", a->length, "rope length for the refinement, m (default: the config's rope.length, "
+                     "else the length of SPR's registered nodes)");
       sub.add_option("--num-nodes", a->num_nodes, "nodes to place when --nodes is omitted")->check(CLI::Range(2, 100000));
       sub.add_option("-o,--output", a->output, "write the nodes here instead of stdout");
       sub.add_flag("-v,--verbose", a->verbose, "iterations, sigma and refinement figures on stderr");

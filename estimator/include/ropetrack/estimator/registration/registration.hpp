@@ -37,13 +37,28 @@ struct RegistrationResult {
   RegistrationStatus status = RegistrationStatus::kOk;
 };
 
+/// One registration from a given prior, not a frame-to-frame track (`ropetrack register`): the
+/// structure priors between the tracker's (λ = τ = 1000 m⁻², tracker_config.hpp) and SPR's cold
+/// start (1e6). From a 16 mm-perturbed prior with a third of the rope hidden, 1000 lets the
+/// hidden part drift as σ shrinks (worst of 16 drawn ropes 62 mm), 3e4 holds it (14 mm), and
+/// the visible rope's wrong prior shape is still corrected (worst 5.5 mm; 1e6: 7.8 mm);
+/// tests/estimator/registration/single_registration_test.cpp, docs/spr.md "Defaults and why".
+inline RegistrationOptions single_registration_defaults() {
+  RegistrationOptions r;
+  r.spr.lambda = 3e4;
+  r.spr.tau = 3e4;
+  return r;
+}
+
 class RopeRegistration {
  public:
   explicit RopeRegistration(RegistrationOptions options = {});
   const RegistrationOptions& options() const { return options_; }
 
   /// One frame: SPR from `prior_nodes`, then post-processing to `rope_length` (m; ≤ 0: the
-  /// options' rope_length, else the prior's polyline length). On failure `nodes` = the prior.
+  /// options' rope_length, else the length of SPR's nodes: the cloud's where it is seen, the
+  /// prior's shape where it is not; a perturbed prior's own polyline is longer or shorter than
+  /// the rope). On failure `nodes` = the prior.
   RegistrationResult register_frame(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
                                     double rope_length = 0.0, const SprVisibility* visibility = nullptr);
 

@@ -22,12 +22,13 @@ struct RopetrackConfig {
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 
-/// Defaults, then `path` (if not empty), then each "key=value" override; the result is validated
-/// once, after every override (cross-key rules do not depend on their order). Keys renamed in
-/// this release are read under their new names, each with a line in `warnings` (or on stderr
-/// when `warnings` is null). Throws ConfigError.
+/// `defaults`, then `path` (if not empty), then each "key=value" override; the result is
+/// validated once, after every override (cross-key rules do not depend on their order). Keys
+/// renamed in this release are read under their new names, each with a line in `warnings` (or on
+/// stderr when `warnings` is null). Throws ConfigError. A command whose defaults differ from the
+/// tracker's (`register`) passes its own `defaults`; the file and --set still override them.
 RopetrackConfig load_config(const std::string& path, const std::vector<std::string>& overrides = {},
-                            std::vector<std::string>* warnings = nullptr);
+                            std::vector<std::string>* warnings = nullptr, const RopetrackConfig& defaults = {});
 
 /// A key renamed in this release: the old name still works, with a warning naming the new one.
 /// `new_path` empty: the key is gone (its value now derives from another; said in `note`).
