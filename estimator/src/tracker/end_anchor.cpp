@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
 namespace ropetrack::tracker {
@@ -164,6 +165,9 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   // A contradicted overhang may only be bent the wrong way (the hidden end of a rope held by a
   // hand, shaped by coherence alone): continued straight from where the cloud ends, along the
   // seen rope's direction there, it may lie where something hides it. Then that is its shape.
+  // Nothing but a hand holds a hidden end up: past the held_length a hand may hold (straight on),
+  // the rope falls to the table at 45° or steeper and lies on it, never rising or sinking into it
+  // (a rope lifted by a point under a forearm: its hidden end ran on straight into the air).
   const double h = length / static_cast<double>(nodes.rows() - 1);
   auto straighten = [&](bool last) {
     const double s_end = last ? s_max : s_min;
@@ -172,7 +176,29 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
     const Eigen::Vector3d p_end = line.at(s_end);
     const Eigen::Vector3d tangent = (p_end - line.at(last ? s_end - back : s_end + back)).normalized();
     const double reach = last ? length - s_end : s_end;
-    const auto straight = [&](double d) -> Eigen::Vector3d { return p_end + d * tangent; };
+    std::function<Eigen::Vector3d(double)> straight = [&](double d) -> Eigen::Vector3d { return p_end + d * tangent; };
+    const double held = options.held_length;
+    if (image.camera_to_table && reach > held) {
+      const Eigen::Isometry3d& to_table = *image.camera_to_table;
+      const Eigen::Vector3d start = to_table * (p_end + held * tangent);
+      const Eigen::Vector3d t = to_table.linear() * tangent;
+      const Eigen::Vector2d flat(t.x(), t.y());
+      if (flat.norm() > 1e-6) {
+        const Eigen::Vector2d along = flat.normalized();
+        const double drop = std::max(0.0, start.z() - image.rest_height);  // height to fall
+        const double down = std::max(std::sqrt(0.5), -t.z());               // sin of the slope
+        const double fall_arc = drop / down;
+        straight = [&, start, along, drop, down, fall_arc, held](double dd) -> Eigen::Vector3d {
+          if (dd <= held) return p_end + dd * tangent;
+          const double d = dd - held;
+          const double falling = std::min(d, fall_arc), lying = d - falling;
+          const double flat_run = falling * std::sqrt(1.0 - down * down) + lying;
+          const Eigen::Vector3d q(start.x() + flat_run * along.x(), start.y() + flat_run * along.y(),
+                                  start.z() - std::min(drop, falling * down));
+          return to_table.inverse() * q;
+        };
+      }
+    }
     if (free_share(straight, options.tolerance, reach, image) >= options.free_fraction) return false;
     for (Eigen::Index k = 0; k < nodes.rows(); ++k) {
       const double beyond = last ? static_cast<double>(k) * h - s_end : s_end - static_cast<double>(k) * h;

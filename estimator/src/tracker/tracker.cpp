@@ -541,6 +541,10 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   image.rope_mask = &front_.rope_mask();
   image.raw_foreground = &front_.background().raw_foreground();
   image.intrinsics = frame.intrinsics;
+  if (front_.table().valid) {
+    image.camera_to_table = &front_.table().camera_to_world;
+    image.rest_height = config_.rope.radius;
+  }
   registration::SprVisibility visibility;
   if (config_.tracking.hidden_node_mask) {
     visibility.seen_points = gated.observed;

@@ -182,3 +182,37 @@ TEST_CASE("an end is seen when the cloud reaches it and the table is seen past i
   CHECK(slide.first_seen);
   CHECK_FALSE(slide.last_seen);
 }
+
+TEST_CASE("a hidden end past a lifted piece falls to the table instead of running on into the air", "[tracker][end_anchor]") {
+  // The table is the plane z = 1 m, up towards the camera. The rope lies on it from x = -0.50,
+  // rises at 45° from x = 0.30 for 10 cm (a hand lifting it by a point) and is seen up to there;
+  // the hand hides the rest. The registration left the hidden 15 cm running on straight up.
+  const Eigen::Isometry3d camera_to_table = Eigen::Translation3d(0, 0, kDepth) * Eigen::Isometry3d(Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()));
+  auto height = [&](const Eigen::RowVector3d& p) { return (camera_to_table * p.transpose()).z(); };
+  const double c = std::sqrt(0.5);
+  auto rope_at = [&](double s) -> Eigen::RowVector3d {  // arc length s from x = -0.50
+    if (s <= 0.80) return {-0.50 + s, 0.0, kDepth};
+    return {0.30 + c * (s - 0.80), 0.0, kDepth - c * (s - 0.80)};
+  };
+  Eigen::MatrixX3d nodes(51, 3), cloud(181, 3);
+  for (int k = 0; k <= 50; ++k) nodes.row(k) = rope_at(1.05 * k / 50);
+  for (int k = 0; k <= 180; ++k) cloud.row(k) = rope_at(0.90 * k / 180);
+  Scene scene;
+  scene.seen_rope(-0.50, 0.33);
+  scene.hand(0.33, 0.60);
+  ImageEvidence evidence = scene.evidence();
+  evidence.camera_to_table = &camera_to_table;
+  EndAnchorOptions options;
+  options.held_length = 0.02;
+  const double end_height = height(rope_at(0.90));
+  Eigen::MatrixX3d draped = nodes;
+  const EndSlide slide = anchor_ends(draped, cloud, evidence, options);
+  REQUIRE(slide.straightened_last);
+  CHECK(height(draped.row(50)) < 0.002);  // on the table
+  for (int k = 43; k <= 50; ++k) CHECK(height(draped.row(k)) <= end_height + c * options.held_length + 1e-6);
+  CHECK((draped.row(42) - nodes.row(42)).norm() < 1e-9);  // the seen rope is not moved
+  // Without the table the hidden end is continued straight, 18 cm up.
+  Eigen::MatrixX3d straight = nodes;
+  anchor_ends(straight, cloud, scene.evidence(), options);
+  CHECK(height(straight.row(50)) > 0.15);
+}

@@ -5,6 +5,7 @@
 // end where something hides it (a hand holding that end), the node parameterisation has slid: it
 // is moved back along the rope so that the free end's node sits at the cloud's end.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "ropetrack/estimator/frame.hpp"
@@ -21,6 +22,7 @@ struct EndAnchorOptions {
   double tangent_length = 0.03;    ///< m of seen rope that give its direction where the cloud ends
   bool straighten_hidden = true;   ///< every unseen end (not only one on empty table) is continued straight
   bool hold_when_hidden = true;    ///< neither end seen: keep the prior's places along the rope
+  double held_length = 0.10;       ///< m of a hidden end a hand may hold up straight on; beyond, it falls to the table
 
   template <class V>
   void visit(V& v) {
@@ -31,6 +33,7 @@ struct EndAnchorOptions {
     v("support_distance", support_distance, "cloud points this close to the rope mark where it is seen, m", 0.001, 0.2);
     v("straighten_hidden", straighten_hidden, "continue every unseen end straight from where the cloud ends (else only one seen on empty table)", false, true);
     v("hold_when_hidden", hold_when_hidden, "with neither end seen as an end (both under hands), keep the nodes where the prior had them along the rope", false, true);
+    v("held_length", held_length, "a hidden end continues straight this far (a hand may hold it up), then falls to the table and lies on it, m", 0.0, 10.0);
     v("tangent_length", tangent_length, "seen rope that gives the direction to continue a hidden end, m", 0.005, 0.5);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
@@ -50,6 +53,11 @@ struct ImageEvidence {
   const cv::Mat* raw_foreground = nullptr;   ///< not-background pixels, before erosion
   CameraIntrinsics intrinsics;
   int window_px = 2;                         ///< the (2w+1)² pixels around the projection are read
+  /// The table (camera → table frame, z up, the table at z = 0; not owned) and the height of the
+  /// rope's axis lying on it (its radius): a hidden end continued from a lifted piece falls onto
+  /// the table instead of running on into the air. Null: continued straight.
+  const Eigen::Isometry3d* camera_to_table = nullptr;
+  double rest_height = 0.0;
 
   PixelEvidence at(const Eigen::Vector3d& p) const;
 };
