@@ -207,11 +207,15 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
     return true;
   };
   const bool all_hidden = options.straighten_hidden;
-  if ((out.first_contradicted || (all_hidden && out.overhang_first > options.tolerance)) && straighten(false)) {
+  // A hidden end longer than a hand and forearm cover lies under something larger (a board): it
+  // keeps the shape the registration's coherence gives it (straightened, a U under a board lost
+  // its bend and flipped).
+  const double max_hidden = options.max_straightened;
+  if ((out.first_contradicted || (all_hidden && out.overhang_first > options.tolerance && out.overhang_first <= max_hidden)) && straighten(false)) {
     out.first_contradicted = false;
     out.straightened_first = true;
   }
-  if ((out.last_contradicted || (all_hidden && out.overhang_last > options.tolerance)) && straighten(true)) {
+  if ((out.last_contradicted || (all_hidden && out.overhang_last > options.tolerance && out.overhang_last <= max_hidden)) && straighten(true)) {
     out.last_contradicted = false;
     out.straightened_last = true;
   }

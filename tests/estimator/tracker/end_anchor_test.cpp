@@ -216,3 +216,32 @@ TEST_CASE("a hidden end past a lifted piece falls to the table instead of runnin
   anchor_ends(straight, cloud, scene.evidence(), options);
   CHECK(height(straight.row(50)) > 0.15);
 }
+
+TEST_CASE("a hidden end longer than a hand covers keeps its shape under a board", "[tracker][end_anchor]") {
+  // Seen from -0.50 to 0.05; a board hides everything right of it. The registration bent the
+  // hidden 45 cm (a U under the board): not contradicted, it is not straightened.
+  auto board = [](Scene& scene, double x0) {
+    cv::rectangle(scene.foreground, cv::Point(scene.u(x0), scene.v0() - 100), cv::Point(639, scene.v0() + 100), 255, cv::FILLED);
+  };
+  auto bent = [](double from, double slope) {
+    Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);
+    for (Eigen::Index k = 0; k < nodes.rows(); ++k)
+      if (nodes(k, 0) > from) nodes(k, 1) = slope * (nodes(k, 0) - from);
+    return nodes;
+  };
+  Scene scene;
+  scene.seen_rope(-0.50, 0.05);
+  board(scene, 0.05);
+  Eigen::MatrixX3d nodes = bent(0.05, 0.3);
+  const Eigen::MatrixX3d before = nodes;
+  const EndSlide slide = anchor_ends(nodes, cloud_between(-0.50, 0.05), scene.evidence(), {});
+  CHECK_FALSE(slide.straightened_last);
+  CHECK(nodes == before);
+  // The same end 15 cm long (a hand's) is straightened.
+  Scene hand;
+  hand.seen_rope(-0.50, 0.35);
+  board(hand, 0.35);
+  Eigen::MatrixX3d short_end = bent(0.35, 1.0);
+  CHECK(anchor_ends(short_end, cloud_between(-0.50, 0.35), hand.evidence(), {}).straightened_last);
+  CHECK(std::abs(short_end(50, 1)) < 0.04);  // was 0.15; straight on from where the support ends
+}

@@ -23,6 +23,7 @@ struct EndAnchorOptions {
   bool straighten_hidden = true;   ///< every unseen end (not only one on empty table) is continued straight
   bool hold_when_hidden = true;    ///< neither end seen: keep the prior's places along the rope
   double held_length = 0.10;       ///< m of a hidden end a hand may hold up straight on; beyond, it falls to the table
+  double max_straightened = 0.30;  ///< m: a longer hidden end (not contradicted) is under something larger than a hand: not straightened
 
   template <class V>
   void visit(V& v) {
@@ -34,6 +35,7 @@ struct EndAnchorOptions {
     v("straighten_hidden", straighten_hidden, "continue every unseen end straight from where the cloud ends (else only one seen on empty table)", false, true);
     v("hold_when_hidden", hold_when_hidden, "with neither end seen as an end (both under hands), keep the nodes where the prior had them along the rope", false, true);
     v("held_length", held_length, "a hidden end continues straight this far (a hand may hold it up), then falls to the table and lies on it, m", 0.0, 10.0);
+    v("max_straightened", max_straightened, "an unseen end longer than this (under a board, not a hand) keeps the registration's shape unless the image contradicts it, m", 0.0, 100.0);
     v("tangent_length", tangent_length, "seen rope that gives the direction to continue a hidden end, m", 0.005, 0.5);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
