@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <vector>
 
 namespace ropetrack::tracker {
@@ -176,29 +175,35 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
     const Eigen::Vector3d p_end = line.at(s_end);
     const Eigen::Vector3d tangent = (p_end - line.at(last ? s_end - back : s_end + back)).normalized();
     const double reach = last ? length - s_end : s_end;
-    std::function<Eigen::Vector3d(double)> straight = [&](double d) -> Eigen::Vector3d { return p_end + d * tangent; };
+    // Past `held` on a known table: fall along the flat direction `along` from `start` (table
+    // frame) by `drop` at slope sin = `down`, then lie.
     const double held = options.held_length;
+    bool falls = false;
+    Eigen::Vector3d start = Eigen::Vector3d::Zero();
+    Eigen::Vector2d along = Eigen::Vector2d::Zero();
+    double drop = 0, down = 1, fall_arc = 0;
+    Eigen::Isometry3d from_table = Eigen::Isometry3d::Identity();
     if (image.camera_to_table && reach > held) {
-      const Eigen::Isometry3d& to_table = *image.camera_to_table;
-      const Eigen::Vector3d start = to_table * (p_end + held * tangent);
-      const Eigen::Vector3d t = to_table.linear() * tangent;
+      const Eigen::Vector3d t = image.camera_to_table->linear() * tangent;
       const Eigen::Vector2d flat(t.x(), t.y());
       if (flat.norm() > 1e-6) {
-        const Eigen::Vector2d along = flat.normalized();
-        const double drop = std::max(0.0, start.z() - image.rest_height);  // height to fall
-        const double down = std::max(std::sqrt(0.5), -t.z());               // sin of the slope
-        const double fall_arc = drop / down;
-        straight = [&, start, along, drop, down, fall_arc, held](double dd) -> Eigen::Vector3d {
-          if (dd <= held) return p_end + dd * tangent;
-          const double d = dd - held;
-          const double falling = std::min(d, fall_arc), lying = d - falling;
-          const double flat_run = falling * std::sqrt(1.0 - down * down) + lying;
-          const Eigen::Vector3d q(start.x() + flat_run * along.x(), start.y() + flat_run * along.y(),
-                                  start.z() - std::min(drop, falling * down));
-          return to_table.inverse() * q;
-        };
+        falls = true;
+        start = *image.camera_to_table * (p_end + held * tangent);
+        along = flat.normalized();
+        drop = std::max(0.0, start.z() - image.rest_height);  // height to fall
+        down = std::max(std::sqrt(0.5), -t.z());               // sin of the slope
+        fall_arc = drop / down;
+        from_table = image.camera_to_table->inverse();
       }
     }
+    const auto straight = [&](double d) -> Eigen::Vector3d {
+      if (!falls || d <= held) return p_end + d * tangent;
+      const double falling = std::min(d - held, fall_arc), lying = d - held - falling;
+      const double flat_run = falling * std::sqrt(1.0 - down * down) + lying;
+      const Eigen::Vector3d q(start.x() + flat_run * along.x(), start.y() + flat_run * along.y(),
+                              start.z() - std::min(drop, falling * down));
+      return from_table * q;
+    };
     if (free_share(straight, options.tolerance, reach, image) >= options.free_fraction) return false;
     for (Eigen::Index k = 0; k < nodes.rows(); ++k) {
       const double beyond = last ? static_cast<double>(k) * h - s_end : s_end - static_cast<double>(k) * h;
@@ -210,7 +215,7 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   // A hidden end longer than a hand and forearm cover lies under something larger (a board): it
   // keeps the shape the registration's coherence gives it (straightened, a U under a board lost
   // its bend and flipped).
-  const double max_hidden = options.max_straightened;
+  const double max_hidden = options.max_straightened;  // m
   if ((out.first_contradicted || (all_hidden && out.overhang_first > options.tolerance && out.overhang_first <= max_hidden)) && straighten(false)) {
     out.first_contradicted = false;
     out.straightened_first = true;

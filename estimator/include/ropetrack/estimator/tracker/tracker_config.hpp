@@ -110,8 +110,8 @@ inline simulation::RopeSimOptions tracker_simulation_defaults() {
 }
 
 /// Weaker structure priors in the tracker than SPR's own defaults (λ = τ = 1e6 m⁻², a cold start)
-/// or one registration's (3e4, `ropetrack register`, single_registration_defaults()): with the ends anchoring the nodes (EndAnchorOptions) a
-/// rope pulled at 1 m/s is followed frame to frame, and the tighter gate keeps a rope-coloured
+/// or one registration's (3e4, `ropetrack register`, single_registration_defaults()): with the
+/// ends anchoring the nodes (EndAnchorOptions) a rope pulled at 1 m/s is followed frame to frame, and the tighter gate keeps a rope-coloured
 /// object beside the rope out (docs/accuracy.md, "Manipulation").
 inline registration::RegistrationOptions tracker_registration_defaults() {
   registration::RegistrationOptions r;
