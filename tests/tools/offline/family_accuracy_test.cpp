@@ -134,6 +134,14 @@ TEST_CASE("family accuracy: scenes are tracked in order of family and seed, the 
       }
     }
   }
+  // A broken promise is a scored frame published TRACKING or OCCLUDED over 50 mm off: the same
+  // count from the per-frame errors.
+  for (const FamilySceneScore& s : two) {
+    int broken = 0;
+    for (const FamilyFrame& f : s.per_frame)
+      broken += f.scored && (f.status == 2 || f.status == 3) && f.error > kBrokenPromiseError;
+    CHECK(s.broken_promises == broken);
+  }
   const std::string frames = per_frame_table(two);
   CHECK(frames.find("\n| push | 3 | 0 | CAPTURING_BACKGROUND | 0.00 | background | — |") != std::string::npos);
   CHECK(std::count(frames.begin(), frames.end(), '\n') == 2 + 4 * 40);

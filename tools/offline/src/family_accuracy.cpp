@@ -42,6 +42,11 @@ FamilyFrame frame_record(int index, const synthetic::GroundTruth& truth, const t
   f.present = truth.rope_present;
   f.occluded = truth.occluded_fraction;
   f.message = r.message;
+  if (r.has_state && !r.node_visible.empty()) {
+    f.unseen = static_cast<double>(std::count(r.node_visible.begin(), r.node_visible.end(), 0)) /
+               static_cast<double>(r.node_visible.size());
+    f.on_empty_table = r.evidence.free_fraction;
+  }
   if (!r.has_state || !truth.rope_present || r.nodes.rows() < 2) return f;
   f.error = either_order_error(r.nodes, truth.nodes);
   if (r.registered_nodes.rows() >= 2) f.registered_error = either_order_error(r.registered_nodes, truth.nodes);
@@ -103,12 +108,16 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
   }
   out.ev = evaluate_track(truth, tracked, occlusion, truth_scored);
   for (size_t k = 0; k < out.ev.node_error.size(); ++k) {
-    if (out.ev.node_error[k] <= out.worst_error) continue;
-    out.worst_error = out.ev.node_error[k];
     // The scored frame's truth frame: the nearest timestamp (they are equal).
     const auto at = std::lower_bound(truth.begin(), truth.end(), out.ev.timestamps[k] - 1e-4,
                                      [](const TrackFrame& t, double s) { return t.timestamp < s; });
-    out.worst_frame = truth_frame[static_cast<size_t>(at - truth.begin())];
+    const int frame = truth_frame[static_cast<size_t>(at - truth.begin())];
+    const tracker::TrackingStatus promised = status[static_cast<size_t>(frame)];
+    out.broken_promises += out.ev.node_error[k] > kBrokenPromiseError &&
+                           (promised == tracker::TrackingStatus::kTracking || promised == tracker::TrackingStatus::kOccluded);
+    if (out.ev.node_error[k] <= out.worst_error) continue;
+    out.worst_error = out.ev.node_error[k];
+    out.worst_frame = frame;
   }
   return out;
 }
@@ -186,20 +195,21 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
 
 std::string family_table(const std::vector<FamilySceneScore>& scores) {
   std::string out = table_header({"family", "seeds", "frames", "mean mm", "p95 of scene means mm",
-                                  "worst scene (seed: mean mm)", "worst frame (seed/frame: mm)", "LOST in view", "flips",
-                                  "slip mm", "curve mm"},
-                                 "llrrrllrrrr");
+                                  "worst scene (seed: mean mm)", "worst frame (seed/frame: mm)", "LOST in view",
+                                  "T/O over 50 mm", "flips", "slip mm", "curve mm"},
+                                 "llrrrllrrrrr");
   for (size_t a = 0; a < scores.size();) {
     size_t b = a;
     while (b < scores.size() && scores[b].family == scores[a].family) ++b;
     std::vector<double> means;
     double slip = 0, curve = 0;
-    int frames = 0, lost = 0, flips = 0, untracked = 0;
+    int frames = 0, lost = 0, broken = 0, flips = 0, untracked = 0;
     const FamilySceneScore* worst_scene = nullptr;
     const FamilySceneScore* worst_frame = nullptr;
     for (size_t k = a; k < b; ++k) {
       const FamilySceneScore& s = scores[k];
       lost += s.lost_in_view;
+      broken += s.broken_promises;
       flips += s.ev.order_flips;
       if (!scored_any(s)) {
         ++untracked;
@@ -223,7 +233,7 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
     out += " | ";
     out += worst_frame ? printf_string("%u/%d: %.1f", worst_frame->seed, worst_frame->worst_frame, mm(worst_frame->worst_error))
                        : std::string("—");
-    out += printf_string(" | %d | %d | %.1f | %.1f |\n", lost, flips, mm(slip / count), mm(curve / count));
+    out += printf_string(" | %d | %d | %d | %.1f | %.1f |\n", lost, broken, flips, mm(slip / count), mm(curve / count));
     a = b;
   }
   return out;
@@ -231,26 +241,28 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
 
 std::string per_scene_table(const std::vector<FamilySceneScore>& scores) {
   std::string out = table_header({"family", "seed", "rope", "frames", "excluded", "mean mm", "p95 mm", "max mm",
-                                  "worst frame (frame: mm)", "statuses (T/O/L)", "LOST in view", "flips", "slip mm",
-                                  "curve mm"},
-                                 "lrlrrrrrllrrrr");
+                                  "worst frame (frame: mm)", "statuses (T/O/L)", "LOST in view", "T/O over 50 mm", "flips",
+                                  "slip mm", "curve mm"},
+                                 "lrlrrrrrllrrrrr");
   for (const FamilySceneScore& s : scores) {
     out += printf_string("| %s | %u | %.3f m, r %.1f mm | %d | %d | ", s.family.c_str(), s.seed, s.rope_length, mm(s.rope_radius),
                 s.ev.matched_frames, s.ev.excluded_frames);
     out += scored_any(s) ? printf_string("%.1f | %.1f | %.1f | %d: %.1f", mm(s.ev.node.mean), mm(s.ev.node.p95), mm(s.ev.node.max),
                                 s.worst_frame, mm(s.worst_error))
                          : std::string("— | — | — | —");
-    out += printf_string(" | %d/%d/%d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3], s.status_counts[4],
-                s.lost_in_view, s.ev.order_flips, mm(s.ev.slip.mean), mm(s.ev.curve.mean));
+    out += printf_string(" | %d/%d/%d | %d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3], s.status_counts[4],
+                s.lost_in_view, s.broken_promises, s.ev.order_flips, mm(s.ev.slip.mean), mm(s.ev.curve.mean));
   }
   return out;
 }
 
 std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
   std::string out = table_header({"family", "seed", "frame", "status", "hidden", "scored", "node error mm",
-                                  "registered mm", "sim - registered mm", "fastest node m/s", "message"},
-                                 "lrrlrlrrrrl");
+                                  "registered mm", "sim - registered mm", "fastest node m/s", "unseen", "on empty table",
+                                  "message"},
+                                 "lrrlrlrrrrrrl");
   const auto value = [](double v, double scale) { return v < 0 ? std::string("—") : printf_string("%.1f", scale * v); };
+  const auto share = [](double v) { return v < 0 ? std::string("—") : printf_string("%.2f", v); };
   for (const FamilySceneScore& s : scores)
     for (const FamilyFrame& f : s.per_frame)
       out += printf_string("| %s | %u | %d | %s | %.2f | %s | ", s.family.c_str(), s.seed, f.frame,
@@ -260,7 +272,8 @@ std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
                            : f.present                        ? "no"
                                                               : "out of view") +
              value(f.error, 1e3) + " | " + value(f.registered_error, 1e3) + " | " + value(f.sim_registered, 1e3) +
-             " | " + value(f.speed, 1.0) + " | " + f.message + " |\n";
+             " | " + value(f.speed, 1.0) + " | " + share(f.unseen) + " | " + share(f.on_empty_table) + " | " +
+             f.message + " |\n";
   return out;
 }
 

@@ -17,6 +17,9 @@ namespace ropetrack::tools {
 inline constexpr int kFramesAfterHidden = 15;
 /// A frame with this share of the rope hidden is not scored.
 inline constexpr double kHiddenNotScored = 0.9;
+/// m: a scored frame published TRACKING or OCCLUDED this far off (node error) broke the status's
+/// promise to the planner (issue 22's "no frame over 50 mm").
+inline constexpr double kBrokenPromiseError = 0.05;
 
 /// Per frame of a scene (background frames included): is it scored? A frame is not when the rope is
 /// out of view (`present` false) or at least kHiddenNotScored hidden after the background, nor
@@ -38,6 +41,9 @@ struct FamilyFrame {
   /// better of the two node orders, resampled as the evaluation does), the largest distance
   /// between a published and its registered node, and the fastest node (m/s). -1: none.
   double error = -1, registered_error = -1, sim_registered = -1, speed = -1;
+  /// With a state: the share of its nodes without observed points near them, and the share on
+  /// visible empty table (TrackResult::evidence). -1: none.
+  double unseen = -1, on_empty_table = -1;
   std::string message;            ///< the tracker's message, if any
 };
 
@@ -51,6 +57,7 @@ struct FamilySceneScore {
   Evaluation ev;                  ///< over the scored frames
   std::array<int, 5> status_counts{};  ///< every frame's tracker status (tracker::TrackingStatus)
   int lost_in_view = 0;           ///< scored frames LOST with the whole rope in view and at most 30 % hidden
+  int broken_promises = 0;        ///< scored frames TRACKING or OCCLUDED with a node error over kBrokenPromiseError
   int worst_frame = -1;           ///< scene frame of the largest node error (-1: nothing scored)
   double worst_error = 0;         ///< m
   std::vector<FamilyFrame> per_frame;  ///< every frame, when FamilyRunOptions::per_frame
@@ -73,8 +80,9 @@ struct FamilyRunOptions {
 std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options);
 
 /// Markdown: one row per family (seeds; mean of the scenes' mean node errors; the 95th percentile
-/// of those means; the worst scene and its mean; the worst frame; frames LOST in view; order flips;
-/// mean slip; mean curve error), with its header.
+/// of those means; the worst scene and its mean; the worst frame; frames LOST in view; frames
+/// TRACKING or OCCLUDED over kBrokenPromiseError; order flips; mean slip; mean curve error), with
+/// its header.
 std::string family_table(const std::vector<FamilySceneScore>& scores);
 /// Markdown: one row per scene (seed, mean, p95, max, worst frame, T/O/L, LOST in view, flips, ...).
 std::string per_scene_table(const std::vector<FamilySceneScore>& scores);
