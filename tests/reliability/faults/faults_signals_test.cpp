@@ -13,6 +13,7 @@
 #include "faults_util.hpp"
 #include <opencv2/core.hpp>
 
+#include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/service/logging.hpp"
 
 namespace fs = std::filesystem;
@@ -33,13 +34,22 @@ struct RunningDaemon {
   std::unique_ptr<NotifySocket> notify;
   std::unique_ptr<StderrPipe> err;
   std::unique_ptr<Child> child;
-  explicit RunningDaemon(const std::string& tag) : dir(svc_test::make_temp_dir(tag)) {
+  explicit RunningDaemon(const std::string& tag, const std::vector<std::string>& extra = {})
+      : dir(svc_test::make_temp_dir(tag)) {
     notify = std::make_unique<NotifySocket>(dir / "notify.sock");
     err = std::make_unique<StderrPipe>(dir / "err.fifo");
     const auto config = write_yaml(dir / "c.yaml", "daemon:\n  source: synthetic:slow_motion\n  realtime: true\n");
-    child = std::make_unique<Child>(std::vector<std::string>{svc_test::ropetrackd_path(), "--config", config.string()},
-                                    std::vector<std::string>{"NOTIFY_SOCKET=" + notify->path(), "LCM_DEFAULT_URL=memq://"},
+    std::vector<std::string> args{svc_test::ropetrackd_path(), "--config", config.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    child = std::make_unique<Child>(args, std::vector<std::string>{"NOTIFY_SOCKET=" + notify->path(), "LCM_DEFAULT_URL=memq://"},
                                     dir / "out", err->path());
+  }
+  /// SIGTERM, then the exit status within `timeout` (nullopt: still running).
+  std::optional<int> stop(std::chrono::milliseconds timeout = 3000ms) {
+    child->signal(SIGTERM);
+    const auto status = child->wait_exit(timeout);
+    if (!status) return std::nullopt;
+    return svc_test::exit_code(*status);
   }
   ~RunningDaemon() {
     child.reset();
@@ -95,6 +105,91 @@ TEST_CASE("ropetrackd: SIGHUP restarts with a valid new config and keeps the old
   const auto status = d.child->wait_exit(2000ms);
   REQUIRE(status);
   CHECK(svc_test::exit_code(*status) == 0);
+}
+
+TEST_CASE("ropetrackd: a reload appends to a file:// log in mode w instead of truncating it", "[faults][signals]") {
+  // Issue 23, item 1: the README's own `--lcm-url "file://…?mode=w"`, SIGHUP, SIGTERM left only
+  // what came after the reload. Both runs are in the log: the synthetic scene starts again after
+  // the reload, so its rope-state sequence numbers start again once.
+  const fs::path dir = svc_test::make_temp_dir("sig-hup-log");
+  const fs::path log = dir / "out.lcmlog";
+  RunningDaemon d("sig-hup-log-d", {"--lcm-url", "file://" + log.string() + "?mode=w"});
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  REQUIRE(d.notify->wait_for("STATUS=", 5s));  // a status period of states written
+  d.child->signal(SIGHUP);
+  CHECK(d.err->wait_for("appending to the log, a reload never truncates it", 10s));
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  REQUIRE(d.notify->wait_for("STATUS=", 5s));
+  CHECK(d.stop() == std::optional<int>(0));
+  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
+  REQUIRE(states.size() > 2);
+  int restarts = 0;
+  for (size_t i = 1; i < states.size(); ++i) restarts += states[i].sequence < states[i - 1].sequence;
+  CHECK(restarts == 1);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("ropetrackd: a reload whose source or LCM URL cannot be used is refused and the daemon goes on",
+          "[faults][signals]") {
+  // Issue 23, item 2: the config was "valid; restarting", the new source failed to open and the
+  // daemon exited 78, which the units do not restart.
+  RunningDaemon d("sig-hup-unusable");
+  REQUIRE(d.notify->wait_for("READY=1", 30s));
+  for (const std::string& daemon_keys :
+       {std::string("  source: tum:") + (d.dir / "no-such-folder").string() + "\n",
+        "  source: synthetic:slow_motion\n  lcm_url: \"file://" + (d.dir / "no-such-folder" / "x.lcmlog").string() +
+            "?mode=w\"\n"}) {
+    INFO(daemon_keys);
+    write_yaml(d.dir / "c.yaml", "daemon:\n" + daemon_keys + "  realtime: true\n");
+    d.child->signal(SIGHUP);
+    CHECK(d.err->wait_for("the new config is not used, the daemon goes on with the old one", 10s));
+    CHECK(d.err->wait_for("no-such-folder", 1s));
+    CHECK_FALSE(d.child->wait_exit(0ms));
+    CHECK(d.notify->wait_for("STATUS=", 5s));  // the old pipeline goes on
+  }
+  CHECK(d.err->text().find("restarting the source") == std::string::npos);
+  CHECK(d.stop() == std::optional<int>(0));
+}
+
+TEST_CASE("ropetrackd: a stop wins over a reload, whatever the order and the phase", "[faults][signals]") {
+  // Issue 23, item 3: SIGTERM then SIGHUP 5 ms later, or SIGTERM in the restart window, left the
+  // daemon running. Each trial: a running daemon, the two signals, and an exit 0 within 3 s.
+  struct Trial {
+    const char* what;
+    bool hup_first;
+    std::chrono::milliseconds gap;
+    const char* wait_line;  // with hup_first: SIGTERM once this line is logged (nullptr: after `gap`)
+  };
+  const Trial trials[] = {
+      {"SIGTERM, SIGHUP 5 ms later", false, 5ms, nullptr},
+      {"SIGTERM, SIGHUP at once", false, 0ms, nullptr},
+      {"SIGHUP, SIGTERM 5 ms later (while the new config is checked)", true, 5ms, nullptr},
+      {"SIGHUP, SIGTERM once the reload is taken", true, 0ms, "restarting the source and the tracker"},
+      {"SIGHUP, SIGTERM in the restart window", true, 0ms, "reloaded: starting again"},
+      {"SIGHUP, SIGTERM while the new pipeline starts", true, 0ms, "channels ROPETRACK_*"},
+  };
+  for (const Trial& t : trials) {
+    INFO(t.what);
+    RunningDaemon d("sig-race");
+    REQUIRE(d.notify->wait_for("READY=1", 30s));
+    if (t.hup_first) {
+      d.child->signal(SIGHUP);
+      if (t.wait_line) {
+        REQUIRE(d.err->wait_for("received SIGHUP", 10s));
+        REQUIRE(d.err->wait_for(t.wait_line, 10s));
+      } else {
+        std::this_thread::sleep_for(t.gap);  // the gap between two signals is the test's input
+      }
+      d.child->signal(SIGTERM);
+    } else {
+      d.child->signal(SIGTERM);
+      std::this_thread::sleep_for(t.gap);
+      d.child->signal(SIGHUP);
+    }
+    const auto status = d.child->wait_exit(3000ms);
+    REQUIRE(status);
+    CHECK(svc_test::exit_code(*status) == 0);
+  }
 }
 
 namespace {

@@ -504,3 +504,27 @@ TEST_CASE("check_startup: the source is opened and the LCM URL tried without tou
   CHECK(check_startup(options, ok).error.empty());
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("lcm_url_for_reload: a file:// log in mode w that exists is appended to; any other URL is kept",
+          "[service]") {
+  const auto dir = svc_test::make_temp_dir("reload-url");
+  const std::string log = (dir / "out.lcmlog").string();
+  bool changed = true;
+  // Not written yet: mode w creates it, as at start.
+  CHECK(lcm_url_for_reload("file://" + log + "?mode=w", &changed) == "file://" + log + "?mode=w");
+  CHECK_FALSE(changed);
+  std::ofstream(log) << "x";
+  CHECK(lcm_url_for_reload("file://" + log + "?mode=w", &changed) == "file://" + log + "?mode=a");
+  CHECK(changed);
+  CHECK(lcm_url_for_reload("file://" + log + "?speed=0&mode=w", &changed) == "file://" + log + "?speed=0&mode=a");
+  CHECK(lcm_url_for_reload("file://" + log + "?mode=w&speed=0") == "file://" + log + "?mode=a&speed=0");
+  // Only the mode pair: a path or another value that holds "mode=w" is left alone.
+  CHECK(lcm_url_for_reload("file://" + log + "?xmode=w", &changed) == "file://" + log + "?xmode=w");
+  CHECK_FALSE(changed);
+  for (const std::string& kept : {"file://" + log, "file://" + log + "?mode=r", "file://" + log + "?mode=a",
+                                  std::string("memq://"), std::string("udpm://239.255.76.67:7667?ttl=0")}) {
+    CHECK(lcm_url_for_reload(kept, &changed) == kept);
+    CHECK_FALSE(changed);
+  }
+  std::filesystem::remove_all(dir);
+}

@@ -188,6 +188,23 @@ std::string check_lcm_url(const std::string& url) {
 
 }  // namespace
 
+std::string lcm_url_for_reload(const std::string& url, bool* changed) {
+  if (changed) *changed = false;
+  std::string path, mode;
+  if (!parse_file_url(url, &path, &mode) || mode != "w" || path.empty()) return url;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return url;
+  // The mode=w pair is the last one parse_file_url took; every mode=w pair is rewritten.
+  std::string out = url;
+  for (size_t at = out.find("mode=w"); at != std::string::npos; at = out.find("mode=w", at + 6)) {
+    const char before = at == 0 ? '?' : out[at - 1];
+    const bool pair_end = at + 6 == out.size() || out[at + 6] == '&';
+    if ((before == '?' || before == '&') && pair_end) out[at + 5] = 'a';
+  }
+  if (changed) *changed = out != url;
+  return out;
+}
+
 StartupCheck check_startup(const DaemonOptions& options, const SourceOpener& opener) {
   StartupCheck check;
   try {
@@ -648,6 +665,7 @@ void Daemon::stop_and_report(bool stop_asked) {
 
 int Daemon::run() {
   if (const int started = start(); started != kExitOk) return started;
+  started_ = true;
   const bool stop_asked = supervise();
   int exit_status = kExitOk;
   {

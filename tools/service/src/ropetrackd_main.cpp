@@ -71,11 +71,15 @@ const char* signal_name(int signal) {
   return "a signal";
 }
 
-// What the signal thread shares with main: the running daemon (to stop it) and a reloaded config.
+// What the signal thread shares with main: the running daemon (to stop it), a reloaded config,
+// and whether a stop was asked for. A stop always wins over a reload, whichever comes first and
+// in whatever phase (a daemon running, or between two): once `stop_requested` is set no reload is
+// taken and no daemon is started again.
 struct Control {
   std::mutex mutex;
   Daemon* daemon = nullptr;
-  std::optional<RopetrackConfig> reloaded;  // set by SIGHUP with a valid config; main restarts with it
+  std::optional<RopetrackConfig> reloaded;  // set by SIGHUP with a usable config; main restarts with it
+  bool stop_requested = false;
   std::atomic<bool> exiting{false};
 };
 
@@ -107,17 +111,32 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
         if (received == SIGTERM || received == SIGINT || received == SIGQUIT) {
           log_info("received " + name + ": stopping");
           std::lock_guard lock(control.mutex);
+          control.stop_requested = true;
           control.reloaded.reset();
           if (control.daemon) control.daemon->request_stop();
         } else if (received == SIGHUP) {
+          {
+            std::lock_guard lock(control.mutex);
+            if (control.stop_requested) {
+              log_info("received SIGHUP: ignored, the daemon is stopping");
+              continue;
+            }
+          }
           try {
             RopetrackConfig next = load_daemon_config(inputs);
             ropetrack::tracker::Tracker check(next.tracker);  // a config the tracker refuses is refused here
+            // The new source and LCM URL are tried before the running ones are torn down, as
+            // --check-config does: one that cannot be used is refused and the daemon goes on. A
+            // camera that is busy now (the running daemon holds it) is not a refusal.
+            const StartupCheck usable = check_startup(next.daemon);
+            if (!usable.error.empty()) throw ConfigError(usable.error);
             log_info("received SIGHUP: " + inputs.path + " is valid; restarting the source and the tracker with it");
             std::lock_guard lock(control.mutex);
+            if (control.stop_requested) continue;
             control.reloaded = std::move(next);
             if (control.daemon) control.daemon->request_stop();
           } catch (const std::exception& e) {
+            if (ropetrack::is_out_of_memory(e)) throw;
             log_error(std::string("received SIGHUP: the new config is not used, the daemon goes on with the old one: ") +
                       e.what());
           }
@@ -143,6 +162,8 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
 
   int status = kExitOk;
   bool stuck = false;
+  bool reloaded = false;           // this pass runs a reloaded config
+  std::optional<RopetrackConfig> previous;  // the config that ran before the reload, to go back to
   for (;;) {
     std::unique_ptr<ropetrack::tracker::Tracker> tracker;
     try {
@@ -156,21 +177,41 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
     Daemon daemon(config.daemon, [&tracker](const ropetrack::RgbdFrame& frame) { return tracker->step(frame); });
     {
       std::lock_guard lock(control.mutex);
+      if (control.stop_requested) break;  // a stop between two daemons: none is started
       control.daemon = &daemon;
     }
     status = daemon.run();
     stuck = daemon.capture_stuck();
     std::lock_guard lock(control.mutex);
     control.daemon = nullptr;
-    if (!control.reloaded || stuck) break;
+    if (stuck || control.stop_requested) break;
+    if (!control.reloaded) {
+      // A reloaded config whose source or LCM URL failed after all (checked when it was taken,
+      // but a file or a device can change in between): back to the config that ran before.
+      if (!reloaded || daemon.started() || !previous) break;
+      log_error("reloaded: the new config could not start (above); going on with the previous one");
+      config = std::move(*previous);
+      previous.reset();
+      reloaded = false;
+      status = kExitOk;
+      config.daemon.lcm_url = lcm_url_for_reload(resolve_lcm_url(config.daemon.lcm_url));
+      continue;
+    }
+    previous = std::move(config);
     config = std::move(*control.reloaded);
     control.reloaded.reset();
+    reloaded = true;
+    // A reload never truncates an output: a file:// log the daemon was writing is appended to.
+    bool appending = false;
+    const std::string url = lcm_url_for_reload(resolve_lcm_url(config.daemon.lcm_url), &appending);
+    if (appending) config.daemon.lcm_url = url;
     configure_logging([&] {
       LogConfig c = log_config;
       parse_log_level(config.daemon.log_level, c.level);
       return c;
     }());
-    log_info("reloaded: starting again with the new config");
+    log_info(std::string("reloaded: starting again with the new config") +
+             (appending ? " (LCM " + url + ": appending to the log, a reload never truncates it)" : ""));
   }
   control.exiting = true;
   pthread_kill(signal_thread.native_handle(), SIGUSR1);

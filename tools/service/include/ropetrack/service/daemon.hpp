@@ -82,6 +82,12 @@ StartupCheck check_startup(const DaemonOptions& options,
                              return open_source(uri, o);
                            });
 
+/// The LCM URL a restart after a reload uses in place of `url` (already resolved): a file:// URL
+/// in mode w whose file exists becomes mode a, so that a reload appends to the log the daemon
+/// has been writing instead of truncating it (README, Service). Any other URL is returned as is.
+/// `changed` (optional) is set when the URL was rewritten.
+std::string lcm_url_for_reload(const std::string& url, bool* changed = nullptr);
+
 class Daemon {
  public:
   Daemon(DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
@@ -99,6 +105,9 @@ class Daemon {
   /// True if the capture thread was still inside FrameSource::read when run() returned (a driver
   /// that ignores interrupt()); the caller should then exit the process without destructors.
   bool capture_stuck() const { return capture_stuck_; }
+  /// True once run() opened the source and the LCM URL and started the pipeline: false when it
+  /// returned because they could not be (a reloaded config that cannot start).
+  bool started() const { return started_; }
 
  private:
   // The phases of run().
@@ -152,6 +161,7 @@ class Daemon {
   int64_t tracked_at_last_status_ = 0;
   std::chrono::steady_clock::time_point last_status_time_;
   bool capture_stuck_ = false;
+  bool started_ = false;
 
   std::thread capture_thread_;
   std::thread tracking_thread_;
