@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "ropetrack/estimator/printable.hpp"
@@ -58,9 +59,109 @@ std::string format_number(double v) {
   return out.str();
 }
 
+// The shape of a camera file, checked from yaml-cpp's events before any node is built: a node
+// tree costs hundreds of bytes a number, so 4 million distortion numbers (8 MB of text) cost about
+// 2 GB once loaded. A camera file is a handful of keys, each a number, a name or a short list
+// (plumb_bob has 5 coefficients, rational_polynomial 8, a matrix 9 or 12 numbers).
+class CameraShapeCheck : public YAML::EventHandler {
+ public:
+  static constexpr int kMaxListEntries = 16;
+  static constexpr int kMaxMapKeys = 64;
+  static constexpr int kMaxDepth = 8;
+  static constexpr int kMaxNodes = 1024;
+
+  explicit CameraShapeCheck(const std::string& name) : name_(name) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {
+    if (++documents_ > 1) throw std::runtime_error(name_ + ": more than one YAML document");
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override { value(); }
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override { value(); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string& text) override {
+    if (!stack_.empty() && stack_.back().map && stack_.back().expecting_key) {
+      stack_.back().key = text.substr(0, 40);
+    }
+    value();
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(false);
+  }
+  void OnSequenceEnd() override { stack_.pop_back(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { open(true); }
+  void OnMapEnd() override { stack_.pop_back(); }
+
+ private:
+  struct Level {
+    bool map = false;
+    bool expecting_key = true;
+    int entries = 0;
+    std::string key;
+  };
+  // The keys leading to the current node; without the innermost map's own key for an error of
+  // that map itself.
+  std::string path(bool innermost_key = true) const {
+    std::string out;
+    for (size_t i = 0; i < stack_.size(); ++i) {
+      const Level& l = stack_[i];
+      if (!l.map || l.key.empty() || (!innermost_key && i + 1 == stack_.size())) continue;
+      if (!out.empty()) out.push_back('.');
+      out.append(l.key);
+    }
+    return out.empty() ? std::string("the top level") : quote_input(out);
+  }
+  // A node (scalar, null, alias, or a list or map just opened) inside the current level.
+  void value() {
+    if (++nodes_ > kMaxNodes) {
+      throw std::runtime_error(name_ + ": more than " + std::to_string(kMaxNodes) + " YAML nodes: not a camera file");
+    }
+    if (stack_.empty()) return;
+    Level& top = stack_.back();
+    if (top.map) {
+      if (top.expecting_key && ++top.entries > kMaxMapKeys) {
+        throw std::runtime_error(name_ + ": " + path(false) + " has more than " + std::to_string(kMaxMapKeys) + " keys");
+      }
+      top.expecting_key = !top.expecting_key;
+      return;
+    }
+    if (++top.entries > kMaxListEntries) {
+      throw std::runtime_error(name_ + ": " + path() + " has more than " + std::to_string(kMaxListEntries) +
+                               " entries (a camera file's lists are short: plumb_bob has 5 coefficients, a matrix 9 "
+                               "or 12 numbers)");
+    }
+  }
+  void open(bool map) {
+    value();
+    if (static_cast<int>(stack_.size()) >= kMaxDepth) {
+      throw std::runtime_error(name_ + ": " + path() + " nests deeper than " + std::to_string(kMaxDepth) + " levels");
+    }
+    Level level;
+    level.map = map;
+    stack_.push_back(level);
+  }
+
+  const std::string& name_;
+  std::vector<Level> stack_;
+  int documents_ = 0;
+  int nodes_ = 0;
+};
+
+void check_camera_shape(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  CameraShapeCheck check(name);
+  try {
+    while (parser.HandleNextDocument(check)) {
+    }
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(name + ": not valid YAML: " + e.what());
+  }
+}
+
 TumCamera parse_camera(const std::string& text, const std::string& name) {
   TumCamera cam;
   YAML::Node root;
+  check_camera_shape(text, name);
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {

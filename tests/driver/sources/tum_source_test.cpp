@@ -249,6 +249,38 @@ TEST_CASE("tum: depth_scale out of range is refused and ignored calibration is s
   CHECK_THAT(r.events[0].what, Catch::StartsWith("distortion_coefficients are not zero"));
 }
 
+TEST_CASE("camera files: the shape is bounded before a node is built", "[driver][tum]") {
+  // Issue 23, item 5: 4 million distortion numbers (8 MB, under the size cap) cost 1.98 GB once
+  // loaded and were accepted. The lists and maps of a camera file are short.
+  const std::string base = "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n";
+  std::string huge = base + "distortion_coefficients:\n  data: [0";
+  for (int i = 1; i < 4000000; ++i) huge += ",0";
+  huge += "]\n";
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(huge, "camera.yaml"),
+                    Catch::StartsWith("camera.yaml: 'distortion_coefficients.data' has more than 16 entries"));
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "distortion_coefficients: {data: [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}\n",
+                                          "camera.yaml"),
+                    Catch::Contains("has more than 16 entries"));
+  std::string deep = base + "x: ";
+  for (int i = 0; i < 20; ++i) deep += "[";
+  for (int i = 0; i < 20; ++i) deep += "]";
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(deep + "\n", "camera.yaml"), Catch::Contains("nests deeper than 8 levels"));
+  std::string keys = base;
+  for (int i = 0; i < 70; ++i) keys.append("k").append(std::to_string(i)).append(": 1\n");
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(keys, "camera.yaml"), "camera.yaml: the top level has more than 64 keys");
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "---\n" + base, "camera.yaml"), "camera.yaml: more than one YAML document");
+  // A full ROS camera_info file (plumb_bob, rectification and projection matrices) is read.
+  const auto ros = parse_tum_camera_yaml(
+      "image_width: 640\nimage_height: 480\ncamera_name: kinect\n"
+      "camera_matrix: {rows: 3, cols: 3, data: [525,0,320,0,525,240,0,0,1]}\n"
+      "distortion_model: plumb_bob\ndistortion_coefficients: {rows: 1, cols: 5, data: [0,0,0,0,0]}\n"
+      "rectification_matrix: {rows: 3, cols: 3, data: [1,0,0,0,1,0,0,0,1]}\n"
+      "projection_matrix: {rows: 3, cols: 4, data: [525,0,320,0,0,525,240,0,0,0,1,0]}\n",
+      "camera.yaml");
+  CHECK(ros.intrinsics.fx == 525);
+  CHECK(ros.warnings.empty());
+}
+
 TEST_CASE("tum: index errors show control bytes escaped", "[driver][tum]") {
   CHECK_THROWS_WITH(parse_tum_index(std::string("1.0\0x rgb/a.png\n", 16), "rgb.txt"), "rgb.txt:1: bad timestamp '1.0\\x00x'");
   CHECK_THROWS_WITH(parse_tum_index(std::string("1.0 rgb/a\0.png\n", 15), "rgb.txt"), "rgb.txt:1: file 'rgb/a\\x00.png' has a NUL byte in its name");
