@@ -15,4 +15,10 @@ namespace ropetrack {
 /// loaded, and the scene when the plugin refuses it.
 std::unique_ptr<FrameSource> open_synthetic_camera(const std::string& scene, const SourceOptions& options);
 
+/// Why `path` is not a whole 64-bit ELF shared object of this machine, or "" if it is: a regular
+/// file, an ELF header, and every program header, loadable segment and the section header table
+/// inside the file. A module cut short (an interrupted copy) would otherwise be mapped past its
+/// end by dlopen, and the process killed by SIGBUS with nothing said.
+std::string check_shared_object(const std::string& path);
+
 }  // namespace ropetrack
