@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "ropetrack/driver/camera_info.hpp"  // read_source_text_file
+#include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
 
 namespace ropetrack {
@@ -58,12 +60,15 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
   std::error_code ec;
   if (dir.empty() || !fs::is_directory(dir, ec)) throw std::runtime_error(where + ": not a directory");
   const fs::path index_path = fs::path(dir) / "INDEX.txt";
-  std::ifstream index(index_path, std::ios::binary);
-  if (!index) throw std::runtime_error(where + ": no INDEX.txt (not a fakenect dump?)");
-  std::ostringstream text;
-  text << index.rdbuf();
-  const std::string all = text.str();
+  if (!fs::exists(fs::symlink_status(index_path, ec))) throw std::runtime_error(where + ": no INDEX.txt (not a fakenect dump?)");
+  std::string all;
+  try {
+    all = read_source_text_file(index_path.string());  // a regular file within the size cap
+  } catch (const SourceError& e) {
+    throw std::runtime_error(where + ": " + e.what());
+  }
   if (all.empty()) throw std::runtime_error(where + ": INDEX.txt is empty (no frames)");
+  double previous_time = 0;
 
   FakenectDumpInfo info;
   size_t start = 0;
@@ -83,9 +88,19 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
       throw std::runtime_error(at + ": '" + line + "' is not a fakenect file name (r-TIME-TS.ppm, d-TIME-TS.pgm or a-TIME-TS.dump)");
     if (line.find('/') != std::string::npos)
       throw std::runtime_error(at + ": '" + line + "' must name a file in the folder itself");
+    if (line_no > 1 && time - previous_time > info.longest_gap_s) {
+      info.longest_gap_s = time - previous_time;
+      info.longest_gap_line = line_no;
+    }
+    previous_time = time;
     const fs::path file = fs::path(dir) / line;
+    // Checked before it is opened: opening a FIFO blocks, and a device never ends.
+    const auto status = fs::status(file, ec);
+    if (fs::exists(status) && !fs::is_regular_file(status)) {
+      throw std::runtime_error(at + ": '" + line + "' is not a regular file (a FIFO or device is not read)");
+    }
     std::ifstream in(file, std::ios::binary);
-    if (!in || !fs::is_regular_file(file, ec)) {
+    if (!in || !fs::is_regular_file(status)) {
       const bool cr = line.back() == '\r';
       throw std::runtime_error(at + ": cannot open '" + line + "'" + (cr ? " (INDEX.txt has CRLF line ends; fakenect needs LF)" : ""));
     }

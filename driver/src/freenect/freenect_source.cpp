@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 #include <pthread.h>
+#include <signal.h>
 #include <sys/time.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <libfreenect.h>
@@ -151,6 +153,7 @@ struct FreenectSource::Impl {
   std::condition_variable slot_free;  // fakenect: the event thread waits on it
   bool quit_events = false;
   bool loop_ended = false;            // freenect_process_events failed (or fakenect's dump ended)
+  bool events_exited = false;         // run_events has returned (for any reason)
   RawFrame pending_depth, pending_color;
   RawFrame ready_depth, ready_color;  // a pair for read()
   bool ready = false;
@@ -171,6 +174,7 @@ struct FreenectSource::Impl {
   std::string last_reopen_error;
   std::unique_ptr<UsbWatcher> usb;
   DeviceClockMapper clock;
+  std::vector<SourceEvent> events_out;  // for take_events(): a long pause in a fakenect dump
 
   Impl(std::string uri, std::string device, const SourceOptions& opts)
       : source_uri(std::move(uri)), spec(std::move(device)), options(opts) {}
@@ -263,6 +267,23 @@ struct FreenectSource::Impl {
 
   void run_events() {
     pthread_setname_np(pthread_self(), "rt-freenect");
+    if (library.fakenect) {
+      // The caller's thread may block signals (the daemon's do); this one takes kWakeSignal.
+      sigset_t wake_set;
+      sigemptyset(&wake_set);
+      sigaddset(&wake_set, wake_signal());
+      pthread_sigmask(SIG_UNBLOCK, &wake_set, nullptr);
+    }
+    struct Exited {
+      Impl& impl;
+      ~Exited() {
+        {
+          std::lock_guard<std::mutex> lock(impl.mutex);
+          impl.events_exited = true;
+        }
+        impl.wake.notify_all();
+      }
+    } exited{*this};
     for (;;) {
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -311,11 +332,47 @@ struct FreenectSource::Impl {
       fail(SourceError::Kind::kFatal, "the libfreenect loaded here is fakenect (" + library.path +
                                           "), which replays the dump folder named by FAKENECT_PATH, and FAKENECT_PATH is not set");
     fakenect_dir = env;
+    FakenectDumpInfo info;
     try {
-      check_fakenect_dump(fakenect_dir);
+      info = check_fakenect_dump(fakenect_dir);
     } catch (const std::exception& e) {
       fail(SourceError::Kind::kFatal, std::string(e.what()) + " (FAKENECT_PATH; fakenect would exit the process on it)");
     }
+    if (info.longest_gap_s > kFakenectGapWarningSeconds) {
+      char gap[32];
+      std::snprintf(gap, sizeof gap, "%.1f", info.longest_gap_s);
+      events_out.push_back({fakenect_dir + "/INDEX.txt:" + std::to_string(info.longest_gap_line),
+                            std::string("a pause of ") + gap +
+                                " s before this record: fakenect replays in real time and waits that long there (a stop "
+                                "request still ends it)"});
+    }
+  }
+
+  /// fakenect sleeps the recorded pause between two records inside freenect_process_events
+  /// (sleep(3), then usleep(3)), on the event thread. A stop must not wait for it: the thread is
+  /// sent kWakeSignal, whose handler does nothing, so that the sleep returns early; repeated until
+  /// the thread has left, since the signal may come just before the sleep begins.
+  static int wake_signal() { return SIGRTMIN + 5; }
+  static void install_wake_handler() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+      struct sigaction action {};
+      action.sa_handler = [](int) {};
+      sigemptyset(&action.sa_mask);
+      action.sa_flags = 0;  // no SA_RESTART: the sleep returns
+      sigaction(wake_signal(), &action, nullptr);
+    });
+  }
+  void wake_and_join_events() {
+    if (!events.joinable()) return;
+    if (library.fakenect) {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (!events_exited) {
+        pthread_kill(events.native_handle(), wake_signal());
+        wake.wait_for(lock, std::chrono::milliseconds(20), [&] { return events_exited; });
+      }
+    }
+    events.join();
   }
 
   /// After every check: fakenect is used from here on.
@@ -408,6 +465,11 @@ struct FreenectSource::Impl {
     if (freenect_start_depth(dev) < 0 || freenect_start_video(dev) < 0)
       fail(SourceError::Kind::kRecoverable, "cannot start the depth and colour streams");
     clock.reset();
+    if (library.fakenect) install_wake_handler();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      events_exited = false;
+    }
     events = std::thread([this] { run_events(); });
     streaming = true;
   }
@@ -418,7 +480,7 @@ struct FreenectSource::Impl {
       quit_events = true;
     }
     slot_free.notify_all();
-    if (events.joinable()) events.join();
+    wake_and_join_events();
     if (dev != nullptr) {
       freenect_stop_depth(dev);
       freenect_stop_video(dev);
@@ -573,6 +635,7 @@ SourceStatus FreenectSource::read(RgbdFrame& frame) {
 }
 
 bool FreenectSource::is_live() const { return !impl_->library.fakenect; }
+std::vector<SourceEvent> FreenectSource::take_events() { return std::exchange(impl_->events_out, {}); }
 std::string FreenectSource::uri() const { return impl_->source_uri; }
 void FreenectSource::interrupt() {
   impl_->interrupted = true;

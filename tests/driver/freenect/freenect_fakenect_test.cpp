@@ -9,6 +9,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+
+#include <sys/stat.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -101,6 +104,18 @@ void quantise_tum_depth(const fs::path& dir) {
     ++images;
   }
   REQUIRE(images == kFrames);
+}
+
+// Opening `freenect` fails with a fatal SourceError that names the source and holds `part`.
+void expect_fatal(const std::string& part) {
+  try {
+    open_source("freenect");
+    FAIL("opened");
+  } catch (const SourceError& e) {
+    INFO(e.what());
+    CHECK(e.kind() == SourceError::Kind::kFatal);
+    CHECK_THAT(e.what(), Catch::StartsWith("source 'freenect': ") && Catch::Contains(part));
+  }
 }
 
 }  // namespace
@@ -212,16 +227,6 @@ TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of th
 
 TEST_CASE("fakenect: an unset, empty or corrupt dump folder is refused before fakenect sees it", "[freenect]") {
   require_fakenect();
-  auto expect_fatal = [](const std::string& part) {
-    try {
-      open_source("freenect");
-      FAIL("opened");
-    } catch (const SourceError& e) {
-      INFO(e.what());
-      CHECK(e.kind() == SourceError::Kind::kFatal);
-      CHECK_THAT(e.what(), Catch::StartsWith("source 'freenect': ") && Catch::Contains(part));
-    }
-  };
   // fakenect itself calls exit(1) on each of these (unset variable, no INDEX.txt, a missing file)
   // and would read a truncated image past its end: this process surviving shows the check ran first.
   REQUIRE(unsetenv("FAKENECT_PATH") == 0);
@@ -361,3 +366,67 @@ TEST_CASE("fakenect: ropetrackd tracks `freenect` end to end over LCM", "[freene
   fs::remove_all(dir);
 }
 
+
+namespace {
+// True once the file holds `text` (polled: the child writes it), false after `timeout`.
+bool file_shows(const fs::path& path, const std::string& text, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (svc_test::read_text(path).find(text) != std::string::npos) return true;
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(20ms);  // the poll period, not a wait for the child
+  }
+}
+
+// A dump of two pairs at t = 1000 s, then two at t = 1600 s: fakenect sleeps 600 s between.
+fs::path write_dump_with_pause(const std::string& name) {
+  const fs::path dir = temp_dir(name);
+  std::ofstream index(dir / "INDEX.txt");
+  for (const double t : {1000.0, 1000.033, 1600.0, 1600.033}) {
+    char stamp[64];
+    std::snprintf(stamp, sizeof stamp, "%.6f-%u", t, static_cast<unsigned>(std::llround(t * 60e6)) % 0xffffffffu);
+    std::ofstream(dir / (std::string("r-") + stamp + ".ppm"), std::ios::binary) << "P6 640 480 255\n" << std::string(921600, '\x40');
+    std::ofstream(dir / (std::string("d-") + stamp + ".pgm"), std::ios::binary) << "P5 640 480 65535\n" << std::string(614400, '\x03');
+    index << "r-" << stamp << ".ppm\nd-" << stamp << ".pgm\n";
+  }
+  return dir;
+}
+}  // namespace
+
+TEST_CASE("fakenect: INDEX.txt and its files must be regular files, and a long pause neither blocks a stop", "[freenect]") {
+  // Issue 23, item 6: INDEX.txt linked to /dev/zero grew to 2 GB in 4 s, a FIFO blocked, and a
+  // dump with a 600 s pause made fakenect sleep it while play and ropetrackd ignored SIGTERM.
+  require_fakenect();
+  const fs::path dir = temp_dir("fakenect_special");
+  use_dump(dir);
+  fs::create_symlink("/dev/zero", dir / "INDEX.txt");
+  expect_fatal("INDEX.txt: not a regular file");
+  fs::remove(dir / "INDEX.txt");
+  REQUIRE(::mkfifo((dir / "INDEX.txt").c_str(), 0600) == 0);
+  expect_fatal("INDEX.txt: not a regular file");  // read, it would block: this returning shows it was not
+  fs::remove(dir / "INDEX.txt");
+  std::ofstream(dir / "INDEX.txt") << "r-1.000000-60000000.ppm\nd-1.000000-60000000.pgm\n";
+  REQUIRE(::mkfifo((dir / "r-1.000000-60000000.ppm").c_str(), 0600) == 0);
+  expect_fatal("INDEX.txt:1: 'r-1.000000-60000000.ppm' is not a regular file");
+
+  const fs::path paused = write_dump_with_pause("fakenect_pause");
+  const std::vector<std::string> env{"LD_LIBRARY_PATH=" + std::string(ROPETRACK_FAKENECT_DIR), "FAKENECT_PATH=" + paused.string()};
+  const auto out = svc_test::make_temp_dir("fakenect-pause");
+  std::ofstream(out / "c.yaml") << "daemon:\n  source: freenect\n  lcm_url: memq://\n";
+  struct Command {
+    std::vector<std::string> argv;
+    int exit_code;
+  };
+  for (const Command& c : {Command{{svc_test::ropetrack_path(), "play", "--source", "freenect"}, 128 + SIGTERM},
+                           Command{{svc_test::ropetrackd_path(), "--config", (out / "c.yaml").string()}, 0}}) {
+    INFO(c.argv[0]);
+    svc_test::Child child(c.argv, env, out / "out", out / "err");
+    REQUIRE(file_shows(out / "err", "INDEX.txt:5: a pause of 600.0 s before this record", 30s));
+    child.signal(SIGTERM);
+    const auto status = child.wait_exit(10s);
+    INFO(svc_test::read_text(out / "err"));
+    REQUIRE(status);
+    CHECK(svc_test::exit_code(*status) == c.exit_code);
+  }
+  fs::remove_all(out);
+}

@@ -33,13 +33,21 @@ struct FakenectDumpInfo {
   int color_frames = 0;
   int accel_records = 0;
   bool has_camera_info = false;  ///< camera_info.yaml beside INDEX.txt
+  /// The longest pause between two records (s) and the INDEX.txt line after it: fakenect replays
+  /// in real time and sleeps that long there (a recording paused, or a source that stalled).
+  double longest_gap_s = 0;
+  int longest_gap_line = 0;
 };
+
+/// A pause in a dump longer than this is reported when the dump is opened.
+inline constexpr double kFakenectGapWarningSeconds = 2.0;
 
 /// Reads `dir`/INDEX.txt and checks every line as fakenect will use it: a non-empty line (an empty
 /// one ends fakenect's replay), a name "r-TIME-TS…", "d-TIME-TS…" or "a-TIME-TS…", a readable file
 /// in `dir`, a one-line P6/P5 640x480 header followed by exactly 921600 / 614400 bytes, and at
-/// least one depth and one colour frame. Throws std::runtime_error naming the folder, the
-/// INDEX.txt line and the fault.
+/// least one depth and one colour frame. INDEX.txt and every file it names must be regular files
+/// (a FIFO would block, /dev/zero never end) and INDEX.txt at most kMaxTumTextBytes, as for
+/// `tum:`. Throws std::runtime_error naming the folder, the INDEX.txt line and the fault.
 FakenectDumpInfo check_fakenect_dump(const std::string& dir);
 
 /// Writes frames as a fakenect dump: colour as PPM, depth converted from mm to raw disparity with

@@ -77,6 +77,8 @@ class FreenectSource : public FrameSource {
   bool is_live() const override;
   std::string uri() const override;
   void interrupt() override;
+  /// A long pause in a fakenect dump (reported once, at open).
+  std::vector<SourceEvent> take_events() override;
 
   FreenectStats stats() const;
   const CameraIntrinsics& intrinsics() const;
