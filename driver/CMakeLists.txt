@@ -9,6 +9,7 @@ pkg_check_modules(ROPETRACK_LIBFREENECT REQUIRED IMPORTED_TARGET libfreenect)
 add_library(ropetrack_driver
   src/frame_source.cpp
   src/camera_info.cpp
+  src/device_clock.cpp
   src/source_factory.cpp
   src/lcmlog_source.cpp
   src/tum_source.cpp

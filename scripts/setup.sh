@@ -13,7 +13,7 @@ PACKAGES=(
   libopenni2-dev libfreenect-dev libusb-1.0-0-dev libsystemd-dev systemd
   default-jdk-headless python3 python3-venv
   clang libclang-rt-14-dev
-  iproute2 util-linux valgrind procps time
+  iproute2 util-linux valgrind procps time libfaketime
   help2man xvfb xauth default-jre
 )
 $SUDO apt-get update -qq   # always first: the package lists of a new machine may be stale

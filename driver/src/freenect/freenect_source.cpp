@@ -27,7 +27,7 @@
 
 #include "ropetrack/driver/fakenect_dump.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
-#include "ropetrack/driver/openni_source.hpp"  // DeviceClockMapper
+#include "ropetrack/driver/device_clock.hpp"
 #include "ropetrack/driver/camera_info.hpp"  // load_camera_info: the camera_info reader
 #include "ropetrack/driver/usb_watcher.hpp"
 
@@ -42,10 +42,6 @@ constexpr double kFps = 30.0;
 constexpr double kNominalPeriodTicks = static_cast<double>(kKinectTicksPerSecond) / kFps;
 constexpr size_t kPeriodWindow = 31;  // depth timestamp steps kept for the period estimate
 
-int64_t host_now_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 // The parts of libfreenect's API that fakenect does not have. Resolved at run time, so that a
 // binary linked against libfreenect still loads with fakenect's libfreenect.so.0.5 in its place.
@@ -204,7 +200,7 @@ struct FreenectSource::Impl {
   }
 
   void on_frame(bool depth, const void* data, uint32_t ts) {
-    const int64_t arrival = host_now_us();
+    const int64_t arrival = host_clock_us();
     std::unique_lock<std::mutex> lock(mutex);
     const int64_t ticks = unwrapper.unwrap(ts);
     if (depth) count_depth_frame(ticks);

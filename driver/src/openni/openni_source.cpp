@@ -27,27 +27,7 @@ using openni_detail::detail;
 using openni_detail::extended_error;
 using Clock = std::chrono::steady_clock;
 
-int64_t DeviceClockMapper::map(uint64_t device_us, int64_t host_now_us) {
-  const double observed = static_cast<double>(host_now_us) - static_cast<double>(device_us);
-  // A device clock that jumps back (device reset) starts the mapping afresh.
-  if (!started_ || device_us < last_device_us_) {
-    started_ = true;
-    offset_us_ = observed;
-  } else if (observed < offset_us_) {
-    offset_us_ = observed;  // this frame came with less latency than any before
-  } else {
-    offset_us_ += drift_gain_ * (observed - offset_us_);
-  }
-  last_device_us_ = device_us;
-  return static_cast<int64_t>(std::llround(static_cast<double>(device_us) + offset_us_));
-}
-
 namespace {
-
-int64_t host_now_us() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
 
 constexpr auto kInitialBackoff = std::chrono::milliseconds(100);
 constexpr auto kMaxBackoff = std::chrono::milliseconds(2000);
@@ -316,7 +296,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       if (!first_file_ts) first_file_ts = ts;
       frame.utime = static_cast<int64_t>(ts - *first_file_ts);
     } else {
-      frame.utime = clock.map(ts, host_now_us());
+      frame.utime = clock.map(ts, host_clock_us());
     }
     const int index = pending_depth.getFrameIndex();
     if (!file && last_depth_index >= 0 && index > last_depth_index + 1) stats.dropped += index - last_depth_index - 1;

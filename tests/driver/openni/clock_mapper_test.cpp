@@ -1,7 +1,9 @@
-// Device-to-host timestamp mapping of the live OpenNI source.
+// Device-to-host timestamp mapping of the live sources (OpenNI, libfreenect), and the host clock.
 #include <catch2/catch.hpp>
 
-#include "ropetrack/driver/openni_source.hpp"
+#include <chrono>
+
+#include "ropetrack/driver/device_clock.hpp"
 
 using ropetrack::DeviceClockMapper;
 
@@ -30,4 +32,23 @@ TEST_CASE("a slowly drifting device clock is followed, a reset restarts the mapp
   }
   // Device reset: its clock starts again from a small value.
   CHECK(mapper.map(500, host0 + 50'000'000) == host0 + 50'000'000);
+}
+
+TEST_CASE("the host clock reads as Unix time and never goes back", "[driver]") {
+  // It is the monotonic clock with a wall-clock label taken once (issue 23: a wall-clock step is
+  // not a camera event); a step of the wall clock itself is tested on the daemon with libfaketime
+  // (faults_vkinect_test).
+  const auto wall_us = [] {
+    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const int64_t first = ropetrack::host_clock_us();
+  CHECK(std::abs(first - wall_us()) < 1'000'000);  // no step here: within a second of the wall clock
+  int64_t previous = first;
+  int back = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const int64_t now = ropetrack::host_clock_us();
+    back += now < previous;
+    previous = now;
+  }
+  CHECK(back == 0);
 }

@@ -18,8 +18,11 @@ target_compile_definitions(faults_publish_test PRIVATE
 ropetrack_add_test(faults_vkinect_test SOURCES faults_vkinect_test.cpp LIBS ropetrack_wire)
 target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
 add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
+# libfaketime (Debian's libfaketime) steps the daemon's wall clock with the monotonic clock untouched.
+find_file(ROPETRACK_LIBFAKETIME libfaketime.so.1 PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/faketime
+          NO_DEFAULT_PATH REQUIRED)
 target_compile_definitions(faults_vkinect_test PRIVATE
-  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}" ROPETRACK_LIBFAKETIME="${ROPETRACK_LIBFAKETIME}")
 
 ropetrack_add_test(faults_signals_test SOURCES faults_signals_test.cpp LIBS ropetrack_service ropetrack_wire)
 target_include_directories(faults_signals_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)

@@ -166,3 +166,63 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
   CHECK(tracked_after >= 10);
   fs::remove_all(dir);
 }
+
+TEST_CASE("faults: a wall-clock step back or forward is not a camera event: frames stay in order and tracked",
+          "[faults]") {
+  // Issue 23, item 4: under a wall clock stepped back 60 s (libfaketime, the monotonic clock
+  // untouched) a still rope in full view gave 0 TRACKING and 296 LOST of the next 300 states:
+  // frame times followed the wall clock and the tracker skips frames not after the last. A step
+  // forward left frames seconds apart.
+  const fs::path faketime = ROPETRACK_LIBFAKETIME;
+  REQUIRE(fs::exists(faketime));
+  for (const std::string step : {"-60", "+60"}) {
+    INFO("wall clock stepped by " << step << " s");
+    const auto dir = svc_test::make_temp_dir("vk-clock");
+    NotifySocket notify(dir / "notify.sock");
+    std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period: 0.2\n";
+    std::ofstream(dir / "faketime") << "+0\n";
+    control(dir, "plug\n");
+    StderrPipe err(dir / "err.fifo");
+    const fs::path log = dir / "out.lcmlog";
+    Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string()},
+                {"LD_LIBRARY_PATH=" + std::string(ROPETRACK_OPENNI2_PRIVATE_DIR), "ROPETRACK_VKINECT_SCENE=static",
+                 "ROPETRACK_VKINECT_CONTROL=" + (dir / "control").string(), "NOTIFY_SOCKET=" + notify.path(),
+                 "LCM_DEFAULT_URL=file://" + log.string() + "?mode=w", "LD_PRELOAD=" + faketime.string(),
+                 "FAKETIME_TIMESTAMP_FILE=" + (dir / "faketime").string(), "FAKETIME_NO_CACHE=1",
+                 "FAKETIME_DONT_FAKE_MONOTONIC=1", "ASAN_OPTIONS=verify_asan_link_order=0"},
+                dir / "out", err.path());
+    Monitor monitor(notify);
+    REQUIRE(notify.wait_for("READY=1", 30s));
+    // The scene is 150 frames (10 of empty table) and loops: the step and the 100 frames after it
+    // come before the loop's empty table.
+    const auto before = monitor.until([](const Status& s) { return s.frames >= 15; }, 20s);
+    REQUIRE(before);
+    std::ofstream(dir / "faketime.tmp") << step << "\n";
+    fs::rename(dir / "faketime.tmp", dir / "faketime");
+    REQUIRE(monitor.until([&](const Status& s) { return s.frames >= before->frames + 100; }, 30s));
+    const auto exit_code = faults_test::stop_daemon(child, err);
+    REQUIRE(exit_code);
+    INFO(err.text());
+    CHECK(*exit_code == 0);
+    const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
+    REQUIRE(static_cast<int64_t>(states.size()) >= before->frames + 100);
+    // Every state after the first ones: later than the one before, about a frame apart, TRACKING.
+    int out_of_order = 0, far_apart = 0, tracking_after = 0, after = 0;
+    for (size_t i = 1; i < states.size(); ++i) {
+      const int64_t dt = states[i].utime - states[i - 1].utime;
+      out_of_order += dt <= 0;
+      far_apart += dt > 500000;  // a live source drops frames under load, but not half a second's worth
+      if (static_cast<int64_t>(i) > before->frames + 10 && i < 150) {
+        ++after;
+        tracking_after += states[i].status == ropetrack::rope_state_t::STATUS_TRACKING;
+      }
+    }
+    CHECK(out_of_order == 0);
+    CHECK(far_apart == 0);
+    REQUIRE(after >= 80);
+    std::string statuses;
+    for (const auto& m : states) statuses += static_cast<char>('0' + m.status);
+    INFO("statuses " << statuses << ", the step after " << before->frames << " frames");
+    CHECK(tracking_after == after);
+  }
+}

@@ -452,7 +452,7 @@ void Daemon::tracking_loop() {
 
 StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   StatusSnapshot s;
-  s.utime = wall_clock_utime();
+  s.utime = host_utime();
   if (publisher_) {
     std::vector<double> latencies = publisher_->take_latencies_ms();
     std::lock_guard lock(mutex_);

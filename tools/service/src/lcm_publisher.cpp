@@ -1,5 +1,7 @@
 #include "ropetrack/service/lcm_publisher.hpp"
 
+#include "ropetrack/driver/device_clock.hpp"
+
 #include <pthread.h>
 #include <sys/stat.h>
 #include <time.h>
@@ -23,11 +25,7 @@ RateLimitedLog g_publish_log(std::chrono::seconds(10));
 
 }  // namespace
 
-int64_t wall_clock_utime() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
-}
+int64_t host_utime() { return host_clock_us(); }
 
 ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
   ropetrack::tracker_status_t msg;
@@ -179,7 +177,7 @@ template <class Msg>
 LcmPublisher::Encoded LcmPublisher::encode_message(const std::string& channel, const Msg& msg) {
   Encoded e{channel, std::vector<uint8_t>(static_cast<size_t>(msg.getEncodedSize()))};
   msg.encode(e.bytes.data(), 0, static_cast<int>(e.bytes.size()));
-  if (options_.tap) options_.tap(channel, wall_clock_utime(), e.bytes);
+  if (options_.tap) options_.tap(channel, host_utime(), e.bytes);
   return e;
 }
 
@@ -192,7 +190,7 @@ std::vector<LcmPublisher::Encoded> LcmPublisher::encode_item(const Item& item) {
   const double latency_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - item.received).count();
   out.push_back(encode_message(options_.channels.rope_state,
-                               wire::make_rope_state_msg(item.result, options_.frame_name, wall_clock_utime(),
+                               wire::make_rope_state_msg(item.result, options_.frame_name, host_utime(),
                                                    static_cast<float>(latency_ms))));
   return out;
 }

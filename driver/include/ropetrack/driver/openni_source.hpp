@@ -21,28 +21,11 @@
 #include <string>
 #include <vector>
 
+#include "ropetrack/driver/device_clock.hpp"
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
 namespace ropetrack {
-
-/// Maps a device clock (µs, arbitrary epoch) to host time (µs): the offset is fixed at the first
-/// frame (host_now - device_ts) and then follows the smallest observed latency (an earlier-than-
-/// predicted arrival lowers it at once; a later one raises it by `drift_gain` of the difference per
-/// frame, which absorbs clock drift without following transport jitter).
-class DeviceClockMapper {
- public:
-  explicit DeviceClockMapper(double drift_gain = 1e-3) : drift_gain_(drift_gain) {}
-  int64_t map(uint64_t device_us, int64_t host_now_us);
-  void reset() { started_ = false; }
-  bool started() const { return started_; }
-
- private:
-  double drift_gain_;
-  bool started_ = false;
-  double offset_us_ = 0;
-  uint64_t last_device_us_ = 0;
-};
 
 /// Counters of a live or file OpenNI source.
 struct OpenNiStats {

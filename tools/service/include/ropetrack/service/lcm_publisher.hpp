@@ -49,8 +49,10 @@ struct StatusSnapshot {
   tracker::TrackCounters tracker_counters;  ///< of the last tracked frame
 };
 
-/// Host wall clock in µs (the LCM convention for utime).
-int64_t wall_clock_utime();
+/// µs since the Unix epoch on the clock live frames are stamped with (host_clock_us: monotonic,
+/// labelled once with the wall clock), so that every time ropetrack publishes (frame utime,
+/// publish_utime, status utime, log events) is on one clock a wall-clock step does not move.
+int64_t host_utime();
 
 ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status);
 
