@@ -2,6 +2,10 @@
 // together fed through LCM's in-process memq:// provider.
 #include <catch2/catch.hpp>
 
+#include <poll.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -10,6 +14,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,16 +73,22 @@ int count_colour(const cv::Mat& img, const cv::Scalar& c, int tol) {
 }
 
 /// One HTTP exchange on 127.0.0.1:port; reads until the server closes or `enough` bytes arrived.
-std::string http_get(int port, const std::string& path, size_t enough = SIZE_MAX) {
+// A connection to the server on loopback (a failure, not a hang, if it never answers).
+int connect_to(int port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   REQUIRE(fd >= 0);
-  const timeval timeout{10, 0};  // a failure, not a hang, if the server never answers
+  const timeval timeout{10, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<uint16_t>(port));
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   REQUIRE(::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0);
+  return fd;
+}
+
+std::string http_get(int port, const std::string& path, size_t enough = SIZE_MAX) {
+  const int fd = connect_to(port);
   const std::string request = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   REQUIRE(::send(fd, request.data(), request.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(request.size()));
   std::string reply;
@@ -211,6 +222,91 @@ TEST_CASE("live view: the MJPEG server answers frame.jpg and stream and 404 on l
   CHECK(http_get(server.port(), "/nope").rfind("HTTP/1.0 404", 0) == 0);
   server.stop();
 }
+
+TEST_CASE("live view: clients that trickle a request in neither hold every slot nor stay past the deadline",
+          "[tools][live][http]") {
+  // Issue 23, item 7: sixteen connections sending one byte every 3 s held all 16 slots, and every
+  // real viewer got 503.
+  MjpegServer server("127.0.0.1:0");
+  server.publish(encode_jpeg(cv::Mat(60, 80, CV_8UC3, cv::Scalar(0, 140, 255))));
+  std::vector<int> slow;
+  for (int i = 0; i < 2 * MjpegServer::kMaxClients; ++i) {
+    slow.push_back(connect_to(server.port()));
+    REQUIRE(::send(slow.back(), "G", 1, MSG_NOSIGNAL) == 1);
+    // Every slot taken by now: a real viewer still gets its image, at once.
+    if (i >= MjpegServer::kMaxClients) CHECK(http_get(server.port(), "/frame.jpg").rfind("HTTP/1.0 200 OK", 0) == 0);
+  }
+  for (const int fd : slow) ::close(fd);
+  // One that keeps trickling bytes is answered 408 and dropped at the deadline, whatever arrives.
+  const int trickle = connect_to(server.port());
+  std::string reply;
+  char buf[512];
+  for (int i = 0; i < 40 && reply.empty(); ++i) {
+    ::send(trickle, "E", 1, MSG_NOSIGNAL);
+    pollfd p{trickle, POLLIN, 0};
+    if (::poll(&p, 1, 200) > 0) {  // the trickle's pace: a byte every 0.2 s, for at most 8 s
+      const ssize_t n = ::recv(trickle, buf, sizeof buf, 0);
+      if (n > 0) reply.assign(buf, static_cast<size_t>(n));
+      if (n <= 0) break;
+    }
+  }
+  ::close(trickle);
+  CHECK(reply.rfind("HTTP/1.0 408 Request Timeout", 0) == 0);  // within the 8 s of trickling: the deadline holds
+  server.stop();
+  CHECK(is_loopback_host("127.0.0.1"));
+  CHECK(is_loopback_host("127.1.2.3"));
+  CHECK(is_loopback_host("localhost"));
+  CHECK_FALSE(is_loopback_host("0.0.0.0"));
+  CHECK_FALSE(is_loopback_host("192.168.1.10"));
+}
+
+#if !defined(__SANITIZE_ADDRESS__)  // ASan reserves terabytes of address space: no RLIMIT_AS run
+TEST_CASE("live view: a client the server has no thread for is refused with 503, and the server goes on",
+          "[tools][live][http]") {
+  // Issue 23, item 7: when a client thread could not be created (ulimit -v, a full pids cgroup)
+  // the viewer aborted with std::system_error (134). In a child: the address space capped a few
+  // thread stacks above what it uses, then more clients than stacks.
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    MjpegServer server("127.0.0.1:0");
+    server.publish(encode_jpeg(cv::Mat(60, 80, CV_8UC3, cv::Scalar(0, 140, 255))));
+    long vm_kb = 0;
+    std::ifstream status("/proc/self/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("VmSize:", 0) == 0) vm_kb = std::atol(line.c_str() + 7);
+    const rlimit cap{static_cast<rlim_t>(vm_kb + 24 * 1024) * 1024, static_cast<rlim_t>(vm_kb + 24 * 1024) * 1024};
+    if (vm_kb <= 0 || setrlimit(RLIMIT_AS, &cap) != 0) _exit(2);
+    std::vector<int> held;
+    bool refused = false;
+    for (int i = 0; i < MjpegServer::kMaxClients - 1 && !refused; ++i) {
+      const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+      const timeval timeout{10, 0};
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+      sockaddr_in addr{};
+      addr.sin_family = AF_INET;
+      addr.sin_port = htons(static_cast<uint16_t>(server.port()));
+      addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+      if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) _exit(3);
+      const std::string get = "GET /stream HTTP/1.0\r\n\r\n";  // a viewer that stays
+      ::send(fd, get.data(), get.size(), MSG_NOSIGNAL);
+      char buf[64] = {};
+      const ssize_t n = ::recv(fd, buf, sizeof buf - 1, 0);
+      if (n <= 0) _exit(4);
+      refused = std::string(buf).rfind("HTTP/1.0 503 Service Unavailable", 0) == 0;
+      held.push_back(fd);
+    }
+    // Refused (fewer clients than kMaxClients: not for want of a slot), and the process went on.
+    if (!refused) _exit(5);
+    for (const int fd : held) ::close(fd);
+    _exit(0);
+  }
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(WIFEXITED(status));  // not killed by an abort
+  CHECK(WEXITSTATUS(status) == 0);
+}
+#endif
 
 TEST_CASE("live view: a rope state published on memq is drawn and served", "[tools][live][lcm]") {
   lcm::LCM lcm("memq://");

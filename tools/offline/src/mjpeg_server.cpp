@@ -10,8 +10,10 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
+#include <system_error>
 
 namespace ropetrack::tools {
 namespace {
@@ -37,17 +39,24 @@ void send_status(int fd, const std::string& status, const std::string& body) {
 }
 
 /// The request line's path ("GET /x HTTP/1.1" -> "/x", without a query); empty when the request
-/// is not a GET or does not arrive within the socket's receive timeout.
-std::string read_get_path(int fd, bool* not_get) {
+/// is not a GET or is not complete by `deadline` (however slowly bytes keep arriving).
+std::string read_get_path(int fd, std::chrono::steady_clock::time_point deadline, bool* not_get, bool* incomplete) {
   std::string request;
   char buf[1024];
   while (request.find("\r\n\r\n") == std::string::npos && request.find("\n\n") == std::string::npos &&
          request.size() < 8192) {
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n < 0 && errno == EINTR) continue;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) break;
+    pollfd p{fd, POLLIN, 0};
+    const int ready = ::poll(&p, 1, static_cast<int>(left.count()) + 1);
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) break;
+    const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n <= 0) break;
     request.append(buf, static_cast<size_t>(n));
   }
+  *incomplete = request.find('\n') == std::string::npos;  // not even a request line by the deadline
   const size_t line_end = request.find_first_of("\r\n");
   const std::string line = request.substr(0, line_end);
   *not_get = line.rfind("GET ", 0) != 0;
@@ -69,6 +78,12 @@ void parse_host_port(const std::string& text, std::string& host, int& port) {
   if (digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) throw std::runtime_error(what);
   port = std::stoi(digits);
   if (port > 65535) throw std::runtime_error("--http " + text + ": port must be 0..65535");
+}
+
+bool is_loopback_host(const std::string& host) {
+  if (host == "localhost") return true;
+  in_addr address{};
+  return ::inet_pton(AF_INET, host.c_str(), &address) == 1 && (ntohl(address.s_addr) >> 24) == 127;
 }
 
 MjpegServer::MjpegServer(const std::string& host_port) {
@@ -162,22 +177,48 @@ void MjpegServer::accept_loop() {
         ++it;
       }
     }
-    if (stopping_ || clients_.size() >= static_cast<size_t>(kMaxClients)) {
+    size_t active = 0;
+    Client* oldest_requesting = nullptr;
+    for (Client& c : clients_) {
+      if (c.evicted) continue;
+      ++active;
+      if (!oldest_requesting && c.requesting) oldest_requesting = &c;
+    }
+    if (active >= static_cast<size_t>(kMaxClients) && oldest_requesting && clients_.size() < 2 * static_cast<size_t>(kMaxClients)) {
+      // Every slot taken: a client still sending its request (a slow or hostile one; a browser's
+      // takes milliseconds) makes room for the new one. Its thread sees the shutdown and ends.
+      ::shutdown(oldest_requesting->fd, SHUT_RDWR);
+      oldest_requesting->evicted = true;
+      --active;
+    }
+    if (stopping_ || active >= static_cast<size_t>(kMaxClients)) {
       send_status(fd, "503 Service Unavailable", "too many viewers\n");
       ::close(fd);
       continue;
     }
     Client& c = clients_.emplace_back();
     c.fd = fd;
-    c.thread = std::thread([this, client = &c] { serve(client); });
+    try {
+      c.thread = std::thread([this, client = &c] { serve(client); });
+    } catch (const std::system_error&) {
+      // No thread for it (a pids limit, an address-space limit): this client is refused and the
+      // viewer goes on.
+      clients_.pop_back();
+      send_status(fd, "503 Service Unavailable", "cannot serve another viewer now\n");
+      ::close(fd);
+    }
   }
 }
 
 void MjpegServer::serve(Client* client) {
   const int fd = client->fd;
-  bool not_get = false;
-  const std::string path = read_get_path(fd, &not_get);
-  if (not_get) {
+  bool not_get = false, incomplete = false;
+  const std::string path = read_get_path(fd, std::chrono::steady_clock::now() + std::chrono::milliseconds(kRequestDeadlineMs),
+                                         &not_get, &incomplete);
+  client->requesting = false;
+  if (incomplete) {
+    send_status(fd, "408 Request Timeout", "the request was not complete within 2 s\n");
+  } else if (not_get) {
     send_status(fd, "405 Method Not Allowed", "only GET\n");
   } else if (path == "/" || path == "/stream") {
     stream(fd);

@@ -218,6 +218,11 @@ int run_live(const LiveOptions& o) {
     }
     std::cerr << "ropetrack view: serving http://" << server->host() << ":" << server->port()
               << "/ (MJPEG; /frame.jpg for one image), channels " << o.prefix << "_*\n";
+    if (!is_loopback_host(server->host())) {
+      std::cerr << "ropetrack view: warning: --http " << server->host()
+                << " serves the live view, without a password, to every computer that can reach this one; "
+                   "--http 127.0.0.1:PORT keeps it to this computer\n";
+    }
   }
   show(live.renderer().render());  // "waiting for a rope state" until the first one
   std::signal(SIGINT, on_stop_signal);

@@ -1,6 +1,8 @@
 #pragma once
 // A minimal HTTP server for `ropetrack view --live` on a headless computer (POSIX sockets, one
-// thread per client, at most kMaxClients): `GET /` or `/stream` answers
+// thread per client, at most kMaxClients; when all are taken, the oldest still sending its request
+// is dropped for a new one, so clients that trickle a request in cannot hold every slot): `GET /`
+// or `/stream` answers
 // multipart/x-mixed-replace with one JPEG part per published image (what browsers and most
 // MJPEG viewers show as a video), `GET /frame.jpg` the last image; other paths 404.
 #include <atomic>
@@ -17,10 +19,15 @@ namespace ropetrack::tools {
 
 /// "HOST:PORT" -> host and port (0..65535); throws naming the value.
 void parse_host_port(const std::string& text, std::string& host, int& port);
+/// True for an address only this computer reaches: 127.0.0.0/8 or "localhost".
+bool is_loopback_host(const std::string& host);
 
 class MjpegServer {
  public:
   static constexpr int kMaxClients = 16;
+  /// A request must be complete this long after the connection (whatever trickles in meanwhile);
+  /// a client that is too slow is dropped.
+  static constexpr int kRequestDeadlineMs = 2000;
   static constexpr const char* kBoundary = "ropetrackframe";
   /// Binds HOST:PORT (port 0: any free port) and starts serving. Throws, naming the address and
   /// the errno, when it cannot bind.
@@ -41,6 +48,8 @@ class MjpegServer {
     int fd = -1;
     std::thread thread;
     std::atomic<bool> done{false};
+    std::atomic<bool> requesting{true};  ///< its request has not been read yet
+    bool evicted = false;                ///< shut down to make room for a new client (mutex_)
   };
   void accept_loop();
   void serve(Client* client);
