@@ -11,6 +11,7 @@ PYTHONPATH=build/release/lcmtypes/gen/python).
   python3 rope_state_client.py --url 'file:///tmp/session.lcmlog?mode=r' --count 10
 """
 import argparse
+import struct
 import sys
 
 try:
@@ -71,6 +72,36 @@ class Plot:
         self.plt.pause(0.001)
 
 
+LOG_MAGIC = 0xEDA1DA01
+LOG_HEADER = struct.Struct(">IqqII")  # magic, event number, timestamp (us), channel length, data length
+
+
+def log_events(path, problems):
+    """(channel, data) of each event of an LCM log, read with its lengths checked against the file:
+    a corrupt event (a length field past the end, as issue 23 found: one claiming 2 GB crashed
+    liblcm's own reader) is skipped to the next event's magic and counted in `problems`."""
+    with open(path, "rb") as f:
+        data = f.read()
+    pos = 0
+    while pos + LOG_HEADER.size <= len(data):
+        magic, _, _, channel_length, data_length = LOG_HEADER.unpack_from(data, pos)
+        end = pos + LOG_HEADER.size + channel_length + data_length
+        if magic != LOG_MAGIC or not 0 < channel_length < 1000 or data_length > len(data) or end > len(data):
+            problems.append("byte %d: %s" % (pos, "no event header" if magic != LOG_MAGIC else
+                                            "event of %d bytes, %d left" % (channel_length + data_length,
+                                                                            len(data) - pos - LOG_HEADER.size)))
+            next_event = data.find(LOG_MAGIC.to_bytes(4, "big"), pos + 1)
+            if next_event < 0:
+                return
+            pos = next_event
+            continue
+        channel = data[pos + LOG_HEADER.size:pos + LOG_HEADER.size + channel_length].decode("utf-8", "replace")
+        yield channel, data[end - data_length:end]
+        pos = end
+    if pos < len(data):
+        problems.append("byte %d: %d bytes at the end without a whole event" % (pos, len(data) - pos))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--url", default="", help="LCM URL (default: $LCM_DEFAULT_URL or LCM's default)")
@@ -80,7 +111,12 @@ def main():
     parser.add_argument("--plot", action="store_true", help="plot the nodes live (needs matplotlib)")
     args = parser.parse_args()
 
-    lc = lcm.LCM(args.url) if args.url else lcm.LCM()
+    log_path = None
+    if args.url.startswith("file://"):
+        # A log is read here, not by liblcm's file provider (see log_events), as fast as it is read.
+        log_path = args.url[len("file://"):].split("?", 1)[0]
+    else:
+        lc = lcm.LCM(args.url) if args.url else lcm.LCM()
     plot = Plot() if args.plot else None
     received = 0
     malformed = 0
@@ -102,14 +138,30 @@ def main():
         if plot:
             plot.update(msg)
 
+    if log_path is not None:
+        problems = []
+        try:
+            for channel, data in log_events(log_path, problems):
+                if channel == args.prefix + "_ROPE_STATE":
+                    on_rope_state(channel, data)
+                if args.count and received >= args.count:
+                    break
+        except OSError as e:
+            sys.exit("rope_state_client: --url %s: %s" % (args.url, e.strerror or e))
+        except KeyboardInterrupt:
+            pass
+        for problem in problems[:5]:
+            print("skipped a corrupt region of %s: %s" % (log_path, problem), file=sys.stderr)
+        if len(problems) > 5:
+            print("... and %d more corrupt regions" % (len(problems) - 5), file=sys.stderr)
+        return 0 if received > 0 or args.count == 0 else 1
+
     lc.subscribe(args.prefix + "_ROPE_STATE", on_rope_state)
     try:
         while args.count == 0 or received < args.count:
             lc.handle_timeout(1000)
     except KeyboardInterrupt:
         pass
-    except OSError:
-        pass  # a file:// log in read mode ends with an error from handle
     return 0 if received > 0 or args.count == 0 else 1
 
 

@@ -20,6 +20,12 @@ set(live_dir ${PROJECT_BINARY_DIR}/test-data/view_live_cli)
 add_test(NAME cli.view_live_from_log COMMAND sh -c
   "rm -rf ${live_dir} && mkdir -p ${live_dir} && ${tool} play --source synthetic:static --max-frames 20 --quiet --out-log ${live_dir}/s.lcmlog >/dev/null && ${tool} view --live --lcm-url 'file://${live_dir}/s.lcmlog?speed=0' --http 127.0.0.1:0 --port-file ${live_dir}/port --max-frames 5 && grep -Eq '^[0-9]+$' ${live_dir}/port && echo port-file-ok")
 set_tests_properties(cli.view_live_from_log PROPERTIES PASS_REGULAR_EXPRESSION "drew 5 frames \\(5 states.*port-file-ok")
+# A corrupt event claiming 2 GB (issue 23): liblcm's file provider crashed on it; the log is read
+# by the bounded reader instead, the region skipped and said, the rest drawn.
+add_test(NAME cli.view_live_corrupt_log COMMAND sh -c
+  "rm -rf ${live_dir}c && mkdir -p ${live_dir}c && ${tool} play --source synthetic:static --max-frames 20 --quiet --out-log ${live_dir}c/s.lcmlog >/dev/null && python3 ${CMAKE_CURRENT_SOURCE_DIR}/corrupt_lcmlog.py ${live_dir}c/s.lcmlog ${live_dir}c/bad.lcmlog && ${tool} view --live --lcm-url 'file://${live_dir}c/bad.lcmlog?speed=0' --http 127.0.0.1:0 2>&1; echo rc=$?")
+set_tests_properties(cli.view_live_corrupt_log PROPERTIES PASS_REGULAR_EXPRESSION
+  "1 corrupt regions of the log skipped; last: .*bad.lcmlog: byte [0-9]+: event of 2147483[0-9]+ bytes.*drew 1[0-9] frames.*rc=0")
 # Scene families: `synth --family NAME --seed K` and `accuracy --family NAME --seeds A-B`. Bad
 # input names the input and exits 1; a family scene's folder carries a scene.yaml that is a valid
 # config (rope.radius); one still scene's accuracy row. family_check: COMMAND run by sh, passing

@@ -52,12 +52,45 @@ TEST_CASE("lcm-spy's type lookup decodes every channel of a daemon session with 
   fs::remove_all(classes);
 }
 
+namespace {
+
+// The Python examples need the `lcm` module (scripts/setup.sh's venv); without it they are not run.
+bool python_has_lcm() {
+  std::string output;
+  if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) == 0) return true;
+  WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
+  return false;
+}
+
+// A log of `count` TRACKING rope states a second apart (and a message that is not one after the
+// first, with `junk`).
+void write_states(const fs::path& log, int count, bool junk) {
+  std::string error;
+  auto writer = ropetrack::wire::LcmLogWriter::create_path(log.string(), &error);
+  REQUIRE(writer);
+  ropetrack::tracker::TrackResult r;
+  r.has_state = true;
+  r.status = ropetrack::tracker::TrackingStatus::kTracking;
+  r.nodes = Eigen::MatrixX3d::Random(5, 3);
+  r.velocities = Eigen::MatrixX3d::Zero(5, 3);
+  r.node_visible.assign(5, 1);
+  const std::string not_a_state = "not a rope state";
+  for (int i = 0; i < count; ++i) {
+    r.utime = 1000000 * (i + 1);
+    const auto msg = ropetrack::wire::make_rope_state_msg(r, "camera", r.utime, 0.0f);
+    std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime, buf.data(), buf.size(), &error));
+    if (junk && i == 0) REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime + 1, not_a_state.data(), not_a_state.size(), &error));
+  }
+  REQUIRE(writer->close(&error));
+}
+
+}  // namespace
+
 TEST_CASE("the Python client example prints the rope nodes from the daemon's output", "[service]") {
   std::string output;
-  if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) != 0) {
-    WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
-    return;
-  }
+  if (!python_has_lcm()) return;
   const fs::path log = session_log();
   const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
                               "/examples/python/rope_state_client.py --url 'file://" + log.string() + "?mode=r' --count 150";
@@ -76,33 +109,10 @@ TEST_CASE("the Python client example prints the rope nodes from the daemon's out
 
 TEST_CASE("the Python client skips and counts a malformed message from anyone on the channel", "[service]") {
   std::string output;
-  if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) != 0) {
-    WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
-    return;
-  }
+  if (!python_has_lcm()) return;
   const fs::path dir = svc_test::make_temp_dir("pyclient-malformed");
   const fs::path log = dir / "mixed.lcmlog";
-  {
-    std::string error;
-    auto writer = ropetrack::wire::LcmLogWriter::create_path(log.string(), &error);
-    REQUIRE(writer);
-    ropetrack::tracker::TrackResult r;
-    r.has_state = true;
-    r.status = ropetrack::tracker::TrackingStatus::kTracking;
-    r.nodes = Eigen::MatrixX3d::Random(5, 3);
-    r.velocities = Eigen::MatrixX3d::Zero(5, 3);
-    r.node_visible.assign(5, 1);
-    const std::string junk = "not a rope state";
-    for (int i = 0; i < 3; ++i) {
-      r.utime = 1000000 * (i + 1);
-      const auto msg = ropetrack::wire::make_rope_state_msg(r, "camera", r.utime, 0.0f);
-      std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
-      msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
-      REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime, buf.data(), buf.size(), &error));
-      if (i == 0) REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime + 1, junk.data(), junk.size(), &error));
-    }
-    REQUIRE(writer->close(&error));
-  }
+  write_states(log, 3, true);
   const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
                               " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
                               log.string() + "?mode=r' --count 3 2>&1";
@@ -112,5 +122,31 @@ TEST_CASE("the Python client skips and counts a malformed message from anyone on
   for (const auto& line : svc_test::lines_of(output)) states += line.rfind("t=", 0) == 0;
   CHECK(states == 3);
   CHECK(output.find("skipped a malformed message on ROPETRACK_ROPE_STATE (1 so far)") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the Python client reads a file:// log with a corrupt event claiming 2 GB: skipped and said, no crash",
+          "[service]") {
+  // Issue 23, item 8: liblcm's own log reader (under lcm.LCM("file://...")) segfaulted on one
+  // event whose length field is 0x7fffffff; the example now reads logs with the lengths checked.
+  std::string output;
+  if (!python_has_lcm()) return;
+  const fs::path dir = svc_test::make_temp_dir("pyclient-corrupt");
+  const fs::path log = dir / "good.lcmlog";
+  write_states(log, 4, false);
+  const fs::path bad = dir / "bad.lcmlog";
+  REQUIRE(svc_test::run_command("python3 " + std::string(ROPETRACK_SOURCE_DIR) + "/tests/tools/commands/corrupt_lcmlog.py " +
+                                    log.string() + " " + bad.string() + " 1",
+                                &output) == 0);
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
+                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
+                              bad.string() + "?mode=r' 2>&1";
+  REQUIRE(svc_test::run_command(command, &output) == 0);
+  INFO(output);
+  int states = 0;
+  for (const auto& line : svc_test::lines_of(output)) states += line.rfind("t=", 0) == 0;
+  CHECK(states == 3);  // the events before and after the corrupt one
+  CHECK(output.find("skipped a corrupt region of " + bad.string() + ": byte ") != std::string::npos);
+  CHECK(output.find("event of 2147483") != std::string::npos);
   fs::remove_all(dir);
 }

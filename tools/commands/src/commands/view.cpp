@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <cerrno>
@@ -19,12 +20,15 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
+#include <thread>
 
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/wire/codec.hpp"
+#include "ropetrack/wire/lcm_log.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
 #include "ropetrack/offline/output_files.hpp"
@@ -184,6 +188,65 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop = true; }
 
+// A file:// LCM URL is replayed by the project's bounded log reader into a memq:// bus instead of
+// liblcm's file provider, which takes a length field as it is: one corrupt event claiming 2 GB
+// crashed the viewer (issue 23). The reader skips corrupt regions and counts them. The URL's
+// `speed` (LCM's default 1: as recorded; 0: as fast as drawn) paces the replay.
+class LogReplay {
+ public:
+  explicit LogReplay(const std::string& url) {
+    std::string rest = url.substr(std::strlen("file://"));
+    const size_t query = rest.find('?');
+    std::string options = query == std::string::npos ? std::string() : rest.substr(query + 1);
+    path_ = rest.substr(0, query);
+    for (std::string option; !options.empty();) {
+      const size_t amp = options.find('&');
+      option = options.substr(0, amp);
+      options = amp == std::string::npos ? std::string() : options.substr(amp + 1);
+      if (option.rfind("speed=", 0) == 0) speed_ = std::atof(option.c_str() + 6);
+      if (option.rfind("mode=", 0) == 0 && option != "mode=r")
+        throw std::runtime_error("--lcm-url " + url + ": the live view reads a log (mode=r), not " + option);
+    }
+    if (!(speed_ >= 0)) throw std::runtime_error("--lcm-url " + url + ": speed must be 0 or more");
+    if (const std::string problem = input_file_problem(path_); !problem.empty())
+      throw std::runtime_error("--lcm-url " + url + ": " + path_ + ": " + problem);
+    in_.open(path_, std::ios::binary);
+    if (!in_) throw std::runtime_error("--lcm-url " + url + ": cannot open " + path_);
+    reader_ = std::make_unique<wire::LcmLogReader>(in_, path_);
+  }
+  /// Publishes the next event on `lcm` once its time has come; false at the end of the log or on
+  /// a stop request.
+  bool feed(lcm::LCM& lcm, const std::atomic<bool>& stop) {
+    if (!reader_->next(event_)) return false;
+    if (speed_ > 0) {
+      const auto now = std::chrono::steady_clock::now();
+      if (!started_) {
+        started_ = true;
+        first_event_us_ = event_.timestamp;
+        first_wall_ = now;
+      }
+      const auto due = first_wall_ + std::chrono::microseconds(static_cast<int64_t>(
+                                         static_cast<double>(event_.timestamp - first_event_us_) / speed_));
+      while (!stop && std::chrono::steady_clock::now() < due)
+        std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + std::chrono::milliseconds(100)));
+    }
+    lcm.publish(event_.channel, event_.data.data(), static_cast<unsigned>(event_.data.size()));
+    return !stop;
+  }
+  int64_t corrupt_regions() const { return reader_->corrupt_regions(); }
+  const std::string& last_error() const { return reader_->last_error(); }
+
+ private:
+  std::string path_;
+  double speed_ = 1.0;
+  std::ifstream in_;
+  std::unique_ptr<wire::LcmLogReader> reader_;
+  wire::LcmLogEvent event_;
+  bool started_ = false;
+  int64_t first_event_us_ = 0;
+  std::chrono::steady_clock::time_point first_wall_;
+};
+
 struct LiveOptions {
   std::string lcm_url, prefix, http = "127.0.0.1:8090", port_file;
   bool window = false;
@@ -197,7 +260,9 @@ int run_live(const LiveOptions& o) {
     throw std::runtime_error("--window needs a display, and DISPLAY is not set; without --window the view is served "
                              "as MJPEG over HTTP (--http, default 127.0.0.1:8090)");
   }
-  lcm::LCM lcm(o.lcm_url);
+  std::unique_ptr<LogReplay> replay;
+  if (o.lcm_url.rfind("file://", 0) == 0) replay = std::make_unique<LogReplay>(o.lcm_url);
+  lcm::LCM lcm(replay ? std::string("memq://") : o.lcm_url);
   if (!lcm.good()) throw std::runtime_error("--lcm-url " + (o.lcm_url.empty() ? std::string("(LCM's default)") : o.lcm_url) + ": LCM cannot open it");
   LiveSubscriber live(lcm, o.prefix);
   std::unique_ptr<MjpegServer> server;
@@ -229,29 +294,36 @@ int run_live(const LiveOptions& o) {
   std::signal(SIGTERM, on_stop_signal);
   int64_t drawn = 0;
   std::string lcm_error;
+  bool log_ended = false;
   while (!g_stop && (o.max_frames == 0 || drawn < o.max_frames)) {
+    if (replay && !log_ended) log_ended = !replay->feed(lcm, g_stop);
     std::optional<cv::Mat> img;
     try {
-      img = live.poll(100);
+      img = live.poll(replay ? 0 : 100);
     } catch (const std::exception& e) {
-      lcm_error = e.what();  // also the end of a file:// log
+      lcm_error = e.what();
       break;
     }
     if (img) {
       show(*img);
       ++drawn;
+    } else if (log_ended) {
+      break;  // the log is over and everything it held is drawn
     } else if (o.window) {
       cv::waitKey(1);
     }
+  }
+  if (replay && replay->corrupt_regions() > 0) {
+    std::cerr << "ropetrack view: warning: " << replay->corrupt_regions()
+              << " corrupt regions of the log skipped; last: " << replay->last_error() << "\n";
   }
   if (server) server->stop();
   const auto& c = live.renderer().counters();
   std::cerr << "ropetrack view: drew " << drawn << " frames (" << c.states << " states, " << c.clouds << " clouds, "
             << c.frames << " camera frames, " << c.statuses << " statuses, " << c.malformed << " malformed messages skipped"
             << (c.malformed ? ": last " + live.renderer().last_error() : std::string()) << ")\n";
-  // A file:// provider (LCM playing a log) ends with the log: that is not a failure.
-  // A signal during LCM's wait shows as a failed handle(): a stop, too.
-  if (!lcm_error.empty() && !g_stop && o.lcm_url.rfind("file://", 0) != 0) throw std::runtime_error(lcm_error);
+  // A signal during LCM's wait shows as a failed handle(): a stop, not a failure.
+  if (!lcm_error.empty() && !g_stop) throw std::runtime_error(lcm_error);
   return 0;
 }
 
