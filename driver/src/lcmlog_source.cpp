@@ -65,20 +65,30 @@ int64_t LcmLogSource::length() const {
   return length_;
 }
 
+void LcmLogSource::note_corrupt_regions() {
+  if (reader_.corrupt_regions() == corrupt_seen_) return;
+  corrupt_seen_ = reader_.corrupt_regions();
+  events_.push_back({"", "corrupt region of the log skipped: " + reader_.last_error()});
+}
+
 SourceStatus LcmLogSource::read(RgbdFrame& frame) {
   // A truncated last event ends the stream; a corrupt header is skipped (counted in
-  // malformed_messages(), named in last_error()).
+  // malformed_messages(), named in last_error()); both, and a frame message that does not
+  // decode, are source events (a skipped frame is not a gap in the camera's sequence).
   while (reader_.next(event_)) {
+    note_corrupt_regions();
     if (event_.channel != channel_) continue;
     std::string error;
     if (!wire::decode_rgbd_frame(event_.data.data(), event_.data.size(), frame, &error)) {
       ++malformed_;
       last_error_ = path_ + ": event " + std::to_string(event_.eventnum) + " on " + printable(event_.channel) + ": " + error;
+      events_.push_back({"", "frame message skipped: " + last_error_});
       continue;
     }
     pacer_.wait_for(frame.utime);
     return SourceStatus::kFrame;
   }
+  note_corrupt_regions();
   return SourceStatus::kEndOfStream;
 }
 

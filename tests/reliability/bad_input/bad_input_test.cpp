@@ -528,6 +528,9 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
   fx.file("type.xyz", "0 0 0.8\n0 abc 0.8\n");
   fx.file("empty.lcmlog", "");
   fx.file("text.lcmlog", "hello\n");
+  // Issue 23: a 28-byte log whose one event claims 4 GB (0xFFFFFFF0 as a signed length) said only
+  // "the source gave no frame".
+  fx.file("claims4g.lcmlog", log_event("ROPETRACK_FRAME", "", 0, -1000, static_cast<int32_t>(0xFFFFFFF0u)).substr(0, 28));
   fx.file("garbage.oni", "not an ONI recording\n");
   const fs::path tum = fx.tum("tum_nan", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"));
   const std::string lcm_url = "file://" + d + "/out.lcmlog?mode=w";
@@ -581,6 +584,10 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
        {d + "/empty.lcmlog", "empty file"}},
       {"ropetrack play --source lcmlog:FILE", "wrong magic", {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/text.lcmlog"}, 1,
        {d + "/text.lcmlog", "wrong magic"}},
+      {"ropetrack play --source lcmlog:FILE", "28 bytes, one event claiming 4 GB",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/claims4g.lcmlog"}, 1,
+       {"no frame was read; the source reported 1 x corrupt region of the log skipped: " + d +
+        "/claims4g.lcmlog: byte 0: negative data length -16"}},
       {"ropetrack play --source tum:DIR", "NaN in camera.yaml", {rt, "play", "--quiet", "--source", "tum:" + tum.string()}, 1,
        {tum.string() + "/camera.yaml: camera_matrix.data: NaN or Inf"}},
       {"ropetrack play --source tum:DIR", "every depth image 8-bit", {rt, "play", "--quiet", "--source", "tum:" + tum8.string()}, 1,

@@ -289,6 +289,38 @@ fs::path frame_log(const fs::path& dir, const std::vector<int>& sequences, int64
 }
 }  // namespace
 
+TEST_CASE("play of an lcmlog says which frame message it skipped, and does not call it a lost frame", "[tools][play]") {
+  // Issue 23: a frame message that does not decode was skipped silently, and the gap it left was
+  // blamed on the camera, the daemon's queue or lcm-logger.
+  const fs::path dir = temp_dir("play_broken_frame");
+  const fs::path log = frame_log(dir, {0, 1, 2, 3, 4, 5});
+  {
+    // Event 3's fingerprint, the first byte of its data, flipped: the message no longer decodes.
+    std::fstream f(log, std::ios::in | std::ios::out | std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    size_t pos = 0;
+    for (int event = 0; event < 3; ++event) {
+      const auto be32 = [&](size_t at) {
+        return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) | (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
+               (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 2])) << 8) | static_cast<uint8_t>(bytes[at + 3]);
+      };
+      pos += 28 + be32(pos + 20) + be32(pos + 24);
+    }
+    const size_t fingerprint = pos + 28 + std::string("ROPETRACK_FRAME").size();
+    f.seekp(static_cast<std::streamoff>(fingerprint));
+    f.put(static_cast<char>(bytes[fingerprint] ^ 0xFF));
+  }
+  const std::string cmd = std::string(ROPETRACK_TOOL) + " play --quiet --source lcmlog:" + log.string() + " > " +
+                          (dir / "out.txt").string() + " 2> " + (dir / "err.txt").string();
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string err = slurp(dir / "err.txt");
+  INFO(err);
+  CHECK(err.find("frame message skipped: " + log.string() + ": event 3 on ROPETRACK_FRAME: rgbd_frame_t does not decode: "
+                 "wrong fingerprint") != std::string::npos);
+  CHECK(err.find("frames the source skipped as unreadable (its 1 source events) leave gaps") != std::string::npos);
+  CHECK(err.find("the log lacks frames the source made") == std::string::npos);
+}
+
 TEST_CASE("play of an lcmlog counts the gaps in the frame sequence numbers and warns in one line", "[tools][play]") {
   const fs::path dir = temp_dir("play_gaps");
   const fs::path log = frame_log(dir, {0, 1, 2, 3, 6, 7, 8, 10, 11});

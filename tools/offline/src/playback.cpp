@@ -152,8 +152,14 @@ std::string format_sequence_gaps(const std::string& source_uri, const PlaybackSu
   std::ostringstream out;
   out << "warning: " << source_uri << ": " << s.sequence_gaps << (s.sequence_gaps == 1 ? " gap" : " gaps")
       << " in the frame sequence numbers (" << s.sequence_missing << " frames missing), the first after frame "
-      << s.first_gap_after << " (next " << s.first_gap_next
-      << "): the log lacks frames the source made (dropped by a live camera or the daemon's queue, or lost by "
+      << s.first_gap_after << " (next " << s.first_gap_next << "): ";
+  if (s.source_events > 0) {
+    // Frames the source skipped (a message that does not decode, a corrupt region) leave gaps too.
+    out << "frames the source skipped as unreadable (its " << s.source_events
+        << " source events) leave gaps, and any others are frames the log lacks\n";
+    return out.str();
+  }
+  out << "the log lacks frames the source made (dropped by a live camera or the daemon's queue, or lost by "
          "lcm-logger over multicast: daemon.record_dir records without loss)\n";
   return out.str();
 }

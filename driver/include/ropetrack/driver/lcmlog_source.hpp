@@ -1,4 +1,6 @@
 #pragma once
+#include <utility>
+#include <vector>
 // `lcmlog:PATH`: an LCM log holding ropetrack.rgbd_frame_t on ROPETRACK_FRAME (or the configured
 // channel), as the daemon records it. Events on other channels are skipped; a malformed frame
 // message is skipped and counted, never fatal.
@@ -30,8 +32,11 @@ class LcmLogSource : public FrameSource {
   /// Frame messages that did not decode plus corrupt regions of the log.
   int64_t malformed_messages() const { return malformed_ + reader_.corrupt_regions(); }
   const std::string& last_error() const { return last_error_.empty() ? reader_.last_error() : last_error_; }
+  /// Each corrupt region of the log and each frame message that does not decode, as it is skipped.
+  std::vector<SourceEvent> take_events() override { return std::exchange(events_, {}); }
 
  private:
+  void note_corrupt_regions();
   std::string path_;
   std::string channel_;
   std::ifstream file_;
@@ -41,6 +46,8 @@ class LcmLogSource : public FrameSource {
   int64_t malformed_ = 0;
   std::string last_error_;
   mutable int64_t length_ = -2;  // -2: not counted yet
+  int64_t corrupt_seen_ = 0;      // corrupt regions already reported as events
+  std::vector<SourceEvent> events_;
 };
 
 }  // namespace ropetrack
