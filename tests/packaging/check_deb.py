@@ -307,9 +307,19 @@ def cmd_scripts(a):
         rc, _, err = script("postinst", "bogus", path=empty)
         check(rc == 1 and "unknown argument" in err, "postinst refuses an unknown argument")
 
+        # Bytecode Python wrote beside the installed types (issue 23: left after a purge).
+        cache = os.path.join(dpkg_root, "usr/lib/python3/dist-packages/ropetrack/__pycache__")
+        nested = os.path.join(dpkg_root, "usr/lib/python3/dist-packages/ropetrack/bot_core/__pycache__")
+        for d in (cache, nested):
+            os.makedirs(d, exist_ok=True)
+            open(os.path.join(d, "rope_state_t.cpython-311.pyc"), "wb").close()
         rc, calls, _ = script("prerm", "remove", path=stubs)
         check(rc == 0 and (any(c.startswith("systemctl stop") for c in calls) == systemd_running),
               f"prerm remove stops the daemons iff systemd runs: {calls}")
+        # dpkg runs the scripts with findutils (Essential) on its PATH.
+        rc, _, _ = script("prerm", "remove", path=stubs + ":/usr/bin:/bin")
+        check(rc == 0 and not os.path.exists(cache) and not os.path.exists(nested),
+              "prerm remove deletes the __pycache__ folders Python wrote beside the installed types")
         if can_emulate:
             rc, calls, _ = script("postinst", "configure", "", path=stubs, systemd=True)
             check(rc == 0 and "systemctl daemon-reload" in calls and not any("try-restart" in c for c in calls),

@@ -491,6 +491,10 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
       options.rope_length <= 0 || options.rope_radius <= 0 || options.background_frames < 0 ||
       options.frames < 0)
     throw std::invalid_argument("synth scene '" + name + "': invalid SceneOptions");
+  if (options.frames > kMaxSceneFrames) {
+    throw std::invalid_argument("synth scene '" + name + "': " + std::to_string(options.frames) + " frames is more than the " +
+                                std::to_string(kMaxSceneFrames) + " (an hour at 30 Hz) a scene may have");
+  }
   auto impl = std::make_unique<Impl>();
   const detail::CameraPlacement placement;
   detail::ScriptInfo info = detail::make_script(name, options, placement);

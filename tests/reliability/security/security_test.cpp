@@ -18,6 +18,8 @@
 
 #include "../../tools/service/service_test_util.hpp"
 #include "ropetrack/config/daemon_options.hpp"
+#include "ropetrack/estimator/printable.hpp"
+#include "ropetrack/service/logging.hpp"
 #include "socket_inspect.hpp"
 
 using namespace std::chrono_literals;
@@ -191,4 +193,28 @@ TEST_CASE("ropetrackd with no LCM URL configured: logs ttl=0, sends only TTL-0 d
   INFO(log);
   CHECK(log.find("LCM udpm://239.255.76.67:7667?ttl=0,") != std::string::npos);
   fs::remove_all(dir);
+}
+
+TEST_CASE("errors and log lines show the control bytes of an input escaped, never raw", "[security]") {
+  // Issue 23: control bytes appeared raw in some errors (a terminal escape in a path could clear
+  // the screen or forge a line). One mechanism at the edges: every command's error line, the
+  // daemon's start-up error and every daemon log line escape them.
+  const std::string escape = "\x1b[2J\x1b]0;forged\x07";
+  CHECK(ropetrack::escape_control_bytes("a\x1b[2Jb\nsecond\tline") == "a\\x1b[2Jb\nsecond\\x09line");
+  CHECK(ropetrack::tools::format_log_line(ropetrack::tools::LogLevel::kError, "file " + escape).find('\x1b') == std::string::npos);
+  const auto dir = svc_test::make_temp_dir("controls");
+  std::ofstream(dir / "empty.yaml").close();
+  for (const std::string& command :
+       {svc_test::ropetrack_path() + " play --source 'tum:" + dir.string() + "/" + escape + "'",
+        svc_test::ropetrackd_path() + " --config " + (dir / "empty.yaml").string() + " --source 'lcmlog:" + dir.string() + "/" + escape + "' --lcm-url memq://",
+        svc_test::ropetrack_path() + " export '" + dir.string() + "/" + escape + "' --csv " + (dir / "out.csv").string()}) {
+    std::string output;
+    const int status = svc_test::run_command(command + " 2>&1", &output);
+    INFO(command << "\n" << output);
+    CHECK(status != 0);
+    CHECK(output.find('\x1b') == std::string::npos);
+    CHECK(output.find('\x07') == std::string::npos);
+    CHECK(output.find("\\x1b[2J\\x1b]0;forged\\x07") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
 }

@@ -53,3 +53,18 @@ family_check(cli.play_family_source "frames: 20\nstatus: CAPTURING_BACKGROUND=10
   "${tool} play --source synthetic:family:still:4 --max-frames 20 --quiet --set rope.radius=0.0078")
 family_check(cli.play_family_source_unknown "source 'synthetic:family:nope:1': unknown scene family 'nope'.*rc=1"
   "${tool} play --source synthetic:family:nope:1 --max-frames 2")
+# Issue 23, item 10: the smaller ones. A channel prefix is a regular expression to LCM: one with
+# pattern characters is refused; --port-file is an output like the others (a FIFO refused, a file
+# of /proc/self, where no temporary can be made, refused by name); "-" as an output is refused,
+# not a file named "-"; a scene of more frames than an hour's is refused before it is made.
+set(small_dir ${PROJECT_BINARY_DIR}/test-data/cli_small)
+family_check(cli.view_live_prefix_regex "--channel-prefix = '\\.\\*': only letters, digits and '_' are allowed.*rc=1"
+  "${tool} view --live --lcm-url memq:// --channel-prefix '.*'")
+family_check(cli.view_live_port_file_fifo "output --port-file \\(${small_dir}/fifo\\) is a FIFO: refused.*rc=1"
+  "rm -rf ${small_dir} && mkdir -p ${small_dir} && mkfifo ${small_dir}/fifo && ${tool} view --live --lcm-url memq:// --http 127.0.0.1:0 --port-file ${small_dir}/fifo")
+family_check(cli.view_live_port_file_proc "/proc/self/comm: cannot open for writing.*rc=1"
+  "${tool} view --live --lcm-url memq:// --http 127.0.0.1:0 --port-file /proc/self/comm")
+family_check(cli.play_out_track_dash "output --out-track -: writing to standard output is not supported.*rc=1"
+  "cd ${PROJECT_BINARY_DIR} && ${tool} play --source synthetic:static --max-frames 2 --out-track - && test ! -e ./-")
+family_check(cli.synth_too_many_frames "100000000 frames is more than the 108000 \\(an hour at 30 Hz\\) a scene may have.*rc=1"
+  "${tool} synth static ${small_dir}/big --frames 100000000")

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "command.hpp"
+#include "ropetrack/estimator/printable.hpp"
 
 int main(int argc, char** argv) {
   using namespace ropetrack::tools;
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
     try {
       return actions.at(sub->get_name())();
     } catch (const std::exception& e) {
-      std::cerr << "ropetrack " << sub->get_name() << ": error: " << e.what() << "\n";
+      std::cerr << "ropetrack " << sub->get_name() << ": error: " << ropetrack::escape_control_bytes(e.what()) << "\n";
       return 1;
     }
   }

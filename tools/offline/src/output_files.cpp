@@ -74,6 +74,12 @@ void check_outputs(const std::vector<InputPath>& inputs, const std::vector<Outpu
   // word, and the temporary-and-rename of AtomicOutput would replace the node with a plain file
   // (as root, /dev/null too). Outputs are files (or folders where a folder is written).
   for (const OutputPath& out : outputs) {
+    // "-" is not standard output here: the commands print their summaries there, and a file of
+    // that name is never what was meant.
+    if (out.path == "-") {
+      throw std::runtime_error("output " + out.label + " -: writing to standard output is not supported (the command's "
+                               "summary goes there); give a file name, e.g. ./track.txt");
+    }
     struct stat st {};
     if (::stat(out.path.c_str(), &st) != 0 || S_ISREG(st.st_mode) || S_ISDIR(st.st_mode)) continue;
     const char* kind = S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISSOCK(st.st_mode) ? "a socket" : "a device";

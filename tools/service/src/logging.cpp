@@ -1,5 +1,7 @@
 #include "ropetrack/service/logging.hpp"
 
+#include "ropetrack/estimator/printable.hpp"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -63,10 +65,12 @@ std::string format_log_line(LogLevel level, const std::string& message) {
     line.append(stamp).append(" ").append(config.program).append(" ").append(to_string(level)).append(": ");
     line.append(message);
   }
-  // One entry per line: a message with newlines would otherwise split into unprefixed entries.
+  // One entry per line: a message with newlines would otherwise split into unprefixed entries;
+  // any other control byte (an escape sequence in a file name) is shown as \xNN.
   for (char& c : line) {
     if (c == '\n') c = ' ';
   }
+  line = escape_control_bytes(line);
   line += '\n';
   return line;
 }

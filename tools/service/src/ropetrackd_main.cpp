@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/service/daemon.hpp"
@@ -29,7 +30,7 @@ constexpr const char* kDefaultConfigPath = "/etc/ropetrack/ropetrack.yaml";
 
 // Errors before the pipeline runs: one line, naming the file and the key, no timestamp.
 int startup_error(bool journal, const std::string& message, int status) {
-  const std::string line = (journal ? "<3>" : "") + std::string("ropetrackd: error: ") + message + "\n";
+  const std::string line = (journal ? "<3>" : "") + std::string("ropetrackd: error: ") + ropetrack::escape_control_bytes(message) + "\n";
   std::fputs(line.c_str(), stderr);
   return status;
 }

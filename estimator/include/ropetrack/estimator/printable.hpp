@@ -29,6 +29,23 @@ inline std::string printable(std::string_view text, size_t max_bytes = 200) {
   return out;
 }
 
+/// A whole message for a terminal or the journal: every control byte as \xNN, as printable()
+/// does, but a newline kept (a message of several lines) and nothing cut. Used where a command or
+/// the daemon prints an error or a log line, so that input quoted raw anywhere inside (a file
+/// name, a key, a device string) cannot move the cursor or forge a line.
+inline std::string escape_control_bytes(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  size_t start = 0;
+  for (size_t i = 0; i <= text.size(); ++i) {
+    if (i < text.size() && text[i] != '\n') continue;
+    out.append(printable(text.substr(start, i - start), text.size()));
+    if (i < text.size()) out.push_back('\n');
+    start = i + 1;
+  }
+  return out;
+}
+
 /// printable() in single quotes (not named `quoted`: ADL would find std::quoted): 'text'.
 inline std::string quote_input(std::string_view text, size_t max_bytes = 200) {
   std::string out(1, '\'');

@@ -31,6 +31,7 @@
 #include "ropetrack/wire/lcm_log.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
+#include "ropetrack/config/daemon_options.hpp"
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/live_view.hpp"
@@ -234,6 +235,7 @@ class LogReplay {
     return !stop;
   }
   int64_t corrupt_regions() const { return reader_->corrupt_regions(); }
+  const std::string& path() const { return path_; }
   const std::string& last_error() const { return reader_->last_error(); }
 
  private:
@@ -254,6 +256,8 @@ struct LiveOptions {
 };
 
 int run_live(const LiveOptions& o) {
+  if (const std::string problem = channel_prefix_problem(o.prefix); !problem.empty())
+    throw std::runtime_error("--channel-prefix" + problem);
   if (o.max_frames < 0) throw std::runtime_error("--max-frames: must be 0 or more, got " + std::to_string(o.max_frames));
   const char* display = std::getenv("DISPLAY");
   if (o.window && (display == nullptr || *display == '\0')) {
@@ -275,11 +279,15 @@ int run_live(const LiveOptions& o) {
     }
   };
   if (!o.window) {
+    // The port file is an output like any other: not a FIFO or device, written to a temporary
+    // beside it and renamed into place (so /proc/sys or a read-only folder fails, naming it).
+    if (!o.port_file.empty()) check_outputs(replay ? source_inputs("lcmlog:" + replay->path()) : std::vector<InputPath>{},
+                                            {{o.port_file, "--port-file"}});
     server = std::make_unique<MjpegServer>(o.http);
     if (!o.port_file.empty()) {
-      std::ofstream f(o.port_file);
-      f << server->port() << "\n";
-      if (!f.flush()) throw std::runtime_error("cannot write to " + o.port_file + errno_suffix("write failed"));
+      AtomicOutput port_file(o.port_file);
+      port_file.open_text() << server->port() << "\n";
+      port_file.commit();
     }
     std::cerr << "ropetrack view: serving http://" << server->host() << ":" << server->port()
               << "/ (MJPEG; /frame.jpg for one image), channels " << o.prefix << "_*\n";

@@ -44,6 +44,10 @@ struct SceneOptions {
                                 ///< end scenes stay valid (still, or their periodic motion goes on).
 };
 
+/// The most frames a scene may have: an hour at 30 Hz. A scene's truth and physics are made for
+/// all its frames up front, so `--frames 1e8` would grow memory for hours before a frame is written.
+inline constexpr int kMaxSceneFrames = 108000;
+
 /// A scripted scene. Rendering frame i does not depend on having rendered frames before it.
 class Scene {
  public:

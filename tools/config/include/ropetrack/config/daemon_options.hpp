@@ -11,6 +11,12 @@ namespace ropetrack::tools {
 /// multicast group with ttl=0, so traffic never leaves the host unless asked for.
 inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
 
+/// "" for a usable channel prefix (letters, digits and '_'; short enough for LCM's 63-character
+/// channel names); otherwise the fault, to follow the key's name (": must not be empty", " = 'a.b':
+/// only letters, ..."). The daemon's `channel_prefix` and `view`'s `--channel-prefix` (a regular
+/// expression to LCM's subscribe, so it must hold no pattern characters).
+std::string channel_prefix_problem(const std::string& channel_prefix);
+
 struct DaemonOptions {
   std::string source = "openni";
   /// Empty: the LCM_DEFAULT_URL environment variable if set, else kDefaultLcmUrl.

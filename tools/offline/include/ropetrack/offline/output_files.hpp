@@ -49,7 +49,8 @@ struct OutputPath {
 /// Throws std::runtime_error naming both paths when an output is the same file as an input (or
 /// as a file inside an input folder, or is that folder) or as another output. Outputs that do not
 /// exist yet are compared by their resolved location. An output that is a FIFO, socket or device
-/// is refused by name (a FIFO without a reader would block the open with no message).
+/// is refused by name (a FIFO without a reader would block the open with no message), and so is
+/// "-" (a file named "-" is never what was meant, and standard output holds the summary).
 void check_outputs(const std::vector<InputPath>& inputs, const std::vector<OutputPath>& outputs);
 
 /// A file written to a temporary beside `path` and renamed into place by commit(); destroyed
