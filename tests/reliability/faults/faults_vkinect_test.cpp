@@ -175,6 +175,11 @@ TEST_CASE("faults: a wall-clock step back or forward is not a camera event: fram
   // forward left frames seconds apart.
   const fs::path faketime = ROPETRACK_LIBFAKETIME;
   REQUIRE(fs::exists(faketime));
+  // Under ASan the preloaded libfaketime comes before the ASan runtime: allowed, the rest of the
+  // test run's ASAN_OPTIONS kept.
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string asan_options =
+      "ASAN_OPTIONS=" + std::string(asan && *asan ? std::string(asan) + ":" : "") + "verify_asan_link_order=0";
   for (const std::string step : {"-60", "+60"}) {
     INFO("wall clock stepped by " << step << " s");
     const auto dir = svc_test::make_temp_dir("vk-clock");
@@ -189,7 +194,7 @@ TEST_CASE("faults: a wall-clock step back or forward is not a camera event: fram
                  "ROPETRACK_VKINECT_CONTROL=" + (dir / "control").string(), "NOTIFY_SOCKET=" + notify.path(),
                  "LCM_DEFAULT_URL=file://" + log.string() + "?mode=w", "LD_PRELOAD=" + faketime.string(),
                  "FAKETIME_TIMESTAMP_FILE=" + (dir / "faketime").string(), "FAKETIME_NO_CACHE=1",
-                 "FAKETIME_DONT_FAKE_MONOTONIC=1", "ASAN_OPTIONS=verify_asan_link_order=0"},
+                 "FAKETIME_DONT_FAKE_MONOTONIC=1", asan_options},
                 dir / "out", err.path());
     Monitor monitor(notify);
     REQUIRE(notify.wait_for("READY=1", 30s));
