@@ -1,5 +1,5 @@
 # The estimator: a pure library (Eigen/OpenCV values in, values out; no I/O, clocks or printing).
-add_library(ropetrack_estimator_core src/frame.cpp)
+add_library(ropetrack_estimator_core src/frame.cpp src/grippers.cpp)
 add_library(ropetrack::estimator_core ALIAS ropetrack_estimator_core)
 target_include_directories(ropetrack_estimator_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_estimator_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
