@@ -24,6 +24,7 @@ struct GraspRecord {
   /// World position of the grasped point (the hand's target, where the grasp pins it), one per
   /// frame grasp_frame..release_frame.
   std::vector<Eigen::Vector3d> target;
+  bool push = false;      ///< a pushing finger, not a grip: its gripper is never closed
 };
 
 struct PhysicsScene {

@@ -115,6 +115,7 @@ PhysicsScene run(Staged st, const Ctx& c) {
         grasped[h] = true;
         p0[h] = rope.positions().col(rope.grasp_particle(ids[h]));
         record.s = rope.grasp_arc_length(ids[h]);
+        record.push = hand.push;
         record.grasp_frame = j - 1;
         record.target.push_back(p0[h]);
       }
@@ -147,15 +148,25 @@ PhysicsScene run(Staged st, const Ctx& c) {
       const Hand& hand = st.hands[h];
       const GraspRecord& record = out.grasps[h];
       const double tg = record.grasp_frame * dt, tr = record.release_frame * dt;
+      // The hand's gripper goes where the hand is drawn: its centre point on the held point,
+      // closed while it holds it.
+      const auto gripper = [&](const Vec3& at, bool closed) {
+        w.grippers.push_back({static_cast<int>(h), closed && !hand.push, at});
+      };
       if (j < record.grasp_frame) {
-        if (t >= tg - hand.approach)
-          draw_hand(hand, record.target.front(),
-                    hand.reach * (1.0 - smooth_step(tg - hand.approach, tg, t)) * hand.arm, c.radius(), w.boxes);
+        if (t >= tg - hand.approach) {
+          const Vec3 offset = hand.reach * (1.0 - smooth_step(tg - hand.approach, tg, t)) * hand.arm;
+          draw_hand(hand, record.target.front(), offset, c.radius(), w.boxes);
+          gripper(record.target.front() + offset, false);
+        }
       } else if (j <= record.release_frame) {
-        draw_hand(hand, record.target[static_cast<size_t>(j - record.grasp_frame)], Vec3::Zero(), c.radius(), w.boxes);
+        const Vec3& held = record.target[static_cast<size_t>(j - record.grasp_frame)];
+        draw_hand(hand, held, Vec3::Zero(), c.radius(), w.boxes);
+        gripper(held, j < record.release_frame);
       } else if (t <= tr + hand.leave) {
-        draw_hand(hand, record.target.back(), hand.reach * smooth_step(tr, tr + hand.leave, t) * hand.arm, c.radius(),
-                  w.boxes);
+        const Vec3 offset = hand.reach * smooth_step(tr, tr + hand.leave, t) * hand.arm;
+        draw_hand(hand, record.target.back(), offset, c.radius(), w.boxes);
+        gripper(record.target.back() + offset, false);
       }
     }
     if (st.props)

@@ -581,6 +581,13 @@ Scene::Impl::Geometry Scene::Impl::geometry(int index) const {
   for (const Box& box : world.boxes) g.boxes.push_back(to_camera(box));
 
   GroundTruth& truth = g.truth;
+  for (const detail::GripperPose& pose : world.grippers) {
+    GripperState gripper;
+    gripper.id = pose.id;
+    gripper.closed = pose.closed;
+    gripper.position = world_to_camera * pose.position;
+    truth.grippers.push_back(gripper);
+  }
   truth.rope_present = world.rope_present && in_view;
   const int n = o.truth_nodes;
   truth.nodes = Eigen::MatrixX3d::Zero(n, 3);

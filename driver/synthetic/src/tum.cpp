@@ -13,6 +13,9 @@
 //   scene.yaml             a ropetrack config with what a user knows of the rope: rope.radius (the
 //                          length as a comment: a user who did not measure it leaves it to the
 //                          tracker), then the scene's drawn parameters as comments (families).
+//   grippers.txt           the robot's grippers (formats/gripper_file.hpp: `timestamp id closed x y
+//                          z qx qy qz qw`), one line per gripper per frame with one; only scenes
+//                          with hands.
 //   groundtruth_occlusion.txt
 //                          `timestamp occluded_fraction b0 b1 ... b(N-1)` with b_i = 1 when an
 //                          occluder hides node i from the camera; only frames with the rope present.
@@ -27,6 +30,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ropetrack/formats/gripper_file.hpp"
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
@@ -153,8 +157,10 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
         << header << "# timestamp x0 y0 z0 x1 y1 z1 ...\n";
   write_occlusion_header(occlusion, scene);
 
+  std::string gripper_lines;
   for (int i = 0; i < scene.frame_count(); ++i) {
     const SceneFrame f = scene.render(i);
+    for (const GripperState& g : f.truth.grippers) gripper_lines += format_gripper_line({f.frame.utime, g});
     const std::string stamp = timestamp_text(f.frame.utime);
     const std::string rgb_name = "rgb/" + stamp + ".png";
     const std::string depth_name = "depth/" + stamp + ".png";
@@ -171,6 +177,14 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
   close_text(depth, depth_list);
   close_text(truth, truth_path);
   close_text(occlusion, occlusion_path);
+  if (!gripper_lines.empty()) {
+    const fs::path grippers_path = root / "grippers.txt";
+    std::ofstream grippers = open_text(grippers_path);
+    grippers << "# the robot's grippers: the hands' held points, camera optical frame, metres\n"
+             << header << "# timestamp id closed x y z qx qy qz qw\n"
+             << gripper_lines;
+    close_text(grippers, grippers_path);
+  }
 }
 
 }  // namespace ropetrack::synthetic

@@ -38,8 +38,17 @@ struct RopeSpec {
   double lift_half_width = 0.12;  ///< m of arc length on each side of the held point
 };
 
+/// A robot gripper where a hand is (world frame): its tool centre point is the point the hand
+/// holds, `closed` while it holds it (a pushing hand is never closed).
+struct GripperPose {
+  int id = 0;
+  bool closed = false;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+};
+
 struct WorldState {
   bool rope_present = false;
+  std::vector<GripperPose> grippers;
   RopeSpec rope;
   /// An explicit rope instead of `rope` when it has at least 2 columns (the physics scenes): the
   /// centreline in the world frame, its points at equal material spacing (point j is the piece of

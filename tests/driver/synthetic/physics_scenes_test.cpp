@@ -197,6 +197,43 @@ TEST_CASE("physics scenes: a grasped point follows its hand, and hand paths are 
   }
 }
 
+TEST_CASE("physics scenes: each hand is a gripper, closed on the held material point while it holds it",
+          "[synthetic][physics_scenes][grippers]") {
+  // Issue 24: the truth carries the robot's grippers. While a (grasping) hand holds the rope its
+  // gripper is closed, and its centre point is the held material point; otherwise it is open.
+  for (const std::string& name : detail::physics_script_names()) {
+    const SceneOptions o = clean_options(kParticles);
+    const Scene scene = Scene::make(name, o);
+    const detail::PhysicsScene ps = physics(name, o);
+    const int bg = scene.background_frames();
+    for (size_t h = 0; h < ps.grasps.size(); ++h) {
+      const detail::GraspRecord& g = ps.grasps[h];
+      if (g.release_frame <= g.grasp_frame) continue;
+      INFO(name << ", hand " << h);
+      const int p = static_cast<int>(std::lround(g.s * (kParticles - 1)));
+      int closed = 0, open_or_absent = 0;
+      for (int j = std::max(0, g.grasp_frame - 5); j <= g.release_frame + 5 && bg + j < scene.frame_count(); ++j) {
+        const SceneFrame f = scene.render(bg + j);
+        const auto it = std::find_if(f.truth.grippers.begin(), f.truth.grippers.end(),
+                                     [&](const ropetrack::GripperState& s) { return s.id == static_cast<int>(h); });
+        const bool holding = j >= g.grasp_frame && j < g.release_frame && !g.push;
+        if (it == f.truth.grippers.end() || !it->closed) {
+          ++open_or_absent;
+          CHECK_FALSE(holding);
+          continue;
+        }
+        ++closed;
+        CHECK(holding);
+        if (f.truth.rope_present) CHECK((it->position - node(f, p)).norm() < 1e-9);
+      }
+      CHECK((g.push ? closed == 0 : closed > 10));
+      CHECK(open_or_absent >= 5);
+    }
+  }
+  // A scene without hands has no grippers.
+  CHECK(Scene::make("static").render(20).truth.grippers.empty());
+}
+
 TEST_CASE("physics scenes: the stated speeds, distances and shapes, measured from the truth", "[synthetic][physics_scenes]") {
   const SceneOptions o = clean_options();
   const double fps = o.fps;

@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "ropetrack/formats/gripper_file.hpp"
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
@@ -23,6 +24,16 @@ using ropetrack::synthetic::SceneFrame;
 using ropetrack::synthetic::SceneOptions;
 
 namespace {
+
+// `frames` frames of scene `name` written by write_tum into a new folder of the build tree.
+std::filesystem::path written_scene(const std::string& name, int frames, const std::string& folder) {
+  const std::filesystem::path dir = std::filesystem::path(ROPETRACK_BINARY_DIR) / folder;
+  std::filesystem::remove_all(dir);
+  SceneOptions o;
+  o.frames = frames;
+  ropetrack::synthetic::write_tum(Scene::make(name, o), dir.string());
+  return dir;
+}
 
 SceneOptions clean_options() {
   SceneOptions o;
@@ -463,6 +474,38 @@ double thread_cpu_ms() {
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 }  // namespace
+
+TEST_CASE("write_tum writes grippers.txt for a scene with hands, and none without", "[synth][grippers]") {
+  // Issue 24: the grippers of the truth, one line per gripper per frame, read back by the parser.
+  namespace fs = std::filesystem;
+  const fs::path dir = written_scene("family:drag:2", 60, "synth_test_grippers");
+  SceneOptions o;
+  o.frames = 60;
+  const Scene scene = Scene::make("family:drag:2", o);
+  std::ifstream in(dir / "grippers.txt");
+  REQUIRE(in);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto samples = ropetrack::parse_gripper_file(text, "grippers.txt");
+  size_t expected = 0, closed = 0;
+  for (int i = 0; i < scene.frame_count(); ++i) expected += scene.truth(i).grippers.size();
+  REQUIRE(expected > 0);
+  CHECK(samples.size() == expected);
+  size_t k = 0;
+  for (int i = 0; i < scene.frame_count() && k < samples.size(); ++i) {
+    const SceneFrame f = scene.render(i);
+    for (const auto& g : f.truth.grippers) {
+      INFO("frame " << i << " gripper " << g.id);
+      CHECK(samples[k].utime == f.frame.utime);
+      CHECK(samples[k].state.id == g.id);
+      CHECK(samples[k].state.closed == g.closed);
+      CHECK((samples[k].state.position - g.position).norm() < 1e-6);  // written to the µm
+      closed += g.closed;
+      ++k;
+    }
+  }
+  CHECK(closed > 0);
+  CHECK_FALSE(fs::exists(written_scene("static", 12, "synth_test_no_grippers") / "grippers.txt"));
+}
 
 TEST_CASE("rendering is fast", "[synth]") {
   // CPU time of this thread, so a loaded shared machine does not make the check flaky.

@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 
 #include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/estimator/grippers.hpp"
 
 namespace ropetrack::synthetic {
 
@@ -20,6 +21,10 @@ struct GroundTruth {
   std::vector<bool> node_occluded;   ///< node hidden from the camera by an occluder
   double occluded_fraction = 0.0;    ///< fraction of the rope's centreline hidden by occluders
   bool rope_present = false;         ///< false during the background frames / rope out of view
+  /// The robot's grippers, one per hand while the hand is in the scene (id = the hand's index),
+  /// camera optical frame: the centre point is the point the hand holds, closed while it holds
+  /// it (never for a pushing hand); orientation identity. What `synth` writes to grippers.txt.
+  std::vector<GripperState> grippers;
 };
 
 struct SceneFrame {
