@@ -3,7 +3,7 @@
 # repo (copied to a scratch folder: the repo's corpus never grows), with fixed seeds.
 #
 # Usage: scripts/fuzz.sh [--seconds N] [--seed S] [target...]
-#   targets: lcm_frame lcmlog tum point_file text_track config tracker (default: all), N default 20, S default 1
+#   targets: lcm_frame lcmlog tum point_file text_track gripper_file config tracker (default: all), N default 20, S default 1
 #   (CI uses seed 1; other seeds explore other mutation paths).
 # Prints one line per target: "fuzz <target>: <execs> execs in <N> s, <k> crashes", and exits
 # non-zero if any target crashed (the input is kept in build/fuzz/artifacts/<target>/, the log
@@ -14,7 +14,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 seconds=20
 seed=1
 targets=()
-all=(lcm_frame lcmlog tum point_file text_track config tracker)
+all=(lcm_frame lcmlog tum point_file text_track gripper_file config tracker)
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds=${2:?--seconds needs a value}; shift 2 ;;

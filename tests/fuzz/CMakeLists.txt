@@ -3,12 +3,13 @@
 # - Normal builds: each target is linked with replay_main.cpp and registered as a test that runs
 #   every seed and every regression input (so a crash fixed once stays fixed).
 # - ROPETRACK_FUZZ=ON (preset `fuzz`, clang): real libFuzzer binaries; scripts/fuzz.sh runs them.
-set(fuzz_targets lcm_frame lcmlog tum point_file text_track config tracker)
+set(fuzz_targets lcm_frame lcmlog tum point_file text_track gripper_file config tracker)
 set(fuzz_libs_lcm_frame ropetrack_wire)
 set(fuzz_libs_lcmlog ropetrack_driver ropetrack_wire)
 set(fuzz_libs_tum ropetrack_driver)
 set(fuzz_libs_point_file ropetrack_formats)
 set(fuzz_libs_text_track ropetrack_formats)
+set(fuzz_libs_gripper_file ropetrack_formats)
 set(fuzz_libs_config ropetrack_config)
 set(fuzz_libs_tracker ropetrack_estimator)
 

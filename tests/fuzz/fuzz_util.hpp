@@ -19,6 +19,15 @@ inline bool names_input(const std::string& text, const std::string& prefix) {
   return text.compare(0, prefix.size(), prefix) == 0;
 }
 
+/// The contract of a text reader's error: it names the file (`prefix`, e.g. "fuzz.txt:") and
+/// shows no control byte of the input raw.
+inline void check_text_error(const std::string& what, const std::string& prefix) {
+  if (!names_input(what, prefix)) violation("error does not name the file: " + what);
+  for (const char c : what) {
+    if (static_cast<unsigned char>(c) < 0x20) violation("control byte in the error: " + what);
+  }
+}
+
 /// Consumes the fuzz input front to back; past the end every read returns 0.
 class Bytes {
  public:

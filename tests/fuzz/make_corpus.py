@@ -130,6 +130,12 @@ put("tum", "image_png16", b"\x03" + png_ihdr)
 put("tum", "image_jpeg", b"\x03" + b"\xff\xd8\xff\xe0\x00\x10JFIF\x00\x01\x01\x00\x00\x01\x00\x01\x00\x00"
     + b"\xff\xc0\x00\x11\x08\x00\x30\x00\x40\x03\x01\x22\x00\x02\x11\x01\x03\x11\x01")
 
+# gripper_file
+put("gripper_file", "two_grippers", "# timestamp id closed x y z [qx qy qz qw]\n1000.000000 0 0 0.1 0.2 1.0\n"
+    "1000.000000 1 1 -0.1 0.2 1.1 0 0 0.7071068 0.7071068\n1000.033333 0 1 0.1 0.2 1.0\n")
+put("gripper_file", "crlf_comments", "# c\r\n\r\n2.5 3 1 0 0 0.9\r\n2.6 3 0 0 0 0.95 0 0 0 1\r\n")
+put("gripper_file", "bad_closed", "1 0 2 0 0 1\n")
+
 # text_track
 put("text_track", "two_nodes", "# ropetrack track\n1.000000 0 0 0.8 0.1 0 0.8\n1.033333 0.01 0 0.8 0.11 0 0.8\n")
 put("text_track", "crlf_comments", "# c\r\n\r\n2.5 -0.2 0.1 1.2\r\n2.6 -0.2 0.1 1.25\r\n")

@@ -25,11 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
     }
   } catch (const std::runtime_error& e) {
-    const std::string what = e.what();
-    if (!ropetrack::fuzz::names_input(what, "fuzz.txt:")) ropetrack::fuzz::violation("error does not name the file: " + what);
-    for (const char c : what) {
-      if (static_cast<unsigned char>(c) < 0x20) ropetrack::fuzz::violation("control byte in the error: " + what);
-    }
+    ropetrack::fuzz::check_text_error(e.what(), "fuzz.txt:");
   }
   return 0;
 }
