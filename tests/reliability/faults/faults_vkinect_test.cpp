@@ -198,8 +198,8 @@ TEST_CASE("faults: a wall-clock step back or forward is not a camera event: fram
                 dir / "out", err.path());
     Monitor monitor(notify);
     REQUIRE(notify.wait_for("READY=1", 30s));
-    // The scene is 150 frames (10 of empty table) and loops: the step and the 100 frames after it
-    // come before the loop's empty table.
+    // The scene is 150 frames and loops; its first 10 show an empty table (LOST, rightly), so a
+    // state counts from scene frame 30 on (its sequence is the camera's frame index, from 1).
     const auto before = monitor.until([](const Status& s) { return s.frames >= 15; }, 20s);
     REQUIRE(before);
     std::ofstream(dir / "faketime.tmp") << step << "\n";
@@ -216,15 +216,18 @@ TEST_CASE("faults: a wall-clock step back or forward is not a camera event: fram
     for (size_t i = 1; i < states.size(); ++i) {
       const int64_t dt = states[i].utime - states[i - 1].utime;
       out_of_order += dt <= 0;
-      far_apart += dt > 500000;  // a live source drops frames under load, but not half a second's worth
-      if (static_cast<int64_t>(i) > before->frames + 10 && i < 150) {
+      // A live source drops frames under load (the ASan build tracks a few a second), but the
+      // step forward left gaps of 2.5-3.6 s.
+      far_apart += dt > 1000000;
+      const int64_t scene_frame = (states[i].sequence - 1) % 150;
+      if (static_cast<int64_t>(i) > before->frames + 10 && scene_frame >= 30) {
         ++after;
         tracking_after += states[i].status == ropetrack::rope_state_t::STATUS_TRACKING;
       }
     }
     CHECK(out_of_order == 0);
     CHECK(far_apart == 0);
-    REQUIRE(after >= 80);
+    REQUIRE(after >= 50);
     std::string statuses;
     for (const auto& m : states) statuses += static_cast<char>('0' + m.status);
     INFO("statuses " << statuses << ", the step after " << before->frames << " frames");
