@@ -15,6 +15,7 @@ set(ROPETRACK_LCM_FILES
   ${CMAKE_CURRENT_SOURCE_DIR}/bot_core_image_metadata_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/bot_core_image_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_camera_info_t.lcm
+  ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_gripper_state_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_point_cloud_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_rgbd_frame_t.lcm
   ${CMAKE_CURRENT_SOURCE_DIR}/ropetrack_rope_state_t.lcm

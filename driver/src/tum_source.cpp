@@ -1,5 +1,7 @@
 #include "ropetrack/driver/tum_source.hpp"
 
+#include "ropetrack/formats/gripper_file.hpp"
+
 #include "ropetrack/driver/camera_info.hpp"  // read_source_text_file
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/formats/image_header.hpp"
@@ -30,6 +32,17 @@ TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir
     camera_ = parse_tum_camera_yaml(read_source_text_file(dir + "/camera.yaml"), dir + "/camera.yaml");
     const auto rgb = parse_tum_index(read_source_text_file(dir + "/rgb.txt"), dir + "/rgb.txt");
     const auto depth = parse_tum_index(read_source_text_file(dir + "/depth.txt"), dir + "/depth.txt");
+    const std::string grippers_path = dir + "/grippers.txt";
+    std::error_code ec;
+    if (fs::exists(fs::symlink_status(grippers_path, ec))) {
+      for (const GripperSample& sample : parse_gripper_file(read_source_text_file(grippers_path), grippers_path)) {
+        // The parser has checked each line; a file of more grippers than a timeline keeps is refused.
+        if (grippers_.add(sample) == GripperTimeline::Added::kTooManyGrippers) {
+          throw SourceError(SourceError::Kind::kFatal, grippers_path + ": more than " +
+                                                           std::to_string(grippers_.options().max_grippers) + " grippers");
+        }
+      }
+    }
     // Pair each colour image with the nearest depth image (both lists are sorted).
     size_t j = 0;
     for (const auto& c : rgb) {
@@ -118,6 +131,7 @@ SourceStatus TumSource::read(RgbdFrame& frame) {
     frame.intrinsics = camera_.intrinsics;
     frame.utime = static_cast<int64_t>(std::llround(p.timestamp * 1e6));
     frame.sequence = static_cast<int64_t>(index);
+    frame.grippers = grippers_.at(frame.utime);
     pacer_.wait_for(frame.utime);
     return SourceStatus::kFrame;
   }

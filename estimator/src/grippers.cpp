@@ -33,10 +33,7 @@ std::vector<GripperState> GripperTimeline::at(int64_t utime) const {
     // The first sample after utime, and the one before it.
     const auto after = std::upper_bound(list.begin(), list.end(), utime,
                                         [](int64_t t, const GripperSample& s) { return t < s.utime; });
-    if (after == list.begin()) {
-      if (after->utime - utime <= options_.max_age_us) out.push_back(after->state);  // just before the first
-      continue;
-    }
+    if (after == list.begin()) continue;  // before its first sample: not known yet
     const GripperSample& a = *(after - 1);
     if (after == list.end()) {
       if (utime - a.utime <= options_.max_age_us) out.push_back(a.state);  // held after the last

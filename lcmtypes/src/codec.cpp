@@ -372,6 +372,70 @@ bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg
   return decode_checked(data, size, msg, w, error);
 }
 
+bool safe_decode(const void* data, size_t size, ropetrack::gripper_state_t& msg, std::string* error) {
+  WireCheck w(data, size, "gripper_state_t");
+  if (w.fingerprint(ropetrack::gripper_state_t::getHash())) {
+    int32_t n = 0;
+    w.skip("utime", 8);
+    w.string("frame_name");
+    w.read_i32("num_grippers", n);
+    // each gripper: id, closed, 3 + 4 doubles
+    if (w.count("num_grippers", n, 4 + 1 + 7 * 8)) {
+      w.array("num_grippers", n, 4);
+      w.array("num_grippers", n, 1);
+      w.array("num_grippers", n, 7 * 8);
+    }
+  }
+  return decode_checked(data, size, msg, w, error);
+}
+
+bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>& samples, std::string* error) {
+  const auto fail = [&](const std::string& what) {
+    if (error) *error = "gripper_state_t: " + what;
+    return false;
+  };
+  const int32_t n = msg.num_grippers;
+  if (n < 0 || static_cast<size_t>(n) != msg.id.size() || static_cast<size_t>(n) != msg.closed.size() ||
+      static_cast<size_t>(n) != msg.position.size() || static_cast<size_t>(n) != msg.orientation.size())
+    return fail("num_grippers " + std::to_string(n) + " disagrees with the arrays");
+  if (n > kMaxGrippersPerMessage)
+    return fail("num_grippers " + std::to_string(n) + " is more than " + std::to_string(kMaxGrippersPerMessage));
+  std::vector<GripperSample> out;
+  for (int32_t i = 0; i < n; ++i) {
+    const std::string at = "gripper " + std::to_string(i);
+    if (msg.id[static_cast<size_t>(i)] < 0) return fail(at + ": negative id " + std::to_string(msg.id[static_cast<size_t>(i)]));
+    for (const GripperSample& s : out)
+      if (s.state.id == msg.id[static_cast<size_t>(i)]) return fail(at + ": id " + std::to_string(s.state.id) + " given twice");
+    GripperSample s;
+    s.utime = msg.utime;
+    s.state.id = msg.id[static_cast<size_t>(i)];
+    s.state.closed = msg.closed[static_cast<size_t>(i)];
+    const auto& p = msg.position[static_cast<size_t>(i)];
+    const auto& q = msg.orientation[static_cast<size_t>(i)];
+    s.state.position = Eigen::Vector3d(p[0], p[1], p[2]);
+    s.state.orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
+    if (!s.state.position.allFinite() || !s.state.orientation.coeffs().allFinite()) return fail(at + ": a value is not finite");
+    if (std::abs(s.state.orientation.norm() - 1.0) > 1e-3) return fail(at + ": the orientation is not a unit quaternion");
+    out.push_back(s);
+  }
+  samples = std::move(out);
+  return true;
+}
+
+ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name, const std::vector<GripperState>& grippers) {
+  ropetrack::gripper_state_t msg;
+  msg.utime = utime;
+  msg.frame_name = frame_name;
+  msg.num_grippers = static_cast<int32_t>(grippers.size());
+  for (const GripperState& g : grippers) {
+    msg.id.push_back(g.id);
+    msg.closed.push_back(g.closed);
+    msg.position.push_back({g.position.x(), g.position.y(), g.position.z()});
+    msg.orientation.push_back({g.orientation.x(), g.orientation.y(), g.orientation.z(), g.orientation.w()});
+  }
+  return msg;
+}
+
 bool decode_rgbd_frame(const void* data, size_t size, RgbdFrame& frame, std::string* error) {
   ropetrack::rgbd_frame_t msg;
   if (!safe_decode(data, size, msg, error)) return false;
@@ -379,7 +443,7 @@ bool decode_rgbd_frame(const void* data, size_t size, RgbdFrame& frame, std::str
 }
 
 ChannelNames ChannelNames::with_prefix(const std::string& prefix) {
-  return {prefix + "_ROPE_STATE", prefix + "_CLOUD", prefix + "_STATUS", prefix + "_FRAME"};
+  return {prefix + "_ROPE_STATE", prefix + "_CLOUD", prefix + "_STATUS", prefix + "_FRAME", prefix + "_GRIPPERS"};
 }
 
 ropetrack::rope_state_t make_rope_state_msg(const tracker::TrackResult& result, const std::string& frame_name,

@@ -64,3 +64,72 @@ TEST_CASE("malformed rgbd_frame_t fields are refused with the field's name", "[d
   bad.camera.width = 320;
   CHECK_FALSE(wire::from_lcm(bad, out, &error));
 }
+
+namespace {
+std::vector<uint8_t> encode_grippers(const ropetrack::gripper_state_t& msg) {
+  std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+}  // namespace
+
+TEST_CASE("gripper_state_t: round trip, and every malformed message refused by field", "[lcm][grippers]") {
+  // Issue 24: the robot's grippers on PREFIX_GRIPPERS, from anyone on the bus.
+  GripperState a, b;
+  a.id = 0;
+  a.position = Eigen::Vector3d(0.1, -0.2, 1.0);
+  b.id = 3;
+  b.closed = true;
+  b.position = Eigen::Vector3d(-0.1, 0.0, 0.9);
+  b.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  const auto bytes = encode_grippers(wire::to_lcm(1234, "camera_optical", {a, b}));
+  ropetrack::gripper_state_t msg;
+  std::string error;
+  REQUIRE(wire::safe_decode(bytes.data(), bytes.size(), msg, &error));
+  std::vector<GripperSample> samples;
+  REQUIRE(wire::from_lcm(msg, samples, &error));
+  REQUIRE(samples.size() == 2);
+  CHECK(samples[0].utime == 1234);
+  CHECK(samples[1].state.id == 3);
+  CHECK(samples[1].state.closed);
+  CHECK(samples[1].state.position.isApprox(b.position));
+  CHECK(samples[1].state.orientation.isApprox(b.orientation));
+  CHECK(wire::ChannelNames::with_prefix("CAM2").grippers == "CAM2_GRIPPERS");
+
+  // Bytes: truncated anywhere, a count larger than the message.
+  for (size_t cut = 0; cut < bytes.size(); cut += 7) {
+    INFO("cut at " << cut);
+    CHECK_FALSE(wire::safe_decode(bytes.data(), cut, msg, &error));
+  }
+  std::vector<uint8_t> huge = bytes;
+  const size_t count_at = 8 + 8 + 4 + std::string("camera_optical").size() + 1;  // hash, utime, string
+  huge[count_at] = 0x7f;
+  CHECK_FALSE(wire::safe_decode(huge.data(), huge.size(), msg, &error));
+  CHECK_THAT(error, Catch::Contains("num_grippers"));
+
+  // Values: each fault named.
+  const auto refused = [&](ropetrack::gripper_state_t m, const std::string& expected) {
+    INFO(expected);
+    CHECK_FALSE(wire::from_lcm(m, samples, &error));
+    CHECK_THAT(error, Catch::Contains(expected));
+  };
+  auto m = wire::to_lcm(1, "camera_optical", {a, b});
+  auto twice = m;
+  twice.id[1] = 0;
+  refused(twice, "gripper 1: id 0 given twice");
+  auto negative = m;
+  negative.id[0] = -4;
+  refused(negative, "gripper 0: negative id -4");
+  auto nan = m;
+  nan.position[1][2] = std::nan("");
+  refused(nan, "gripper 1: a value is not finite");
+  auto skew = m;
+  skew.orientation[0] = {0, 0, 0, 2};
+  refused(skew, "gripper 0: the orientation is not a unit quaternion");
+  auto counts = m;
+  counts.num_grippers = 3;
+  refused(counts, "num_grippers 3 disagrees with the arrays");
+  std::vector<GripperState> many(wire::kMaxGrippersPerMessage + 1, a);
+  for (size_t i = 0; i < many.size(); ++i) many[i].id = static_cast<int>(i);
+  refused(wire::to_lcm(1, "camera_optical", many), "is more than 16");
+}

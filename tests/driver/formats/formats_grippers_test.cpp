@@ -65,8 +65,7 @@ TEST_CASE("gripper timeline: interpolated between samples, held briefly, absent 
   CHECK(timeline.at(1100000)[0].closed);
   CHECK(timeline.at(1190000).size() == 1);  // held 90 ms after the last
   CHECK(timeline.at(1210000).empty());      // 110 ms: stale, absent
-  CHECK(timeline.at(950000).size() == 1);   // 50 ms before the first
-  CHECK(timeline.at(800000).empty());
+  CHECK(timeline.at(950000).empty());       // before the first sample: not known yet
 
   // A gap longer than twice the age between two samples: absent in its middle.
   GripperSample c = b;

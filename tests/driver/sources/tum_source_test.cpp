@@ -2,9 +2,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -284,4 +286,50 @@ TEST_CASE("camera files: the shape is bounded before a node is built", "[driver]
 TEST_CASE("tum: index errors show control bytes escaped", "[driver][tum]") {
   CHECK_THROWS_WITH(parse_tum_index(std::string("1.0\0x rgb/a.png\n", 16), "rgb.txt"), "rgb.txt:1: bad timestamp '1.0\\x00x'");
   CHECK_THROWS_WITH(parse_tum_index(std::string("1.0 rgb/a\0.png\n", 15), "rgb.txt"), "rgb.txt:1: file 'rgb/a\\x00.png' has a NUL byte in its name");
+}
+
+TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; a bad one is refused by name",
+          "[driver][tum][grippers]") {
+  // Issue 24: the offline input of the robot's grippers.
+  const fs::path dir = fs::path(ROPETRACK_BINARY_DIR) / "test-data" / "tum_grippers";
+  fs::remove_all(dir);
+  synthetic::SceneOptions o;
+  o.frames = 50;
+  const auto scene = synthetic::Scene::make("family:drag:2", o);
+  synthetic::write_tum(scene, dir.string());
+  auto source = open_source("tum:" + dir.string());
+  RgbdFrame frame;
+  int with = 0, closed = 0, held = 0;
+  std::map<int, int64_t> last_in_truth;  // utime a gripper was last in the scene
+  for (int i = 0; source->read(frame) == SourceStatus::kFrame; ++i) {
+    const auto truth = scene.truth(i).grippers;
+    INFO("frame " << i);
+    for (const GripperState& g : frame.grippers) {
+      const auto t = std::find_if(truth.begin(), truth.end(), [&](const GripperState& s) { return s.id == g.id; });
+      if (t == truth.end()) {
+        // The hand has left: its last state is held for at most 100 ms, then absent.
+        REQUIRE(last_in_truth.count(g.id) == 1);
+        CHECK(frame.utime - last_in_truth[g.id] <= 100000);
+        ++held;
+        continue;
+      }
+      CHECK(g.closed == t->closed);
+      CHECK((g.position - t->position).norm() < 1e-6);
+    }
+    for (const GripperState& t : truth) {
+      CHECK(std::any_of(frame.grippers.begin(), frame.grippers.end(), [&](const GripperState& g) { return g.id == t.id; }));
+      last_in_truth[t.id] = frame.utime;
+      closed += t.closed;
+    }
+    with += !truth.empty();
+  }
+  CHECK(with > 20);
+  CHECK(closed > 10);
+  // Without the file, no grippers; a bad line is refused when the folder is opened.
+  std::ofstream(dir / "grippers.txt") << "1000.0 0 2 0 0 1\n";
+  CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("grippers.txt:1: closed '2' must be 0 or 1"));
+  fs::remove(dir / "grippers.txt");
+  auto plain = open_source("tum:" + dir.string());
+  REQUIRE(plain->read(frame) == SourceStatus::kFrame);
+  CHECK(frame.grippers.empty());
 }

@@ -2,11 +2,13 @@
 // `tum:DIR`: a folder in the TUM RGB-D layout (rgb.txt, depth.txt, rgb/*.png, depth/*.png) plus
 // camera.yaml in ROS camera_info YAML with an extra `depth_scale` (depth units per metre,
 // default 5000 as in TUM). Colour and depth are paired by nearest timestamp (≤ 20 ms apart, as
-// TUM's associate.py).
+// TUM's associate.py). An optional grippers.txt (formats/gripper_file.hpp) gives each frame the
+// robot's grippers at its time (RgbdFrame::grippers, from a GripperTimeline).
 #include <string>
 #include <vector>
 
 #include "ropetrack/driver/frame_source.hpp"
+#include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/formats/tum.hpp"
 #include "ropetrack/driver/pacer.hpp"
 #include "ropetrack/driver/source_factory.hpp"
@@ -41,6 +43,7 @@ class TumSource : public FrameSource {
   size_t skipped_ = 0;
   int last_size_[2][2] = {};  // width, height of the last colour [0] and depth [1] header read
   std::vector<SourceEvent> events_;
+  GripperTimeline grippers_;  // from grippers.txt; empty without one
   /// Why the pair `p` cannot be used, from the headers alone ("" = decode it); sets `subject`.
   std::string check_headers(const Pair& p, std::string& subject);
   Pacer pacer_;

@@ -4,9 +4,12 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+
+#include "ropetrack/estimator/grippers.hpp"
 
 namespace ropetrack {
 
@@ -41,6 +44,9 @@ struct RgbdFrame {
   cv::Mat bgr;            ///< CV_8UC3, BGR
   cv::Mat depth_mm;       ///< CV_16UC1, millimetres, 0 = invalid; same grid as `bgr`
   CameraIntrinsics intrinsics;
+  /// The robot's grippers at the capture time, camera optical frame (empty: none known). Sources
+  /// with gripper input fill it (`tum:` from grippers.txt, docs/design.md "Grippers").
+  std::vector<GripperState> grippers;
 
   /// Both images present, of the intrinsics' size and of the expected types.
   bool is_valid(std::string* error = nullptr) const;

@@ -27,7 +27,8 @@ struct GripperSample {
 /// The samples of every gripper, and their states at any time: between the two samples around it
 /// the position is interpolated linearly and the orientation by slerp, `closed` is the earlier
 /// sample's (a gripper is not taken as closed before a message says so); after the last sample
-/// it is held. A state is absent when the nearer of its samples is more than `max_age_us` away.
+/// it is held for at most `max_age_us`. A gripper is absent before its first sample, and between
+/// two samples when both are more than `max_age_us` away.
 class GripperTimeline {
  public:
   struct Options {

@@ -19,7 +19,9 @@
 
 #include "bot_core/image_t.hpp"
 #include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/estimator/tracker/track_result.hpp"
+#include "ropetrack/gripper_state_t.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
@@ -30,6 +32,7 @@ namespace ropetrack::wire {
 /// PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS, PREFIX_FRAME (one prefix per camera).
 struct ChannelNames {
   std::string rope_state, cloud, status, frame;
+  std::string grippers;  ///< PREFIX_GRIPPERS: the robot's grippers, read by the daemon
   static ChannelNames with_prefix(const std::string& prefix);
 };
 /// LCM's limit on a channel name (lcm.h: LCM_MAX_CHANNEL_NAME_LENGTH), for checking prefixes.
@@ -68,5 +71,15 @@ bool safe_decode(const void* data, size_t size, ropetrack::rgbd_frame_t& msg, st
 bool safe_decode(const void* data, size_t size, ropetrack::rope_state_t& msg, std::string* error);
 bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, std::string* error);
 bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg, std::string* error);
+bool safe_decode(const void* data, size_t size, ropetrack::gripper_state_t& msg, std::string* error);
+
+/// At most this many grippers in one gripper_state_t (a robot has one or two).
+inline constexpr int32_t kMaxGrippersPerMessage = 16;
+/// The grippers of a message as samples at its utime, in the message's frame (the caller maps a
+/// robot frame into the camera frame). False, with `error` naming the field, for counts that
+/// disagree with the arrays, more than kMaxGrippersPerMessage grippers, a negative id, an id
+/// given twice, a non-finite value or a quaternion not of unit length (within 1e-3).
+bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>& samples, std::string* error);
+ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name, const std::vector<GripperState>& grippers);
 
 }  // namespace ropetrack::wire
