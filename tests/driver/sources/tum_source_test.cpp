@@ -299,7 +299,7 @@ TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; 
   synthetic::write_tum(scene, dir.string());
   auto source = open_source("tum:" + dir.string());
   RgbdFrame frame;
-  int with = 0, closed = 0, held = 0;
+  int with = 0, closed = 0;
   std::map<int, int64_t> last_in_truth;  // utime a gripper was last in the scene
   for (int i = 0; source->read(frame) == SourceStatus::kFrame; ++i) {
     const auto truth = scene.truth(i).grippers;
@@ -310,7 +310,6 @@ TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; 
         // The hand has left: its last state is held for at most 100 ms, then absent.
         REQUIRE(last_in_truth.count(g.id) == 1);
         CHECK(frame.utime - last_in_truth[g.id] <= 100000);
-        ++held;
         continue;
       }
       CHECK(g.closed == t->closed);

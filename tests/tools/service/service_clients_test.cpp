@@ -86,6 +86,19 @@ void write_states(const fs::path& log, int count, bool junk) {
   REQUIRE(writer->close(&error));
 }
 
+// The Python example on a file:// log with `args`; its stdout and stderr, and how many rope states
+// it printed. REQUIREs that it exits 0.
+std::string run_client_on_log(const fs::path& log, const std::string& args, int* states) {
+  std::string output;
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
+                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
+                              log.string() + "?mode=r' " + args + " 2>&1";
+  REQUIRE(svc_test::run_command(command, &output) == 0);
+  *states = 0;
+  for (const auto& line : svc_test::lines_of(output)) *states += line.rfind("t=", 0) == 0;
+  return output;
+}
+
 }  // namespace
 
 TEST_CASE("the Python client example prints the rope nodes from the daemon's output", "[service]") {
@@ -113,13 +126,9 @@ TEST_CASE("the Python client skips and counts a malformed message from anyone on
   const fs::path dir = svc_test::make_temp_dir("pyclient-malformed");
   const fs::path log = dir / "mixed.lcmlog";
   write_states(log, 3, true);
-  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
-                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
-                              log.string() + "?mode=r' --count 3 2>&1";
-  REQUIRE(svc_test::run_command(command, &output) == 0);
-  INFO(output);
   int states = 0;
-  for (const auto& line : svc_test::lines_of(output)) states += line.rfind("t=", 0) == 0;
+  output = run_client_on_log(log, "--count 3", &states);
+  INFO(output);
   CHECK(states == 3);
   CHECK(output.find("skipped a malformed message on ROPETRACK_ROPE_STATE (1 so far)") != std::string::npos);
   fs::remove_all(dir);
@@ -138,13 +147,9 @@ TEST_CASE("the Python client reads a file:// log with a corrupt event claiming 2
   REQUIRE(svc_test::run_command("python3 " + std::string(ROPETRACK_SOURCE_DIR) + "/tests/tools/commands/corrupt_lcmlog.py " +
                                     log.string() + " " + bad.string() + " 1",
                                 &output) == 0);
-  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
-                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
-                              bad.string() + "?mode=r' 2>&1";
-  REQUIRE(svc_test::run_command(command, &output) == 0);
-  INFO(output);
   int states = 0;
-  for (const auto& line : svc_test::lines_of(output)) states += line.rfind("t=", 0) == 0;
+  output = run_client_on_log(bad, "", &states);
+  INFO(output);
   CHECK(states == 3);  // the events before and after the corrupt one
   CHECK(output.find("skipped a corrupt region of " + bad.string() + ": byte ") != std::string::npos);
   CHECK(output.find("event of 2147483") != std::string::npos);
