@@ -73,12 +73,14 @@ std::vector<GripperSample> parse_gripper_file(const std::string& text, const std
         throw std::runtime_error(where + ": the quaternion (qx qy qz qw) is not of unit length");
       }
     }
-    if (t < previous_time) throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is before the previous line's");
-    if (t > previous_time) ids_at_time.clear();
+    // Order and repeats by the time as it is kept (µs): 1000.0000001 s is the same time as 1000 s.
+    const double kept = static_cast<double>(s.utime);
+    if (kept < previous_time) throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is before the previous line's");
+    if (kept > previous_time) ids_at_time.clear();
     if (!ids_at_time.insert(s.state.id).second) {
       throw std::runtime_error(where + ": gripper " + std::to_string(s.state.id) + " is given twice at time " + f[0]);
     }
-    previous_time = t;
+    previous_time = kept;
     out.push_back(s);
   }
   return out;

@@ -40,6 +40,8 @@ TEST_CASE("grippers.txt: lines with and without a quaternion, comments, and ever
       {"1 0 0 1 2 3 0 0 0 2\n", "the quaternion (qx qy qz qw) is not of unit length"},
       {"2 0 0 1 2 3\n1 0 0 1 2 3\n", "g.txt:2: timestamp '1' is before the previous line's"},
       {"1 0 0 1 2 3\n1 0 1 1 2 3\n", "g.txt:2: gripper 0 is given twice at time 1"},
+      // Found by the fuzzer: times are kept in µs, so these are one time.
+      {"1000.000 1 1 1 2 3\n1000.0000001 1 1 1 2 3\n", "g.txt:2: gripper 1 is given twice at time 1000.0000001"},
       {std::string("1 0 0 1\0 2 3\n", 13), "field 4 '1\\x00' is not a finite number"},
   };
   for (const auto& [text, expected] : bad) {
