@@ -129,6 +129,29 @@ class SecondDifferenceCost final : public ceres::SizedCostFunction<3, 3, 3, 3> {
   double weight_;
 };
 
+// r = w ((1 − f) x_k + f x_{k+1} − g): a point held by a gripper stays at it (point_pin.hpp).
+class PinCost final : public ceres::SizedCostFunction<3, 3, 3> {
+ public:
+  PinCost(const PointPin& pin, double weight) : pin_(pin), weight_(weight) {}
+  bool Evaluate(double const* const* x, double* r, double** jacobians) const override {
+    const double c0 = 1.0 - pin_.fraction, c1 = pin_.fraction;
+    for (int c = 0; c < 3; ++c) r[c] = weight_ * (c0 * x[0][c] + c1 * x[1][c] - pin_.position[c]);
+    if (jacobians) {
+      const double factor[2] = {weight_ * c0, weight_ * c1};
+      for (int b = 0; b < 2; ++b)
+        if (jacobians[b]) {
+          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> jacobian(jacobians[b]);
+          jacobian = factor[b] * Eigen::Matrix3d::Identity();
+        }
+    }
+    return true;
+  }
+
+ private:
+  PointPin pin_;
+  double weight_;
+};
+
 }  // namespace
 
 double polyline_length(const Eigen::MatrixX3d& nodes) {
@@ -241,11 +264,13 @@ InextensibleRefiner::~InextensibleRefiner() = default;
 InextensibleRefiner::InextensibleRefiner(InextensibleRefiner&&) noexcept = default;
 InextensibleRefiner& InextensibleRefiner::operator=(InextensibleRefiner&&) noexcept = default;
 
-RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double length) {
+RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double length, const std::vector<PointPin>* pins) {
   RefineResult result;
   result.nodes = nodes;
   const auto n = static_cast<int>(nodes.rows());
-  if (n < 2 || !nodes.allFinite() || !(length > 0) || !std::isfinite(length) || !options_.is_valid()) {
+  const bool pinned = pins && !pins->empty();
+  if (n < 2 || !nodes.allFinite() || !(length > 0) || !std::isfinite(length) || !options_.is_valid() ||
+      (pinned && !pins_fit(*pins, n))) {
     result.status = RegistrationStatus::kPostprocessFailed;
     return result;
   }
@@ -266,8 +291,16 @@ RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double l
       for (int c = 0; c < 3; ++c) impl.second_differences[static_cast<size_t>(3 * i + c)] = second[c];
     }
   }
+  // Held points are residual blocks of this call only; the rest of the problem is kept.
+  std::vector<ceres::ResidualBlockId> pin_blocks;
+  if (pinned)
+    for (const PointPin& pin : *pins)
+      pin_blocks.push_back(impl.problem->AddResidualBlock(new PinCost(pin, options_.pin_weight), nullptr,
+                                                          impl.params.data() + 3 * pin.node,
+                                                          impl.params.data() + 3 * (pin.node + 1)));
   ceres::Solver::Summary summary;
   ceres::Solve(impl.solver, impl.problem.get(), &summary);
+  for (ceres::ResidualBlockId block : pin_blocks) impl.problem->RemoveResidualBlock(block);
   result.ceres_iterations = static_cast<int>(summary.iterations.size());
   Eigen::MatrixX3d refined(n, 3);
   for (int i = 0; i < n; ++i)
@@ -278,7 +311,9 @@ RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double l
   }
   // The penalty leaves length errors of ~(other residuals)/length_weight²; an exact projection
   // from the middle node outwards (each node moved along its segment's direction) removes them.
-  const int middle = (n - 1) / 2;
+  // With a held point, outwards from the node nearest it, which the projection keeps in place.
+  const PointPin* first_pin = pinned ? &pins->front() : nullptr;
+  const int middle = first_pin ? first_pin->node + (first_pin->fraction > 0.5 ? 1 : 0) : (n - 1) / 2;
   for (int i = middle + 1; i < n; ++i) {
     const Eigen::RowVector3d d = refined.row(i) - refined.row(i - 1);
     const double norm = d.norm();
@@ -318,9 +353,10 @@ Eigen::MatrixX3d push_along_view_rays(const Eigen::MatrixX3d& nodes, double offs
   return out;
 }
 
-RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length, const PostprocessOptions& options) {
+RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length, const PostprocessOptions& options,
+                                 const std::vector<PointPin>* pins) {
   InextensibleRefiner refiner(options);
-  return refiner.refine(nodes, length);
+  return refiner.refine(nodes, length, pins);
 }
 
 }  // namespace ropetrack::registration

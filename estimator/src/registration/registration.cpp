@@ -6,14 +6,15 @@ RopeRegistration::RopeRegistration(RegistrationOptions options)
     : options_(std::move(options)), spr_(options_.spr), refiner_(options_.postprocess) {}
 
 RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                                    double rope_length, const SprVisibility* visibility) {
+                                                    double rope_length, const SprVisibility* visibility,
+                                                    const std::vector<PointPin>* pins) {
   RegistrationResult result;
   result.nodes = prior_nodes;
   if (!options_.is_valid()) {
     result.status = RegistrationStatus::kInvalidOptions;
     return result;
   }
-  result.spr = spr_.register_nodes(cloud, prior_nodes, visibility);
+  result.spr = spr_.register_nodes(cloud, prior_nodes, visibility, pins);
   result.spr_nodes = result.spr.nodes;
   result.status = result.spr.status;
   if (result.status != RegistrationStatus::kOk) return result;
@@ -30,7 +31,7 @@ RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& clou
   result.length = rope_length > 0 ? rope_length
                   : options_.postprocess.rope_length > 0 ? options_.postprocess.rope_length
                                                          : polyline_length(resampled);
-  result.refine = refiner_.refine(resampled, result.length);
+  result.refine = refiner_.refine(resampled, result.length, pins);
   result.status = result.refine.status;
   if (result.status == RegistrationStatus::kOk) result.nodes = result.refine.nodes;
   return result;

@@ -286,6 +286,9 @@ SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, Sp
     const Eigen::MatrixX3d& structure = options_.mlle_relative ? (t_minus_x_ = t_ - x_) : t_;
     objective += em.tau / 2.0 * (structure.transpose() * phi_ * structure).trace();
   }
+  const double mu_pin = options_.pin_points;
+  for (const PointPin& pin : pins_)
+    objective += mu_pin / (2.0 * em.sigma2) * (pinned_point(t_, pin) - pin.position).squaredNorm();
 
   // M-step: (d(P1)G + λσ²I + τσ²ΦG) W = PY − d(P1)X − τσ²ΦX
   // With μ anchor points per node at X: P1 + μ and PY + μX, so the right side is unchanged.
@@ -297,6 +300,18 @@ SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, Sp
   if (use_mlle) {
     a_.noalias() += (em.tau * em.sigma2) * phi_g_;
     if (!options_.mlle_relative) rhs_.noalias() -= (em.tau * em.sigma2) * phi_x_;
+  }
+  // Held points (docs/spr.md "Held points"): μ_p/(2σ²)‖cᵀT − g‖² adds μ_p·c·cᵀ to d(P1) on both
+  // sides, and μ_p·c·gᵀ to the right.
+  for (const PointPin& pin : pins_) {
+    const Eigen::Index k = pin.node;
+    const double c0 = 1.0 - pin.fraction, c1 = pin.fraction;
+    const Eigen::RowVector3d miss = pin.position.transpose() - (c0 * x_.row(k) + c1 * x_.row(k + 1));
+    const Eigen::RowVectorXd cg = c0 * g_.row(k) + c1 * g_.row(k + 1);
+    a_.row(k) += (mu_pin * c0) * cg;
+    a_.row(k + 1) += (mu_pin * c1) * cg;
+    rhs_.row(k) += (mu_pin * c0) * miss;
+    rhs_.row(k + 1) += (mu_pin * c1) * miss;
   }
   lu_.compute(a_);
   w_ = lu_.solve(rhs_);
@@ -325,7 +340,7 @@ SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, Sp
 }
 
 SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                          const SprVisibility* visibility) {
+                                          const SprVisibility* visibility, const std::vector<PointPin>* pins) {
   SprResult result;
   result.nodes = prior_nodes;
   if (!options_.is_valid()) {
@@ -333,7 +348,16 @@ SprResult SprRegistration::register_nodes(const Eigen::MatrixX3d& cloud, const E
     return result;
   }
   if ((result.status = check_nodes(prior_nodes)) != RegistrationStatus::kOk) return result;
+  pins_.clear();
+  if (pins && !pins->empty()) {
+    if (!pins_fit(*pins, prior_nodes.rows())) {
+      result.status = RegistrationStatus::kInvalidOptions;
+      return result;
+    }
+    pins_ = *pins;
+  }
   if ((result.status = prepare(cloud, prior_nodes, visibility, result)) != RegistrationStatus::kOk) return result;
+  for (PointPin& pin : pins_) pin.position -= centroid_.transpose();
   EmState em;
   if ((result.status = precheck(em.sigma2)) != RegistrationStatus::kOk) return result;
   build_priors();

@@ -94,6 +94,16 @@ struct BulletRope::State {
 
   int num_dofs() const { return 6 + 2 * (params.num_links - 1); }
 
+  // Also when the constructor throws half way (out of memory: ulimit -v), every object the world
+  // holds leaves it before the world is deleted, so that no world points to a freed object.
+  ~State() {
+    if (!world) return;
+    if (table) world->removeCollisionObject(table.get());
+    for (auto& collider : colliders) world->removeCollisionObject(collider.get());
+    if (multibody) world->removeMultiBody(multibody.get());
+    world.reset();
+  }
+
   // Copies the current Bullet state into the ID tree's q and u. Base in the tree: q = x-y-z Euler
   // angles (world_R_base = Rx(α)Ry(β)Rz(γ)), then a position coordinate; u = angular velocity in the
   // base frame, then a linear-velocity coordinate. MultiBodyTree.hpp says the latter two are the
@@ -224,13 +234,13 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
     collider->setCollisionShape(c + 1 < n ? s.start_sphere_shape.get() : s.both_spheres_shape.get());
     collider->setFriction(params.friction);
     collider->setRestitution(0);
-    s.world->addCollisionObject(collider.get(), rope_group, table_group);
     if (link < 0) {
       s.multibody->setBaseCollider(collider.get());
     } else {
       s.multibody->getLink(link).m_collider = collider.get();
     }
-    s.colliders.push_back(std::move(collider));
+    s.colliders.push_back(std::move(collider));  // owned before the world refers to it
+    s.world->addCollisionObject(s.colliders.back().get(), rope_group, table_group);
   }
   if (params.table_enabled) {
     // Clearance. Under feedback linearization g(q) cancels gravity, so a rope that follows its
@@ -272,14 +282,7 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
   s.id_mass.resize(dofs, dofs);
 }
 
-BulletRope::~BulletRope() {
-  if (!s_ || !s_->world) return;
-  State& s = *s_;
-  if (s.table) s.world->removeCollisionObject(s.table.get());
-  for (auto& collider : s.colliders) s.world->removeCollisionObject(collider.get());
-  s.world->removeMultiBody(s.multibody.get());
-  s.world.reset();
-}
+BulletRope::~BulletRope() = default;  // State's destructor takes the objects out of the world
 
 int BulletRope::num_links() const { return s_->params.num_links; }
 int BulletRope::num_dofs() const { return s_->num_dofs(); }

@@ -30,6 +30,8 @@ const char* to_string(TrackEvent event) {
     case TrackEvent::kSimulationRestarted: return "simulation restarted from the registration";
     case TrackEvent::kStateContradicted: return "state contradicted by the image";
     case TrackEvent::kReinitialized: return "re-initialised";
+    case TrackEvent::kGripperAttached: return "a gripper holds the rope";
+    case TrackEvent::kGripperReleased: return "a gripper let the rope go";
   }
   return "unknown event";
 }
@@ -130,6 +132,7 @@ class Tracker::Impl {
     lost_nodes_.resize(0, 3);
     initialized_once_ = false;
     counters_ = {};
+    grasp_.clear();
   }
   const TrackerConfig& config() const { return config_; }
 
@@ -145,6 +148,9 @@ class Tracker::Impl {
     contradicted_run_ = 0;
     history_.clear();
   }
+  /// The grippers of `frame` against the prior (docs/design.md, "Grippers"): attachments made and
+  /// released (events), this frame's pins, and the prior carried to the held points.
+  Eigen::MatrixX3d hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r);
   void drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
@@ -212,7 +218,20 @@ class Tracker::Impl {
   double anchor_ms_ = 0;
   TrackCounters counters_;
   int contradicted_run_ = 0;        // contradicted frames in a row
+  GraspTracker grasp_{config_.tracking.grasp};
+  std::vector<registration::PointPin> pins_;  // this frame's held points on the N registration nodes
 };
+
+Eigen::MatrixX3d Tracker::Impl::hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r) {
+  const GraspTracker::Changes changes = grasp_.update(frame.grippers, prior);
+  for (size_t i = 0; i < changes.released.size(); ++i) r.events.push_back(TrackEvent::kGripperReleased);
+  for (size_t i = 0; i < changes.attached.size(); ++i) {
+    r.events.push_back(TrackEvent::kGripperAttached);
+    ++counters_.attachments;
+  }
+  pins_ = grasp_.pins(prior.rows());
+  return grasp_.carry(prior);
+}
 
 void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
                                        const std::vector<uint8_t>& observed) {
@@ -439,6 +458,9 @@ void Tracker::Impl::fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, co
   }
   // Per-node visibility: an observed (not recovered) point near the published node.
   r.node_visible = node_visibility(r.nodes, cloud, observed, config_.tracking.visibility_radius);
+  r.attachments = grasp_.attachments();
+  for (Attachment& a : r.attachments)
+    a.distance = (point_at_arc_fraction(r.nodes, a.arc_fraction) - a.gripper_position).norm();
 }
 
 Eigen::MatrixX3d Tracker::Impl::correct_radius(const Eigen::MatrixX3d& surface) const {
@@ -551,9 +573,15 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
     visibility.hidden_nodes.resize(static_cast<size_t>(prior.rows()));
     for (Eigen::Index i = 0; i < prior.rows(); ++i)
       visibility.hidden_nodes[static_cast<size_t>(i)] = image.at(prior.row(i).transpose()) == PixelEvidence::kHidden;
+    // A gripper's volume hides what is under it, whatever the masks say.
+    if (!grasp_.attachments().empty()) {
+      const std::vector<uint8_t> under = grasp_.hidden_by_holding(prior);
+      for (size_t i = 0; i < under.size(); ++i) visibility.hidden_nodes[i] |= under[i];
+    }
   }
   const auto reg = registration_.register_frame(gated.points, prior, rope_length_,
-                                                config_.tracking.hidden_node_mask ? &visibility : nullptr);
+                                                config_.tracking.hidden_node_mask ? &visibility : nullptr,
+                                                pins_.empty() ? nullptr : &pins_);
   if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
     message = std::string("registration: ") + registration::to_string(reg.status);
     return false;
@@ -565,6 +593,8 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   // (re-)initialisation has anchored them: a rope re-initialised with both ends under the hands
   // split its hidden length by a guess, which a hold would keep (docs/design.md, "Sliding along
   // the rope").
+  // Also with a point held: skipping the anchoring then (or only its slide) was measured worse
+  // (docs/accuracy.md, "Grippers").
   const auto& anchor = config_.tracking.end_anchor;
   last_slide_ = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
   // One frame's end can be a gap in the cloud; an end seen on a few frames in a row is one.
@@ -635,6 +665,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
 
   const auto t_reg = Clock::now();
   if (!has_state_) {
+    hold(frame, Eigen::MatrixX3d(0, 3), r);  // no state: grippers that open release, none attaches
     const bool initialized = try_initialize(cloud, r);
     registration_ms = ms_since(t_reg);
     if (!initialized) {
@@ -650,7 +681,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
     return finish();
   }
 
-  const Eigen::MatrixX3d prior = predicted_prior(frame.utime);
+  const Eigen::MatrixX3d prior = hold(frame, predicted_prior(frame.utime), r);
   const GatedCloud gated = gate(cloud, fe.cloud.recovered, prior);
   const bool good = register_frame(frame, fe, gated, prior, r.message);
   registration_ms = ms_since(t_reg);
@@ -666,8 +697,12 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   const auto t_sim = Clock::now();
   if (good) follow_lifted_rope(r);
   if (sim_) {
-    const std::vector<bool> valid = good ? supported_nodes(gated.points)
-                                         : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
+    std::vector<bool> valid = good ? supported_nodes(gated.points)
+                                   : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
+    // A held node follows its gripper at full gain, seen or not.
+    if (good)
+      for (const Attachment& a : grasp_.attachments())
+        valid[static_cast<size_t>(std::lround(a.arc_fraction * static_cast<double>(targets_.rows() - 1)))] = true;
     const auto s = sim_->step(targets_, valid, frame.utime);
     if (!s.ok() && r.message.empty()) r.message = "simulation: " + s.describe();
     guard_simulation(r, good);
@@ -727,8 +762,11 @@ StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen:
   image.raw_foreground = &front_.background().raw_foreground();
   image.intrinsics = frame.intrinsics;
   // Of all nodes: a node outside the image or without depth (kUnknown) is not evidence either way.
+  // A node under a gripper is hidden by it, not evidence against the state.
+  const std::vector<uint8_t> under = grasp_.hidden_by_holding(nodes);
   int free = 0;
-  for (Eigen::Index i = 0; i < nodes.rows(); ++i) free += image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i)
+    free += !under[static_cast<size_t>(i)] && image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
   e.free_fraction = nodes.rows() > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;
   e.unexplained_fraction =
       gated.seen_total > 0 ? static_cast<double>(gated.outside_seen.size()) / gated.seen_total : 0.0;

@@ -1,5 +1,5 @@
 ropetrack_add_test(registration_test SOURCES mlle_test.cpp spr_test.cpp postprocess_test.cpp initialization_test.cpp
-  single_registration_test.cpp
+  single_registration_test.cpp pin_test.cpp
   LIBS ropetrack_registration)
 
 # Registration alone on scenes rendered by the synthetic library.

@@ -2,3 +2,4 @@ ropetrack_add_test(tracker_test SOURCES tracker_test.cpp LIBS ropetrack_estimato
 ropetrack_add_test(end_anchor_test SOURCES end_anchor_test.cpp LIBS ropetrack_estimator opencv_imgproc)
 ropetrack_add_test(manipulation_test SOURCES manipulation_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)
 ropetrack_add_test(guard_test SOURCES guard_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)
+ropetrack_add_test(grasp_test SOURCES grasp_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)

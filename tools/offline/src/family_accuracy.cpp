@@ -46,6 +46,7 @@ FamilyFrame frame_record(int index, const synthetic::GroundTruth& truth, const t
     f.unseen = static_cast<double>(std::count(r.node_visible.begin(), r.node_visible.end(), 0)) /
                static_cast<double>(r.node_visible.size());
     f.on_empty_table = r.evidence.free_fraction;
+    for (const tracker::Attachment& a : r.attachments) f.held = std::max(f.held, a.distance);
   }
   if (!r.has_state || !truth.rope_present || r.nodes.rows() < 2) return f;
   f.error = either_order_error(r.nodes, truth.nodes);
@@ -80,9 +81,14 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
   std::vector<double> occluded(n);
   std::vector<tracker::TrackingStatus> status(n);
   std::vector<TrackFrame> truth_all(n), tracked;
+  std::vector<bool> held(n);          // a closed gripper in the truth (a hand holds the rope)
+  std::vector<double> held_distance(n, -1);  // the published held point's distance from its gripper
   for (size_t i = 0; i < n; ++i) {
-    const synthetic::SceneFrame f = scene.render(static_cast<int>(i));
+    synthetic::SceneFrame f = scene.render(static_cast<int>(i));
+    if (options.grippers) f.frame.grippers = f.truth.grippers;
     const tracker::TrackResult r = tracker.step(f.frame);
+    for (const GripperState& g : f.truth.grippers) held[i] = held[i] || g.closed;
+    for (const tracker::Attachment& a : r.attachments) held_distance[i] = std::max(held_distance[i], a.distance);
     const double stamp = utime_to_seconds(f.frame.utime);
     ++out.status_counts[static_cast<size_t>(r.status)];
     status[i] = r.status;
@@ -100,6 +106,11 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
   std::vector<int> truth_frame;
   for (size_t i = 0; i < n; ++i) {
     out.lost_in_view += status[i] == tracker::TrackingStatus::kLost && present[i] && occluded[i] <= 0.3 && scored[i];
+    out.lost_while_held += status[i] == tracker::TrackingStatus::kLost && present[i] && held[i] && scored[i];
+    if (scored[i] && held_distance[i] >= 0) {
+      ++out.held_frames;
+      out.worst_held_distance = std::max(out.worst_held_distance, held_distance[i]);
+    }
     if (!present[i]) continue;
     truth.push_back(std::move(truth_all[i]));
     occlusion.push_back(occluded[i]);
@@ -196,14 +207,16 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
 std::string family_table(const std::vector<FamilySceneScore>& scores) {
   std::string out = table_header({"family", "seeds", "frames", "mean mm", "p95 of scene means mm",
                                   "worst scene (seed: mean mm)", "worst frame (seed/frame: mm)", "LOST in view",
-                                  "T/O over 50 mm", "flips", "slip mm", "curve mm"},
-                                 "llrrrllrrrrr");
+                                  "T/O over 50 mm", "flips", "slip mm", "curve mm", "worst scene p95 mm",
+                                  "LOST held", "held frames", "held point max mm"},
+                                 "llrrrllrrrrrrrrr");
   for (size_t a = 0; a < scores.size();) {
     size_t b = a;
     while (b < scores.size() && scores[b].family == scores[a].family) ++b;
     std::vector<double> means;
     double slip = 0, curve = 0;
-    int frames = 0, lost = 0, broken = 0, flips = 0, untracked = 0;
+    int frames = 0, lost = 0, broken = 0, flips = 0, untracked = 0, lost_held = 0, held_frames = 0;
+    double worst_p95 = 0, worst_held = -1;
     const FamilySceneScore* worst_scene = nullptr;
     const FamilySceneScore* worst_frame = nullptr;
     for (size_t k = a; k < b; ++k) {
@@ -211,6 +224,9 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
       lost += s.lost_in_view;
       broken += s.broken_promises;
       flips += s.ev.order_flips;
+      lost_held += s.lost_while_held;
+      held_frames += s.held_frames;
+      worst_held = std::max(worst_held, s.worst_held_distance);
       if (!scored_any(s)) {
         ++untracked;
         continue;
@@ -219,6 +235,7 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
       means.push_back(s.ev.node.mean);
       slip += s.ev.slip.mean;
       curve += s.ev.curve.mean;
+      worst_p95 = std::max(worst_p95, s.ev.node.p95);
       if (!worst_scene || s.ev.node.mean > worst_scene->ev.node.mean) worst_scene = &s;
       if (!worst_frame || s.worst_error > worst_frame->worst_error) worst_frame = &s;
     }
@@ -233,7 +250,9 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
     out += " | ";
     out += worst_frame ? printf_string("%u/%d: %.1f", worst_frame->seed, worst_frame->worst_frame, mm(worst_frame->worst_error))
                        : std::string("—");
-    out += printf_string(" | %d | %d | %d | %.1f | %.1f |\n", lost, broken, flips, mm(slip / count), mm(curve / count));
+    out += printf_string(" | %d | %d | %d | %.1f | %.1f | %.1f | %d | %d | ", lost, broken, flips, mm(slip / count),
+                         mm(curve / count), mm(worst_p95), lost_held, held_frames);
+    out += worst_held >= 0 ? printf_string("%.1f |\n", mm(worst_held)) : std::string("— |\n");
     a = b;
   }
   return out;
@@ -259,8 +278,8 @@ std::string per_scene_table(const std::vector<FamilySceneScore>& scores) {
 std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
   std::string out = table_header({"family", "seed", "frame", "status", "hidden", "scored", "node error mm",
                                   "registered mm", "sim - registered mm", "fastest node m/s", "unseen", "on empty table",
-                                  "message"},
-                                 "lrrlrlrrrrrrl");
+                                  "held point mm", "message"},
+                                 "lrrlrlrrrrrrrl");
   const auto value = [](double v, double scale) { return v < 0 ? std::string("—") : printf_string("%.1f", scale * v); };
   const auto share = [](double v) { return v < 0 ? std::string("—") : printf_string("%.2f", v); };
   for (const FamilySceneScore& s : scores)
@@ -273,7 +292,7 @@ std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
                                                               : "out of view") +
              value(f.error, 1e3) + " | " + value(f.registered_error, 1e3) + " | " + value(f.sim_registered, 1e3) +
              " | " + value(f.speed, 1.0) + " | " + share(f.unseen) + " | " + share(f.on_empty_table) + " | " +
-             f.message + " |\n";
+             value(f.held, 1e3) + " | " + f.message + " |\n";
   return out;
 }
 

@@ -101,7 +101,7 @@ bool sets_radius(const std::string& set) {
 
 int run_family_accuracy(const std::vector<std::string>& families, const std::string& seeds,
                         const std::string& config_path, const std::vector<std::string>& sets, bool per_scene,
-                        bool per_frame, int jobs) {
+                        bool per_frame, int jobs, bool grippers) {
   const auto start = std::chrono::steady_clock::now();
   FamilyRunOptions options;
   options.families = families;
@@ -113,6 +113,7 @@ int run_family_accuracy(const std::vector<std::string>& families, const std::str
   options.radius_from_scene = std::none_of(sets.begin(), sets.end(), sets_radius);
   options.jobs = jobs;
   options.per_frame = per_frame;
+  options.grippers = grippers;
   const std::vector<FamilySceneScore> scores = run_family_scenes(options);
   std::printf("%s", family_table(scores).c_str());
   if (per_scene) std::printf("\n%s", per_scene_table(scores).c_str());
@@ -133,6 +134,7 @@ const CommandRegistration registration{
       auto per_scene = std::make_shared<bool>(false);
       auto per_frame = std::make_shared<bool>(false);
       auto jobs = std::make_shared<int>(1);
+      auto grippers = std::make_shared<bool>(false);
       sub.add_option("--scenes", *scenes, "scenes (default: all)")->delimiter(',');
       auto full_only = std::make_shared<bool>(false);
       sub.add_option("--config", *config, "YAML config file (the variants override on top)");
@@ -153,14 +155,17 @@ const CommandRegistration registration{
       sub.add_option("--jobs", *jobs, "with --family: scenes tracked at once, one thread each (default 1); the "
                                       "output is the same for any number")
           ->check(CLI::Range(1, 64));
+      sub.add_flag("--grippers", *grippers,
+                   "with --family: give the tracker the robot's gripper states (each scene's hands: where they "
+                   "hold the rope and whether they are closed), as grippers.txt or PREFIX_GRIPPERS would");
       return [=]() {
         if (!families->empty()) {
           if (!scenes->empty()) throw std::runtime_error("give --scenes or --family, not both");
           if (seeds->empty()) throw std::runtime_error("--family needs --seeds A-B (e.g. --seeds 21-70)");
-          return run_family_accuracy(*families, *seeds, *config, *sets, *per_scene, *per_frame, *jobs);
+          return run_family_accuracy(*families, *seeds, *config, *sets, *per_scene, *per_frame, *jobs, *grippers);
         }
-        if (!seeds->empty() || *per_scene || *per_frame || *jobs != 1)
-          throw std::runtime_error("--seeds, --per-scene, --per-frame and --jobs go with --family");
+        if (!seeds->empty() || *per_scene || *per_frame || *jobs != 1 || *grippers)
+          throw std::runtime_error("--seeds, --per-scene, --per-frame, --jobs and --grippers go with --family");
         return run_accuracy(*scenes, *config, *sets, *full_only);
       };
     }};

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/registration/point_pin.hpp"
 #include "ropetrack/estimator/registration/status.hpp"
 
 namespace ropetrack::registration {
@@ -39,6 +40,9 @@ struct PostprocessOptions {
   /// steps, right for this small, nearly linear problem started at the resampled nodes (see
   /// postprocess.cpp); Ceres' default (1e4) damps them so much that 5 iterations never converge.
   double initial_trust_region = 1e8;
+  /// Weight of a held point's distance from its gripper (point_pin.hpp; data_weight is 1): the
+  /// refinement keeps a held point within a fraction of a millimetre of the gripper.
+  double pin_weight = 30.0;
   LinearSolver linear_solver = LinearSolver::kSparseNormalCholesky;
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
   double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
@@ -54,6 +58,7 @@ struct PostprocessOptions {
     v("function_tolerance", function_tolerance, "Ceres relative cost-change tolerance", 1e-16, 1e-1);
     v("initial_trust_region", initial_trust_region,
       "Levenberg-Marquardt's initial trust-region radius (large: Gauss-Newton steps first)", 1.0, 1e16);
+    v("pin_weight", pin_weight, "Ceres weight of a point held by a gripper staying at the gripper", 0.0, 1e6);
     v("linear_solver", linear_solver, "Ceres linear solver: sparse_normal_cholesky, dense_normal_cholesky or dense_qr");
     v("spline_samples_per_segment", spline_samples_per_segment, "arc length samples per spline segment", 1, 1000);
     v("length_tolerance", length_tolerance, "largest accepted segment length error after refinement, m", 1e-9, 0.1);
@@ -88,8 +93,9 @@ class InextensibleRefiner {
   InextensibleRefiner(InextensibleRefiner&&) noexcept;
   InextensibleRefiner& operator=(InextensibleRefiner&&) noexcept;
 
-  /// Refines `nodes` (N × 3) to a chain of total length `length` (m).
-  RefineResult refine(const Eigen::MatrixX3d& nodes, double length);
+  /// Refines `nodes` (N × 3) to a chain of total length `length` (m). With `pins`, each held
+  /// point is kept at its gripper (pins that do not fit: kPostprocessFailed).
+  RefineResult refine(const Eigen::MatrixX3d& nodes, double length, const std::vector<PointPin>* pins = nullptr);
 
  private:
   struct Impl;
@@ -102,6 +108,6 @@ Eigen::MatrixX3d push_along_view_rays(const Eigen::MatrixX3d& nodes, double offs
 
 /// One-shot convenience around InextensibleRefiner.
 RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length,
-                                 const PostprocessOptions& options = {});
+                                 const PostprocessOptions& options = {}, const std::vector<PointPin>* pins = nullptr);
 
 }  // namespace ropetrack::registration

@@ -59,8 +59,10 @@ class RopeRegistration {
   /// options' rope_length, else the length of SPR's nodes: the cloud's where it is seen, the
   /// prior's shape where it is not; a perturbed prior's own polyline is longer or shorter than
   /// the rope). On failure `nodes` = the prior.
+  /// `pins`: points held by grippers (point_pin.hpp), kept at them by SPR and the refinement.
   RegistrationResult register_frame(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                                    double rope_length = 0.0, const SprVisibility* visibility = nullptr);
+                                    double rope_length = 0.0, const SprVisibility* visibility = nullptr,
+                                    const std::vector<PointPin>* pins = nullptr);
 
   /// First frame: nodes and L from the cloud alone (InitResult::length is the configured
   /// rope_length when that is > 0).

@@ -16,6 +16,7 @@
 #include <Eigen/LU>
 
 #include "ropetrack/estimator/params.hpp"
+#include "ropetrack/estimator/registration/point_pin.hpp"
 #include "ropetrack/estimator/registration/status.hpp"
 
 namespace ropetrack::registration {
@@ -51,6 +52,11 @@ struct SprOptions {
   /// tens of points) hardly feel it; nodes hidden from the camera (P1 ≈ 0) stay where the prior
   /// put them instead of being dragged and rotated by the coherence of the visible part. 0: plain SPR.
   double prior_anchor_points = 0.0;
+  /// Extension to plain SPR (docs/spr.md "Held points"): a point held by a gripper (PointPin)
+  /// counts as this many virtual cloud points at the gripper, shared by the two nodes around it
+  /// (the M-step gets μ_p·c·cᵀ beside d(P1), c the pin's interpolation weights). A node of a seen
+  /// rope explains tens of points, so the gripper outweighs the cloud only where it holds the rope.
+  double pin_points = 200.0;
   /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): the cloud is the rope's visible surface, whose centroid lies 2r/π in
   /// front of the axis (r = rope radius; 3.2 mm for r = 5 mm). Cloud points are moved this far
   /// along their viewing rays (camera at the origin) before registering, so nodes land on the
@@ -85,6 +91,7 @@ struct SprOptions {
     v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false, true);
     v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly plain SPR)", false, true);
     v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: plain SPR)", 0.0, 1e6);
+    v("pin_points", pin_points, "virtual cloud points a point held by a gripper counts as", 0.0, 1e6);
     v("outlier_weight", outlier_weight, "outlier weight w of the uniform component", 0.0, 0.99);
     v("max_iterations", max_iterations, "EM iterations per frame, at most", 1, 10000);
     v("min_iterations", min_iterations, "EM iterations per frame, at least", 1, 10000);
@@ -182,8 +189,10 @@ class SprRegistration {
   /// status but kOk, `nodes` holds the prior unchanged.
   /// With `visibility`, hidden nodes do not explain seen points (sizes must match the cloud's and
   /// the prior's, else kInvalidOptions).
+  /// With `pins` (PointPin, caller's frame), each held point is pulled to its place; pins that
+  /// do not fit the prior give kInvalidOptions. No pins: plain arithmetic, bit for bit.
   SprResult register_nodes(const Eigen::MatrixX3d& cloud, const Eigen::MatrixX3d& prior_nodes,
-                           const SprVisibility* visibility = nullptr);
+                           const SprVisibility* visibility = nullptr, const std::vector<PointPin>* pins = nullptr);
 
  private:
   // The steps of register_nodes (docs/spr.md "Set-up", "E-step", "M-step").
@@ -209,6 +218,7 @@ class SprRegistration {
   SprEStep e_step_;
   Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
   std::vector<uint8_t> seen_, hidden_;  // visibility of y_'s rows and the nodes (empty: none)
+  std::vector<PointPin> pins_;          // this frame's held points, centred like y_
   Eigen::MatrixX3d t_minus_x_;
   Eigen::VectorXd p1_anchored_;
   Eigen::ArrayXd sx_, sy_, sz_;

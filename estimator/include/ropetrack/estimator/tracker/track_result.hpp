@@ -9,6 +9,7 @@
 
 #include "ropetrack/estimator/perception/downsample.hpp"
 #include "ropetrack/estimator/perception/table_plane.hpp"
+#include "ropetrack/estimator/tracker/grasp.hpp"
 
 namespace ropetrack::tracker {
 
@@ -33,6 +34,8 @@ enum class TrackEvent : uint8_t {
   kSimulationRestarted = 0,  ///< the simulated rope ran away from the registration: restarted from it
   kStateContradicted = 1,    ///< the image contradicts the state (empty table under it, rope elsewhere)
   kReinitialized = 2,        ///< the track started again from the cloud
+  kGripperAttached = 3,      ///< a gripper closed on the rope: it holds a point (TrackResult::attachments)
+  kGripperReleased = 4,      ///< a gripper that held the rope opened or went absent
 };
 const char* to_string(TrackEvent event);
 
@@ -41,6 +44,7 @@ struct TrackCounters {
   int64_t simulation_restarts = 0;  ///< TrackEvent::kSimulationRestarted
   int64_t contradictions = 0;       ///< frames with TrackEvent::kStateContradicted
   int64_t initializations = 0;      ///< first initialisation and every re-initialisation
+  int64_t attachments = 0;          ///< TrackEvent::kGripperAttached
 };
 
 /// Why a simulated state was not trusted (TrackEvent::kSimulationRestarted), measured before the
@@ -75,6 +79,7 @@ struct TrackResult {
   Eigen::MatrixX3d velocities;         ///< m/s
   Eigen::MatrixX3d registered_nodes;   ///< SPR + post-processing, before simulation
   std::vector<uint8_t> node_visible;   ///< 1 where the node has observed cloud points nearby
+  std::vector<Attachment> attachments; ///< the points grippers hold (docs/design.md, "Grippers")
   double rope_length = 0;              ///< m
   perception::LabeledCloud cloud;                  ///< recovered, downsampled cloud
   std::vector<StageTime> timings;      ///< per stage, in pipeline order, plus "total"

@@ -8,6 +8,7 @@
 #include "ropetrack/estimator/registration/registration.hpp"
 #include "ropetrack/estimator/simulation/rope_sim.hpp"
 #include "ropetrack/estimator/tracker/end_anchor.hpp"
+#include "ropetrack/estimator/tracker/grasp.hpp"
 
 namespace ropetrack::tracker {
 
@@ -43,6 +44,7 @@ struct TrackingOptions {
   double unexplained_cloud_fraction = 0.5;  ///< ... or share of the seen cloud beyond the gate, holding a rope-like cluster
   int contradicted_frames = 2;        ///< contradicted frames in a row before the track starts again from the cloud
   EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
+  GraspOptions grasp;                 ///< the robot's grippers hold points of the rope
 
   template <class V>
   void visit(V& v) {
@@ -76,6 +78,7 @@ struct TrackingOptions {
     v("unexplained_cloud_fraction", unexplained_cloud_fraction, "share of the seen cloud farther than gate_distance from the state that contradicts it when it holds a rope-like cluster", 0.05, 1.0);
     v("contradicted_frames", contradicted_frames, "contradicted frames in a row (published LOST) before the track re-initialises from the cloud", 1, 1000);
     v.section("end_anchor", end_anchor);
+    v.section("grasp", grasp);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };

@@ -44,6 +44,8 @@ struct FamilyFrame {
   /// With a state: the share of its nodes without observed points near them, and the share on
   /// visible empty table (TrackResult::evidence). -1: none.
   double unseen = -1, on_empty_table = -1;
+  /// m: the largest distance of a point a gripper holds from that gripper. -1: none held.
+  double held = -1;
   std::string message;            ///< the tracker's message, if any
 };
 
@@ -58,6 +60,9 @@ struct FamilySceneScore {
   std::array<int, 5> status_counts{};  ///< every frame's tracker status (tracker::TrackingStatus)
   int lost_in_view = 0;           ///< scored frames LOST with the whole rope in view and at most 30 % hidden
   int broken_promises = 0;        ///< scored frames TRACKING or OCCLUDED with a node error over kBrokenPromiseError
+  int lost_while_held = 0;        ///< scored frames LOST while a hand (a closed gripper in the truth) holds the rope in view
+  int held_frames = 0;            ///< scored frames on which the tracker had a gripper holding the rope
+  double worst_held_distance = -1;  ///< m: the largest distance of a held point from its gripper (-1: none held)
   int worst_frame = -1;           ///< scene frame of the largest node error (-1: nothing scored)
   double worst_error = 0;         ///< m
   std::vector<FamilyFrame> per_frame;  ///< every frame, when FamilyRunOptions::per_frame
@@ -73,6 +78,9 @@ struct FamilyRunOptions {
   int jobs = 1;                   ///< scenes tracked at once, each in its own thread
   int max_frames = 0;             ///< 0: each scene's own length
   bool per_frame = false;         ///< keep FamilySceneScore::per_frame
+  /// Give the tracker each frame's gripper states (the truth's: the hands' held points, as a
+  /// robot reports its grippers; docs/design.md "Grippers").
+  bool grippers = false;
 };
 
 /// Tracks and scores every scene; ordered by family (as given), then seed, whatever `jobs`.
