@@ -1,7 +1,7 @@
 # ropetrackd: the daemon (capture, tracking and publishing threads), its queues, the LCM
 # publisher, the recorder, sd_notify and journald logging; and the `ropetrackd` executable.
 add_library(ropetrack_service
-  src/daemon.cpp src/lcm_publisher.cpp src/recorder.cpp src/sd_notify.cpp src/logging.cpp)
+  src/daemon.cpp src/gripper_input.cpp src/lcm_publisher.cpp src/recorder.cpp src/sd_notify.cpp src/logging.cpp)
 add_library(ropetrack::service ALIAS ropetrack_service)
 target_include_directories(ropetrack_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_service

@@ -249,3 +249,20 @@ TEST_CASE("config --defaults writes the shortest numbers that read back exactly"
   }
   CHECK(numbers > 50);
 }
+
+TEST_CASE("the hand-eye calibration is a rigid transform of 7 or 16 numbers, named when wrong", "[config]") {
+  const std::string base = "daemon:\n  robot_frame: base\n";
+  CHECK(load_error(base + "  camera_from_robot: \"0.1 0 0.5 0 0 0 1\"\n").empty());
+  CHECK(load_error(base + "  camera_from_robot: \"0 -1 0 0.1  1 0 0 0  0 0 1 0.5  0 0 0 1\"\n").empty());
+  CHECK_THAT(load_error(base + "  camera_from_robot: \"0.1 0 0.5 0 0 0 2\"\n"),
+             Catch::Contains("daemon.camera_from_robot") && Catch::Contains("norm 2"));
+  CHECK_THAT(load_error(base + "  camera_from_robot: \"1 2 3\"\n"), Catch::Contains("3 numbers: expected 7"));
+  CHECK_THAT(load_error(base + "  camera_from_robot: \"0.1 0 x 0 0 0 1\"\n"), Catch::Contains("'x' is not a finite number"));
+  CHECK_THAT(load_error(base + "  camera_from_robot: \"2 0 0 0  0 1 0 0  0 0 1 0  0 0 0 1\"\n"),
+             Catch::Contains("is not a rotation"));
+  CHECK_THAT(load_error("daemon:\n  robot_frame: base\n"), Catch::Contains("needs camera_from_robot"));
+  CHECK_THAT(load_error("daemon:\n  camera_from_robot: \"0 0 0 0 0 0 1\"\n"), Catch::Contains("robot_frame is empty"));
+  Eigen::Isometry3d t;
+  REQUIRE(parse_rigid_transform("0.1 0.2 0.3 0 0 0.7071067811865476 0.7071067811865476", t, nullptr));
+  CHECK((t * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(0.1, 1.2, 0.3), 1e-9));  // 90° about z
+}

@@ -9,12 +9,17 @@
 #include <condition_variable>
 #include <deque>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 
+#include <lcm/lcm-cpp.hpp>
+
+#include "ropetrack/gripper_state_t.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
+#include "ropetrack/wire/codec.hpp"
 #include "ropetrack/service/daemon.hpp"
 #include "ropetrack/service/logging.hpp"
 #include "service_test_util.hpp"
@@ -526,5 +531,87 @@ TEST_CASE("lcm_url_for_reload: a file:// log in mode w that exists is appended t
     CHECK(lcm_url_for_reload(kept, &changed) == kept);
     CHECK_FALSE(changed);
   }
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("daemon: gripper messages on PREFIX_GRIPPERS reach each frame at its time, bad ones counted",
+          "[service][grippers]") {
+  // In process over memq://: the test publishes on the daemon's own LCM instance.
+  const auto dir = svc_test::make_temp_dir("grippers");
+  auto source = std::make_unique<ScriptedSource>(frames(8), /*live=*/false);
+  ScriptedSource* script = source.get();
+  script->hold_after_first();
+  DaemonOptions options = test_options(dir / "unused.lcmlog");
+  options.lcm_url = "memq://";
+  options.grippers = true;
+  options.robot_frame = "base";
+  options.camera_from_robot = "0.1 0 0 0 0 0 1";  // the robot's base is 10 cm along the camera's x
+  std::mutex m;
+  std::map<int64_t, std::vector<GripperState>> seen;  // by frame sequence
+  StepCounter counter;
+  counter.before = [&](const RgbdFrame& f) {
+    std::lock_guard lock(m);
+    seen[f.sequence] = f.grippers;
+  };
+  Daemon daemon(options, counter.step(), SystemdNotifier("", std::nullopt), give(source));
+  lcm::LCM* bus = nullptr;
+  daemon.set_lcm_maker([&](const std::string& url) {
+    auto instance = std::make_unique<lcm::LCM>(url);
+    bus = instance.get();
+    return instance;
+  });
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  // Frame 0 tracked: the pipeline, its LCM and the subscription are up.
+  REQUIRE(counter.wait_for(10s, [](int n) { return n >= 1; }));
+  REQUIRE(bus);
+  REQUIRE(daemon.gripper_input());
+  const std::string channel = "ROPETRACK_GRIPPERS";
+  auto send = [&](int64_t utime, const std::string& frame, int id, Eigen::Vector3d at) {
+    GripperState g;
+    g.id = id;
+    g.closed = true;
+    g.position = at;
+    ropetrack::gripper_state_t msg = wire::to_lcm(utime, frame, {g});
+    bus->publish(channel, &msg);
+  };
+  // Frames are at 1,000,000 + 33,333 k µs (tiny_frame).
+  send(1033333, "camera_optical", 0, {0.0, 0.0, 1.0});
+  send(1100000, "camera_optical", 0, {0.0, 0.1, 1.0});
+  send(1066666, "base", 1, {0.0, 0.0, 1.0});
+  const uint8_t garbage[5] = {1, 2, 3, 4, 5};
+  bus->publish(channel, garbage, sizeof garbage);                                     // undecodable
+  send(1000000, "camera_optical", 0, {0.0, 0.0, 1.0});                                // out of order
+  send(1200000, "camera_optical", 0, {std::nan(""), 0.0, 1.0});                       // not finite
+  send(1200000, "elsewhere", 2, {0.0, 0.0, 1.0});                                     // unknown frame
+  REQUIRE(daemon.gripper_input()->wait_for_messages(7, 10s));
+  script->release();
+  runner.join();
+  CHECK(status == kExitOk);
+
+  std::lock_guard lock(m);
+  REQUIRE(seen.size() == 8);
+  CHECK(seen[0].empty());  // before the first message
+  REQUIRE(seen[1].size() == 1);
+  CHECK(seen[1][0].closed);
+  CHECK(seen[1][0].position.isApprox(Eigen::Vector3d(0, 0, 1)));
+  // Frame 2 (1,066,666): gripper 0 halfway between its two messages, gripper 1 mapped from the base.
+  REQUIRE(seen[2].size() == 2);
+  CHECK(seen[2][0].position.y() == Approx(0.05).margin(1e-4));
+  CHECK(seen[2][1].id == 1);
+  CHECK(seen[2][1].position.isApprox(Eigen::Vector3d(0.1, 0, 1)));
+  // Frame 7 (1,233,331): both last messages over 100 ms old: absent.
+  CHECK(seen[7].empty());
+  const GripperInput::Counters c = daemon.gripper_input()->counters();
+  CHECK(c.messages == 7);
+  CHECK(c.dropped == 4);
+  CHECK(c.grippers_seen == 2);
+  CHECK(c.by_reason[static_cast<size_t>(GripperInput::Drop::kUndecodable)] == 1);
+  CHECK(c.by_reason[static_cast<size_t>(GripperInput::Drop::kOutOfOrder)] == 1);
+  CHECK(c.by_reason[static_cast<size_t>(GripperInput::Drop::kBadContent)] == 1);
+  CHECK(c.by_reason[static_cast<size_t>(GripperInput::Drop::kUnknownFrame)] == 1);
+  const DaemonStats stats = daemon.stats();
+  CHECK(stats.gripper_messages == 7);
+  CHECK(stats.gripper_messages_dropped == 4);
   std::filesystem::remove_all(dir);
 }

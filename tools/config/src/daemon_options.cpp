@@ -1,6 +1,9 @@
 #include "ropetrack/config/daemon_options.hpp"
 
 #include <filesystem>
+#include <vector>
+#include <cmath>
+#include <sstream>
 #include <system_error>
 
 #include "ropetrack/config/log_level.hpp"
@@ -50,7 +53,59 @@ bool DaemonOptions::check_fields(std::string* error) const {
     if (!std::filesystem::exists(status)) return fail(what + "no such directory");
     if (!std::filesystem::is_directory(status)) return fail(what + "not a directory");
   }
+  if (robot_frame.empty() != camera_from_robot.empty())
+    return fail(robot_frame.empty() ? "camera_from_robot is set but robot_frame is empty: name the frame it maps from"
+                                    : "robot_frame = " + quote_input(robot_frame) + " needs camera_from_robot (the hand-eye calibration)");
+  if (robot_frame == "camera_optical") return fail("robot_frame = \"camera_optical\": that frame needs no transform; leave both empty");
+  Eigen::Isometry3d transform;
+  std::string why;
+  if (!camera_from_robot.empty() && !parse_rigid_transform(camera_from_robot, transform, &why))
+    return fail("camera_from_robot = " + quote_input(camera_from_robot) + ": " + why);
   return true;
+}
+
+bool parse_rigid_transform(const std::string& text, Eigen::Isometry3d& out, std::string* error) {
+  auto fail = [&](const std::string& message) {
+    if (error) *error = message;
+    return false;
+  };
+  std::vector<double> v;
+  std::istringstream in(text);
+  std::string token;
+  while (in >> token) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !std::isfinite(x)) return fail(quote_input(token) + " is not a finite number");
+    v.push_back(x);
+  }
+  if (v.size() == 7) {
+    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+    if (std::abs(q.norm() - 1.0) > 1e-3)
+      return fail("the quaternion (qx qy qz qw) has norm " + std::to_string(q.norm()) + ", not 1");
+    out = Eigen::Isometry3d::Identity();
+    out.linear() = q.normalized().toRotationMatrix();
+    out.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+    return true;
+  }
+  if (v.size() == 16) {
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<size_t>(4 * r + c)];
+    if (m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return fail("the last row of the 4x4 matrix is not 0 0 0 1");
+    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+    if ((r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || r.determinant() < 0)
+      return fail("the 3x3 rotation of the matrix is not a rotation (orthonormal, determinant +1)");
+    out = Eigen::Isometry3d::Identity();
+    out.linear() = r;
+    out.translation() = m.topRightCorner<3, 1>();
+    return true;
+  }
+  return fail(std::to_string(v.size()) + " numbers: expected 7 (tx ty tz qx qy qz qw) or 16 (a row-major 4x4 matrix)");
 }
 
 }  // namespace ropetrack::tools

@@ -75,6 +75,12 @@ DaemonStats Daemon::stats() const {
   DaemonStats out = stats_;
   out.frames_dropped = queue_.dropped();
   out.device = device_;
+  if (gripper_input_) {
+    const GripperInput::Counters g = gripper_input_->counters();
+    out.gripper_messages = g.messages;
+    out.gripper_messages_dropped = g.dropped;
+    out.grippers_seen = g.grippers_seen;
+  }
   if (publisher_) {
     const auto c = publisher_->counters();
     out.publish_queue_drops = c.queue_drops;
@@ -392,6 +398,8 @@ void Daemon::tracking_loop() {
       tracker::TrackResult result;
       bool ok = true;
       try {
+        // A source with its own gripper input (tum: with grippers.txt) keeps it.
+        if (item.frame.grippers.empty() && gripper_input_) item.frame.grippers = gripper_input_->at(item.frame.utime);
         result = step_(item.frame);
       } catch (const std::exception& e) {
         // Out of memory ends the daemon with its documented status (systemd restarts it).
@@ -480,6 +488,12 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
     s.stages.push_back({name, percentile(window, 0.5), percentile(window, 0.99)});
   }
   s.table = table_;
+  if (gripper_input_) {
+    const GripperInput::Counters g = gripper_input_->counters();
+    s.grippers_seen = g.grippers_seen;
+    s.gripper_messages = g.messages;
+    s.gripper_messages_dropped = g.dropped;
+  }
   return s;
 }
 
@@ -565,6 +579,25 @@ int Daemon::start() {
   publisher_options.publish_cloud = options_.publish_cloud;
   publisher_options.publish_frames = options_.publish_frames;
   publisher_options.queue_depth = static_cast<size_t>(options_.publish_queue_depth);
+  publisher_options.make_lcm = lcm_maker_;
+  // The robot's grippers (docs/design.md, "Grippers"): heard on the same LCM, read at each frame.
+  GripperInput::Options gripper_options;
+  gripper_options.channel = publisher_options.channels.grippers;
+  gripper_options.timeline.max_age_us = static_cast<int64_t>(options_.gripper_max_age_ms) * 1000;
+  gripper_options.robot_frame = options_.robot_frame;
+  if (!options_.camera_from_robot.empty()) {
+    std::string why;
+    if (!parse_rigid_transform(options_.camera_from_robot, gripper_options.camera_from_robot, &why)) {
+      log_error("daemon.camera_from_robot: " + why);  // the config's check refuses it first
+      return kExitConfig;
+    }
+  }
+  if (options_.grippers) {
+    gripper_input_ = std::make_unique<GripperInput>(gripper_options);
+    GripperInput* grippers = gripper_input_.get();
+    publisher_options.subscriptions.push_back(
+        {gripper_options.channel, [grippers](const void* data, size_t size) { grippers->receive(data, size, host_utime()); }});
+  }
   if (recorder_) {
     Recorder* recorder = recorder_.get();
     publisher_options.tap = [recorder](const std::string& channel, int64_t utime, std::vector<uint8_t> data) {

@@ -53,6 +53,10 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
   msg.simulation_restarts = status.tracker_counters.simulation_restarts;
   msg.contradictions = status.tracker_counters.contradictions;
   msg.initializations = status.tracker_counters.initializations;
+  msg.grippers_seen = status.grippers_seen;
+  msg.gripper_messages = status.gripper_messages;
+  msg.gripper_messages_dropped = status.gripper_messages_dropped;
+  msg.gripper_attachments = status.tracker_counters.attachments;
   return msg;
 }
 
@@ -74,9 +78,32 @@ LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
                                ": refused (a file:// log is a regular file)");
     }
   }
-  lcm_ = std::make_unique<lcm::LCM>(options_.url);
-  if (!lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
+  lcm_ = options_.make_lcm ? options_.make_lcm(options_.url) : std::make_unique<lcm::LCM>(options_.url);
+  if (!lcm_ || !lcm_->good()) throw std::runtime_error("LCM URL '" + options_.url + "': cannot initialise LCM with it");
+  const bool log_url = options_.url.rfind("file://", 0) == 0;
+  if (!options_.subscriptions.empty() && !log_url) {
+    for (Options::Subscription& sub : options_.subscriptions) {
+      lcm_->subscribeFunction(
+          sub.channel,
+          +[](const lcm::ReceiveBuffer* buffer, const std::string&, Options::Subscription* target) {
+            target->handler(buffer->data, buffer->data_size);
+          },
+          &sub);
+    }
+    receive_thread_ = std::thread([this] { run_or_exit_on_oom("the receiving thread", [this] { receive_loop(); }); });
+  }
   thread_ = std::thread([this] { run_or_exit_on_oom("the publishing thread", [this] { run(); }); });
+}
+
+void LcmPublisher::receive_loop() {
+  pthread_setname_np(pthread_self(), "rt-lcm-receive");
+  // handleTimeout returns at least every 100 ms, so a stop is seen within that.
+  while (!stop_receiving_) {
+    if (lcm_->handleTimeout(100) < 0) {
+      log_warning("LCM URL '" + options_.url + "': receiving failed; subscribed channels are no longer read");
+      return;
+    }
+  }
 }
 
 LcmPublisher::~LcmPublisher() { stop(std::chrono::milliseconds(0)); }
@@ -123,6 +150,8 @@ void LcmPublisher::stop(std::chrono::milliseconds drain_timeout) {
   wake_.notify_one();
   room_.notify_all();
   if (thread_.joinable()) thread_.join();
+  stop_receiving_ = true;
+  if (receive_thread_.joinable()) receive_thread_.join();
   lcm_.reset();  // closes the provider: a file:// log is complete once stop() returns
 }
 

@@ -3,6 +3,8 @@
 // how it queues. Visit protocol of ropetrack/estimator/params.hpp (one loader, one range check).
 #include <string>
 
+#include <Eigen/Geometry>
+
 #include "ropetrack/estimator/params.hpp"
 
 namespace ropetrack::tools {
@@ -41,6 +43,16 @@ struct DaemonOptions {
   std::string record_dir;
   int record_max_mb = 1024;
   int record_queue_mb = 64;
+  /// The robot's grippers (PREFIX_GRIPPERS, docs/design.md "Grippers"): messages in this frame
+  /// are mapped into the camera's by camera_from_robot; empty: only camera_optical messages.
+  std::string robot_frame;
+  /// Subscribe to PREFIX_GRIPPERS. Off by default: a subscription opens a receive socket (with
+  /// udpm, bound to the LCM port on every interface), which the daemon otherwise never has.
+  bool grippers = false;
+  /// "tx ty tz qx qy qz qw" (m, unit quaternion) or 16 numbers of a row-major 4x4 rigid matrix:
+  /// a point in robot_frame times this is the point in the camera optical frame.
+  std::string camera_from_robot;
+  int gripper_max_age_ms = 100;
 
   template <class V>
   void visit(V& v) {
@@ -64,12 +76,21 @@ struct DaemonOptions {
     v("record_dir", record_dir, "record every published message (state, cloud, status, frames if publish_frames) to DIR/ropetrack-<UTC time>.lcmlog; an absolute path of an existing directory; empty: off");
     v("record_max_mb", record_max_mb, "start a new recording file before one would exceed this size, MB", 1, 1048576);
     v("record_queue_mb", record_queue_mb, "recording: messages waiting for the disk beyond this are dropped and counted, MB", 1, 4096);
+    v("grippers", grippers, "subscribe to the robot's gripper states on PREFIX_GRIPPERS (opens an LCM receive socket); a tum: folder's grippers.txt is read either way", false, true);
+    v("robot_frame", robot_frame, "frame_name of the gripper messages (PREFIX_GRIPPERS) that camera_from_robot maps into the camera frame; empty: only camera_optical messages are used");
+    v("camera_from_robot", camera_from_robot, "the hand-eye calibration: \"tx ty tz qx qy qz qw\" (m) or 16 numbers of a row-major 4x4 matrix taking robot_frame points to the camera optical frame");
+    v("gripper_max_age_ms", gripper_max_age_ms, "a gripper state farther than this from a frame's capture time is not used for it (absent), ms", 1, 10000);
   }
 
   /// Range checks plus: a non-empty source, a channel prefix of [A-Za-z0-9_], a known log level,
   /// a record_dir (if set) that is an absolute path of an existing directory.
+  /// robot_frame and camera_from_robot go together; camera_from_robot parses (parse_rigid_transform).
   bool check_fields(std::string* error) const;
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
+
+/// "tx ty tz qx qy qz qw" or 16 numbers of a row-major 4x4 rigid matrix (rotation orthonormal to
+/// 1e-3, last row 0 0 0 1); false with `error` saying what is wrong.
+bool parse_rigid_transform(const std::string& text, Eigen::Isometry3d& out, std::string* error);
 
 }  // namespace ropetrack::tools

@@ -31,6 +31,7 @@
 #include "ropetrack/estimator/tracker/track_result.hpp"
 #include "ropetrack/config/daemon_options.hpp"
 #include "ropetrack/service/frame_queue.hpp"
+#include "ropetrack/service/gripper_input.hpp"
 #include "ropetrack/service/lcm_publisher.hpp"
 #include "ropetrack/service/recorder.hpp"
 #include "ropetrack/service/sd_notify.hpp"
@@ -61,6 +62,9 @@ struct DaemonStats {
   int64_t record_events_dropped = 0; ///< not recorded: queue full, write failing, left at stop
   int64_t record_write_errors = 0;   ///< failed writes / file creations (disk full, I/O error)
   int64_t record_files = 0;
+  int64_t gripper_messages = 0;      ///< PREFIX_GRIPPERS messages received ...
+  int64_t gripper_messages_dropped = 0;  ///< ... and skipped (GripperInput)
+  int grippers_seen = 0;
   DeviceState device = DeviceState::kStarting;
   std::vector<double> latencies_ms;  ///< capture -> publish of every published rope state (capped)
 };
@@ -108,6 +112,10 @@ class Daemon {
   /// True once run() opened the source and the LCM URL and started the pipeline: false when it
   /// returned because they could not be (a reloaded config that cannot start).
   bool started() const { return started_; }
+  /// The LCM instance maker for the publisher (a test's memq:// instance); call before run().
+  void set_lcm_maker(std::function<std::unique_ptr<lcm::LCM>(const std::string&)> maker) { lcm_maker_ = std::move(maker); }
+  /// The robot's grippers as heard on PREFIX_GRIPPERS; null before run() starts the pipeline.
+  const GripperInput* gripper_input() const { return gripper_input_.get(); }
 
  private:
   // The phases of run().
@@ -136,7 +144,9 @@ class Daemon {
   SystemdNotifier notifier_;
   SourceOpener opener_;
   std::unique_ptr<Recorder> recorder_;    // before publisher_: the publisher's tap feeds it
+  std::unique_ptr<GripperInput> gripper_input_;  // before publisher_: its receiving thread feeds it
   std::unique_ptr<LcmPublisher> publisher_;
+  std::function<std::unique_ptr<lcm::LCM>(const std::string&)> lcm_maker_;
   BoundedQueue<Captured> queue_;
 
   mutable std::mutex mutex_;            // guards everything below

@@ -1,6 +1,7 @@
 #pragma once
 // The status message (tracker_status_t) of ropetrackd, and a publisher that owns its own thread so that
 // the network (or a slow disk under file://) never blocks or crashes tracking.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -47,6 +48,9 @@ struct StatusSnapshot {
   std::vector<StageStats> stages;
   perception::TablePlane table;
   tracker::TrackCounters tracker_counters;  ///< of the last tracked frame
+  int grippers_seen = 0;           ///< PREFIX_GRIPPERS (GripperInput)
+  int64_t gripper_messages = 0;
+  int64_t gripper_messages_dropped = 0;
 };
 
 /// µs since the Unix epoch on the clock live frames are stamped with (host_clock_us: monotonic,
@@ -77,6 +81,16 @@ class LcmPublisher {
     bool publish_frames = false;
     size_t queue_depth = 8;
     PublishTap tap;   ///< optional (ropetrackd's recording)
+    /// Messages received on the same LCM (the robot's grippers): each channel's handler gets the
+    /// bytes, from a receiving thread of its own. None, or a file:// URL (a log being written is
+    /// not read): no receiving thread.
+    struct Subscription {
+      std::string channel;
+      std::function<void(const void* data, size_t size)> handler;
+    };
+    std::vector<Subscription> subscriptions;
+    /// Makes the LCM instance (a test gives a memq:// one it publishes on too); null: lcm::LCM(url).
+    std::function<std::unique_ptr<lcm::LCM>(const std::string& url)> make_lcm;
   };
   struct Counters {
     int64_t results_published = 0;
@@ -119,6 +133,7 @@ class LcmPublisher {
     std::vector<uint8_t> bytes;
   };
   void run();
+  void receive_loop();
   /// Encode a message and hand the bytes to the tap (call with mutex_ held: taps stay in order).
   template <class Msg>
   Encoded encode_message(const std::string& channel, const Msg& msg);
@@ -141,6 +156,8 @@ class LcmPublisher {
   Counters counters_;
   std::vector<double> latencies_ms_;
   std::thread thread_;
+  std::atomic<bool> stop_receiving_{false};
+  std::thread receive_thread_;
 };
 
 }  // namespace ropetrack::tools
