@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -35,6 +36,10 @@ TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir
     const std::string grippers_path = dir + "/grippers.txt";
     std::error_code ec;
     if (fs::exists(fs::symlink_status(grippers_path, ec))) {
+      // A file is kept whole (a live stream's timeline keeps its last max_samples).
+      GripperTimeline::Options whole_file;
+      whole_file.max_samples = std::numeric_limits<size_t>::max();
+      grippers_ = GripperTimeline(whole_file);
       for (const GripperSample& sample : parse_gripper_file(read_source_text_file(grippers_path), grippers_path)) {
         // The parser has checked each line; a file of more grippers than a timeline keeps is refused.
         if (grippers_.add(sample) == GripperTimeline::Added::kTooManyGrippers) {

@@ -327,6 +327,16 @@ TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; 
   // Without the file, no grippers; a bad line is refused when the folder is opened.
   std::ofstream(dir / "grippers.txt") << "1000.0 0 2 0 0 1\n";
   CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("grippers.txt:1: closed '2' must be 0 or 1"));
+  // A long file is kept whole: 600 samples of one gripper (a live timeline keeps 512), and the
+  // first frame still has the first one.
+  {
+    std::ofstream long_file(dir / "grippers.txt");
+    for (int k = 0; k < 600; ++k) long_file << std::fixed << 1000.0 + 0.001 * k << " 3 1 0.1 0.2 1.0\n";
+  }
+  auto long_source = open_source("tum:" + dir.string());
+  REQUIRE(long_source->read(frame) == SourceStatus::kFrame);
+  REQUIRE(frame.grippers.size() == 1);
+  CHECK(frame.grippers[0].id == 3);
   fs::remove(dir / "grippers.txt");
   auto plain = open_source("tum:" + dir.string());
   REQUIRE(plain->read(frame) == SourceStatus::kFrame);

@@ -36,6 +36,7 @@ struct BenchOptions {
   int frames = 300;         ///< frames (or repetitions) to time
   std::string scene;        ///< synthetic scene to use; empty: the benchmark's default
   bool json = false;        ///< print JSON instead of a table
+  bool grippers = false;    ///< tracker: the scene's hands as the robot's grippers (docs/design.md "Grippers")
 };
 /// Rows of a timing table: name, median ms, p99 ms, and free-form extra columns.
 struct BenchRow {

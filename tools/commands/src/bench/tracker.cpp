@@ -14,7 +14,11 @@ namespace {
 std::vector<BenchRow> bench_tracker(const BenchOptions& options) {
   const auto scene = synthetic::Scene::make(options.scene.empty() ? "arm_over" : options.scene);
   std::vector<RgbdFrame> frames;
-  for (int i = 0; i < scene.frame_count(); ++i) frames.push_back(scene.render(i).frame);
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    synthetic::SceneFrame f = scene.render(i);
+    if (options.grippers) f.frame.grippers = f.truth.grippers;
+    frames.push_back(std::move(f.frame));
+  }
   std::vector<std::string> order;
   std::map<std::string, std::vector<double>> ms;
   std::vector<double> points;
@@ -37,7 +41,8 @@ std::vector<BenchRow> bench_tracker(const BenchOptions& options) {
     std::string note;
     if (name == "total") {
       note = std::to_string(timed) + " tracked frames of " + scene.name() + ", 640x480, N=50, median cloud " +
-             std::to_string(static_cast<int>(percentile(points, 0.5))) + " points";
+             std::to_string(static_cast<int>(percentile(points, 0.5))) + " points" +
+             (options.grippers ? ", with the hands as grippers" : "");
     }
     rows.push_back({name, percentile(ms[name], 0.5), percentile(ms[name], 0.99), note});
   }

@@ -60,6 +60,8 @@ const CommandRegistration registration{
       sub.add_option("--frames", args->options.frames, "frames (repetitions) per benchmark")->check(CLI::Range(10, 1000000));
       sub.add_option("--scene", args->options.scene, "synthetic scene (default: each benchmark's own)");
       sub.add_flag("--json", args->options.json, "JSON rows instead of a Markdown table");
+      sub.add_flag("--grippers", args->options.grippers,
+                   "tracker: give each frame the scene's hands as the robot's grippers (for scenes with hands)");
       sub.add_flag("--list", args->list, "list the benchmarks");
       return [args] { return run_bench(*args); };
     }};
