@@ -3,6 +3,7 @@
 #include <array>
 #include <filesystem>
 #include <istream>
+#include <limits>
 
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/formats/input_file.hpp"
@@ -31,18 +32,23 @@ LcmLogSource::LcmLogSource(const std::string& path, const SourceOptions& options
   };
   if (reader_.size_bytes() == 0) fatal("empty file (no LCM events)");
   if (!reader_.starts_with_event()) fatal("not an LCM log (no event header at byte 0: wrong magic)");
+  read_grippers();
 }
 
 LcmLogSource::~LcmLogSource() = default;
 
-int64_t LcmLogSource::length() const {
-  if (length_ != -2) return length_;
-  // LCM's event header: magic (0xEDA1DA01), eventnum, timestamp, channel length, data length
-  // (big-endian), then the channel and the data.
-  std::ifstream in(path_, std::ios::binary);
+namespace {
+
+// Walks the event headers of the LCM log at `path` without reading the data (LCM's header: magic
+// 0xEDA1DA01, eventnum, timestamp, channel length, data length, big-endian; then the channel and
+// the data). `on_event(channel, in)` may read the event's data from `in` (positioned at it); a
+// corrupt header ends the walk there.
+template <class OnEvent>
+void walk_event_headers(const std::string& path, OnEvent on_event) {
+  std::ifstream in(path, std::ios::binary);
   std::error_code ec;
-  const auto size = static_cast<int64_t>(std::filesystem::file_size(path_, ec));
-  int64_t count = 0, at = 0;
+  const auto size = static_cast<int64_t>(std::filesystem::file_size(path, ec));
+  int64_t at = 0;
   auto be = [](const unsigned char* p, int n) {
     uint64_t v = 0;
     for (int i = 0; i < n; ++i) v = (v << 8) | p[i];
@@ -57,12 +63,60 @@ int64_t LcmLogSource::length() const {
     if (channel_len < 0 || channel_len > 1024 || data_len < 0 || at + 28 + channel_len + data_len > size) break;
     channel.resize(static_cast<size_t>(channel_len));
     if (!in.read(channel.data(), channel_len)) break;
-    if (channel == channel_) ++count;
+    on_event(channel, data_len, in);
     at += 28 + channel_len + data_len;
     in.seekg(at);
   }
+}
+
+}  // namespace
+
+int64_t LcmLogSource::length() const {
+  if (length_ != -2) return length_;
+  int64_t count = 0;
+  walk_event_headers(path_, [&](const std::string& channel, int64_t, std::istream&) { count += channel == channel_; });
   length_ = count;
   return length_;
+}
+
+void LcmLogSource::read_grippers() {
+  // A log is kept whole (a live stream's timeline keeps its last samples only). At most 64 MB of
+  // gripper messages are read (a robot at 1 kHz for hours); the rest is skipped, said once.
+  GripperTimeline::Options whole_log;
+  whole_log.max_samples = std::numeric_limits<size_t>::max();
+  grippers_ = GripperTimeline(whole_log);
+  const std::string channel = wire::grippers_channel_for(channel_);
+  constexpr int64_t kMaxGripperBytes = int64_t{64} << 20;
+  int64_t bytes = 0, skipped = 0;
+  std::string first_error;
+  std::vector<uint8_t> data;
+  walk_event_headers(path_, [&](const std::string& c, int64_t size, std::istream& in) {
+    if (c != channel) return;
+    if (size > (int64_t{1} << 20) || bytes + size > kMaxGripperBytes) {
+      if (skipped++ == 0) first_error = "a gripper message of " + std::to_string(size) + " bytes is over the bound";
+      return;
+    }
+    bytes += size;
+    data.resize(static_cast<size_t>(size));
+    if (!in.read(reinterpret_cast<char*>(data.data()), size)) return;
+    ropetrack::gripper_state_t msg;
+    std::vector<GripperSample> samples;
+    std::string error;
+    if (!wire::safe_decode(data.data(), data.size(), msg, &error) || !wire::from_lcm(msg, samples, &error)) {
+      if (skipped++ == 0) first_error = error;
+      return;
+    }
+    if (msg.frame_name != "camera_optical") {
+      if (skipped++ == 0) first_error = "frame_name " + printable(msg.frame_name) + " is not camera_optical";
+      return;
+    }
+    for (const GripperSample& sample : samples)
+      if (grippers_.add(sample) != GripperTimeline::Added::kAdded && skipped++ == 0)
+        first_error = "gripper " + std::to_string(sample.state.id) + " at " + std::to_string(sample.utime) +
+                      " us: out of order, not finite or a ninth gripper";
+  });
+  if (skipped > 0)
+    events_.push_back({"", std::to_string(skipped) + " gripper message(s) on " + channel + " skipped; the first: " + first_error});
 }
 
 void LcmLogSource::note_corrupt_regions() {
@@ -85,6 +139,7 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
       events_.push_back({"", "frame message skipped: " + last_error_});
       continue;
     }
+    if (!grippers_.empty()) frame.grippers = grippers_.at(frame.utime);
     pacer_.wait_for(frame.utime);
     return SourceStatus::kFrame;
   }

@@ -422,6 +422,13 @@ bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>&
   return true;
 }
 
+std::string grippers_channel_for(const std::string& frame_channel) {
+  const std::string suffix = "_FRAME";
+  if (frame_channel.size() > suffix.size() && frame_channel.compare(frame_channel.size() - suffix.size(), suffix.size(), suffix) == 0)
+    return frame_channel.substr(0, frame_channel.size() - suffix.size()) + "_GRIPPERS";
+  return frame_channel + "_GRIPPERS";
+}
+
 ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name, const std::vector<GripperState>& grippers) {
   ropetrack::gripper_state_t msg;
   msg.utime = utime;

@@ -13,6 +13,8 @@
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/driver/tum_source.hpp"
 #include "ropetrack/synthetic/scene.hpp"
+#include "ropetrack/wire/codec.hpp"
+#include "ropetrack/wire/lcm_log.hpp"
 
 using namespace ropetrack;
 namespace fs = std::filesystem;
@@ -341,4 +343,52 @@ TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; 
   auto plain = open_source("tum:" + dir.string());
   REQUIRE(plain->read(frame) == SourceStatus::kFrame);
   CHECK(frame.grippers.empty());
+}
+
+TEST_CASE("lcmlog: gripper states beside the frames give each frame its grippers; bad ones are a source event",
+          "[driver][lcmlog][grippers]") {
+  const fs::path dir = fs::path(ROPETRACK_BINARY_DIR) / "test-data" / "lcmlog_grippers";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "g.lcmlog").string();
+  std::string error;
+  auto log = wire::LcmLogWriter::create_path(path, &error);
+  REQUIRE(log);
+  auto put = [&](const std::string& channel, int64_t utime, const auto& msg) {
+    std::vector<uint8_t> bytes(static_cast<size_t>(msg.getEncodedSize()));
+    msg.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    REQUIRE(log->write(channel, utime, bytes.data(), bytes.size(), &error));
+  };
+  synthetic::SceneOptions o;
+  o.frames = 4;
+  const auto scene = synthetic::Scene::make("static", o);
+  GripperState g;
+  g.id = 4;
+  g.closed = true;
+  for (int i = 0; i < 4; ++i) {
+    RgbdFrame f = scene.render(i).frame;
+    // The gripper moves 1 cm along x per frame; its message for frame 2 comes after the frame.
+    g.position = Eigen::Vector3d(0.01 * i, 0.0, 1.0);
+    if (i != 2) put("ROPETRACK_GRIPPERS", f.utime, wire::to_lcm(f.utime, "camera_optical", {g}));
+    put("ROPETRACK_FRAME", f.utime, wire::to_lcm(f));
+    if (i == 2) put("ROPETRACK_GRIPPERS", f.utime, wire::to_lcm(f.utime, "camera_optical", {g}));
+  }
+  put("ROPETRACK_GRIPPERS", 1, wire::to_lcm(1, "robot_base", {g}));  // not in the camera frame: skipped
+  REQUIRE(log->close(&error));
+
+  auto source = open_source("lcmlog:" + path);
+  RgbdFrame frame;
+  for (int i = 0; i < 4; ++i) {
+    REQUIRE(source->read(frame) == SourceStatus::kFrame);
+    REQUIRE(frame.grippers.size() == 1);
+    CHECK(frame.grippers[0].id == 4);
+    CHECK(frame.grippers[0].closed);
+    CHECK(frame.grippers[0].position.x() == Approx(0.01 * i).margin(1e-9));
+  }
+  const auto events = source->take_events();
+  REQUIRE(events.size() == 1);
+  CHECK_THAT(events[0].what, Catch::Contains("1 gripper message(s) on ROPETRACK_GRIPPERS skipped") &&
+                                    Catch::Contains("robot_base"));
+  CHECK(wire::grippers_channel_for("CAM2_FRAME") == "CAM2_GRIPPERS");
+  CHECK(wire::grippers_channel_for("frames") == "frames_GRIPPERS");
 }

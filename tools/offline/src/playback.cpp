@@ -95,6 +95,9 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     }
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
+    // The frame's grippers go into the log before its state, as a robot's messages would.
+    if (log && !frame.grippers.empty())
+      write_event(*log, channels.grippers, frame.utime, wire::to_lcm(frame.utime, "camera_optical", frame.grippers));
     if (r.has_state) {
       if (track) {
         write_track_line(*track, utime_to_seconds(r.utime), r.nodes);

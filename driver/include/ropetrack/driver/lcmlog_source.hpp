@@ -3,7 +3,9 @@
 #include <vector>
 // `lcmlog:PATH`: an LCM log holding ropetrack.rgbd_frame_t on ROPETRACK_FRAME (or the configured
 // channel), as the daemon records it. Events on other channels are skipped; a malformed frame
-// message is skipped and counted, never fatal.
+// message is skipped and counted, never fatal. Gripper states (gripper_state_t on the frame
+// channel's GRIPPERS twin, wire::grippers_channel_for) are read ahead at open and give each frame
+// the robot's grippers at its time (docs/design.md "Grippers").
 #include <cstdint>
 #include <fstream>
 #include <iosfwd>
@@ -13,6 +15,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/pacer.hpp"
 #include "ropetrack/driver/source_factory.hpp"
+#include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
 
 namespace ropetrack {
@@ -37,6 +40,7 @@ class LcmLogSource : public FrameSource {
 
  private:
   void note_corrupt_regions();
+  void read_grippers();
   std::string path_;
   std::string channel_;
   std::ifstream file_;
@@ -48,6 +52,7 @@ class LcmLogSource : public FrameSource {
   mutable int64_t length_ = -2;  // -2: not counted yet
   int64_t corrupt_seen_ = 0;      // corrupt regions already reported as events
   std::vector<SourceEvent> events_;
+  GripperTimeline grippers_;      // the log's gripper states, whole
 };
 
 }  // namespace ropetrack

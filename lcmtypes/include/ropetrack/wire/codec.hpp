@@ -73,6 +73,10 @@ bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, s
 bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg, std::string* error);
 bool safe_decode(const void* data, size_t size, ropetrack::gripper_state_t& msg, std::string* error);
 
+/// The gripper channel beside a frame channel: PREFIX_FRAME -> PREFIX_GRIPPERS (any other name
+/// gets "_GRIPPERS" appended). Where `record` and `play --out-log` write the frames' grippers and
+/// `lcmlog:` reads them.
+std::string grippers_channel_for(const std::string& frame_channel);
 /// At most this many grippers in one gripper_state_t (a robot has one or two).
 inline constexpr int32_t kMaxGrippersPerMessage = 16;
 /// The grippers of a message as samples at its utime, in the message's frame (the caller maps a

@@ -124,7 +124,13 @@ int record_lcmlog(const RecordArgs& args) {
     const rgbd_frame_t msg = wire::to_lcm(frame);
     buffer.resize(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
-    return log->write(args.channel, frame.utime, buffer.data(), buffer.size(), err);
+    if (!log->write(args.channel, frame.utime, buffer.data(), buffer.size(), err)) return false;
+    // The robot's grippers at the frame's time (a tum: folder's grippers.txt), beside it.
+    if (frame.grippers.empty()) return true;
+    const gripper_state_t grippers = wire::to_lcm(frame.utime, "camera_optical", frame.grippers);
+    buffer.resize(static_cast<size_t>(grippers.getEncodedSize()));
+    grippers.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+    return log->write(wire::grippers_channel_for(args.channel), frame.utime, buffer.data(), buffer.size(), err);
   });
   int status_code = count.write_failed ? 1 : 0;
   if (!log->close(&error)) {
