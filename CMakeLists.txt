@@ -56,6 +56,7 @@ add_subdirectory(tools/config)
 add_subdirectory(tools/service)
 add_subdirectory(tools/offline)
 add_subdirectory(tools/commands)
+add_subdirectory(examples)
 add_subdirectory(systemd)
 add_subdirectory(packaging)
 

@@ -11,7 +11,7 @@ add_dependencies(service_systemd_test ropetrackd)
 set(ROPETRACK_PYTHON ${PROJECT_SOURCE_DIR}/build/venv/bin/python3 CACHE FILEPATH "python3 with the lcm module")
 find_file(ROPETRACK_JCHART2D_JAR jchart2d.jar PATHS /usr/share/java)
 ropetrack_add_test(service_clients_test SOURCES service_clients_test.cpp LIBS ropetrack_wire)
-add_dependencies(service_clients_test ropetrackd ropetrack_lcmtypes_gen)
+add_dependencies(service_clients_test ropetrackd ropetrack_lcmtypes_gen gripper_publisher)
 target_compile_definitions(service_clients_test PRIVATE
   ROPETRACK_TYPES_JAR="${ROPETRACK_TYPES_JAR}" ROPETRACK_BOT_CORE_COMPAT_JAR="${ROPETRACK_BOT_CORE_COMPAT_JAR}"
   ROPETRACK_LCM_JAR="${LCM_JAR}"

@@ -8,6 +8,9 @@
 #include "ropetrack/estimator/tracker/track_result.hpp"
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
+#include "ropetrack/gripper_state_t.hpp"
+
+#include <fstream>
 
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
@@ -153,5 +156,58 @@ TEST_CASE("the Python client reads a file:// log with a corrupt event claiming 2
   CHECK(states == 3);  // the events before and after the corrupt one
   CHECK(output.find("skipped a corrupt region of " + bad.string() + ": byte ") != std::string::npos);
   CHECK(output.find("event of 2147483") != std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the Python gripper publisher writes gripper_state_t the daemon decodes, and replays a grippers.txt",
+          "[service][grippers]") {
+  if (!python_has_lcm()) return;
+  const fs::path dir = svc_test::make_temp_dir("gripper-publisher");
+  const std::string run = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) + " " +
+                          ROPETRACK_SOURCE_DIR + "/examples/python/gripper_publisher.py ";
+  std::string output;
+  const fs::path one = dir / "one.lcmlog";
+  REQUIRE(svc_test::run_command(run + "--url 'file://" + one.string() + "?mode=w' --gripper 2 1 0.1 0.05 0.9 --rate 500 --count 5 2>&1",
+                                &output) == 0);
+  auto check_log = [](const fs::path& log, size_t expected, int id, const Eigen::Vector3d& at) {
+    const auto messages = svc_test::decode_channel<ropetrack::gripper_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_GRIPPERS");
+    REQUIRE(messages.size() == expected);
+    int64_t last = 0;
+    for (const auto& m : messages) {
+      std::vector<ropetrack::GripperSample> samples;
+      std::string error;
+      REQUIRE(ropetrack::wire::from_lcm(m, samples, &error));
+      REQUIRE(samples.size() >= 1);
+      CHECK(m.frame_name == "camera_optical");
+      CHECK(m.utime > last);  // host clock, increasing
+      last = m.utime;
+      CHECK(samples[0].state.id == id);
+      CHECK(samples[0].state.closed);
+      CHECK(samples[0].state.position.isApprox(at));
+    }
+  };
+  check_log(one, 5, 2, {0.1, 0.05, 0.9});
+  // The C++ example writes the same messages.
+  const fs::path cpp = dir / "cpp.lcmlog";
+  REQUIRE(svc_test::run_command(std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher 'file://" + cpp.string() +
+                                    "?mode=w' ROPETRACK 2 1 0.1 0.05 0.9 4 500 2>&1",
+                                &output) == 0);
+  check_log(cpp, 4, 2, {0.1, 0.05, 0.9});
+  CHECK(svc_test::run_command(std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher memq:// P 1 3 0 0 1 2>&1", &output) == 2);
+  CHECK_THAT(output, Catch::Contains("CLOSED must be 0 or 1"));
+  // A grippers.txt of three times (the second with two grippers) replays as three messages.
+  std::ofstream(dir / "grippers.txt") << "# test\n1000.00 1 1 0.2 0.0 1.0\n1000.01 1 1 0.2 0.0 1.0\n1000.01 3 0 0 0 1\n"
+                                         "1000.02 1 1 0.2 0.0 1.0 0 0 0 1\n";
+  const fs::path replayed = dir / "replayed.lcmlog";
+  REQUIRE(svc_test::run_command(run + "--url 'file://" + replayed.string() + "?mode=w' --replay " + (dir / "grippers.txt").string() + " 2>&1",
+                                &output) == 0);
+  check_log(replayed, 3, 1, {0.2, 0.0, 1.0});
+  // Bad input: named, exit 2 (argparse) or 1.
+  CHECK(svc_test::run_command(run + "--gripper 0 5 0 0 1 --count 1 2>&1", &output) != 0);
+  CHECK_THAT(output, Catch::Contains("CLOSED must be 0 or 1"));
+  std::ofstream(dir / "bad.txt") << "1000.0 1 1 0.2\n";
+  CHECK(svc_test::run_command(run + "--url 'file://" + (dir / "b.lcmlog").string() + "?mode=w' --replay " + (dir / "bad.txt").string() + " 2>&1",
+                              &output) != 0);
+  CHECK_THAT(output, Catch::Contains("bad.txt:1: expected 6 or 10 fields, got 4"));
   fs::remove_all(dir);
 }
