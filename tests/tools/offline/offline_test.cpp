@@ -453,6 +453,26 @@ TEST_CASE("overlay: node 0 and the last node are marked and nodes contrast with 
   CHECK(cv::mean(img(corner))[1] < cv::mean(sf.frame.bgr(corner))[1]);
   const cv::Rect when(10, 32, 200, 18);
   CHECK(cv::countNonZero(cv::Mat(cv::abs(img(when) - plain(when))).reshape(1)) > 50);
+
+  // A closed gripper on node 10: a filled green disc at it; an open one 20 cm off: a ring only.
+  RgbdFrame with = sf.frame;
+  GripperState closed, open;
+  closed.id = 0;
+  closed.closed = true;
+  closed.position = sf.truth.nodes.row(10).transpose();
+  open.id = 1;
+  open.position = closed.position + Eigen::Vector3d(0.2, 0, 0);
+  with.grippers = {closed, open};
+  const cv::Mat grippers = draw_overlay(with, in);
+  auto pixel = [&](const cv::Mat& m, const Eigen::Vector3d& p) {
+    const Eigen::Vector2d px = sf.frame.intrinsics.project(p);
+    return m.at<cv::Vec3b>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x())));
+  };
+  CHECK(is(pixel(grippers, closed.position), overlay_colors::kGripper));
+  CHECK_FALSE(is(pixel(grippers, open.position), overlay_colors::kGripper));  // the ring's inside is the image
+  const Eigen::Vector2d ring = sf.frame.intrinsics.project(open.position) + Eigen::Vector2d(8, 0);  // the ring's radius
+  CHECK(is(grippers.at<cv::Vec3b>(static_cast<int>(std::lround(ring.y())), static_cast<int>(std::lround(ring.x()))),
+           overlay_colors::kGripper));
 }
 
 TEST_CASE("write errors carry the errno text", "[tools]") {

@@ -36,7 +36,7 @@ void last_marker(cv::Mat& img, cv::Point px) {
 
 /// The legend, bottom left on a dark box.
 void legend(cv::Mat& img) {
-  const int row = 16, width = 150, rows = 6;
+  const int row = 16, width = 150, rows = 7;
   const cv::Point origin(6, img.rows - 6 - rows * row - 6);
   if (origin.y < 40 || img.cols < width + 12) return;  // too small an image for it
   cv::Mat box = img(cv::Rect(origin.x, origin.y, width, rows * row + 6));
@@ -59,6 +59,31 @@ void legend(cv::Mat& img) {
   text("node 0");
   last_marker(img, cv::Point(x, y));
   text("last node");
+  cv::circle(img, cv::Point(x, y), 5, c::kGripper, 2, cv::LINE_AA);
+  text("gripper (filled: closed)");
+}
+
+// A gripper: a ring (filled when closed) with its id; a closed one within kHoldDistance of a node
+// is joined to that node (the tracker's own attachment is in its TrackResult, not in the message).
+void draw_grippers(cv::Mat& img, const RgbdFrame& frame, const Eigen::MatrixX3d& nodes) {
+  constexpr double kHoldDistance = 0.03;  // m, the tracker's tracking.grasp.attach_distance default
+  cv::Point at, node_px;
+  for (const GripperState& g : frame.grippers) {
+    if (!to_pixel(frame.intrinsics, g.position, at)) continue;
+    if (g.closed && nodes.rows() > 0) {
+      Eigen::Index nearest = 0;
+      const double d2 = (nodes.rowwise() - g.position.transpose()).rowwise().squaredNorm().minCoeff(&nearest);
+      if (d2 <= kHoldDistance * kHoldDistance && to_pixel(frame.intrinsics, nodes.row(nearest).transpose(), node_px)) {
+        cv::line(img, at, node_px, c::kGripper, 2, cv::LINE_AA);
+        cv::circle(img, node_px, 6, c::kGripper, 2, cv::LINE_AA);
+      }
+    }
+    cv::circle(img, at, 9, kBlack, 3, cv::LINE_AA);
+    cv::circle(img, at, 8, c::kGripper, g.closed ? cv::FILLED : 2, cv::LINE_AA);
+    std::string name = "G";
+    name += std::to_string(g.id);
+    label(img, name, at + cv::Point(11, 4), 0.45, c::kGripper);
+  }
 }
 
 }  // namespace
@@ -97,6 +122,7 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
       label(img, std::to_string(in.nodes.rows() - 1), pixels.back().second + cv::Point(8, -8), 0.45, c::kLast);
     }
   }
+  draw_grippers(img, frame, in.nodes);
   label(img, in.status, cv::Point(10, 24), 0.7);
   std::string when;
   if (in.frame >= 0) when = "frame " + std::to_string(in.frame);
