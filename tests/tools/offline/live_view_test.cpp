@@ -135,6 +135,24 @@ TEST_CASE("live view: the renderer draws a decoded rope state over a dark 640x48
   CHECK(count_colour(empty.render(), overlay_colors::kNode, 0) == 0);
 }
 
+TEST_CASE("live view: the last gripper message is drawn; one in a robot frame is counted, not drawn", "[tools][live][grippers]") {
+  LiveRenderer r;
+  const auto state = encoded(wire::make_rope_state_msg(straight_rope(1000), "camera_optical", 2000, 1.0f));
+  CHECK(r.on_rope_state(state.data(), state.size()));
+  CHECK(count_colour(r.render(), overlay_colors::kGripper, 0) == 0);
+  GripperState g;
+  g.id = 3;
+  g.closed = true;
+  g.position = Eigen::Vector3d(0.05, 0.05, 1.0);
+  const auto in_camera = encoded(wire::to_lcm(1000, "camera_optical", {g}));
+  CHECK(r.on_grippers(in_camera.data(), in_camera.size()));
+  CHECK(count_colour(r.render(), overlay_colors::kGripper, 0) > 100);  // a filled disc
+  CHECK(r.counters().grippers == 1);
+  const auto in_base = encoded(wire::to_lcm(1001, "base_link", {g}));
+  CHECK_FALSE(r.on_grippers(in_base.data(), in_base.size()));
+  CHECK(r.counters().malformed == 1);
+}
+
 TEST_CASE("live view: the camera frame sets the image size and malformed messages are counted", "[tools][live]") {
   LiveRenderer r;
   RgbdFrame frame;

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/tracker_status_t.hpp"
 
 namespace ropetrack::tools {
@@ -90,13 +91,28 @@ bool LiveRenderer::on_frame(const void* data, size_t size) {
   return true;
 }
 
+bool LiveRenderer::on_grippers(const void* data, size_t size) {
+  ropetrack::gripper_state_t msg;
+  std::vector<GripperSample> samples;
+  std::string error;
+  if (!wire::safe_decode(data, size, msg, &error) || !wire::from_lcm(msg, samples, &error)) return malformed(error);
+  if (msg.frame_name != "camera_optical") return malformed("gripper_state_t in frame " + printable(msg.frame_name) + ", not camera_optical");
+  ++counters_.grippers;
+  grippers_.clear();
+  for (const GripperSample& s : samples) grippers_.push_back(s.state);
+  return true;
+}
+
 cv::Mat LiveRenderer::render() const {
   RgbdFrame canvas;
-  const RgbdFrame* frame = frame_ ? &*frame_ : &canvas;
-  if (!frame_) {
+  if (frame_) {
+    canvas = *frame_;  // shares the images
+  } else {
     canvas.intrinsics = intrinsics_;
     canvas.bgr = cv::Mat(intrinsics_.height, intrinsics_.width, CV_8UC3, cv::Scalar(40, 40, 40));
   }
+  canvas.grippers = grippers_;
+  const RgbdFrame* frame = &canvas;
   OverlayInput in = in_;
   if (counters_.states == 0) in.status = "waiting for a rope state";
   if (!device_.empty()) in.status += " (" + device_ + ")";
@@ -129,6 +145,9 @@ struct LiveSubscriber::Handler {
   static void frame(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
     h->self->renderer_.on_frame(b->data, b->data_size);
   }
+  static void grippers(const lcm::ReceiveBuffer* b, const std::string&, Handler* h) {
+    h->self->renderer_.on_grippers(b->data, b->data_size);
+  }
 };
 
 LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix)
@@ -139,7 +158,8 @@ LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix)
   subscriptions_ = {lcm_.subscribeFunction(ch.rope_state, &Handler::state, h),
                     lcm_.subscribeFunction(ch.cloud, &Handler::cloud, h),
                     lcm_.subscribeFunction(ch.status, &Handler::status, h),
-                    lcm_.subscribeFunction(ch.frame, &Handler::frame, h)};
+                    lcm_.subscribeFunction(ch.frame, &Handler::frame, h),
+                    lcm_.subscribeFunction(ch.grippers, &Handler::grippers, h)};
   for (lcm::Subscription* s : subscriptions_) {
     if (!s) throw std::runtime_error("cannot subscribe to the " + prefix + "_* channels");
   }

@@ -28,7 +28,7 @@ void set_overlay_cloud(const ropetrack::point_cloud_t& msg, OverlayInput& in);
 class LiveRenderer {
  public:
   struct Counters {
-    int64_t states = 0, clouds = 0, statuses = 0, frames = 0, malformed = 0;
+    int64_t states = 0, clouds = 0, statuses = 0, frames = 0, malformed = 0, grippers = 0;
   };
   /// Each takes an LCM message body; false (counted in `malformed`, `last_error` says why) when
   /// it does not decode. on_rope_state returns true when it decoded, and a new image is due.
@@ -36,6 +36,9 @@ class LiveRenderer {
   bool on_cloud(const void* data, size_t size);
   bool on_status(const void* data, size_t size);
   bool on_frame(const void* data, size_t size);
+  /// PREFIX_GRIPPERS: the last message's grippers are drawn (camera_optical only: the view has no
+  /// hand-eye calibration; others are counted as malformed for it).
+  bool on_grippers(const void* data, size_t size);
 
   /// The overlay of the last rope state over the last camera frame, or over a dark canvas of the
   /// camera's size (the last frame's intrinsics, else 640x480) when no frame was received.
@@ -48,6 +51,7 @@ class LiveRenderer {
   OverlayInput in_;
   int64_t cloud_utime_ = -1;  // utime of the cloud in in_
   std::optional<RgbdFrame> frame_;
+  std::vector<GripperState> grippers_;  // of the last gripper message
   CameraIntrinsics intrinsics_;  // of the last frame (default 640x480 until one arrives)
   std::string device_;           // from the last status message, e.g. "STREAMING 29.9 Hz"
   Counters counters_;
