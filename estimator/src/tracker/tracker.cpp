@@ -151,6 +151,9 @@ class Tracker::Impl {
   /// The grippers of `frame` against the prior (docs/design.md, "Grippers"): attachments made and
   /// released (events), this frame's pins, and the prior carried to the held points.
   Eigen::MatrixX3d hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r);
+  struct GatedCloud;
+  /// The share of `nodes` with points seen this frame near them.
+  double seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const;
   void drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
@@ -221,6 +224,11 @@ class Tracker::Impl {
   GraspTracker grasp_{config_.tracking.grasp};
   std::vector<registration::PointPin> pins_;  // this frame's held points on the N registration nodes
 };
+
+double Tracker::Impl::seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const {
+  const std::vector<uint8_t> seen = node_visibility(nodes, gated.points, gated.observed, config_.tracking.visibility_radius);
+  return seen.empty() ? 0.0 : static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(seen.size());
+}
 
 Eigen::MatrixX3d Tracker::Impl::hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r) {
   const GraspTracker::Changes changes = grasp_.update(frame.grippers, prior);
@@ -715,8 +723,24 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   fill_state(r, gated.points, gated.observed);
   r.evidence = weigh_evidence(frame, r.nodes, gated);
   const auto& t = config_.tracking;
-  const bool contradicted = r.evidence.free_fraction > t.contradicted_fraction ||
-                            (r.evidence.unexplained_fraction > t.unexplained_cloud_fraction && rope_elsewhere(cloud, gated));
+  auto is_contradicted = [&](const StateEvidence& e) {
+    return e.free_fraction > t.contradicted_fraction ||
+           (e.unexplained_fraction > t.unexplained_cloud_fraction && rope_elsewhere(cloud, gated));
+  };
+  bool contradicted = is_contradicted(r.evidence);
+  if (contradicted && good && sim_ && !grasp_.attachments().empty() && seen_share(targets_, gated) >= 0.75 &&
+      !is_contradicted(weigh_evidence(frame, targets_, gated))) {
+    // A hand that lifts or carries the rope it holds outruns the simulated rope on its table; the
+    // registration, pinned to the gripper and seen for the most part, is not contradicted: the
+    // simulation restarts from it (docs/design.md, "Grippers"), as the guard restarts one that
+    // ran away. (Mostly hidden, under a board or a forearm, the registration is a guess too.)
+    sim_->reset(targets_);
+    r.events.push_back(TrackEvent::kSimulationRestarted);
+    ++counters_.simulation_restarts;
+    fill_state(r, gated.points, gated.observed);
+    r.evidence = weigh_evidence(frame, r.nodes, gated);
+    contradicted = is_contradicted(r.evidence);
+  }
   if (contradicted) {
     // A state the image contradicts is not promised as TRACKING or OCCLUDED (docs/design.md, "A
     // state the image contradicts"): LOST, and after a few such frames the track starts again.

@@ -138,3 +138,26 @@ TEST_CASE("with the hands as grippers the tracker holds the lifted point", "[tra
   // move the held point with it (74 of 85 frames here; docs/accuracy.md, "Grippers").
   CHECK(near >= 0.8 * held_frames);
 }
+
+TEST_CASE("a simulated rope a lifting hand outruns restarts from the pinned registration instead of LOST",
+          "[tracker][grasp]") {
+  // family:fold:3: one hand lifts an end over the rope. The simulated rope lags it onto empty table
+  // (contradicted); the registration, pinned to the gripper and mostly seen, is not. Before the
+  // restart this scene was LOST on 142 frames and never tracked again.
+  const auto scene = synthetic::Scene::make("family:fold:3");
+  tracker::TrackerConfig config;
+  config.rope.radius = scene.rope_radius();
+  tracker::Tracker tracker(config);
+  int lost_after_tracking = 0, restarts_while_held = 0;
+  bool tracked = false;
+  for (int i = 0; i < scene.frame_count(); ++i) {
+    synthetic::SceneFrame f = scene.render(i);
+    f.frame.grippers = f.truth.grippers;
+    const tracker::TrackResult r = tracker.step(f.frame);
+    tracked = tracked || r.status == tracker::TrackingStatus::kTracking;
+    lost_after_tracking += tracked && r.status == tracker::TrackingStatus::kLost;
+    restarts_while_held += !r.attachments.empty() && has_event(r, tracker::TrackEvent::kSimulationRestarted);
+  }
+  CHECK(lost_after_tracking == 0);
+  CHECK(restarts_while_held >= 1);
+}
