@@ -601,8 +601,9 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   // (re-)initialisation has anchored them: a rope re-initialised with both ends under the hands
   // split its hidden length by a guess, which a hold would keep (docs/design.md, "Sliding along
   // the rope").
-  // Also with a point held: skipping the anchoring then (or only its slide) was measured worse
-  // (docs/accuracy.md, "Grippers").
+  // Also with a point held. On seeds 1-8 with grippers, skipping the anchoring then gave drag
+  // 2.1 -> 2.9 mm and fold 3.3 -> 4.4 mm; skipping only its slide, fold 3.0 mm but 201 LOST
+  // frames in view instead of 132.
   const auto& anchor = config_.tracking.end_anchor;
   last_slide_ = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
   // One frame's end can be a gap in the cloud; an end seen on a few frames in a row is one.
