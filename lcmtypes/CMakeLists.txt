@@ -65,7 +65,8 @@ set(ROPETRACK_SPY_PLUGIN_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/SceneView.java
   ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/ViewerAction.java
   ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/RopeStatePlugin.java
-  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/PointCloudPlugin.java)
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/PointCloudPlugin.java
+  ${CMAKE_CURRENT_SOURCE_DIR}/java/ropetrack/lcmspy/GripperStatePlugin.java)
 set(ROPETRACK_TYPES_JAR ${CMAKE_CURRENT_BINARY_DIR}/ropetrack_lcmtypes.jar CACHE INTERNAL "")
 set(ROPETRACK_BOT_CORE_COMPAT_JAR ${CMAKE_CURRENT_BINARY_DIR}/ropetrack_bot_core_compat.jar CACHE INTERNAL "")
 set(classes ${CMAKE_CURRENT_BINARY_DIR}/classes)

@@ -38,6 +38,8 @@ import lcm.util.ClassDiscoverer;
 import ropetrack.point_cloud_t;
 import ropetrack.rope_state_t;
 import ropetrack.tracker_status_t;
+import ropetrack.gripper_state_t;
+import ropetrack.lcmspy.GripperStatePlugin;
 import ropetrack.lcmspy.PointCloudPlugin;
 import ropetrack.lcmspy.RopeStatePlugin;
 import ropetrack.lcmspy.SceneView;
@@ -347,6 +349,37 @@ public class SpyPluginTest {
     check(textMatch(img, line) > 0.9, "the cloud line is drawn");
   }
 
+  static void testGrippers(SpyPlugin plugin, JDesktopPane desktop) throws Exception {
+    ChannelData cd = new ChannelData();
+    cd.name = "ROPETRACK_GRIPPERS";
+    cd.cls = gripper_state_t.class;
+    cd.fingerprint = gripper_state_t.LCM_FINGERPRINT;
+    gripper_state_t m = new gripper_state_t();
+    m.utime = 1_700_000_000_000_000L;
+    m.frame_name = "camera_optical";
+    m.num_grippers = 2;
+    m.id = new int[] {0, 1};
+    m.closed = new boolean[] {true, false};
+    m.position = new double[][] {{-0.2, 0.0, 1.0}, {0.2, 0.05, 1.0}};
+    m.orientation = new double[][] {{0, 0, 0, 1}, {0, 0, 0, 1}};
+    cd.last = m;
+    SceneView view = open(plugin, desktop, cd);
+    check(view != null, "the gripper window holds a SceneView");
+    if (view == null) return;
+    check(waitShown(view, m), "the gripper view shows the channel's last message");
+    BufferedImage img = render(view, "grippers");
+    Point2D.Double closed = onEdt(() -> view.project(-0.2, 0.0, 1.0));
+    Point2D.Double open = onEdt(() -> view.project(0.2, 0.05, 1.0));
+    int green = colour(SceneView.GRIPPER);
+    check(rgb(img, (int) Math.round(closed.x), (int) Math.round(closed.y)) == green, "a closed gripper is a filled green disc");
+    check(rgb(img, (int) Math.round(open.x), (int) Math.round(open.y)) != green, "an open gripper is a ring (its centre is background)");
+    check(rgb(img, (int) Math.round(open.x) + SceneView.GRIPPER_DIAMETER / 2, (int) Math.round(open.y)) == green,
+          "an open gripper's ring is green");
+    String line = onEdt(view::statusLine);
+    check(line.equals("2 grippers (1 closed)"), "gripper line: " + line);
+    check(textMatch(img, line) > 0.9, "the gripper line is drawn");
+  }
+
   static void writeLog(String path) throws Exception {
     Log log = new Log(path, "rw");
     long t = 1_700_000_000_000_000L;
@@ -370,13 +403,17 @@ public class SpyPluginTest {
     outDir.mkdirs();
 
     List<SpyPlugin> plugins = discoverPlugins();
-    SpyPlugin rope = null, cloud = null;
+    SpyPlugin rope = null, cloud = null, grippers = null;
     for (SpyPlugin p : plugins) {
       if (p instanceof RopeStatePlugin) rope = p;
       if (p instanceof PointCloudPlugin) cloud = p;
+      if (p instanceof GripperStatePlugin) grippers = p;
     }
-    check(rope != null && cloud != null, "lcm-spy's class-path scan finds both plugins (" + plugins.size() + " plugins)");
-    if (rope == null || cloud == null) System.exit(1);
+    check(rope != null && cloud != null && grippers != null,
+          "lcm-spy's class-path scan finds the three plugins (" + plugins.size() + " plugins)");
+    if (rope == null || cloud == null || grippers == null) System.exit(1);
+    check(grippers.canHandle(gripper_state_t.LCM_FINGERPRINT) && !grippers.canHandle(rope_state_t.LCM_FINGERPRINT),
+          "the gripper plugin handles gripper_state_t only");
     check(rope.canHandle(rope_state_t.LCM_FINGERPRINT) && !rope.canHandle(point_cloud_t.LCM_FINGERPRINT)
               && !rope.canHandle(tracker_status_t.LCM_FINGERPRINT), "the rope plugin handles rope_state_t only");
     check(cloud.canHandle(point_cloud_t.LCM_FINGERPRINT) && !cloud.canHandle(rope_state_t.LCM_FINGERPRINT),
@@ -394,6 +431,7 @@ public class SpyPluginTest {
     testRope(rope, desktop);
     // the cloud window on top of the rope's
     testCloud(cloud, desktop);
+    testGrippers(grippers, desktop);
     System.out.println(failures == 0 ? "all checks passed" : failures + " checks failed");
     System.exit(failures == 0 ? 0 : 1);
   }

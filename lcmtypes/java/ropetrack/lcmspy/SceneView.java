@@ -1,4 +1,4 @@
-// lcm-spy view of ropetrack messages: a rope_state_t (nodes, seen and unseen) or a point_cloud_t
+// lcm-spy view of ropetrack messages: a rope_state_t (nodes, seen and unseen), a gripper_state_t or a point_cloud_t
 // (observed and recovered points), drawn as a rotatable orthographic 3D view of the camera optical
 // frame (x right, y down, z forward). The default view is the camera's own (looking along +z);
 // drag to rotate, wheel to zoom, double-click to reset.
@@ -18,6 +18,7 @@ import java.awt.event.MouseWheelEvent;
 import java.awt.geom.Point2D;
 import javax.swing.JPanel;
 
+import ropetrack.gripper_state_t;
 import ropetrack.point_cloud_t;
 import ropetrack.rope_state_t;
 
@@ -33,6 +34,8 @@ public class SceneView extends JPanel {
   /** Observed points cyan, recovered points yellow (as in `ropetrack view`). */
   public static final Color POINT_OBSERVED = new Color(0, 255, 255);
   public static final Color POINT_RECOVERED = new Color(255, 255, 0);
+  public static final Color GRIPPER = new Color(60, 220, 80);  // filled when closed, a ring when open
+  public static final int GRIPPER_DIAMETER = 15;
   public static final int NODE_DIAMETER = 9;
   public static final int POINT_SIZE = 3;
   public static final Font TEXT_FONT = new Font(Font.SANS_SERIF, Font.BOLD, 14);
@@ -43,6 +46,7 @@ public class SceneView extends JPanel {
 
   private rope_state_t rope;
   private point_cloud_t cloud;
+  private gripper_state_t grippers;
   private Object shown;
   private double yaw = 0, pitch = 0, zoom = 1;
   private Point dragFrom;
@@ -82,9 +86,15 @@ public class SceneView extends JPanel {
     if (message instanceof rope_state_t) {
       rope = (rope_state_t) message;
       cloud = null;
+      grippers = null;
     } else if (message instanceof point_cloud_t) {
       cloud = (point_cloud_t) message;
       rope = null;
+      grippers = null;
+    } else if (message instanceof gripper_state_t) {
+      grippers = (gripper_state_t) message;
+      rope = null;
+      cloud = null;
     } else {
       return false;
     }
@@ -127,6 +137,11 @@ public class SceneView extends JPanel {
       return String.format("%d points: %d observed, %d recovered", cloud.num_points, cloud.num_points - recovered,
                            recovered);
     }
+    if (grippers != null) {
+      int closed = 0;
+      for (int i = 0; i < grippers.num_grippers; ++i) if (grippers.closed[i]) ++closed;
+      return String.format("%d grippers (%d closed)", grippers.num_grippers, closed);
+    }
     return "waiting for a message";
   }
 
@@ -136,6 +151,7 @@ public class SceneView extends JPanel {
       return String.format("seq %d  t=%.3f s  latency %.1f ms  frame %s", rope.sequence, rope.utime * 1e-6,
                            rope.latency_ms, rope.frame_name);
     if (cloud != null) return String.format("t=%.3f s  frame %s", cloud.utime * 1e-6, cloud.frame_name);
+    if (grippers != null) return String.format("t=%.3f s  frame %s", grippers.utime * 1e-6, grippers.frame_name);
     return "";
   }
 
@@ -149,10 +165,13 @@ public class SceneView extends JPanel {
     return new double[] {x1, y2, z2};
   }
 
-  private int count() { return rope != null ? rope.num_nodes : cloud != null ? cloud.num_points : 0; }
+  private int count() {
+    return rope != null ? rope.num_nodes : cloud != null ? cloud.num_points : grippers != null ? grippers.num_grippers : 0;
+  }
 
   private double[] point(int i) {
     if (rope != null) return rope.positions[i];
+    if (grippers != null) return grippers.position[i];
     float[] p = cloud.points[i];
     return new double[] {p[0], p[1], p[2]};
   }
@@ -208,6 +227,7 @@ public class SceneView extends JPanel {
     layout(width, height);
     if (rope != null) paintRope(g);
     if (cloud != null) paintCloud(g);
+    if (grippers != null) paintGrippers(g);
     paintAxes(g, height);
     g.setFont(TEXT_FONT);
     g.setColor(TEXT);
@@ -241,6 +261,21 @@ public class SceneView extends JPanel {
       int cx = (int) Math.round(s.x), cy = (int) Math.round(s.y);
       g.setColor(rope.visible[i] ? NODE_SEEN : NODE_UNSEEN);
       g.fillOval(cx - r, cy - r, NODE_DIAMETER, NODE_DIAMETER);
+    }
+  }
+
+  private void paintGrippers(Graphics2D g) {
+    int r = GRIPPER_DIAMETER / 2;
+    g.setStroke(new BasicStroke(3f));
+    for (int i = 0; i < grippers.num_grippers; ++i) {
+      double[] p = grippers.position[i];
+      if (!finite(p)) continue;
+      Point2D.Double s = projectLaidOut(p[0], p[1], p[2]);
+      int cx = (int) Math.round(s.x), cy = (int) Math.round(s.y);
+      g.setColor(GRIPPER);
+      if (grippers.closed[i]) g.fillOval(cx - r, cy - r, GRIPPER_DIAMETER, GRIPPER_DIAMETER);
+      else g.drawOval(cx - r, cy - r, GRIPPER_DIAMETER, GRIPPER_DIAMETER);
+      g.drawString("G" + grippers.id[i], cx + r + 4, cy + 5);
     }
   }
 
