@@ -544,6 +544,8 @@ TEST_CASE("daemon: gripper messages on PREFIX_GRIPPERS reach each frame at its t
   DaemonOptions options = test_options(dir / "unused.lcmlog");
   options.lcm_url = "memq://";
   options.grippers = true;
+  options.record_dir = (dir / "rec").string();  // the recording holds what the daemon heard
+  std::filesystem::create_directories(options.record_dir);
   options.robot_frame = "base";
   options.camera_from_robot = "0.1 0 0 0 0 0 1";  // the robot's base is 10 cm along the camera's x
   std::mutex m;
@@ -613,5 +615,9 @@ TEST_CASE("daemon: gripper messages on PREFIX_GRIPPERS reach each frame at its t
   const DaemonStats stats = daemon.stats();
   CHECK(stats.gripper_messages == 7);
   CHECK(stats.gripper_messages_dropped == 4);
+  int recorded = 0;
+  for (const auto& file : std::filesystem::directory_iterator(dir / "rec"))
+    for (const auto& e : svc_test::read_lcm_log(file.path())) recorded += e.channel == channel;
+  CHECK(recorded == 7);  // every message heard, the bad ones too (the recording is the evidence)
   std::filesystem::remove_all(dir);
 }

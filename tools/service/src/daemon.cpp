@@ -595,8 +595,18 @@ int Daemon::start() {
   if (options_.grippers) {
     gripper_input_ = std::make_unique<GripperInput>(gripper_options);
     GripperInput* grippers = gripper_input_.get();
-    publisher_options.subscriptions.push_back(
-        {gripper_options.channel, [grippers](const void* data, size_t size) { grippers->receive(data, size, host_utime()); }});
+    Recorder* recorder = recorder_.get();
+    const std::string channel = gripper_options.channel;
+    // The daemon's recording holds what it heard too, so that `lcmlog:` replays a session with
+    // its grippers (docs/design.md, "Grippers").
+    publisher_options.subscriptions.push_back({channel, [grippers, recorder, channel](const void* data, size_t size) {
+                                                 const int64_t now = host_utime();
+                                                 grippers->receive(data, size, now);
+                                                 if (recorder) {
+                                                   const auto* bytes = static_cast<const uint8_t*>(data);
+                                                   recorder->enqueue(channel, now, std::vector<uint8_t>(bytes, bytes + size));
+                                                 }
+                                               }});
   }
   if (recorder_) {
     Recorder* recorder = recorder_.get();
