@@ -788,10 +788,12 @@ StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen:
   image.intrinsics = frame.intrinsics;
   // Of all nodes: a node outside the image or without depth (kUnknown) is not evidence either way.
   // A node under a gripper is hidden by it, not evidence against the state.
-  const std::vector<uint8_t> under = grasp_.hidden_by_holding(nodes);
+  // (No vector is made on a frame without a held point.)
+  const std::vector<uint8_t> under =
+      grasp_.attachments().empty() ? std::vector<uint8_t>{} : grasp_.hidden_by_holding(nodes);
   int free = 0;
   for (Eigen::Index i = 0; i < nodes.rows(); ++i)
-    free += !under[static_cast<size_t>(i)] && image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
+    free += (under.empty() || !under[static_cast<size_t>(i)]) && image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
   e.free_fraction = nodes.rows() > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;
   e.unexplained_fraction =
       gated.seen_total > 0 ? static_cast<double>(gated.outside_seen.size()) / gated.seen_total : 0.0;

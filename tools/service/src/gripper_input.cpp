@@ -58,6 +58,7 @@ void GripperInput::receive(const void* data, size_t size, int64_t now_utime) {
     }
     const GripperTimeline::Added added = timeline_.add(s, now_utime);
     if (added == GripperTimeline::Added::kAdded) continue;
+    if (!skipped) ++counters_.dropped;  // before the log line, whose "N skipped so far" counts this one
     skipped = true;
     const Drop reason = added == GripperTimeline::Added::kOutOfOrder ? Drop::kOutOfOrder
                         : added == GripperTimeline::Added::kNotFinite ? Drop::kNotFinite
@@ -65,7 +66,6 @@ void GripperInput::receive(const void* data, size_t size, int64_t now_utime) {
                                                                       : Drop::kTooManyGrippers;
     drop(reason, "gripper " + std::to_string(s.state.id) + " at " + std::to_string(s.utime) + " us");
   }
-  counters_.dropped += skipped;
   counters_.grippers_seen = timeline_.grippers();
 }
 
