@@ -458,7 +458,9 @@ void Tracker::Impl::fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, co
   r.rope_length = rope_length_;
   r.registered_nodes = targets_;
   if (sim_) {
-    r.nodes = sim_->nodes();
+    // The simulated rope lags a hand that lifts or carries; a held point is where its gripper
+    // is, so the published state is carried to it like the prior (docs/design.md, "Grippers").
+    r.nodes = grasp_.attachments().empty() ? sim_->nodes() : grasp_.carry(sim_->nodes());
     r.velocities = sim_->node_velocities();
   } else {
     r.nodes = targets_;

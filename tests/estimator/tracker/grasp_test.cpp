@@ -110,7 +110,7 @@ TEST_CASE("with the hands as grippers the tracker holds the lifted point", "[tra
   tracker::TrackerConfig off = config;
   off.tracking.grasp.enabled = false;
   tracker::Tracker disabled(off);
-  int attached = 0, released = 0, held_frames = 0, near = 0;
+  int attached = 0, released = 0, held_frames = 0, near = 0, simulated_frames = 0, published_near = 0;
   bool identical = true;
   for (int i = 0; i < scene.frame_count(); ++i) {
     synthetic::SceneFrame f = scene.render(i);
@@ -128,6 +128,12 @@ TEST_CASE("with the hands as grippers the tracker holds the lifted point", "[tra
     // The registration holds the point at its gripper.
     const tracker::Attachment& a = r.attachments.front();
     near += (tracker::point_at_arc_fraction(r.registered_nodes, a.arc_fraction) - a.gripper_position).norm() < 0.005;
+    // Where the simulated rope is published, it holds the point within 5 mm of it: the
+    // simulation lags the hand, the gripper does not.
+    if (r.nodes != r.registered_nodes) {
+      ++simulated_frames;
+      published_near += a.distance < 0.005;
+    }
   }
   CHECK(identical);
   CHECK(attached >= 1);
@@ -137,6 +143,9 @@ TEST_CASE("with the hands as grippers the tracker holds the lifted point", "[tra
   // Not every frame: the end anchoring continues an end hidden under the hand straight, and may
   // move the held point with it (74 of 85 frames here; docs/accuracy.md, "Grippers").
   CHECK(near >= 0.8 * held_frames);
+  INFO(published_near << " of " << simulated_frames << " held frames with the simulated held point within 5 mm");
+  CHECK(simulated_frames > 10);
+  CHECK(published_near == simulated_frames);
 }
 
 TEST_CASE("a simulated rope a lifting hand outruns restarts from the pinned registration instead of LOST",
