@@ -341,6 +341,17 @@ TEST_CASE("daemon: a lost device is reported and recovered from without exiting"
                                      ropetrack::tracker_status_t::DEVICE_RECONNECTING,
                                      ropetrack::tracker_status_t::DEVICE_STREAMING};
   CHECK(std::search(states.begin(), states.end(), expected.begin(), expected.end()) != states.end());
+  // Without a camera the last frame's TRACKING is stale: every status says LOST meanwhile.
+  int without_camera = 0, promised = 0;
+  for (const auto& st : svc_test::decode_channel<ropetrack::tracker_status_t>(events, "ROPETRACK_STATUS")) {
+    if (st.device_state != ropetrack::tracker_status_t::DEVICE_LOST &&
+        st.device_state != ropetrack::tracker_status_t::DEVICE_RECONNECTING)
+      continue;
+    ++without_camera;
+    promised += st.tracking_status != ropetrack::rope_state_t::STATUS_LOST;
+  }
+  CHECK(without_camera >= 2);
+  CHECK(promised == 0);
   std::filesystem::remove_all(dir);
 }
 
@@ -354,6 +365,7 @@ TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is 
   src->set_after(ScriptedSource::After::kFrames);
   DaemonOptions options = test_options(dir / "out.lcmlog");
   options.publish_cloud = false;
+  options.stale_after_ms = 300;
   // WATCHDOG_USEC = 200 ms: pings due every 100 ms.
   Daemon daemon(options, fake_step, SystemdNotifier(notify.path(), std::chrono::microseconds(200000)), give(source));
   int status = -1;
@@ -365,12 +377,15 @@ TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is 
   src->set_after(ScriptedSource::After::kTimeouts);  // frozen camera: connected, no frames
   notify.count_for("WATCHDOG=1", 250ms);             // a ping for the last interval with frames may still come
   CHECK(notify.count_for("WATCHDOG=1", 600ms) == 0);
+  // No frame for stale_after_ms: the last TRACKING is not promised any more.
+  CHECK(notify.wait_for("STATUS=lost (no frame tracked for ", 2s));
 
   src->set_after(ScriptedSource::After::kLost);      // unplugged: the source reconnects
   CHECK(notify.wait_for("STATUS=waiting for camera: scripted: lost, device reconnecting, ", 2s));
   CHECK(notify.wait_for("WATCHDOG=1", 2s));
 
   src->set_after(ScriptedSource::After::kFrames);    // back
+  CHECK(notify.wait_for("STATUS=tracking at ", 2s));
   CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
 
   // Read while it stops: the notify socket queues only net.unix.max_dgram_qlen (10 here)

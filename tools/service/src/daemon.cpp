@@ -414,6 +414,7 @@ void Daemon::tracking_loop() {
           std::lock_guard lock(mutex_);
           ++stats_.frames_tracked;
           tracking_ = result.status;
+          last_tracked_time_ = Clock::now();
           tracker_counters_ = result.counters;
           if (result.table.valid) table_ = result.table;
           record_timings(result);
@@ -458,6 +459,14 @@ void Daemon::tracking_loop() {
   wake_.notify_all();
 }
 
+void Daemon::mark_stale(StatusSnapshot& s, bool tracked_any) const {
+  // A status is a promise about the rope now: a planner must not read TRACKING from a camera that
+  // was unplugged seconds ago, or from the last frame of one that stopped sending.
+  const bool camera_gone = s.device == DeviceState::kLost || s.device == DeviceState::kReconnecting;
+  s.stale = camera_gone || (tracked_any && s.since_last_frame_s * 1000.0 >= options_.stale_after_ms);
+  if (s.stale) s.tracking = tracker::TrackingStatus::kLost;
+}
+
 StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   StatusSnapshot s;
   s.utime = host_utime();
@@ -473,6 +482,8 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   s.source_uri = source_uri_.empty() ? options_.source : source_uri_;
   s.device = device_;
   s.tracking = tracking_;
+  if (stats_.frames_tracked > 0) s.since_last_frame_s = std::chrono::duration<double>(now - last_tracked_time_).count();
+  mark_stale(s, stats_.frames_tracked > 0);
   s.tracker_counters = tracker_counters_;
   const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
   s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;
@@ -510,8 +521,14 @@ std::string Daemon::status_text(const StatusSnapshot& s) const {
     }
   }
   // Without a camera the tracker's state says nothing: the reason comes first.
-  std::string text = waiting.empty() ? std::string(tracking_name(s.tracking)) + " at " + fixed(s.frame_rate_hz, 1) + " Hz"
-                                     : "waiting for camera: " + waiting;
+  std::string text;
+  if (!waiting.empty()) {
+    text = "waiting for camera: " + waiting;
+  } else {
+    text = tracking_name(s.tracking);
+    if (s.stale) text += " (no frame tracked for " + fixed(s.since_last_frame_s, 1) + " s: the state is stale)";
+    text += " at " + fixed(s.frame_rate_hz, 1) + " Hz";
+  }
   text += std::string(", device ") + to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " + std::to_string(s.frames_dropped) + " dropped";
   if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
   if (device_losses > 0) text += ", " + std::to_string(device_losses) + " device losses";
@@ -659,6 +676,7 @@ bool Daemon::supervise() {
     for (const DeviceState state : changes) {
       StatusSnapshot s = snapshot(now, false);
       s.device = state;  // the state of this change, even if it has changed again since
+      mark_stale(s, s.frames_tracked > 0);
       publisher_->enqueue_status(s);
       notifier_.status(status_text(s));
     }

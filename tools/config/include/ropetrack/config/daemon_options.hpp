@@ -32,6 +32,8 @@ struct DaemonOptions {
   int publish_queue_depth = 8;
   bool realtime = false;
   int read_timeout_ms = 1000;
+  /// No frame tracked for this long (or the camera lost): the published tracking status is LOST.
+  int stale_after_ms = 1000;
   double reopen_interval_s = 1.0;
   int camera_width = 640;
   int camera_height = 480;
@@ -67,6 +69,7 @@ struct DaemonOptions {
     v("publish_queue_depth", publish_queue_depth, "results buffered for the LCM thread (drops the oldest when full)", 1, 1000);
     v("realtime", realtime, "offline sources: pace frames by their timestamps instead of as fast as possible", false, true);
     v("read_timeout_ms", read_timeout_ms, "live sources: a read without a frame for this long counts as a timeout, ms", 50, 60000);
+    v("stale_after_ms", stale_after_ms, "no frame tracked for this long, or the camera lost or reconnecting: PREFIX_STATUS and STATUS= say LOST, not the last frame's status (the state is stale), ms", 100, 600000);
     v("reopen_interval", reopen_interval_s, "retry period for a camera that is absent or busy at start, s", 0.05, 600.0);
     v("camera_width", camera_width, "openni: requested video mode width, pixels", 160, 4096);
     v("camera_height", camera_height, "openni: requested video mode height, pixels", 120, 4096);

@@ -135,6 +135,8 @@ class Daemon {
   void set_device_state(DeviceState state);
   void record_timings(const tracker::TrackResult& result);
   /// `periodic`: a status period ended (frame rate over it); otherwise an extra status for an event.
+  // Sets s.stale (and the status LOST) from s.device and s.since_last_frame_s.
+  void mark_stale(StatusSnapshot& s, bool tracked_any) const;
   StatusSnapshot snapshot(std::chrono::steady_clock::time_point now, bool periodic);
   std::string status_text(const StatusSnapshot& s) const;
   void shutdown_threads();
@@ -170,6 +172,7 @@ class Daemon {
   DaemonStats stats_;
   int64_t tracked_at_last_status_ = 0;
   std::chrono::steady_clock::time_point last_status_time_;
+  std::chrono::steady_clock::time_point last_tracked_time_;  // of the last tracked frame
   bool capture_stuck_ = false;
   bool started_ = false;
 

@@ -39,7 +39,12 @@ struct StatusSnapshot {
   int64_t utime = 0;   ///< host clock, µs
   std::string source_uri;
   DeviceState device = DeviceState::kStarting;
+  /// The last frame's status, or LOST when it is stale (`stale`).
   tracker::TrackingStatus tracking = tracker::TrackingStatus::kCapturingBackground;
+  /// The camera is lost or reconnecting, or no frame was tracked for daemon.stale_after_ms: the
+  /// last frame's status no longer describes the rope.
+  bool stale = false;
+  double since_last_frame_s = 0;  ///< since the last tracked frame (0 before the first)
   double frame_rate_hz = 0;
   int64_t frames_received = 0;
   int64_t frames_tracked = 0;
