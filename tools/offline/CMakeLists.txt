@@ -6,7 +6,7 @@ add_library(ropetrack_offline src/playback.cpp src/evaluation.cpp src/overlay.cp
 add_library(ropetrack::offline ALIAS ropetrack_offline)
 target_include_directories(ropetrack_offline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_offline
-  PUBLIC ropetrack_driver ropetrack_formats ropetrack_wire ropetrack_estimator
+  PUBLIC ropetrack_driver ropetrack_formats ropetrack_wire ropetrack_estimator ropetrack_config
   PUBLIC Threads::Threads
   PRIVATE ropetrack_synthetic opencv_imgproc opencv_imgcodecs)
 ropetrack_warnings(ropetrack_offline)

@@ -32,6 +32,7 @@ const char* to_string(TrackEvent event) {
     case TrackEvent::kReinitialized: return "re-initialised";
     case TrackEvent::kGripperAttached: return "a gripper holds the rope";
     case TrackEvent::kGripperReleased: return "a gripper let the rope go";
+    case TrackEvent::kNoRopeColour: return "no rope colour in view";
   }
   return "unknown event";
 }
@@ -223,7 +224,37 @@ class Tracker::Impl {
   int contradicted_run_ = 0;        // contradicted frames in a row
   GraspTracker grasp_{config_.tracking.grasp};
   std::vector<registration::PointPin> pins_;  // this frame's held points on the N registration nodes
+  int64_t rope_colour_utime_ = -1;  // last frame with enough rope colour, or the first without a state
+  std::optional<ColourHint> colour_hint_;
+  int64_t colour_survey_utime_ = 0;
+  /// Sets r.colour_hint once no state and no rope colour have lasted a few seconds (frame time).
+  void hint_colour(const RgbdFrame& frame, const perception::FrontEndResult& fe, TrackResult& r);
 };
+
+void Tracker::Impl::hint_colour(const RgbdFrame& frame, const perception::FrontEndResult& fe, TrackResult& r) {
+  // A rope of a colour the segmentation does not take would leave the tracker INITIALIZING with
+  // nothing to say; after kAfter of frame time it says what it sees instead. Frame time, not a
+  // clock, so a replay is deterministic.
+  constexpr int64_t kAfterUs = 3'000'000, kResurveyUs = 1'000'000;
+  const bool without_colour = !has_state_ && fe.cloud.points.rows() < config_.tracking.min_points;
+  if (!without_colour || rope_colour_utime_ < 0) {
+    rope_colour_utime_ = frame.utime;
+    colour_hint_.reset();
+    return;
+  }
+  const int64_t since = frame.utime - rope_colour_utime_;
+  if (since < kAfterUs) return;
+  if (!colour_hint_ || frame.utime - colour_survey_utime_ >= kResurveyUs) {
+    if (!colour_hint_) r.events.push_back(TrackEvent::kNoRopeColour);
+    colour_hint_ = ColourHint{};
+    colour_hint_->survey = perception::survey_colours(frame.bgr, front_.background().raw_foreground(),
+                                                      front_.rope_mask(), config_.perception.segmentation);
+    colour_survey_utime_ = frame.utime;
+  }
+  colour_hint_->seconds = static_cast<double>(since) * 1e-6;
+  r.colour_hint = colour_hint_;
+}
+
 
 double Tracker::Impl::seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const {
   const std::vector<uint8_t> seen = node_visibility(nodes, gated.points, gated.observed, config_.tracking.visibility_radius);
@@ -674,6 +705,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   r.cloud = fe.cloud;
   r.cloud.points = cloud;
 
+  hint_colour(frame, fe, r);
   const auto t_reg = Clock::now();
   if (!has_state_) {
     hold(frame, Eigen::MatrixX3d(0, 3), r);  // no state: grippers that open release, none attaches

@@ -1,6 +1,7 @@
 // The one config file: defaults, unknown keys, wrong types, ranges, --set, the documented dump.
 #include <catch2/catch.hpp>
 
+#include "ropetrack/config/colour_hint.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/config/options_io.hpp"
 
@@ -265,4 +266,29 @@ TEST_CASE("the hand-eye calibration is a rigid transform of 7 or 16 numbers, nam
   Eigen::Isometry3d t;
   REQUIRE(parse_rigid_transform("0.1 0.2 0.3 0 0 0.7071067811865476 0.7071067811865476", t, nullptr));
   CHECK((t * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(0.1, 1.2, 0.3), 1e-9));  // 90° about z
+}
+
+TEST_CASE("colour hint text: what is seen, and the keys that would take it for the rope", "[config][colour]") {
+  ropetrack::tracker::ColourHint hint;
+  hint.seconds = 3.25;
+  hint.survey.foreground_pixels = 2161;
+  hint.survey.rope_colour_pixels = 3;
+  hint.survey.coloured_pixels = 2000;
+  hint.survey.dominant_hues = {{114, 123, 0.9}, {10, 19, 0.1}};
+  ropetrack::perception::SegmentationOptions current;
+  hint.survey.proposed = current;
+  hint.survey.proposed.hue_min = 116;
+  hint.survey.proposed.hue_max = 124;
+  const std::string text = ropetrack::tools::colour_hint_text(hint, current);
+  CHECK(text == "no rope colour in view for 3.2 s: 3 of 2161 foreground pixels match perception.segmentation "
+                "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 90 % 10..19 10 %; "
+                "if the largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124 (OpenCV hue "
+                "0..179; `ropetrack config --defaults` explains the keys)");
+  hint.survey.proposed.saturation_min = 80;
+  CHECK(ropetrack::tools::colour_hint_text(hint, current).find(", saturation_min: 80 (") != std::string::npos);
+  // Nothing coloured, or nothing in front of the background: said so, no proposal.
+  hint.survey.dominant_hues.clear();
+  CHECK(ropetrack::tools::colour_hint_text(hint, current).find("no strong colour") != std::string::npos);
+  hint.survey.foreground_pixels = 0;
+  CHECK(ropetrack::tools::colour_hint_text(hint, current).find("is the rope in view?") != std::string::npos);
 }

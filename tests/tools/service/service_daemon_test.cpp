@@ -453,6 +453,42 @@ TEST_CASE("daemon: an unusable source or LCM URL is fatal (78), an absent camera
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("daemon: a rope of another colour: STATUS= says what the camera sees and which keys to set", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("colour");
+  svc_test::NotifySocket notify(dir / "notify.sock");
+  auto source = std::make_unique<ScriptedSource>(frames(1), true);
+  source->set_after(ScriptedSource::After::kFrames);
+  // The tracker's hint as Tracker::step gives it for a blue rope (tracker tests: colour_hint_test).
+  auto no_rope_colour = [](const RgbdFrame& frame) {
+    tracker::TrackResult r = fake_step(frame);
+    r.status = tracker::TrackingStatus::kInitializing;
+    r.has_state = false;
+    r.nodes.resize(0, 3);
+    tracker::ColourHint hint;
+    hint.seconds = 3.5;
+    hint.survey.foreground_pixels = 2000;
+    hint.survey.coloured_pixels = 1900;
+    hint.survey.dominant_hues = {{114, 123, 0.95}};
+    hint.survey.proposed.hue_min = 116;
+    hint.survey.proposed.hue_max = 124;
+    r.colour_hint = hint;
+    return r;
+  };
+  Daemon daemon(test_options(dir / "out.lcmlog"), no_rope_colour, SystemdNotifier(notify.path(), std::nullopt), give(source));
+  int status = -1;
+  std::thread runner([&] { status = daemon.run(); });
+  CHECK(notify.wait_for("STATUS=initializing at ", 5s));
+  CHECK(notify.wait_for("; no rope colour in view for 3.5 s: 0 of 2000 foreground pixels match perception.segmentation "
+                        "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 95 %; if the "
+                        "largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124",
+                        5s));
+  daemon.request_stop();
+  runner.join();
+  CHECK(status == kExitOk);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("daemon: with no camera STATUS= says waiting for camera and why until it streams", "[service]") {
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("nocamera");

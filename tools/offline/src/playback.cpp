@@ -1,5 +1,7 @@
 #include "ropetrack/offline/playback.hpp"
 
+#include "ropetrack/config/colour_hint.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -68,6 +70,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
   }
   const auto channels = wire::ChannelNames::with_prefix(options.channel_prefix);
   PlaybackSummary summary;
+  summary.segmentation = config.perception.segmentation;
   RgbdFrame frame;
   const bool tty = options.progress && isatty(STDERR_FILENO);
   const bool check_sequence = SourceUri::parse(source_uri).scheme == "lcmlog";
@@ -95,6 +98,11 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     }
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
+    if (r.colour_hint && std::find(r.events.begin(), r.events.end(), tracker::TrackEvent::kNoRopeColour) != r.events.end()) {
+      if (tty) std::fprintf(stderr, "\n");
+      std::fprintf(stderr, "warning: %s: frame %lld: %s\n", source_uri.c_str(), static_cast<long long>(frame.sequence),
+                   colour_hint_text(*r.colour_hint, config.perception.segmentation).c_str());
+    }
     // The frame's grippers go into the log before its state, as a robot's messages would.
     if (log && !frame.grippers.empty())
       write_event(*log, channels.grippers, frame.utime, wire::to_lcm(frame.utime, "camera_optical", frame.grippers));
@@ -128,6 +136,8 @@ void PlaybackSummary::add(const tracker::TrackResult& result) {
   ++frames;
   ++status_counts[static_cast<size_t>(result.status)];
   tracker_counters = result.counters;
+  if (result.colour_hint) colour_hint = result.colour_hint;
+  else if (result.has_state) colour_hint.reset();
   for (const auto& t : result.timings) {
     if (!stage_ms.count(t.name)) stage_order.push_back(t.name);
     stage_ms[t.name].push_back(t.ms);
@@ -177,6 +187,7 @@ std::string format_summary(const PlaybackSummary& s) {
   if (c.initializations > 1 || c.simulation_restarts || c.contradictions)
     out << "\ntracker: " << c.initializations << " initialisations, " << c.simulation_restarts
         << " simulation restarts, " << c.contradictions << " contradicted frames";
+  if (s.colour_hint) out << "\nwarning: " << colour_hint_text(*s.colour_hint, s.segmentation);
   if (s.source_events) {
     out << "\nsource events: " << s.source_events;
     for (const auto& [what, count] : s.event_counts) out << "\n  " << count << " x " << what;

@@ -1,5 +1,7 @@
 #include "ropetrack/service/daemon.hpp"
 
+#include "ropetrack/config/colour_hint.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -415,10 +417,14 @@ void Daemon::tracking_loop() {
           ++stats_.frames_tracked;
           tracking_ = result.status;
           last_tracked_time_ = Clock::now();
+          colour_hint_ = result.colour_hint;
           tracker_counters_ = result.counters;
           if (result.table.valid) table_ = result.table;
           record_timings(result);
         }
+        if (result.colour_hint &&
+            std::find(result.events.begin(), result.events.end(), tracker::TrackEvent::kNoRopeColour) != result.events.end())
+          log_warning(colour_hint_text(*result.colour_hint, segmentation_));
         publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received,
                             !live);
         if (!ready_sent) {
@@ -531,6 +537,10 @@ std::string Daemon::status_text(const StatusSnapshot& s) const {
   }
   text += std::string(", device ") + to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " + std::to_string(s.frames_dropped) + " dropped";
   if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
+  {
+    std::lock_guard lock(mutex_);
+    if (colour_hint_ && waiting.empty() && !s.stale) text += "; " + colour_hint_text(*colour_hint_, segmentation_);
+  }
   if (device_losses > 0) text += ", " + std::to_string(device_losses) + " device losses";
   if (recorder_) {
     const auto r = recorder_->counters();

@@ -176,6 +176,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
       break;
     }
     Daemon daemon(config.daemon, [&tracker](const ropetrack::RgbdFrame& frame) { return tracker->step(frame); });
+    daemon.set_segmentation(config.tracker.perception.segmentation);
     {
       std::lock_guard lock(control.mutex);
       if (control.stop_requested) break;  // a stop between two daemons: none is started

@@ -2,11 +2,13 @@
 // What Tracker::step returns for every frame: the published rope state, the recovered cloud, the
 // status, and the time each stage took.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "ropetrack/estimator/perception/colour_survey.hpp"
 #include "ropetrack/estimator/perception/downsample.hpp"
 #include "ropetrack/estimator/perception/table_plane.hpp"
 #include "ropetrack/estimator/tracker/grasp.hpp"
@@ -36,8 +38,17 @@ enum class TrackEvent : uint8_t {
   kReinitialized = 2,        ///< the track started again from the cloud
   kGripperAttached = 3,      ///< a gripper closed on the rope: it holds a point (TrackResult::attachments)
   kGripperReleased = 4,      ///< a gripper that held the rope opened or went absent
+  kNoRopeColour = 5,         ///< no state and no rope-coloured cloud for a while (TrackResult::colour_hint)
 };
 const char* to_string(TrackEvent event);
+
+/// Without a state and without rope-coloured points for `seconds` of frame time: what colours the
+/// camera sees in front of the background, and a segmentation range for the largest of them
+/// (docs/design.md, "A rope of another colour"). The survey is taken again once a second.
+struct ColourHint {
+  double seconds = 0;              ///< frame time since the last frame with enough rope colour
+  perception::ColourSurvey survey;
+};
 
 /// Running counts since the tracker was made (or reset): what tracker_status_t reports.
 struct TrackCounters {
@@ -80,6 +91,7 @@ struct TrackResult {
   Eigen::MatrixX3d registered_nodes;   ///< SPR + post-processing, before simulation
   std::vector<uint8_t> node_visible;   ///< 1 where the node has observed cloud points nearby
   std::vector<Attachment> attachments; ///< the points grippers hold (docs/design.md, "Grippers")
+  std::optional<ColourHint> colour_hint;  ///< set while no rope colour is seen (kNoRopeColour)
   double rope_length = 0;              ///< m
   perception::LabeledCloud cloud;                  ///< recovered, downsampled cloud
   std::vector<StageTime> timings;      ///< per stage, in pipeline order, plus "total"

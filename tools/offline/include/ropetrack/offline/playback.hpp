@@ -5,6 +5,7 @@
 #include <array>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,9 @@ struct PlaybackSummary {
   /// The events counted by what happened (SourceEvent::what), in the order first seen.
   std::vector<std::pair<std::string, int64_t>> event_counts;
   tracker::TrackCounters tracker_counters;  ///< of the last result
+  /// The last colour hint (no rope colour in view), until a state follows it.
+  std::optional<tracker::ColourHint> colour_hint;
+  perception::SegmentationOptions segmentation;  ///< the run's, which the hint's text names
 
   /// Counts one tracker result: its status and every stage's time.
   void add(const tracker::TrackResult& result);

@@ -114,6 +114,8 @@ class Daemon {
   bool started() const { return started_; }
   /// The LCM instance maker for the publisher (a test's memq:// instance); call before run().
   void set_lcm_maker(std::function<std::unique_ptr<lcm::LCM>(const std::string&)> maker) { lcm_maker_ = std::move(maker); }
+  /// The tracker's segmentation, which a colour hint's text names (STATUS=, the log); call before run().
+  void set_segmentation(const perception::SegmentationOptions& segmentation) { segmentation_ = segmentation; }
   /// The robot's grippers as heard on PREFIX_GRIPPERS; null before run() starts the pipeline.
   const GripperInput* gripper_input() const { return gripper_input_.get(); }
 
@@ -173,6 +175,8 @@ class Daemon {
   int64_t tracked_at_last_status_ = 0;
   std::chrono::steady_clock::time_point last_status_time_;
   std::chrono::steady_clock::time_point last_tracked_time_;  // of the last tracked frame
+  std::optional<tracker::ColourHint> colour_hint_;            // of the last tracked frame
+  perception::SegmentationOptions segmentation_;              // the tracker's (the hint's text names it)
   bool capture_stuck_ = false;
   bool started_ = false;
 
