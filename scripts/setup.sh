@@ -26,11 +26,12 @@ if [ "${#missing[@]}" -gt 0 ]; then
 fi
 # The LCM Python bindings for the Python client example and its test: Debian has none, and its
 # python3 refuses a system-wide pip (PEP 668), so they go into a private venv of Debian's own
-# python3 (build/venv; the tests and the README use build/venv/bin/python3).
+# python3 (build/venv; the tests and the README use build/venv/bin/python3). The venv sees Debian's
+# own packages too (--system-site-packages), so python3-matplotlib serves the example's --plot.
 VENV="$(cd "$(dirname "$0")/.." && pwd)/build/venv"
 if ! "$VENV/bin/python3" -c 'import lcm' 2>/dev/null; then
   rm -rf "$VENV"
-  /usr/bin/python3 -m venv "$VENV"
+  /usr/bin/python3 -m venv --system-site-packages "$VENV"
   "$VENV/bin/python3" -m pip install --quiet --disable-pip-version-check 'lcm==1.5.3'
 fi
 echo "setup: all ${#PACKAGES[@]} packages installed, and PyPI lcm in $VENV"

@@ -2,9 +2,11 @@
 """A minimal ropetrack client: subscribes to PREFIX_ROPE_STATE and prints the rope's nodes
 (or plots them live with --plot).
 
-Needs the LCM Python bindings (`pip install lcm`) and the generated types (installed into
-/usr/lib/python3/dist-packages by `cmake --install`; from a build tree:
-PYTHONPATH=build/release/lcmtypes/gen/python).
+Needs the LCM Python bindings and the generated types. Debian has no package of the bindings and
+its python3 refuses a system-wide `pip install` (PEP 668), so scripts/setup.sh puts PyPI's lcm in
+a private venv, build/venv, that also sees Debian's own packages (python3-matplotlib for --plot).
+The types are installed into /usr/lib/python3/dist-packages by `cmake --install`; from a build
+tree: PYTHONPATH=build/release/lcmtypes/gen/python build/venv/bin/python3 rope_state_client.py
 
   python3 rope_state_client.py                               # the bus in $LCM_DEFAULT_URL or LCM's default
   python3 rope_state_client.py --url 'udpm://239.255.76.67:7667?ttl=0' --prefix ROPETRACK
@@ -17,7 +19,8 @@ import sys
 try:
     import lcm
 except ImportError:
-    sys.exit("rope_state_client: the LCM Python bindings are missing (pip install lcm)")
+    sys.exit("rope_state_client: the LCM Python bindings are missing: run it with build/venv/bin/python3, "
+             "which scripts/setup.sh makes (Debian has no python3-lcm, and its pip refuses system-wide installs)")
 try:
     from ropetrack import rope_state_t
 except ImportError:
@@ -52,7 +55,11 @@ class Plot:
     """Top-down view of the rope in the camera frame (x right, z forward), redrawn per message."""
 
     def __init__(self):
-        import matplotlib.pyplot as plt  # only with --plot
+        try:
+            import matplotlib.pyplot as plt  # only with --plot
+        except ImportError:
+            sys.exit("rope_state_client: --plot needs matplotlib: sudo apt install python3-matplotlib "
+                     "(build/venv sees Debian's packages), or leave out --plot")
         self.plt = plt
         plt.ion()
         self.fig, self.ax = plt.subplots()
@@ -116,7 +123,11 @@ def main():
         # A log is read here, not by liblcm's file provider (see log_events), as fast as it is read.
         log_path = args.url[len("file://"):].split("?", 1)[0]
     else:
-        lc = lcm.LCM(args.url) if args.url else lcm.LCM()
+        try:
+            lc = lcm.LCM(args.url) if args.url else lcm.LCM()
+        except (RuntimeError, ValueError) as e:
+            sys.exit("rope_state_client: --url %r: LCM cannot open it (%s); e.g. "
+                     "'udpm://239.255.76.67:7667?ttl=0' or 'file:///path/session.lcmlog?mode=r'" % (args.url, e))
     plot = Plot() if args.plot else None
     received = 0
     malformed = 0

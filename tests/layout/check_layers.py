@@ -32,7 +32,7 @@ ALLOWED = {
     "driver/virtual_kinect": {"estimator", "synthetic"},
     "tools/config": {"estimator"},
     "tools/service": {"estimator", "wire", "formats", "driver", "config"},
-    "tools/offline": {"estimator", "wire", "formats", "driver", "synthetic"},
+    "tools/offline": {"estimator", "wire", "formats", "driver", "synthetic", "config"},
     "tools/commands": {"estimator", "wire", "formats", "driver", "synthetic", "config", "service", "offline"},
 }
 INCLUDE = re.compile(r'#include\s+"ropetrack/([a-z_]+)/')

@@ -123,6 +123,17 @@ TEST_CASE("the Python client example prints the rope nodes from the daemon's out
   CHECK(node_lines >= 3 * tracking);
 }
 
+TEST_CASE("the Python client refuses an LCM URL it cannot open with a message, not a traceback", "[service]") {
+  if (!python_has_lcm()) return;
+  std::string output;
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
+                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url nonsense:// --count 1";
+  CHECK(svc_test::run_command(command, &output) == 1);
+  INFO(output);
+  CHECK(output.find("rope_state_client: --url 'nonsense://': LCM cannot open it") != std::string::npos);
+  CHECK(output.find("Traceback") == std::string::npos);
+}
+
 TEST_CASE("the Python client skips and counts a malformed message from anyone on the channel", "[service]") {
   std::string output;
   if (!python_has_lcm()) return;
