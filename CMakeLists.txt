@@ -41,6 +41,8 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# zstd: the lossless frame compression of recordings and PREFIX_FRAME (lcmtypes/, frame_compression).
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Libraries in dependency order (each depends only on those added before it): the pure estimator,
 # the LCM wire, the driver (formats, synthetic scenes, sources, the virtual Kinect plugin), the

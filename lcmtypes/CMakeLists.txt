@@ -131,8 +131,8 @@ set(ROPETRACK_SPY_BUILD_TREE ${CMAKE_CURRENT_BINARY_DIR}/build-tree/ropetrack-sp
 configure_file(ropetrack-spy.in ${ROPETRACK_SPY_BUILD_TREE} @ONLY
               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 
-add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp)
+add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp src/frame_compression.cpp)
 add_library(ropetrack::wire ALIAS ropetrack_wire)
 target_include_directories(ropetrack_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(ropetrack_wire PUBLIC ropetrack_lcmtypes ropetrack_estimator_core PRIVATE opencv_imgcodecs opencv_imgproc)
+target_link_libraries(ropetrack_wire PUBLIC ropetrack_lcmtypes ropetrack_estimator_core PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::ZSTD)
 ropetrack_warnings(ropetrack_wire)

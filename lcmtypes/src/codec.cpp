@@ -1,5 +1,8 @@
 #include "ropetrack/wire/codec.hpp"
 
+#include "ropetrack/wire/frame_compression.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -223,7 +226,7 @@ bool check_image(const bot_core::image_t& img, const char* name, int bytes_per_p
 
 }  // namespace
 
-ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame) {
+ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame, const FrameEncoding& encoding) {
   ropetrack::rgbd_frame_t msg;
   msg.utime = frame.utime;
   msg.sequence = frame.sequence;
@@ -237,10 +240,30 @@ ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame) {
   cam.cx = frame.intrinsics.cx;
   cam.cy = frame.intrinsics.cy;
   for (int i = 0; i < 5; ++i) cam.distortion[i] = frame.intrinsics.distortion[static_cast<size_t>(i)];
-  cv::Mat rgb;
-  cv::cvtColor(frame.bgr, rgb, cv::COLOR_BGR2RGB);
-  msg.color = make_image(frame.utime, rgb, bot_core::image_t::PIXEL_FORMAT_RGB);
-  msg.depth = make_image(frame.utime, frame.depth_mm, bot_core::image_t::PIXEL_FORMAT_LE_GRAY16);
+  switch (encoding.compression) {
+    case FrameCompression::kNone: {
+      cv::Mat rgb;
+      cv::cvtColor(frame.bgr, rgb, cv::COLOR_BGR2RGB);
+      msg.color = make_image(frame.utime, rgb, bot_core::image_t::PIXEL_FORMAT_RGB);
+      msg.depth = make_image(frame.utime, frame.depth_mm, bot_core::image_t::PIXEL_FORMAT_LE_GRAY16);
+      return msg;
+    }
+    case FrameCompression::kLossless:
+      msg.color = compress_image(frame.utime, frame.bgr, bot_core::image_t::PIXEL_FORMAT_BGR);
+      break;
+    case FrameCompression::kJpeg: {
+      msg.color.utime = frame.utime;
+      msg.color.width = frame.bgr.cols;
+      msg.color.height = frame.bgr.rows;
+      msg.color.row_stride = 0;
+      msg.color.pixelformat = bot_core::image_t::PIXEL_FORMAT_MJPEG;
+      cv::imencode(".jpg", frame.bgr, msg.color.data, {cv::IMWRITE_JPEG_QUALITY, std::clamp(encoding.jpeg_quality, 1, 100)});
+      msg.color.size = static_cast<int32_t>(msg.color.data.size());
+      msg.color.nmetadata = 0;
+      break;
+    }
+  }
+  msg.depth = compress_image(frame.utime, frame.depth_mm, bot_core::image_t::PIXEL_FORMAT_LE_GRAY16);
   return msg;
 }
 
@@ -259,9 +282,22 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
 
   cv::Mat bgr;
   const auto& c = msg.color;
+  std::string codec;
+  const bool color_compressed = image_compression(c, codec);
+  if (color_compressed && codec != kDeltaZstd)
+    return fail(error, "rgbd_frame_t.color: unknown compression '" + codec + "' (expected " + kDeltaZstd + ")");
+  if (color_compressed && c.pixelformat != bot_core::image_t::PIXEL_FORMAT_RGB &&
+      c.pixelformat != bot_core::image_t::PIXEL_FORMAT_BGR)
+    return fail(error, "rgbd_frame_t.color: compressed, but pixelformat " + std::to_string(c.pixelformat) + " is not RGB or BGR");
   switch (c.pixelformat) {
     case bot_core::image_t::PIXEL_FORMAT_RGB:
     case bot_core::image_t::PIXEL_FORMAT_BGR: {
+      if (color_compressed) {
+        if (!check_image(c, "rgbd_frame_t.color", 0, error)) return false;
+        if (!decompress_image(c, CV_8UC3, "rgbd_frame_t.color", bgr, error)) return false;
+        if (c.pixelformat == bot_core::image_t::PIXEL_FORMAT_RGB) cv::cvtColor(bgr, bgr, cv::COLOR_RGB2BGR);
+        break;
+      }
       if (!check_image(c, "rgbd_frame_t.color", 3, error)) return false;
       cv::Mat view(c.height, c.width, CV_8UC3, const_cast<uint8_t*>(c.data.data()), static_cast<size_t>(c.row_stride));
       if (c.pixelformat == bot_core::image_t::PIXEL_FORMAT_RGB) cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
@@ -290,12 +326,20 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
     return fail(error, "rgbd_frame_t.depth: unsupported pixelformat " + std::to_string(d.pixelformat) +
                            " (expected LE_GRAY16 in mm)");
   }
-  if (!check_image(d, "rgbd_frame_t.depth", 2, error)) return false;
+  const bool depth_compressed = image_compression(d, codec);
+  if (depth_compressed && codec != kDeltaZstd)
+    return fail(error, "rgbd_frame_t.depth: unknown compression '" + codec + "' (expected " + kDeltaZstd + ")");
+  if (!check_image(d, "rgbd_frame_t.depth", depth_compressed ? 0 : 2, error)) return false;
   if (d.width != bgr.cols || d.height != bgr.rows) return fail(error, "rgbd_frame_t: colour and depth differ in size");
   if (d.width != k.width || d.height != k.height) return fail(error, "rgbd_frame_t: images differ from camera width/height");
-  cv::Mat depth(d.height, d.width, CV_16UC1);
-  for (int y = 0; y < d.height; ++y) {
-    std::memcpy(depth.ptr(y), d.data.data() + static_cast<size_t>(y) * d.row_stride, static_cast<size_t>(d.width) * 2);
+  cv::Mat depth;
+  if (depth_compressed) {
+    if (!decompress_image(d, CV_16UC1, "rgbd_frame_t.depth", depth, error)) return false;
+  } else {
+    depth.create(d.height, d.width, CV_16UC1);
+    for (int y = 0; y < d.height; ++y) {
+      std::memcpy(depth.ptr(y), d.data.data() + static_cast<size_t>(y) * d.row_stride, static_cast<size_t>(d.width) * 2);
+    }
   }
   frame.utime = msg.utime;
   frame.sequence = msg.sequence;

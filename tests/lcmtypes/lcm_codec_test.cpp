@@ -133,3 +133,109 @@ TEST_CASE("gripper_state_t: round trip, and every malformed message refused by f
   for (size_t i = 0; i < many.size(); ++i) many[i].id = static_cast<int>(i);
   refused(wire::to_lcm(1, "camera_optical", many), "is more than 16");
 }
+
+namespace {
+
+std::vector<uint8_t> encode_frame(const ropetrack::rgbd_frame_t& msg) {
+  std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
+  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+
+bool same_images(const RgbdFrame& a, const RgbdFrame& b) {
+  cv::Mat diff;
+  cv::absdiff(a.bgr, b.bgr, diff);
+  return a.bgr.size() == b.bgr.size() && cv::countNonZero(diff.reshape(1)) == 0 &&
+         cv::countNonZero(a.depth_mm != b.depth_mm) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("rgbd_frame_t lossless compression decodes bit for bit, and is smaller", "[lcm][compression]") {
+  const auto scene = synthetic::Scene::make("arm_over");
+  wire::FrameEncoding lossless;
+  lossless.compression = wire::FrameCompression::kLossless;
+  for (int i : {0, 15, 40}) {  // the empty table, the rope, the arm over it
+    const RgbdFrame in = scene.render(i).frame;
+    const auto raw = encode_frame(wire::to_lcm(in));
+    const auto msg = wire::to_lcm(in, lossless);
+    std::string codec;
+    CHECK(wire::image_compression(msg.color, codec));
+    CHECK(codec == wire::kDeltaZstd);
+    CHECK(wire::image_compression(msg.depth, codec));
+    const auto buf = encode_frame(msg);
+    INFO("frame " << i << ": raw " << raw.size() << " bytes, lossless " << buf.size());
+    CHECK(buf.size() < raw.size() / 2);
+    RgbdFrame out;
+    std::string error;
+    REQUIRE(wire::decode_rgbd_frame(buf.data(), buf.size(), out, &error));
+    CHECK(same_images(in, out));
+  }
+  // Extremes of the filter: random samples (no prediction helps) and wrap-around residuals.
+  RgbdFrame noise = scene.render(15).frame;
+  cv::randu(noise.bgr, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::randu(noise.depth_mm, cv::Scalar(0), cv::Scalar(65536));
+  const auto buf = encode_frame(wire::to_lcm(noise, lossless));
+  RgbdFrame out;
+  std::string error;
+  REQUIRE(wire::decode_rgbd_frame(buf.data(), buf.size(), out, &error));
+  CHECK(same_images(noise, out));
+}
+
+TEST_CASE("rgbd_frame_t jpeg compression: colour close, depth exact", "[lcm][compression]") {
+  const RgbdFrame in = synthetic::Scene::make("static").render(15).frame;
+  wire::FrameEncoding jpeg;
+  jpeg.compression = wire::FrameCompression::kJpeg;
+  jpeg.jpeg_quality = 90;
+  const auto msg = wire::to_lcm(in, jpeg);
+  CHECK(msg.color.pixelformat == +bot_core::image_t::PIXEL_FORMAT_MJPEG);
+  const auto buf = encode_frame(msg);
+  CHECK(buf.size() < encode_frame(wire::to_lcm(in)).size() / 5);
+  RgbdFrame out;
+  std::string error;
+  REQUIRE(wire::decode_rgbd_frame(buf.data(), buf.size(), out, &error));
+  CHECK(cv::countNonZero(out.depth_mm != in.depth_mm) == 0);
+  CHECK(cv::norm(out.bgr, in.bgr, cv::NORM_L1) / static_cast<double>(in.bgr.total() * 3) < 3.0);  // mean error, grey levels
+}
+
+TEST_CASE("a compressed rgbd_frame_t that lies about its data is refused by field, never decoded past", "[lcm][compression]") {
+  const RgbdFrame in = synthetic::Scene::make("static").render(15).frame;
+  wire::FrameEncoding lossless;
+  lossless.compression = wire::FrameCompression::kLossless;
+  const auto good = wire::to_lcm(in, lossless);
+  auto refused = [](ropetrack::rgbd_frame_t msg) {
+    const auto buf = encode_frame(msg);
+    RgbdFrame out;
+    std::string error;
+    const bool ok = wire::decode_rgbd_frame(buf.data(), buf.size(), out, &error);
+    return ok ? std::string("decoded") : error;
+  };
+  auto m = good;
+  m.depth.data.resize(m.depth.data.size() / 2);  // truncated zstd frame
+  m.depth.size = static_cast<int32_t>(m.depth.data.size());
+  CHECK(refused(m).find("rgbd_frame_t.depth: compressed data is corrupt") != std::string::npos);
+  m = good;
+  m.color.height /= 2;  // the frame decodes to more than row_stride x height
+  CHECK(refused(m).find("rgbd_frame_t.color: compressed data decodes to") != std::string::npos);
+  m = good;
+  m.color.data = {1, 2, 3, 4, 5, 6, 7, 8};
+  m.color.size = 8;
+  CHECK(refused(m).find("rgbd_frame_t.color: compressed data is not a zstd frame") != std::string::npos);
+  m = good;
+  m.depth.metadata[0].value = {'p', 'n', 'g'};
+  m.depth.metadata[0].n = 3;
+  CHECK(refused(m).find("rgbd_frame_t.depth: unknown compression 'png'") != std::string::npos);
+  m = good;
+  m.color.row_stride += 3;
+  CHECK(refused(m).find("row_stride of a compressed image") != std::string::npos);
+  CHECK(refused(good) == "decoded");
+}
+
+TEST_CASE("frame compression names", "[lcm][compression]") {
+  wire::FrameCompression c{};
+  for (const char* name : {"none", "lossless", "jpeg"}) {
+    REQUIRE(wire::parse_frame_compression(name, c));
+    CHECK(std::string(wire::to_string(c)) == name);
+  }
+  CHECK_FALSE(wire::parse_frame_compression("zip", c));
+}

@@ -16,6 +16,7 @@ add_executable(ropetrack
   src/commands/soak.cpp
   src/commands/synth.cpp
   src/commands/view.cpp
+  src/bench/frame_encoding.cpp
   src/bench/front_end.cpp
   src/bench/registration.cpp
   src/bench/simulation.cpp

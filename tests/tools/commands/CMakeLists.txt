@@ -68,3 +68,12 @@ family_check(cli.play_out_track_dash "output --out-track -: writing to standard 
   "cd ${PROJECT_BINARY_DIR} && ${tool} play --source synthetic:static --max-frames 2 --out-track - && test ! -e ./-")
 family_check(cli.synth_too_many_frames "100000000 frames is more than the 108000 \\(an hour at 30 Hz\\) a scene may have.*rc=1"
   "${tool} synth static ${small_dir}/big --frames 100000000")
+# `record --compression lossless` (issue 26): a smaller recording whose replay tracks the rope
+# exactly as the raw one does (the tracks equal line for line after their header, which names
+# the file).
+set(rec_dir ${PROJECT_BINARY_DIR}/test-data/record_compression)
+add_test(NAME cli.record_lossless_replays_bit_for_bit COMMAND sh -c
+  "rm -rf ${rec_dir} && mkdir -p ${rec_dir} && cd ${rec_dir} && for c in none lossless; do ${tool} record --source synthetic:static --frames 30 --compression $c --out $c.lcmlog >/dev/null && ${tool} play --source lcmlog:$c.lcmlog --quiet --out-track $c.txt >/dev/null || exit 1; done && tail -n +2 none.txt > a && tail -n +2 lossless.txt > b && test -s a && cmp a b && test $(stat -c %s lossless.lcmlog) -lt $(( $(stat -c %s none.lcmlog) / 2 )) && echo same-track-smaller-file")
+set_tests_properties(cli.record_lossless_replays_bit_for_bit PROPERTIES PASS_REGULAR_EXPRESSION "same-track-smaller-file")
+add_test(NAME cli.record_refuses_unknown_compression COMMAND ${tool} record --source synthetic:static --frames 1 --compression zip --out ${PROJECT_BINARY_DIR}/test-data/never.lcmlog)
+set_tests_properties(cli.record_refuses_unknown_compression PROPERTIES WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "--compression: zip not in \\{none,lossless,jpeg\\}")

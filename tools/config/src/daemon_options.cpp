@@ -37,6 +37,8 @@ bool DaemonOptions::check_fields(std::string* error) const {
   if (const std::string problem = channel_prefix_problem(channel_prefix); !problem.empty()) {
     return fail("channel_prefix" + problem);
   }
+  if (frame_compression != "none" && frame_compression != "lossless" && frame_compression != "jpeg")
+    return fail("frame_compression = " + quote_input(frame_compression) + ": expected none, lossless or jpeg");
   if (frame_name.empty()) return fail("frame_name: must not be empty");
   if (frame_name.size() > 256) {
     return fail("frame_name: " + std::to_string(frame_name.size()) + " characters is too long (at most 256; it is sent with every message)");

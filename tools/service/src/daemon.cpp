@@ -605,6 +605,8 @@ int Daemon::start() {
   publisher_options.frame_name = options_.frame_name;
   publisher_options.publish_cloud = options_.publish_cloud;
   publisher_options.publish_frames = options_.publish_frames;
+  wire::parse_frame_compression(options_.frame_compression, publisher_options.frame_encoding.compression);  // checked
+  publisher_options.frame_encoding.jpeg_quality = options_.frame_jpeg_quality;
   publisher_options.queue_depth = static_cast<size_t>(options_.publish_queue_depth);
   publisher_options.make_lcm = lcm_maker_;
   // The robot's grippers (docs/design.md, "Grippers"): heard on the same LCM, read at each frame.

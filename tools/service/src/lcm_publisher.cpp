@@ -213,7 +213,7 @@ LcmPublisher::Encoded LcmPublisher::encode_message(const std::string& channel, c
 std::vector<LcmPublisher::Encoded> LcmPublisher::encode_item(const Item& item) {
   std::vector<Encoded> out;
   // The frame first: a recording then holds every frame before the state computed from it.
-  if (item.frame) out.push_back(encode_message(options_.channels.frame, wire::to_lcm(*item.frame)));
+  if (item.frame) out.push_back(encode_message(options_.channels.frame, wire::to_lcm(*item.frame, options_.frame_encoding)));
   if (options_.publish_cloud)
     out.push_back(encode_message(options_.channels.cloud, wire::make_point_cloud_msg(item.result, options_.frame_name)));
   const double latency_ms =

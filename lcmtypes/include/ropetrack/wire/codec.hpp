@@ -26,6 +26,7 @@
 #include "ropetrack/rgbd_frame_t.hpp"
 #include "ropetrack/rope_state_t.hpp"
 #include "ropetrack/tracker_status_t.hpp"
+#include "ropetrack/wire/frame_compression.hpp"
 
 namespace ropetrack::wire {
 
@@ -56,7 +57,8 @@ struct RopeStateValues {
 /// is not one of TrackingStatus.
 bool from_lcm(const ropetrack::rope_state_t& msg, RopeStateValues& values, std::string* error);
 
-ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame);
+/// The frame with its images as `encoding` says (wire/frame_compression.hpp; raw by default).
+ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame, const FrameEncoding& encoding = {});
 /// False (with `error` naming the field and the fault) for a malformed message.
 bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string* error);
 

@@ -45,6 +45,8 @@ struct RecordArgs {
   int width = 640, height = 480, fps = 30;
   std::string channel = "ROPETRACK_FRAME";
   bool lossy_color = false;
+  std::string compression = "none";  ///< .lcmlog: none, lossless or jpeg (wire::FrameCompression)
+  int jpeg_quality = 90;             ///< .lcmlog with --compression jpeg
   bool realtime = false;
   bool force = false;       ///< overwrite an existing --out
   std::string format;       ///< "": from --out's extension
@@ -120,10 +122,15 @@ int record_lcmlog(const RecordArgs& args) {
   if (!log) throw std::runtime_error(error);
   std::cerr << "ropetrack record: recording " << source->uri() << " to " << args.out << "\n";
   std::vector<uint8_t> buffer;
+  wire::FrameEncoding encoding;
+  wire::parse_frame_compression(args.compression, encoding.compression);  // checked by CLI11
+  encoding.jpeg_quality = args.jpeg_quality;
+  int64_t bytes = 0;
   const RecordCount count = record_frames(args, *source, [&](const RgbdFrame& frame, std::string* err) {
-    const rgbd_frame_t msg = wire::to_lcm(frame);
+    const rgbd_frame_t msg = wire::to_lcm(frame, encoding);
     buffer.resize(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buffer.data(), 0, static_cast<int>(buffer.size()));
+    bytes += static_cast<int64_t>(buffer.size());
     if (!log->write(args.channel, frame.utime, buffer.data(), buffer.size(), err)) return false;
     // The robot's grippers at the frame's time (a tum: folder's grippers.txt), beside it.
     if (frame.grippers.empty()) return true;
@@ -137,8 +144,11 @@ int record_lcmlog(const RecordArgs& args) {
     std::cerr << "ropetrack record: " << error << "\n";
     status_code = 1;
   }
+  char size[96];
+  std::snprintf(size, sizeof size, "%.0f KB a frame, %s", count.written > 0 ? static_cast<double>(bytes) / 1024.0 / static_cast<double>(count.written) : 0.0,
+                args.compression.c_str());
   std::cout << "recorded " << count.written << " frames to " << args.out << " (channel " << args.channel
-            << ", last utime " << count.last_utime << ")" << std::endl;
+            << ", last utime " << count.last_utime << ", " << size << ")" << std::endl;
   return interrupted_status(status_code, count.written, args.out);
 }
 
@@ -219,6 +229,10 @@ const CommandRegistration registration{
       sub.add_option("--fps", args->fps, "video mode frame rate")->check(positive());
       sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
       sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
+      sub.add_option("--compression", args->compression,
+                     ".lcmlog: none (raw, about 1.5 MB a 640x480 frame), lossless (zstd, replayed bit for bit) or jpeg (colour JPEG at --jpeg-quality, depth lossless)")
+          ->check(CLI::IsMember({"none", "lossless", "jpeg"}));
+      sub.add_option("--jpeg-quality", args->jpeg_quality, ".lcmlog with --compression jpeg: JPEG quality")->check(CLI::Range(1, 100));
       sub.add_flag("--force", args->force, "overwrite an existing --out (otherwise refused)");
       sub.add_flag("--realtime", args->realtime, "offline sources: pace frames by their timestamps");
       return [args] { return run_record(*args); };

@@ -26,6 +26,9 @@ struct DaemonOptions {
   std::string channel_prefix = "ROPETRACK";
   std::string frame_name = "camera_optical";
   bool publish_frames = false;
+  /// PREFIX_FRAME's images (and so a recording's): none, lossless or jpeg (wire::FrameCompression).
+  std::string frame_compression = "none";
+  int frame_jpeg_quality = 90;
   bool publish_cloud = true;
   double status_period_s = 1.0;
   int queue_depth = 2;
@@ -63,6 +66,8 @@ struct DaemonOptions {
     v("channel_prefix", channel_prefix, "channel prefix, one per camera: PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS, PREFIX_FRAME");
     v("frame_name", frame_name, "frame_name written into rope_state_t and point_cloud_t");
     v("publish_frames", publish_frames, "publish every raw frame on PREFIX_FRAME (for lcm-logger recordings; ~1.5 MB/frame)", false, true);
+    v("frame_compression", frame_compression, "with publish_frames: none (raw, about 46 MB/s at 640x480x30 Hz), lossless (zstd, decoded bit for bit) or jpeg (colour JPEG at frame_jpeg_quality, depth lossless)");
+    v("frame_jpeg_quality", frame_jpeg_quality, "frame_compression jpeg: the colour's JPEG quality", 1, 100);
     v("publish_cloud", publish_cloud, "publish the recovered cloud on PREFIX_CLOUD every frame", false, true);
     v("status_period", status_period_s, "period of PREFIX_STATUS and of the systemd STATUS= line, s", 0.05, 60.0);
     v("queue_depth", queue_depth, "frames buffered between capture and tracking (live sources drop the oldest)", 1, 2);

@@ -84,6 +84,7 @@ class LcmPublisher {
     std::string frame_name = "camera_optical";
     bool publish_cloud = true;
     bool publish_frames = false;
+    wire::FrameEncoding frame_encoding;  ///< how PREFIX_FRAME's images are written (raw by default)
     size_t queue_depth = 8;
     PublishTap tap;   ///< optional (ropetrackd's recording)
     /// Messages received on the same LCM (the robot's grippers): each channel's handler gets the
