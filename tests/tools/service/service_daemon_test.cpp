@@ -266,6 +266,37 @@ TEST_CASE("daemon: raw frames are published only when asked, before their state"
   std::filesystem::remove_all(dir);
 }
 
+TEST_CASE("daemon: frame_compression lossless publishes frames that decode bit for bit", "[service]") {
+  QuietLogs quiet;
+  const auto dir = svc_test::make_temp_dir("framezstd");
+  auto source = std::make_unique<ScriptedSource>(frames(3), false);
+  DaemonOptions options = test_options(dir / "out.lcmlog");
+  options.publish_frames = true;
+  options.frame_compression = "lossless";
+  Daemon daemon(options, fake_step, SystemdNotifier("", std::nullopt), give(source));
+  REQUIRE(daemon.run() == kExitOk);
+  const auto events = svc_test::read_lcm_log(dir / "out.lcmlog");
+  int decoded = 0;
+  for (const auto& e : events) {
+    if (e.channel != "ROPETRACK_FRAME") continue;
+    RgbdFrame out;
+    std::string error;
+    REQUIRE(ropetrack::wire::decode_rgbd_frame(e.data.data(), e.data.size(), out, &error));
+    ropetrack::rgbd_frame_t msg;
+    REQUIRE(ropetrack::wire::safe_decode(e.data.data(), e.data.size(), msg, &error));
+    std::string codec;
+    CHECK(ropetrack::wire::image_compression(msg.depth, codec));
+    const RgbdFrame expected = tiny_frame(out.sequence);
+    CHECK(cv::countNonZero(out.depth_mm != expected.depth_mm) == 0);
+    cv::Mat diff;
+    cv::absdiff(out.bgr, expected.bgr, diff);
+    CHECK(cv::countNonZero(diff.reshape(1)) == 0);
+    ++decoded;
+  }
+  CHECK(decoded == 3);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("daemon: a live source faster than the tracker loses the oldest frames, counted", "[service]") {
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("drops");
