@@ -204,6 +204,49 @@ TEST_CASE("live view: the camera frame sets the image size and malformed message
   CHECK(r.render().cols == 320);
 }
 
+TEST_CASE("live view: each state is drawn over the frame of its own time, not the last one", "[tools][live]") {
+  LiveRenderer r;
+  auto frame_at = [](int64_t utime, int grey) {
+    RgbdFrame f;
+    f.utime = utime;
+    f.intrinsics.width = 320;
+    f.intrinsics.height = 240;
+    f.intrinsics.fx = f.intrinsics.fy = 262.5;
+    f.intrinsics.cx = 159.5;
+    f.intrinsics.cy = 119.5;
+    f.bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar(grey, grey, grey));
+    f.depth_mm = cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000));
+    return encoded(wire::to_lcm(f));
+  };
+  // Frames at 1000, 2000, 3000 µs, then the state of 2000 (a daemon whose state lags its frames).
+  for (int k = 1; k <= 3; ++k) {
+    const auto bytes = frame_at(1000 * k, 60 + 30 * k);
+    REQUIRE(r.on_frame(bytes.data(), bytes.size()));
+  }
+  auto state_at = [&](int64_t utime) {
+    const auto bytes = encoded(wire::make_rope_state_msg(straight_rope(utime), "camera_optical", utime + 500, 1.0f));
+    REQUIRE(r.on_rope_state(bytes.data(), bytes.size()));
+  };
+  state_at(2000);
+  cv::Mat img = r.render();
+  CHECK(count_colour(img, cv::Scalar(120, 120, 120), 0) > 10000);  // its own frame
+  CHECK(count_colour(img, cv::Scalar(150, 150, 150), 0) < 100);    // not the last one (a few edge pixels of the text may match)
+  // A state with no frame of its time: the dark canvas, never another frame's image.
+  state_at(9000);
+  img = r.render();
+  CHECK(count_colour(img, cv::Scalar(40, 40, 40), 0) > 10000);
+  CHECK(count_colour(img, cv::Scalar(150, 150, 150), 0) < 100);
+  // Frames older than the last kFramesKept are forgotten.
+  for (int k = 4; k < 4 + static_cast<int>(LiveRenderer::kFramesKept); ++k) {
+    const auto bytes = frame_at(1000 * k, 200);
+    REQUIRE(r.on_frame(bytes.data(), bytes.size()));
+  }
+  state_at(2000);
+  CHECK(count_colour(r.render(), cv::Scalar(120, 120, 120), 0) < 100);
+  // Marked stale: still an image of the right size (the text says so).
+  CHECK(r.render(2.5).cols == 320);
+}
+
 TEST_CASE("live view: the MJPEG server answers frame.jpg and stream and 404 on loopback", "[tools][live][http]") {
   MjpegServer server("127.0.0.1:0");
   REQUIRE(server.port() > 0);

@@ -1,6 +1,7 @@
 #include "ropetrack/offline/live_view.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
@@ -56,6 +57,7 @@ bool LiveRenderer::on_rope_state(const void* data, size_t size) {
   set_overlay_state(s, in_);
   if (cloud_utime != s.utime) in_.cloud = {};  // the cloud belongs to another frame
   in_.frame = s.sequence;
+  state_utime_ = s.utime;
   return true;
 }
 
@@ -87,7 +89,8 @@ bool LiveRenderer::on_frame(const void* data, size_t size) {
   if (!wire::decode_rgbd_frame(data, size, frame, &error)) return malformed(error);
   ++counters_.frames;
   intrinsics_ = frame.intrinsics;
-  frame_ = std::move(frame);
+  frames_.push_back(std::move(frame));
+  if (frames_.size() > kFramesKept) frames_.pop_front();
   return true;
 }
 
@@ -103,10 +106,17 @@ bool LiveRenderer::on_grippers(const void* data, size_t size) {
   return true;
 }
 
-cv::Mat LiveRenderer::render() const {
+cv::Mat LiveRenderer::render(double stale_s) const {
   RgbdFrame canvas;
-  if (frame_) {
-    canvas = *frame_;  // shares the images
+  // A state is drawn over its own frame, never over whichever came last (a daemon that publishes
+  // frames slower than states would put most overlays on an old image).
+  const RgbdFrame* match = nullptr;
+  for (const RgbdFrame& f : frames_) {
+    const int64_t off = std::abs(f.utime - state_utime_);
+    if (state_utime_ >= 0 && off <= kFrameMatchUs && (!match || off < std::abs(match->utime - state_utime_))) match = &f;
+  }
+  if (match) {
+    canvas = *match;  // shares the images
   } else {
     canvas.intrinsics = intrinsics_;
     canvas.bgr = cv::Mat(intrinsics_.height, intrinsics_.width, CV_8UC3, cv::Scalar(40, 40, 40));
@@ -116,6 +126,12 @@ cv::Mat LiveRenderer::render() const {
   OverlayInput in = in_;
   if (counters_.states == 0) in.status = "waiting for a rope state";
   if (!device_.empty()) in.status += " (" + device_ + ")";
+  if (!match && !frames_.empty() && counters_.states > 0) in.status += ", no camera image for this state";
+  if (stale_s > 0) {
+    char text[64];
+    std::snprintf(text, sizeof text, ", STALE: no rope state for %.1f s", stale_s);
+    in.status += text;
+  }
   if (counters_.malformed > 0) in.status += ", " + std::to_string(counters_.malformed) + " malformed";
   return draw_overlay(*frame, in);
 }
@@ -175,8 +191,18 @@ std::optional<cv::Mat> LiveSubscriber::poll(int timeout_ms) {
   // Then what is already queued, up to the next rope state (bounded, so that a fast bus cannot
   // keep it here): each state is drawn once, with the frame and cloud sent before it.
   for (int i = 0; handled > 0 && !new_state_ && i < 64; ++i) handled = lcm_.handleTimeout(0);
-  if (new_state_) return renderer_.render();  // a failure, if any, comes again on the next call
+  const auto now = std::chrono::steady_clock::now();
+  if (new_state_) {
+    last_state_ = now;
+    return renderer_.render();  // a failure, if any, comes again on the next call
+  }
   if (handled < 0) throw std::runtime_error("LCM stopped receiving (the provider failed, or a file:// log ended)");
+  // Nothing new: a viewer must not keep showing the last state as if it were now.
+  const double quiet_s = std::chrono::duration<double>(now - last_state_).count();
+  if (quiet_s >= kStaleAfterS && now - last_stale_render_ >= std::chrono::seconds(1)) {
+    last_stale_render_ = now;
+    return renderer_.render(quiet_s);
+  }
   return std::nullopt;
 }
 

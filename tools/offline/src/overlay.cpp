@@ -123,7 +123,24 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
     }
   }
   draw_grippers(img, frame, in.nodes);
-  label(img, in.status, cv::Point(10, 24), 0.7);
+  // The status line wraps at ", " to the image's width (a 640 px image cut it mid-word).
+  int status_lines = 0;
+  {
+    std::string line, rest = in.status;
+    const int max_width = img.cols - 20;
+    while (!rest.empty()) {
+      size_t cut = rest.size();
+      for (;;) {
+        int base = 0;
+        if (cv::getTextSize(rest.substr(0, cut), cv::FONT_HERSHEY_SIMPLEX, 0.7, 1, &base).width <= max_width) break;
+        const size_t comma = rest.rfind(", ", cut - 1);
+        if (comma == std::string::npos || comma == 0) break;  // one long word: drawn as it is
+        cut = comma;
+      }
+      label(img, rest.substr(0, cut), cv::Point(10, 24 + 24 * status_lines++), 0.7);
+      rest = cut < rest.size() ? rest.substr(std::min(rest.size(), cut + 2)) : std::string();
+    }
+  }
   std::string when;
   if (in.frame >= 0) when = "frame " + std::to_string(in.frame);
   if (std::isfinite(in.time_s)) {
@@ -131,7 +148,7 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
     std::snprintf(t, sizeof t, "t = %.3f s", in.time_s);
     when += (when.empty() ? "" : "   ") + std::string(t);
   }
-  if (!when.empty()) label(img, when, cv::Point(10, 46), 0.5);
+  if (!when.empty()) label(img, when, cv::Point(10, 22 + 24 * std::max(1, status_lines)), 0.5);
   legend(img);
   return img;
 }

@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <chrono>
+#include <deque>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,9 +42,16 @@ class LiveRenderer {
   /// hand-eye calibration; others are counted as malformed for it).
   bool on_grippers(const void* data, size_t size);
 
-  /// The overlay of the last rope state over the last camera frame, or over a dark canvas of the
-  /// camera's size (the last frame's intrinsics, else 640x480) when no frame was received.
-  cv::Mat render() const;
+  /// The overlay of the last rope state over the camera frame of the same utime (within
+  /// kFrameMatchUs), or over a dark canvas of the camera's size (the last frame's intrinsics, else
+  /// 640x480) when none was received; the status line says when frames come but none matches.
+  /// `stale_s` > 0: no rope state came for that long, said in the image.
+  cv::Mat render(double stale_s = 0) const;
+  /// How far a frame's utime may be from a state's to be its image, µs (the daemon stamps both
+  /// with the capture time, so they are equal).
+  static constexpr int64_t kFrameMatchUs = 1000;
+  /// Frames kept to match states against (the daemon publishes each frame before its state).
+  static constexpr size_t kFramesKept = 8;
   const Counters& counters() const { return counters_; }
   const std::string& last_error() const { return last_error_; }
 
@@ -50,7 +59,8 @@ class LiveRenderer {
   bool malformed(const std::string& error);
   OverlayInput in_;
   int64_t cloud_utime_ = -1;  // utime of the cloud in in_
-  std::optional<RgbdFrame> frame_;
+  int64_t state_utime_ = -1;  // utime of the state in in_
+  std::deque<RgbdFrame> frames_;  // the last kFramesKept frames, oldest first
   std::vector<GripperState> grippers_;  // of the last gripper message
   CameraIntrinsics intrinsics_;  // of the last frame (default 640x480 until one arrives)
   std::string device_;           // from the last status message, e.g. "STREAMING 29.9 Hz"
@@ -69,7 +79,9 @@ class LiveSubscriber {
   LiveSubscriber(const LiveSubscriber&) = delete;
   LiveSubscriber& operator=(const LiveSubscriber&) = delete;
   /// Handles the messages that arrive within `timeout_ms` and those queued after them, up to the
-  /// next rope state; the new overlay when one arrived, else nothing. Throws when LCM fails.
+  /// next rope state; the new overlay when one arrived, else nothing, except once a second after
+  /// kStaleAfterS without a state: the last overlay marked stale. Throws when LCM fails.
+  static constexpr double kStaleAfterS = 1.0;
   std::optional<cv::Mat> poll(int timeout_ms);
   const LiveRenderer& renderer() const { return renderer_; }
 
@@ -80,6 +92,8 @@ class LiveSubscriber {
   std::unique_ptr<Handler> handler_;
   std::vector<lcm::Subscription*> subscriptions_;
   bool new_state_ = false;
+  std::chrono::steady_clock::time_point last_state_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_stale_render_{};
 };
 
 }  // namespace ropetrack::tools
