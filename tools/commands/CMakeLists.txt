@@ -15,6 +15,7 @@ add_executable(ropetrack
   src/commands/register.cpp
   src/commands/soak.cpp
   src/commands/synth.cpp
+  src/commands/tune_colour.cpp
   src/commands/view.cpp
   src/bench/frame_encoding.cpp
   src/bench/front_end.cpp

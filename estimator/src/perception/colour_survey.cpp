@@ -15,7 +15,7 @@ constexpr int kMinSaturation = 60, kMinValue = 50;
 int wrap(int hue) { return ((hue % kHues) + kHues) % kHues; }
 
 // The value below which `fraction` of the histogram lies (0..size-1).
-int percentile(const std::vector<int>& histogram, double fraction) {
+int percentile(const std::vector<long>& histogram, double fraction) {
   long total = 0;
   for (int c : histogram) total += c;
   const double target = fraction * static_cast<double>(total);
@@ -29,40 +29,44 @@ int percentile(const std::vector<int>& histogram, double fraction) {
 
 }  // namespace
 
-ColourSurvey survey_colours(const cv::Mat& bgr, const cv::Mat& foreground, const cv::Mat& rope_mask,
-                            const SegmentationOptions& current) {
-  ColourSurvey out;
-  out.proposed = current;
+void ColourHistogram::add(const cv::Mat& bgr, const cv::Mat& foreground, const cv::Mat& rope_mask) {
   if (bgr.empty() || bgr.type() != CV_8UC3 || foreground.type() != CV_8UC1 || foreground.size() != bgr.size() ||
       rope_mask.type() != CV_8UC1 || rope_mask.size() != bgr.size())
-    return out;
+    return;
   cv::Mat hsv;
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
-  std::array<int, kHues> hue{};
-  // Saturation per hue, so the proposal can look at the pixels of its own hues only.
-  std::vector<std::array<int, 256>> saturation(kHues, std::array<int, 256>{});
   for (int y = 0; y < bgr.rows; ++y) {
     const uint8_t* fg = foreground.ptr<uint8_t>(y);
     const uint8_t* rope = rope_mask.ptr<uint8_t>(y);
     const cv::Vec3b* px = hsv.ptr<cv::Vec3b>(y);
     for (int x = 0; x < bgr.cols; ++x) {
       if (!fg[x]) continue;
-      ++out.foreground_pixels;
-      out.rope_colour_pixels += rope[x] != 0;
+      ++foreground_;
+      rope_ += rope[x] != 0;
       if (px[x][1] < kMinSaturation || px[x][2] < kMinValue) continue;
-      ++out.coloured_pixels;
-      ++hue[px[x][0]];
-      ++saturation[px[x][0]][px[x][1]];
+      ++coloured_;
+      ++hue_[px[x][0]];
+      ++saturation_[static_cast<size_t>(px[x][0]) * 256 + px[x][1]];
     }
   }
-  if (out.coloured_pixels == 0) return out;
+}
+
+ColourSurvey ColourHistogram::survey(const SegmentationOptions& current) const {
+  ColourSurvey out;
+  out.proposed = current;
+  out.foreground_pixels = foreground_;
+  out.rope_colour_pixels = rope_;
+  out.coloured_pixels = coloured_;
+  if (coloured_ == 0) return out;
+  const std::vector<long>& hue = hue_;
 
   // Windows of 10 hues, the fullest first, none overlapping a chosen one.
   std::array<bool, kHues> taken{};
   for (int pick = 0; pick < 3; ++pick) {
-    int best = -1, best_count = 0;
+    int best = -1;
+    long best_count = 0;
     for (int start = 0; start < kHues; ++start) {
-      int count = 0;
+      long count = 0;
       bool free = true;
       for (int k = 0; k < kWindow; ++k) {
         free = free && !taken[static_cast<size_t>(wrap(start + k))];
@@ -70,27 +74,53 @@ ColourSurvey survey_colours(const cv::Mat& bgr, const cv::Mat& foreground, const
       }
       if (free && count > best_count) best = start, best_count = count;
     }
-    const double share = static_cast<double>(best_count) / out.coloured_pixels;
+    const double share = static_cast<double>(best_count) / static_cast<double>(coloured_);
     if (best < 0 || share < 0.05) break;
     for (int k = 0; k < kWindow; ++k) taken[static_cast<size_t>(wrap(best + k))] = true;
-    out.dominant_hues.push_back({best, wrap(best + kWindow - 1), share});
+    HueShare window;
+    window.hue_min = best;
+    window.hue_max = wrap(best + kWindow - 1);
+    window.share = share;
+    out.dominant_hues.push_back(window);
   }
   if (out.dominant_hues.empty()) return out;
 
-  // The proposal: the hues within 10 of the largest window, unrolled so the range may wrap.
-  const int first = out.dominant_hues.front().hue_min - kWindow;
-  std::vector<int> near(3 * kWindow, 0);
-  std::vector<int> near_saturation(256, 0);
+  for (HueShare& window : out.dominant_hues) propose(window, current);
+  out.proposed = out.dominant_hues.front().proposed;
+  out.proposed_share = out.dominant_hues.front().proposed_share;
+  return out;
+}
+
+void ColourHistogram::propose(HueShare& window, const SegmentationOptions& current) const {
+  // The hues within 10 of the window, unrolled so the range may wrap through red.
+  const int first = window.hue_min - kWindow;
+  std::vector<long> near(3 * kWindow, 0);
+  std::vector<long> near_saturation(256, 0);
   for (int k = 0; k < 3 * kWindow; ++k) {
     const auto h = static_cast<size_t>(wrap(first + k));
-    near[static_cast<size_t>(k)] = hue[h];
-    for (int s = 0; s < 256; ++s) near_saturation[static_cast<size_t>(s)] += saturation[h][static_cast<size_t>(s)];
+    near[static_cast<size_t>(k)] = hue_[h];
+    for (size_t sat = 0; sat < 256; ++sat) near_saturation[sat] += saturation_[h * 256 + sat];
   }
-  out.proposed.hue_min = wrap(first + percentile(near, 0.02) - 3);
-  out.proposed.hue_max = wrap(first + percentile(near, 0.98) + 3);
+  window.proposed = current;
+  window.proposed.hue_min = wrap(first + percentile(near, 0.02) - 3);
+  window.proposed.hue_max = wrap(first + percentile(near, 0.98) + 3);
   const int saturation_p5 = std::max(0, percentile(near_saturation, 0.05) - 10);
-  out.proposed.saturation_min = std::min(current.saturation_min, std::max(saturation_p5, kMinSaturation));
-  return out;
+  window.proposed.saturation_min = std::min(current.saturation_min, std::max(saturation_p5, kMinSaturation));
+  long taken_pixels = 0;
+  const SegmentationOptions& p = window.proposed;
+  for (int h = 0; h < kHues; ++h) {
+    const bool in_range = p.hue_min <= p.hue_max ? h >= p.hue_min && h <= p.hue_max : h >= p.hue_min || h <= p.hue_max;
+    if (!in_range) continue;
+    for (int sat = p.saturation_min; sat < 256; ++sat) taken_pixels += saturation_[static_cast<size_t>(h) * 256 + static_cast<size_t>(sat)];
+  }
+  window.proposed_share = static_cast<double>(taken_pixels) / static_cast<double>(coloured_);
+}
+
+ColourSurvey survey_colours(const cv::Mat& bgr, const cv::Mat& foreground, const cv::Mat& rope_mask,
+                            const SegmentationOptions& current) {
+  ColourHistogram histogram;
+  histogram.add(bgr, foreground, rope_mask);
+  return histogram.survey(current);
 }
 
 }  // namespace ropetrack::perception

@@ -77,3 +77,10 @@ add_test(NAME cli.record_lossless_replays_bit_for_bit COMMAND sh -c
 set_tests_properties(cli.record_lossless_replays_bit_for_bit PROPERTIES PASS_REGULAR_EXPRESSION "same-track-smaller-file")
 add_test(NAME cli.record_refuses_unknown_compression COMMAND ${tool} record --source synthetic:static --frames 1 --compression zip --out ${PROJECT_BINARY_DIR}/test-data/never.lcmlog)
 set_tests_properties(cli.record_refuses_unknown_compression PROPERTIES WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "--compression: zip not in \\{none,lossless,jpeg\\}")
+# `tune-colour` (issue 26): on the red rope of `static` it proposes a range through red (hue_min
+# above 160, hue_max below 15); with nothing coloured in front of the background it exits 1.
+add_test(NAME cli.tune_colour_proposes_the_ropes_hue COMMAND ${tool} tune-colour --source synthetic:static --max-frames 40)
+set_tests_properties(cli.tune_colour_proposes_the_ropes_hue PROPERTIES PASS_REGULAR_EXPRESSION
+  "hues of the foreground \\(OpenCV hue 0..179\\): 17[0-9]..[0-9] 100 %.*# proposed, if the rope is hue .*hue_min: 1[6-7][0-9]\n    hue_max: [0-9]\n")
+add_test(NAME cli.tune_colour_needs_frames_after_the_background COMMAND ${tool} tune-colour --source synthetic:static --max-frames 5)
+set_tests_properties(cli.tune_colour_needs_frames_after_the_background PROPERTIES WILL_FAIL TRUE)

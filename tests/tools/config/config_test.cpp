@@ -274,7 +274,13 @@ TEST_CASE("colour hint text: what is seen, and the keys that would take it for t
   hint.survey.foreground_pixels = 2161;
   hint.survey.rope_colour_pixels = 3;
   hint.survey.coloured_pixels = 2000;
-  hint.survey.dominant_hues = {{114, 123, 0.9}, {10, 19, 0.1}};
+  hint.survey.dominant_hues.resize(2);
+  hint.survey.dominant_hues[0].hue_min = 114;
+  hint.survey.dominant_hues[0].hue_max = 123;
+  hint.survey.dominant_hues[0].share = 0.9;
+  hint.survey.dominant_hues[1].hue_min = 10;
+  hint.survey.dominant_hues[1].hue_max = 19;
+  hint.survey.dominant_hues[1].share = 0.1;
   ropetrack::perception::SegmentationOptions current;
   hint.survey.proposed = current;
   hint.survey.proposed.hue_min = 116;

@@ -500,7 +500,10 @@ TEST_CASE("daemon: a rope of another colour: STATUS= says what the camera sees a
     hint.seconds = 3.5;
     hint.survey.foreground_pixels = 2000;
     hint.survey.coloured_pixels = 1900;
-    hint.survey.dominant_hues = {{114, 123, 0.95}};
+    hint.survey.dominant_hues.resize(1);
+    hint.survey.dominant_hues[0].hue_min = 114;
+    hint.survey.dominant_hues[0].hue_max = 123;
+    hint.survey.dominant_hues[0].share = 0.95;
     hint.survey.proposed.hue_min = 116;
     hint.survey.proposed.hue_max = 124;
     r.colour_hint = hint;
