@@ -84,3 +84,10 @@ set_tests_properties(cli.tune_colour_proposes_the_ropes_hue PROPERTIES PASS_REGU
   "hues of the foreground \\(OpenCV hue 0..179\\): 17[0-9]..[0-9] 100 %.*# proposed, if the rope is hue .*hue_min: 1[6-7][0-9]\n    hue_max: [0-9]\n")
 add_test(NAME cli.tune_colour_needs_frames_after_the_background COMMAND ${tool} tune-colour --source synthetic:static --max-frames 5)
 set_tests_properties(cli.tune_colour_needs_frames_after_the_background PROPERTIES WILL_FAIL TRUE)
+# `view --mask` (issue 26): the image, the HSV mask and the foreground mask of every frame, from
+# the source alone; --log is refused with it, and --config/--set without it.
+add_test(NAME cli.view_mask_draws_three_panels COMMAND sh -c
+  "rm -rf ${rec_dir}m && ${tool} view --mask --source synthetic:static --out ${rec_dir}m && python3 -c \"import struct,sys; d=open('${rec_dir}m/000020.png','rb').read(24); w,h=struct.unpack('>II', d[16:24]); print('size', w, h)\"")
+set_tests_properties(cli.view_mask_draws_three_panels PROPERTIES PASS_REGULAR_EXPRESSION "wrote 150 frames \\(image, HSV mask, foreground mask\\).*size 1920 480")
+add_test(NAME cli.view_mask_refuses_log COMMAND ${tool} view --mask --source synthetic:static --log x.lcmlog --out d)
+set_tests_properties(cli.view_mask_refuses_log PROPERTIES PASS_REGULAR_EXPRESSION "--mask draws the masks of --source itself: no --log")

@@ -35,6 +35,8 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/live_view.hpp"
+#include "ropetrack/offline/mask_view.hpp"
+#include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/mjpeg_server.hpp"
 #include "ropetrack/offline/overlay.hpp"
 
@@ -183,6 +185,39 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   }
   std::cerr << "wrote " << written << " frames to " << out << (codec.empty() ? "" : " (" + codec + ")") << ", " << matched
             << " with a logged state (" << by_utime.size() << " logged times)\n";
+  return 0;
+}
+
+// `view --mask`: the image, the HSV mask and the foreground mask of every frame of `uri`, side by
+// side (no log needed: the front end runs here).
+int run_mask_view(const std::string& uri, const std::string& out, const perception::PerceptionOptions& perception) {
+  check_outputs(source_inputs(uri), {{out, "--out"}});
+  auto source = open_source(uri);
+  const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
+  std::unique_ptr<VideoOut> writer;
+  if (video) writer = std::make_unique<VideoOut>(out);
+  else std::filesystem::create_directories(out);
+  MaskView view(perception);
+  RgbdFrame frame;
+  int written = 0;
+  while (true) {
+    const auto s = source->read(frame);
+    if (s == SourceStatus::kEndOfStream) break;
+    if (s != SourceStatus::kFrame) continue;
+    const cv::Mat img = view.draw(frame);
+    if (writer) {
+      writer->add(img, frame.utime);
+    } else {
+      const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
+      errno = 0;
+      if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
+    }
+    ++written;
+  }
+  const std::string codec = writer ? writer->finish() : std::string();
+  if (written == 0) throw std::runtime_error(uri + ": the source gave no frame");
+  std::cerr << "wrote " << written << " frames (image, HSV mask, foreground mask) to " << out
+            << (codec.empty() ? "" : " (" + codec + ")") << "\n";
   return 0;
 }
 
@@ -341,6 +376,9 @@ const CommandRegistration registration{
       auto log = std::make_shared<std::string>();
       auto out = std::make_shared<std::string>();
       auto live = std::make_shared<bool>(false);
+      auto mask = std::make_shared<bool>(false);
+      auto config = std::make_shared<std::string>();
+      auto sets = std::make_shared<std::vector<std::string>>();
       auto lo = std::make_shared<LiveOptions>();
       lo->prefix = "ROPETRACK";
       CLI::App* app = &sub;
@@ -349,6 +387,11 @@ const CommandRegistration registration{
       sub.add_option("--out", *out, "output folder (PNG frames) or FILE.mp4 (not with --live)");
       sub.add_option("--channel-prefix", lo->prefix, "channel prefix of the log or of the daemon (default ROPETRACK)");
       sub.add_flag("--live", *live, "subscribe to a running daemon's channels and show the overlay as it comes");
+      sub.add_flag("--mask", *mask,
+                   "with --source and --out, no --log: the image, the HSV mask of perception.segmentation and the "
+                   "foreground mask side by side, to tune the rope's colour (see also `ropetrack tune-colour`)");
+      sub.add_option("--config", *config, "with --mask: YAML config file (its perception section)");
+      sub.add_option("--set", *sets, "with --mask: key=value config overrides (e.g. perception.segmentation.hue_min=100)");
       sub.add_option("--lcm-url", lo->lcm_url, "with --live: the LCM URL (default: LCM's default, $LCM_DEFAULT_URL)");
       sub.add_flag("--window", lo->window, "with --live: show it in a window (needs DISPLAY) instead of serving HTTP");
       sub.add_option("--http", lo->http,
@@ -363,6 +406,14 @@ const CommandRegistration registration{
           }
           return run_live(*lo);
         }
+        if (*mask) {
+          if (!log->empty()) throw std::runtime_error("--mask draws the masks of --source itself: no --log");
+          for (const auto& [name, given] : {std::pair{"--source", !uri->empty()}, {"--out", !out->empty()}}) {
+            if (!given) throw std::runtime_error(std::string(name) + " is required with --mask");
+          }
+          return run_mask_view(*uri, *out, load_config(*config, *sets).tracker.perception);
+        }
+        if (!config->empty() || !sets->empty()) throw std::runtime_error("--config and --set go with --mask");
         for (const auto& [name, given] : {std::pair{"--source", !uri->empty()}, {"--log", !log->empty()}, {"--out", !out->empty()}}) {
           if (!given) throw std::runtime_error(std::string(name) + " is required (or --live for a running daemon)");
         }
