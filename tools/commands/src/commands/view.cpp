@@ -116,6 +116,17 @@ class VideoOut {
   std::string description_;
 };
 
+// One drawn frame: to the video, or as DIR/NNNNNN.png (the frame's sequence number).
+void write_image(VideoOut* writer, const std::string& out, const RgbdFrame& frame, const cv::Mat& img) {
+  if (writer) {
+    writer->add(img, frame.utime);
+    return;
+  }
+  const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
+  errno = 0;
+  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
+}
+
 int run_view(const std::string& uri, const std::string& log_path, const std::string& out, const std::string& prefix) {
   std::vector<InputPath> inputs = source_inputs(uri);
   inputs.push_back({log_path, false, "--log"});
@@ -167,13 +178,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
     in.frame = frame.sequence;
     in.time_s = static_cast<double>(frame.utime - *first_utime) * 1e-6;
     const cv::Mat img = draw_overlay(frame, in);
-    if (writer) {
-      writer->add(img, frame.utime);
-    } else {
-      const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
-      errno = 0;
-      if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
-    }
+    write_image(writer.get(), out, frame, img);
     ++written;
   }
   const std::string codec = writer ? writer->finish() : std::string();
@@ -205,13 +210,7 @@ int run_mask_view(const std::string& uri, const std::string& out, const percepti
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     const cv::Mat img = view.draw(frame);
-    if (writer) {
-      writer->add(img, frame.utime);
-    } else {
-      const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
-      errno = 0;
-      if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
-    }
+    write_image(writer.get(), out, frame, img);
     ++written;
   }
   const std::string codec = writer ? writer->finish() : std::string();
