@@ -190,11 +190,13 @@ public class SpyPluginTest {
 
   static int colour(Color c) { return c.getRGB() & 0xffffff; }
 
+  /** Pixels of colour `c`, the legend's corner (bottom right, SceneView.LEGEND_WIDTH x LEGEND_HEIGHT) left out. */
   static int count(BufferedImage img, Color c) {
     int n = 0;
     for (int y = 0; y < img.getHeight(); ++y)
       for (int x = 0; x < img.getWidth(); ++x)
-        if (rgb(img, x, y) == colour(c)) ++n;
+        if (rgb(img, x, y) == colour(c) &&
+            !(x >= img.getWidth() - SceneView.LEGEND_WIDTH && y >= img.getHeight() - SceneView.LEGEND_HEIGHT)) ++n;
     return n;
   }
 
@@ -320,6 +322,46 @@ public class SpyPluginTest {
     check(none.startsWith("CAPTURING_BACKGROUND") && textMatch(img, none) > 0.9, "empty state: " + none);
   }
 
+  /** In lcm-spy's own window size (500x400) the rope window fits, and every node is inside it. */
+  static void testSmallDesktop(SpyPlugin plugin) throws Exception {
+    JDesktopPane small = onEdt(() -> {
+      JFrame frame = new JFrame("SpyPluginTest small");
+      JDesktopPane d = new JDesktopPane();
+      frame.setContentPane(d);
+      frame.setSize(500, 400);
+      frame.setLocation(0, 0);
+      frame.setVisible(true);
+      return d;
+    });
+    ChannelData cd = new ChannelData();
+    cd.name = "ROPETRACK_ROPE_STATE_SMALL";
+    cd.cls = rope_state_t.class;
+    cd.fingerprint = rope_state_t.LCM_FINGERPRINT;
+    rope_state_t m = rope(rope_state_t.STATUS_TRACKING, 0, false);
+    cd.last = m;
+    SceneView view = open(plugin, small, cd);
+    check(view != null, "the rope window opens in a 500x400 desktop");
+    if (view == null) return;
+    check(waitShown(view, m), "the small view shows the message");
+    JInternalFrame[] frames = small.getAllFrames();
+    boolean fits = frames.length == 1 && frames[0].getWidth() <= small.getWidth() && frames[0].getHeight() <= small.getHeight();
+    check(fits, "the window fits the desktop (" + (frames.length > 0 ? frames[0].getSize() : null) + " in " + small.getSize() + ")");
+    BufferedImage img = render(view, "rope-small-desktop");
+    int inside = 0;
+    for (int i = 0; i < m.num_nodes; ++i) {
+      final int k = i;
+      Point2D.Double q = onEdt(() -> view.project(m.positions[k][0], m.positions[k][1], m.positions[k][2]));
+      if (q.x >= 0 && q.y >= 0 && q.x < img.getWidth() && q.y < img.getHeight()) ++inside;
+    }
+    check(inside == m.num_nodes, "every node (the rope's ends included) is inside the view (" + inside + "/" + m.num_nodes + ")");
+    Point2D.Double first = onEdt(() -> view.project(m.positions[0][0], m.positions[0][1], m.positions[0][2]));
+    int ringed = 0, reach = SceneView.FIRST_RING_DIAMETER / 2 + 2;
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if (rgb(img, (int) Math.round(first.x) + dx, (int) Math.round(first.y) + dy) == colour(SceneView.FIRST_NODE)) ++ringed;
+    check(ringed >= 20, "node 0 is ringed (" + ringed + " ring pixels)");
+  }
+
   static void testCloud(SpyPlugin plugin, JDesktopPane desktop) throws Exception {
     ChannelData cd = new ChannelData();
     cd.name = "ROPETRACK_CLOUD";
@@ -429,6 +471,7 @@ public class SpyPluginTest {
       return d;
     });
     testRope(rope, desktop);
+    testSmallDesktop(rope);
     // the cloud window on top of the rope's
     testCloud(cloud, desktop);
     testGrippers(grippers, desktop);

@@ -35,6 +35,11 @@ public class SceneView extends JPanel {
   public static final Color POINT_OBSERVED = new Color(0, 255, 255);
   public static final Color POINT_RECOVERED = new Color(255, 255, 0);
   public static final Color GRIPPER = new Color(60, 220, 80);  // filled when closed, a ring when open
+  /** Node 0 is ringed in this colour and labelled "0", the last node labelled with its index. */
+  public static final Color FIRST_NODE = new Color(255, 170, 0);
+  public static final int FIRST_RING_DIAMETER = 17;
+  /** The legend's corner, bottom right. */
+  public static final int LEGEND_WIDTH = 124, LEGEND_HEIGHT = 52;
   public static final int GRIPPER_DIAMETER = 15;
   public static final int NODE_DIAMETER = 9;
   public static final int POINT_SIZE = 3;
@@ -225,7 +230,10 @@ public class SceneView extends JPanel {
     g.setColor(BACKGROUND);
     g.fillRect(0, 0, width, height);
     layout(width, height);
-    if (rope != null) paintRope(g);
+    if (rope != null) {
+      paintRope(g);
+      if (rope.num_nodes > 0) paintLegend(g, width, height);
+    }
     if (cloud != null) paintCloud(g);
     if (grippers != null) paintGrippers(g);
     paintAxes(g, height);
@@ -261,6 +269,31 @@ public class SceneView extends JPanel {
       int cx = (int) Math.round(s.x), cy = (int) Math.round(s.y);
       g.setColor(rope.visible[i] ? NODE_SEEN : NODE_UNSEEN);
       g.fillOval(cx - r, cy - r, NODE_DIAMETER, NODE_DIAMETER);
+      if (i == 0 || i == rope.num_nodes - 1) {
+        // The rope's order, as the overlay of `ropetrack view` shows it: node 0 ringed.
+        g.setColor(FIRST_NODE);
+        g.setFont(TEXT_FONT.deriveFont(Font.PLAIN, 11f));
+        if (i == 0) {
+          int ring = FIRST_RING_DIAMETER / 2;
+          g.setStroke(new BasicStroke(2f));
+          g.drawOval(cx - ring, cy - ring, FIRST_RING_DIAMETER, FIRST_RING_DIAMETER);
+        }
+        g.drawString(Integer.toString(i), cx + FIRST_RING_DIAMETER / 2 + 2, cy - FIRST_RING_DIAMETER / 2);
+      }
+    }
+  }
+
+  /** The legend, bottom right: what the colours mean. */
+  private void paintLegend(Graphics2D g, int width, int height) {
+    String[] labels = {"seen node", "unseen node", "node 0 (ringed)"};
+    Color[] colours = {NODE_SEEN, NODE_UNSEEN, FIRST_NODE};
+    g.setFont(TEXT_FONT.deriveFont(Font.PLAIN, 11f));
+    int x = width - LEGEND_WIDTH + 4, y = height - 12 - 14 * (labels.length - 1);
+    for (int k = 0; k < labels.length; ++k) {
+      g.setColor(colours[k]);
+      g.fillRect(x, y + 14 * k - 8, 8, 8);
+      g.setColor(TEXT);
+      g.drawString(labels[k], x + 12, y + 14 * k);
     }
   }
 

@@ -17,6 +17,7 @@ class ViewerAction extends AbstractAction {
   private static final long serialVersionUID = 1L;
   static final int POLL_MS = 50;
 
+  static final int PREFERRED_WIDTH = 640, PREFERRED_HEIGHT = 520;
   private final transient JDesktopPane desktop;
   private final transient ChannelData channel;
   private final String kind;
@@ -33,7 +34,11 @@ class ViewerAction extends AbstractAction {
     final JInternalFrame frame = new JInternalFrame(channel.name + " (" + kind + ")", true, true, true, true);
     frame.setName("ropetrack.lcmspy:" + channel.name);
     frame.add(view);
-    frame.setSize(640, 520);
+    // Inside Spy's desktop whatever its size (lcm-spy opens at about 500x400): a window larger
+    // than the desktop cuts the rope's end and the axes off. The view lays out for its own size.
+    int width = desktop.getWidth() > 0 ? Math.min(PREFERRED_WIDTH, desktop.getWidth()) : PREFERRED_WIDTH;
+    int height = desktop.getHeight() > 0 ? Math.min(PREFERRED_HEIGHT, desktop.getHeight()) : PREFERRED_HEIGHT;
+    frame.setSize(width, height);
     final Timer poll = new Timer(POLL_MS, e -> {
       Object last = channel.last;
       if (last != null && last != view.shown()) view.show(last);
