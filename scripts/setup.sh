@@ -14,7 +14,7 @@ PACKAGES=(
   default-jdk-headless python3 python3-venv
   clang libclang-rt-14-dev
   iproute2 util-linux valgrind procps time libfaketime
-  help2man xvfb xauth default-jre
+  help2man xvfb xauth default-jre gnuplot-nox
 )
 $SUDO apt-get update -qq   # always first: the package lists of a new machine may be stale
 missing=()

@@ -91,3 +91,9 @@ add_test(NAME cli.view_mask_draws_three_panels COMMAND sh -c
 set_tests_properties(cli.view_mask_draws_three_panels PROPERTIES PASS_REGULAR_EXPRESSION "wrote 150 frames \\(image, HSV mask, foreground mask\\).*size 1920 480")
 add_test(NAME cli.view_mask_refuses_log COMMAND ${tool} view --mask --source synthetic:static --log x.lcmlog --out d)
 set_tests_properties(cli.view_mask_refuses_log PROPERTIES PASS_REGULAR_EXPRESSION "--mask draws the masks of --source itself: no --log")
+# `eval --plot` (issue 26): a PNG of the errors over time, drawn by gnuplot; a folder that does
+# not exist is refused by name.
+add_test(NAME cli.eval_plot_writes_a_png COMMAND sh -c
+  "rm -rf ${rec_dir}e && ${tool} synth --family cover --seed 9 ${rec_dir}e >/dev/null && ${tool} play --source tum:${rec_dir}e --quiet --out-track ${rec_dir}e/track.txt >/dev/null && ${tool} eval --truth ${rec_dir}e/groundtruth.txt --track ${rec_dir}e/track.txt --plot ${rec_dir}e/plot.png && head -c 8 ${rec_dir}e/plot.png | od -An -c | tr -d ' ' && ${tool} eval --truth ${rec_dir}e/groundtruth.txt --track ${rec_dir}e/track.txt --plot ${rec_dir}e/no/such/plot.png; echo rc=$?")
+set_tests_properties(cli.eval_plot_writes_a_png PROPERTIES PASS_REGULAR_EXPRESSION
+  "matched 1[0-9][0-9] frames.*211PNG.*plot.png: its folder .*no/such does not exist.*rc=1")

@@ -10,6 +10,7 @@
 #include "command.hpp"
 #include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/offline/evaluation.hpp"
+#include "ropetrack/offline/evaluation_plot.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -25,10 +26,12 @@ const CommandRegistration registration{
       auto track = std::make_shared<std::string>();
       auto occlusion = std::make_shared<std::string>();
       auto json = std::make_shared<bool>(false);
+      auto plot = std::make_shared<std::string>();
       sub.add_option("--truth", *truth, "ground truth (text track, e.g. groundtruth.txt)")->required();
       sub.add_option("--track", *track, "tracked states (text track)")->required();
       sub.add_option("--occlusion", *occlusion, "occlusion file (default: groundtruth_occlusion.txt beside --truth)");
       sub.add_flag("--json", *json, "print JSON");
+      sub.add_option("--plot", *plot, "also draw node and curve error over time, occlusion beneath, as FILE.png (needs gnuplot)");
       return [=]() {
         const auto truth_frames = read_track_file(*truth);
         const auto track_frames = read_track_file(*track);
@@ -50,6 +53,8 @@ const CommandRegistration registration{
         }
         const auto ev = evaluate_track(truth_frames, track_frames, fractions);
         if (ev.matched_frames == 0) throw std::runtime_error(*track + ": no frame matches a ground-truth timestamp");
+        if (!plot->empty()) plot_evaluation(ev, *plot, std::filesystem::path(*track).filename().string() + " against " +
+                                                          std::filesystem::path(*truth).filename().string());
         if (*json) {
           std::printf("%s\n", evaluation_json(ev).c_str());
         } else {
