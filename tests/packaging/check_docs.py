@@ -88,12 +88,15 @@ def main():
     command_flags = {c: flags(help_of(a.ropetrack, c)) for c in commands}
 
     man1 = open(os.path.join(a.man_dir, "ropetrack.1")).read()
+    # In roff a hyphen is written \- (tune-colour is tune\-colour in the page).
+    def roff_name(c):
+        return c.replace("-", "\\-")
     for c in commands:
-        check(re.search(rf'^\.SS "ropetrack {re.escape(c)}\b', man1, re.M) is not None, f"ropetrack.1 has a section for `ropetrack {c}`")
-        check(re.search(rf"^{re.escape(c)}$", man1, re.M) is not None, f"ropetrack.1 lists `{c}` among the subcommands")
+        check(re.search(rf'^\.SS "ropetrack {re.escape(roff_name(c))}\b', man1, re.M) is not None, f"ropetrack.1 has a section for `ropetrack {c}`")
+        check(re.search(rf"^{re.escape(roff_name(c))}$", man1, re.M) is not None, f"ropetrack.1 lists `{c}` among the subcommands")
     missing = []
     for c, fl in command_flags.items():
-        block = man1.split(f'.SS "ropetrack {c}', 1)[-1].split(".SS ", 1)[0]
+        block = man1.split(f'.SS "ropetrack {roff_name(c)}', 1)[-1].split(".SS ", 1)[0]
         missing += [f"{c} {f}" for f in fl if f not in ("-h", "--help") and roff_flag(f) not in block]
     check(not missing, f"every subcommand's flags are in its section of ropetrack.1 {missing}")
     man8 = open(os.path.join(a.man_dir, "ropetrackd.8")).read()
