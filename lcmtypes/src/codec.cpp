@@ -24,18 +24,12 @@ std::vector<std::vector<double>> rows_of(const Eigen::MatrixX3d& m, int rows) {
 }
 
 bot_core::image_t make_image(int64_t utime, const cv::Mat& mat, int32_t format) {
-  bot_core::image_t img;
-  img.utime = utime;
-  img.width = mat.cols;
-  img.height = mat.rows;
-  img.row_stride = static_cast<int32_t>(mat.cols * mat.elemSize());
-  img.pixelformat = format;
+  bot_core::image_t img = image_header(utime, mat, format);
   img.size = img.row_stride * img.height;
   img.data.resize(static_cast<size_t>(img.size));
   for (int y = 0; y < mat.rows; ++y) {
     std::memcpy(img.data.data() + static_cast<size_t>(y) * img.row_stride, mat.ptr(y), static_cast<size_t>(img.row_stride));
   }
-  img.nmetadata = 0;
   return img;
 }
 

@@ -60,13 +60,20 @@ bool parse_frame_compression(const std::string& text, FrameCompression& out) {
   return false;
 }
 
-bot_core::image_t compress_image(int64_t utime, const cv::Mat& mat, int32_t pixelformat) {
-  bot_core::image_t img;
+bot_core::image_t image_header(int64_t utime, const cv::Mat& mat, int32_t pixelformat) {
+  bot_core::image_t img;  // lcm-gen leaves scalars uninitialised: every one is set here
   img.utime = utime;
   img.width = mat.cols;
   img.height = mat.rows;
   img.row_stride = static_cast<int32_t>(mat.cols * mat.elemSize());
   img.pixelformat = pixelformat;
+  img.size = 0;
+  img.nmetadata = 0;
+  return img;
+}
+
+bot_core::image_t compress_image(int64_t utime, const cv::Mat& mat, int32_t pixelformat) {
+  bot_core::image_t img = image_header(utime, mat, pixelformat);
   const size_t bytes = static_cast<size_t>(img.row_stride) * static_cast<size_t>(img.height);
   std::vector<uint8_t> filtered(bytes);
   if (mat.type() == CV_16UC1) {

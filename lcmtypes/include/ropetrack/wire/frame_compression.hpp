@@ -32,6 +32,10 @@ bool parse_frame_compression(const std::string& text, FrameCompression& out);
 inline constexpr const char* kCompressionKey = "compression";
 inline constexpr const char* kDeltaZstd = "delta-zstd";
 
+/// An image_t with the geometry of `mat` (utime, width, height, row_stride = width × element size,
+/// pixelformat) and no data or metadata yet: what raw and compressed images share.
+bot_core::image_t image_header(int64_t utime, const cv::Mat& mat, int32_t pixelformat);
+
 /// A bot_core image of `mat` (CV_8UC3 with `pixelformat` BGR or RGB, or CV_16UC1 with LE_GRAY16),
 /// delta-filtered and zstd-compressed: each sample minus its left neighbour's (the first of a row
 /// minus the one above it, the first of the image as is), modulo 2^bits; 16-bit samples then as
