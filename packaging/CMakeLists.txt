@@ -95,7 +95,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
 set(CPACK_SET_DESTDIR ON)
 set(CPACK_STRIP_FILES ON)
 # The shared libraries the binaries link (liblcm1, libopencv-*, libceres3, libbullet*,
-# libyaml-cpp0.7, libopenni2-0, libusb-1.0-0, libfreenect0.5, libsystemd0, ...), by dpkg-shlibdeps.
+# libyaml-cpp0.7, libopenni2-0, libusb-1.0-0, libfreenect0.5, ...), by dpkg-shlibdeps.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # What the scripts and the jars need (not seen by dpkg-shlibdeps): the Python types and the Java
 # jars are optional extras, so their runtimes are recommendations.

@@ -10,7 +10,7 @@ PACKAGES=(
   libbullet-dev libbullet-extras-dev dpkg-dev
   liblcm-dev liblcm-bin liblcm-java libglib2.0-dev libjchart2d-java
   libyaml-cpp-dev libcli11-dev catch2 libzstd-dev
-  libopenni2-dev libfreenect-dev libusb-1.0-0-dev libsystemd-dev systemd
+  libopenni2-dev libfreenect-dev libusb-1.0-0-dev systemd
   default-jdk-headless python3 python3-venv
   clang libclang-rt-14-dev
   iproute2 util-linux valgrind procps time libfaketime

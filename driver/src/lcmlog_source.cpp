@@ -1,5 +1,6 @@
 #include "ropetrack/driver/lcmlog_source.hpp"
 
+#include <algorithm>
 #include <array>
 #include <filesystem>
 #include <istream>
@@ -119,6 +120,34 @@ void LcmLogSource::read_grippers() {
     events_.push_back({"", std::to_string(skipped) + " gripper message(s) on " + channel + " skipped; the first: " + first_error});
 }
 
+void LcmLogSource::count_other_channel(const std::string& channel) {
+  auto it = std::find_if(other_channels_.begin(), other_channels_.end(), [&](const auto& c) { return c.first == channel; });
+  if (it != other_channels_.end()) ++it->second;
+  else if (other_channels_.size() < kMaxChannelsNamed) other_channels_.emplace_back(channel, 1);
+  else ++other_events_unnamed_;
+}
+
+// What the log holds instead of frames, e.g. "no camera frame on ROPETRACK_FRAME: the log holds
+// 150 x ROPETRACK_ROPE_STATE, 150 x ROPETRACK_CLOUD (a log of states ...)".
+std::string LcmLogSource::no_frame_text() const {
+  std::string out = "no camera frame on " + printable(channel_) + ": the log holds ";
+  if (other_channels_.empty()) return out + "no other event either";
+  for (size_t i = 0; i < other_channels_.size(); ++i) {
+    out += (i ? ", " : "") + std::to_string(other_channels_[i].second) + " x " + printable(other_channels_[i].first);
+  }
+  if (other_events_unnamed_ > 0) out += " and " + std::to_string(other_events_unnamed_) + " events on further channels";
+  const bool states = std::any_of(other_channels_.begin(), other_channels_.end(), [](const auto& c) {
+    return c.first.size() > 11 && c.first.compare(c.first.size() - 11, 11, "_ROPE_STATE") == 0;
+  });
+  if (states) {
+    out += " (states, as `ropetrack play --out-log` writes them; camera frames are in `ropetrack record` files "
+           "and in the daemon's recordings with daemon.publish_frames)";
+  } else {
+    out += " (another frame channel? ropetrack's frames are rgbd_frame_t on " + printable(channel_) + ")";
+  }
+  return out;
+}
+
 void LcmLogSource::note_corrupt_regions() {
   if (reader_.corrupt_regions() == corrupt_seen_) return;
   corrupt_seen_ = reader_.corrupt_regions();
@@ -131,7 +160,10 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
   // decode, are source events (a skipped frame is not a gap in the camera's sequence).
   while (reader_.next(event_)) {
     note_corrupt_regions();
-    if (event_.channel != channel_) continue;
+    if (event_.channel != channel_) {
+      if (frames_read_ == 0) count_other_channel(event_.channel);
+      continue;
+    }
     std::string error;
     if (!wire::decode_rgbd_frame(event_.data.data(), event_.data.size(), frame, &error)) {
       ++malformed_;
@@ -141,9 +173,14 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
     }
     if (!grippers_.empty()) frame.grippers = grippers_.at(frame.utime);
     pacer_.wait_for(frame.utime);
+    ++frames_read_;
     return SourceStatus::kFrame;
   }
   note_corrupt_regions();
+  if (frames_read_ == 0 && !no_frame_said_) {
+    no_frame_said_ = true;
+    events_.push_back({"", no_frame_text()});
+  }
   return SourceStatus::kEndOfStream;
 }
 

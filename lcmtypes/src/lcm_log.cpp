@@ -144,7 +144,7 @@ std::unique_ptr<LcmLogWriter> LcmLogWriter::create_in(int dir_fd, const std::str
     if (error) *error = "cannot create '" + display_path + "': not a plain file name";
     return nullptr;
   }
-  const int fd = ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0640);
+  const int fd = ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, kCreatedFileMode);
   if (fd < 0) {
     const int e = errno;
     if (error_number) *error_number = e;
@@ -162,7 +162,7 @@ std::unique_ptr<LcmLogWriter> LcmLogWriter::create_in(int dir_fd, const std::str
 }
 
 std::unique_ptr<LcmLogWriter> LcmLogWriter::create_path(const std::string& path, std::string* error) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, kCreatedFileMode);
   if (fd < 0) {
     if (error) *error = "cannot create " + path + ": " + open_error_text(errno);
     return nullptr;
@@ -183,7 +183,7 @@ std::unique_ptr<LcmLogWriter> LcmLogWriter::create_path(const std::string& path,
 
 std::unique_ptr<LcmLogWriter> LcmLogWriter::create_locked(const std::string& path, bool overwrite, std::string* error) {
   const int flags = O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC | (overwrite ? 0 : O_EXCL);
-  const int fd = ::open(path.c_str(), flags, 0644);
+  const int fd = ::open(path.c_str(), flags, kCreatedFileMode);
   if (fd < 0) {
     const int e = errno;
     struct stat lst {};

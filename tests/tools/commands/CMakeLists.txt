@@ -97,3 +97,22 @@ add_test(NAME cli.eval_plot_writes_a_png COMMAND sh -c
   "rm -rf ${rec_dir}e && ${tool} synth --family cover --seed 9 ${rec_dir}e >/dev/null && ${tool} play --source tum:${rec_dir}e --quiet --out-track ${rec_dir}e/track.txt >/dev/null && ${tool} eval --truth ${rec_dir}e/groundtruth.txt --track ${rec_dir}e/track.txt --plot ${rec_dir}e/plot.png && head -c 8 ${rec_dir}e/plot.png | od -An -c | tr -d ' ' && ${tool} eval --truth ${rec_dir}e/groundtruth.txt --track ${rec_dir}e/track.txt --plot ${rec_dir}e/no/such/plot.png; echo rc=$?")
 set_tests_properties(cli.eval_plot_writes_a_png PROPERTIES PASS_REGULAR_EXPRESSION
   "matched 1[0-9][0-9] frames.*211PNG.*plot.png: its folder .*no/such does not exist.*rc=1")
+# Issue 26, item 8: one file mode (0644 less the umask) for every output; a run that tracked no
+# frame warns that its --out-log holds no state, and `view --log` says the file is empty; a log
+# of states given as a source says what it holds instead of frames, in `play` and in `view`.
+set(msg_dir ${PROJECT_BINARY_DIR}/test-data/cli_messages)
+family_check(cli.outputs_share_one_file_mode "644 644 644.*rc=0"
+  "rm -rf ${msg_dir}m && mkdir -p ${msg_dir}m && cd ${msg_dir}m && umask 022 && ${tool} play --source synthetic:static --max-frames 12 --quiet --out-log s.lcmlog --out-track s.txt >/dev/null && ${tool} record --source synthetic:static --frames 2 --out r.lcmlog >/dev/null && stat -c %a s.lcmlog s.txt r.lcmlog | tr '\\n' ' '")
+family_check(cli.play_without_state_says_the_log_is_empty
+  "warning: ${msg_dir}e/e.lcmlog holds no rope state: no frame of the 3 was tracked.*e.lcmlog: is empty \\(0 bytes: an LCM log of no event\\).*rc=1"
+  "rm -rf ${msg_dir}e && mkdir -p ${msg_dir}e && ${tool} play --source synthetic:static --max-frames 3 --quiet --out-log ${msg_dir}e/e.lcmlog >/dev/null && ${tool} view --source synthetic:static --log ${msg_dir}e/e.lcmlog --out ${msg_dir}e/v.mp4")
+family_check(cli.state_log_as_source_says_what_it_holds
+  "frames: 0: .*no camera frame on ROPETRACK_FRAME: the log holds 10 x ROPETRACK_ROPE_STATE, 10 x ROPETRACK_CLOUD \\(states, as `ropetrack play --out-log`.*view: error: lcmlog:.*no camera frame on ROPETRACK_FRAME: the log holds 10 x ROPETRACK_ROPE_STATE.*rc=1"
+  "rm -rf ${msg_dir}s && mkdir -p ${msg_dir}s && cd ${msg_dir}s && ${tool} play --source synthetic:static --max-frames 20 --quiet --out-log s.lcmlog >/dev/null && (${tool} play --source lcmlog:s.lcmlog --quiet >/dev/null; ${tool} view --source lcmlog:s.lcmlog --log s.lcmlog --out v.mp4)")
+# Issue 26, item 6: progress lines for play, view, export and accuracy on a terminal (script(1)
+# gives them one), each redraw erasing the rest of the line (ESC [K, shown as ^[[K by cat -v), so
+# "TRACKING" after "CAPTURING_BACKGROUND" leaves nothing behind; none when not on a terminal.
+set(progress_dir ${PROJECT_BINARY_DIR}/test-data/cli_progress)
+family_check(cli.progress_lines_on_a_terminal
+  "synthetic:static: 30/30 frames \\(100 %\\), [0-9.]+ fps, ETA 0:00, TRACKING\\^\\[\\[K.*synthetic:static: 150/150 frames \\(100 %\\), [0-9.]+ fps, ETA 0:00, 20 with a state\\^\\[\\[K.*s.lcmlog: 100 % of 0.[0-9] MB, 20 states\\^\\[\\[K.*accuracy: 2/2 scenes \\(100 %\\), ETA 0:00, last family:still:[45]\\^\\[\\[K.*piped: 0 carriage returns.*rc=0"
+  "rm -rf ${progress_dir} && mkdir -p ${progress_dir} && cd ${progress_dir} && script -qec '${tool} play --source synthetic:static --max-frames 30 --out-log s.lcmlog >/dev/null && ${tool} view --source synthetic:static --log s.lcmlog --out v 2>&1 >/dev/null; ${tool} export s.lcmlog --track t.txt >/dev/null && ${tool} accuracy --family still --seeds 4-5 >/dev/null' /dev/null | cat -v && printf 'piped: %s carriage returns\\n' $(${tool} play --source synthetic:static --max-frames 30 2>&1 >/dev/null | tr -cd '\\r' | wc -c)")

@@ -12,6 +12,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <opencv2/videoio.hpp>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/rgbd_frame_t.hpp"
@@ -21,6 +22,7 @@
 #include "ropetrack/offline/evaluation.hpp"
 #include "ropetrack/offline/overlay.hpp"
 #include "ropetrack/offline/playback.hpp"
+#include "ropetrack/offline/progress_line.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
 using namespace ropetrack;
@@ -517,4 +519,26 @@ TEST_CASE("demo writes the occlusion truth and summary.json and eval on its fold
   fs::remove(dir / "groundtruth_occlusion.txt");
   REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string(), dir, &out) == 0);
   CHECK_THAT(out, Catch::Contains("warning: no occlusion data"));
+}
+
+TEST_CASE("progress line: each redraw erases the rest of the line and fits the terminal", "[offline]") {
+  using ropetrack::tools::ProgressLine;
+  CHECK(ProgressLine::render("TRACKING", 80) == "\rTRACKING\x1b[K");
+  // Cut one column short of the width (a wrapped line could not be redrawn in place) ...
+  CHECK(ProgressLine::render("0123456789", 6) == "\r01234\x1b[K");
+  // ... and never inside a UTF-8 sequence ("é" is two bytes).
+  CHECK(ProgressLine::render("abc\xc3\xa9xyz", 5) == "\rabc\x1b[K");
+  // Not a terminal (a pipe): nothing is written.
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  {
+    ProgressLine line(true, fds[1]);
+    CHECK_FALSE(line.on());
+    line.update("x", true);
+    line.finish();
+  }
+  ::close(fds[1]);
+  char c;
+  CHECK(::read(fds[0], &c, 1) == 0);
+  ::close(fds[0]);
 }

@@ -183,12 +183,15 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
   }
   std::vector<FamilySceneScore> scores(jobs.size());
   std::vector<std::exception_ptr> errors(jobs.size());
-  std::atomic<size_t> next{0};
+  std::atomic<size_t> next{0}, done{0};
   std::atomic<bool> failed{false};
   const auto work = [&] {
     for (size_t k; !failed && (k = next++) < jobs.size();) {
       try {
         scores[k] = score_scene(jobs[k].first, jobs[k].second, options);
+        const size_t finished = ++done;
+        if (options.on_scene_done)
+          options.on_scene_done(finished, jobs.size(), "family:" + jobs[k].first + ":" + std::to_string(jobs[k].second));
       } catch (...) {
         errors[k] = std::current_exception();
         failed = true;

@@ -188,7 +188,7 @@ std::string random_suffix() {
 int AtomicOutput::create_temp() {
   for (int attempt = 0; attempt < 100; ++attempt) {
     temp_name_ = "." + name_ + "." + random_suffix() + ".tmp";
-    const int fd = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    const int fd = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, wire::kCreatedFileMode);
     if (fd >= 0) {
       created_ = true;
       temp_display_ = (fs::path(dir_) / temp_name_).string();

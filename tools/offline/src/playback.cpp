@@ -9,7 +9,6 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 
 #include "ropetrack/formats/text_track.hpp"
@@ -17,6 +16,7 @@
 #include "ropetrack/wire/lcm_log.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 #include "ropetrack/offline/output_files.hpp"
+#include "ropetrack/offline/progress_line.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -30,8 +30,9 @@ void write_event(wire::LcmLogWriter& log, const std::string& channel, int64_t ut
 }
 
 // Counts the source's events and prints the first `limit` of them, one line each.
-void drain_events(FrameSource& source, const std::string& uri, int limit, PlaybackSummary& summary) {
+void drain_events(FrameSource& source, const std::string& uri, int limit, PlaybackSummary& summary, ProgressLine& progress) {
   for (SourceEvent& e : source.take_events()) {
+    if (summary.source_events <= limit) progress.clear();
     if (summary.source_events < limit) {
       std::fprintf(stderr, "warning: %s: %s\n", uri.c_str(), e.text().c_str());
     } else if (summary.source_events == limit) {
@@ -72,17 +73,18 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
   PlaybackSummary summary;
   summary.segmentation = config.perception.segmentation;
   RgbdFrame frame;
-  const bool tty = options.progress && isatty(STDERR_FILENO);
+  ProgressLine progress(options.progress);
   const bool check_sequence = SourceUri::parse(source_uri).scheme == "lcmlog";
   const auto started = std::chrono::steady_clock::now();
-  int64_t total = tty ? source->length() : -1;
+  int64_t total = progress.on() ? source->length() : -1;
   if (options.max_frames > 0 && (total < 0 || total > options.max_frames)) total = options.max_frames;
   bool have_sequence = false;
   int64_t last_sequence = 0;
+  std::string last_status;
   while (options.max_frames == 0 || summary.frames < options.max_frames) {
     if ((summary.interrupted = interrupt_signal()) != 0) break;
     const SourceStatus s = source->read(frame);
-    drain_events(*source, source_uri, options.event_warnings, summary);
+    drain_events(*source, source_uri, options.event_warnings, summary, progress);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
     if (check_sequence) {
@@ -99,7 +101,7 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
     if (r.colour_hint && std::find(r.events.begin(), r.events.end(), tracker::TrackEvent::kNoRopeColour) != r.events.end()) {
-      if (tty) std::fprintf(stderr, "\n");
+      progress.clear();
       std::fprintf(stderr, "warning: %s: frame %lld: %s\n", source_uri.c_str(), static_cast<long long>(frame.sequence),
                    colour_hint_text(*r.colour_hint, config.perception.segmentation).c_str());
     }
@@ -116,13 +118,18 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     }
     if (log && r.cloud.size() > 0) write_event(*log, channels.cloud, r.utime, wire::make_point_cloud_msg(r, options.frame_name));
     if (on_result) on_result(frame, r);
-    if (tty && summary.frames % 10 == 0) {
+    if (progress.on()) {
+      last_status = to_string(r.status);
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      std::fprintf(stderr, "\r%s   ", format_progress(source_uri, summary.frames, total, elapsed, to_string(r.status)).c_str());
+      progress.update(format_progress(source_uri, summary.frames, total, elapsed, last_status));
     }
   }
   if (!summary.interrupted) summary.interrupted = interrupt_signal();
-  if (tty) std::fprintf(stderr, "\n");
+  if (progress.on() && summary.frames > 0) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    progress.update(format_progress(source_uri, summary.frames, total, elapsed, last_status), true);
+  }
+  progress.finish();
   if (log) {
     std::string error;
     if (!log->close(&error)) throw std::runtime_error(error);

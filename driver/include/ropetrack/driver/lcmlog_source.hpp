@@ -3,7 +3,8 @@
 #include <vector>
 // `lcmlog:PATH`: an LCM log holding ropetrack.rgbd_frame_t on ROPETRACK_FRAME (or the configured
 // channel), as the daemon records it. Events on other channels are skipped; a malformed frame
-// message is skipped and counted, never fatal. Gripper states (gripper_state_t on the frame
+// message is skipped and counted, never fatal; a log with no frame at all says, as a source event
+// at its end, which channels it holds instead (a state log is not a recording). Gripper states (gripper_state_t on the frame
 // channel's GRIPPERS twin, wire::grippers_channel_for) are read ahead at open and give each frame
 // the robot's grippers at its time (docs/design.md "Grippers").
 #include <cstdint>
@@ -40,6 +41,9 @@ class LcmLogSource : public FrameSource {
 
  private:
   void note_corrupt_regions();
+  void count_other_channel(const std::string& channel);
+  std::string no_frame_text() const;
+  static constexpr size_t kMaxChannelsNamed = 8;
   void read_grippers();
   std::string path_;
   std::string channel_;
@@ -52,6 +56,10 @@ class LcmLogSource : public FrameSource {
   mutable int64_t length_ = -2;  // -2: not counted yet
   int64_t corrupt_seen_ = 0;      // corrupt regions already reported as events
   std::vector<SourceEvent> events_;
+  int64_t frames_read_ = 0;
+  std::vector<std::pair<std::string, int64_t>> other_channels_;  // events per channel, while no frame was read
+  int64_t other_events_unnamed_ = 0;  // beyond kMaxChannelsNamed channels
+  bool no_frame_said_ = false;
   GripperTimeline grippers_;      // the log's gripper states, whole
 };
 

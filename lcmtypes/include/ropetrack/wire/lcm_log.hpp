@@ -61,6 +61,11 @@ class LcmLogReader {
   std::string last_error_;
 };
 
+/// The mode every file ropetrack creates is opened with (logs, tracks, recordings, frames): 0644
+/// less the process's umask, so the user's umask decides, one rule for all. The service's
+/// UMask=0077 (systemd/service-common.conf) keeps the daemon's recordings its own.
+inline constexpr int kCreatedFileMode = 0644;
+
 class LcmLogWriter {
  public:
   /// Creates `name` inside the open directory `dir_fd` (O_CREAT|O_EXCL|O_NOFOLLOW: a new regular

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <tuple>
@@ -20,6 +21,7 @@
 #include "ropetrack/offline/evaluation.hpp"
 #include "ropetrack/offline/family_accuracy.hpp"
 #include "ropetrack/offline/playback.hpp"
+#include "ropetrack/offline/progress_line.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -38,6 +40,16 @@ const std::array<Variant, 4> kVariants{{
     {"full (FL)", {}},
 }};
 
+// "accuracy: 12/50 scenes (24 %), ETA 3:10, last family:drag:7".
+std::string scene_progress(size_t done, size_t total, double elapsed_s, const std::string& last) {
+  const double left_s = done > 0 ? elapsed_s / static_cast<double>(done) * static_cast<double>(total - done) : 0.0;
+  const auto eta = static_cast<long long>(std::llround(left_s));
+  char text[96];
+  std::snprintf(text, sizeof text, "accuracy: %zu/%zu scenes (%.0f %%), ETA %lld:%02lld, last ", done, total,
+                100.0 * static_cast<double>(done) / static_cast<double>(std::max<size_t>(1, total)), eta / 60, eta % 60);
+  return text + last;
+}
+
 std::vector<std::string> joined(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
@@ -51,6 +63,11 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
   std::printf("| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm "
               "| curve mm | flips | slip mm | LOST in view |\n");
   std::printf("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::fflush(stdout);
+  ProgressLine progress(true);
+  const auto start = std::chrono::steady_clock::now();
+  const size_t runs = scenes.size() * (full_only ? 1 : kVariants.size());
+  size_t runs_done = 0;
   for (const auto& name : scenes) {
     const auto scene = synthetic::Scene::make(name);
     std::vector<synthetic::SceneFrame> frames;
@@ -78,13 +95,18 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       const auto ev = evaluate_track(truth, tracked, occlusion);
       char occl[32] = "—";
       if (ev.node_occluded.frames > 0) std::snprintf(occl, sizeof occl, "%.1f", ev.node_occluded.mean * 1e3);
+      progress.clear();  // the row goes to stdout, which may be the same terminal
       std::printf("| %s | %s | %d | %d/%d/%d | %.1f | %.1f | %.1f | %s | %.1f | %d | %.1f | %d |\n", name.c_str(),
                   variant.name, ev.matched_frames, summary.status_counts[2], summary.status_counts[3],
                   summary.status_counts[4], ev.node.mean * 1e3, ev.node.p95 * 1e3, ev.node.max * 1e3, occl,
                   ev.curve.mean * 1e3, ev.order_flips, ev.slip.mean * 1e3, lost_in_view);
       std::fflush(stdout);
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++runs_done;
+      progress.update(scene_progress(runs_done, runs, elapsed, name + ", " + variant.name), runs_done == runs);
     }
   }
+  progress.finish();
   return 0;
 }
 
@@ -114,7 +136,15 @@ int run_family_accuracy(const std::vector<std::string>& families, const std::str
   options.jobs = jobs;
   options.per_frame = per_frame;
   options.grippers = grippers;
+  ProgressLine progress(true);
+  if (progress.on()) {
+    options.on_scene_done = [&](size_t done, size_t total, const std::string& scene) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      progress.update(scene_progress(done, total, elapsed, scene), done == total);
+    };
+  }
   const std::vector<FamilySceneScore> scores = run_family_scenes(options);
+  progress.finish();
   std::printf("%s", family_table(scores).c_str());
   if (per_scene) std::printf("\n%s", per_scene_table(scores).c_str());
   if (per_frame) std::printf("\n%s", per_frame_table(scores).c_str());

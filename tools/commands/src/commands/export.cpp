@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -16,6 +18,7 @@
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "command.hpp"
 #include "ropetrack/offline/output_files.hpp"
+#include "ropetrack/offline/progress_line.hpp"
 
 namespace ropetrack::tools {
 namespace {
@@ -40,7 +43,20 @@ int run_export(const std::string& log_path, const std::string& track_path, const
   }
   int frames = 0, bad = 0;
   wire::LcmLogEvent e;
+  // The progress line: how far into the log (by bytes: the events' count is not known ahead).
+  ProgressLine progress(true);
+  const auto progress_text = [&](int64_t at) {
+    char text[96];
+    const double size = static_cast<double>(std::max<int64_t>(1, log.size_bytes()));
+    std::snprintf(text, sizeof text, ": %.0f %% of %.1f MB, %d states", 100.0 * static_cast<double>(at) / size,
+                  size / 1e6, frames);
+    return log_path + text;
+  };
   while (!interrupt_signal() && log.next(e)) {
+    if (progress.on()) {
+      const auto at = static_cast<int64_t>(file.tellg());
+      progress.update(progress_text(at < 0 ? log.size_bytes() : at));
+    }
     if (e.channel != channel) continue;
     ropetrack::rope_state_t msg;
     wire::RopeStateValues s;
@@ -62,6 +78,8 @@ int run_export(const std::string& log_path, const std::string& track_path, const
     ++frames;
     if (!out) throw std::runtime_error(out_file.error());
   }
+  if (progress.on()) progress.update(progress_text(log.size_bytes()), true);
+  progress.finish();
   if (!out) throw std::runtime_error(out_file.error());
   if (frames == 0 && !interrupt_signal()) throw std::runtime_error(log_path + ": no " + channel + " messages");
   out_file.commit();

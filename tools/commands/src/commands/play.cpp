@@ -14,7 +14,7 @@ namespace ropetrack::tools {
 namespace {
 
 const CommandRegistration registration{
-    "play", "run a source (tum:, synthetic:, lcmlog:, oni:) through the tracker offline", [](CLI::App& sub) {
+    "play", "run a recording, a synthetic scene or a camera through the tracker (not as the daemon: no bus)", [](CLI::App& sub) {
       struct Args {
         std::string source, config;
         std::vector<std::string> sets;
@@ -22,7 +22,10 @@ const CommandRegistration registration{
         bool realtime = false, quiet = false;
       };
       auto a = std::make_shared<Args>();
-      sub.add_option("--source", a->source, "source URI")->required();
+      sub.add_option("--source", a->source,
+                     "source URI: tum:DIR, lcmlog:FILE, oni:FILE, synthetic:SCENE, openni[:URI-or-serial] or "
+                     "freenect[:INDEX-or-SERIAL] (cameras: see `ropetrack devices`)")
+          ->required();
       sub.add_option("--config", a->config, "YAML config file");
       sub.add_option("--set", a->sets, "key=value config overrides (e.g. tracking.simulation_enabled=false)");
       sub.add_option("--out-log", a->options.out_log, "write an LCM log of the rope state and cloud channels");
@@ -56,6 +59,15 @@ const CommandRegistration registration{
         if (summary.frames == 0) {
           std::cerr << "ropetrack play: frames: 0: " << no_frames_reason(summary) << "\n";
           return 1;
+        }
+        if (summary.states_written == 0) {
+          // The files are written (a run is not an error for tracking nothing), but say it: an
+          // empty --out-log is a valid LCM log of no event, which `view --log` would refuse.
+          for (const std::string* f : {&a->options.out_log, &a->options.out_track}) {
+            if (!f->empty())
+              std::cerr << "ropetrack play: warning: " << *f << " holds no rope state: no frame of the " << summary.frames
+                        << " was tracked (see the status counts)\n";
+          }
         }
         return 0;
       };

@@ -39,12 +39,19 @@
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/mjpeg_server.hpp"
 #include "ropetrack/offline/overlay.hpp"
+#include "ropetrack/offline/playback.hpp"
+#include "ropetrack/offline/progress_line.hpp"
 
 namespace ropetrack::tools {
 namespace {
 
 /// Why `path` is not an LCM log, for the message: a text track (play --out-track) or anything else.
 std::string not_a_log(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::file_size(path, ec) == 0 && !ec) {
+    return path + ": is empty (0 bytes: an LCM log of no event); `ropetrack play --out-log` leaves it so when no frame "
+                  "was tracked (play's status counts say why)";
+  }
   try {
     const auto track = read_track_file(path);
     return path + ": is a text track (" + std::to_string(track.size()) +
@@ -52,6 +59,35 @@ std::string not_a_log(const std::string& path) {
   } catch (const std::exception&) {
     return path + ": not an LCM log (no event header at byte 0)";
   }
+}
+
+/// `view`'s progress line over the frames of a source, as `play` has (progress_line.hpp).
+class FrameProgress {
+ public:
+  FrameProgress(std::string uri, const FrameSource& source)
+      : uri_(std::move(uri)), line_(true), total_(line_.on() ? source.length() : -1) {}
+  void frame(int64_t done, const std::string& what) { line_.update(text(done, what)); }
+  void done(int64_t done, const std::string& what) {
+    if (done > 0) line_.update(text(done, what), true);
+    line_.finish();
+  }
+
+ private:
+  std::string text(int64_t done, const std::string& what) const {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    return format_progress(uri_, done, total_, elapsed, what);
+  }
+  std::string uri_;
+  ProgressLine line_;
+  int64_t total_;
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+};
+
+/// A source that gave no frame, and what it said about it (an lcmlog: of states names its channels).
+std::string no_frame_message(const std::string& uri, FrameSource& source) {
+  std::string out = uri + ": the source gave no frame";
+  for (const SourceEvent& e : source.take_events()) out += "; " + e.text();
+  return out;
 }
 
 /// The frame rate of the frames' timestamps (µs): 1 / the median interval; 30 when unknown.
@@ -164,10 +200,12 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   RgbdFrame frame;
   int written = 0, matched = 0;
   std::optional<int64_t> first_utime;
+  FrameProgress progress(uri, *source);
   while (true) {
     const auto s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
+    progress.frame(written + 1, std::to_string(matched) + " with a state");
     OverlayInput in;
     if (auto it = by_utime.find(frame.utime); it != by_utime.end()) {
       in = it->second;
@@ -181,7 +219,9 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
     write_image(writer.get(), out, frame, img);
     ++written;
   }
+  progress.done(written, std::to_string(matched) + " with a state");
   const std::string codec = writer ? writer->finish() : std::string();
+  if (written == 0) throw std::runtime_error(no_frame_message(uri, *source));
   if (matched == 0) {
     if (writer) std::filesystem::remove(out);  // a video of nothing but "no state" frames
     throw std::runtime_error("no frame of " + uri + " has a state in " + log_path + " (" + std::to_string(written) +
@@ -205,16 +245,19 @@ int run_mask_view(const std::string& uri, const std::string& out, const percepti
   MaskView view(perception);
   RgbdFrame frame;
   int written = 0;
+  FrameProgress progress(uri, *source);
   while (true) {
     const auto s = source->read(frame);
     if (s == SourceStatus::kEndOfStream) break;
     if (s != SourceStatus::kFrame) continue;
+    progress.frame(written + 1, "masks");
     const cv::Mat img = view.draw(frame);
     write_image(writer.get(), out, frame, img);
     ++written;
   }
+  progress.done(written, "masks");
   const std::string codec = writer ? writer->finish() : std::string();
-  if (written == 0) throw std::runtime_error(uri + ": the source gave no frame");
+  if (written == 0) throw std::runtime_error(no_frame_message(uri, *source));
   std::cerr << "wrote " << written << " frames (image, HSV mask, foreground mask) to " << out
             << (codec.empty() ? "" : " (" + codec + ")") << "\n";
   return 0;

@@ -3,6 +3,7 @@
 // docs/accuracy.md, "Scene families"): each seed's scene family:NAME:SEED through the tracker in
 // process, scored against its truth with evaluate_track, and summarised per family.
 #include <array>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -81,6 +82,9 @@ struct FamilyRunOptions {
   /// Give the tracker each frame's gripper states (the truth's: the hands' held points, as a
   /// robot reports its grippers; docs/design.md "Grippers").
   bool grippers = false;
+  /// Called after each scene with the scenes done, all of them and the scene's name
+  /// ("family:drag:7"); from the jobs' threads, so it must be thread-safe. Empty: none.
+  std::function<void(size_t done, size_t total, const std::string& scene)> on_scene_done;
 };
 
 /// Tracks and scores every scene; ordered by family (as given), then seed, whatever `jobs`.
