@@ -44,6 +44,10 @@ find_package(Threads REQUIRED)
 # zstd: the lossless frame compression of recordings and PREFIX_FRAME (lcmtypes/, frame_compression).
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
+# Two Debian packages (packaging/CMakeLists.txt): every install() rule goes into `ropetrack` unless
+# it names COMPONENT dev (the C++ headers and their pkg-config and CMake files: `ropetrack-dev`).
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME runtime)
+
 # Libraries in dependency order (each depends only on those added before it): the pure estimator,
 # the LCM wire, the driver (formats, synthetic scenes, sources, the virtual Kinect plugin), the
 # tools (config, service, offline, commands).

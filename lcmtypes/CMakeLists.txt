@@ -100,21 +100,21 @@ target_compile_options(ropetrack_lcmtypes INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wn
 
 set(ROPETRACK_LCM_PYTHON_DIR ${gen}/python CACHE INTERNAL "")
 install(FILES ${ROPETRACK_TYPES_JAR} ${ROPETRACK_BOT_CORE_COMPAT_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java)
-install(DIRECTORY ${gen}/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ropetrack/lcmtypes)
+install(DIRECTORY ${gen}/cpp/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ropetrack/lcmtypes COMPONENT dev)
 
-# For C++ consumers of the generated headers: pkg-config (ropetrack-lcmtypes.pc) and a CMake
+# For C++ consumers of the generated headers (all three in the ropetrack-dev package): pkg-config (ropetrack-lcmtypes.pc) and a CMake
 # package (find_package(ropetrack-lcmtypes) -> ropetrack::lcmtypes), both relocatable (paths
 # relative to where they are installed). Header-only, so both go under share/.
 set(ROPETRACK_LCMTYPES_INCLUDE_SUBDIR ropetrack/lcmtypes)
 configure_file(ropetrack-lcmtypes.pc.in ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypes.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypes.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypes.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig COMPONENT dev)
 include(CMakePackageConfigHelpers)
 configure_file(ropetrack-lcmtypesConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfig.cmake @ONLY)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/ropetrack-lcmtypesConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/ropetrack-lcmtypes)
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/ropetrack-lcmtypes COMPONENT dev)
 
 # ropetrack-spy: lcm-spy with our jars (Debian's lcm-spy script passes -Xincgc, which Java 17
 # refuses). The installed script names the installed jars; the build-tree copy the jars here.

@@ -53,12 +53,17 @@ install(FILES ${ROPETRACK_BASH_COMPLETION} DESTINATION ${CMAKE_INSTALL_DATADIR}/
 # The units' Documentation=file://${CMAKE_INSTALL_FULL_DOCDIR}/README.md (systemd/*.service.in);
 # the docs it links to beside it, as in the repository; the licence as Debian's copyright file.
 install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# Every doc the README links (tests/packaging checks the .deb against the README's links).
 install(FILES
   ${PROJECT_SOURCE_DIR}/docs/design.md ${PROJECT_SOURCE_DIR}/docs/spr.md ${PROJECT_SOURCE_DIR}/docs/simulation.md
   ${PROJECT_SOURCE_DIR}/docs/synthetic.md ${PROJECT_SOURCE_DIR}/docs/performance.md
   ${PROJECT_SOURCE_DIR}/docs/accuracy.md ${PROJECT_SOURCE_DIR}/docs/reliability.md
+  ${PROJECT_SOURCE_DIR}/docs/cameras.md ${PROJECT_SOURCE_DIR}/docs/packaging.md
   DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR} RENAME copyright)
+# Debian policy 12.5: every package has its copyright file, ropetrack-dev too.
+install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/ropetrack-dev RENAME copyright
+        COMPONENT dev)
 
 # --- the .deb ------------------------------------------------------------------------------------
 # Built from this tree's install rules, so the tree's prefix must be /usr (the release preset's):
@@ -72,22 +77,43 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst ${CMAKE_CURRENT_SOURCE_DIR}/debian/prerm
   ${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm)
 
+# Two packages from the install components: `ropetrack` (runtime: everything but) and
+# `ropetrack-dev` (dev: the C++ headers of the LCM types, their .pc and CMake package), so that a
+# C++ client gets liblcm-dev, which the .pc requires, and the daemon's machine does not.
 set(CPACK_GENERATOR DEB)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL runtime dev)
 set(CPACK_PACKAGE_NAME ropetrack)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME ropetrack)
+set(CPACK_DEBIAN_DEV_PACKAGE_NAME ropetrack-dev)
 set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
 set(CPACK_PACKAGE_VENDOR "the ropetrack authors")
 set(CPACK_PACKAGE_CONTACT "${ROPETRACK_PACKAGE_MAINTAINER}")
 set(CPACK_DEBIAN_PACKAGE_MAINTAINER "${ROPETRACK_PACKAGE_MAINTAINER}")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "real-time rope state estimation from an RGB-D camera, over LCM")
+# Each package's Description is its own synopsis line then its text. CPACK_PACKAGE_DESCRIPTION_SUMMARY
+# stays CPack's default: CPackDeb would put it, when set, before every component's synopsis.
+set(ropetrack_synopsis "real-time rope state estimation from an RGB-D camera, over LCM")
 set(CPACK_PACKAGE_DESCRIPTION
 "ropetrack estimates the state of a rope or cable in real time from an RGB-D camera
 (Kinect v1 and v2, PrimeSense Carmine, Asus Xtion, OpenNI2 recordings) and publishes it as LCM
 messages: colour segmentation, point-cloud recovery under occlusion, SPR registration, spline and
 Ceres inextensibility, and a Bullet rope driven by feedback linearization.
 It installs the systemd service ropetrackd, the tool ropetrack, udev rules for the cameras
-(group plugdev), the LCM types for C++, Python and Java, and ropetrack-spy, lcm-spy with
+(group plugdev), the LCM types for Python and Java (for C++: ropetrack-dev), and ropetrack-spy, lcm-spy with
 views of the rope and the point cloud.")
+set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "${ropetrack_synopsis}\n${CPACK_PACKAGE_DESCRIPTION}")
+set(CPACK_DEBIAN_DEV_DESCRIPTION "C++ headers of ropetrack's LCM message types
+The C++ headers lcm-gen makes from ropetrack's message types (rope_state_t, point_cloud_t,
+tracker_status_t, rgbd_frame_t, camera_info_t, gripper_state_t, and the bot_core types they
+nest), with a pkg-config file (ropetrack-lcmtypes) and a CMake package
+(find_package(ropetrack-lcmtypes), target ropetrack::lcmtypes). Header-only: a client on another
+computer than the daemon needs this package and LCM, not ropetrack itself.")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
+set(CPACK_DEBIAN_DEV_PACKAGE_ARCHITECTURE all)
+# The .pc says Requires: lcm and the CMake package finds LCM: both from liblcm-dev.
+set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "liblcm-dev")
+set(CPACK_DEBIAN_DEV_PACKAGE_SHLIBDEPS OFF)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_PACKAGING_INSTALL_PREFIX ${CMAKE_INSTALL_PREFIX})
@@ -96,12 +122,12 @@ set(CPACK_SET_DESTDIR ON)
 set(CPACK_STRIP_FILES ON)
 # The shared libraries the binaries link (liblcm1, libopencv-*, libceres3, libbullet*,
 # libyaml-cpp0.7, libopenni2-0, libusb-1.0-0, libfreenect0.5, ...), by dpkg-shlibdeps.
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 # What the scripts and the jars need (not seen by dpkg-shlibdeps): the Python types and the Java
 # jars are optional extras, so their runtimes are recommendations.
-set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "liblcm-java, libjchart2d-java, default-jre | java11-runtime, python3, liblcm-bin")
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "bash-completion")
-set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_RECOMMENDS "liblcm-java, libjchart2d-java, default-jre | java11-runtime, python3, liblcm-bin")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SUGGESTS "bash-completion, ropetrack-dev")
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_CONTROL_EXTRA
   ${CMAKE_CURRENT_BINARY_DIR}/debian/conffiles ${CMAKE_CURRENT_BINARY_DIR}/debian/postinst
   ${CMAKE_CURRENT_BINARY_DIR}/debian/prerm ${CMAKE_CURRENT_BINARY_DIR}/debian/postrm)
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)

@@ -2,11 +2,14 @@
 """The .deb: build it with cpack, extract it, and check what it holds.
 
   check_deb.py build    --cpack CPACK --config CPackConfig.cmake --out DIR
-        cpack -G DEB into DIR, then `dpkg-deb -x` into DIR/root and `dpkg-deb -e` into DIR/root/DEBIAN
+        cpack -G DEB into DIR (ropetrack and ropetrack-dev), then `dpkg-deb -x` of both into DIR/root
+        and `dpkg-deb -e` into DIR/root/DEBIAN (ropetrack) and DIR/root/DEBIAN-dev (ropetrack-dev)
   check_deb.py layout   --out DIR --source SRC --udev-name NAME
-        the control fields, conffiles, ownership and the file layout of DIR/root
+        the control fields, conffiles, ownership and the file layout of DIR/root; which package
+        holds what; every doc the README links is packaged
   check_deb.py scripts  --out DIR
-        postinst / prerm / postrm with stub udevadm and systemctl, and with neither installed
+        postinst / prerm / postrm with stub udevadm and systemctl, and with neither installed; a
+        purge after `systemctl enable` with the real deb-systemd-helper in a DPKG_ROOT
   check_deb.py consumer --out DIR --source SRC --cmake CMAKE
         a tiny C++ program built against DIR/root with pkg-config and with find_package
   check_deb.py python   --types DIR [--python PY]
@@ -43,17 +46,17 @@ def run(cmd, **kw):
     return subprocess.run(cmd, **kw)
 
 
-def the_deb(out):
-    debs = sorted(glob.glob(os.path.join(out, "ropetrack_*.deb")))
+def the_deb(out, package="ropetrack"):
+    debs = sorted(glob.glob(os.path.join(out, package + "_*.deb")))
     if len(debs) != 1:
-        sys.exit(f"FAIL: expected one ropetrack_*.deb in {out}, found {debs} (run the packaging.deb_build test first)")
+        sys.exit(f"FAIL: expected one {package}_*.deb in {out}, found {debs} (run the packaging.deb_build test first)")
     return debs[0]
 
 
 # --- build -----------------------------------------------------------------------------------------
 def cmd_build(a):
     os.makedirs(a.out, exist_ok=True)
-    for old in glob.glob(os.path.join(a.out, "ropetrack_*.deb")):
+    for old in glob.glob(os.path.join(a.out, "ropetrack*.deb")):
         os.remove(old)
     shutil.rmtree(os.path.join(a.out, "root"), ignore_errors=True)
     proc = run([a.cpack, "-G", "DEB", "--config", a.config, "-B", a.out])
@@ -61,14 +64,15 @@ def cmd_build(a):
     if proc.returncode != 0:
         print(proc.stderr[-5000:], file=sys.stderr)
         sys.exit(f"FAIL: cpack exited {proc.returncode}")
-    deb = the_deb(a.out)
     root = os.path.join(a.out, "root")
-    for args in (["-x", deb, root], ["-e", deb, os.path.join(root, "DEBIAN")]):
-        p = run(["dpkg-deb", *args])
-        if p.returncode != 0:
-            sys.exit(f"FAIL: dpkg-deb {' '.join(args)}: {p.stderr}")
-    print(run(["dpkg-deb", "-I", deb]).stdout)
-    print(f"built and extracted {deb} into {root}")
+    for package, control in (("ropetrack", "DEBIAN"), ("ropetrack-dev", "DEBIAN-dev")):
+        deb = the_deb(a.out, package)
+        for args in (["-x", deb, root], ["-e", deb, os.path.join(root, control)]):
+            p = run(["dpkg-deb", *args])
+            if p.returncode != 0:
+                sys.exit(f"FAIL: dpkg-deb {' '.join(args)}: {p.stderr}")
+        print(run(["dpkg-deb", "-I", deb]).stdout)
+        print(f"built and extracted {deb} into {root}")
 
 
 # --- layout ----------------------------------------------------------------------------------------
@@ -187,6 +191,12 @@ def cmd_layout(a):
                     check(f.read() == g.read(), f"{target} is the README")
     for doc in ("copyright", "docs/design.md", "examples/python/rope_state_client.py"):
         check(os.path.isfile(rel("/usr/share/doc/ropetrack/" + doc)), f"/usr/share/doc/ropetrack/{doc}")
+    # Every doc the README links is beside it, where the links lead (issue 26: cameras.md and
+    # packaging.md were not).
+    with open(os.path.join(a.source, "README.md")) as f:
+        linked = sorted(set(re.findall(r"\]\((docs/[^)#\s]+\.md)", f.read())))
+    missing = [d for d in linked if not os.path.isfile(rel("/usr/share/doc/ropetrack/" + d))]
+    check(linked and not missing, f"every doc the README links is in /usr/share/doc/ropetrack ({len(linked)}; missing {missing})")
     with open(rel("/usr/share/doc/ropetrack/copyright")) as f:
         check("MIT License" in f.read(), "copyright: the MIT licence")
 
@@ -209,6 +219,26 @@ def cmd_layout(a):
     if check(os.path.isfile(completion), "/usr/share/bash-completion/completions/ropetrack"):
         with open(completion) as f:
             check("complete -F _ropetrack ropetrack" in f.read(), "the completion registers _ropetrack")
+
+    # Which package holds what: the C++ headers, .pc and CMake files are ropetrack-dev's alone.
+    dev_deb = the_deb(a.out, "ropetrack-dev")
+    runtime_files = {line.split()[-1].lstrip(".") for line in listing}
+    dev_files = {line.split()[-1].lstrip(".") for line in run(["dpkg-deb", "-c", dev_deb]).stdout.strip().split("\n")}
+    dev_only = ("/usr/include/", "/usr/share/pkgconfig/", "/usr/share/cmake/")
+    check(not [p for p in runtime_files if p.startswith(dev_only) and not p.endswith("/")],
+          "ropetrack holds no header, .pc or CMake file")
+    check(not [p for p in dev_files if not p.endswith("/") and not p.startswith(dev_only) and p != "/usr/share/doc/ropetrack-dev/copyright"],
+          f"ropetrack-dev holds the headers, .pc, CMake files and its copyright only")
+    with open(rel("DEBIAN-dev/control")) as f:
+        dev = control_fields(f.read())
+    check(dev.get("Package") == "ropetrack-dev" and dev.get("Version") == a.version and dev.get("Architecture") == "all",
+          f"ropetrack-dev: Package, Version {dev.get('Version')}, Architecture {dev.get('Architecture')}")
+    check("liblcm-dev" in dev.get("Depends", ""), f"ropetrack-dev Depends on liblcm-dev (the .pc requires lcm): {dev.get('Depends')}")
+    check(dev.get("Section") == "libdevel" and len(dev.get("Description", "").split("\n")) > 2
+          and "C++" in dev.get("Description", "").split("\n")[0], "ropetrack-dev: Section libdevel, its own Description")
+    check(not os.path.exists(rel("DEBIAN-dev/postinst")) and not os.path.exists(rel("DEBIAN-dev/conffiles")),
+          "ropetrack-dev has no maintainer scripts or conffiles")
+    check("ropetrack-dev" in control.get("Suggests", ""), f"ropetrack Suggests ropetrack-dev: {control.get('Suggests')}")
 
     # C++ headers, pkg-config, CMake package
     for path in ("/usr/include/ropetrack/lcmtypes/ropetrack/rope_state_t.hpp",
@@ -352,6 +382,47 @@ def cmd_scripts(a):
               "postrm purge removes the daemons' state (and nothing else)")
         rc, calls, _ = script("postrm", "upgrade", "0.1.1", path=stubs)
         check(rc == 0 and not calls, "postrm upgrade does nothing")
+
+        # A purge after `systemctl enable` (issue 26: it left a dangling
+        # multi-user.target.wants/ropetrackd.service): postinst records the unit's links with the
+        # real deb-systemd-helper, the admin enables the unit and an instance of the template by
+        # hand (the links systemctl makes), dpkg deletes the unit files, postrm remove then purge.
+        # All in a DPKG_ROOT, which deb-systemd-helper honours; udevadm and systemctl stay stubs.
+        helper = shutil.which("deb-systemd-helper")
+        if check(helper is not None, "deb-systemd-helper (init-system-helpers) is installed"):
+            target = os.path.join(scratch, "enable-root")
+            units = os.path.join(target, "usr/lib/systemd/system")
+            os.makedirs(units)
+            for unit in ("ropetrackd.service", "ropetrackd@.service"):
+                shutil.copy(os.path.join(a.out, "root/usr/lib/systemd/system", unit), units)
+            helper_dir = os.path.join(scratch, "helper")
+            os.makedirs(helper_dir)
+            os.symlink(helper, os.path.join(helper_dir, "deb-systemd-helper"))
+
+            def maintscript(name, *args):
+                env = {"PATH": f"{stubs}:{helper_dir}:/usr/bin:/bin", "STUB_LOG": log, "DPKG_ROOT": target,
+                       "DPKG_MAINTSCRIPT_PACKAGE": "ropetrack", "DPKG_MAINTSCRIPT_NAME": name}
+                return run(["/bin/sh", os.path.join(control, name), *args], env=env).returncode
+
+            check(maintscript("postinst", "configure", "") == 0, "postinst configure with deb-systemd-helper")
+            wants = os.path.join(target, "etc/systemd/system/multi-user.target.wants")
+            os.makedirs(wants)
+            os.symlink("/lib/systemd/system/ropetrackd.service", os.path.join(wants, "ropetrackd.service"))
+            os.symlink("/lib/systemd/system/ropetrackd@.service", os.path.join(wants, "ropetrackd@cam1.service"))
+            os.symlink("/lib/systemd/system/other.service", os.path.join(wants, "other.service"))
+            for unit in os.listdir(units):
+                os.remove(os.path.join(units, unit))
+            check(maintscript("postrm", "remove") == 0, "postrm remove with deb-systemd-helper")
+            links = lambda: sorted(os.path.relpath(os.path.join(d, n), target)  # noqa: E731
+                                   for d, dirs, files in os.walk(os.path.join(target, "etc")) for n in dirs + files
+                                   if os.path.islink(os.path.join(d, n)))
+            check("etc/systemd/system/ropetrackd.service" in links(), f"postrm remove masks the unit: {links()}")
+            check(maintscript("postrm", "purge") == 0, "postrm purge with deb-systemd-helper")
+            check(links() == ["etc/systemd/system/multi-user.target.wants/other.service"],
+                  f"after the purge no link to ropetrackd is left (another unit's is): {links()}")
+            state = os.path.join(target, "var/lib/systemd")
+            left = [os.path.join(d, n) for d, _, files in os.walk(state) for n in files if "ropetrackd" in n]
+            check(not left, f"deb-systemd-helper keeps no state of ropetrackd after the purge: {left}")
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
