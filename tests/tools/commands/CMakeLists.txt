@@ -116,3 +116,11 @@ set(progress_dir ${PROJECT_BINARY_DIR}/test-data/cli_progress)
 family_check(cli.progress_lines_on_a_terminal
   "synthetic:static: 30/30 frames \\(100 %\\), [0-9.]+ fps, ETA 0:00, TRACKING\\^\\[\\[K.*synthetic:static: 150/150 frames \\(100 %\\), [0-9.]+ fps, ETA 0:00, 20 with a state\\^\\[\\[K.*s.lcmlog: 100 % of 0.[0-9] MB, 20 states\\^\\[\\[K.*accuracy: 2/2 scenes \\(100 %\\), ETA 0:00, last family:still:[45]\\^\\[\\[K.*piped: 0 carriage returns.*rc=0"
   "rm -rf ${progress_dir} && mkdir -p ${progress_dir} && cd ${progress_dir} && script -qec '${tool} play --source synthetic:static --max-frames 30 --out-log s.lcmlog >/dev/null && ${tool} view --source synthetic:static --log s.lcmlog --out v 2>&1 >/dev/null; ${tool} export s.lcmlog --track t.txt >/dev/null && ${tool} accuracy --family still --seeds 4-5 >/dev/null' /dev/null | cat -v && printf 'piped: %s carriage returns\\n' $(${tool} play --source synthetic:static --max-frames 30 2>&1 >/dev/null | tr -cd '\\r' | wc -c)")
+# `view --live --mask` (issue 26): a daemon's published frames and states (its file:// LCM log,
+# frames as JPEG to keep it small) drawn with the two masks beside the overlay; --config and --set
+# with --live need --mask. The masks' pixels are checked in live_view_test.
+set(daemon_tool $<TARGET_FILE:ropetrackd>)
+family_check(cli.view_live_mask_from_a_daemon "drew 20 frames \\(20 states, 20 clouds, 20 camera frames.*rc=0"
+  "rm -rf ${live_dir}m && mkdir -p ${live_dir}m && cd ${live_dir}m && ${tool} synth static scene --frames 20 >/dev/null && echo '{}' > empty.yaml && ${daemon_tool} --config empty.yaml --source tum:scene --lcm-url \"file://${live_dir}m/bus.lcmlog?mode=w\" --publish-frames --set daemon.frame_compression=jpeg 2>/dev/null && ${tool} view --live --mask --lcm-url \"file://${live_dir}m/bus.lcmlog?speed=0\" --http 127.0.0.1:0 --set perception.segmentation.hue_min=160")
+family_check(cli.view_live_set_needs_mask "--config and --set go with --mask.*rc=1"
+  "${tool} view --live --lcm-url memq:// --set perception.segmentation.hue_min=100")

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "ropetrack/offline/live_view.hpp"
@@ -72,6 +73,26 @@ int count_colour(const cv::Mat& img, const cv::Scalar& c, int tol) {
   return n;
 }
 
+/// A 320x240 frame of one grey, the table 1 m away.
+RgbdFrame plain_frame(int64_t utime, int grey) {
+  RgbdFrame f;
+  f.utime = utime;
+  f.intrinsics.width = 320;
+  f.intrinsics.height = 240;
+  f.intrinsics.fx = f.intrinsics.fy = 262.5;
+  f.intrinsics.cx = 159.5;
+  f.intrinsics.cy = 119.5;
+  f.bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar(grey, grey, grey));
+  f.depth_mm = cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000));
+  return f;
+}
+
+/// Pixels of exactly a BGR colour, in all of `img`.
+int pixels_of(const cv::Mat& img, const cv::Scalar& c) {
+  cv::Mat same;
+  cv::inRange(img, c, c, same);
+  return cv::countNonZero(same);
+}
 /// One HTTP exchange on 127.0.0.1:port; reads until the server closes or `enough` bytes arrived.
 // A connection to the server on loopback (a failure, not a hang, if it never answers).
 int connect_to(int port) {
@@ -206,18 +227,7 @@ TEST_CASE("live view: the camera frame sets the image size and malformed message
 
 TEST_CASE("live view: each state is drawn over the frame of its own time, not the last one", "[tools][live]") {
   LiveRenderer r;
-  auto frame_at = [](int64_t utime, int grey) {
-    RgbdFrame f;
-    f.utime = utime;
-    f.intrinsics.width = 320;
-    f.intrinsics.height = 240;
-    f.intrinsics.fx = f.intrinsics.fy = 262.5;
-    f.intrinsics.cx = 159.5;
-    f.intrinsics.cy = 119.5;
-    f.bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar(grey, grey, grey));
-    f.depth_mm = cv::Mat(240, 320, CV_16UC1, cv::Scalar(1000));
-    return encoded(wire::to_lcm(f));
-  };
+  auto frame_at = [](int64_t utime, int grey) { return encoded(wire::to_lcm(plain_frame(utime, grey))); };
   // Frames at 1000, 2000, 3000 µs, then the state of 2000 (a daemon whose state lags its frames).
   for (int k = 1; k <= 3; ++k) {
     const auto bytes = frame_at(1000 * k, 60 + 30 * k);
@@ -245,6 +255,51 @@ TEST_CASE("live view: each state is drawn over the frame of its own time, not th
   CHECK(count_colour(r.render(), cv::Scalar(120, 120, 120), 0) < 100);
   // Marked stale: still an image of the right size (the text says so).
   CHECK(r.render(2.5).cols == 320);
+}
+
+TEST_CASE("live view --mask: the HSV and foreground masks of the state's own frame beside the overlay", "[tools][live]") {
+  LiveRenderer r;
+  perception::PerceptionOptions options;
+  r.draw_masks(options);
+  const int w = 320, h = 240;
+  // Before any frame: the overlay and two panels that say the masks need PREFIX_FRAME.
+  {
+    LiveRenderer fresh;
+    fresh.draw_masks(options);
+    const cv::Mat img = fresh.render();
+    CHECK(img.cols == 3 * 640);
+    CHECK(count_colour(img.colRange(640, 3 * 640), cv::Scalar(40, 40, 40), 0) > 100000);
+  }
+  auto frame_at = [&](int64_t utime, bool rope) {
+    RgbdFrame f = plain_frame(utime, 90);
+    if (rope) {  // a red band 10 px tall, 50 mm in front of the table
+      f.bgr(cv::Rect(40, 100, 240, 10)).setTo(cv::Scalar(0, 0, 200));
+      f.depth_mm(cv::Rect(40, 100, 240, 10)).setTo(cv::Scalar(950));
+    }
+    return encoded(wire::to_lcm(f));
+  };
+  // The background (its frames), then frames with the rope; the state of one of them.
+  int64_t utime = 0;
+  for (int k = 0; k < options.background.frames + 3; ++k) {
+    const auto bytes = frame_at(utime += 33000, k >= options.background.frames);
+    REQUIRE(r.on_frame(bytes.data(), bytes.size()));
+  }
+  const auto state = encoded(wire::make_rope_state_msg(straight_rope(utime), "camera_optical", utime, 1.0f));
+  REQUIRE(r.on_rope_state(state.data(), state.size()));
+  const cv::Mat img = r.render();
+  REQUIRE(img.cols == 3 * w);
+  REQUIRE(img.rows >= h);
+  // White where the band is, in both masks; black away from it (below the captions).
+  const cv::Mat hsv = img(cv::Rect(w, 0, w, h)), fg = img(cv::Rect(2 * w, 0, w, h));
+  CHECK(pixels_of(hsv(cv::Rect(60, 102, 200, 6)), cv::Scalar(255, 255, 255)) == 200 * 6);
+  CHECK(pixels_of(hsv(cv::Rect(0, 150, w, 80)), cv::Scalar(0, 0, 0)) == w * 80);
+  CHECK(pixels_of(fg(cv::Rect(60, 103, 200, 4)), cv::Scalar(255, 255, 255)) == 200 * 4);
+  CHECK(pixels_of(fg(cv::Rect(0, 150, w, 80)), cv::Scalar(0, 0, 0)) == w * 80);
+  // A state with no frame of its time: a note, never another frame's masks.
+  const auto late = encoded(wire::make_rope_state_msg(straight_rope(utime + 500000), "camera_optical", utime, 1.0f));
+  REQUIRE(r.on_rope_state(late.data(), late.size()));
+  const cv::Mat none = r.render();
+  CHECK(pixels_of(none(cv::Rect(w + 60, 102, 200, 6)), cv::Scalar(255, 255, 255)) == 0);
 }
 
 TEST_CASE("live view: the MJPEG server answers frame.jpg and stream and 404 on loopback", "[tools][live][http]") {

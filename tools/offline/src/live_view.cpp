@@ -89,9 +89,19 @@ bool LiveRenderer::on_frame(const void* data, size_t size) {
   if (!wire::decode_rgbd_frame(data, size, frame, &error)) return malformed(error);
   ++counters_.frames;
   intrinsics_ = frame.intrinsics;
+  if (mask_view_) {
+    mask_panels_.push_back(mask_view_->draw_masks(frame));
+    if (mask_panels_.size() > kFramesKept) mask_panels_.pop_front();
+  }
   frames_.push_back(std::move(frame));
   if (frames_.size() > kFramesKept) frames_.pop_front();
   return true;
+}
+
+void LiveRenderer::draw_masks(const perception::PerceptionOptions& options) {
+  mask_view_ = std::make_unique<MaskView>(options);
+  mask_panels_.clear();
+  frames_.clear();  // each kept frame has its panels
 }
 
 bool LiveRenderer::on_grippers(const void* data, size_t size) {
@@ -111,9 +121,14 @@ cv::Mat LiveRenderer::render(double stale_s) const {
   // A state is drawn over its own frame, never over whichever came last (a daemon that publishes
   // frames slower than states would put most overlays on an old image).
   const RgbdFrame* match = nullptr;
-  for (const RgbdFrame& f : frames_) {
+  size_t match_index = 0;  // in frames_ (a deque: not contiguous, so kept, not computed)
+  for (size_t i = 0; i < frames_.size(); ++i) {
+    const RgbdFrame& f = frames_[i];
     const int64_t off = std::abs(f.utime - state_utime_);
-    if (state_utime_ >= 0 && off <= kFrameMatchUs && (!match || off < std::abs(match->utime - state_utime_))) match = &f;
+    if (state_utime_ >= 0 && off <= kFrameMatchUs && (!match || off < std::abs(match->utime - state_utime_))) {
+      match = &f;
+      match_index = i;
+    }
   }
   if (match) {
     canvas = *match;  // shares the images
@@ -133,7 +148,26 @@ cv::Mat LiveRenderer::render(double stale_s) const {
     in.status += text;
   }
   if (counters_.malformed > 0) in.status += ", " + std::to_string(counters_.malformed) + " malformed";
-  return draw_overlay(*frame, in);
+  cv::Mat overlay = draw_overlay(*frame, in);
+  if (!mask_view_) return overlay;
+  // The mask panels of the state's own frame beside it; a note where there is none.
+  cv::Mat panels;
+  if (match) {
+    panels = mask_panels_[match_index];
+  } else if (frames_.empty()) {
+    panels = MaskView::note_panels(cv::Size(intrinsics_.width, intrinsics_.height), "no camera frame received",
+                                   "the masks need PREFIX_FRAME: daemon.publish_frames: true");
+  } else {
+    panels = MaskView::note_panels(cv::Size(intrinsics_.width, intrinsics_.height), "no camera frame of this state's time");
+  }
+  // The overlay may be taller than its frame (a wrapped status line): pad the panels to it.
+  if (panels.rows < overlay.rows)
+    cv::copyMakeBorder(panels, panels, 0, overlay.rows - panels.rows, 0, 0, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  if (overlay.rows < panels.rows)
+    cv::copyMakeBorder(overlay, overlay, 0, panels.rows - overlay.rows, 0, 0, cv::BORDER_CONSTANT, cv::Scalar(0, 0, 0));
+  cv::Mat out;
+  cv::hconcat(overlay, panels, out);
+  return out;
 }
 
 std::vector<uint8_t> encode_jpeg(const cv::Mat& bgr, int quality) {
@@ -166,9 +200,10 @@ struct LiveSubscriber::Handler {
   }
 };
 
-LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix)
+LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix, const perception::PerceptionOptions* masks)
     : lcm_(lcm), handler_(std::make_unique<Handler>(Handler{this})) {
   if (!lcm_.good()) throw std::runtime_error("LCM is not usable (bad --lcm-url?)");
+  if (masks) renderer_.draw_masks(*masks);
   const auto ch = wire::ChannelNames::with_prefix(prefix);
   Handler* h = handler_.get();
   subscriptions_ = {lcm_.subscribeFunction(ch.rope_state, &Handler::state, h),

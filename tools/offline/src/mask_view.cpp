@@ -17,16 +17,29 @@ MaskView::MaskView(const perception::PerceptionOptions& options)
     : options_(options), front_(options), segmenter_(options.segmentation) {}
 
 cv::Mat MaskView::draw(const RgbdFrame& frame) {
-  const perception::FrontEndResult fe = front_.process(frame);
   const int w = frame.bgr.cols, h = frame.bgr.rows;
   cv::Mat out(h, 3 * w, CV_8UC3, cv::Scalar(0, 0, 0));
   frame.bgr.copyTo(out(cv::Rect(0, 0, w, h)));
   cv::Mat image = out(cv::Rect(0, 0, w, h));
   caption(image, "frame " + std::to_string(frame.sequence), 0);
+  draw_masks(frame).copyTo(out(cv::Rect(w, 0, 2 * w, h)));
+  return out;
+}
 
+cv::Mat MaskView::note_panels(cv::Size frame_size, const std::string& line1, const std::string& line2) {
+  cv::Mat out(frame_size.height, 2 * frame_size.width, CV_8UC3, cv::Scalar(40, 40, 40));
+  caption(out, line1, 0);
+  if (!line2.empty()) caption(out, line2, 1);
+  return out;
+}
+
+cv::Mat MaskView::draw_masks(const RgbdFrame& frame) {
+  const perception::FrontEndResult fe = front_.process(frame);
+  const int w = frame.bgr.cols, h = frame.bgr.rows;
+  cv::Mat out(h, 2 * w, CV_8UC3, cv::Scalar(0, 0, 0));
   cv::Mat hsv;
   segmenter_.segment(frame.bgr, frame.depth_mm, hsv);
-  cv::Mat panel = out(cv::Rect(w, 0, w, h));
+  cv::Mat panel = out(cv::Rect(0, 0, w, h));
   cv::cvtColor(hsv, panel, cv::COLOR_GRAY2BGR);
   const auto& s = options_.segmentation;
   caption(panel, "perception.segmentation: hue " + std::to_string(s.hue_min) + ".." + std::to_string(s.hue_max) +
@@ -36,7 +49,7 @@ cv::Mat MaskView::draw(const RgbdFrame& frame) {
                      std::to_string(cv::countNonZero(hsv == perception::kRopeColorNoDepth)) + " without",
           1);
 
-  cv::Mat fg_panel = out(cv::Rect(2 * w, 0, w, h));
+  cv::Mat fg_panel = out(cv::Rect(w, 0, w, h));
   if (fe.status == perception::FrontEndStatus::kOk || front_.background_ready()) {
     const cv::Mat& fg = front_.background().raw_foreground();
     if (fg.size() == frame.bgr.size()) cv::cvtColor(fg, fg_panel, cv::COLOR_GRAY2BGR);

@@ -330,6 +330,7 @@ struct LiveOptions {
   std::string lcm_url, prefix, http = "127.0.0.1:8090", port_file;
   bool window = false;
   int64_t max_frames = 0;
+  std::optional<perception::PerceptionOptions> masks;  // --mask: the mask panels beside the overlay
 };
 
 int run_live(const LiveOptions& o) {
@@ -345,7 +346,7 @@ int run_live(const LiveOptions& o) {
   if (o.lcm_url.rfind("file://", 0) == 0) replay = std::make_unique<LogReplay>(o.lcm_url);
   lcm::LCM lcm(replay ? std::string("memq://") : o.lcm_url);
   if (!lcm.good()) throw std::runtime_error("--lcm-url " + (o.lcm_url.empty() ? std::string("(LCM's default)") : o.lcm_url) + ": LCM cannot open it");
-  LiveSubscriber live(lcm, o.prefix);
+  LiveSubscriber live(lcm, o.prefix, o.masks ? &*o.masks : nullptr);
   std::unique_ptr<MjpegServer> server;
   const std::string window = "ropetrack " + o.prefix;
   auto show = [&](const cv::Mat& img) {
@@ -431,7 +432,9 @@ const CommandRegistration registration{
       sub.add_flag("--live", *live, "subscribe to a running daemon's channels and show the overlay as it comes");
       sub.add_flag("--mask", *mask,
                    "with --source and --out, no --log: the image, the HSV mask of perception.segmentation and the "
-                   "foreground mask side by side, to tune the rope's colour (see also `ropetrack tune-colour`)");
+                   "foreground mask side by side, to tune the rope's colour (see also `ropetrack tune-colour`); with "
+                   "--live, the two masks beside the overlay, from the daemon's PREFIX_FRAME (daemon.publish_frames) "
+                   "and a background the viewer captures from the first frames it receives");
       sub.add_option("--config", *config, "with --mask: YAML config file (its perception section)");
       sub.add_option("--set", *sets, "with --mask: key=value config overrides (e.g. perception.segmentation.hue_min=100)");
       sub.add_option("--lcm-url", lo->lcm_url, "with --live: the LCM URL (default: LCM's default, $LCM_DEFAULT_URL)");
@@ -446,6 +449,8 @@ const CommandRegistration registration{
           for (const auto& [value, name] : {std::pair{*uri, "--source"}, {*log, "--log"}, {*out, "--out"}}) {
             if (!value.empty()) throw std::runtime_error(std::string(name) + " is for a recorded log, not with --live");
           }
+          if (*mask) lo->masks = load_config(*config, *sets).tracker.perception;
+          else if (!config->empty() || !sets->empty()) throw std::runtime_error("--config and --set go with --mask");
           return run_live(*lo);
         }
         if (*mask) {

@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 
 #include "ropetrack/estimator/frame.hpp"
+#include "ropetrack/offline/mask_view.hpp"
 #include "ropetrack/offline/overlay.hpp"
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/wire/codec.hpp"
@@ -41,6 +42,10 @@ class LiveRenderer {
   /// PREFIX_GRIPPERS: the last message's grippers are drawn (camera_optical only: the view has no
   /// hand-eye calibration; others are counted as malformed for it).
   bool on_grippers(const void* data, size_t size);
+  /// `view --live --mask`: every camera frame also goes through a MaskView of `options` (the
+  /// viewer's own background model, from the first frames it receives), and render() puts its
+  /// HSV mask and foreground panels beside the overlay.
+  void draw_masks(const perception::PerceptionOptions& options);
 
   /// The overlay of the last rope state over the camera frame of the same utime (within
   /// kFrameMatchUs), or over a dark canvas of the camera's size (the last frame's intrinsics, else
@@ -61,6 +66,8 @@ class LiveRenderer {
   int64_t cloud_utime_ = -1;  // utime of the cloud in in_
   int64_t state_utime_ = -1;  // utime of the state in in_
   std::deque<RgbdFrame> frames_;  // the last kFramesKept frames, oldest first
+  std::unique_ptr<MaskView> mask_view_;    // with draw_masks()
+  std::deque<cv::Mat> mask_panels_;        // the mask panels of frames_, one each
   std::vector<GripperState> grippers_;  // of the last gripper message
   CameraIntrinsics intrinsics_;  // of the last frame (default 640x480 until one arrives)
   std::string device_;           // from the last status message, e.g. "STREAMING 29.9 Hz"
@@ -74,7 +81,8 @@ std::vector<uint8_t> encode_jpeg(const cv::Mat& bgr, int quality = 80);
 /// Subscribes a LiveRenderer to PREFIX_ROPE_STATE, PREFIX_CLOUD, PREFIX_STATUS and PREFIX_FRAME.
 class LiveSubscriber {
  public:
-  LiveSubscriber(lcm::LCM& lcm, const std::string& prefix);
+  /// `masks`: draw the mask panels too (LiveRenderer::draw_masks).
+  LiveSubscriber(lcm::LCM& lcm, const std::string& prefix, const perception::PerceptionOptions* masks = nullptr);
   ~LiveSubscriber();
   LiveSubscriber(const LiveSubscriber&) = delete;
   LiveSubscriber& operator=(const LiveSubscriber&) = delete;
