@@ -131,8 +131,21 @@ set(ROPETRACK_SPY_BUILD_TREE ${CMAKE_CURRENT_BINARY_DIR}/build-tree/ropetrack-sp
 configure_file(ropetrack-spy.in ${ROPETRACK_SPY_BUILD_TREE} @ONLY
               FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 
-add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp src/frame_compression.cpp)
+# The wire layout of every type, generated from the same .lcm files (wire_layout_gen.py):
+# safe_decode's bounded walk follows it, so it cannot drift from the generated decode.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(wire_gen ${CMAKE_CURRENT_BINARY_DIR}/wire_gen)
+set(ROPETRACK_WIRE_LAYOUTS ${wire_gen}/ropetrack/wire/wire_layouts.hpp)
+add_custom_command(
+  OUTPUT ${ROPETRACK_WIRE_LAYOUTS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${wire_gen}/ropetrack/wire
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/wire_layout_gen.py --out ${ROPETRACK_WIRE_LAYOUTS}
+          ${ROPETRACK_LCM_FILES}
+  DEPENDS ${ROPETRACK_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/wire_layout_gen.py
+  COMMENT "wire layouts of the LCM types"
+  VERBATIM)
+add_library(ropetrack_wire src/codec.cpp src/lcm_log.cpp src/frame_compression.cpp ${ROPETRACK_WIRE_LAYOUTS})
 add_library(ropetrack::wire ALIAS ropetrack_wire)
-target_include_directories(ropetrack_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(ropetrack_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${wire_gen})
 target_link_libraries(ropetrack_wire PUBLIC ropetrack_lcmtypes ropetrack_estimator_core PRIVATE opencv_imgcodecs opencv_imgproc PkgConfig::ZSTD)
 ropetrack_warnings(ropetrack_wire)

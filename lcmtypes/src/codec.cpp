@@ -1,6 +1,7 @@
 #include "ropetrack/wire/codec.hpp"
 
 #include "ropetrack/wire/frame_compression.hpp"
+#include "ropetrack/wire/wire_layouts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -93,30 +94,34 @@ class WireCheck {
     return true;
   }
   /// A count read from the message: 0 <= count and count × min_bytes_each <= bytes left.
-  bool count(const std::string& field, int32_t count, size_t min_bytes_each) {
+  bool count(const std::string& field, int64_t count, size_t min_bytes_each) {
     if (!ok_) return false;
     if (count < 0) return fault(field, "negative size field " + std::to_string(count));
     const uint64_t needed = static_cast<uint64_t>(count) * min_bytes_each;
-    if (needed > left()) {
+    if (count > std::numeric_limits<int32_t>::max() || needed > left()) {
       return fault(field, "size field " + std::to_string(count) + " needs " + std::to_string(needed) + " bytes, " +
                               std::to_string(left()) + " left (oversize size field or truncated message)");
     }
     return true;
   }
-  /// A count followed by count × element_bytes bytes.
-  bool array(const std::string& field, int32_t n, size_t element_bytes) {
-    if (!count(field, n, element_bytes)) return false;
-    pos_ += static_cast<size_t>(n) * element_bytes;
+  /// A big-endian signed integer of `bytes` (1, 2, 4 or 8) bytes.
+  bool read_int(const std::string& field, int bytes, int64_t& value) {
+    if (!skip(field, static_cast<size_t>(bytes))) return false;
+    uint64_t v = 0;
+    for (int i = 0; i < bytes; ++i) v = (v << 8) | data_[pos_ - static_cast<size_t>(bytes) + static_cast<size_t>(i)];
+    const int unused = 64 - 8 * bytes;  // sign-extend
+    value = unused > 0 ? static_cast<int64_t>(v << unused) >> unused : static_cast<int64_t>(v);
     return true;
   }
-
- private:
-  size_t left() const { return size_ - pos_; }
   bool fault(const std::string& field, const std::string& what) {
     if (ok_) error_ = type_ + " does not decode: " + (field.empty() ? "" : field + ": ") + what;
     ok_ = false;
     return false;
   }
+  size_t position() const { return pos_; }
+
+ private:
+  size_t left() const { return size_ - pos_; }
   const uint8_t* data_;
   size_t size_;
   size_t pos_ = 0;
@@ -125,48 +130,101 @@ class WireCheck {
   std::string error_;
 };
 
-constexpr size_t kMinMetadataBytes = 4 + 1 + 4;  // key length, key NUL, value count
-constexpr int32_t kMaxMetadata = 1024;
+// Strings or structs in one array: at most this many. Each takes a few bytes on the wire but a
+// heap object in the decoded message (a 9-byte image_metadata_t is a std::string and a vector),
+// so a count bounded by the bytes left alone could still multiply the memory a message takes.
+constexpr int64_t kMaxCompositeElements = 1024;
 
-// bot_core.image_t without its fingerprint (as nested in rgbd_frame_t).
-bool walk_image(WireCheck& w, const std::string& f) {
-  int32_t ignored = 0, size = 0, nmetadata = 0;
-  w.skip(f + "utime", 8);
-  w.read_i32(f + "width", ignored);
-  w.read_i32(f + "height", ignored);
-  w.read_i32(f + "row_stride", ignored);
-  w.read_i32(f + "pixelformat", ignored);
-  w.read_i32(f + "size", size);
-  w.array(f + "size", size, 1);
-  w.read_i32(f + "nmetadata", nmetadata);
-  if (!w.count(f + "nmetadata", nmetadata, kMinMetadataBytes)) return false;
-  if (nmetadata > kMaxMetadata) return w.count(f + "nmetadata", -1, 0);  // reported as a bad size
-  for (int32_t i = 0; i < nmetadata && w.ok(); ++i) {
-    const std::string m = f + "metadata[" + std::to_string(i) + "].";
-    int32_t n = 0;
-    w.string(m + "key");
-    w.read_i32(m + "n", n);
-    w.array(m + "n", n, 1);
+size_t min_struct_bytes(const layout::Struct& s);
+
+// The fewest bytes one element of `f` takes (its array dimensions aside): a string its length
+// and NUL, a struct its fields with every variable array empty.
+size_t min_element_bytes(const layout::Field& f) {
+  if (f.kind == layout::Kind::kString) return 4 + 1;
+  if (f.kind == layout::Kind::kStruct) return min_struct_bytes(*f.nested);
+  return static_cast<size_t>(layout::primitive_bytes(f.kind));
+}
+
+size_t min_struct_bytes(const layout::Struct& s) {
+  size_t total = 0;
+  for (uint16_t i = 0; i < s.num_fields; ++i) {
+    const layout::Field& f = s.fields[i];
+    size_t n = 1;
+    for (uint8_t d = 0; d < f.num_dims; ++d) n *= f.dims[d].field < 0 ? static_cast<size_t>(f.dims[d].fixed) : 0;
+    total += n * min_element_bytes(f);
+  }
+  return total;
+}
+
+bool is_integer(layout::Kind k) {
+  return k == layout::Kind::kInt8 || k == layout::Kind::kInt16 || k == layout::Kind::kInt32 || k == layout::Kind::kInt64;
+}
+
+// Walks one struct (without a fingerprint: nested, or after the message's), every field as the
+// generated layout has it; integer scalars are kept, since later arrays are sized by them.
+bool walk_struct(WireCheck& w, const layout::Struct& s, const std::string& prefix) {
+  std::vector<int64_t> values(s.num_fields, 0);
+  for (uint16_t i = 0; i < s.num_fields && w.ok(); ++i) {
+    const layout::Field& f = s.fields[i];
+    const std::string name = prefix + f.name;
+    if (f.num_dims == 0 && is_integer(f.kind)) {
+      w.read_int(name, layout::primitive_bytes(f.kind), values[i]);
+      continue;
+    }
+    int64_t fixed = 1, variable = 1;
+    int size_field = -1;  // the first dimension given by a field: it names the count in messages
+    for (uint8_t d = 0; d < f.num_dims; ++d) {
+      const layout::Dim& dim = f.dims[d];
+      if (dim.field < 0) {
+        fixed *= dim.fixed;
+        continue;
+      }
+      const int64_t n = values[static_cast<size_t>(dim.field)];
+      const std::string count_name = prefix + s.fields[dim.field].name;
+      if (!w.count(count_name, n, 0)) return false;  // negative
+      if (size_field < 0) size_field = dim.field;
+      variable *= n;
+      if (!w.count(count_name, variable, 1)) return false;  // a product of counts beyond the message
+    }
+    const size_t each = min_element_bytes(f) * static_cast<size_t>(fixed);
+    const bool composite = f.kind == layout::Kind::kString || f.kind == layout::Kind::kStruct;
+    if (size_field >= 0) {
+      const std::string count_name = prefix + s.fields[size_field].name;
+      if (!w.count(count_name, variable, each)) return false;
+      if (composite && variable * fixed > kMaxCompositeElements) {
+        return w.fault(count_name, std::to_string(variable * fixed) + " strings or structs, more than the " +
+                                       std::to_string(kMaxCompositeElements) + " a message may hold");
+      }
+    }
+    const int64_t count = fixed * variable;
+    if (!composite) {
+      w.skip(name, static_cast<size_t>(count) * static_cast<size_t>(layout::primitive_bytes(f.kind)));
+      continue;
+    }
+    for (int64_t k = 0; k < count && w.ok(); ++k) {
+      const std::string element = f.num_dims == 0 ? name : name + "[" + std::to_string(k) + "]";
+      if (f.kind == layout::Kind::kString) w.string(element);
+      else walk_struct(w, *f.nested, element + ".");
+    }
   }
   return w.ok();
 }
 
-bool walk_camera_info(WireCheck& w, const std::string& f) {
-  int32_t ignored = 0;
-  w.skip(f + "utime", 8);
-  w.string(f + "frame_name");
-  w.read_i32(f + "width", ignored);
-  w.read_i32(f + "height", ignored);
-  return w.skip(f + "fx..distortion", 9 * 8);
-}
-
+// Walks a message, then runs the generated decode, which must end where the walk did: a layout
+// table that disagreed with the generated code would be a build fault, said rather than hidden.
 template <class Msg>
-bool decode_checked(const void* data, size_t size, Msg& msg, const WireCheck& w, std::string* error) {
+bool safe_decode_as_generated(const void* data, size_t size, Msg& msg, std::string* error) {
+  const layout::Struct& s = layout::LayoutOf<Msg>::value;
+  WireCheck w(data, size, s.name);
+  if (w.fingerprint(Msg::getHash())) walk_struct(w, s, "");
   if (!w.ok()) return fail(error, w.error());
-  if (size > static_cast<size_t>(std::numeric_limits<int>::max())) {
-    return fail(error, w.type() + ": message larger than 2 GiB");
+  if (size > static_cast<size_t>(std::numeric_limits<int>::max())) return fail(error, w.type() + ": message larger than 2 GiB");
+  const int decoded = msg.decode(data, 0, static_cast<int>(size));
+  if (decoded < 0) return fail(error, w.type() + ": message does not decode");
+  if (static_cast<size_t>(decoded) != w.position()) {
+    return fail(error, w.type() + ": the generated decode read " + std::to_string(decoded) + " bytes, the layout walk " +
+                           std::to_string(w.position()) + " (lcmtypes/wire_layout_gen.py disagrees with lcm-gen)");
   }
-  if (msg.decode(data, 0, static_cast<int>(size)) < 0) return fail(error, w.type() + ": message does not decode");
   return true;
 }
 
@@ -344,87 +402,22 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
 }
 
 bool safe_decode(const void* data, size_t size, bot_core::image_t& msg, std::string* error) {
-  WireCheck w(data, size, "image_t");
-  if (w.fingerprint(bot_core::image_t::getHash())) walk_image(w, "");
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
-
 bool safe_decode(const void* data, size_t size, ropetrack::rgbd_frame_t& msg, std::string* error) {
-  WireCheck w(data, size, "rgbd_frame_t");
-  if (w.fingerprint(ropetrack::rgbd_frame_t::getHash())) {
-    w.skip("utime", 8);
-    w.skip("sequence", 8);
-    walk_camera_info(w, "camera.");
-    walk_image(w, "color.");
-    walk_image(w, "depth.");
-  }
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
-
 bool safe_decode(const void* data, size_t size, ropetrack::rope_state_t& msg, std::string* error) {
-  WireCheck w(data, size, "rope_state_t");
-  if (w.fingerprint(ropetrack::rope_state_t::getHash())) {
-    int32_t num_nodes = 0;
-    w.skip("utime..sequence", 3 * 8);
-    w.string("frame_name");
-    w.skip("status", 1);
-    w.skip("rope_length", 8);
-    w.read_i32("num_nodes", num_nodes);
-    // positions, velocities, registered_positions (3 doubles each), visible (1 byte), then latency_ms.
-    w.array("num_nodes", num_nodes, 3 * 3 * 8 + 1);
-    w.skip("latency_ms", 4);
-  }
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
-
 bool safe_decode(const void* data, size_t size, ropetrack::point_cloud_t& msg, std::string* error) {
-  WireCheck w(data, size, "point_cloud_t");
-  if (w.fingerprint(ropetrack::point_cloud_t::getHash())) {
-    int32_t num_points = 0;
-    w.skip("utime", 8);
-    w.string("frame_name");
-    w.read_i32("num_points", num_points);
-    w.array("num_points", num_points, 3 * 4 + 1);  // points (3 floats), source (int8)
-  }
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
-
 bool safe_decode(const void* data, size_t size, ropetrack::tracker_status_t& msg, std::string* error) {
-  WireCheck w(data, size, "tracker_status_t");
-  if (w.fingerprint(ropetrack::tracker_status_t::getHash())) {
-    int32_t num_stages = 0;
-    w.skip("utime", 8);
-    w.string("source_uri");
-    w.skip("device_state, tracking_status", 2);
-    w.skip("frame_rate_hz", 4);
-    w.skip("frames_received..publish_failures", 4 * 8);
-    w.read_i32("num_stages", num_stages);
-    // each stage: a name (at least length + NUL) and two floats
-    if (w.count("num_stages", num_stages, 4 + 1 + 2 * 4)) {
-      for (int32_t i = 0; i < num_stages && w.ok(); ++i) w.string("stage_names[" + std::to_string(i) + "]");
-      w.array("num_stages", num_stages, 2 * 4);  // stage_median_ms, stage_p99_ms
-    }
-    w.skip("table_valid", 1);
-    w.skip("table_plane, camera_to_world", (4 + 16) * 8);
-  }
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
-
 bool safe_decode(const void* data, size_t size, ropetrack::gripper_state_t& msg, std::string* error) {
-  WireCheck w(data, size, "gripper_state_t");
-  if (w.fingerprint(ropetrack::gripper_state_t::getHash())) {
-    int32_t n = 0;
-    w.skip("utime", 8);
-    w.string("frame_name");
-    w.read_i32("num_grippers", n);
-    // each gripper: id, closed, 3 + 4 doubles
-    if (w.count("num_grippers", n, 4 + 1 + 7 * 8)) {
-      w.array("num_grippers", n, 4);
-      w.array("num_grippers", n, 1);
-      w.array("num_grippers", n, 7 * 8);
-    }
-  }
-  return decode_checked(data, size, msg, w, error);
+  return safe_decode_as_generated(data, size, msg, error);
 }
 
 bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>& samples, std::string* error) {

@@ -1,1 +1,1 @@
-ropetrack_add_test(lcmtypes_test SOURCES lcmtypes_test.cpp lcm_codec_test.cpp LIBS ropetrack_wire ropetrack_synthetic)
+ropetrack_add_test(lcmtypes_test SOURCES lcmtypes_test.cpp lcm_codec_test.cpp wire_layout_test.cpp LIBS ropetrack_wire ropetrack_synthetic)

@@ -7,9 +7,11 @@
 // size field before it checks the buffer, and decodes a string of length 0 as assign(p, -1); a
 // 20-byte message can ask for gigabytes or crash. safe_decode() first walks the wire format with
 // every length checked against the bytes left (arrays: 0 <= n <= bytes left, strings: 1 <= n <=
-// bytes left, nested counts bounded the same way), and only then calls the generated decode. So
-// no decode allocates more than the buffer can hold. Every place the product decodes a message
-// goes through safe_decode (or decode_rgbd_frame, which uses it).
+// bytes left, nested counts bounded the same way; at most 1024 strings or structs in one array),
+// and only then calls the generated decode, which must end where the walk did. So no decode
+// allocates more than the buffer can hold. The walk follows tables generated from the same .lcm
+// files as the types (wire_layout.hpp), never a hand-written layout. Every place the product
+// decodes a message goes through safe_decode (or decode_rgbd_frame, which uses it).
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -1,0 +1,182 @@
+#!/usr/bin/env python3
+"""The wire layout of every LCM type, from the same .lcm files lcm-gen reads.
+
+  wire_layout_gen.py --out FILE.hpp A.lcm B.lcm ...
+
+Writes a C++ header of constexpr tables (ropetrack/wire/wire_layout.hpp declares their types):
+per struct its fields in wire order, each with its kind, nested struct and dimensions (a number,
+or the index of an earlier integer field), and the fingerprint lcm-gen computes for it (lcmgen.c:
+the member hash, then rotl1 of it plus the nested structs' fingerprints). safe_decode walks these
+tables, so a field added to a .lcm file changes the walk with the generated decode; a test checks
+each table's fingerprint against the generated getHash(), which proves the parse is lcm-gen's.
+"""
+import argparse
+import re
+import sys
+
+PRIMITIVES = {  # LCM type -> (wire bytes, C++ Kind)
+    "int8_t": (1, "kInt8"), "int16_t": (2, "kInt16"), "int32_t": (4, "kInt32"), "int64_t": (8, "kInt64"),
+    "float": (4, "kFloat"), "double": (8, "kDouble"), "boolean": (1, "kBoolean"), "byte": (1, "kByte"),
+    "string": (0, "kString"),
+}
+MASK = (1 << 64) - 1
+
+
+def strip_comments(text):
+    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+    return re.sub(r"//[^\n]*", " ", text)
+
+
+def parse(path):
+    """[(package, name, [(type, name, [dim, ...]), ...])] of one .lcm file; dims are strings."""
+    text = strip_comments(open(path).read())
+    package = ""
+    m = re.search(r"\bpackage\s+([A-Za-z_][\w.]*)\s*;", text)
+    if m:
+        package = m.group(1)
+    structs = []
+    for m in re.finditer(r"\bstruct\s+(\w+)\s*\{(.*?)\}", text, flags=re.S):
+        fields = []
+        for statement in m.group(2).split(";"):
+            statement = statement.strip()
+            if not statement or statement.startswith("const "):
+                continue
+            fm = re.fullmatch(r"([A-Za-z_][\w.]*)\s+(\w+)\s*((?:\[\s*\w+\s*\]\s*)*)", statement, flags=re.S)
+            if not fm:
+                sys.exit(f"{path}: cannot parse the field '{statement}'")
+            dims = re.findall(r"\[\s*(\w+)\s*\]", fm.group(3))
+            fields.append((fm.group(1), fm.group(2), dims))
+        structs.append((package, m.group(1), fields))
+    return structs
+
+
+def hash_update(v, c):
+    # lcmgen.c: ((v << 8) ^ (v >> 55)) + c on an int64_t (an arithmetic shift) and a (signed) char.
+    c = c - 256 if c > 127 else c
+    return ((((v << 8) & MASK) ^ (to_signed(v) >> 55 & MASK)) + c) & MASK
+
+
+def hash_string(v, s):
+    v = hash_update(v, len(s))
+    for ch in s.encode():
+        v = hash_update(v, ch)
+    return v
+
+
+def to_signed(v):
+    return v - (1 << 64) if v >= (1 << 63) else v
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--out", required=True)
+    ap.add_argument("files", nargs="+")
+    a = ap.parse_args()
+    structs = {}
+    order = []
+    for path in a.files:
+        for package, name, fields in parse(path):
+            full = f"{package}.{name}" if package else name
+            structs[full] = (package, name, fields)
+            order.append(full)
+
+    def resolve(package, type_name):
+        if type_name in PRIMITIVES:
+            return None
+        full = type_name if "." in type_name else f"{package}.{type_name}"
+        if full not in structs:
+            sys.exit(f"unknown type '{type_name}' (known: {', '.join(sorted(structs))})")
+        return full
+
+    def base_hash(full):
+        package, _, fields = structs[full]
+        v = 0x12345678
+        for type_name, name, dims in fields:
+            v = hash_string(v, name)
+            if type_name in PRIMITIVES:
+                v = hash_string(v, type_name)
+            v = hash_update(v, len(dims))
+            for d in dims:
+                v = hash_update(v, 0 if d.isdigit() else 1)  # LCM_CONST, LCM_VAR
+                v = hash_string(v, d)
+        return v
+
+    def fingerprint(full, parents=()):
+        if full in parents:
+            return 0
+        package, _, fields = structs[full]
+        v = base_hash(full)
+        for type_name, _, _ in fields:
+            nested = resolve(package, type_name)
+            if nested:
+                v = (v + fingerprint(nested, parents + (full,))) & MASK
+        return ((v << 1) & MASK) + (v >> 63)
+
+    # Nested structs before those that hold them (constexpr tables refer to earlier ones).
+    emitted, sequence = set(), []
+
+    def visit(full, stack=()):
+        if full in emitted:
+            return
+        if full in stack:
+            sys.exit(f"recursive type {full}: not supported")
+        package, _, fields = structs[full]
+        for type_name, _, _ in fields:
+            nested = resolve(package, type_name)
+            if nested:
+                visit(nested, stack + (full,))
+        emitted.add(full)
+        sequence.append(full)
+
+    for full in order:
+        visit(full)
+
+    ident = lambda full: "k" + "".join(p.capitalize() for p in re.split(r"[._]", full))  # noqa: E731
+    out = ["// Generated by lcmtypes/wire_layout_gen.py from the .lcm files: do not edit.",
+           "#pragma once", '#include "ropetrack/wire/wire_layout.hpp"', ""]
+    for full in sequence:
+        out.append(f'#include "{full.replace(".", "/")}.hpp"')
+    out += ["", "namespace ropetrack::wire::layout {", ""]
+    for full in sequence:
+        package, name, fields = structs[full]
+        index = {f[1]: i for i, f in enumerate(fields)}
+        rows = []
+        for type_name, field, dims in fields:
+            nested = resolve(package, type_name)
+            kind = "Kind::kStruct" if nested else "Kind::" + PRIMITIVES[type_name][1]
+            parts = []
+            for d in dims:
+                if d.isdigit():
+                    parts.append(f"Dim{{{d}, -1}}")
+                else:
+                    if d not in index or index[d] >= index[field]:
+                        sys.exit(f"{full}.{field}: dimension '{d}' is not an earlier field")
+                    parts.append(f"Dim{{0, {index[d]}}}")
+            dims_text = "{" + ", ".join(parts) + "}" if parts else "{}"
+            rows.append(f'    Field{{"{field}", {kind}, {("&" + ident(nested)) if nested else "nullptr"}, '
+                        f"{len(dims)}, {dims_text}}},")
+        out.append(f"inline constexpr Field {ident(full)}Fields[] = {{")
+        out += rows
+        out.append("};")
+        out.append(f'inline constexpr Struct {ident(full)}{{"{name}", {ident(full)}Fields, {len(fields)}, '
+                   f"static_cast<int64_t>(0x{fingerprint(full):016x}ULL)}};")
+        out.append("")
+    out.append("template <class Msg>")
+    out.append("struct LayoutOf;")
+    for full in sequence:
+        cpp = "::" + full.replace(".", "::")
+        out.append(f"template <>\nstruct LayoutOf<{cpp}> {{\n  static constexpr const Struct& value = {ident(full)};\n}};")
+    out += ["", "}  // namespace ropetrack::wire::layout", ""]
+    text = "\n".join(out)
+    try:
+        if open(a.out).read() == text:
+            return 0
+    except OSError:
+        pass
+    with open(a.out, "w") as f:
+        f.write(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
