@@ -10,6 +10,8 @@ add_library(ropetrack_driver
   src/frame_source.cpp
   src/camera_info.cpp
   src/device_clock.cpp
+  src/reconnector.cpp
+  src/usb_watcher.cpp
   src/source_factory.cpp
   src/lcmlog_source.cpp
   src/tum_source.cpp
@@ -17,7 +19,6 @@ add_library(ropetrack_driver
   src/openni/openni_device.cpp
   src/openni/openni_source.cpp
   src/openni/openni_recorder.cpp
-  src/openni/usb_watcher.cpp
   src/freenect/freenect_source.cpp
   src/freenect/kinect_depth_model.cpp
   src/freenect/fakenect_dump.cpp)

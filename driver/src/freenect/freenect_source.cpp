@@ -29,14 +29,13 @@
 #include "ropetrack/driver/kinect_depth_model.hpp"
 #include "ropetrack/driver/device_clock.hpp"
 #include "ropetrack/driver/camera_info.hpp"  // load_camera_info: the camera_info reader
+#include "ropetrack/driver/reconnector.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
 namespace ropetrack {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr auto kInitialBackoff = std::chrono::milliseconds(100);
-constexpr auto kMaxBackoff = std::chrono::milliseconds(2000);
 constexpr size_t kPixels = static_cast<size_t>(kinect::kWidth) * kinect::kHeight;
 constexpr double kFps = 30.0;
 constexpr double kNominalPeriodTicks = static_cast<double>(kKinectTicksPerSecond) / kFps;
@@ -162,20 +161,15 @@ struct FreenectSource::Impl {
   int64_t last_sequence = -1;         // read()'s thread
   FreenectStats stats;
 
-  // Loss and reconnection (read()'s thread).
-  std::atomic<bool> came_back{false};
-  std::atomic<bool> interrupted{false};
-  Clock::time_point next_attempt;
-  Clock::duration backoff = kInitialBackoff;
-  std::string last_reopen_error;
-  std::unique_ptr<UsbWatcher> usb;
+  // Loss and reconnection.
+  Reconnector reconnect{mutex, wake, [this](std::string* why) { return reopen(why); }};
   DeviceClockMapper clock;
   std::vector<SourceEvent> events_out;  // for take_events(): a long pause in a fakenect dump
 
   Impl(std::string uri, std::string device, const SourceOptions& opts)
       : source_uri(std::move(uri)), spec(std::move(device)), options(opts) {}
   ~Impl() {
-    if (usb) usb->stop();
+    reconnect.stop_watching();
     close_device();
   }
 
@@ -490,13 +484,13 @@ struct FreenectSource::Impl {
     streaming = false;
   }
 
-  bool reopen() {
+  bool reopen(std::string* why) {
     close_device();
     try {
       open_device();
       return true;
     } catch (const SourceError& e) {
-      last_reopen_error = e.what();
+      *why = e.what();
       close_device();
       return false;
     }
@@ -521,7 +515,7 @@ struct FreenectSource::Impl {
     RawFrame depth, color;
     {
       std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_until(lock, deadline, [&] { return ready || loop_ended || interrupted.load(); });
+      wake.wait_until(lock, deadline, [&] { return ready || loop_ended || reconnect.interrupt_pending(); });
       if (ready) {
         std::swap(depth.data, ready_depth.data);
         std::swap(color.data, ready_color.data);
@@ -530,7 +524,7 @@ struct FreenectSource::Impl {
         depth.index = ready_depth.index;
         ready = false;
         ++stats.frames;
-      } else if (interrupted.exchange(false)) {
+      } else if (reconnect.take_interrupt()) {
         return SourceStatus::kTimeout;
       } else if (!loop_ended) {
         return SourceStatus::kTimeout;
@@ -551,36 +545,13 @@ struct FreenectSource::Impl {
 
   SourceStatus on_lost() {
     close_device();
-    came_back = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      ++stats.lost_events;
-    }
-    backoff = kInitialBackoff;
-    next_attempt = Clock::now() + backoff;
+    reconnect.lost();
     return SourceStatus::kDeviceLost;
   }
 
   SourceStatus read_reconnecting(RgbdFrame& frame, Clock::time_point deadline) {
-    // While lost, return at least every 500 ms so that the caller keeps publishing its status.
-    deadline = std::min(deadline, Clock::now() + std::chrono::milliseconds(500));
-    while (true) {
-      if (interrupted.exchange(false)) return SourceStatus::kReconnecting;
-      if (came_back.exchange(false) || Clock::now() >= next_attempt) {
-        if (reopen()) {
-          {
-            std::lock_guard<std::mutex> lock(mutex);
-            ++stats.reconnects;
-          }
-          return read_streaming(frame, std::max(deadline, Clock::now() + std::chrono::milliseconds(options.read_timeout_ms)));
-        }
-        backoff = std::min<Clock::duration>(backoff * 2, kMaxBackoff);
-        next_attempt = Clock::now() + backoff;
-      }
-      if (Clock::now() >= deadline) return SourceStatus::kReconnecting;
-      std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_until(lock, std::min(deadline, next_attempt), [&] { return came_back.load() || interrupted.load(); });
-    }
+    if (reconnect.wait_and_reopen(deadline) != Reconnector::Outcome::kReopened) return SourceStatus::kReconnecting;
+    return read_streaming(frame, std::max(deadline, Clock::now() + std::chrono::milliseconds(options.read_timeout_ms)));
   }
 };
 
@@ -605,19 +576,9 @@ std::unique_ptr<FreenectSource> FreenectSource::open(const std::string& device, 
   if (!impl->library.fakenect) {
     // USB hot-plug (where libusb has it) wakes a reconnect early; without USB access here the
     // backoff poll does the work.
-    try {
-      impl->usb = std::make_unique<UsbWatcher>();
-      Impl* raw = impl.get();
-      impl->usb->start([raw](const UsbCamera& camera, bool arrived) {
-        if (!arrived || camera.model.vendor_id != 0x045e || (camera.model.product_id != 0x02ae && camera.model.product_id != 0x02bf))
-          return;
-        raw->came_back = true;
-        std::lock_guard<std::mutex> lock(raw->mutex);
-        raw->wake.notify_all();
-      });
-    } catch (const std::exception&) {
-      impl->usb.reset();
-    }
+    impl->reconnect.watch_usb([](const UsbCamera& camera) {  // a Kinect v1's camera
+      return camera.model.vendor_id == 0x045e && (camera.model.product_id == 0x02ae || camera.model.product_id == 0x02bf);
+    });
   }
   return std::unique_ptr<FreenectSource>(new FreenectSource(std::move(impl)));
 }
@@ -633,14 +594,10 @@ SourceStatus FreenectSource::read(RgbdFrame& frame) {
 bool FreenectSource::is_live() const { return !impl_->library.fakenect; }
 std::vector<SourceEvent> FreenectSource::take_events() { return std::exchange(impl_->events_out, {}); }
 std::string FreenectSource::uri() const { return impl_->source_uri; }
-void FreenectSource::interrupt() {
-  impl_->interrupted = true;
-  std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->wake.notify_all();
-}
+void FreenectSource::interrupt() { impl_->reconnect.interrupt(); }
 FreenectStats FreenectSource::stats() const {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  return impl_->stats;
+  return impl_->reconnect.counted(impl_->stats);
 }
 const CameraIntrinsics& FreenectSource::intrinsics() const { return impl_->intrinsics; }
 

@@ -19,6 +19,7 @@
 #include "openni_device.hpp"
 #include "ropetrack/driver/camera_info.hpp"
 #include "ropetrack/formats/input_file.hpp"
+#include "ropetrack/driver/reconnector.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
 namespace ropetrack {
@@ -29,8 +30,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr auto kInitialBackoff = std::chrono::milliseconds(100);
-constexpr auto kMaxBackoff = std::chrono::milliseconds(2000);
 constexpr int kWaitSliceMs = 20;  // how often a blocked read looks at the lost/interrupt flags
 
 }  // namespace
@@ -67,18 +66,12 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   std::optional<uint64_t> first_file_ts;
   DeviceClockMapper clock;
 
-  // Loss and reconnection
+  // Loss and reconnection; `mutex` also guards `stats` (read by stats() from other threads).
   std::mutex mutex;
   std::condition_variable wake;
-  std::atomic<bool> lost{false};
-  std::atomic<bool> came_back{false};
-  std::atomic<bool> interrupted{false};
-  bool reported_lost = false;
-  Clock::time_point next_attempt;
-  Clock::duration backoff = kInitialBackoff;
-  std::string last_reopen_error;
-  std::unique_ptr<UsbWatcher> usb;
+  std::atomic<bool> lost{false};  // OpenNI's disconnect event, or a failed wait or read
   OpenNiStats stats;
+  Reconnector reconnect{mutex, wake, [this](std::string* why) { return reopen(why); }};
 
   Impl(std::string uri, std::string spec_or_path, bool is_file, const SourceOptions& opts)
       : source_uri(std::move(uri)), spec(std::move(spec_or_path)), file(is_file), options(opts) {}
@@ -88,7 +81,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       openni::OpenNI::removeDeviceConnectedListener(this);
       openni::OpenNI::removeDeviceDisconnectedListener(this);
     }
-    if (usb) usb->stop();
+    reconnect.stop_watching();
     close_device();
   }
 
@@ -100,10 +93,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   }
   void onDeviceConnected(const openni::DeviceInfo* info) override {
     if (info == nullptr) return;
-    if (spec.empty() || spec == info->getUri() || device_uri == info->getUri()) {
-      came_back = true;
-      notify();
-    }
+    if (spec.empty() || spec == info->getUri() || device_uri == info->getUri()) reconnect.came_back();
   }
   void notify() {
     std::lock_guard<std::mutex> lock(mutex);
@@ -194,8 +184,10 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
                                    source_uri);
       openni_detail::mirroring_off(depth);
       openni_detail::mirroring_off(color);
-      stats.hardware_registration = openni_detail::try_hardware_registration(device);
-      software_registration = !stats.hardware_registration;
+      const bool hardware = openni_detail::try_hardware_registration(device);
+      software_registration = !hardware;
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.hardware_registration = hardware;
     }
     const openni::VideoMode depth_mode = depth.getVideoMode();
     const openni::VideoMode color_mode = color.getVideoMode();
@@ -238,19 +230,23 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       throw SourceError(SourceError::Kind::kRecoverable,
                         "source '" + source_uri + "': cannot start the streams: " + extended_error());
     // OpenNI groups only started streams into a sync set.
-    stats.frame_sync = !file && device.setDepthColorSyncEnabled(true) == openni::STATUS_OK;
+    const bool sync = !file && device.setDepthColorSyncEnabled(true) == openni::STATUS_OK;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stats.frame_sync = sync;
+    }
     streaming = true;
     last_depth_index = -1;
     clock.reset();
   }
 
-  bool reopen() {
+  bool reopen(std::string* why) {
     close_device();
     try {
       open_live();
       return true;
     } catch (const SourceError& e) {
-      last_reopen_error = e.what();
+      *why = e.what();
       close_device();
       return false;
     }
@@ -299,9 +295,12 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       frame.utime = clock.map(ts, host_clock_us());
     }
     const int index = pending_depth.getFrameIndex();
-    if (!file && last_depth_index >= 0 && index > last_depth_index + 1) stats.dropped += index - last_depth_index - 1;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!file && last_depth_index >= 0 && index > last_depth_index + 1) stats.dropped += index - last_depth_index - 1;
+      ++stats.frames;
+    }
     last_depth_index = index;
-    ++stats.frames;
     pending_depth.release();
     pending_color.release();
   }
@@ -317,7 +316,7 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   SourceStatus read_streaming(RgbdFrame& frame, Clock::time_point deadline) {
     openni::VideoStream* streams[2] = {&depth, &color};
     while (true) {
-      if (interrupted.exchange(false)) return SourceStatus::kTimeout;
+      if (reconnect.take_interrupt()) return SourceStatus::kTimeout;
       if (!file && lost) return on_lost();
       if (file && file_done()) return SourceStatus::kEndOfStream;
       int index = -1;
@@ -339,7 +338,10 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       }
       openni::VideoFrameRef& slot = index == 0 ? pending_depth : pending_color;
       if (index == 0) ++depth_read; else ++color_read;
-      if (slot.isValid()) ++stats.dropped;  // an unmatched frame replaced by a newer one
+      if (slot.isValid()) {  // an unmatched frame replaced by a newer one
+        std::lock_guard<std::mutex> lock(mutex);
+        ++stats.dropped;
+      }
       slot = incoming;
       if (matched()) {
         build(frame);
@@ -353,34 +355,13 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
   SourceStatus on_lost() {
     close_device();
     lost = false;
-    came_back = false;
-    reported_lost = true;
-    ++stats.lost_events;
-    backoff = kInitialBackoff;
-    next_attempt = Clock::now() + backoff;
+    reconnect.lost();
     return SourceStatus::kDeviceLost;
   }
 
   SourceStatus read_reconnecting(RgbdFrame& frame, Clock::time_point deadline) {
-    // While lost, return at least every 500 ms so that the caller keeps publishing its status.
-    deadline = std::min(deadline, Clock::now() + std::chrono::milliseconds(500));
-    while (true) {
-      if (interrupted.exchange(false)) return SourceStatus::kReconnecting;
-      const auto now = Clock::now();
-      if (came_back.exchange(false) || now >= next_attempt) {
-        if (reopen()) {
-          reported_lost = false;
-          ++stats.reconnects;
-          return read_streaming(frame, std::max(deadline, Clock::now() + std::chrono::milliseconds(options.read_timeout_ms)));
-        }
-        backoff = std::min<Clock::duration>(backoff * 2, kMaxBackoff);
-        next_attempt = Clock::now() + backoff;
-      }
-      if (Clock::now() >= deadline) return SourceStatus::kReconnecting;
-      std::unique_lock<std::mutex> lock(mutex);
-      wake.wait_until(lock, std::min(deadline, next_attempt),
-                      [&] { return came_back.load() || interrupted.load(); });
-    }
+    if (reconnect.wait_and_reopen(deadline) != Reconnector::Outcome::kReopened) return SourceStatus::kReconnecting;
+    return read_streaming(frame, std::max(deadline, Clock::now() + std::chrono::milliseconds(options.read_timeout_ms)));
   }
 };
 
@@ -395,18 +376,7 @@ std::unique_ptr<OpenNiSource> OpenNiSource::open_live(const std::string& device,
   impl->open_live();
   // USB hot-plug (where libusb has it) wakes a reconnect early; without USB access here the
   // backoff poll and OpenNI's own connect event do the work.
-  try {
-    impl->usb = std::make_unique<UsbWatcher>();
-    Impl* raw = impl.get();
-    impl->usb->start([raw](const UsbCamera&, bool arrived) {
-      if (arrived) {
-        raw->came_back = true;
-        raw->notify();
-      }
-    });
-  } catch (const std::exception&) {
-    impl->usb.reset();
-  }
+  impl->reconnect.watch_usb([](const UsbCamera&) { return true; });
   return std::unique_ptr<OpenNiSource>(new OpenNiSource(std::move(impl)));
 }
 
@@ -430,11 +400,11 @@ SourceStatus OpenNiSource::read(RgbdFrame& frame) {
 bool OpenNiSource::is_live() const { return !impl_->file; }
 int64_t OpenNiSource::length() const { return impl_->file ? std::min(impl_->depth_total, impl_->color_total) : -1; }
 std::string OpenNiSource::uri() const { return impl_->source_uri; }
-void OpenNiSource::interrupt() {
-  impl_->interrupted = true;
-  impl_->notify();
+void OpenNiSource::interrupt() { impl_->reconnect.interrupt(); }
+OpenNiStats OpenNiSource::stats() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->reconnect.counted(impl_->stats);
 }
-OpenNiStats OpenNiSource::stats() const { return impl_->stats; }
 std::string OpenNiSource::device_uri() const { return impl_->device_uri; }
 
 std::string openni2_library_dir() {

@@ -1,8 +1,5 @@
-# Camera driver tests. The unit tests need no OpenNI2 device; the virtual-Kinect tests load the
-# project's OpenNI2 driver plugin from the private directory in the build tree (RPATH below), so
+# OpenNI2 tests: the virtual-Kinect tests load the project's OpenNI2 driver plugin from the private directory in the build tree (RPATH below), so
 # only the virtual Kinect and OpenNI2's file device are seen: no root, nothing installed.
-ropetrack_add_test(openni_unit_test SOURCES usb_watcher_test.cpp clock_mapper_test.cpp LIBS ropetrack_driver)
-
 ropetrack_add_test(openni_virtual_kinect_test SOURCES virtual_kinect_test.cpp
                    LIBS ropetrack_driver ropetrack_synthetic)
 set_target_properties(openni_virtual_kinect_test PROPERTIES BUILD_RPATH "${ROPETRACK_OPENNI2_PRIVATE_DIR}")
