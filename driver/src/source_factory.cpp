@@ -3,9 +3,14 @@
 #include <cctype>
 #include <filesystem>
 
+#include "ropetrack/driver/backends.hpp"
+#if ROPETRACK_WITH_FREENECT
 #include "ropetrack/driver/freenect_source.hpp"
+#endif
 #include "ropetrack/driver/lcmlog_source.hpp"
+#if ROPETRACK_WITH_OPENNI2
 #include "ropetrack/driver/openni_source.hpp"
+#endif
 #include "ropetrack/driver/plugins.hpp"
 #include "ropetrack/driver/tum_source.hpp"
 
@@ -51,9 +56,15 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
                           ") applies to openni, oni: and freenect sources only; " + scheme +
                           ": carries its own intrinsics");
   }
+  if (const std::string missing = missing_backend(scheme); !missing.empty())
+    throw SourceError(SourceError::Kind::kFatal, "source '" + uri + "': " + missing);
+#if ROPETRACK_WITH_OPENNI2
   if (scheme == "openni") return OpenNiSource::open_live(rest, options);
-  if (scheme == "freenect") return FreenectSource::open(rest, options);
   if (scheme == "oni") return OpenNiSource::open_file(rest, options);
+#endif
+#if ROPETRACK_WITH_FREENECT
+  if (scheme == "freenect") return FreenectSource::open(rest, options);
+#endif
   if (scheme == "tum") return std::make_unique<TumSource>(rest, options);
   if (scheme == "lcmlog") return std::make_unique<LcmLogSource>(rest, options);
   if (scheme == "synthetic") return open_synthetic_camera(rest, options);

@@ -31,7 +31,8 @@ add_test(NAME packaging.python_types_without_top_level_bot_core
 
 # The .deb: one cpack run (fixture), then checks of what it holds. Only a tree configured for
 # /usr makes a .deb (the presets do; packaging/cpack_project_config.cmake refuses others).
-if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+# The .deb is made from a build with every camera back end (its Depends are checked for them).
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr" AND ROPETRACK_WITH_OPENNI2 AND ROPETRACK_WITH_FREENECT)
   add_test(NAME packaging.deb_build
            COMMAND ${Python3_EXECUTABLE} ${here}/check_deb.py build --cpack ${CMAKE_CPACK_COMMAND}
                    --config ${PROJECT_BINARY_DIR}/CPackConfig.cmake --out ${package_dir})

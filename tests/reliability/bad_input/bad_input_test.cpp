@@ -17,6 +17,7 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 #include "ropetrack/formats/point_file.hpp"
+#include "ropetrack/driver/backends.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/config/options_io.hpp"
@@ -361,6 +362,7 @@ std::vector<Row> matrix(Fixture& fx) {
             "malformed.lcmlog", good_event + log_event("ROPETRACK_FRAME", as_text(bad), 1));
   }
   // --- OpenNI recording (oni:PATH): checked before OpenNI is asked ---
+#if ROPETRACK_WITH_OPENNI2
   rows.push_back({"OpenNI recording (oni:)", "missing file", (fx.dir / "missing.oni").string(), "no such file",
                   [&fx] { return source_error("oni:" + (fx.dir / "missing.oni").string()); }});
   {
@@ -370,6 +372,10 @@ std::vector<Row> matrix(Fixture& fx) {
     rows.push_back({"OpenNI recording (oni:)", "wrong magic", text.string(), "is not an OpenNI recording (.oni)",
                     [text] { return source_error("oni:" + text.string()); }});
   }
+#else
+  rows.push_back({"OpenNI recording (oni:)", "not in this build", "oni:x.oni", "this ropetrack was built without OpenNI2",
+                  [] { return source_error("oni:x.oni"); }});
+#endif
   // --- TUM folder (tum:DIR): rgb.txt, depth.txt, camera.yaml ---
   const std::string rgb = "# colour\n1.000 rgb/1.png\n1.033 rgb/2.png\n";
   const std::string depth = "1.001 depth/1.png\n1.034 depth/2.png\n";
@@ -559,6 +565,8 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
   fs::create_directories(fx.dir / "full");
   fx.file("full/x.txt", "");
   const std::string folder = d + "/a_folder";
+  // Without OpenNI2 in the build, oni: is refused by name before its file is looked at.
+  const std::string no_openni = missing_backend("oni");
   const std::vector<CliRow> rows = {
       {"ropetrack config --check FILE", "unknown key", {rt, "config", "--check", d + "/unknown.yaml"}, 1,
        {d + "/unknown.yaml: tracking.nmu_nodes: unknown key"}},
@@ -615,13 +623,13 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
       {"ropetrack play --source lcmlog:DIR", "a directory", {rt, "play", "--quiet", "--source", "lcmlog:" + folder}, 1,
        {folder + "': not a file: is a directory, expected a file"}},
       {"ropetrack play --source oni:DIR", "a directory", {rt, "play", "--quiet", "--source", "oni:" + folder}, 1,
-       {folder + "': is a directory, expected a file"}},
+       {no_openni.empty() ? folder + "': is a directory, expected a file" : no_openni}},
       {"ropetrack play --config DIR", "a directory", {rt, "play", "--quiet", "--source", "synthetic:static", "--config", folder}, 1,
        {folder + ": is a directory, expected a config file"}},
       {"ropetrack synth SCENE DIR", "folder not empty", {rt, "synth", "static", d + "/full", "--frames", "1"}, 1,
        {d + "/full: folder is not empty", "--force"}},
       {"ropetrack play --source oni:FILE", "not an ONI file", {rt, "play", "--quiet", "--source", "oni:" + d + "/garbage.oni"}, 1,
-       {d + "/garbage.oni", "is not an OpenNI recording (.oni)"}},
+       {d + "/garbage.oni", no_openni.empty() ? "is not an OpenNI recording (.oni)" : no_openni}},
   };
   for (const CliRow& row : rows) {
     INFO(row.command << " x " << row.fault);

@@ -10,19 +10,21 @@ add_dependencies(faults_recording_test ropetrackd ropetrack)
 ropetrack_add_test(faults_publish_test SOURCES faults_publish_test.cpp LIBS ropetrack_wire)
 target_include_directories(faults_publish_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
 add_dependencies(faults_publish_test ropetrackd)
-# the full-socket-buffer case needs a live camera
-add_dependencies(faults_publish_test ropetrack_virtual_kinect)
-target_compile_definitions(faults_publish_test PRIVATE
-  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+# the full-socket-buffer case needs a live camera: the virtual Kinect, with OpenNI2
+if(ROPETRACK_WITH_OPENNI2)
+  add_dependencies(faults_publish_test ropetrack_virtual_kinect)
+  target_compile_definitions(faults_publish_test PRIVATE
+    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
 
-ropetrack_add_test(faults_vkinect_test SOURCES faults_vkinect_test.cpp LIBS ropetrack_wire)
-target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
-add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
-# libfaketime (Debian's libfaketime) steps the daemon's wall clock with the monotonic clock untouched.
-find_file(ROPETRACK_LIBFAKETIME libfaketime.so.1 PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/faketime
-          NO_DEFAULT_PATH REQUIRED)
-target_compile_definitions(faults_vkinect_test PRIVATE
-  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}" ROPETRACK_LIBFAKETIME="${ROPETRACK_LIBFAKETIME}")
+  ropetrack_add_test(faults_vkinect_test SOURCES faults_vkinect_test.cpp LIBS ropetrack_wire)
+  target_include_directories(faults_vkinect_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)
+  add_dependencies(faults_vkinect_test ropetrackd ropetrack_virtual_kinect)
+  # libfaketime (Debian's libfaketime) steps the daemon's wall clock with the monotonic clock untouched.
+  find_file(ROPETRACK_LIBFAKETIME libfaketime.so.1 PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/faketime
+            NO_DEFAULT_PATH REQUIRED)
+  target_compile_definitions(faults_vkinect_test PRIVATE
+    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}" ROPETRACK_LIBFAKETIME="${ROPETRACK_LIBFAKETIME}")
+endif()
 
 ropetrack_add_test(faults_signals_test SOURCES faults_signals_test.cpp LIBS ropetrack_service ropetrack_wire)
 target_include_directories(faults_signals_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/tools/service)

@@ -124,3 +124,28 @@ family_check(cli.view_live_mask_from_a_daemon "drew 20 frames \\(20 states, 20 c
   "rm -rf ${live_dir}m && mkdir -p ${live_dir}m && cd ${live_dir}m && ${tool} synth static scene --frames 20 >/dev/null && echo '{}' > empty.yaml && ${daemon_tool} --config empty.yaml --source tum:scene --lcm-url \"file://${live_dir}m/bus.lcmlog?mode=w\" --publish-frames --set daemon.frame_compression=jpeg 2>/dev/null && ${tool} view --live --mask --lcm-url \"file://${live_dir}m/bus.lcmlog?speed=0\" --http 127.0.0.1:0 --set perception.segmentation.hue_min=160")
 family_check(cli.view_live_set_needs_mask "--config and --set go with --mask.*rc=1"
   "${tool} view --live --lcm-url memq:// --set perception.segmentation.hue_min=100")
+# Issue 27, item 4: the camera back ends are build options. `devices` names them as built or not;
+# in a build without one, its sources and `record --out *.oni` are refused naming the option.
+if(ROPETRACK_WITH_OPENNI2)
+  set(openni_line "OpenNI2 \\(openni, oni:\\): in this build")
+else()
+  set(openni_line "OpenNI2 \\(openni, oni:\\): NOT in this build \\(ROPETRACK_WITH_OPENNI2=OFF\\)")
+  family_check(cli.no_openni_source_is_refused_by_name
+    "source 'oni:x.oni': this ropetrack was built without OpenNI2 \\(cmake -DROPETRACK_WITH_OPENNI2=ON, with libopenni2-dev\\).*rc=1"
+    "${tool} play --source oni:x.oni --max-frames 1")
+  family_check(cli.no_openni_record_oni_is_refused
+    "--out ${msg_dir}/x.oni: a .oni recording needs OpenNI2, and this ropetrack was built without OpenNI2.*rc=1"
+    "mkdir -p ${msg_dir} && ${tool} record --source openni --frames 1 --out ${msg_dir}/x.oni")
+  family_check(cli.no_openni_daemon_source_is_a_config_error
+    "source 'openni': this ropetrack was built without OpenNI2.*rc=78"
+    "cd ${msg_dir} && echo '{}' > empty.yaml && ${daemon_tool} --config empty.yaml --source openni --lcm-url memq:// --check-config")
+endif()
+if(ROPETRACK_WITH_FREENECT)
+  set(freenect_line "libfreenect \\(freenect\\): in this build")
+else()
+  set(freenect_line "libfreenect \\(freenect\\): NOT in this build \\(ROPETRACK_WITH_FREENECT=OFF\\)")
+  family_check(cli.no_freenect_source_is_refused_by_name
+    "source 'freenect': this ropetrack was built without libfreenect \\(cmake -DROPETRACK_WITH_FREENECT=ON, with libfreenect-dev\\).*rc=1"
+    "${tool} play --source freenect --max-frames 1")
+endif()
+family_check(cli.devices_names_the_camera_backends "${openni_line}\n${freenect_line}\n.*rc=0" "${tool} devices")

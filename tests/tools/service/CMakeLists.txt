@@ -18,9 +18,11 @@ target_compile_definitions(service_clients_test PRIVATE
   ROPETRACK_JCHART2D_JAR="${ROPETRACK_JCHART2D_JAR}" ROPETRACK_LCM_PYTHON_DIR="${ROPETRACK_LCM_PYTHON_DIR}"
   ROPETRACK_PYTHON="${ROPETRACK_PYTHON}")
 
-# The virtual Kinect (driver/virtual_kinect) through ropetrackd.
-ropetrack_add_test(service_vkinect_test SOURCES service_vkinect_test.cpp
-                   LIBS ropetrack_synthetic ropetrack_registration ropetrack_wire)
-add_dependencies(service_vkinect_test ropetrackd ropetrack_virtual_kinect)
-target_compile_definitions(service_vkinect_test PRIVATE
-  ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+# The virtual Kinect (driver/virtual_kinect) through ropetrackd: an OpenNI2 driver plugin.
+if(ROPETRACK_WITH_OPENNI2)
+  ropetrack_add_test(service_vkinect_test SOURCES service_vkinect_test.cpp
+                     LIBS ropetrack_synthetic ropetrack_registration ropetrack_wire)
+  add_dependencies(service_vkinect_test ropetrackd ropetrack_virtual_kinect)
+  target_compile_definitions(service_vkinect_test PRIVATE
+    ROPETRACK_OPENNI2_PRIVATE_DIR="${ROPETRACK_OPENNI2_PRIVATE_DIR}")
+endif()

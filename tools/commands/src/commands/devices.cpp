@@ -9,8 +9,13 @@
 #include <memory>
 #include <string>
 
+#include "ropetrack/driver/backends.hpp"
+#if ROPETRACK_WITH_FREENECT
 #include "ropetrack/driver/freenect_source.hpp"
+#endif
+#if ROPETRACK_WITH_OPENNI2
 #include "ropetrack/driver/openni_source.hpp"
+#endif
 #include "ropetrack/driver/usb_watcher.hpp"
 #include "command.hpp"
 
@@ -41,7 +46,8 @@ std::string ids_of(uint16_t vendor_id, uint16_t product_id) {
 
 /// "source X, served by Y" and, when something is missing, what.
 void print_path(const UsbCameraModel& model, const std::string& library_dir, const std::string& indent) {
-  const CameraPath path = camera_path(model, library_dir);
+  CameraPath path = camera_path(model, library_dir);
+  if (const std::string missing = missing_backend(path.source); !missing.empty()) path.missing = missing;
   std::cout << indent << "source: " << path.source << "  (served by " << path.served_by << ")\n";
   if (!path.missing.empty()) std::cout << indent << "MISSING: " << path.missing << "; --source " << path.source << " cannot open it\n";
 }
@@ -59,7 +65,16 @@ int run_devices(const DevicesArgs& args) {
   } catch (const std::exception& e) {
     usb_problem = e.what();
   }
+#if ROPETRACK_WITH_OPENNI2
   const std::string library_dir = openni2_library_dir();
+#else
+  const std::string library_dir;
+#endif
+  // The back ends of this build, first: a camera served by one it lacks cannot be opened.
+  for (const Backend& b : camera_backends()) {
+    std::cout << b.name << " (" << b.sources << "): "
+              << (b.built ? "in this build" : std::string("NOT in this build (") + b.option + "=OFF)") << "\n";
+  }
   if (!usb_problem.empty()) std::cout << "USB: cannot enumerate here (" << usb_problem << ")\n";
   if (cameras.empty()) {
     std::cout << "No supported camera is attached. Supported, and the path that serves each here:\n";
@@ -81,7 +96,8 @@ int run_devices(const DevicesArgs& args) {
       any_denied |= !camera.can_open;
       any_kinect1 |= std::string(camera.model.source) == "freenect";
     }
-    if (any_kinect1) {
+    if (any_kinect1 && ROPETRACK_WITH_FREENECT) {
+#if ROPETRACK_WITH_FREENECT
       try {
         for (const auto& d : list_freenect_devices())
           std::cout << "libfreenect: Kinect #" << d.index << " serial " << (d.serial.empty() ? "(unreadable)" : d.serial)
@@ -89,9 +105,12 @@ int run_devices(const DevicesArgs& args) {
       } catch (const std::exception& e) {
         std::cout << "libfreenect: " << e.what() << "\n";
       }
+#endif
     }
     if (any_denied) print_udev_hint(args.group);
   }
+  if (args.openni && !ROPETRACK_WITH_OPENNI2) std::cout << "OpenNI2: " << missing_backend("openni") << "\n";
+#if ROPETRACK_WITH_OPENNI2
   if (args.openni) {
     try {
       const auto devices = list_openni_devices();
@@ -106,6 +125,7 @@ int run_devices(const DevicesArgs& args) {
       std::cout << "OpenNI2: " << e.what() << "\n";
     }
   }
+#endif
   return 0;
 }
 

@@ -24,7 +24,10 @@
 #include "ropetrack/driver/fakenect_dump.hpp"
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
+#include "ropetrack/driver/backends.hpp"
+#if ROPETRACK_WITH_OPENNI2
 #include "ropetrack/driver/openni_recorder.hpp"
+#endif
 #include "ropetrack/driver/source_factory.hpp"
 #include "cli_checks.hpp"
 #include "command.hpp"
@@ -175,6 +178,9 @@ int record_fakenect_dump(const RecordArgs& args) {
 }
 
 int record_oni_file(const RecordArgs& args) {
+#if !ROPETRACK_WITH_OPENNI2
+  throw std::runtime_error("--out " + args.out + ": a .oni recording needs OpenNI2, and " + missing_backend("oni"));
+#else
   const SourceUri uri = SourceUri::parse(args.source);
   if (!uri.is_live_camera()) throw std::runtime_error("--out *.oni records a live OpenNI2 device: --source openni[:URI-or-serial], not '" +
                                 args.source + "'");
@@ -198,6 +204,7 @@ int record_oni_file(const RecordArgs& args) {
   std::cout << "recorded " << info.depth_frames << " depth and " << info.color_frames << " colour frames ("
             << info.width << "x" << info.height << ") to " << args.out << "\n";
   return interrupted_status(0, info.depth_frames, args.out);
+#endif
 }
 
 int run_record(const RecordArgs& args) {
