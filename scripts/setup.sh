@@ -12,7 +12,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev catch2 libzstd-dev
   libopenni2-dev libfreenect-dev libusb-1.0-0-dev systemd
   default-jdk-headless python3 python3-venv
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
   iproute2 util-linux valgrind procps time libfaketime
   help2man xvfb xauth default-jre gnuplot-nox
 )

@@ -15,8 +15,8 @@ std::string missing_backend(const std::string& scheme) {
   if (scheme == "openni" || scheme == "oni") backend = &camera_backends()[0];
   if (scheme == "freenect") backend = &camera_backends()[1];
   if (backend == nullptr || backend->built) return "";
-  return std::string("this ropetrack was built without ") + backend->name + " (cmake -D" + backend->option + "=ON, with " +
-         backend->package + ")";
+  return std::string("this ropetrack was built without ") + backend->name + " (cmake -D" + backend->option +
+         "=ON, with " + backend->package + ")";
 }
 
 }  // namespace ropetrack

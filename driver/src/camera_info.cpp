@@ -12,15 +12,18 @@ namespace ropetrack {
 std::string read_source_text_file(const std::string& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw SourceError(SourceError::Kind::kFatal, path + ": cannot open (no such file)");
-  if (std::filesystem::is_directory(status)) throw SourceError(SourceError::Kind::kFatal, path + ": is a directory, expected a file");
+  if (ec || !std::filesystem::exists(status))
+    throw SourceError(SourceError::Kind::kFatal, path + ": cannot open (no such file)");
+  if (std::filesystem::is_directory(status))
+    throw SourceError(SourceError::Kind::kFatal, path + ": is a directory, expected a file");
   if (!std::filesystem::is_regular_file(status)) {
     throw SourceError(SourceError::Kind::kFatal, path + ": not a regular file (a FIFO or device is not read)");
   }
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && static_cast<long long>(size) > kMaxTumTextBytes) {
     throw SourceError(SourceError::Kind::kFatal, path + ": " + std::to_string(size) + " bytes is larger than the " +
-                                                     std::to_string(kMaxTumTextBytes >> 20) + " MB limit of an index or camera file");
+                                                     std::to_string(kMaxTumTextBytes >> 20) +
+                                                     " MB limit of an index or camera file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SourceError(SourceError::Kind::kFatal, path + ": cannot open");
@@ -44,9 +47,9 @@ CameraIntrinsics load_camera_info(const std::string& path) {
 void check_camera_info_size(const CameraIntrinsics& k, const std::string& path, int width, int height,
                             const std::string& grid) {
   if (k.width == width && k.height == height) return;
-  throw SourceError(SourceError::Kind::kFatal, path + ": image " + std::to_string(k.width) + "x" + std::to_string(k.height) +
-                                                   ", but " + grid + " is " + std::to_string(width) + "x" +
-                                                   std::to_string(height));
+  throw SourceError(SourceError::Kind::kFatal, path + ": image " + std::to_string(k.width) + "x" +
+                                                   std::to_string(k.height) + ", but " + grid + " is " +
+                                                   std::to_string(width) + "x" + std::to_string(height));
 }
 
 CameraIntrinsics load_camera_info(const std::string& path, int width, int height, const std::string& grid) {

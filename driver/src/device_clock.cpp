@@ -8,7 +8,9 @@ namespace ropetrack {
 int64_t host_clock_us() {
   using std::chrono::duration_cast;
   using std::chrono::microseconds;
-  const auto monotonic_us = [] { return duration_cast<microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count(); };
+  const auto monotonic_us = [] {
+    return duration_cast<microseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
   // The label: wall minus monotonic, once (thread-safe static initialisation).
   static const int64_t label_us =
       duration_cast<microseconds>(std::chrono::system_clock::now().time_since_epoch()).count() - monotonic_us();

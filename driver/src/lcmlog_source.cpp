@@ -117,14 +117,19 @@ void LcmLogSource::read_grippers() {
                       " us: out of order, not finite or a ninth gripper";
   });
   if (skipped > 0)
-    events_.push_back({"", std::to_string(skipped) + " gripper message(s) on " + channel + " skipped; the first: " + first_error});
+    events_.push_back(
+        {"", std::to_string(skipped) + " gripper message(s) on " + channel + " skipped; the first: " + first_error});
 }
 
 void LcmLogSource::count_other_channel(const std::string& channel) {
-  auto it = std::find_if(other_channels_.begin(), other_channels_.end(), [&](const auto& c) { return c.first == channel; });
-  if (it != other_channels_.end()) ++it->second;
-  else if (other_channels_.size() < kMaxChannelsNamed) other_channels_.emplace_back(channel, 1);
-  else ++other_events_unnamed_;
+  auto it =
+      std::find_if(other_channels_.begin(), other_channels_.end(), [&](const auto& c) { return c.first == channel; });
+  if (it != other_channels_.end())
+    ++it->second;
+  else if (other_channels_.size() < kMaxChannelsNamed)
+    other_channels_.emplace_back(channel, 1);
+  else
+    ++other_events_unnamed_;
 }
 
 // What the log holds instead of frames, e.g. "no camera frame on ROPETRACK_FRAME: the log holds
@@ -140,8 +145,9 @@ std::string LcmLogSource::no_frame_text() const {
     return c.first.size() > 11 && c.first.compare(c.first.size() - 11, 11, "_ROPE_STATE") == 0;
   });
   if (states) {
-    out += " (states, as `ropetrack play --out-log` writes them; camera frames are in `ropetrack record` files "
-           "and in the daemon's recordings with daemon.publish_frames)";
+    out +=
+        " (states, as `ropetrack play --out-log` writes them; camera frames are in `ropetrack record` files "
+        "and in the daemon's recordings with daemon.publish_frames)";
   } else {
     out += " (another frame channel? ropetrack's frames are rgbd_frame_t on " + printable(channel_) + ")";
   }
@@ -167,7 +173,8 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
     std::string error;
     if (!wire::decode_rgbd_frame(event_.data.data(), event_.data.size(), frame, &error)) {
       ++malformed_;
-      last_error_ = path_ + ": event " + std::to_string(event_.eventnum) + " on " + printable(event_.channel) + ": " + error;
+      last_error_ =
+          path_ + ": event " + std::to_string(event_.eventnum) + " on " + printable(event_.channel) + ": " + error;
       events_.push_back({"", "frame message skipped: " + last_error_});
       continue;
     }

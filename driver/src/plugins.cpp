@@ -73,7 +73,7 @@ std::string check_shared_object(const std::string& path) {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) != 0) return std::string("cannot stat: ") + std::strerror(errno);
   if (!S_ISREG(st.st_mode)) return "not a regular file";
   const auto file_size = static_cast<uint64_t>(st.st_size);
@@ -82,7 +82,8 @@ std::string check_shared_object(const std::string& path) {
   if (file_size < SELFMAG || !read_at(fd, &header, SELFMAG, 0) || std::memcmp(header.e_ident, ELFMAG, SELFMAG) != 0) {
     return "not an ELF file";
   }
-  if (file_size < sizeof header || !read_at(fd, &header, sizeof header, 0)) return "shorter than an ELF header" + size_text;
+  if (file_size < sizeof header || !read_at(fd, &header, sizeof header, 0))
+    return "shorter than an ELF header" + size_text;
   if (header.e_ident[EI_CLASS] != ELFCLASS64) return "not a 64-bit ELF module";
 #if defined(__x86_64__)
   if (header.e_machine != EM_X86_64) return "not an x86-64 ELF module";
@@ -118,7 +119,8 @@ std::unique_ptr<FrameSource> open_synthetic_camera(const std::string& scene, con
   const OpenSynthetic open = load_synthetic(error);
   if (!open) throw SourceError(SourceError::Kind::kFatal, "source 'synthetic:" + scene + "': " + error);
   std::unique_ptr<FrameSource> source(open(&scene, &options, &error));
-  if (!source && error.rfind(kOutOfMemoryPrefix, 0) == 0) throw SourceOutOfMemory("source 'synthetic:" + scene + "': " + error);
+  if (!source && error.rfind(kOutOfMemoryPrefix, 0) == 0)
+    throw SourceOutOfMemory("source 'synthetic:" + scene + "': " + error);
   if (!source) throw SourceError(SourceError::Kind::kFatal, error);
   return source;
 }

@@ -41,7 +41,8 @@ SourceUri SourceUri::parse(const std::string& uri) {
   if (ends_with(lower, ".oni")) return {"oni", uri};
   if (ends_with(lower, ".lcmlog") || ends_with(lower, ".lcm")) return {"lcmlog", uri};
   std::error_code ec;
-  if (std::filesystem::is_directory(uri, ec) && std::filesystem::is_regular_file(std::filesystem::path(uri) / "rgb.txt", ec)) {
+  if (std::filesystem::is_directory(uri, ec) &&
+      std::filesystem::is_regular_file(std::filesystem::path(uri) / "rgb.txt", ec)) {
     return {"tum", uri};
   }
   return u;
@@ -50,11 +51,12 @@ SourceUri SourceUri::parse(const std::string& uri) {
 std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options) {
   const auto [scheme, rest] = SourceUri::parse(uri);
   // A calibration file given for a source that carries its own intrinsics would be ignored: refuse it.
-  if (!options.camera_info_path.empty() && known_scheme(scheme) && scheme != "openni" && scheme != "oni" && scheme != "freenect") {
-    throw SourceError(SourceError::Kind::kFatal,
-                      "source '" + uri + "': a camera_info file (" + options.camera_info_path +
-                          ") applies to openni, oni: and freenect sources only; " + scheme +
-                          ": carries its own intrinsics");
+  if (!options.camera_info_path.empty() && known_scheme(scheme) && scheme != "openni" && scheme != "oni" &&
+      scheme != "freenect") {
+    throw SourceError(SourceError::Kind::kFatal, "source '" + uri + "': a camera_info file (" +
+                                                     options.camera_info_path +
+                                                     ") applies to openni, oni: and freenect sources only; " + scheme +
+                                                     ": carries its own intrinsics");
   }
   if (const std::string missing = missing_backend(scheme); !missing.empty())
     throw SourceError(SourceError::Kind::kFatal, "source '" + uri + "': " + missing);

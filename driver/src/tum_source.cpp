@@ -43,15 +43,18 @@ TumSource::TumSource(const std::string& dir, const SourceOptions& options) : dir
       for (const GripperSample& sample : parse_gripper_file(read_source_text_file(grippers_path), grippers_path)) {
         // The parser has checked each line; a file of more grippers than a timeline keeps is refused.
         if (grippers_.add(sample) == GripperTimeline::Added::kTooManyGrippers) {
-          throw SourceError(SourceError::Kind::kFatal, grippers_path + ": more than " +
-                                                           std::to_string(grippers_.options().max_grippers) + " grippers");
+          throw SourceError(
+              SourceError::Kind::kFatal,
+              grippers_path + ": more than " + std::to_string(grippers_.options().max_grippers) + " grippers");
         }
       }
     }
     // Pair each colour image with the nearest depth image (both lists are sorted).
     size_t j = 0;
     for (const auto& c : rgb) {
-      while (j + 1 < depth.size() && std::abs(depth[j + 1].timestamp - c.timestamp) <= std::abs(depth[j].timestamp - c.timestamp)) ++j;
+      while (j + 1 < depth.size() &&
+             std::abs(depth[j + 1].timestamp - c.timestamp) <= std::abs(depth[j].timestamp - c.timestamp))
+        ++j;
       if (!depth.empty() && std::abs(depth[j].timestamp - c.timestamp) <= kMaxPairGap) {
         pairs_.push_back({c.timestamp, c.file, depth[j].file});
       }
@@ -75,7 +78,8 @@ std::string TumSource::check_headers(const Pair& p, std::string& subject) {
     subject = *file;
     ImageHeader h;
     std::string error;
-    if (!read_image_header(dir_ + "/" + *file, h, &error)) return (is_depth ? "depth image: " : "colour image: ") + error;
+    if (!read_image_header(dir_ + "/" + *file, h, &error))
+      return (is_depth ? "depth image: " : "colour image: ") + error;
     const std::string size = std::to_string(h.width) + "x" + std::to_string(h.height);
     int* last = last_size_[is_depth ? 1 : 0];
     const bool changed = last[0] != 0 && (h.width != last[0] || h.height != last[1]);
@@ -84,7 +88,8 @@ std::string TumSource::check_headers(const Pair& p, std::string& subject) {
     last[1] = h.height;
     if (h.width != want_w || h.height != want_h) {
       // The first image of a new size says so; later ones of that size say only that they differ.
-      return (changed ? "image size changed from " + previous + " to " + size : size + " image") + ", camera.yaml says " + camera_size;
+      return (changed ? "image size changed from " + previous + " to " + size : size + " image") +
+             ", camera.yaml says " + camera_size;
     }
     if (is_depth && (h.format != ImageHeader::Format::kPng || h.bit_depth != 16 || h.channels != 1)) {
       return "depth image is " + std::to_string(h.bit_depth) + "-bit " + std::to_string(h.channels) + "-channel " +
@@ -116,8 +121,8 @@ SourceStatus TumSource::read(RgbdFrame& frame) {
       if (bgr.empty() || depth.empty()) {
         subject = bgr.empty() ? p.rgb : p.depth;
         why = "cannot be decoded (truncated or corrupt)";
-      } else if (depth.type() != CV_16UC1 || bgr.cols != camera_.intrinsics.width || bgr.rows != camera_.intrinsics.height ||
-                 depth.size() != bgr.size()) {
+      } else if (depth.type() != CV_16UC1 || bgr.cols != camera_.intrinsics.width ||
+                 bgr.rows != camera_.intrinsics.height || depth.size() != bgr.size()) {
         subject = p.depth;  // the header said otherwise
         why = "decoded image does not match its header";
       }

@@ -70,10 +70,14 @@ ControlState parse_control(const std::string& text) {
   std::istringstream lines(text);
   std::string word;
   while (lines >> word) {
-    if (word == "unplug") state.plugged = false;
-    else if (word == "plug") state.plugged = true;
-    else if (word == "freeze") state.frozen = true;
-    else if (word == "thaw") state.frozen = false;
+    if (word == "unplug")
+      state.plugged = false;
+    else if (word == "plug")
+      state.plugged = true;
+    else if (word == "freeze")
+      state.frozen = true;
+    else if (word == "thaw")
+      state.frozen = false;
   }
   return state;
 }
@@ -130,8 +134,7 @@ class VirtualStream : public oni::driver::StreamBase {
   OniStatus setProperty(int id, const void* data, int size) override;
   OniStatus getProperty(int id, void* data, int* size) override;
   OniBool isPropertySupported(int id) override;
-  OniStatus convertDepthToColorCoordinates(StreamBase* color, int x, int y, OniDepthPixel, int* cx,
-                                           int* cy) override {
+  OniStatus convertDepthToColorCoordinates(StreamBase* color, int x, int y, OniDepthPixel, int* cx, int* cy) override {
     // The synthetic frames share one pixel grid: the "calibration" maps a pixel onto itself.
     if (color == nullptr) return ONI_STATUS_BAD_PARAMETER;
     *cx = x;
@@ -346,8 +349,10 @@ class VirtualKinectDriver : public oni::driver::DriverBase {
       state_ = next;
       // OpenNI's callbacks run without our device lock held (they may call back into the driver).
       if (plug_changed) {
-        if (next.plugged) deviceConnected(&info_);
-        else deviceDisconnected(&info_);
+        if (next.plugged)
+          deviceConnected(&info_);
+        else
+          deviceDisconnected(&info_);
       }
     }
   }
@@ -561,7 +566,7 @@ OniStatus VirtualStream::getProperty(int id, void* data, int* size) {
       if (!scene) return ONI_STATUS_ERROR;
       const auto& k = scene->intrinsics();
       const double fov = id == ONI_STREAM_PROPERTY_HORIZONTAL_FOV ? 2.0 * std::atan(k.width / (2.0 * k.fx))
-                                                                   : 2.0 * std::atan(k.height / (2.0 * k.fy));
+                                                                  : 2.0 * std::atan(k.height / (2.0 * k.fy));
       return copy_value<float>(static_cast<float>(fov), data, size);
     }
     case ONI_STREAM_PROPERTY_MAX_VALUE:
@@ -572,7 +577,8 @@ OniStatus VirtualStream::getProperty(int id, void* data, int* size) {
       return copy_value<int>(0, data, size);
     case ONI_STREAM_PROPERTY_STRIDE:
       return copy_value<int>(current.resolutionX * (type_ == ONI_SENSOR_DEPTH ? 2 : 3), data, size);
-    case ONI_STREAM_PROPERTY_CROPPING: return copy_value(OniCropping{0, 0, 0, current.resolutionX, current.resolutionY}, data, size);
+    case ONI_STREAM_PROPERTY_CROPPING:
+      return copy_value(OniCropping{0, 0, 0, current.resolutionX, current.resolutionY}, data, size);
     default: return ONI_STATUS_NOT_SUPPORTED;
   }
 }
@@ -591,7 +597,8 @@ OniBool VirtualStream::isPropertySupported(int id) {
   }
 }
 
-void VirtualStream::deliver(const ropetrack::synthetic::SceneFrame& scene_frame, int frame_index, uint64_t timestamp_us) {
+void VirtualStream::deliver(const ropetrack::synthetic::SceneFrame& scene_frame, int frame_index,
+                            uint64_t timestamp_us) {
   const OniVideoMode current = mode();
   bool mirror;
   {

@@ -37,14 +37,14 @@ bool RgbdFrame::is_valid(std::string* error) const {
   if (depth_mm.type() != CV_16UC1) return fail(error, "frame: depth image is not 16-bit (CV_16UC1)");
   if (bgr.size() != depth_mm.size()) {
     std::ostringstream os;
-    os << "frame: colour " << bgr.cols << "x" << bgr.rows << " and depth " << depth_mm.cols << "x"
-       << depth_mm.rows << " differ in size";
+    os << "frame: colour " << bgr.cols << "x" << bgr.rows << " and depth " << depth_mm.cols << "x" << depth_mm.rows
+       << " differ in size";
     return fail(error, os.str());
   }
   if (bgr.cols != intrinsics.width || bgr.rows != intrinsics.height) {
     std::ostringstream os;
-    os << "frame: images are " << bgr.cols << "x" << bgr.rows << " but the intrinsics say "
-       << intrinsics.width << "x" << intrinsics.height;
+    os << "frame: images are " << bgr.cols << "x" << bgr.rows << " but the intrinsics say " << intrinsics.width << "x"
+       << intrinsics.height;
     return fail(error, os.str());
   }
   return true;

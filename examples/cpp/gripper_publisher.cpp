@@ -27,7 +27,8 @@ bool number(const char* text, double& out) {
 }
 
 int usage(const char* why) {
-  std::fprintf(stderr, "gripper_publisher: %s\nusage: gripper_publisher URL PREFIX ID CLOSED X Y Z [COUNT [RATE_HZ]]\n", why);
+  std::fprintf(stderr, "gripper_publisher: %s\nusage: gripper_publisher URL PREFIX ID CLOSED X Y Z [COUNT [RATE_HZ]]\n",
+               why);
   return 2;
 }
 
@@ -38,7 +39,8 @@ int main(int argc, char** argv) {
   double id = 0, closed = 0, x = 0, y = 0, z = 0, count = 30, rate = 30;
   if (!number(argv[3], id) || id < 0 || id != std::floor(id)) return usage("ID must be a whole number >= 0");
   if (!number(argv[4], closed) || (closed != 0 && closed != 1)) return usage("CLOSED must be 0 or 1");
-  if (!number(argv[5], x) || !number(argv[6], y) || !number(argv[7], z)) return usage("X Y Z must be finite numbers (m)");
+  if (!number(argv[5], x) || !number(argv[6], y) || !number(argv[7], z))
+    return usage("X Y Z must be finite numbers (m)");
   if (argc > 8 && (!number(argv[8], count) || count < 1)) return usage("COUNT must be at least 1");
   if (argc > 9 && (!number(argv[9], rate) || rate <= 0)) return usage("RATE_HZ must be positive");
   lcm::LCM bus(argv[1]);
@@ -56,7 +58,9 @@ int main(int argc, char** argv) {
   msg.orientation = {{0.0, 0.0, 0.0, 1.0}};
   const auto period = std::chrono::duration<double>(1.0 / rate);
   for (int k = 0; k < static_cast<int>(count); ++k) {
-    msg.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    msg.utime =
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count();
     if (bus.publish(channel, &msg) != 0) {
       std::fprintf(stderr, "gripper_publisher: publishing on %s failed\n", channel.c_str());
       return 1;

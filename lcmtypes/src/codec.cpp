@@ -29,7 +29,8 @@ bot_core::image_t make_image(int64_t utime, const cv::Mat& mat, int32_t format) 
   img.size = img.row_stride * img.height;
   img.data.resize(static_cast<size_t>(img.size));
   for (int y = 0; y < mat.rows; ++y) {
-    std::memcpy(img.data.data() + static_cast<size_t>(y) * img.row_stride, mat.ptr(y), static_cast<size_t>(img.row_stride));
+    std::memcpy(img.data.data() + static_cast<size_t>(y) * img.row_stride, mat.ptr(y),
+                static_cast<size_t>(img.row_stride));
   }
   return img;
 }
@@ -62,8 +63,8 @@ class WireCheck {
   bool skip(const std::string& field, size_t bytes) {
     if (!ok_) return false;
     if (bytes > left()) {
-      return fault(field, "truncated message (" + std::to_string(bytes) + " bytes needed, " +
-                              std::to_string(left()) + " left)");
+      return fault(
+          field, "truncated message (" + std::to_string(bytes) + " bytes needed, " + std::to_string(left()) + " left)");
     }
     pos_ += bytes;
     return true;
@@ -71,7 +72,8 @@ class WireCheck {
   bool read_i32(const std::string& field, int32_t& value) {
     if (!skip(field, 4)) return false;
     const uint8_t* p = data_ + pos_ - 4;
-    value = static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]});
+    value =
+        static_cast<int32_t>((uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]});
     return true;
   }
   bool read_i64(const std::string& field, int64_t& value) {
@@ -157,7 +159,8 @@ size_t min_struct_bytes(const layout::Struct& s) {
 }
 
 bool is_integer(layout::Kind k) {
-  return k == layout::Kind::kInt8 || k == layout::Kind::kInt16 || k == layout::Kind::kInt32 || k == layout::Kind::kInt64;
+  return k == layout::Kind::kInt8 || k == layout::Kind::kInt16 || k == layout::Kind::kInt32 ||
+         k == layout::Kind::kInt64;
 }
 
 // Walks one struct (without a fingerprint: nested, or after the message's), every field as the
@@ -203,8 +206,10 @@ bool walk_struct(WireCheck& w, const layout::Struct& s, const std::string& prefi
     }
     for (int64_t k = 0; k < count && w.ok(); ++k) {
       const std::string element = f.num_dims == 0 ? name : name + "[" + std::to_string(k) + "]";
-      if (f.kind == layout::Kind::kString) w.string(element);
-      else walk_struct(w, *f.nested, element + ".");
+      if (f.kind == layout::Kind::kString)
+        w.string(element);
+      else
+        walk_struct(w, *f.nested, element + ".");
     }
   }
   return w.ok();
@@ -218,12 +223,14 @@ bool safe_decode_as_generated(const void* data, size_t size, Msg& msg, std::stri
   WireCheck w(data, size, s.name);
   if (w.fingerprint(Msg::getHash())) walk_struct(w, s, "");
   if (!w.ok()) return fail(error, w.error());
-  if (size > static_cast<size_t>(std::numeric_limits<int>::max())) return fail(error, w.type() + ": message larger than 2 GiB");
+  if (size > static_cast<size_t>(std::numeric_limits<int>::max()))
+    return fail(error, w.type() + ": message larger than 2 GiB");
   const int decoded = msg.decode(data, 0, static_cast<int>(size));
   if (decoded < 0) return fail(error, w.type() + ": message does not decode");
   if (static_cast<size_t>(decoded) != w.position()) {
-    return fail(error, w.type() + ": the generated decode read " + std::to_string(decoded) + " bytes, the layout walk " +
-                           std::to_string(w.position()) + " (lcmtypes/wire_layout_gen.py disagrees with lcm-gen)");
+    return fail(error, w.type() + ": the generated decode read " + std::to_string(decoded) +
+                           " bytes, the layout walk " + std::to_string(w.position()) +
+                           " (lcmtypes/wire_layout_gen.py disagrees with lcm-gen)");
   }
   return true;
 }
@@ -265,13 +272,16 @@ bool jpeg_size(const std::vector<uint8_t>& d, int& width, int& height) {
 bool check_image(const bot_core::image_t& img, const char* name, int bytes_per_pixel, std::string* error) {
   const std::string n = name;
   if (img.width <= 0 || img.height <= 0 || img.width > 8192 || img.height > 8192) {
-    return fail(error, n + ": size " + std::to_string(img.width) + "x" + std::to_string(img.height) + " not in 1..8192");
+    return fail(error,
+                n + ": size " + std::to_string(img.width) + "x" + std::to_string(img.height) + " not in 1..8192");
   }
-  if (img.size < 0 || static_cast<size_t>(img.size) != img.data.size()) return fail(error, n + ": size field disagrees with the data");
+  if (img.size < 0 || static_cast<size_t>(img.size) != img.data.size())
+    return fail(error, n + ": size field disagrees with the data");
   if (bytes_per_pixel > 0) {
     const int64_t min_stride = static_cast<int64_t>(img.width) * bytes_per_pixel;
     if (img.row_stride < min_stride) return fail(error, n + ": row_stride below width × bytes per pixel");
-    if (static_cast<int64_t>(img.row_stride) * img.height > img.size) return fail(error, n + ": data shorter than row_stride × height");
+    if (static_cast<int64_t>(img.row_stride) * img.height > img.size)
+      return fail(error, n + ": data shorter than row_stride × height");
   }
   return true;
 }
@@ -309,7 +319,8 @@ ropetrack::rgbd_frame_t to_lcm(const RgbdFrame& frame, const FrameEncoding& enco
       msg.color.height = frame.bgr.rows;
       msg.color.row_stride = 0;
       msg.color.pixelformat = bot_core::image_t::PIXEL_FORMAT_MJPEG;
-      cv::imencode(".jpg", frame.bgr, msg.color.data, {cv::IMWRITE_JPEG_QUALITY, std::clamp(encoding.jpeg_quality, 1, 100)});
+      cv::imencode(".jpg", frame.bgr, msg.color.data,
+                   {cv::IMWRITE_JPEG_QUALITY, std::clamp(encoding.jpeg_quality, 1, 100)});
       msg.color.size = static_cast<int32_t>(msg.color.data.size());
       msg.color.nmetadata = 0;
       break;
@@ -340,7 +351,8 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
     return fail(error, "rgbd_frame_t.color: unknown compression '" + codec + "' (expected " + kDeltaZstd + ")");
   if (color_compressed && c.pixelformat != bot_core::image_t::PIXEL_FORMAT_RGB &&
       c.pixelformat != bot_core::image_t::PIXEL_FORMAT_BGR)
-    return fail(error, "rgbd_frame_t.color: compressed, but pixelformat " + std::to_string(c.pixelformat) + " is not RGB or BGR");
+    return fail(error, "rgbd_frame_t.color: compressed, but pixelformat " + std::to_string(c.pixelformat) +
+                           " is not RGB or BGR");
   switch (c.pixelformat) {
     case bot_core::image_t::PIXEL_FORMAT_RGB:
     case bot_core::image_t::PIXEL_FORMAT_BGR: {
@@ -352,21 +364,25 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
       }
       if (!check_image(c, "rgbd_frame_t.color", 3, error)) return false;
       cv::Mat view(c.height, c.width, CV_8UC3, const_cast<uint8_t*>(c.data.data()), static_cast<size_t>(c.row_stride));
-      if (c.pixelformat == bot_core::image_t::PIXEL_FORMAT_RGB) cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
-      else bgr = view.clone();
+      if (c.pixelformat == bot_core::image_t::PIXEL_FORMAT_RGB)
+        cv::cvtColor(view, bgr, cv::COLOR_RGB2BGR);
+      else
+        bgr = view.clone();
       break;
     }
     case bot_core::image_t::PIXEL_FORMAT_MJPEG: {
       if (!check_image(c, "rgbd_frame_t.color", 0, error)) return false;
       int jpeg_width = 0, jpeg_height = 0;
-      if (!jpeg_size(c.data, jpeg_width, jpeg_height)) return fail(error, "rgbd_frame_t.color: MJPEG data is not a JPEG (no frame header)");
+      if (!jpeg_size(c.data, jpeg_width, jpeg_height))
+        return fail(error, "rgbd_frame_t.color: MJPEG data is not a JPEG (no frame header)");
       if (jpeg_width != c.width || jpeg_height != c.height) {
-        return fail(error, "rgbd_frame_t.color: JPEG size " + std::to_string(jpeg_width) + "x" + std::to_string(jpeg_height) +
-                               " differs from width/height");
+        return fail(error, "rgbd_frame_t.color: JPEG size " + std::to_string(jpeg_width) + "x" +
+                               std::to_string(jpeg_height) + " differs from width/height");
       }
       bgr = cv::imdecode(c.data, cv::IMREAD_COLOR);
       if (bgr.empty()) return fail(error, "rgbd_frame_t.color: MJPEG data does not decode");
-      if (bgr.cols != c.width || bgr.rows != c.height) return fail(error, "rgbd_frame_t.color: JPEG size differs from width/height");
+      if (bgr.cols != c.width || bgr.rows != c.height)
+        return fail(error, "rgbd_frame_t.color: JPEG size differs from width/height");
       break;
     }
     default:
@@ -383,14 +399,16 @@ bool from_lcm(const ropetrack::rgbd_frame_t& msg, RgbdFrame& frame, std::string*
     return fail(error, "rgbd_frame_t.depth: unknown compression '" + codec + "' (expected " + kDeltaZstd + ")");
   if (!check_image(d, "rgbd_frame_t.depth", depth_compressed ? 0 : 2, error)) return false;
   if (d.width != bgr.cols || d.height != bgr.rows) return fail(error, "rgbd_frame_t: colour and depth differ in size");
-  if (d.width != k.width || d.height != k.height) return fail(error, "rgbd_frame_t: images differ from camera width/height");
+  if (d.width != k.width || d.height != k.height)
+    return fail(error, "rgbd_frame_t: images differ from camera width/height");
   cv::Mat depth;
   if (depth_compressed) {
     if (!decompress_image(d, CV_16UC1, "rgbd_frame_t.depth", depth, error)) return false;
   } else {
     depth.create(d.height, d.width, CV_16UC1);
     for (int y = 0; y < d.height; ++y) {
-      std::memcpy(depth.ptr(y), d.data.data() + static_cast<size_t>(y) * d.row_stride, static_cast<size_t>(d.width) * 2);
+      std::memcpy(depth.ptr(y), d.data.data() + static_cast<size_t>(y) * d.row_stride,
+                  static_cast<size_t>(d.width) * 2);
     }
   }
   frame.utime = msg.utime;
@@ -434,9 +452,11 @@ bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>&
   std::vector<GripperSample> out;
   for (int32_t i = 0; i < n; ++i) {
     const std::string at = "gripper " + std::to_string(i);
-    if (msg.id[static_cast<size_t>(i)] < 0) return fail(at + ": negative id " + std::to_string(msg.id[static_cast<size_t>(i)]));
+    if (msg.id[static_cast<size_t>(i)] < 0)
+      return fail(at + ": negative id " + std::to_string(msg.id[static_cast<size_t>(i)]));
     for (const GripperSample& s : out)
-      if (s.state.id == msg.id[static_cast<size_t>(i)]) return fail(at + ": id " + std::to_string(s.state.id) + " given twice");
+      if (s.state.id == msg.id[static_cast<size_t>(i)])
+        return fail(at + ": id " + std::to_string(s.state.id) + " given twice");
     GripperSample s;
     s.utime = msg.utime;
     s.state.id = msg.id[static_cast<size_t>(i)];
@@ -445,8 +465,10 @@ bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>&
     const auto& q = msg.orientation[static_cast<size_t>(i)];
     s.state.position = Eigen::Vector3d(p[0], p[1], p[2]);
     s.state.orientation = Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
-    if (!s.state.position.allFinite() || !s.state.orientation.coeffs().allFinite()) return fail(at + ": a value is not finite");
-    if (std::abs(s.state.orientation.norm() - 1.0) > 1e-3) return fail(at + ": the orientation is not a unit quaternion");
+    if (!s.state.position.allFinite() || !s.state.orientation.coeffs().allFinite())
+      return fail(at + ": a value is not finite");
+    if (std::abs(s.state.orientation.norm() - 1.0) > 1e-3)
+      return fail(at + ": the orientation is not a unit quaternion");
     out.push_back(s);
   }
   samples = std::move(out);
@@ -455,12 +477,14 @@ bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>&
 
 std::string grippers_channel_for(const std::string& frame_channel) {
   const std::string suffix = "_FRAME";
-  if (frame_channel.size() > suffix.size() && frame_channel.compare(frame_channel.size() - suffix.size(), suffix.size(), suffix) == 0)
+  if (frame_channel.size() > suffix.size() &&
+      frame_channel.compare(frame_channel.size() - suffix.size(), suffix.size(), suffix) == 0)
     return frame_channel.substr(0, frame_channel.size() - suffix.size()) + "_GRIPPERS";
   return frame_channel + "_GRIPPERS";
 }
 
-ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name, const std::vector<GripperState>& grippers) {
+ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name,
+                                  const std::vector<GripperState>& grippers) {
   ropetrack::gripper_state_t msg;
   msg.utime = utime;
   msg.frame_name = frame_name;

@@ -121,12 +121,14 @@ bool decompress_image(const bot_core::image_t& img, int type, const char* name, 
   if (content == ZSTD_CONTENTSIZE_ERROR) return fail(error, n + ": compressed data is not a zstd frame");
   if (content != bytes)
     return fail(error, n + ": compressed data decodes to " +
-                           (content == ZSTD_CONTENTSIZE_UNKNOWN ? std::string("an unknown size") : std::to_string(content) + " bytes") +
+                           (content == ZSTD_CONTENTSIZE_UNKNOWN ? std::string("an unknown size")
+                                                                : std::to_string(content) + " bytes") +
                            ", not row_stride × height = " + std::to_string(bytes));
   std::vector<uint8_t> filtered(bytes);
   const size_t got = ZSTD_decompress(filtered.data(), bytes, img.data.data(), img.data.size());
-  if (ZSTD_isError(got) || got != bytes) return fail(error, n + ": compressed data is corrupt (" +
-                                                         std::string(ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short") + ")");
+  if (ZSTD_isError(got) || got != bytes)
+    return fail(error, n + ": compressed data is corrupt (" +
+                           std::string(ZSTD_isError(got) ? ZSTD_getErrorName(got) : "short") + ")");
   out.create(img.height, img.width, type);
   if (type == CV_16UC1) {
     const size_t count = bytes / 2;

@@ -50,8 +50,8 @@ void LcmLogReader::fault(int64_t offset, const std::string& what) {
 
 bool LcmLogReader::starts_with_event() {
   std::array<uint8_t, 4> magic{};
-  const bool ok = static_cast<bool>(in_.read(reinterpret_cast<char*>(magic.data()), 4)) &&
-                  big_endian(magic.data(), 4) == kMagic;
+  const bool ok =
+      static_cast<bool>(in_.read(reinterpret_cast<char*>(magic.data()), 4)) && big_endian(magic.data(), 4) == kMagic;
   in_.clear();
   in_.seekg(0);
   return ok;
@@ -81,7 +81,8 @@ bool LcmLogReader::next(LcmLogEvent& event) {
     const bool resyncing = resyncing_;
     resyncing_ = false;
     if (!found) {
-      if (!resyncing) fault(scan_start, std::to_string(size_ - scan_start) + " bytes without an event header at the end");
+      if (!resyncing)
+        fault(scan_start, std::to_string(size_ - scan_start) + " bytes without an event header at the end");
       return false;
     }
     if (start > scan_start && !resyncing) {

@@ -32,7 +32,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   } catch (const tools::ConfigError& e) {
     const char* expected = mode == 0 ? "--set " : "fuzz.yaml: ";
-    if (!fuzz::names_input(e.what(), expected)) fuzz::violation(std::string("error does not name the input: ") + e.what());
+    if (!fuzz::names_input(e.what(), expected))
+      fuzz::violation(std::string("error does not name the input: ") + e.what());
     return 0;
   }
   std::string error;

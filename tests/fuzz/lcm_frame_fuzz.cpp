@@ -37,15 +37,18 @@ void decode_frame(const uint8_t* data, size_t size) {
   std::vector<uint8_t> buffer(static_cast<size_t>(msg.getEncodedSize()));
   if (msg.encode(buffer.data(), 0, static_cast<int>(buffer.size())) < 0) fuzz::violation("re-encoding failed");
   RgbdFrame again;
-  if (!wire::decode_rgbd_frame(buffer.data(), buffer.size(), again, &error)) fuzz::violation("round trip failed: " + error);
-  if (cv::norm(again.bgr, frame.bgr, cv::NORM_INF) != 0 || cv::norm(again.depth_mm, frame.depth_mm, cv::NORM_INF) != 0) {
+  if (!wire::decode_rgbd_frame(buffer.data(), buffer.size(), again, &error))
+    fuzz::violation("round trip failed: " + error);
+  if (cv::norm(again.bgr, frame.bgr, cv::NORM_INF) != 0 ||
+      cv::norm(again.depth_mm, frame.depth_mm, cv::NORM_INF) != 0) {
     fuzz::violation("round trip changed the images");
   }
 }
 
 void with_hash(int64_t hash, const uint8_t* body, size_t size, std::vector<uint8_t>& out) {
   out.resize(8 + size);
-  for (int i = 0; i < 8; ++i) out[static_cast<size_t>(i)] = static_cast<uint8_t>(static_cast<uint64_t>(hash) >> (56 - 8 * i));
+  for (int i = 0; i < 8; ++i)
+    out[static_cast<size_t>(i)] = static_cast<uint8_t>(static_cast<uint64_t>(hash) >> (56 - 8 * i));
   if (size) std::memcpy(out.data() + 8, body, size);
 }
 

@@ -20,7 +20,8 @@ namespace {
 
 const std::string& temp_log_path() {
   static const std::string path =
-      (std::filesystem::temp_directory_path() / ("ropetrack-lcmlog-fuzz-" + std::to_string(::getpid()) + ".lcmlog")).string();
+      (std::filesystem::temp_directory_path() / ("ropetrack-lcmlog-fuzz-" + std::to_string(::getpid()) + ".lcmlog"))
+          .string();
   return path;
 }
 
@@ -59,7 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (++frames > 100000) fuzz::violation("endless source");
     }
   } catch (const SourceError& e) {
-    if (std::string(e.what()).find(path) == std::string::npos) fuzz::violation(std::string("error does not name the path: ") + e.what());
+    if (std::string(e.what()).find(path) == std::string::npos)
+      fuzz::violation(std::string("error does not name the path: ") + e.what());
   }
   std::remove(path.c_str());
   return 0;

@@ -16,12 +16,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const auto frames = ropetrack::read_track(in, "fuzz.txt");
     for (size_t i = 0; i < frames.size(); ++i) {
       const auto& f = frames[i];
-      if (f.nodes.rows() < 1 || f.nodes.rows() != frames[0].nodes.rows()) ropetrack::fuzz::violation("node count accepted");
-      if (i && !(f.timestamp > frames[i - 1].timestamp)) ropetrack::fuzz::violation("unsorted or repeated timestamp accepted");
+      if (f.nodes.rows() < 1 || f.nodes.rows() != frames[0].nodes.rows())
+        ropetrack::fuzz::violation("node count accepted");
+      if (i && !(f.timestamp > frames[i - 1].timestamp))
+        ropetrack::fuzz::violation("unsorted or repeated timestamp accepted");
       if (!std::isfinite(f.timestamp)) ropetrack::fuzz::violation("non-finite timestamp accepted");
       for (Eigen::Index k = 0; k < f.nodes.size(); ++k) {
         const double v = f.nodes.data()[k];
-        if (!std::isfinite(v) || std::abs(v) > ropetrack::kMaxTrackCoordinate) ropetrack::fuzz::violation("coordinate accepted");
+        if (!std::isfinite(v) || std::abs(v) > ropetrack::kMaxTrackCoordinate)
+          ropetrack::fuzz::violation("coordinate accepted");
       }
     }
   } catch (const std::runtime_error& e) {

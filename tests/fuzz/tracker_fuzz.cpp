@@ -31,7 +31,7 @@ double odd_value(fuzz::Bytes& b, double good) {
 }
 
 struct Scene {
-  int width, height;   // most frames of an input share one size and one table plane
+  int width, height;  // most frames of an input share one size and one table plane
   uint16_t plane_mm;
 };
 
@@ -71,7 +71,8 @@ RgbdFrame make_frame(fuzz::Bytes& b, const Scene& scene, int64_t& utime, bool ba
   f.bgr = cv::Mat(height, width, CV_8UC3, cv::Scalar(128, 128, 128));
   f.depth_mm = cv::Mat(height, width, CV_16UC1, cv::Scalar(plane_mm));
   if (content == 0) {  // a red rope stripe, a few pixels thick, in front of the plane
-    const int thickness = 2 + static_cast<int>(b.pick(4)) % 3 - static_cast<int>(b.pick(2));  // 1..4 px, 2 by default (22 mm at 0.6 m)
+    const int thickness =
+        2 + static_cast<int>(b.pick(4)) % 3 - static_cast<int>(b.pick(2));  // 1..4 px, 2 by default (22 mm at 0.6 m)
     const int row0 = (height / 2 + static_cast<int>(b.pick(static_cast<unsigned>(height)))) % height;
     static constexpr int kSlopes[5] = {0, 1, -1, 2, -2};
     const int slope = kSlopes[b.pick(5)];
@@ -132,7 +133,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     // ROPETRACK_FUZZ_VERBOSE=1: one status line per frame, to see how deep the corpus reaches.
     static const bool verbose = std::getenv("ROPETRACK_FUZZ_VERBOSE") != nullptr;
-    if (verbose) std::fprintf(stderr, "frame %d %dx%d: %s %s\n", i, frame.bgr.cols, frame.bgr.rows, to_string(r.status), r.message.c_str());
+    if (verbose)
+      std::fprintf(stderr, "frame %d %dx%d: %s %s\n", i, frame.bgr.cols, frame.bgr.rows, to_string(r.status),
+                   r.message.c_str());
     if (r.has_state) {
       if (!r.nodes.allFinite() || !r.registered_nodes.allFinite()) fuzz::violation("a state with non-finite nodes");
     }

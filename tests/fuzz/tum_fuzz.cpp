@@ -54,7 +54,8 @@ void index(const std::string& text) {
       }
     }
   } catch (const std::runtime_error& e) {
-    if (!fuzz::names_input(e.what(), "rgb.txt:")) fuzz::violation(std::string("error does not name rgb.txt: ") + e.what());
+    if (!fuzz::names_input(e.what(), "rgb.txt:"))
+      fuzz::violation(std::string("error does not name rgb.txt: ") + e.what());
   }
 }
 
@@ -63,12 +64,14 @@ void camera(const std::string& text) {
     const TumCamera cam = parse_tum_camera_yaml(text, "camera.yaml");
     std::string error;
     if (!cam.intrinsics.is_valid(&error)) fuzz::violation("invalid intrinsics accepted: " + error);
-    if (!(cam.depth_scale >= kMinDepthScale && cam.depth_scale <= kMaxDepthScale)) fuzz::violation("bad depth_scale accepted");
+    if (!(cam.depth_scale >= kMinDepthScale && cam.depth_scale <= kMaxDepthScale))
+      fuzz::violation("bad depth_scale accepted");
     for (const auto& w : cam.warnings) {
       if (w.empty()) fuzz::violation("empty camera warning");
     }
   } catch (const std::runtime_error& e) {
-    if (!fuzz::names_input(e.what(), "camera.yaml:")) fuzz::violation(std::string("error does not name camera.yaml: ") + e.what());
+    if (!fuzz::names_input(e.what(), "camera.yaml:"))
+      fuzz::violation(std::string("error does not name camera.yaml: ") + e.what());
   }
 }
 
@@ -77,8 +80,10 @@ void folder(const std::string& text) {
   std::string parts[3];
   size_t part = 0;
   for (char c : text) {
-    if (c == '\0' && part < 2) ++part;
-    else parts[part] += c;
+    if (c == '\0' && part < 2)
+      ++part;
+    else
+      parts[part] += c;
   }
   const auto& dir = temp_dir();
   write(dir / "rgb.txt", parts[0]);
@@ -103,10 +108,12 @@ void image_header(const std::string& bytes) {
   std::string error;
   if (parse_image_header(reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), h, &error)) {
     const bool png = h.format == ImageHeader::Format::kPng;
-    if (h.width <= 0 || h.height <= 0 || (!png && (h.width > 65535 || h.height > 65535))) fuzz::violation("image size accepted: " + describe(h));
+    if (h.width <= 0 || h.height <= 0 || (!png && (h.width > 65535 || h.height > 65535)))
+      fuzz::violation("image size accepted: " + describe(h));
     if (h.channels < 1 || h.channels > 4) fuzz::violation("channel count accepted: " + describe(h));
-    const bool depth_ok = png ? (h.bit_depth == 1 || h.bit_depth == 2 || h.bit_depth == 4 || h.bit_depth == 8 || h.bit_depth == 16)
-                              : (h.bit_depth == 8 || h.bit_depth == 12 || h.bit_depth == 16);
+    const bool depth_ok =
+        png ? (h.bit_depth == 1 || h.bit_depth == 2 || h.bit_depth == 4 || h.bit_depth == 8 || h.bit_depth == 16)
+            : (h.bit_depth == 8 || h.bit_depth == 12 || h.bit_depth == 16);
     if (!depth_ok) fuzz::violation("bit depth accepted: " + describe(h));
   } else if (error.empty()) {
     fuzz::violation("image header refused without a reason");
@@ -119,9 +126,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes bytes(data, size);
   const unsigned mode = bytes.pick(4);
   const std::string text = bytes.rest_text();
-  if (mode == 0) index(text);
-  else if (mode == 1) camera(text);
-  else if (mode == 2) folder(text);
-  else image_header(text);
+  if (mode == 0)
+    index(text);
+  else if (mode == 1)
+    camera(text);
+  else if (mode == 2)
+    folder(text);
+  else
+    image_header(text);
   return 0;
 }

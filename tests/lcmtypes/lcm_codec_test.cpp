@@ -195,10 +195,12 @@ TEST_CASE("rgbd_frame_t jpeg compression: colour close, depth exact", "[lcm][com
   std::string error;
   REQUIRE(wire::decode_rgbd_frame(buf.data(), buf.size(), out, &error));
   CHECK(cv::countNonZero(out.depth_mm != in.depth_mm) == 0);
-  CHECK(cv::norm(out.bgr, in.bgr, cv::NORM_L1) / static_cast<double>(in.bgr.total() * 3) < 3.0);  // mean error, grey levels
+  CHECK(cv::norm(out.bgr, in.bgr, cv::NORM_L1) / static_cast<double>(in.bgr.total() * 3) <
+        3.0);  // mean error, grey levels
 }
 
-TEST_CASE("a compressed rgbd_frame_t that lies about its data is refused by field, never decoded past", "[lcm][compression]") {
+TEST_CASE("a compressed rgbd_frame_t that lies about its data is refused by field, never decoded past",
+          "[lcm][compression]") {
   const RgbdFrame in = synthetic::Scene::make("static").render(15).frame;
   wire::FrameEncoding lossless;
   lossless.compression = wire::FrameCompression::kLossless;

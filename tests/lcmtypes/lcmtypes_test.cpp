@@ -24,7 +24,7 @@ int64_t hash_string(int64_t v, const std::string& s) {
 }
 struct Member {
   std::string name;
-  std::string primitive_type;     // empty for a nested struct
+  std::string primitive_type;  // empty for a nested struct
   std::vector<std::string> dims;  // variable-size dimension names (mode LCM_VAR = 1)
 };
 int64_t struct_hash(const std::vector<Member>& members) {
@@ -142,7 +142,8 @@ TEST_CASE("every type encodes and decodes", "[lcmtypes]") {
     CHECK(out.device_state == +ropetrack::tracker_status_t::DEVICE_LOST);
   }
   SECTION("rgbd_frame_t with camera_info_t") {
-    ropetrack::rgbd_frame_t f{};  // color.nmetadata and depth.nmetadata were garbage: encode read metadata[] past its end
+    ropetrack::rgbd_frame_t
+        f{};  // color.nmetadata and depth.nmetadata were garbage: encode read metadata[] past its end
     f.utime = 5;
     f.sequence = 6;
     f.camera.width = 1;

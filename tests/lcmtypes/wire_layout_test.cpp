@@ -121,7 +121,8 @@ TEST_CASE("wire layouts: every message type made from its table round-trips thro
   every_message_round_trips<ropetrack::gripper_state_t>();
 }
 
-TEST_CASE("wire layouts: more strings or structs in one array than a message may hold are refused", "[lcmtypes][wire]") {
+TEST_CASE("wire layouts: more strings or structs in one array than a message may hold are refused",
+          "[lcmtypes][wire]") {
   bot_core::image_t img{};
   img.width = img.height = 1;
   img.nmetadata = 1025;

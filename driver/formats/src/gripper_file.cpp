@@ -47,11 +47,13 @@ std::vector<GripperSample> parse_gripper_file(const std::string& text, const std
     std::vector<double> v(f.size());
     for (size_t i = 0; i < f.size(); ++i) {
       if (!to_double(f[i], v[i]) || !std::isfinite(v[i])) {
-        throw std::runtime_error(where + ": field " + std::to_string(i + 1) + " " + quote_input(f[i]) + " is not a finite number");
+        throw std::runtime_error(where + ": field " + std::to_string(i + 1) + " " + quote_input(f[i]) +
+                                 " is not a finite number");
       }
     }
     const double t = v[0];
-    if (t < 0 || t > kMaxTumTimestamp) throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is out of range");
+    if (t < 0 || t > kMaxTumTimestamp)
+      throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is out of range");
     if (v[1] < 0 || v[1] > 1e6 || v[1] != std::floor(v[1])) {
       throw std::runtime_error(where + ": id " + quote_input(f[1]) + " is not a whole number in 0..1000000");
     }
@@ -75,7 +77,8 @@ std::vector<GripperSample> parse_gripper_file(const std::string& text, const std
     }
     // Order and repeats by the time as it is kept (µs): 1000.0000001 s is the same time as 1000 s.
     const double kept = static_cast<double>(s.utime);
-    if (kept < previous_time) throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is before the previous line's");
+    if (kept < previous_time)
+      throw std::runtime_error(where + ": timestamp " + quote_input(f[0]) + " is before the previous line's");
     if (kept > previous_time) ids_at_time.clear();
     if (!ids_at_time.insert(s.state.id).second) {
       throw std::runtime_error(where + ": gripper " + std::to_string(s.state.id) + " is given twice at time " + f[0]);
@@ -89,9 +92,9 @@ std::vector<GripperSample> parse_gripper_file(const std::string& text, const std
 std::string format_gripper_line(const GripperSample& s) {
   const Eigen::Quaterniond& q = s.state.orientation;
   char line[256];
-  std::snprintf(line, sizeof line, "%.6f %d %d %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n", static_cast<double>(s.utime) * 1e-6,
-                s.state.id, s.state.closed ? 1 : 0, s.state.position.x(), s.state.position.y(), s.state.position.z(), q.x(),
-                q.y(), q.z(), q.w());
+  std::snprintf(line, sizeof line, "%.6f %d %d %.6f %.6f %.6f %.6f %.6f %.6f %.6f\n",
+                static_cast<double>(s.utime) * 1e-6, s.state.id, s.state.closed ? 1 : 0, s.state.position.x(),
+                s.state.position.y(), s.state.position.z(), q.x(), q.y(), q.z(), q.w());
   return line;
 }
 

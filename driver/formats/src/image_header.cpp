@@ -58,7 +58,8 @@ bool parse_jpeg(const unsigned char* d, size_t size, ImageHeader& h, std::string
   // that counts itself. The frame header (SOFn) holds precision, height, width, components.
   size_t at = 2;
   while (at + 4 <= size) {
-    if (d[at] != 0xFF) return fail(error, "JPEG segment at byte " + std::to_string(at) + " does not start with a marker");
+    if (d[at] != 0xFF)
+      return fail(error, "JPEG segment at byte " + std::to_string(at) + " does not start with a marker");
     const unsigned marker = d[at + 1];
     if (marker == 0xFF) {  // fill byte
       ++at;
@@ -70,7 +71,8 @@ bool parse_jpeg(const unsigned char* d, size_t size, ImageHeader& h, std::string
     }
     if (marker == 0xD9 || marker == 0xDA) return fail(error, "JPEG without a frame header before its image data");
     const unsigned length = be16(d + at + 2);
-    if (length < 2) return fail(error, "JPEG segment length " + std::to_string(length) + " at byte " + std::to_string(at));
+    if (length < 2)
+      return fail(error, "JPEG segment length " + std::to_string(length) + " at byte " + std::to_string(at));
     const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (sof) {
       if (length < 8 || at + 2 + 8 > size) return fail(error, "JPEG frame header truncated");
@@ -78,8 +80,10 @@ bool parse_jpeg(const unsigned char* d, size_t size, ImageHeader& h, std::string
       const int precision = f[0];
       const unsigned ht = be16(f + 1), w = be16(f + 3);
       const int components = f[5];
-      if (w == 0 || ht == 0) return fail(error, "JPEG size " + std::to_string(w) + "x" + std::to_string(ht) + " is not valid");
-      if (precision != 8 && precision != 12 && precision != 16) return fail(error, "JPEG precision " + std::to_string(precision) + " is not valid");
+      if (w == 0 || ht == 0)
+        return fail(error, "JPEG size " + std::to_string(w) + "x" + std::to_string(ht) + " is not valid");
+      if (precision != 8 && precision != 12 && precision != 16)
+        return fail(error, "JPEG precision " + std::to_string(precision) + " is not valid");
       if (components != 1 && components != 3 && components != 4) {
         return fail(error, "JPEG with " + std::to_string(components) + " components");
       }
@@ -92,7 +96,8 @@ bool parse_jpeg(const unsigned char* d, size_t size, ImageHeader& h, std::string
     }
     at += 2 + length;
   }
-  return fail(error, at >= kImageHeaderBytes ? "JPEG without a frame header in its first " + std::to_string(kImageHeaderBytes / 1024) + " KB"
+  return fail(error, at >= kImageHeaderBytes ? "JPEG without a frame header in its first " +
+                                                   std::to_string(kImageHeaderBytes / 1024) + " KB"
                                              : "JPEG header truncated (" + std::to_string(size) + " bytes)");
 }
 
@@ -120,7 +125,8 @@ bool read_image_header(const std::string& path, ImageHeader& header, std::string
     ::close(fd);
     return fail(error, "not a regular file");
   }
-  std::vector<unsigned char> buf(static_cast<size_t>(std::min<off_t>(st.st_size, static_cast<off_t>(kImageHeaderBytes))));
+  std::vector<unsigned char> buf(
+      static_cast<size_t>(std::min<off_t>(st.st_size, static_cast<off_t>(kImageHeaderBytes))));
   // A PNG's header is in its first 33 bytes: read 64 first, the rest (a JPEG's segments) only if needed.
   size_t got = 0;
   for (size_t want = std::min<size_t>(64, buf.size()); got < buf.size();) {

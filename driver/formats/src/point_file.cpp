@@ -51,7 +51,8 @@ double to_double(const std::string& token, const std::string& name, size_t line_
   errno = 0;
   char* end = nullptr;
   const double value = std::strtod(token.c_str(), &end);
-  if (token.empty() || end != token.c_str() + token.size()) fail(name, line_index, quote_input(token, 40) + " is not a number");
+  if (token.empty() || end != token.c_str() + token.size())
+    fail(name, line_index, quote_input(token, 40) + " is not a number");
   if (errno == ERANGE && std::abs(value) > 1.0) fail(name, line_index, quote_input(token, 40) + " is out of range");
   return value;
 }
@@ -61,7 +62,8 @@ long to_count(const std::string& token, const std::string& name, size_t line_ind
   char* end = nullptr;
   const long value = std::strtol(token.c_str(), &end, 10);
   // ERANGE: a count beyond long (e.g. 10^20) is a hostile or corrupt header, not LONG_MAX.
-  if (end != token.c_str() + token.size() || token.empty() || value < 0 || errno == ERANGE) {  // a NUL inside is not an end
+  if (end != token.c_str() + token.size() || token.empty() || value < 0 ||
+      errno == ERANGE) {  // a NUL inside is not an end
     fail(name, line_index, quote_input(token, 40) + " is not a count");
   }
   return value;
@@ -105,7 +107,8 @@ Eigen::MatrixX3d parse_ply(const Lines& text, const std::string& name) {
     if (tokens.empty()) continue;
     if (tokens[0] == "format") {
       if (tokens.size() < 2 || tokens[1] != "ascii")
-        fail(name, i, "only ASCII PLY is supported (format " + (tokens.size() > 1 ? tokens[1] : std::string("?")) + ")");
+        fail(name, i,
+             "only ASCII PLY is supported (format " + (tokens.size() > 1 ? tokens[1] : std::string("?")) + ")");
       ascii = true;
     } else if (tokens[0] == "element") {
       if (tokens.size() != 3) fail(name, i, "malformed element line");
@@ -144,14 +147,16 @@ Eigen::MatrixX3d parse_ply(const Lines& text, const std::string& name) {
     for (long row = 0; row < element.count; ++row, ++i) {
       while (i < text.lines.size() && split(text.lines[i], false).empty()) ++i;
       if (i >= text.lines.size())
-        fail(name, text.lines.size() - 1, "file ends after " + std::to_string(row) + " of " +
-                                              std::to_string(element.count) + " " + element.name + " lines");
+        fail(name, text.lines.size() - 1,
+             "file ends after " + std::to_string(row) + " of " + std::to_string(element.count) + " " + element.name +
+                 " lines");
       if (!vertex) continue;
       const auto tokens = split(text.lines[i], false);
       if (tokens.size() != element.properties.size())
-        fail(name, i, "expected " + std::to_string(element.properties.size()) + " values, got " +
-                          std::to_string(tokens.size()));
-      points.emplace_back(to_double(tokens[static_cast<size_t>(ix)], name, i), to_double(tokens[static_cast<size_t>(iy)], name, i),
+        fail(name, i,
+             "expected " + std::to_string(element.properties.size()) + " values, got " + std::to_string(tokens.size()));
+      points.emplace_back(to_double(tokens[static_cast<size_t>(ix)], name, i),
+                          to_double(tokens[static_cast<size_t>(iy)], name, i),
                           to_double(tokens[static_cast<size_t>(iz)], name, i));
     }
   }
@@ -175,7 +180,8 @@ Eigen::MatrixX3d parse_pcd(const Lines& text, const std::string& name) {
         counts.push_back(to_count(tokens[t], name, i));
         // The PCD format gives every field at least one value; a COUNT of 0 would put the next
         // field's column at the same index and let x, y or z point past the end of a row.
-        if (counts.back() < 1) fail(name, i, "COUNT " + tokens[t] + " is not positive (a field has at least one value)");
+        if (counts.back() < 1)
+          fail(name, i, "COUNT " + tokens[t] + " is not positive (a field has at least one value)");
         if (counts.back() > kMaxPcdCount) {
           fail(name, i, "COUNT " + tokens[t] + " is larger than " + std::to_string(kMaxPcdCount));
         }
@@ -212,7 +218,8 @@ Eigen::MatrixX3d parse_pcd(const Lines& text, const std::string& name) {
     if (tokens.empty()) continue;
     if (static_cast<long>(tokens.size()) != columns)
       fail(name, i, "expected " + std::to_string(columns) + " values, got " + std::to_string(tokens.size()));
-    points.emplace_back(to_double(tokens[static_cast<size_t>(cx)], name, i), to_double(tokens[static_cast<size_t>(cy)], name, i),
+    points.emplace_back(to_double(tokens[static_cast<size_t>(cx)], name, i),
+                        to_double(tokens[static_cast<size_t>(cy)], name, i),
                         to_double(tokens[static_cast<size_t>(cz)], name, i));
   }
   if (n_points >= 0 && static_cast<long>(points.size()) != n_points)

@@ -64,8 +64,7 @@ std::vector<TrackFrame> read_track(std::istream& in, const std::string& name) {
     }
     if (values.size() < 4 || (values.size() - 1) % 3 != 0) {
       throw std::runtime_error(name + ":" + std::to_string(line_no) + ": expected a timestamp and " +
-                               "3 coordinates per node, got " + std::to_string(values.size()) +
-                               " numbers");
+                               "3 coordinates per node, got " + std::to_string(values.size()) + " numbers");
     }
     const Eigen::Index n = static_cast<Eigen::Index>((values.size() - 1) / 3);
     if (node_count >= 0 && n != node_count) {

@@ -37,10 +37,12 @@ std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::s
     }
     // Frame times are int64 microseconds: beyond ~9.2e12 s they cannot be represented.
     if (t > kMaxTumTimestamp) {
-      throw std::runtime_error(where + ": timestamp " + quote_input(stamp) + " is beyond " + std::to_string(static_cast<long long>(kMaxTumTimestamp)) +
+      throw std::runtime_error(where + ": timestamp " + quote_input(stamp) + " is beyond " +
+                               std::to_string(static_cast<long long>(kMaxTumTimestamp)) +
                                " s (frame times are int64 microseconds)");
     }
-    if (file.find('\0') != std::string::npos) throw std::runtime_error(where + ": file " + quote_input(file) + " has a NUL byte in its name");
+    if (file.find('\0') != std::string::npos)
+      throw std::runtime_error(where + ": file " + quote_input(file) + " has a NUL byte in its name");
     if (file.find("..") != std::string::npos || file.front() == '/') {
       throw std::runtime_error(where + ": file " + quote_input(file) + " must be a relative path inside the folder");
     }
@@ -88,7 +90,9 @@ class CameraShapeCheck : public YAML::EventHandler {
     open(false);
   }
   void OnSequenceEnd() override { stack_.pop_back(); }
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { open(true); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    open(true);
+  }
   void OnMapEnd() override { stack_.pop_back(); }
 
  private:
@@ -119,7 +123,8 @@ class CameraShapeCheck : public YAML::EventHandler {
     Level& top = stack_.back();
     if (top.map) {
       if (top.expecting_key && ++top.entries > kMaxMapKeys) {
-        throw std::runtime_error(name_ + ": " + path(false) + " has more than " + std::to_string(kMaxMapKeys) + " keys");
+        throw std::runtime_error(name_ + ": " + path(false) + " has more than " + std::to_string(kMaxMapKeys) +
+                                 " keys");
       }
       top.expecting_key = !top.expecting_key;
       return;
@@ -226,7 +231,8 @@ TumCamera parse_camera(const std::string& text, const std::string& name) {
     }
     if (cam.depth_scale < kMinDepthScale || cam.depth_scale > kMaxDepthScale) {
       throw std::runtime_error(name + ": depth_scale " + format_number(cam.depth_scale) + " is out of range [" +
-                               format_number(kMinDepthScale) + ", " + format_number(kMaxDepthScale) + "] (depth units per metre)");
+                               format_number(kMinDepthScale) + ", " + format_number(kMaxDepthScale) +
+                               "] (depth units per metre)");
     }
   }
   std::string error;

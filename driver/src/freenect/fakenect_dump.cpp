@@ -60,7 +60,8 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
   std::error_code ec;
   if (dir.empty() || !fs::is_directory(dir, ec)) throw std::runtime_error(where + ": not a directory");
   const fs::path index_path = fs::path(dir) / "INDEX.txt";
-  if (!fs::exists(fs::symlink_status(index_path, ec))) throw std::runtime_error(where + ": no INDEX.txt (not a fakenect dump?)");
+  if (!fs::exists(fs::symlink_status(index_path, ec)))
+    throw std::runtime_error(where + ": no INDEX.txt (not a fakenect dump?)");
   std::string all;
   try {
     all = read_source_text_file(index_path.string());  // a regular file within the size cap
@@ -85,7 +86,8 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
     double time = 0;
     uint32_t ts = 0;
     if (!parse_name(line, &type, &time, &ts) || (type != 'r' && type != 'd' && type != 'a'))
-      throw std::runtime_error(at + ": '" + line + "' is not a fakenect file name (r-TIME-TS.ppm, d-TIME-TS.pgm or a-TIME-TS.dump)");
+      throw std::runtime_error(at + ": '" + line +
+                               "' is not a fakenect file name (r-TIME-TS.ppm, d-TIME-TS.pgm or a-TIME-TS.dump)");
     if (line.find('/') != std::string::npos)
       throw std::runtime_error(at + ": '" + line + "' must name a file in the folder itself");
     if (line_no > 1 && time - previous_time > info.longest_gap_s) {
@@ -102,7 +104,8 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
     std::ifstream in(file, std::ios::binary);
     if (!in || !fs::is_regular_file(status)) {
       const bool cr = line.back() == '\r';
-      throw std::runtime_error(at + ": cannot open '" + line + "'" + (cr ? " (INDEX.txt has CRLF line ends; fakenect needs LF)" : ""));
+      throw std::runtime_error(at + ": cannot open '" + line + "'" +
+                               (cr ? " (INDEX.txt has CRLF line ends; fakenect needs LF)" : ""));
     }
     if (type == 'a') {
       ++info.accel_records;
@@ -119,8 +122,9 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
     const auto data_bytes = static_cast<size_t>(in.tellg() - data_start);
     const size_t expected = depth ? kDepthBytes : kColorBytes;
     if (data_bytes != expected)
-      throw std::runtime_error(at + ": '" + line + "' holds " + std::to_string(data_bytes) + " bytes after its header, expected " +
-                               std::to_string(expected) + (depth ? " (640x480 16-bit raw disparity)" : " (640x480 RGB)") +
+      throw std::runtime_error(at + ": '" + line + "' holds " + std::to_string(data_bytes) +
+                               " bytes after its header, expected " + std::to_string(expected) +
+                               (depth ? " (640x480 16-bit raw disparity)" : " (640x480 RGB)") +
                                (data_bytes < expected ? ": truncated" : ""));
     ++(depth ? info.depth_frames : info.color_frames);
   }
@@ -142,8 +146,8 @@ struct FakenectDumpWriter::Impl {
     const std::string path = dir + "/" + name;
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (f == nullptr) throw std::runtime_error("fakenect dump: cannot create " + path + ": " + errno_text());
-    const bool ok = std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
-                    std::fwrite(data, 1, bytes, f) == bytes;
+    const bool ok =
+        std::fwrite(header.data(), 1, header.size(), f) == header.size() && std::fwrite(data, 1, bytes, f) == bytes;
     const std::string error = ok ? "" : errno_text();
     if (std::fclose(f) != 0 || !ok)
       throw std::runtime_error("fakenect dump: cannot write " + path + ": " + (ok ? errno_text() : error));
@@ -166,8 +170,8 @@ struct FakenectDumpWriter::Impl {
         << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, " << k.fy << ", "
         << k.cy << ", 0, 0, 1]\n"
         << "distortion_model: plumb_bob\n"
-        << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << d[0] << ", " << d[1] << ", " << d[2]
-        << ", " << d[3] << ", " << d[4] << "]\n"
+        << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << d[0] << ", " << d[1] << ", " << d[2] << ", "
+        << d[3] << ", " << d[4] << "]\n"
         << "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
         << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy
         << ", " << k.cy << ", 0, 0, 0, 1, 0]\n";
@@ -207,9 +211,9 @@ void FakenectDumpWriter::write(const RgbdFrame& frame) {
   // Names as fakenect-record makes them: TYPE-TIME-TS.EXT, TIME in seconds ("%f"), TS the camera
   // clock (60 MHz ticks, wrapping at 2^32 like the device's).
   const double time = static_cast<double>(frame.utime) * 1e-6;
-  const auto ticks = static_cast<uint32_t>(static_cast<uint64_t>(std::llround(
-                                               static_cast<double>(frame.utime) * (kKinectTicksPerSecond / 1e6))) &
-                                           0xffffffffULL);
+  const auto ticks = static_cast<uint32_t>(
+      static_cast<uint64_t>(std::llround(static_cast<double>(frame.utime) * (kKinectTicksPerSecond / 1e6))) &
+      0xffffffffULL);
   char stem[96];
   std::snprintf(stem, sizeof(stem), "-%f-%" PRIu32, time, ticks);
 

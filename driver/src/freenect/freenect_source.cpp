@@ -41,7 +41,6 @@ constexpr double kFps = 30.0;
 constexpr double kNominalPeriodTicks = static_cast<double>(kKinectTicksPerSecond) / kFps;
 constexpr size_t kPeriodWindow = 31;  // depth timestamp steps kept for the period estimate
 
-
 // The parts of libfreenect's API that fakenect does not have. Resolved at run time, so that a
 // binary linked against libfreenect still loads with fakenect's libfreenect.so.0.5 in its place.
 struct OptionalApi {
@@ -53,7 +52,8 @@ struct OptionalApi {
   static const OptionalApi& get() {
     static const OptionalApi api = [] {
       OptionalApi a;
-      a.copy_registration = reinterpret_cast<decltype(a.copy_registration)>(dlsym(RTLD_DEFAULT, "freenect_copy_registration"));
+      a.copy_registration =
+          reinterpret_cast<decltype(a.copy_registration)>(dlsym(RTLD_DEFAULT, "freenect_copy_registration"));
       a.destroy_registration =
           reinterpret_cast<decltype(a.destroy_registration)>(dlsym(RTLD_DEFAULT, "freenect_destroy_registration"));
       a.list_attributes =
@@ -108,10 +108,10 @@ class TickUnwrapper {
 
 struct RawFrame {
   std::vector<uint8_t> data;
-  int64_t ticks = 0;        // unwrapped camera clock
-  uint64_t device_us = 0;   // camera clock in µs (pairs only)
-  int64_t host_us = 0;      // arrival
-  int64_t index = 0;        // depth frame counter
+  int64_t ticks = 0;  // unwrapped camera clock
+  uint64_t device_us = 0;  // camera clock in µs (pairs only)
+  int64_t host_us = 0;  // arrival
+  int64_t index = 0;  // depth frame counter
   bool valid = false;
 };
 
@@ -120,7 +120,8 @@ struct RawFrame {
 FreenectLibrary loaded_freenect_library() {
   FreenectLibrary lib;
   Dl_info info{};
-  if (dladdr(reinterpret_cast<void*>(&freenect_init), &info) != 0 && info.dli_fname != nullptr) lib.path = info.dli_fname;
+  if (dladdr(reinterpret_cast<void*>(&freenect_init), &info) != 0 && info.dli_fname != nullptr)
+    lib.path = info.dli_fname;
   lib.fakenect = !OptionalApi::get().has_registration();
   return lib;
 }
@@ -144,11 +145,11 @@ struct FreenectSource::Impl {
 
   // Shared with the event thread (mutex).
   mutable std::mutex mutex;
-  std::condition_variable wake;       // read() waits on it
+  std::condition_variable wake;  // read() waits on it
   std::condition_variable slot_free;  // fakenect: the event thread waits on it
   bool quit_events = false;
-  bool loop_ended = false;            // freenect_process_events failed (or fakenect's dump ended)
-  bool events_exited = false;         // run_events has returned (for any reason)
+  bool loop_ended = false;  // freenect_process_events failed (or fakenect's dump ended)
+  bool events_exited = false;  // run_events has returned (for any reason)
   RawFrame pending_depth, pending_color;
   RawFrame ready_depth, ready_color;  // a pair for read()
   bool ready = false;
@@ -156,9 +157,9 @@ struct FreenectSource::Impl {
   std::vector<int64_t> depth_steps;
   int64_t last_depth_ticks = 0;
   bool have_last_depth = false;
-  int64_t depth_index = -1;           // frame counter of the depth stream (camera time)
-  int64_t sequence_base = 0;          // after a reconnect: frame.sequence goes on from the last one
-  int64_t last_sequence = -1;         // read()'s thread
+  int64_t depth_index = -1;  // frame counter of the depth stream (camera time)
+  int64_t sequence_base = 0;  // after a reconnect: frame.sequence goes on from the last one
+  int64_t last_sequence = -1;  // read()'s thread
   FreenectStats stats;
 
   // Loss and reconnection.
@@ -229,8 +230,8 @@ struct FreenectSource::Impl {
     ready_depth.index = pending_depth.index;
     ready_depth.host_us = std::max(pending_depth.host_us, pending_color.host_us);
     // Camera time in µs, at the measured tick rate (nominally 60 MHz).
-    ready_depth.device_us = static_cast<uint64_t>(
-        std::llround(static_cast<double>(pending_depth.ticks) * (1e6 / kFps) / period));
+    ready_depth.device_us =
+        static_cast<uint64_t>(std::llround(static_cast<double>(pending_depth.ticks) * (1e6 / kFps) / period));
     pending_depth.valid = pending_color.valid = false;
     ready = true;
     lock.unlock();
@@ -312,29 +313,33 @@ struct FreenectSource::Impl {
 
   void check_mode() const {
     if (options.width != kinect::kWidth || options.height != kinect::kHeight || options.fps != 30)
-      fail(SourceError::Kind::kFatal, "libfreenect streams 640x480 at 30 Hz only, not " + std::to_string(options.width) +
-                                          "x" + std::to_string(options.height) + " at " + std::to_string(options.fps) + " Hz");
+      fail(SourceError::Kind::kFatal, "libfreenect streams 640x480 at 30 Hz only, not " +
+                                          std::to_string(options.width) + "x" + std::to_string(options.height) +
+                                          " at " + std::to_string(options.fps) + " Hz");
   }
 
   void check_fakenect() {
     const char* env = std::getenv("FAKENECT_PATH");
     if (env == nullptr || *env == '\0')
-      fail(SourceError::Kind::kFatal, "the libfreenect loaded here is fakenect (" + library.path +
-                                          "), which replays the dump folder named by FAKENECT_PATH, and FAKENECT_PATH is not set");
+      fail(SourceError::Kind::kFatal,
+           "the libfreenect loaded here is fakenect (" + library.path +
+               "), which replays the dump folder named by FAKENECT_PATH, and FAKENECT_PATH is not set");
     fakenect_dir = env;
     FakenectDumpInfo info;
     try {
       info = check_fakenect_dump(fakenect_dir);
     } catch (const std::exception& e) {
-      fail(SourceError::Kind::kFatal, std::string(e.what()) + " (FAKENECT_PATH; fakenect would exit the process on it)");
+      fail(SourceError::Kind::kFatal,
+           std::string(e.what()) + " (FAKENECT_PATH; fakenect would exit the process on it)");
     }
     if (info.longest_gap_s > kFakenectGapWarningSeconds) {
       char gap[32];
       std::snprintf(gap, sizeof gap, "%.1f", info.longest_gap_s);
-      events_out.push_back({fakenect_dir + "/INDEX.txt:" + std::to_string(info.longest_gap_line),
-                            std::string("a pause of ") + gap +
-                                " s before this record: fakenect replays in real time and waits that long there (a stop "
-                                "request still ends it)"});
+      events_out.push_back(
+          {fakenect_dir + "/INDEX.txt:" + std::to_string(info.longest_gap_line),
+           std::string("a pause of ") + gap +
+               " s before this record: fakenect replays in real time and waits that long there (a stop "
+               "request still ends it)"});
     }
   }
 
@@ -368,7 +373,8 @@ struct FreenectSource::Impl {
   /// After every check: fakenect is used from here on.
   void claim_fakenect() {
     if (g_fakenect_used.exchange(true))
-      fail(SourceError::Kind::kFatal, "fakenect already replayed its dump in this process (its position is process-wide; run a new process)");
+      fail(SourceError::Kind::kFatal,
+           "fakenect already replayed its dump in this process (its position is process-wide; run a new process)");
   }
 
   /// Takes the device's registration data when the library has it and it looks like a real
@@ -384,7 +390,8 @@ struct FreenectSource::Impl {
                         reg.registration_table != nullptr && zp.reference_distance > 0 && zp.reference_pixel_size > 0 &&
                         std::isfinite(zp.reference_distance) && std::isfinite(zp.reference_pixel_size);
     if (usable) {
-      model = KinectDepthModel::from_table(std::vector<uint16_t>(reg.raw_to_mm_shift, reg.raw_to_mm_shift + kinect::kRawValues));
+      model = KinectDepthModel::from_table(
+          std::vector<uint16_t>(reg.raw_to_mm_shift, reg.raw_to_mm_shift + kinect::kRawValues));
       std::vector<std::array<int32_t, 2>> table(kPixels);
       for (size_t i = 0; i < kPixels; ++i) table[i] = {reg.registration_table[i][0], reg.registration_table[i][1]};
       registration = std::make_unique<KinectRegistration>(
@@ -404,7 +411,8 @@ struct FreenectSource::Impl {
   void open_device() {
     if (freenect_init(&ctx, nullptr) < 0) {
       ctx = nullptr;
-      fail(SourceError::Kind::kRecoverable, "no freenect device: libfreenect cannot use USB here (freenect_init failed)");
+      fail(SourceError::Kind::kRecoverable,
+           "no freenect device: libfreenect cannot use USB here (freenect_init failed)");
     }
     freenect_set_log_level(ctx, FREENECT_LOG_WARNING);
     // The camera only: tilt motor and LED are left alone (and free for other programs).
@@ -415,7 +423,8 @@ struct FreenectSource::Impl {
     if (spec.empty() || all_digits(spec)) {
       const int index = spec.empty() ? 0 : std::atoi(spec.c_str());
       if (index >= count)
-        fail(SourceError::Kind::kRecoverable, "no freenect device #" + spec + " (" + std::to_string(count) + " attached)");
+        fail(SourceError::Kind::kRecoverable,
+             "no freenect device #" + spec + " (" + std::to_string(count) + " attached)");
       rc = freenect_open_device(ctx, &dev, index);
     } else {
       const auto serials = device_serials(ctx);
@@ -428,8 +437,9 @@ struct FreenectSource::Impl {
     }
     if (rc < 0) {
       dev = nullptr;
-      fail(SourceError::Kind::kRecoverable, "cannot open the Kinect" + (spec.empty() ? std::string() : " '" + spec + "'") +
-                                                " (busy in another program, or no permission: see `ropetrack devices`)");
+      fail(SourceError::Kind::kRecoverable,
+           "cannot open the Kinect" + (spec.empty() ? std::string() : " '" + spec + "'") +
+               " (busy in another program, or no permission: see `ropetrack devices`)");
     }
     freenect_set_user(dev, this);
     freenect_set_depth_callback(dev, &Impl::depth_callback);
@@ -577,7 +587,8 @@ std::unique_ptr<FreenectSource> FreenectSource::open(const std::string& device, 
     // USB hot-plug (where libusb has it) wakes a reconnect early; without USB access here the
     // backoff poll does the work.
     impl->reconnect.watch_usb([](const UsbCamera& camera) {  // a Kinect v1's camera
-      return camera.model.vendor_id == 0x045e && (camera.model.product_id == 0x02ae || camera.model.product_id == 0x02bf);
+      return camera.model.vendor_id == 0x045e &&
+             (camera.model.product_id == 0x02ae || camera.model.product_id == 0x02bf);
     });
   }
   return std::unique_ptr<FreenectSource>(new FreenectSource(std::move(impl)));
@@ -605,7 +616,8 @@ std::vector<FreenectDeviceInfo> list_freenect_devices() {
   std::vector<FreenectDeviceInfo> out;
   if (loaded_freenect_library().fakenect) return out;
   freenect_context* ctx = nullptr;
-  if (freenect_init(&ctx, nullptr) < 0) throw std::runtime_error("libfreenect cannot use USB here (freenect_init failed)");
+  if (freenect_init(&ctx, nullptr) < 0)
+    throw std::runtime_error("libfreenect cannot use USB here (freenect_init failed)");
   freenect_set_log_level(ctx, FREENECT_LOG_ERROR);
   freenect_select_subdevices(ctx, FREENECT_DEVICE_CAMERA);
   const int count = freenect_num_devices(ctx);

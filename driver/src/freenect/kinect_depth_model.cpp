@@ -15,9 +15,7 @@ double default_depth_m(int raw) {
   return z * 1000.0 <= kMaxMm ? z : 0.0;
 }
 
-uint16_t default_mm_from_raw(uint16_t raw) {
-  return static_cast<uint16_t>(std::lround(default_depth_m(raw) * 1000.0));
-}
+uint16_t default_mm_from_raw(uint16_t raw) { return static_cast<uint16_t>(std::lround(default_depth_m(raw) * 1000.0)); }
 
 uint16_t default_raw_from_mm(uint16_t mm) {
   if (mm == 0 || mm > kMaxMm) return kRawInvalid;
@@ -41,13 +39,15 @@ double default_rounding_bound_mm(uint16_t mm) {
 
 KinectDepthModel KinectDepthModel::default_model() {
   KinectDepthModel model;
-  for (int raw = 0; raw < kinect::kRawValues; ++raw) model.lut_[raw] = kinect::default_mm_from_raw(static_cast<uint16_t>(raw));
+  for (int raw = 0; raw < kinect::kRawValues; ++raw)
+    model.lut_[raw] = kinect::default_mm_from_raw(static_cast<uint16_t>(raw));
   return model;
 }
 
 KinectDepthModel KinectDepthModel::from_table(const std::vector<uint16_t>& raw_to_mm) {
   if (raw_to_mm.size() != static_cast<size_t>(kinect::kRawValues))
-    throw std::invalid_argument("Kinect raw-to-mm table: " + std::to_string(raw_to_mm.size()) + " entries, expected 2048");
+    throw std::invalid_argument("Kinect raw-to-mm table: " + std::to_string(raw_to_mm.size()) +
+                                " entries, expected 2048");
   KinectDepthModel model;
   for (int raw = 0; raw < kinect::kRawValues; ++raw) {
     const uint16_t mm = raw_to_mm[static_cast<size_t>(raw)];

@@ -64,8 +64,7 @@ Runtime::Runtime() {
   if (openni::OpenNI::initialize() != openni::STATUS_OK) {
     const std::string error = extended_error();
     openni::OpenNI::shutdown();  // OpenNI counted the failed call too
-    throw SourceError(SourceError::Kind::kFatal,
-                      "OpenNI2 could not initialise (no driver loaded?): " + error);
+    throw SourceError(SourceError::Kind::kFatal, "OpenNI2 could not initialise (no driver loaded?): " + error);
   }
   pin_loaded_drivers();
 }
@@ -116,8 +115,9 @@ void open_device(openni::Device& device, const std::string& spec, const std::str
     if (serial_of(device) == spec) return;
     device.close();
   }
-  throw SourceError(SourceError::Kind::kRecoverable, "source '" + source_uri + "': no OpenNI2 device with URI or serial '" +
-                                                         spec + "' (devices attached: " + seen_text + ")");
+  throw SourceError(SourceError::Kind::kRecoverable, "source '" + source_uri +
+                                                         "': no OpenNI2 device with URI or serial '" + spec +
+                                                         "' (devices attached: " + seen_text + ")");
 }
 
 void create_stream(openni::Device& device, openni::VideoStream& stream, openni::SensorType sensor, int width,
@@ -125,7 +125,8 @@ void create_stream(openni::Device& device, openni::VideoStream& stream, openni::
   const char* sensor_name = sensor == openni::SENSOR_DEPTH ? "depth" : "colour";
   const openni::SensorInfo* info = device.getSensorInfo(sensor);
   if (info == nullptr)
-    throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': the device has no " + sensor_name + " sensor");
+    throw SourceError(SourceError::Kind::kFatal,
+                      "source '" + source_uri + "': the device has no " + sensor_name + " sensor");
   const auto& modes = info->getSupportedVideoModes();
   const std::vector<openni::PixelFormat> wanted =
       sensor == openni::SENSOR_DEPTH
@@ -146,8 +147,8 @@ void create_stream(openni::Device& device, openni::VideoStream& stream, openni::
       supported << (i ? ", " : "") << modes[i].getResolutionX() << "x" << modes[i].getResolutionY() << "@"
                 << modes[i].getFps() << " " << format_name(modes[i].getPixelFormat());
     throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': unsupported " + sensor_name +
-                                                     " video mode " + mode_text + " (the device offers: " +
-                                                     supported.str() + ")");
+                                                     " video mode " + mode_text +
+                                                     " (the device offers: " + supported.str() + ")");
   }
   if (stream.create(device, sensor) != openni::STATUS_OK)
     throw SourceError(SourceError::Kind::kRecoverable,

@@ -32,8 +32,9 @@ OniFileInfo inspect_open(const std::string& path) {
   check_oni_file(path, what);
   openni::Device device;
   if (device.open(path.c_str()) != openni::STATUS_OK)
-    throw SourceError(SourceError::Kind::kFatal,
-                      what + ": cannot open '" + path + "' as an OpenNI recording (truncated or damaged?)" + detail(extended_error()));
+    throw SourceError(SourceError::Kind::kFatal, what + ": cannot open '" + path +
+                                                     "' as an OpenNI recording (truncated or damaged?)" +
+                                                     detail(extended_error()));
   openni::PlaybackControl* playback = device.getPlaybackControl();
   OniFileInfo info;
   openni::VideoStream depth, color;
@@ -74,7 +75,8 @@ OniFileInfo record_oni(const std::string& spec, const std::string& path, const O
   openni::Recorder recorder;
   if (recorder.create(path.c_str()) != openni::STATUS_OK)
     throw std::runtime_error("cannot create the recording '" + path + "': " + extended_error());
-  if (recorder.attach(depth, false) != openni::STATUS_OK || recorder.attach(color, options.lossy_color) != openni::STATUS_OK)
+  if (recorder.attach(depth, false) != openni::STATUS_OK ||
+      recorder.attach(color, options.lossy_color) != openni::STATUS_OK)
     throw std::runtime_error("cannot attach the streams to the recording '" + path + "': " + extended_error());
   // The recorder starts on its own thread; streams start afterwards so that the first depth and
   // colour frames in the file belong to the same device tick (the recorder rebases each stream's

@@ -37,8 +37,8 @@ constexpr int kWaitSliceMs = 20;  // how often a blocked read looks at the lost/
 struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
                             public openni::OpenNI::DeviceDisconnectedListener {
   // Configuration
-  std::string source_uri;   // as given: "openni:..." or "oni:..."
-  std::string spec;         // device spec (live) or path (file)
+  std::string source_uri;  // as given: "openni:..." or "oni:..."
+  std::string spec;  // device spec (live) or path (file)
   bool file = false;
   SourceOptions options;
 
@@ -153,12 +153,14 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
                           "source '" + source_uri + "': '" + spec + "' is not an OpenNI recording (.oni)");
     }
     if (device.open(spec.c_str()) != openni::STATUS_OK)
-      throw SourceError(SourceError::Kind::kFatal,
-                        "source '" + source_uri + "': cannot open '" + spec + "' as an OpenNI recording (truncated or damaged?)" + detail(extended_error()));
+      throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': cannot open '" + spec +
+                                                       "' as an OpenNI recording (truncated or damaged?)" +
+                                                       detail(extended_error()));
     device_uri = spec;
     playback = device.getPlaybackControl();
     if (playback == nullptr)
-      throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': '" + spec + "' has no playback control");
+      throw SourceError(SourceError::Kind::kFatal,
+                        "source '" + source_uri + "': '" + spec + "' has no playback control");
     // Manual stepping (speed -1) never drops a frame; 1.0 replays at the recorded rate.
     playback->setSpeed(options.realtime ? 1.0f : -1.0f);
     playback->setRepeatEnabled(false);
@@ -176,7 +178,8 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
       if (depth.create(device, openni::SENSOR_DEPTH) != openni::STATUS_OK)
         throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': '" + spec + "' has no depth stream");
       if (color.create(device, openni::SENSOR_COLOR) != openni::STATUS_OK)
-        throw SourceError(SourceError::Kind::kFatal, "source '" + source_uri + "': '" + spec + "' has no colour stream");
+        throw SourceError(SourceError::Kind::kFatal,
+                          "source '" + source_uri + "': '" + spec + "' has no colour stream");
     } else {
       openni_detail::create_stream(device, depth, openni::SENSOR_DEPTH, options.width, options.height, options.fps,
                                    source_uri);
@@ -307,7 +310,8 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
 
   bool matched() const {
     if (!pending_depth.isValid() || !pending_color.isValid()) return false;
-    const int64_t dt = static_cast<int64_t>(pending_depth.getTimestamp()) - static_cast<int64_t>(pending_color.getTimestamp());
+    const int64_t dt =
+        static_cast<int64_t>(pending_depth.getTimestamp()) - static_cast<int64_t>(pending_color.getTimestamp());
     return std::llabs(dt) <= period_us / 2;
   }
 
@@ -337,7 +341,10 @@ struct OpenNiSource::Impl : public openni::OpenNI::DeviceConnectedListener,
         continue;
       }
       openni::VideoFrameRef& slot = index == 0 ? pending_depth : pending_color;
-      if (index == 0) ++depth_read; else ++color_read;
+      if (index == 0)
+        ++depth_read;
+      else
+        ++color_read;
       if (slot.isValid()) {  // an unmatched frame replaced by a newer one
         std::lock_guard<std::mutex> lock(mutex);
         ++stats.dropped;

@@ -30,15 +30,15 @@ namespace {
 using Vec3 = Eigen::Vector3d;
 using Vec2 = Eigen::Vector2d;
 
-constexpr int kMaxAttempts = 60;        // draws of one scene before giving up
-constexpr int kMinScriptFrames = 140;   // 150 frames with the 10 background frames
-constexpr int kMaxScriptFrames = 240;   // 250
-constexpr double kMaxRopeSpeed = 3.0;   // m/s: a faster particle is a simulation artefact (redrawn)
-constexpr double kInViewShare = 0.95;   // of the frames with all of the rope in the image
-constexpr double kViewMargin = 10.0;    // px kept free around the rope for the in-view check
-constexpr double kApart = 0.12;         // m along the rope: pieces this far apart must not touch
+constexpr int kMaxAttempts = 60;  // draws of one scene before giving up
+constexpr int kMinScriptFrames = 140;  // 150 frames with the 10 background frames
+constexpr int kMaxScriptFrames = 240;  // 250
+constexpr double kMaxRopeSpeed = 3.0;  // m/s: a faster particle is a simulation artefact (redrawn)
+constexpr double kInViewShare = 0.95;  // of the frames with all of the rope in the image
+constexpr double kViewMargin = 10.0;  // px kept free around the rope for the in-view check
+constexpr double kApart = 0.12;  // m along the rope: pieces this far apart must not touch
 constexpr double kStartClearance = 0.03;  // m between such pieces in the starting shape (plan view)
-constexpr int kClearFrames = 10;        // the first frames show all of the rope, nothing over it
+constexpr int kClearFrames = 10;  // the first frames show all of the rope, nothing over it
 
 // ---------------------------------------------------------------------------------------------
 // Draws: std::mt19937_64 (fully specified by the standard) and our own transforms of its output
@@ -117,7 +117,8 @@ struct Viewer {
     for (int i = 0; i < 5; ++i)
       for (int j = 0; j < 5; ++j)
         for (int l = 0; l < 2; ++l) {
-          const Vec3 local((i / 2.0 - 1.0) * box.half.x(), (j / 2.0 - 1.0) * box.half.y(), (2.0 * l - 1.0) * box.half.z());
+          const Vec3 local((i / 2.0 - 1.0) * box.half.x(), (j / 2.0 - 1.0) * box.half.y(),
+                           (2.0 * l - 1.0) * box.half.z());
           if (sees(box.centre + box.axes * local, 0.0)) return true;
         }
     return false;
@@ -201,7 +202,8 @@ Shape draw_shape(Rng& rng, double L, const std::vector<std::string>& kinds) {
   shape.kind = rng.pick(kinds);
   const double side = rng.sign();
   // A wave on top of every shape: up to 0.5 1/m, one to three periods along the rope.
-  const double wave = rng.uniform(0.0, 0.5), periods = std::floor(rng.uniform(1.0, 4.0)), phase = rng.uniform(0.0, 2 * M_PI);
+  const double wave = rng.uniform(0.0, 0.5), periods = std::floor(rng.uniform(1.0, 4.0)),
+               phase = rng.uniform(0.0, 2 * M_PI);
   const auto wavy = [=](double s) { return wave * std::sin(2.0 * M_PI * periods * s / L + phase); };
   if (shape.kind == "straight") {
     shape.curvature = wavy;
@@ -239,10 +241,10 @@ struct Draft {
   explicit Draft(Staged staged, std::string kind) : st(std::move(staged)), shape(std::move(kind)) {}
   Staged st;
   std::string shape;
-  std::string what;               ///< what happens, for the description
+  std::string what;  ///< what happens, for the description
   int hands = 0;
-  double end = 0;                 ///< s: the last motion ends (the scene then rests a while)
-  double max_hidden = 0.6;        ///< a draw hiding more of the rope in a frame is drawn again
+  double end = 0;  ///< s: the last motion ends (the scene then rests a while)
+  double max_hidden = 0.6;  ///< a draw hiding more of the rope in a frame is drawn again
   std::vector<std::pair<std::string, double>> values;
   /// The family's own check of the simulated scene (may add measures to `values`); false: redraw.
   /// A check may redraw what does not move the rope (grasp_occluded's arm) and set `rerun`.
@@ -259,7 +261,7 @@ struct Env {
 
 struct Layout {
   Vec2 centre_lo{-0.12, -0.05}, centre_hi{0.12, 0.25};  ///< where the shape's bounding-box centre goes
-  double heading_lo = 0, heading_hi = 2 * M_PI;        ///< tangent at the middle of the rope
+  double heading_lo = 0, heading_hi = 2 * M_PI;  ///< tangent at the middle of the rope
 };
 
 /// Thrown by a family's draw that cannot go on with what was drawn before (e.g. no shape of the
@@ -356,8 +358,8 @@ Draft family_drag(Rng& rng, const Env& e) {
   d.hands = 1;
   d.end = hand.t_release + hand.leave;
   d.values = {{"speed", speed}, {"distance", distance}, {"drag_lift", lift}, {"path_curvature", kappa}};
-  d.what = printf_string("an end dragged %.2f m at %.2f m/s along a curve (%.1f 1/m), %.1f cm off the table", distance, speed,
-                kappa, 100 * lift);
+  d.what = printf_string("an end dragged %.2f m at %.2f m/s along a curve (%.1f 1/m), %.1f cm off the table", distance,
+                         speed, kappa, 100 * lift);
   return d;
 }
 
@@ -388,7 +390,8 @@ Draft family_pull(Rng& rng, const Env& e) {
     t_grasp = add_in_turn(d, hand, rng);
     d.values.push_back({numbered("pull_distance", h), distance});
     d.values.push_back({numbered("pull_peak_speed", h), peak});
-    d.what += printf_string("%san end pulled %.2f m in %.2f s (peak %.2f m/s)", h ? ", then " : "", distance, duration, peak);
+    d.what +=
+        printf_string("%san end pulled %.2f m in %.2f s (peak %.2f m/s)", h ? ", then " : "", distance, duration, peak);
     peak_max = std::max(peak_max, peak);
     previous = heading;
   }
@@ -443,8 +446,8 @@ Draft family_lift(Rng& rng, const Env& e) {
   d.values.push_back({"height", height});
   d.values.push_back({"carry_distance", distance});
   d.values.push_back({"carry_speed", speed});
-  d.what = printf_string("%s lifted %.2f m, carried %.2f m at %.2f m/s, laid down", d.hands == 2 ? "two points" : "a point",
-                height, distance, speed);
+  d.what = printf_string("%s lifted %.2f m, carried %.2f m at %.2f m/s, laid down",
+                         d.hands == 2 ? "two points" : "a point", height, distance, speed);
   return d;
 }
 
@@ -469,7 +472,9 @@ Draft family_fold(Rng& rng, const Env& e) {
     hand.t_release = t1 + 0.4;
     const Vec2 end = (side == 0 ? a : b).head<2>();
     if (one_sided && side == 0) {  // holds its end, a little lifted
-      hand.path = [=](double t, const Vec3& p0) { return Vec3(p0.x(), p0.y(), p0.z() + lift * bump(t, t_grasp, t0, t1, t1 + 0.4)); };
+      hand.path = [=](double t, const Vec3& p0) {
+        return Vec3(p0.x(), p0.y(), p0.z() + lift * bump(t, t_grasp, t0, t1, t1 + 0.4));
+      };
     } else if (one_sided) {
       // About the point beside the middle, half a turn, the radius shrinking so that the end comes
       // down beside the other with some slack (0.6 width back along the rope).
@@ -503,8 +508,8 @@ Draft family_fold(Rng& rng, const Env& e) {
     d.end = std::max(d.end, hand.t_release + hand.leave);
   }
   d.values = {{"fold_width", width}, {"fold_time", t1 - t0}, {"one_sided", one_sided ? 1.0 : 0.0}};
-  d.what = printf_string("two hands fold it %s, %.0f cm apart, in %.1f s", one_sided ? "in half (one end carried over)" : "into a U",
-                100 * width, t1 - t0);
+  d.what = printf_string("two hands fold it %s, %.0f cm apart, in %.1f s",
+                         one_sided ? "in half (one end carried over)" : "into a U", 100 * width, t1 - t0);
   // Folded: the ends end up within reach of each other.
   d.check = [width](const PhysicsScene& ps, const Viewer&, Draft& self) {
     const Eigen::Matrix3Xd& x = ps.particles.back();
@@ -550,7 +555,8 @@ Draft family_push(Rng& rng, const Env& e) {
     t_grasp = add_in_turn(d, hand, rng);
     d.values.push_back({numbered("push_distance", h), distance});
     d.values.push_back({numbered("push_speed", h), speed});
-    d.what += printf_string("%spushed %.2f m at %.2f m/s at %.0f %% of its length", h ? ", then " : "", distance, speed, 100 * s / L);
+    d.what += printf_string("%spushed %.2f m at %.2f m/s at %.0f %% of its length", h ? ", then " : "", distance, speed,
+                            100 * s / L);
     fastest = std::max(fastest, speed);
   }
   d.values.push_back({"speed", fastest});
@@ -584,9 +590,12 @@ Draft family_cover(Rng& rng, const Env& e) {
   std::sort(sorted.begin(), sorted.end());
   const double a_min = sorted.front(), a_max = sorted.back();
   double edge;
-  if (cover < 0.02) edge = a_max + 0.03;
-  else if (cover > 0.98) edge = a_min - 0.03;
-  else edge = sorted[std::min(sorted.size() - 1, static_cast<size_t>((1.0 - cover) * static_cast<double>(sorted.size())))];
+  if (cover < 0.02)
+    edge = a_max + 0.03;
+  else if (cover > 0.98)
+    edge = a_min - 0.03;
+  else
+    edge = sorted[std::min(sorted.size() - 1, static_cast<size_t>((1.0 - cover) * static_cast<double>(sorted.size())))];
   const double far = std::max(a_max + 0.08, edge + 0.25);
   const double b_lo = *std::min_element(b.begin(), b.end()) - 0.06, b_hi = *std::max_element(b.begin(), b.end()) + 0.06;
   const Vec2 centre_xy = 0.5 * (edge + far) * u + 0.5 * (b_lo + b_hi) * v;
@@ -632,15 +641,19 @@ Draft family_cover(Rng& rng, const Env& e) {
     std::vector<Box> boxes;
     if (t < t_in0 || t > t_out1) return boxes;
     Box at = board;
-    at.centre += away * (1.0 - smooth_step(t_in0, t_in1, t)) * axis + exit_sign * exit_away * smooth_step(t_out0, t_out1, t) * axis;
+    at.centre += away * (1.0 - smooth_step(t_in0, t_in1, t)) * axis +
+                 exit_sign * exit_away * smooth_step(t_out0, t_out1, t) * axis;
     boxes.push_back(at);
     return boxes;
   };
   d.end = std::max(t_out1, hand.t_release + hand.leave) + 0.8;  // time to see the rope again
-  d.values = {{"cover", cover}, {"board_height", z_bottom}, {"board_speed", board_speed},
-              {"move_distance", distance}, {"move_speed", speed}};
+  d.values = {{"cover", cover},
+              {"board_height", z_bottom},
+              {"board_speed", board_speed},
+              {"move_distance", distance},
+              {"move_speed", speed}};
   d.what = printf_string("a board %.0f cm up hides %.0f %% of it while a hand moves it %.2f m at %.2f m/s, then leaves",
-                100 * z_bottom, 100 * cover, distance, speed);
+                         100 * z_bottom, 100 * cover, distance, speed);
   // The board hides about the drawn share when it is in place (the rope moves under it).
   d.check = [t_in1, t_out0, cover](const PhysicsScene& ps, const Viewer& view, Draft& self) {
     const WorldState w = ps.info.script(t_in1);
@@ -689,7 +702,7 @@ Draft family_grasp_occluded(Rng& rng, const Env& e) {
   d.end = hand.t_release + hand.leave;
   d.values = {{"move_distance", distance}, {"move_speed", speed}, {"grasp_lift", lift}};
   d.what = printf_string("the middle (%.0f %%) grasped, lifted %.1f cm and moved %.2f m at %.2f m/s under the forearm",
-                100 * s / c.length(), 100 * lift, distance, speed);
+                         100 * s / c.length(), 100 * lift, distance, speed);
   // The hand and forearm hide 30-60 % (the median over the frames of the hold, and at most 65 %
   // in any): the arm is drawn again, on the simulated rope, until they do.
   auto arm_rng = std::make_shared<Rng>(static_cast<uint64_t>(rng.uniform() * 0x1.0p53));
@@ -702,7 +715,8 @@ Draft family_grasp_occluded(Rng& rng, const Env& e) {
       double most = 0;
       for (int j = g.grasp_frame; j <= g.release_frame; j += 2) {
         std::vector<Box> boxes;
-        draw_hand(h, g.target[static_cast<size_t>(j - g.grasp_frame)], Vec3::Zero(), self.st.rope.params().radius, boxes);
+        draw_hand(h, g.target[static_cast<size_t>(j - g.grasp_frame)], Vec3::Zero(), self.st.rope.params().radius,
+                  boxes);
         shares.push_back(view.hidden(ps.particles[static_cast<size_t>(j)], boxes));
         most = std::max(most, shares.back());
       }
@@ -772,8 +786,8 @@ Draft family_distractor(Rng& rng, const Env& e) {
       const double out = 0.8 * smooth_step(slide.end(), t_out, t);
       const Vec3 glove = box.centre + Vec3(0, 0, half.z() + kGloveHalf.z()) + (in + out) * carry_arm;
       boxes.push_back(make_box(glove, kGloveHalf, tangent, kGloveGrey));
-      boxes.push_back(make_beam(glove + Vec3(0, 0, kGloveHalf.z()), carry_arm, kForearmLength, kForearmHalfSection,
-                                kSleeveBlue));
+      boxes.push_back(
+          make_beam(glove + Vec3(0, 0, kGloveHalf.z()), carry_arm, kForearmLength, kForearmHalfSection, kSleeveBlue));
     }
     return boxes;
   };
@@ -807,11 +821,14 @@ Draft family_distractor(Rng& rng, const Env& e) {
   d.st.hands.push_back(hand);
   d.hands = 1;
   d.end = std::max(t_out, hand.t_release + hand.leave);
-  d.values = {{"gap", gap}, {"slide_distance", slide.distance}, {"slide_speed", slide_speed},
-              {"rope_move", distance}, {"on_table_from_start", from_start ? 1.0 : 0.0}};
+  d.values = {{"gap", gap},
+              {"slide_distance", slide.distance},
+              {"slide_speed", slide_speed},
+              {"rope_move", distance},
+              {"on_table_from_start", from_start ? 1.0 : 0.0}};
   d.what = printf_string("a box of the rope's colour %s %.0f cm beside it and slid %.2f m along it; the rope %s %.2f m",
-                from_start ? "stands" : "is put down", 100 * gap, slide.distance, push ? "pushed" : "dragged by an end",
-                distance);
+                         from_start ? "stands" : "is put down", 100 * gap, slide.distance,
+                         push ? "pushed" : "dragged by an end", distance);
   // 5-15 cm from the rope whenever it stands on the table (within half a centimetre).
   d.check = [box_at, from_start, t_down, r](const PhysicsScene& ps, const Viewer&, Draft& self) {
     double lo = 1e9, hi = 0;
@@ -856,9 +873,9 @@ Draft family_still(Rng& rng, const Env& e) {
     end = std::max(end, h.t_out + h.hand.leave);
   }
   struct Sweep {
-    Vec3 rest;      // the hand end of the arm when it is over the rope
-    Vec3 axis;      // hand → elbow
-    Vec3 from;      // offset out of view it comes from (and goes back to)
+    Vec3 rest;  // the hand end of the arm when it is over the rope
+    Vec3 axis;  // hand → elbow
+    Vec3 from;  // offset out of view it comes from (and goes back to)
     double length, half, t0, t1, t2, t3;
   };
   std::vector<Sweep> sweeps(rng.chance(0.4) ? 2 : 1);
@@ -874,7 +891,8 @@ Draft family_still(Rng& rng, const Env& e) {
     // From where the whole arm is out of view.
     double away = 0.3;
     for (; away < 4.0; away += 0.1) {
-      const Box arm = make_beam(w.rest + away * Vec3(across.x(), across.y(), 0.0), w.axis, w.length, w.half, kSleeveBlue);
+      const Box arm =
+          make_beam(w.rest + away * Vec3(across.x(), across.y(), 0.0), w.axis, w.length, w.half, kSleeveBlue);
       if (!view.sees_any(arm)) break;
     }
     w.from = away * Vec3(across.x(), across.y(), 0.0);
@@ -891,8 +909,10 @@ Draft family_still(Rng& rng, const Env& e) {
       const Hand& hand = h.hand;
       if (t < h.t_in - hand.approach || t > h.t_out + hand.leave) continue;
       const double f = std::min(t, h.t_out) - h.t_in;
-      const Vec3 wobble(h.amplitude * std::sin(2 * M_PI * f / h.period_x + h.phase), h.amplitude * std::sin(2 * M_PI * f / h.period_y), 0.0);
-      const double out = (1.0 - smooth_step(h.t_in - hand.approach, h.t_in, t)) + smooth_step(h.t_out, h.t_out + hand.leave, t);
+      const Vec3 wobble(h.amplitude * std::sin(2 * M_PI * f / h.period_x + h.phase),
+                        h.amplitude * std::sin(2 * M_PI * f / h.period_y), 0.0);
+      const double out =
+          (1.0 - smooth_step(h.t_in - hand.approach, h.t_in, t)) + smooth_step(h.t_out, h.t_out + hand.leave, t);
       draw_hand(hand, h.over + (t > h.t_in ? wobble : Vec3::Zero()), hand.reach * out * hand.arm, r, boxes);
     }
     for (const Sweep& w : sweeps) {
@@ -905,10 +925,11 @@ Draft family_still(Rng& rng, const Env& e) {
     return boxes;
   };
   d.end = end;
-  d.values = {{"hovering_hands", static_cast<double>(hovers.size())}, {"sweeping_arms", static_cast<double>(sweeps.size())}};
+  d.values = {{"hovering_hands", static_cast<double>(hovers.size())},
+              {"sweeping_arms", static_cast<double>(sweeps.size())}};
   d.what = printf_string("the rope lies still; %zu hand%s hover%s over it, %zu arm%s sweep%s over it", hovers.size(),
-                hovers.size() > 1 ? "s" : "", hovers.size() > 1 ? "" : "s", sweeps.size(), sweeps.size() > 1 ? "s" : "",
-                sweeps.size() > 1 ? "" : "s");
+                         hovers.size() > 1 ? "s" : "", hovers.size() > 1 ? "" : "s", sweeps.size(),
+                         sweeps.size() > 1 ? "s" : "", sweeps.size() > 1 ? "" : "s");
   return d;
 }
 
@@ -924,16 +945,19 @@ const Family kFamilies[] = {
      family_pull},
     {"lift", "a point (or two, one per hand) lifted 0.05-0.4 m, carried 0.05-0.4 m at 0.1-0.5 m/s, laid down",
      family_lift},
-    {"fold", "two hands fold the rope into a U (both ends swung forward) or in half (one end carried over), 10-30 cm "
-             "apart",
+    {"fold",
+     "two hands fold the rope into a U (both ends swung forward) or in half (one end carried over), 10-30 cm "
+     "apart",
      family_fold},
     {"push", "a finger pushes the rope 0.05-0.3 m sideways at 0.03-0.3 m/s; with a second hand a second push after",
      family_push},
-    {"cover", "a board 12-30 cm up hides 0-100 % of the rope while a hand moves it under it, then leaves", family_cover},
+    {"cover", "a board 12-30 cm up hides 0-100 % of the rope while a hand moves it under it, then leaves",
+     family_cover},
     {"grasp_occluded", "the middle grasped and moved with the hand and forearm hiding 30-60 % of the rope",
      family_grasp_occluded},
-    {"distractor", "a box of the rope's colour put down 5-15 cm beside the rope and slid along it; the rope pushed or "
-                   "dragged a little",
+    {"distractor",
+     "a box of the rope's colour put down 5-15 cm beside the rope and slid along it; the rope pushed or "
+     "dragged a little",
      family_distractor},
     {"still", "a still rope; one or two hands hover over it, one or two arms sweep over it", family_still},
 };
@@ -955,22 +979,28 @@ Albedo bgr_of_hsv(double hue_deg, double s, double v) {
   const double h = std::fmod(hue_deg + 360.0, 360.0) / 60.0;
   const double chroma = v * s, x = chroma * (1.0 - std::abs(std::fmod(h, 2.0) - 1.0)), m = v - chroma;
   double r = 0, g = 0, b = 0;
-  if (h < 1) r = chroma, g = x;
-  else if (h < 2) r = x, g = chroma;
-  else if (h < 3) g = chroma, b = x;
-  else if (h < 4) g = x, b = chroma;
-  else if (h < 5) r = x, b = chroma;
-  else r = chroma, b = x;
+  if (h < 1)
+    r = chroma, g = x;
+  else if (h < 2)
+    r = x, g = chroma;
+  else if (h < 3)
+    g = chroma, b = x;
+  else if (h < 4)
+    g = x, b = chroma;
+  else if (h < 5)
+    r = x, b = chroma;
+  else
+    r = chroma, b = x;
   return 255.0 * Albedo(b + m, g + m, r + m);
 }
 
 void draw_look(Rng& rng, FamilyDraw& d) {
-  d.hue_deg = rng.uniform(-12.0, 12.0);       // OpenCV hue within 6 of 0: 4 inside the 170..10 band
-  d.saturation = rng.uniform(0.6, 0.92);      // 153..235 of 255 (the band starts at 120)
-  d.brightness = rng.uniform(0.63, 0.9);      // 160..230 of 255
+  d.hue_deg = rng.uniform(-12.0, 12.0);  // OpenCV hue within 6 of 0: 4 inside the 170..10 band
+  d.saturation = rng.uniform(0.6, 0.92);  // 153..235 of 255 (the band starts at 120)
+  d.brightness = rng.uniform(0.63, 0.9);  // 160..230 of 255
   d.look.rope = bgr_of_hsv(d.hue_deg, d.saturation, d.brightness);
-  d.look.ambient = rng.uniform(0.4, 0.55);    // the darkest side: value 64 or more (the band starts at 50)
-  d.look.diffuse = rng.uniform(0.35, 0.5);    // the brightest: at most 1.05 x 230, no clipping
+  d.look.ambient = rng.uniform(0.4, 0.55);  // the darkest side: value 64 or more (the band starts at 50)
+  d.look.diffuse = rng.uniform(0.35, 0.5);  // the brightest: at most 1.05 x 230, no clipping
   d.look.depth_sigma_mm = rng.uniform(1.0, 3.0);
 }
 
@@ -1028,16 +1058,20 @@ bool accept(const PhysicsScene& ps, const Viewer& view, Draft& draft, FamilyDraw
       d.hand_speed = std::max(d.hand_speed, (g.target[k] - g.target[k - 1]).norm() * fps);
       d.lift = std::max(d.lift, g.target[k].z() - g.target.front().z());
     }
-  const bool ends_in_view = view.sees_all(ps.particles.front(), kViewMargin) && view.sees_all(ps.particles.back(), kViewMargin);
+  const bool ends_in_view =
+      view.sees_all(ps.particles.front(), kViewMargin) && view.sees_all(ps.particles.back(), kViewMargin);
   return d.in_view >= kInViewShare && ends_in_view && closest > 2.0 * r && fastest <= kMaxRopeSpeed &&
          d.hidden_max <= draft.max_hidden && d.hand_speed <= 1.0 + 1e-9;
 }
 
 std::string describe(const FamilyDraw& d, const std::string& what) {
-  static const std::map<std::string, const char*> kShapeWords = {
-      {"straight", "a straight"}, {"arc", "an arc-shaped"}, {"u", "a U-shaped"}, {"s", "an S-shaped"}, {"loop", "an open-loop"}};
+  static const std::map<std::string, const char*> kShapeWords = {{"straight", "a straight"},
+                                                                 {"arc", "an arc-shaped"},
+                                                                 {"u", "a U-shaped"},
+                                                                 {"s", "an S-shaped"},
+                                                                 {"loop", "an open-loop"}};
   return printf_string("family %s, seed %u: %s rope %.3f m long, radius %.1f mm; %s", d.family.c_str(), d.seed,
-              kShapeWords.at(d.shape), d.length, 1e3 * d.radius, what.c_str());
+                       kShapeWords.at(d.shape), d.length, 1e3 * d.radius, what.c_str());
 }
 
 }  // namespace
@@ -1125,23 +1159,24 @@ ScriptInfo make_family_script(const std::string& name, const SceneOptions& optio
   info.rope_radius = d.radius;
   info.noise_seed = d.seed;
   const auto number = [](double v) { return printf_string("%.6g", v); };
-  info.parameters = {{"family", d.family},
-                     {"seed", std::to_string(d.seed)},
-                     {"attempts", std::to_string(d.attempts)},
-                     {"shape", d.shape},
-                     {"length_m", number(d.length)},
-                     {"radius_m", number(d.radius)},
-                     {"colour_hsv", printf_string("%.1f deg, %.3f, %.3f", d.hue_deg, d.saturation, d.brightness)},
-                     {"colour_bgr", printf_string("%.0f, %.0f, %.0f", d.look.rope.x(), d.look.rope.y(), d.look.rope.z())},
-                     {"ambient", number(d.look.ambient)},
-                     {"diffuse", number(d.look.diffuse)},
-                     {"depth_sigma_mm_at_1m", number(d.look.depth_sigma_mm)},
-                     {"hands", std::to_string(d.hands)},
-                     {"hand_speed_m_s", number(d.hand_speed)},
-                     {"lift_m", number(d.lift)},
-                     {"hidden_max", number(d.hidden_max)},
-                     {"in_view", number(d.in_view)},
-                     {"frames", std::to_string(d.frames)}};
+  info.parameters = {
+      {"family", d.family},
+      {"seed", std::to_string(d.seed)},
+      {"attempts", std::to_string(d.attempts)},
+      {"shape", d.shape},
+      {"length_m", number(d.length)},
+      {"radius_m", number(d.radius)},
+      {"colour_hsv", printf_string("%.1f deg, %.3f, %.3f", d.hue_deg, d.saturation, d.brightness)},
+      {"colour_bgr", printf_string("%.0f, %.0f, %.0f", d.look.rope.x(), d.look.rope.y(), d.look.rope.z())},
+      {"ambient", number(d.look.ambient)},
+      {"diffuse", number(d.look.diffuse)},
+      {"depth_sigma_mm_at_1m", number(d.look.depth_sigma_mm)},
+      {"hands", std::to_string(d.hands)},
+      {"hand_speed_m_s", number(d.hand_speed)},
+      {"lift_m", number(d.lift)},
+      {"hidden_max", number(d.hidden_max)},
+      {"in_view", number(d.in_view)},
+      {"frames", std::to_string(d.frames)}};
   for (const auto& [key, value] : d.values) info.parameters.emplace_back(key, number(value));
   return info;
 }

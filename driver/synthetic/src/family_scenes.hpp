@@ -21,21 +21,21 @@ namespace ropetrack::synthetic::detail {
 struct FamilyDraw {
   std::string family;
   unsigned seed = 0;
-  int attempts = 0;             ///< draws made until one passed every check (1: the first)
-  std::string shape;            ///< starting shape: straight, arc, u, s or loop
-  double length = 0;            ///< m (whole millimetres)
-  double radius = 0;            ///< m (tenths of a millimetre)
-  double hue_deg = 0;           ///< the rope's colour before shading: hue in degrees, in (-180, 180]
-  double saturation = 0;        ///< HSV saturation, 0..1
-  double brightness = 0;        ///< HSV value, 0..1
-  Look look;                    ///< the rope's BGR albedo, the lighting levels, the depth noise
-  int hands = 0;                ///< hands that grasp or push the rope
-  double hand_speed = 0;        ///< fastest speed of a held point, m/s (from the grasp targets)
-  double lift = 0;              ///< highest a held point is lifted above where it lay, m
-  double hidden_max = 0;        ///< largest share of the rope hidden by boxes in one frame
-  double in_view = 0;           ///< share of the frames with all of the rope in the image
-  double closest = 0;           ///< smallest distance between rope pieces ≥ 12 cm apart along it, m
-  int frames = 0;               ///< scene length, background frames included
+  int attempts = 0;  ///< draws made until one passed every check (1: the first)
+  std::string shape;  ///< starting shape: straight, arc, u, s or loop
+  double length = 0;  ///< m (whole millimetres)
+  double radius = 0;  ///< m (tenths of a millimetre)
+  double hue_deg = 0;  ///< the rope's colour before shading: hue in degrees, in (-180, 180]
+  double saturation = 0;  ///< HSV saturation, 0..1
+  double brightness = 0;  ///< HSV value, 0..1
+  Look look;  ///< the rope's BGR albedo, the lighting levels, the depth noise
+  int hands = 0;  ///< hands that grasp or push the rope
+  double hand_speed = 0;  ///< fastest speed of a held point, m/s (from the grasp targets)
+  double lift = 0;  ///< highest a held point is lifted above where it lay, m
+  double hidden_max = 0;  ///< largest share of the rope hidden by boxes in one frame
+  double in_view = 0;  ///< share of the frames with all of the rope in the image
+  double closest = 0;  ///< smallest distance between rope pieces ≥ 12 cm apart along it, m
+  int frames = 0;  ///< scene length, background frames included
   /// The family's own draws and measures, in draw order (e.g. "speed", "cover", "gap_min").
   std::vector<std::pair<std::string, double>> values;
   /// The value named `key`; throws std::out_of_range naming it.

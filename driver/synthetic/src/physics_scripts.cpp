@@ -201,11 +201,8 @@ Staged scene_lift_away(const Ctx& c) {
     const Vec2 up = mid0 + sx * 0.44 * u0;
     const Vec3 back = lay(sx, h_back), down = lay(sx, h_down);
     const Vec3 away = back + Vec3(0.0, 0.75, 0.6 - back.z());
-    const std::vector<Waypoint> w = {{t_grasp, Vec3::Zero()},
-                                     {t_up, Vec3(up.x(), up.y(), 0.45)},
-                                     {t_away, away},
-                                     {t_back0, away},
-                                     {t_back, back}};
+    const std::vector<Waypoint> w = {
+        {t_grasp, Vec3::Zero()}, {t_up, Vec3(up.x(), up.y(), 0.45)}, {t_away, away}, {t_back0, away}, {t_back, back}};
     // Then the end s = 0 swings about the point 0.3 m along the line, 5 cm up (-120 degrees).
     const Vec2 pivot = down.head<2>() + 0.3 * u1;
     hand.path = [=](double t, const Vec3& p0) {
@@ -265,8 +262,8 @@ Staged scene_push_distractor(const Ctx& c) {
       const Vec3 glove = (t < t_down ? box : place + 0.8 * smooth_step(t_down, t_out, t) * carry_arm) +
                          Vec3(0, 0, 0.02 + kGloveHalf.z());
       boxes.push_back(make_box(glove, kGloveHalf, 0.5, kGloveGrey));
-      boxes.push_back(make_beam(glove + Vec3(0, 0, kGloveHalf.z()), carry_arm, kForearmLength, kForearmHalfSection,
-                                kSleeveBlue));
+      boxes.push_back(
+          make_beam(glove + Vec3(0, 0, kGloveHalf.z()), carry_arm, kForearmLength, kForearmHalfSection, kSleeveBlue));
     }
     return boxes;
   };

@@ -18,20 +18,20 @@ namespace ropetrack::synthetic::detail {
 /// One grasp of a physics scene as simulated. Script frame j is at t = j / fps after the
 /// background frames.
 struct GraspRecord {
-  double s = 0;           ///< arc length of the grasped material point, snapped to a particle, m
-  int grasp_frame = 0;    ///< first script frame at which the hand holds the point
+  double s = 0;  ///< arc length of the grasped material point, snapped to a particle, m
+  int grasp_frame = 0;  ///< first script frame at which the hand holds the point
   int release_frame = 0;  ///< last script frame at which it holds it
   /// World position of the grasped point (the hand's target, where the grasp pins it), one per
   /// frame grasp_frame..release_frame.
   std::vector<Eigen::Vector3d> target;
-  bool push = false;      ///< a pushing finger, not a grip: its gripper is never closed
+  bool push = false;  ///< a pushing finger, not a grip: its gripper is never closed
 };
 
 struct PhysicsScene {
   ScriptInfo info;
   std::vector<GraspRecord> grasps;
   std::vector<Eigen::Matrix3Xd> particles;  ///< world particle positions per script frame
-  long taut_substeps = 0;   ///< RopePhysics::taut_substeps() at the end of the run (0: never taut)
+  long taut_substeps = 0;  ///< RopePhysics::taut_substeps() at the end of the run (0: never taut)
   double settle_speed = 0;  ///< largest particle speed after the initial settling, m/s
 };
 
@@ -42,7 +42,6 @@ bool is_physics_script(const std::string& name);
 /// Simulates the scene for max(1, frames − background frames) script frames (frames: the
 /// options' count, or the scene's own length when that is 0). Past the end of its choreography a
 /// scene's rope lies still. Throws std::invalid_argument for a name that is not a physics scene.
-PhysicsScene make_physics_scene(const std::string& name, const SceneOptions& options,
-                                const CameraPlacement& camera);
+PhysicsScene make_physics_scene(const std::string& name, const SceneOptions& options, const CameraPlacement& camera);
 
 }  // namespace ropetrack::synthetic::detail

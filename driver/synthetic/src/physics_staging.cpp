@@ -43,8 +43,9 @@ double Cruise::at(double t) const {
 
 Vec2 arc(const Vec2& from, double heading, double kappa, double s) {
   if (std::abs(kappa) < 1e-12) return from + s * Vec2(std::cos(heading), std::sin(heading));
-  return from + Vec2(std::sin(heading + kappa * s) - std::sin(heading),
-                     std::cos(heading) - std::cos(heading + kappa * s)) / kappa;
+  return from +
+         Vec2(std::sin(heading + kappa * s) - std::sin(heading), std::cos(heading) - std::cos(heading + kappa * s)) /
+             kappa;
 }
 
 double bump(double t, double up0, double up1, double down0, double down1) {
@@ -74,8 +75,7 @@ void draw_hand(const Hand& hand, const Vec3& q, const Vec3& offset, double radiu
   if (!hand.push) {
     const Vec3 glove = q + Vec3(0, 0, radius + kGloveHalf.z()) + offset;
     boxes.push_back(make_box(glove, kGloveHalf, hand.yaw, kGloveGrey));
-    boxes.push_back(make_beam(glove + Vec3(0, 0, kGloveHalf.z()), hand.arm, hand.forearm, hand.sleeve,
-                              kSleeveBlue));
+    boxes.push_back(make_beam(glove + Vec3(0, 0, kGloveHalf.z()), hand.arm, hand.forearm, hand.sleeve, kSleeveBlue));
     return;
   }
   const Vec3 dir(hand.push_dir.x(), hand.push_dir.y(), 0.0);
@@ -84,8 +84,7 @@ void draw_hand(const Hand& hand, const Vec3& q, const Vec3& offset, double radiu
   boxes.push_back(make_box(finger, kFingerHalf, yaw, kGloveGrey));
   const Vec3 palm = finger - (kGloveHalf.x() - kFingerHalf.x()) * dir + Vec3(0, 0, kFingerHalf.z() + kGloveHalf.z());
   boxes.push_back(make_box(palm, kGloveHalf, yaw, kGloveGrey));
-  boxes.push_back(make_beam(palm + Vec3(0, 0, kGloveHalf.z()), hand.arm, hand.forearm, hand.sleeve,
-                            kSleeveBlue));
+  boxes.push_back(make_beam(palm + Vec3(0, 0, kGloveHalf.z()), hand.arm, hand.forearm, hand.sleeve, kSleeveBlue));
 }
 
 PhysicsScene run(Staged st, const Ctx& c) {

@@ -18,8 +18,8 @@
 
 namespace ropetrack::synthetic::detail {
 
-inline constexpr int kSettleFrames = 30;     ///< the laid-down rope rests 1 s before the first frame
-inline constexpr int kInitialSteps = 400;    ///< integration steps of the starting centreline
+inline constexpr int kSettleFrames = 30;  ///< the laid-down rope rests 1 s before the first frame
+inline constexpr int kInitialSteps = 400;  ///< integration steps of the starting centreline
 
 // Hands, drawn as the scripted hand_move scene draws its hand: a light grey glove box on top of the
 // held point and a blue sleeve beam from it towards the elbow.
@@ -42,16 +42,16 @@ struct Ctx {
 using GraspPath = std::function<Eigen::Vector3d(double t, const Eigen::Vector3d& p0)>;
 
 struct Hand {
-  double s = 0;                    ///< material point to grasp (arc length), m
+  double s = 0;  ///< material point to grasp (arc length), m
   double t_grasp = 1.0, t_release = 2.0;
   double approach = 1.0, leave = 0.8;  ///< s: the hand moves in before t_grasp, out after t_release
   Eigen::Vector3d arm = Eigen::Vector3d(0.0, 0.5, 0.85).normalized();  ///< unit, hand → elbow
-  double reach = 0.8;              ///< m along `arm` from the grasp where the hand comes from / goes to
-  double yaw = 0;                  ///< glove yaw, rad
-  bool push = false;               ///< a finger pushing along push_dir instead of a grip from above
+  double reach = 0.8;  ///< m along `arm` from the grasp where the hand comes from / goes to
+  double yaw = 0;  ///< glove yaw, rad
+  bool push = false;  ///< a finger pushing along push_dir instead of a grip from above
   Eigen::Vector2d push_dir = Eigen::Vector2d::UnitY();
-  double forearm = kForearmLength;       ///< length of the sleeve beam, m
-  double sleeve = kForearmHalfSection;   ///< its half section, m
+  double forearm = kForearmLength;  ///< length of the sleeve beam, m
+  double sleeve = kForearmHalfSection;  ///< its half section, m
   GraspPath path;
 };
 

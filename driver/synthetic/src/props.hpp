@@ -8,13 +8,13 @@
 
 namespace ropetrack::synthetic::detail {
 
-inline const Albedo kSleeveBlue{165, 95, 45};     // arm: blue sleeve (hue ≈ 215°)
-inline const Albedo kGloveGrey{178, 172, 168};    // hand: light grey glove
+inline const Albedo kSleeveBlue{165, 95, 45};  // arm: blue sleeve (hue ≈ 215°)
+inline const Albedo kGloveGrey{178, 172, 168};  // hand: light grey glove
 inline const Albedo kOccluderGrey{140, 118, 104};  // a bluish-grey box
-inline const Albedo kDistractorRed{38, 38, 200};   // same red as the rope
+inline const Albedo kDistractorRed{38, 38, 200};  // same red as the rope
 
-inline Box make_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, double yaw,
-                    const Albedo& albedo, bool prop = false) {
+inline Box make_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, double yaw, const Albedo& albedo,
+                    bool prop = false) {
   Box box;
   box.centre = centre;
   box.half = half;
@@ -25,8 +25,8 @@ inline Box make_box(const Eigen::Vector3d& centre, const Eigen::Vector3d& half, 
 }
 
 // A box whose long axis (its local z) runs from `from` along unit `direction` for `length`.
-inline Box make_beam(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, double length,
-                     double half_section, const Albedo& albedo) {
+inline Box make_beam(const Eigen::Vector3d& from, const Eigen::Vector3d& direction, double length, double half_section,
+                     const Albedo& albedo) {
   Box box;
   const Eigen::Vector3d z = direction.normalized();
   const Eigen::Vector3d x_raw = Eigen::Vector3d::UnitX() - z * z.x();  // world x, ⟂ to z

@@ -43,15 +43,13 @@ void check_dt(double dt) {
 }  // namespace
 
 bool RopePhysicsParams::is_valid(std::string* error) const {
-  return check_range(error, "length", length, 0.0, 1e3, true) &&
-         check_range(error, "radius", radius, 0.0, 1.0, true) &&
+  return check_range(error, "length", length, 0.0, 1e3, true) && check_range(error, "radius", radius, 0.0, 1.0, true) &&
          check_range(error, "density", density, 0.0, 1e5, true) &&
          check_range_int(error, "particles", particles, 3, 100000) &&
          check_range_int(error, "substeps", substeps, 1, 10000) &&
          check_range(error, "bending_stiffness", bending_stiffness, 0.0, 1e6) &&
          check_range(error, "axial_compliance", axial_compliance, 0.0, 1e3) &&
-         check_range(error, "damping", damping, 0.0, 1e3) &&
-         check_range(error, "gravity", gravity, 0.0, 1e3) &&
+         check_range(error, "damping", damping, 0.0, 1e3) && check_range(error, "gravity", gravity, 0.0, 1e3) &&
          check_range(error, "table_height", table_height, -1e6, 1e6) &&
          check_range(error, "static_friction", static_friction, 0.0, 10.0) &&
          check_range(error, "kinetic_friction", kinetic_friction, 0.0, 10.0) &&
@@ -270,7 +268,7 @@ void RopePhysics::factor_bending(double h) {
     const int c = r + 1;  // centre particle
     const double b0 = (w_(c - 1) + 4.0 * w_(c) + w_(c + 1)) * k + alpha;
     const double b1 = -2.0 * (w_(c) + w_(c + 1)) * k;  // B(r, r+1)
-    const double b2 = w_(c + 1) * k;                    // B(r, r+2)
+    const double b2 = w_(c + 1) * k;  // B(r, r+2)
     double d = b0;
     if (r >= 1) d -= bend_l1_(r) * bend_l1_(r) * bend_d_(r - 1);
     if (r >= 2) d -= bend_l2_(r) * bend_l2_(r) * bend_d_(r - 2);
@@ -368,8 +366,7 @@ void RopePhysics::solve_table() {
     if (w_(i) == 0.0 || x_(2, i) >= floor) continue;
     const double d = floor - x_(2, i);  // normal correction
     x_(2, i) = floor;
-    const Eigen::Vector2d kept =
-        friction_displacement(x_.col(i).head<2>() - prev_.col(i).head<2>(), d, mu_s, mu_k);
+    const Eigen::Vector2d kept = friction_displacement(x_.col(i).head<2>() - prev_.col(i).head<2>(), d, mu_s, mu_k);
     x_.col(i).head<2>() = prev_.col(i).head<2>() + kept;
   }
 }

@@ -56,19 +56,19 @@ namespace ropetrack::synthetic::detail {
 /// Model parameters; every default is the documented one. Checked by is_valid(); the constructor throws
 /// std::invalid_argument with the same message if it fails.
 struct RopePhysicsParams {
-  double length = 1.0;              ///< rope length L, m
-  double radius = 0.005;            ///< rope radius r (particles rest at z = table_height + r), m
-  double density = 1500.0;          ///< material density, kg/m^3 (linear density rho*pi*r^2)
-  int particles = 81;               ///< particle count P, >= 3
-  int substeps = 30;                ///< XPBD substeps per step() call (one constraint pass each)
+  double length = 1.0;  ///< rope length L, m
+  double radius = 0.005;  ///< rope radius r (particles rest at z = table_height + r), m
+  double density = 1500.0;  ///< material density, kg/m^3 (linear density rho*pi*r^2)
+  int particles = 81;  ///< particle count P, >= 3
+  int substeps = 30;  ///< XPBD substeps per step() call (one constraint pass each)
   double bending_stiffness = 5e-4;  ///< bending stiffness EI, N*m^2 (0: a limp chain)
-  double axial_compliance = 0.0;    ///< 1/EA, 1/N (0: inextensible, in effect 1e-8, i.e. EA = 1e8 N)
-  double damping = 0.5;             ///< velocity damping rate, 1/s (free particles)
-  double gravity = 9.81;            ///< gravitational acceleration along -z, m/s^2
-  bool table = true;                ///< an infinite table plane z = table_height is present
-  double table_height = 0.0;        ///< m
-  double static_friction = 0.5;     ///< mu_s, table contact
-  double kinetic_friction = 0.4;    ///< mu_k, table contact, <= mu_s
+  double axial_compliance = 0.0;  ///< 1/EA, 1/N (0: inextensible, in effect 1e-8, i.e. EA = 1e8 N)
+  double damping = 0.5;  ///< velocity damping rate, 1/s (free particles)
+  double gravity = 9.81;  ///< gravitational acceleration along -z, m/s^2
+  bool table = true;  ///< an infinite table plane z = table_height is present
+  double table_height = 0.0;  ///< m
+  double static_friction = 0.5;  ///< mu_s, table contact
+  double kinetic_friction = 0.4;  ///< mu_k, table contact, <= mu_s
 
   /// False, with `*error` (if given) naming the first bad field, e.g. "particles: must be in [3, 100000] (got 2)".
   bool is_valid(std::string* error = nullptr) const;
@@ -96,8 +96,8 @@ class RopePhysics {
   const Params& params() const { return params_; }
   int particle_count() const { return static_cast<int>(x_.cols()); }
   double segment_length() const { return rest_; }  ///< rest length l = L/(P-1), m
-  double mass() const;                             ///< total mass, kg
-  double time() const { return time_; }            ///< sum of the dt of all step() calls, s
+  double mass() const;  ///< total mass, kg
+  double time() const { return time_; }  ///< sum of the dt of all step() calls, s
 
   /// Particle positions / velocities, one column per particle (3 x P), index 0 at s = 0.
   const Eigen::Matrix3Xd& positions() const { return x_; }
@@ -138,7 +138,7 @@ class RopePhysics {
   bool has_grasp(int id) const;
   int grasp_count() const { return static_cast<int>(grasps_.size()); }
   double grasp_arc_length(int id) const;  ///< snapped s of the grasped particle; throws for an unknown id
-  int grasp_particle(int id) const;       ///< index of the grasped particle; throws for an unknown id
+  int grasp_particle(int id) const;  ///< index of the grasped particle; throws for an unknown id
 
   /// Advances one frame of dt seconds (> 0, finite; typically 1/30) in params().substeps substeps.
   /// Throws std::invalid_argument for a bad dt.
@@ -153,7 +153,7 @@ class RopePhysics {
     int id;
     int particle;
     Eigen::Vector3d from;  ///< target at the start of the next step()
-    Eigen::Vector3d to;    ///< target at its end
+    Eigen::Vector3d to;  ///< target at its end
   };
   const Grasp& find(int id) const;
   Grasp& find(int id);
@@ -164,13 +164,13 @@ class RopePhysics {
   void solve_table();
 
   Params params_;
-  double rest_ = 0;        ///< l
-  Eigen::Matrix3Xd x_;     ///< positions
-  Eigen::Matrix3Xd v_;     ///< velocities
+  double rest_ = 0;  ///< l
+  Eigen::Matrix3Xd x_;  ///< positions
+  Eigen::Matrix3Xd v_;  ///< velocities
   Eigen::Matrix3Xd prev_;  ///< positions at the start of the substep
-  Eigen::VectorXd w_free_;   ///< inverse masses
+  Eigen::VectorXd w_free_;  ///< inverse masses
   Eigen::VectorXd w_grasp_;  ///< inverse masses of this step (0 for grasped particles)
-  Eigen::VectorXd w_;        ///< inverse masses of this substep (also 0 for taut runs)
+  Eigen::VectorXd w_;  ///< inverse masses of this substep (also 0 for taut runs)
   std::vector<int> kinematic_;  ///< grasped particles of this step, ascending
   std::vector<Grasp> grasps_;  ///< in id order
   int next_id_ = 0;

@@ -33,30 +33,30 @@ constexpr int kCapsuleStride = 8;
 
 // Lighting: from above, a little from the camera's side. Shade = ambient + diffuse · max(0, n·l),
 // the levels and the rope's colour from the scene's Look.
-const detail::Albedo kTableAlbedo{62, 150, 58};   // green
+const detail::Albedo kTableAlbedo{62, 150, 58};  // green
 
 // Depth noise (Kinect v1-like): sigma = Look::depth_sigma_mm (1.5 mm) · (z / 1 m)², a shadow band
 // left of foreground edges as wide as the projector-camera parallax, 1 px invalid on the other
 // sides, dropouts.
-constexpr double kEdgeJumpM = 0.02;          // depth jump between neighbours that counts as an edge
+constexpr double kEdgeJumpM = 0.02;  // depth jump between neighbours that counts as an edge
 constexpr double kBaselineFocalPx = 0.075 * 525.0;  // IR baseline (m) · focal length (px)
-constexpr double kForegroundEdgeDropout = 0.3;      // probability a foreground edge pixel is lost
+constexpr double kForegroundEdgeDropout = 0.3;  // probability a foreground edge pixel is lost
 constexpr double kRandomDropout = 0.001;
-constexpr double kColorNoiseSigma = 2.0;     // grey levels
+constexpr double kColorNoiseSigma = 2.0;  // grey levels
 // Noise fields hold width·height samples (×3 for colour) plus this many, the range of per-frame
 // start offsets.
 constexpr size_t kNoiseFieldSlack = 1 << 16;
 
 struct CameraBox {
-  Eigen::Matrix3d to_box;    // camera → box frame rotation
-  Eigen::Vector3d origin;    // camera origin in the box frame
-  Eigen::Matrix3d axes;      // box axes in the camera frame (columns)
+  Eigen::Matrix3d to_box;  // camera → box frame rotation
+  Eigen::Vector3d origin;  // camera origin in the box frame
+  Eigen::Matrix3d axes;  // box axes in the camera frame (columns)
   Eigen::Vector3d half;
   detail::Albedo albedo;
 };
 
 struct NoiseFields {
-  std::vector<float> depth;   // unit-variance samples, width·height + kNoiseFieldSlack
+  std::vector<float> depth;  // unit-variance samples, width·height + kNoiseFieldSlack
   std::vector<int8_t> color;  // grey-level samples of sigma kColorNoiseSigma, 3× as many
 };
 
@@ -68,8 +68,8 @@ NoiseFields make_noise_fields(size_t pixels, unsigned seed) {
   uint64_t state = 0x9E3779B97F4A7C15ull ^ (static_cast<uint64_t>(seed) * 0xBF58476D1CE4E5B9ull);
   const auto unit_gauss = [&state] {
     const uint64_t r = detail::splitmix64(state);
-    const int64_t sum = static_cast<int64_t>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) +
-                                             ((r >> 32) & 0xFFFF) + (r >> 48)) - 131070;
+    const int64_t sum =
+        static_cast<int64_t>((r & 0xFFFF) + ((r >> 16) & 0xFFFF) + ((r >> 32) & 0xFFFF) + (r >> 48)) - 131070;
     return static_cast<float>(sum) * static_cast<float>(1.7320508075688772 / 65536.0);
   };
   fields.depth.resize(pixels + kNoiseFieldSlack);
@@ -79,8 +79,8 @@ NoiseFields make_noise_fields(size_t pixels, unsigned seed) {
     fields.color.resize(3 * (pixels + kNoiseFieldSlack));
     const float scale = static_cast<float>(kColorNoiseSigma / std::sqrt(4.0 * (256.0 * 256.0 - 1.0) / 12.0));
     const auto to_level = [scale](uint64_t word) {
-      const int sum = static_cast<int>((word & 0xFF) + ((word >> 8) & 0xFF) + ((word >> 16) & 0xFF) +
-                                       ((word >> 24) & 0xFF)) - 510;
+      const int sum =
+          static_cast<int>((word & 0xFF) + ((word >> 8) & 0xFF) + ((word >> 16) & 0xFF) + ((word >> 24) & 0xFF)) - 510;
       const float x = static_cast<float>(sum) * scale;
       return static_cast<int8_t>(x >= 0 ? x + 0.5f : x - 0.5f);
     };
@@ -108,7 +108,6 @@ std::shared_ptr<const NoiseFields> shared_noise_fields(size_t pixels, unsigned s
 
 }  // namespace
 
-
 // The rows of a frame's z-buffer and colour image that hold a copy of the empty table, made when
 // a rasteriser is about to draw there; finish() reads the other rows from the table itself, so
 // most of the image is never copied.
@@ -128,12 +127,12 @@ struct Scene::Impl {
   detail::Script script;
   detail::Look look;
   std::vector<std::pair<std::string, std::string>> parameters;
-  Eigen::Vector3d light_camera;           // unit light direction in the camera frame
-  std::vector<double> ray_x, ray_y;       // (u - cx) / fx per column, (v - cy) / fy per row
-  cv::Mat1f table_depth_m;                // the empty table, optical depth in metres
+  Eigen::Vector3d light_camera;  // unit light direction in the camera frame
+  std::vector<double> ray_x, ray_y;  // (u - cx) / fx per column, (v - cy) / fy per row
+  cv::Mat1f table_depth_m;  // the empty table, optical depth in metres
   std::vector<uint8_t> table_row_has_edge;  // rows of the empty table where finish() finds a depth jump
   cv::Vec3b table_bgr;
-  cv::Mat3b table_image;                  // the empty table's colour image (copied row by row per frame)
+  cv::Mat3b table_image;  // the empty table's colour image (copied row by row per frame)
   std::shared_ptr<const NoiseFields> noise;  // shared by the scenes of one seed and image size
 
   // Frame `index` without its images: its world, the rope's centreline samples and the boxes in
@@ -159,14 +158,13 @@ struct Scene::Impl {
 
   cv::Vec3b shade(const detail::Albedo& albedo, const Eigen::Vector3d& normal_camera) const {
     const double s = look.ambient + look.diffuse * std::max(0.0, normal_camera.dot(light_camera));
-    return cv::Vec3b(cv::saturate_cast<uint8_t>(albedo[0] * s),
-                     cv::saturate_cast<uint8_t>(albedo[1] * s),
+    return cv::Vec3b(cv::saturate_cast<uint8_t>(albedo[0] * s), cv::saturate_cast<uint8_t>(albedo[1] * s),
                      cv::saturate_cast<uint8_t>(albedo[2] * s));
   }
 
   // Pixel rectangle [u0, u1] x [v0, v1] covering the camera-frame points, grown by margin_px.
-  bool bounding_rect(const Eigen::Vector3d* points, int count, double margin_px, int& u0, int& u1,
-                     int& v0, int& v1) const {
+  bool bounding_rect(const Eigen::Vector3d* points, int count, double margin_px, int& u0, int& u1, int& v0,
+                     int& v1) const {
     double umin = 1e30, umax = -1e30, vmin = 1e30, vmax = -1e30;
     for (int i = 0; i < count; ++i) {
       if (points[i].z() < 0.05) {  // behind or at the camera: fall back to the whole image
@@ -300,8 +298,8 @@ struct Scene::Impl {
     for (const CameraBox& box : boxes) {
       double t_enter, t_exit;
       int axis;
-      if (detail::ray_slab(box.origin, box.to_box * p, box.half, t_enter, t_exit, axis) &&
-          t_enter < 1.0 - 1e-9 && t_exit > 0.0)
+      if (detail::ray_slab(box.origin, box.to_box * p, box.half, t_enter, t_exit, axis) && t_enter < 1.0 - 1e-9 &&
+          t_exit > 0.0)
         return true;
     }
     return false;
@@ -335,7 +333,8 @@ struct Scene::Impl {
         // Eight pixels at a time, the same float operations in the same order as the scalar tail
         // (so the same values): z·1000 + ((n·σ)·z)·z, + 0.5, clamped, truncated.
         const cv::v_float32x4 k1000 = cv::v_setall_f32(1000.0f), sigma = cv::v_setall_f32(sigma_at_1m_mm);
-        const cv::v_float32x4 half = cv::v_setall_f32(0.5f), lo = cv::v_setall_f32(0.0f), hi = cv::v_setall_f32(65535.0f);
+        const cv::v_float32x4 half = cv::v_setall_f32(0.5f), lo = cv::v_setall_f32(0.0f),
+                              hi = cv::v_setall_f32(65535.0f);
         const auto to_mm = [&](int at) {
           const cv::v_float32x4 z = cv::v_load(zrow + at);
           const cv::v_float32x4 z_mm = z * k1000 + ((cv::v_load(nrow + at) * sigma) * z) * z;
@@ -348,10 +347,10 @@ struct Scene::Impl {
           drow[u] = static_cast<uint16_t>(std::clamp(z_mm + 0.5f, 0.0f, 65535.0f));
         }
       } else {
-        for (int u = 0; u < w; ++u)
-          drow[u] = static_cast<uint16_t>(std::min(zrow[u] * 1000.0f + 0.5f, 65535.0f));
+        for (int u = 0; u < w; ++u) drow[u] = static_cast<uint16_t>(std::min(zrow[u] * 1000.0f + 0.5f, 65535.0f));
       }
-      if (!touched.contains(v)) std::memcpy(bgr.ptr<uint8_t>(v), table_image.ptr<uint8_t>(v), 3 * static_cast<size_t>(w));
+      if (!touched.contains(v))
+        std::memcpy(bgr.ptr<uint8_t>(v), table_image.ptr<uint8_t>(v), 3 * static_cast<size_t>(w));
       if (color_noise) {
         uint8_t* crow = bgr.ptr<uint8_t>(v);
         const int8_t* nrow = noise->color.data() + color_offset + static_cast<size_t>(v) * 3 * w;
@@ -387,7 +386,8 @@ struct Scene::Impl {
         // the rule below does nothing there and draws no coin, so skipping them changes nothing.
         if (u + 4 < w) {
           const cv::v_float32x4 z0 = cv::v_load(zrow + u);
-          const cv::v_float32x4 far = cv::v_max(cv::v_abs(z0 - cv::v_load(zrow + u + 1)), cv::v_abs(z0 - cv::v_load(znext + u)));
+          const cv::v_float32x4 far =
+              cv::v_max(cv::v_abs(z0 - cv::v_load(zrow + u + 1)), cv::v_abs(z0 - cv::v_load(znext + u)));
           if (!cv::v_check_any(far > vjump)) {
             u += 3;
             continue;
@@ -417,8 +417,8 @@ struct Scene::Impl {
   }
 };
 
-std::vector<Eigen::Vector3d> detail::integrate_centreline(const RopeSpec& spec, double length,
-                                                          double radius, int steps) {
+std::vector<Eigen::Vector3d> detail::integrate_centreline(const RopeSpec& spec, double length, double radius,
+                                                          int steps) {
   const double ds = length / steps;
   const double s_held = spec.lift_s * length;
   const double w = spec.lift_half_width;
@@ -440,16 +440,15 @@ std::vector<Eigen::Vector3d> detail::integrate_centreline(const RopeSpec& spec, 
     headings[k + 1] = heading;
     const double rise = std::clamp((height((k + 1) * ds) - height(k * ds)) / ds, -1.0, 1.0);
     const double horizontal = std::sqrt(1.0 - rise * rise);
-    points[k + 1] = points[k] + ds * Eigen::Vector3d(horizontal * std::cos(heading_mid),
-                                                     horizontal * std::sin(heading_mid), rise);
+    points[k + 1] =
+        points[k] + ds * Eigen::Vector3d(horizontal * std::cos(heading_mid), horizontal * std::sin(heading_mid), rise);
   }
   // Rigid placement: the midpoint to spec.mid, its tangent to spec.mid_heading.
   const int mid = steps / 2;
   const double turn = spec.mid_heading - headings[mid];
   const Eigen::Rotation2Dd rotation(turn);
   const Eigen::Vector2d pivot = points[mid].head<2>();
-  for (Eigen::Vector3d& p : points)
-    p.head<2>() = spec.mid + rotation * (p.head<2>() - pivot);
+  for (Eigen::Vector3d& p : points) p.head<2>() = spec.mid + rotation * (p.head<2>() - pivot);
   return points;
 }
 
@@ -488,12 +487,12 @@ std::string Scene::family_description(const std::string& family) { return detail
 
 Scene Scene::make(const std::string& name, const SceneOptions& options) {
   if (options.width <= 0 || options.height <= 0 || options.fps <= 0 || options.truth_nodes < 2 ||
-      options.rope_length <= 0 || options.rope_radius <= 0 || options.background_frames < 0 ||
-      options.frames < 0)
+      options.rope_length <= 0 || options.rope_radius <= 0 || options.background_frames < 0 || options.frames < 0)
     throw std::invalid_argument("synth scene '" + name + "': invalid SceneOptions");
   if (options.frames > kMaxSceneFrames) {
-    throw std::invalid_argument("synth scene '" + name + "': " + std::to_string(options.frames) + " frames is more than the " +
-                                std::to_string(kMaxSceneFrames) + " (an hour at 30 Hz) a scene may have");
+    throw std::invalid_argument("synth scene '" + name + "': " + std::to_string(options.frames) +
+                                " frames is more than the " + std::to_string(kMaxSceneFrames) +
+                                " (an hour at 30 Hz) a scene may have");
   }
   auto impl = std::make_unique<Impl>();
   const detail::CameraPlacement placement;
@@ -513,8 +512,7 @@ Scene Scene::make(const std::string& name, const SceneOptions& options) {
   const CameraIntrinsics& k = impl->intrinsics;
   impl->camera_to_world = detail::look_at(placement);
   impl->world_to_camera = impl->camera_to_world.inverse();
-  impl->light_camera =
-      impl->world_to_camera.linear() * Eigen::Vector3d(0.3, -0.4, 1.0).normalized();
+  impl->light_camera = impl->world_to_camera.linear() * Eigen::Vector3d(0.3, -0.4, 1.0).normalized();
   impl->ray_x.resize(k.width);
   impl->ray_y.resize(k.height);
   for (int u = 0; u < k.width; ++u) impl->ray_x[u] = (u - k.cx) / k.fx;
@@ -631,8 +629,8 @@ SceneFrame Scene::render(int index) const {
     for (int k = 0; k + kCapsuleStride <= kCentrelineSteps; k += kCapsuleStride)
       m.raster_capsule(centre[k], centre[k + kCapsuleStride], o.rope_radius, touched, zbuf, bgr, m.look.rope);
     if (kCentrelineSteps % kCapsuleStride != 0)
-      m.raster_capsule(centre[kCentrelineSteps - kCentrelineSteps % kCapsuleStride],
-                       centre[kCentrelineSteps], o.rope_radius, touched, zbuf, bgr, m.look.rope);
+      m.raster_capsule(centre[kCentrelineSteps - kCentrelineSteps % kCapsuleStride], centre[kCentrelineSteps],
+                       o.rope_radius, touched, zbuf, bgr, m.look.rope);
   }
   for (const CameraBox& box : g.boxes) m.raster_box(box, touched, zbuf, bgr);
 

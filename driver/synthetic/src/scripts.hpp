@@ -22,15 +22,15 @@ Eigen::Isometry3d look_at(const CameraPlacement& placement);
 /// How a scene looks and how noisy its camera is. The defaults are every fixed scene's; a scene
 /// family draws its own per seed.
 struct Look {
-  Albedo rope{38, 38, 200};     ///< BGR, before shading: red, hue about 0
-  double ambient = 0.45;        ///< Lambert shading: ambient + diffuse · max(0, n·l)
+  Albedo rope{38, 38, 200};  ///< BGR, before shading: red, hue about 0
+  double ambient = 0.45;  ///< Lambert shading: ambient + diffuse · max(0, n·l)
   double diffuse = 0.55;
   double depth_sigma_mm = 1.5;  ///< depth noise σ at 1 m (it grows with z²), mm
 };
 
 struct ScriptInfo {
   std::string description;
-  int frames = 0;   ///< default length, background frames included
+  int frames = 0;  ///< default length, background frames included
   Script script;
   Look look = {};
   /// Set by scenes that choose them (the families): the rope's length and radius, m, and the noise
@@ -51,7 +51,6 @@ bool in_image(const CameraIntrinsics& k, const Eigen::Vector3d& p_camera, double
 
 std::vector<std::string> script_names();
 /// Throws std::invalid_argument naming `name` and listing the valid names.
-ScriptInfo make_script(const std::string& name, const SceneOptions& options,
-                       const CameraPlacement& camera);
+ScriptInfo make_script(const std::string& name, const SceneOptions& options, const CameraPlacement& camera);
 
 }  // namespace ropetrack::synthetic::detail

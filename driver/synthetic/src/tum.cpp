@@ -52,7 +52,8 @@ std::ofstream open_text(const std::filesystem::path& path) {
 
 void close_text(std::ofstream& out, const std::filesystem::path& path) {
   out.close();
-  if (!out) throw std::runtime_error("synth: error writing " + path.string() + ": " + std::strerror(errno ? errno : EIO));
+  if (!out)
+    throw std::runtime_error("synth: error writing " + path.string() + ": " + std::strerror(errno ? errno : EIO));
 }
 
 void write_png(const std::filesystem::path& path, const cv::Mat& image) {
@@ -85,14 +86,14 @@ void write_camera_yaml(const std::filesystem::path& path, const Scene& scene) {
       << "image_width: " << k.width << "\n"
       << "image_height: " << k.height << "\n"
       << "camera_name: ropetrack_synth_" << scene.name() << "\n"
-      << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, "
-      << k.fy << ", " << k.cy << ", 0, 0, 1]\n"
+      << "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, " << k.fy << ", " << k.cy
+      << ", 0, 0, 1]\n"
       << "distortion_model: plumb_bob\n"
-      << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << d[0] << ", " << d[1] << ", "
-      << d[2] << ", " << d[3] << ", " << d[4] << "]\n"
+      << "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [" << d[0] << ", " << d[1] << ", " << d[2] << ", "
+      << d[3] << ", " << d[4] << "]\n"
       << "rectification_matrix:\n  rows: 3\n  cols: 3\n  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n"
-      << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx
-      << ", 0, 0, " << k.fy << ", " << k.cy << ", 0, 0, 0, 1, 0]\n"
+      << "projection_matrix:\n  rows: 3\n  cols: 4\n  data: [" << k.fx << ", 0, " << k.cx << ", 0, 0, " << k.fy << ", "
+      << k.cy << ", 0, 0, 0, 1, 0]\n"
       << "depth_scale: 1000\n";
   close_text(out, path);
 }
@@ -149,8 +150,7 @@ void write_tum(const Scene& scene, const std::string& out_dir) {
   const fs::path occlusion_path = root / "groundtruth_occlusion.txt";
   std::ofstream rgb = open_text(rgb_list), depth = open_text(depth_list);
   std::ofstream truth = open_text(truth_path), occlusion = open_text(occlusion_path);
-  const std::string header = "# ropetrack synthetic scene '" + scene.name() + "': " +
-                             scene.description() + "\n";
+  const std::string header = "# ropetrack synthetic scene '" + scene.name() + "': " + scene.description() + "\n";
   rgb << "# color images\n" << header << "# timestamp filename\n";
   depth << "# depth maps (16-bit PNG, millimetres, 0 = invalid)\n" << header << "# timestamp filename\n";
   truth << "# ground truth rope nodes, camera optical frame (x right, y down, z forward), metres\n"

@@ -32,9 +32,9 @@ struct Box {
 struct RopeSpec {
   std::function<double(double)> curvature;  ///< κ(s), 1/m; positive turns left seen from above
   Eigen::Vector2d mid = Eigen::Vector2d::Zero();  ///< world xy of the midpoint (s = L/2), m
-  double mid_heading = 0.0;     ///< rad, tangent direction at the midpoint (0 = world +x)
-  double lift_height = 0.0;     ///< m, how far a hand lifts the centreline around lift_s
-  double lift_s = 0.5;          ///< held point, as a fraction of the length
+  double mid_heading = 0.0;  ///< rad, tangent direction at the midpoint (0 = world +x)
+  double lift_height = 0.0;  ///< m, how far a hand lifts the centreline around lift_s
+  double lift_s = 0.5;  ///< held point, as a fraction of the length
   double lift_half_width = 0.12;  ///< m of arc length on each side of the held point
 };
 
@@ -64,8 +64,7 @@ using Script = std::function<WorldState(double t)>;
 
 /// Centreline samples (steps + 1 points, world frame) of `spec`, each step exactly length/steps
 /// long; resting parts at z = radius.
-std::vector<Eigen::Vector3d> integrate_centreline(const RopeSpec& spec, double length,
-                                                  double radius, int steps);
+std::vector<Eigen::Vector3d> integrate_centreline(const RopeSpec& spec, double length, double radius, int steps);
 
 /// `steps + 1` samples of an explicit centreline (`WorldState::centreline`), equally spaced in the
 /// material parameter: sample k at k/steps of the way from point 0 to point m−1, linear between
@@ -74,8 +73,8 @@ std::vector<Eigen::Vector3d> sample_material_centreline(const Eigen::Matrix3Xd& 
 
 /// Slab test of a ray (origin o, direction d, both in the box's own frame) against an
 /// axis-aligned box of half extents `half`. On a hit returns the entry and exit parameters.
-inline bool ray_slab(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& half,
-                     double& t_enter, double& t_exit, int& enter_axis) {
+inline bool ray_slab(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& half, double& t_enter,
+                     double& t_exit, int& enter_axis) {
   t_enter = -std::numeric_limits<double>::infinity();
   t_exit = std::numeric_limits<double>::infinity();
   enter_axis = 0;

@@ -6,8 +6,7 @@
 
 namespace ropetrack {
 
-SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& options)
-    : pacer_(options.realtime) {
+SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& options) : pacer_(options.realtime) {
   try {
     scene_ = std::make_unique<synthetic::Scene>(synthetic::Scene::make(scene));
   } catch (const std::invalid_argument& e) {

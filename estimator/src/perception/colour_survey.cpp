@@ -111,7 +111,8 @@ void ColourHistogram::propose(HueShare& window, const SegmentationOptions& curre
   for (int h = 0; h < kHues; ++h) {
     const bool in_range = p.hue_min <= p.hue_max ? h >= p.hue_min && h <= p.hue_max : h >= p.hue_min || h <= p.hue_max;
     if (!in_range) continue;
-    for (int sat = p.saturation_min; sat < 256; ++sat) taken_pixels += saturation_[static_cast<size_t>(h) * 256 + static_cast<size_t>(sat)];
+    for (int sat = p.saturation_min; sat < 256; ++sat)
+      taken_pixels += saturation_[static_cast<size_t>(h) * 256 + static_cast<size_t>(sat)];
   }
   window.proposed_share = static_cast<double>(taken_pixels) / static_cast<double>(coloured_);
 }

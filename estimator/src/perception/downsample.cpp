@@ -13,8 +13,8 @@ int LabeledCloud::recovered_count() const {
   return static_cast<int>(std::count(recovered.begin(), recovered.end(), uint8_t{1}));
 }
 
-void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm,
-                           const CameraIntrinsics& k, LabeledCloud& out) {
+void VoxelDownsampler::run(const cv::Mat& labels, const cv::Mat& depth_mm, const CameraIntrinsics& k,
+                           LabeledCloud& out) {
   entries_.clear();
   const double ifx = 1.0 / k.fx, ify = 1.0 / k.fy;
   for (int y = 0; y < labels.rows; ++y) {

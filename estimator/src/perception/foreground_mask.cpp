@@ -142,8 +142,8 @@ void BackgroundModel::foreground(const cv::Mat& bgr, const cv::Mat& depth_mm, cv
   raw_.create(bgr.size(), CV_8UC1);
   for (int y = 0; y < bgr.rows; ++y) {
     foreground_row(bgr.ptr<uint8_t>(y), depth_mm.ptr<uint16_t>(y), mean_bgr_.ptr<uint8_t>(y),
-                   mean_depth_.ptr<uint16_t>(y), depth_threshold_.ptr<uint16_t>(y), raw_.ptr<uint8_t>(y),
-                   bgr.cols, options_.color_threshold);
+                   mean_depth_.ptr<uint16_t>(y), depth_threshold_.ptr<uint16_t>(y), raw_.ptr<uint8_t>(y), bgr.cols,
+                   options_.color_threshold);
   }
   if (options_.erosion_px > 0) {
     cv::erode(raw_, mask, kernel_);

@@ -45,8 +45,8 @@ FrontEndResult PerceptionFrontEnd::process(const RgbdFrame& frame, FrontEndStage
     if (s == BackgroundStatus::kReady) {
       table_ = estimate_table_plane(background_.mean_depth_mm(), frame.intrinsics, options_.table);
     }
-    result.status = s == BackgroundStatus::kRejected ? FrontEndStatus::kBackgroundRejected
-                                                     : FrontEndStatus::kCapturingBackground;
+    result.status =
+        s == BackgroundStatus::kRejected ? FrontEndStatus::kBackgroundRejected : FrontEndStatus::kCapturingBackground;
     return result;
   }
   if (frame.bgr.size() != background_.size()) {
@@ -56,8 +56,12 @@ FrontEndResult PerceptionFrontEnd::process(const RgbdFrame& frame, FrontEndStage
                      std::to_string(background_.size().height);
     return result;
   }
-  auto begin = [&](int s) { if (hook) hook->begin(s); };
-  auto end = [&](int s) { if (hook) hook->end(s); };
+  auto begin = [&](int s) {
+    if (hook) hook->begin(s);
+  };
+  auto end = [&](int s) {
+    if (hook) hook->end(s);
+  };
   // The mask first: rope pixels must differ from the background (before erosion), so the colour
   // lookup runs only on the raw foreground.
   begin(1);

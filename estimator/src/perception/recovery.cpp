@@ -22,8 +22,7 @@ void CloudRecovery::reset() {
   age_.release();
 }
 
-RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& depth_mm,
-                                     const cv::Mat& foreground) {
+RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& depth_mm, const cv::Mat& foreground) {
   CV_Assert(rope_mask.type() == CV_8UC1 && depth_mm.type() == CV_16UC1 && foreground.type() == CV_8UC1);
   CV_Assert(rope_mask.size() == depth_mm.size() && rope_mask.size() == foreground.size());
   if (labels_.size() != rope_mask.size()) {
@@ -48,14 +47,14 @@ RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& de
         x += 7;
         continue;
       }
-      if (seen[x] == 255 && d[x] != 0) {                       // Alg. 1 line 7: seen now
+      if (seen[x] == 255 && d[x] != 0) {  // Alg. 1 line 7: seen now
         label[x] = kPixelObserved;
         kept_depth[x] = d[x];
         age[x] = 0;
         ++counts.observed;
       } else if (label[x] != kPixelNone) {
         const bool keep = history && fg[x] && (max_age == 0 || age[x] < max_age);
-        if (keep) {                                     // line 9: was recovered, now occluded
+        if (keep) {  // line 9: was recovered, now occluded
           label[x] = kPixelRecovered;
           age[x] = static_cast<uint16_t>(std::min<int>(age[x] + 1, 65535));
           ++counts.recovered;
@@ -63,7 +62,7 @@ RecoveryCounts CloudRecovery::update(const cv::Mat& rope_mask, const cv::Mat& de
           x_max = std::max(x_max, x);
           y_min = std::min(y_min, y);
           y_max = std::max(y_max, y);
-        } else {                                        // line 12: discard
+        } else {  // line 12: discard
           label[x] = kPixelNone;
           kept_depth[x] = 0;
           ++counts.discarded;

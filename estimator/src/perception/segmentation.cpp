@@ -27,8 +27,7 @@ bool hsv_in_range(uint8_t b, uint8_t g, uint8_t r, const SegmentationOptions& o)
   cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
   const cv::Vec3b p = hsv.at<cv::Vec3b>(0, 0);
   const int h = p[0], s = p[1], v = p[2];
-  const bool hue_ok = o.hue_min <= o.hue_max ? (h >= o.hue_min && h <= o.hue_max)
-                                             : (h >= o.hue_min || h <= o.hue_max);
+  const bool hue_ok = o.hue_min <= o.hue_max ? (h >= o.hue_min && h <= o.hue_max) : (h >= o.hue_min || h <= o.hue_max);
   return hue_ok && s >= o.saturation_min && v >= o.value_min && v <= o.value_max;
 }
 
@@ -38,17 +37,16 @@ ColorSegmenter::ColorSegmenter(const SegmentationOptions& options) : options_(op
   for (int b = 0; b < 32; ++b)
     for (int g = 0; g < 32; ++g)
       for (int r = 0; r < 32; ++r)
-        centres.at<cv::Vec3b>(0, (b << 10) | (g << 5) | r) =
-            cv::Vec3b(static_cast<uint8_t>(b * 8 + 4), static_cast<uint8_t>(g * 8 + 4),
-                      static_cast<uint8_t>(r * 8 + 4));
+        centres.at<cv::Vec3b>(0, (b << 10) | (g << 5) | r) = cv::Vec3b(
+            static_cast<uint8_t>(b * 8 + 4), static_cast<uint8_t>(g * 8 + 4), static_cast<uint8_t>(r * 8 + 4));
   cv::Mat hsv;
   cv::cvtColor(centres, hsv, cv::COLOR_BGR2HSV);
   const auto& o = options_;
   for (int i = 0; i < hsv.cols; ++i) {
     const cv::Vec3b p = hsv.at<cv::Vec3b>(0, i);
     const int h = p[0], s = p[1], v = p[2];
-    const bool hue_ok = o.hue_min <= o.hue_max ? (h >= o.hue_min && h <= o.hue_max)
-                                               : (h >= o.hue_min || h <= o.hue_max);
+    const bool hue_ok =
+        o.hue_min <= o.hue_max ? (h >= o.hue_min && h <= o.hue_max) : (h >= o.hue_min || h <= o.hue_max);
     lut_[i] = hue_ok && s >= o.saturation_min && v >= o.value_min && v <= o.value_max;
   }
 }

@@ -13,9 +13,9 @@ Eigen::Isometry3d world_frame_from_plane(const Eigen::Vector4d& plane) {
   const double d = plane[3] / plane.head<3>().norm();
   Eigen::Vector3d origin;
   if (std::abs(n.z()) > 1e-3 && -d / n.z() > 0) {
-    origin = Eigen::Vector3d(0, 0, -d / n.z());           // optical axis ∩ plane
+    origin = Eigen::Vector3d(0, 0, -d / n.z());  // optical axis ∩ plane
   } else {
-    origin = -d * n;                                       // foot of the perpendicular
+    origin = -d * n;  // foot of the perpendicular
   }
   Eigen::Vector3d x = Eigen::Vector3d::UnitX() - n * n.x();
   if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - n * n.y();
@@ -30,8 +30,7 @@ Eigen::Isometry3d world_frame_from_plane(const Eigen::Vector4d& plane) {
   return camera_to_world;
 }
 
-TablePlane estimate_table_plane(const cv::Mat& depth_mm, const CameraIntrinsics& k,
-                                const TablePlaneOptions& o) {
+TablePlane estimate_table_plane(const cv::Mat& depth_mm, const CameraIntrinsics& k, const TablePlaneOptions& o) {
   TablePlane result;
   if (depth_mm.empty() || depth_mm.type() != CV_16UC1) {
     result.message = "table plane: no background depth";

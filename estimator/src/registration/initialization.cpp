@@ -35,7 +35,8 @@ Graph build_graph(const Eigen::MatrixX3d& points, int k) {
     for (int j = 0; j < n; ++j) d2[static_cast<size_t>(j)] = {(points.row(i) - points.row(j)).squaredNorm(), j};
     d2[static_cast<size_t>(i)].first = std::numeric_limits<double>::infinity();
     std::partial_sort(d2.begin(), d2.begin() + k, d2.end());
-    for (int a = 0; a < k; ++a) add_edge(graph, i, d2[static_cast<size_t>(a)].second, std::sqrt(d2[static_cast<size_t>(a)].first));
+    for (int a = 0; a < k; ++a)
+      add_edge(graph, i, d2[static_cast<size_t>(a)].second, std::sqrt(d2[static_cast<size_t>(a)].first));
   }
   std::vector<double> best(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
   std::vector<int> parent(static_cast<size_t>(n), -1);
@@ -44,9 +45,11 @@ Graph build_graph(const Eigen::MatrixX3d& points, int k) {
   for (int step = 0; step < n; ++step) {
     int u = -1;
     for (int i = 0; i < n; ++i)
-      if (!in_tree[static_cast<size_t>(i)] && (u < 0 || best[static_cast<size_t>(i)] < best[static_cast<size_t>(u)])) u = i;
+      if (!in_tree[static_cast<size_t>(i)] && (u < 0 || best[static_cast<size_t>(i)] < best[static_cast<size_t>(u)]))
+        u = i;
     in_tree[static_cast<size_t>(u)] = 1;
-    if (parent[static_cast<size_t>(u)] >= 0) add_edge(graph, u, parent[static_cast<size_t>(u)], std::sqrt(best[static_cast<size_t>(u)]));
+    if (parent[static_cast<size_t>(u)] >= 0)
+      add_edge(graph, u, parent[static_cast<size_t>(u)], std::sqrt(best[static_cast<size_t>(u)]));
     for (int i = 0; i < n; ++i) {
       if (in_tree[static_cast<size_t>(i)]) continue;
       const double d = (points.row(i) - points.row(u)).squaredNorm();
@@ -98,9 +101,11 @@ InitResult initialize_rope(const Eigen::MatrixX3d& cloud, int n_nodes, const Ini
     result.status = RegistrationStatus::kTooFewPoints;
     return result;
   }
-  const size_t stride = (finite.size() + static_cast<size_t>(options.max_points) - 1) / static_cast<size_t>(options.max_points);
+  const size_t stride =
+      (finite.size() + static_cast<size_t>(options.max_points) - 1) / static_cast<size_t>(options.max_points);
   Eigen::MatrixX3d points((finite.size() + stride - 1) / stride, 3);
-  for (size_t i = 0, r = 0; i < finite.size(); i += stride, ++r) points.row(static_cast<Eigen::Index>(r)) = cloud.row(finite[i]);
+  for (size_t i = 0, r = 0; i < finite.size(); i += stride, ++r)
+    points.row(static_cast<Eigen::Index>(r)) = cloud.row(finite[i]);
 
   // Geodesic double sweep: the farthest point from any point is one end; s = distance from it.
   const Graph graph = build_graph(points, options.graph_neighbours);

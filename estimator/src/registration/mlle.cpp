@@ -54,7 +54,7 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
   d = std::clamp(d, 1, k);
   const auto neighbours = mlle_neighbours(nodes, k, chain_neighbours);
 
-  std::vector<SmallVector> eigenvalues(m);   // descending
+  std::vector<SmallVector> eigenvalues(m);  // descending
   std::vector<SmallMatrix> eigenvectors(m);  // columns in the same order
   std::vector<SmallVector> local_weights(m);
   std::vector<double> rho(m);
@@ -92,8 +92,10 @@ Eigen::MatrixXd mlle_weights(const Eigen::MatrixX3d& nodes, int k, int d, bool c
     while (s > 1) {
       const double head = lambda.head(k - s).sum();
       const double tail = lambda.tail(s).sum();
-      if (head > 0 && tail / head > eta) --s;
-      else break;
+      if (head > 0 && tail / head > eta)
+        --s;
+      else
+        break;
     }
     const SmallMatrix v = eigenvectors[i].rightCols(s);
     // Step 5: Householder vector mapping colsum(V_i) onto α·1.

@@ -220,18 +220,20 @@ struct InextensibleRefiner::Impl {
                                 x + 3 * (i + 1));
     if (options.smooth_weight > 0)
       for (int i = 1; i + 1 < n; ++i)
-        problem->AddResidualBlock(new SecondDifferenceCost(second_differences.data() + 3 * i, options.smooth_weight), nullptr, x + 3 * (i - 1),
-                                  x + 3 * i, x + 3 * (i + 1));
+        problem->AddResidualBlock(new SecondDifferenceCost(second_differences.data() + 3 * i, options.smooth_weight),
+                                  nullptr, x + 3 * (i - 1), x + 3 * i, x + 3 * (i + 1));
     solver = ceres::Solver::Options();
     solver.minimizer_type = ceres::TRUST_REGION;
     solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     // The normal equations are banded (each node couples to ±2 neighbours): the sparse Cholesky
     // wins even at 150 unknowns (a tracker run on arm_over, callgrind: 1.27 G instructions in
     // refine() with it, 11.7 G with the dense normal Cholesky).
-    if (options.linear_solver == LinearSolver::kSparseNormalCholesky && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    if (options.linear_solver == LinearSolver::kSparseNormalCholesky &&
+        ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    } else if (options.linear_solver == LinearSolver::kSparseNormalCholesky && ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
+    } else if (options.linear_solver == LinearSolver::kSparseNormalCholesky &&
+               ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE)) {
       solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
       solver.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
     } else if (options.linear_solver == LinearSolver::kDenseQr) {
@@ -264,7 +266,8 @@ InextensibleRefiner::~InextensibleRefiner() = default;
 InextensibleRefiner::InextensibleRefiner(InextensibleRefiner&&) noexcept = default;
 InextensibleRefiner& InextensibleRefiner::operator=(InextensibleRefiner&&) noexcept = default;
 
-RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double length, const std::vector<PointPin>* pins) {
+RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double length,
+                                         const std::vector<PointPin>* pins) {
   RefineResult result;
   result.nodes = nodes;
   const auto n = static_cast<int>(nodes.rows());
@@ -282,9 +285,11 @@ RefineResult InextensibleRefiner::refine(const Eigen::MatrixX3d& nodes, double l
       impl.params[static_cast<size_t>(3 * i + c)] = impl.targets[static_cast<size_t>(3 * i + c)] = nodes(i, c);
   for (int i = 0; i < n; ++i) {
     const Eigen::RowVector3d chord = nodes.row(std::min(i + 1, n - 1)) - nodes.row(std::max(i - 1, 0));
-    const Eigen::Vector3d t = chord.norm() > 0 ? Eigen::Vector3d(chord.transpose() / chord.norm()) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d t =
+        chord.norm() > 0 ? Eigen::Vector3d(chord.transpose() / chord.norm()) : Eigen::Vector3d::Zero();
     const Eigen::Matrix3d tt = t * t.transpose();
-    const Eigen::Matrix3d a = options_.data_weight * (Eigen::Matrix3d::Identity() - tt) + options_.tangential_weight * tt;
+    const Eigen::Matrix3d a =
+        options_.data_weight * (Eigen::Matrix3d::Identity() - tt) + options_.tangential_weight * tt;
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(impl.data_matrices.data() + 9 * i) = a;
     if (i > 0 && i + 1 < n) {
       const Eigen::RowVector3d second = nodes.row(i - 1) - 2.0 * nodes.row(i) + nodes.row(i + 1);

@@ -28,7 +28,7 @@ RegistrationResult RopeRegistration::register_frame(const Eigen::MatrixX3d& clou
     result.status = RegistrationStatus::kPostprocessFailed;
     return result;
   }
-  result.length = rope_length > 0 ? rope_length
+  result.length = rope_length > 0                        ? rope_length
                   : options_.postprocess.rope_length > 0 ? options_.postprocess.rope_length
                                                          : polyline_length(resampled);
   result.refine = refiner_.refine(resampled, result.length, pins);

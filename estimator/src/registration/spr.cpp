@@ -77,8 +77,8 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
 
   const double w = outlier_weight;
   // c = (2πσ²)^(D/2) · w/(1−w) · M/N   (docs/spr.md "Set-up"; D/2 in the exponent, not D then /2)
-  const double c = std::pow(2.0 * M_PI * sigma2, kDim / 2.0) * (w / (1.0 - w)) *
-                   static_cast<double>(m) / static_cast<double>(std::max<Eigen::Index>(n, 1));
+  const double c = std::pow(2.0 * M_PI * sigma2, kDim / 2.0) * (w / (1.0 - w)) * static_cast<double>(m) /
+                   static_cast<double>(std::max<Eigen::Index>(n, 1));
   const double inv_2s2 = 1.0 / (2.0 * sigma2);
   const double cutoff = epsilon > 0 ? 2.0 * sigma2 * std::log(1.0 / epsilon) : std::numeric_limits<double>::infinity();
 
@@ -152,7 +152,8 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
     }
     sums_.evaluated_terms += count;
     const double shift = d2_min * inv_2s2;
-    const double c_scaled = c > 0 ? (shift < 700.0 ? c * std::exp(shift) : std::numeric_limits<double>::infinity()) : 0.0;
+    const double c_scaled =
+        c > 0 ? (shift < 700.0 ? c * std::exp(shift) : std::numeric_limits<double>::infinity()) : 0.0;
     if (!std::isfinite(c_scaled)) {  // a far outlier: every posterior is ~0
       sums_.pt1[p] = 0.0;
       sums_.neg_log_likelihood += -std::log(c);
@@ -184,8 +185,8 @@ const EStepSums& SprEStep::run(const Eigen::Ref<const Eigen::MatrixX3d>& cloud, 
     }
     sums_.pt1[p] = pt1;
   }
-  sums_.neg_log_likelihood += shift_sum - log_direct - std::log(log_product_mantissa) -
-                               static_cast<double>(log_product_exponent) * M_LN2;
+  sums_.neg_log_likelihood +=
+      shift_sum - log_direct - std::log(log_product_mantissa) - static_cast<double>(log_product_exponent) * M_LN2;
   sums_.np = sums_.p1.sum();
   return sums_;
 }
@@ -320,7 +321,8 @@ SprRegistration::EmOutcome SprRegistration::em_iteration(int it, EmState& em, Sp
   // σ² = (Σ Pᵀ1‖y‖² + Σ P1‖t‖² − 2 tr(PYᵀT)) / (N_P D)
   const double np = std::max(s.np, 1e-12);
   em.sigma2 = (s.pt1.head(n_).dot(y.rowwise().squaredNorm()) + s.p1.dot(t_.rowwise().squaredNorm()) -
-               2.0 * (s.py.array() * t_.array()).sum()) / (np * kDim);
+               2.0 * (s.py.array() * t_.array()).sum()) /
+              (np * kDim);
   ++em.iterations;
   if (!t_.allFinite() || !std::isfinite(em.sigma2)) return EmOutcome::kDiverged;
   if (em.sigma2 < options_.sigma2_min) {

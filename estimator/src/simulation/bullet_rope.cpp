@@ -50,9 +50,7 @@ Eigen::Matrix3d to_eigen(const btMatrix3x3& m) {
   return out;
 }
 btQuaternion to_bt(const Eigen::Quaterniond& q) { return btQuaternion(q.x(), q.y(), q.z(), q.w()); }
-Eigen::Quaterniond to_eigen(const btQuaternion& q) {
-  return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
-}
+Eigen::Quaterniond to_eigen(const btQuaternion& q) { return Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z()); }
 Eigen::Vector3d to_eigen(const id::vec3& v) { return Eigen::Vector3d(v(0), v(1), v(2)); }
 Eigen::Matrix3d to_eigen(const id::mat33& m) {
   Eigen::Matrix3d out;
@@ -139,11 +137,10 @@ struct BulletRope::State {
 
 namespace {
 
-// Bullet's default allocators (LinearMath's and Bullet3Common's) return NULL when memory runs out and Bullet writes through it (a
-// segfault in btDefaultCollisionConfiguration's pools under `ulimit -v`). This one throws
-// std::bad_alloc instead, which the daemon ends on with its out-of-memory status. Installed at
-// static initialisation, before any Bullet allocation, so every block is freed by the allocator
-// that made it.
+// Bullet's default allocators (LinearMath's and Bullet3Common's) return NULL when memory runs out and Bullet writes
+// through it (a segfault in btDefaultCollisionConfiguration's pools under `ulimit -v`). This one throws std::bad_alloc
+// instead, which the daemon ends on with its out-of-memory status. Installed at static initialisation, before any
+// Bullet allocation, so every block is freed by the allocator that made it.
 void* aligned_alloc_or_throw(size_t size, int alignment) {
   void* p = nullptr;
   const size_t align = std::max<size_t>(static_cast<size_t>(alignment), sizeof(void*));
@@ -171,8 +168,8 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
   s.dispatcher = std::make_unique<btCollisionDispatcher>(s.collision_config.get());
   s.broadphase = std::make_unique<btDbvtBroadphase>();
   s.solver = std::make_unique<btMultiBodyConstraintSolver>();
-  s.world = std::make_unique<btMultiBodyDynamicsWorld>(s.dispatcher.get(), s.broadphase.get(),
-                                                      s.solver.get(), s.collision_config.get());
+  s.world = std::make_unique<btMultiBodyDynamicsWorld>(s.dispatcher.get(), s.broadphase.get(), s.solver.get(),
+                                                       s.collision_config.get());
   s.world->setGravity(btVector3(0, 0, -params.gravity));
   s.world->getSolverInfo().m_numIterations = params.solver_iterations;
   // Isotropic Coulomb friction: without this flag Bullet's multibody solver uses a single friction
@@ -194,12 +191,12 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
     const int connector = 2 * k;
     const int capsule = 2 * k + 1;
     s.multibody->setupRevolute(connector, connector_mass, connector_inertia, capsule_link(k),
-                               btQuaternion::getIdentity(), btVector3(0, 0, 1),
-                               btVector3(0.5 * length, 0, 0), btVector3(0, 0, 0),
+                               btQuaternion::getIdentity(), btVector3(0, 0, 1), btVector3(0.5 * length, 0, 0),
+                               btVector3(0, 0, 0),
                                /*disableParentCollision=*/true);
-    s.multibody->setupRevolute(capsule, params.link_mass, capsule_inertia, connector,
-                               btQuaternion::getIdentity(), btVector3(0, 1, 0), btVector3(0, 0, 0),
-                               btVector3(0.5 * length, 0, 0), /*disableParentCollision=*/true);
+    s.multibody->setupRevolute(capsule, params.link_mass, capsule_inertia, connector, btQuaternion::getIdentity(),
+                               btVector3(0, 1, 0), btVector3(0, 0, 0), btVector3(0.5 * length, 0, 0),
+                               /*disableParentCollision=*/true);
   }
   s.multibody->finalizeMultiDof();
   s.multibody->setHasSelfCollision(false);
@@ -251,9 +248,9 @@ BulletRope::BulletRope(const BulletRopeParams& params) : s_(std::make_unique<Sta
     // becomes a constraint only once it is within half the clearance of that lowered plane, i.e.
     // once the rope is pushed at least clearance/2 into the estimated surface (a bad target, a
     // jump, the PD law resting on the table). The accuracy table is unchanged by it to 0.1 mm for
-    // the full method (docs/performance.md, "Where the time goes"). Half the clearance, not zero: the constraint then engages
-    // before the rope reaches the lowered plane, so a rope moving down at v is caught with
-    // clearance/2 to spare in one step rather than after penetrating.
+    // the full method (docs/performance.md, "Where the time goes"). Half the clearance, not zero: the constraint then
+    // engages before the rope reaches the lowered plane, so a rope moving down at v is caught with clearance/2 to spare
+    // in one step rather than after penetrating.
     s.table_shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), -params.table_clearance);
     s.table = std::make_unique<btCollisionObject>();
     s.table->setCollisionShape(s.table_shape.get());
@@ -331,8 +328,7 @@ Eigen::VectorXd BulletRope::velocity() const {
 bool BulletRope::state_is_finite() const {
   const btMultiBody& mb = *s_->multibody;
   const btTransform base = mb.getBaseWorldTransform();
-  if (!to_eigen(base.getOrigin()).allFinite() || !to_eigen(base.getRotation()).coeffs().allFinite())
-    return false;
+  if (!to_eigen(base.getOrigin()).allFinite() || !to_eigen(base.getRotation()).coeffs().allFinite()) return false;
   if (!to_eigen(mb.getBaseVel()).allFinite() || !to_eigen(mb.getBaseOmega()).allFinite()) return false;
   for (int l = 0; l < mb.getNumLinks(); ++l) {
     if (!std::isfinite(mb.getJointPos(l)) || !std::isfinite(mb.getJointVel(l))) return false;
@@ -461,8 +457,7 @@ void BulletRope::add_node_forces(const Eigen::MatrixX3d& forces) {
   // A force F at point p of a link is F at its centre of mass plus the moment (p − c) × F.
   auto apply = [&](int capsule, double along, const Eigen::Vector3d& force) {
     const int link = capsule_link(capsule);
-    const btTransform& world_T_link =
-        link < 0 ? mb.getBaseWorldTransform() : mb.getLink(link).m_cachedWorldTransform;
+    const btTransform& world_T_link = link < 0 ? mb.getBaseWorldTransform() : mb.getLink(link).m_cachedWorldTransform;
     const btVector3 lever = world_T_link.getBasis() * btVector3(along, 0, 0);
     const btVector3 f = to_bt(force);
     if (link < 0) {
@@ -483,8 +478,7 @@ void BulletRope::add_link_spin_torques(const Eigen::VectorXd& torques) {
   btMultiBody& mb = *s_->multibody;
   for (int c = 0; c < s_->params.num_links; ++c) {
     const int link = capsule_link(c);
-    const btTransform& world_T_link =
-        link < 0 ? mb.getBaseWorldTransform() : mb.getLink(link).m_cachedWorldTransform;
+    const btTransform& world_T_link = link < 0 ? mb.getBaseWorldTransform() : mb.getLink(link).m_cachedWorldTransform;
     const btVector3 torque = world_T_link.getBasis().getColumn(0) * torques(c);
     if (link < 0) {
       mb.addBaseTorque(torque);

@@ -8,8 +8,7 @@ namespace {
 
 // Joint rotation of the Cardan joint: yaw about the parent's z, then pitch about the new y.
 Eigen::Matrix3d joint_rotation(double yaw, double pitch) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()))
       .toRotationMatrix();
 }
 
@@ -25,9 +24,8 @@ std::vector<Eigen::Matrix3d> chain_link_orientations(const ChainConfiguration& q
   std::vector<Eigen::Matrix3d> orientations(static_cast<size_t>(num_links));
   orientations[0] = q.base_orientation.normalized().toRotationMatrix();
   for (int k = 1; k < num_links; ++k) {
-    orientations[static_cast<size_t>(k)] =
-        orientations[static_cast<size_t>(k - 1)] *
-        joint_rotation(q.joint_angles(2 * (k - 1)), q.joint_angles(2 * (k - 1) + 1));
+    orientations[static_cast<size_t>(k)] = orientations[static_cast<size_t>(k - 1)] *
+                                           joint_rotation(q.joint_angles(2 * (k - 1)), q.joint_angles(2 * (k - 1) + 1));
   }
   return orientations;
 }
@@ -68,8 +66,7 @@ ChainIkResult ChainIK::solve(const Eigen::MatrixX3d& target_nodes_world,
   std::vector<Eigen::Vector3d> directions(static_cast<size_t>(n));
   Eigen::Vector3d previous = reference.col(0);
   for (int k = 0; k < n; ++k) {
-    const Eigen::Vector3d segment =
-        (target_nodes_world.row(k + 1) - target_nodes_world.row(k)).transpose();
+    const Eigen::Vector3d segment = (target_nodes_world.row(k + 1) - target_nodes_world.row(k)).transpose();
     const double length = segment.norm();
     directions[static_cast<size_t>(k)] = length > 1e-9 ? Eigen::Vector3d(segment / length) : previous;
     previous = directions[static_cast<size_t>(k)];
@@ -122,8 +119,7 @@ ChainIkResult ChainIK::solve(const Eigen::MatrixX3d& target_nodes_world,
   q.base_orientation = Eigen::Quaterniond(base).normalized();
   q.base_position = start + 0.5 * link_length_ * chain_directions[0];
   result.nodes = chain_nodes(q, link_length_);
-  result.rms_residual_m =
-      std::sqrt((result.nodes - target_nodes_world).rowwise().squaredNorm().mean());
+  result.rms_residual_m = std::sqrt((result.nodes - target_nodes_world).rowwise().squaredNorm().mean());
   return result;
 }
 

@@ -13,8 +13,7 @@ class StageTimer {
     if (out_) start_ = std::chrono::steady_clock::now();
   }
   ~StageTimer() {
-    if (out_)
-      *out_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+    if (out_) *out_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
   }
   StageTimer(const StageTimer&) = delete;
   StageTimer& operator=(const StageTimer&) = delete;
@@ -76,8 +75,7 @@ void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorX
   prepared_ = factor_.info() == Eigen::Success;
 }
 
-int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired,
-                                 ControlTimings* timings) {
+int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired, ControlTimings* timings) {
   const double kp = options_.kp_n_per_m;
   const double kd = options_.kd_n_s_per_m;
   const int num_nodes = static_cast<int>(desired.nodes.rows());

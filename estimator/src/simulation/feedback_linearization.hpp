@@ -39,15 +39,14 @@
 //     ⇒   (M + h D Jᵀ W J) Δu = h Jᵀ W (b − D v_free),   v⁺ = v_free + J Δu,
 //     with v_free = v + h J q̈_d (FL) or v (PD),
 // plus, in the same solve, a damping torque −c_s (s⁺ − s_d) on each capsule's spin rate s = S u about
-// its own axis relative to the desired one s_d = S q̇_d (A += h c_s SᵀS): a Cardan chain can spin about its own curve without moving a node, a mode of
-// ~1e-6 kg·m² that no node gain sees and that table friction (at r from the axis) would spin up —
-// the discrete stand-in for the rope's rolling resistance/twist stiffness, integrated implicitly;
-// and apply F⁺ as node forces in Bullet's step, which then reproduces u⁺ (backward Euler for the
-// PD: unconditionally stable). M and J come from MultiBodyTree (calculateMassMatrix,
-// calculateJacobians) and the Cholesky factor of M + h D Jᵀ W J are made at every sub-step's state.
-// (A factor reused by a frame's later sub-steps made the applied forces disagree with the motion
-// they were solved for; the rope then ran away at 2 sub-steps on a fold or on registration-like
-// jitter: 19 and 299 m/s in tests/estimator/simulation/sim_property_test.cpp.)
+// its own axis relative to the desired one s_d = S q̇_d (A += h c_s SᵀS): a Cardan chain can spin about its own curve
+// without moving a node, a mode of ~1e-6 kg·m² that no node gain sees and that table friction (at r from the axis)
+// would spin up — the discrete stand-in for the rope's rolling resistance/twist stiffness, integrated implicitly; and
+// apply F⁺ as node forces in Bullet's step, which then reproduces u⁺ (backward Euler for the PD: unconditionally
+// stable). M and J come from MultiBodyTree (calculateMassMatrix, calculateJacobians) and the Cholesky factor of M + h D
+// Jᵀ W J are made at every sub-step's state. (A factor reused by a frame's later sub-steps made the applied forces
+// disagree with the motion they were solved for; the rope then ran away at 2 sub-steps on a fold or on
+// registration-like jitter: 19 and 299 m/s in tests/estimator/simulation/sim_property_test.cpp.)
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -58,12 +57,12 @@ namespace ropetrack::simulation::detail {
 
 /// Per-substep desired state.
 struct DesiredState {
-  Eigen::MatrixX3d nodes;            ///< x_d at the start of the sub-step (world)
+  Eigen::MatrixX3d nodes;  ///< x_d at the start of the sub-step (world)
   Eigen::MatrixX3d node_velocities;  ///< ẋ_d (world)
-  Eigen::VectorXd du;                ///< q̈_d (generalised-velocity layout)
-  Eigen::VectorXd u;                 ///< q̇_d (for the base roll damping)
+  Eigen::VectorXd du;  ///< q̈_d (generalised-velocity layout)
+  Eigen::VectorXd u;  ///< q̇_d (for the base roll damping)
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  ///< of q_d (base roll)
-  Eigen::VectorXd node_weights;      ///< W per node (1 = tracked)
+  Eigen::VectorXd node_weights;  ///< W per node (1 = tracked)
 };
 
 struct ControlTimings {

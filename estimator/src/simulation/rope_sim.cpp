@@ -25,9 +25,9 @@ ChainConfiguration advance(const ChainConfiguration& q, const Eigen::VectorXd& u
   ChainConfiguration out = q;
   const Eigen::Vector3d rotation = u.head<3>() * t;
   if (rotation.norm() > 0)
-    out.base_orientation = (q.base_orientation * Eigen::Quaterniond(Eigen::AngleAxisd(
-                                                     rotation.norm(), rotation.normalized())))
-                               .normalized();
+    out.base_orientation =
+        (q.base_orientation * Eigen::Quaterniond(Eigen::AngleAxisd(rotation.norm(), rotation.normalized())))
+            .normalized();
   out.base_position += u.segment<3>(3) * t;
   out.joint_angles += u.tail(q.joint_angles.size()) * t;
   return out;
@@ -74,8 +74,7 @@ std::string SimStatus::describe() const {
 
 class RopeSim::Impl {
  public:
-  Impl(const RopeSimOptions& options, const ControllerOptions& controller,
-       const Eigen::Isometry3d& world_from_camera)
+  Impl(const RopeSimOptions& options, const ControllerOptions& controller, const Eigen::Isometry3d& world_from_camera)
       : options_(options),
         controller_(controller),
         world_from_camera_(world_from_camera),
@@ -92,8 +91,7 @@ class RopeSim::Impl {
     weights_.setOnes(num_nodes);
     // Until reset(): a straight rope along world x resting on the table, no target.
     ChainConfiguration q;
-    q.base_position = Eigen::Vector3d(-0.5 * options.rope_length_m + 0.5 * link_length_, 0,
-                                      options.radius_m);
+    q.base_position = Eigen::Vector3d(-0.5 * options.rope_length_m + 0.5 * link_length_, 0, options.radius_m);
     q.joint_angles.setZero(2 * (options.num_links - 1));
     rope_.set_state(q, Eigen::VectorXd::Zero(rope_.num_dofs()));
     target_q_ = q;
@@ -171,15 +169,15 @@ class RopeSim::Impl {
     return status;
   }
 
-  SimStatus step_generalized(const ChainConfiguration& q_d, const Eigen::VectorXd& u_d,
-                             const Eigen::VectorXd& du_d, double duration_s) {
+  SimStatus step_generalized(const ChainConfiguration& q_d, const Eigen::VectorXd& u_d, const Eigen::VectorXd& du_d,
+                             double duration_s) {
     const auto start = std::chrono::steady_clock::now();
     timings_ = SimTimings{};
     SimStatus status;
     const int dofs = rope_.num_dofs();
-    if (u_d.size() != dofs || du_d.size() != dofs || q_d.joint_angles.size() != dofs - 6 ||
-        !u_d.allFinite() || !du_d.allFinite() || !q_d.joint_angles.allFinite() ||
-        !q_d.base_position.allFinite() || !q_d.base_orientation.coeffs().allFinite()) {
+    if (u_d.size() != dofs || du_d.size() != dofs || q_d.joint_angles.size() != dofs - 6 || !u_d.allFinite() ||
+        !du_d.allFinite() || !q_d.joint_angles.allFinite() || !q_d.base_position.allFinite() ||
+        !q_d.base_orientation.coeffs().allFinite()) {
       status.target = SimStatus::Target::kRejectedNonFinite;
       return status;
     }
@@ -195,8 +193,7 @@ class RopeSim::Impl {
     run_substeps(substeps, &status, [&](int j, detail::DesiredState* desired) {
       const ChainConfiguration q_j = advance(q_d, u_d, j * h_);
       desired->nodes = chain_nodes(q_j, link_length_);
-      desired->node_velocities =
-          (chain_nodes(advance(q_j, u_d, kEpsilon), link_length_) - desired->nodes) / kEpsilon;
+      desired->node_velocities = (chain_nodes(advance(q_j, u_d, kEpsilon), link_length_) - desired->nodes) / kEpsilon;
       desired->u = u_d;
       desired->du = du_d;
       desired->base_orientation = q_j.base_orientation;
@@ -237,8 +234,8 @@ class RopeSim::Impl {
     timings_.implicit_solve_ms = control_timings.implicit_solve_ms;
   }
 
-  void accept_target(const Eigen::MatrixX3d& target_camera, const std::vector<bool>& valid,
-                     double dt, SimStatus* status) {
+  void accept_target(const Eigen::MatrixX3d& target_camera, const std::vector<bool>& valid, double dt,
+                     SimStatus* status) {
     const int num_nodes = options_.num_links + 1;
     auto hold = [&](SimStatus::Target why) {
       status->target = why;
@@ -355,8 +352,8 @@ const ControllerOptions& checked(const ControllerOptions& options) {
 }
 const Eigen::Isometry3d& checked(const Eigen::Isometry3d& world_from_camera) {
   const Eigen::Matrix3d R = world_from_camera.linear();
-  if (!world_from_camera.matrix().allFinite() ||
-      !(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || R.determinant() < 0)
+  if (!world_from_camera.matrix().allFinite() || !(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6) ||
+      R.determinant() < 0)
     throw std::invalid_argument("RopeSim: world_from_camera is not a rigid transform");
   return world_from_camera;
 }
@@ -370,8 +367,8 @@ RopeSim::RopeSim(RopeSim&&) noexcept = default;
 RopeSim& RopeSim::operator=(RopeSim&&) noexcept = default;
 
 void RopeSim::reset(const Eigen::MatrixX3d& nodes_camera) { impl_->reset(nodes_camera); }
-SimStatus RopeSim::step(const Eigen::MatrixX3d& target_nodes_camera,
-                        const std::vector<bool>& target_valid, int64_t utime) {
+SimStatus RopeSim::step(const Eigen::MatrixX3d& target_nodes_camera, const std::vector<bool>& target_valid,
+                        int64_t utime) {
   return impl_->step(target_nodes_camera, target_valid, utime);
 }
 SimStatus RopeSim::step_generalized(const ChainConfiguration& q_d, const Eigen::VectorXd& u_d,

@@ -99,10 +99,12 @@ double free_share(const ArcLine& line, double from, double to, const ImageEviden
 bool slide_along(Eigen::MatrixX3d& nodes, double slide, const ImageEvidence& image, const EndAnchorOptions& options) {
   const ArcLine rope(nodes);
   const double length = rope.length();
-  const double share = slide > 0 ? free_share(rope, length, length + slide, image) : free_share(rope, slide, 0.0, image);
+  const double share =
+      slide > 0 ? free_share(rope, length, length + slide, image) : free_share(rope, slide, 0.0, image);
   if (share >= options.free_fraction) return false;
   const double spacing = length / static_cast<double>(nodes.rows() - 1);
-  for (Eigen::Index k = 0; k < nodes.rows(); ++k) nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
+  for (Eigen::Index k = 0; k < nodes.rows(); ++k)
+    nodes.row(k) = rope.at(static_cast<double>(k) * spacing + slide).transpose();
   return true;
 }
 
@@ -158,7 +160,8 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   out.first_seen = out.overhang_first <= options.tolerance &&
                    free_share(line, -options.tolerance - kBeyond, -options.tolerance, image) >= options.free_fraction;
   out.last_seen = out.overhang_last <= options.tolerance &&
-                  free_share(line, length + options.tolerance, length + options.tolerance + kBeyond, image) >= options.free_fraction;
+                  free_share(line, length + options.tolerance, length + options.tolerance + kBeyond, image) >=
+                      options.free_fraction;
   out.first_contradicted = contradicted(out.overhang_first, s_min, 0.0);
   out.last_contradicted = contradicted(out.overhang_last, s_max, length);
   // A contradicted overhang may only be bent the wrong way (the hidden end of a rope held by a
@@ -191,7 +194,7 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
         start = *image.camera_to_table * (p_end + held * tangent);
         along = flat.normalized();
         drop = std::max(0.0, start.z() - image.rest_height);  // height to fall
-        down = std::max(std::sqrt(0.5), -t.z());               // sin of the slope
+        down = std::max(std::sqrt(0.5), -t.z());  // sin of the slope
         fall_arc = drop / down;
         from_table = image.camera_to_table->inverse();
       }
@@ -216,11 +219,15 @@ EndSlide anchor_ends(Eigen::MatrixX3d& nodes, const Eigen::MatrixX3d& support, c
   // keeps the shape the registration's coherence gives it (straightened, a U under a board lost
   // its bend and flipped).
   const double max_hidden = options.max_straightened;  // m
-  if ((out.first_contradicted || (all_hidden && out.overhang_first > options.tolerance && out.overhang_first <= max_hidden)) && straighten(false)) {
+  if ((out.first_contradicted ||
+       (all_hidden && out.overhang_first > options.tolerance && out.overhang_first <= max_hidden)) &&
+      straighten(false)) {
     out.first_contradicted = false;
     out.straightened_first = true;
   }
-  if ((out.last_contradicted || (all_hidden && out.overhang_last > options.tolerance && out.overhang_last <= max_hidden)) && straighten(true)) {
+  if ((out.last_contradicted ||
+       (all_hidden && out.overhang_last > options.tolerance && out.overhang_last <= max_hidden)) &&
+      straighten(true)) {
     out.last_contradicted = false;
     out.straightened_last = true;
   }

@@ -82,10 +82,12 @@ std::vector<int> rope_like_points(const Eigen::MatrixX3d& cloud, double link, do
     // Geodesic extent: two sweeps (farthest from any point, then farthest from that end).
     geodesic(graph, members.front(), dist, pred);
     int end_a = members.front();
-    for (int m : members) if (dist[static_cast<size_t>(m)] > dist[static_cast<size_t>(end_a)]) end_a = m;
+    for (int m : members)
+      if (dist[static_cast<size_t>(m)] > dist[static_cast<size_t>(end_a)]) end_a = m;
     geodesic(graph, end_a, dist, pred);
     int end_b = end_a;
-    for (int m : members) if (dist[static_cast<size_t>(m)] > dist[static_cast<size_t>(end_b)]) end_b = m;
+    for (int m : members)
+      if (dist[static_cast<size_t>(m)] > dist[static_cast<size_t>(end_b)]) end_b = m;
     const double length = dist[static_cast<size_t>(end_b)];
     if (length < min_length) continue;
     std::vector<int> path_index;

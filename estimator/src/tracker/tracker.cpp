@@ -83,8 +83,8 @@ class StateHistory {
   /// Index of the newest state at or before `frame` (the oldest if all are later); -1 if empty.
   int index_at(int64_t frame) const {
     if (states_.empty()) return -1;
-    auto it = std::upper_bound(states_.begin(), states_.end(), frame,
-                               [](int64_t f, const Entry& e) { return f < e.frame; });
+    auto it =
+        std::upper_bound(states_.begin(), states_.end(), frame, [](int64_t f, const Entry& e) { return f < e.frame; });
     return it == states_.begin() ? 0 : static_cast<int>(it - states_.begin()) - 1;
   }
   const Eigen::MatrixX3d& nodes(int index) const { return states_[static_cast<size_t>(index)].nodes; }
@@ -181,10 +181,11 @@ class Tracker::Impl {
     Eigen::MatrixX3d points;
     std::vector<uint8_t> observed;  // 1: seen this frame, 0: recovered from history
     std::vector<int> outside_seen;  // cloud indices of the seen points beyond the gate
-    int seen_total = 0;             // seen points in the whole cloud
+    int seen_total = 0;  // seen points in the whole cloud
   };
   Eigen::MatrixX3d correct_radius(const Eigen::MatrixX3d& surface) const;
-  GatedCloud gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered, const Eigen::MatrixX3d& prior) const;
+  GatedCloud gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered,
+                  const Eigen::MatrixX3d& prior) const;
   bool register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated,
                       const Eigen::MatrixX3d& prior, std::string& message);
   bool assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, std::string& message) const;
@@ -205,23 +206,24 @@ class Tracker::Impl {
   bool initialized_once_ = false;
   bool sim_available_ = true;
   double rope_length_ = 0;
-  int sim_links_ = config_.simulation.num_links;  // links of the simulated rope (simulation.num_links, or fewer for a short rope)
+  int sim_links_ =
+      config_.simulation.num_links;  // links of the simulated rope (simulation.num_links, or fewer for a short rope)
   int bad_frames_ = 0;
-  int good_frames_ = 0;             // well-registered frames since the last initialisation
+  int good_frames_ = 0;  // well-registered frames since the last initialisation
   TrackingStatus status_ = TrackingStatus::kCapturingBackground;
-  Eigen::MatrixX3d registered_;     // N registered nodes (last good frame)
-  Eigen::MatrixX3d lost_nodes_;     // the state when the rope was lost (orients a re-initialisation)
-  Eigen::MatrixX3d targets_;        // sim_nodes() targets (resampled registration)
-  Eigen::MatrixX3d velocities_;     // when the sim is off: finite differences of the state
+  Eigen::MatrixX3d registered_;  // N registered nodes (last good frame)
+  Eigen::MatrixX3d lost_nodes_;  // the state when the rope was lost (orients a re-initialisation)
+  Eigen::MatrixX3d targets_;  // sim_nodes() targets (resampled registration)
+  Eigen::MatrixX3d velocities_;  // when the sim is off: finite differences of the state
   int64_t last_utime_ = 0;
-  int64_t front_frames_ = 0;        // frames through the recovery (the clock of its pixel ages)
-  StateHistory history_;            // targets_ of the last frames, by front_frames_
-  EndSlide last_slide_;             // this frame's end anchoring (diagnostics)
-  bool end_seen_ = false;           // an end of the rope was seen since the last initialisation ...
-  int end_seen_frames_ = 0;         // ... on this many frames in a row
+  int64_t front_frames_ = 0;  // frames through the recovery (the clock of its pixel ages)
+  StateHistory history_;  // targets_ of the last frames, by front_frames_
+  EndSlide last_slide_;  // this frame's end anchoring (diagnostics)
+  bool end_seen_ = false;  // an end of the rope was seen since the last initialisation ...
+  int end_seen_frames_ = 0;  // ... on this many frames in a row
   double anchor_ms_ = 0;
   TrackCounters counters_;
-  int contradicted_run_ = 0;        // contradicted frames in a row
+  int contradicted_run_ = 0;  // contradicted frames in a row
   GraspTracker grasp_{config_.tracking.grasp};
   std::vector<registration::PointPin> pins_;  // this frame's held points on the N registration nodes
   int64_t rope_colour_utime_ = -1;  // last frame with enough rope colour, or the first without a state
@@ -255,10 +257,11 @@ void Tracker::Impl::hint_colour(const RgbdFrame& frame, const perception::FrontE
   r.colour_hint = colour_hint_;
 }
 
-
 double Tracker::Impl::seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const {
-  const std::vector<uint8_t> seen = node_visibility(nodes, gated.points, gated.observed, config_.tracking.visibility_radius);
-  return seen.empty() ? 0.0 : static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(seen.size());
+  const std::vector<uint8_t> seen =
+      node_visibility(nodes, gated.points, gated.observed, config_.tracking.visibility_radius);
+  return seen.empty() ? 0.0
+                      : static_cast<double>(std::count(seen.begin(), seen.end(), 1)) / static_cast<double>(seen.size());
 }
 
 Eigen::MatrixX3d Tracker::Impl::hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r) {
@@ -356,7 +359,8 @@ void Tracker::Impl::follow_lifted_rope(TrackResult& r) {
     r.message += std::string(r.message.empty() ? "" : "; ") + "rope lifted: simulation suspended";
   } else if (!sim_ && high < 0.5 * limit) {
     TrackResult ignored;
-    if (make_simulation(ignored)) r.message += std::string(r.message.empty() ? "" : "; ") + "rope down: simulation restarted";
+    if (make_simulation(ignored))
+      r.message += std::string(r.message.empty() ? "" : "; ") + "rope down: simulation restarted";
   }
 }
 
@@ -396,8 +400,8 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
     if (t.reinit_max_height > 0 && front_.table().valid) {
       const double high = high_height(rope);
       if (high > t.reinit_max_height) {
-        r.message = "waiting for the rope to lie on the table: 10 % of it is over " + std::to_string(high).substr(0, 5) +
-                    " m above it";
+        r.message = "waiting for the rope to lie on the table: 10 % of it is over " +
+                    std::to_string(high).substr(0, 5) + " m above it";
         return false;
       }
     }
@@ -464,8 +468,7 @@ bool Tracker::Impl::make_simulation(TrackResult& r) {
   std::string why;
   if (!sim_options.is_valid(&why)) {
     r.message = "simulation off for this rope (publishing registered nodes): rope.length " +
-                std::to_string(rope_length_) + " m, rope.radius " + std::to_string(config_.rope.radius) +
-                " m: " + why;
+                std::to_string(rope_length_) + " m, rope.radius " + std::to_string(config_.rope.radius) + " m: " + why;
     return false;
   }
   if (sim_links_ != config_.simulation.num_links) {
@@ -541,7 +544,8 @@ Tracker::Impl::GatedCloud Tracker::Impl::gate(const Eigen::MatrixX3d& cloud, con
   return g;
 }
 
-bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, std::string& message) const {
+bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes,
+                               std::string& message) const {
   // How well the registered rope explains the gated cloud: a bad frame when the mean distance, or
   // the fraction of points far from the rope, is too large.
   const auto& t = config_.tracking;
@@ -562,7 +566,8 @@ bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::Matri
   return true;
 }
 
-void Tracker::Impl::prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated) {
+void Tracker::Impl::prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe,
+                                    const GatedCloud& gated) {
   // Close the loop on Algorithm 1: a hidden piece the registered rope no longer passes near (the
   // rope slid out from under a still occluder) is stale history, not rope.
   const auto& t = config_.tracking;
@@ -570,9 +575,8 @@ void Tracker::Impl::prune_recovered(const RgbdFrame& frame, const perception::Fr
   if (t.prune_distance > 0) {
     const double limit = t.prune_distance + config_.rope.radius;
     const PolylineDistance to_rope(registered_);
-    front_.recovery().drop_recovered_if(frame.intrinsics, [&](const Eigen::Vector3d& p, int) {
-      return to_rope(p) > limit;
-    });
+    front_.recovery().drop_recovered_if(frame.intrinsics,
+                                        [&](const Eigen::Vector3d& p, int) { return to_rope(p) > limit; });
   }
   if (t.stale_motion > 0) drop_moved_history(frame, gated.points, gated.observed);
 }
@@ -594,8 +598,8 @@ TrackingStatus Tracker::Impl::classify(const TrackResult& r) const {
              : TrackingStatus::kTracking;
 }
 
-bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated,
-                                   const Eigen::MatrixX3d& prior, std::string& message) {
+bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe,
+                                   const GatedCloud& gated, const Eigen::MatrixX3d& prior, std::string& message) {
   if (gated.points.rows() < config_.tracking.min_points) {
     message = "rope not seen: " + std::to_string(gated.points.rows()) + " cloud points near the rope";
     return false;
@@ -686,8 +690,7 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
       r.message = std::string(to_string(fe.status)) + ": " + fe.message;
       unusable_frame(r);
       return finish();
-    case perception::FrontEndStatus::kOk:
-      break;
+    case perception::FrontEndStatus::kOk: break;
   }
   if (last_utime_ != 0 && frame.utime <= last_utime_) {
     // A source whose clock went backwards (or repeats a frame): the frame is not used, so the
@@ -740,8 +743,8 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   const auto t_sim = Clock::now();
   if (good) follow_lifted_rope(r);
   if (sim_) {
-    std::vector<bool> valid = good ? supported_nodes(gated.points)
-                                   : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
+    std::vector<bool> valid =
+        good ? supported_nodes(gated.points) : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
     // A held node follows its gripper at full gain, seen or not.
     if (good)
       for (const Attachment& a : grasp_.attachments())
@@ -827,7 +830,8 @@ StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen:
       grasp_.attachments().empty() ? std::vector<uint8_t>{} : grasp_.hidden_by_holding(nodes);
   int free = 0;
   for (Eigen::Index i = 0; i < nodes.rows(); ++i)
-    free += (under.empty() || !under[static_cast<size_t>(i)]) && image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
+    free +=
+        (under.empty() || !under[static_cast<size_t>(i)]) && image.at(nodes.row(i).transpose()) == PixelEvidence::kFree;
   e.free_fraction = nodes.rows() > 0 ? static_cast<double>(free) / static_cast<double>(nodes.rows()) : 0.0;
   e.unexplained_fraction =
       gated.seen_total > 0 ? static_cast<double>(gated.outside_seen.size()) / gated.seen_total : 0.0;
@@ -839,7 +843,8 @@ bool Tracker::Impl::rope_elsewhere(const Eigen::MatrixX3d& cloud, const GatedClo
   const auto& t = config_.tracking;
   if (static_cast<int>(gated.outside_seen.size()) < t.init_min_points) return false;
   Eigen::MatrixX3d outside(static_cast<Eigen::Index>(gated.outside_seen.size()), 3);
-  for (size_t i = 0; i < gated.outside_seen.size(); ++i) outside.row(static_cast<Eigen::Index>(i)) = cloud.row(gated.outside_seen[i]);
+  for (size_t i = 0; i < gated.outside_seen.size(); ++i)
+    outside.row(static_cast<Eigen::Index>(i)) = cloud.row(gated.outside_seen[i]);
   return static_cast<int>(rope_like_points(outside, t.cluster_link, t.init_min_length, t.max_rope_width).size()) >=
          t.init_min_points;
 }

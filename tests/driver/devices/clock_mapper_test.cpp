@@ -14,7 +14,7 @@ TEST_CASE("device timestamps map to host time with the first frame's offset", "[
   // Later frames arriving with the same or more latency keep the spacing of the device clock.
   CHECK(mapper.map(5'033'333, host0 + 33'333) == host0 + 33'333);
   const int64_t late = mapper.map(5'066'666, host0 + 66'666 + 8'000);  // 8 ms transport jitter
-  CHECK(std::abs(late - (host0 + 66'666)) < 20);                        // barely follows it
+  CHECK(std::abs(late - (host0 + 66'666)) < 20);  // barely follows it
   // A frame arriving with less latency than any before lowers the offset at once.
   CHECK(mapper.map(5'100'000, host0 + 100'000 - 2'000) == host0 + 100'000 - 2'000);
 }
@@ -39,7 +39,8 @@ TEST_CASE("the host clock reads as Unix time and never goes back", "[driver]") {
   // not a camera event); a step of the wall clock itself is tested on the daemon with libfaketime
   // (faults_vkinect_test).
   const auto wall_us = [] {
-    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
   };
   const int64_t first = ropetrack::host_clock_us();
   CHECK(std::abs(first - wall_us()) < 1'000'000);  // no step here: within a second of the wall clock

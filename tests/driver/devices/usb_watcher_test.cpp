@@ -9,14 +9,13 @@
 
 using namespace ropetrack;
 
-
 TEST_CASE("the USB id table knows the supported cameras and nothing else", "[driver]") {
   struct Expected {
     uint16_t vid, pid;
     const char* name_part;
   };
-  const Expected expected[] = {{0x045e, 0x02ae, "Kinect v1"}, {0x045e, 0x02bf, "Kinect v1"},
-                               {0x045e, 0x02c4, "Kinect v2"}, {0x045e, 0x02d8, "Kinect v2"},
+  const Expected expected[] = {{0x045e, 0x02ae, "Kinect v1"},  {0x045e, 0x02bf, "Kinect v1"},
+                               {0x045e, 0x02c4, "Kinect v2"},  {0x045e, 0x02d8, "Kinect v2"},
                                {0x1d27, 0x0600, "PrimeSense"}, {0x1d27, 0x0601, "Xtion"},
                                {0x1d27, 0x0609, "PrimeSense"}};
   for (const auto& e : expected) {

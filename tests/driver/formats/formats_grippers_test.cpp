@@ -63,11 +63,11 @@ TEST_CASE("gripper timeline: interpolated between samples, held briefly, absent 
   auto at = timeline.at(1050000);
   REQUIRE(at.size() == 1);
   CHECK(at[0].position.x() == Approx(0.05));
-  CHECK_FALSE(at[0].closed);               // the earlier sample's: not closed before it is said
+  CHECK_FALSE(at[0].closed);  // the earlier sample's: not closed before it is said
   CHECK(timeline.at(1100000)[0].closed);
   CHECK(timeline.at(1190000).size() == 1);  // held 90 ms after the last
-  CHECK(timeline.at(1210000).empty());      // 110 ms: stale, absent
-  CHECK(timeline.at(950000).empty());       // before the first sample: not known yet
+  CHECK(timeline.at(1210000).empty());  // 110 ms: stale, absent
+  CHECK(timeline.at(950000).empty());  // before the first sample: not known yet
 
   // A gap longer than twice the age between two samples: absent in its middle.
   GripperSample c = b;

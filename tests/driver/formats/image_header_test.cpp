@@ -36,10 +36,11 @@ Bytes jpeg(unsigned width, unsigned height, int components, size_t app_bytes = 1
   auto add = [&](std::initializer_list<unsigned> bytes) {
     for (unsigned v : bytes) b.push_back(static_cast<unsigned char>(v));
   };
-  add({0xFF, 0xD8, 0xFF, 0xE0, static_cast<unsigned>((app_bytes + 2) >> 8), static_cast<unsigned>((app_bytes + 2) & 0xFF)});
+  add({0xFF, 0xD8, 0xFF, 0xE0, static_cast<unsigned>((app_bytes + 2) >> 8),
+       static_cast<unsigned>((app_bytes + 2) & 0xFF)});
   b.resize(b.size() + app_bytes, 0);
-  add({0xFF, 0xC0, 0, 8 + 3 * static_cast<unsigned>(components), 8, height >> 8, height & 0xFF, width >> 8, width & 0xFF,
-       static_cast<unsigned>(components)});
+  add({0xFF, 0xC0, 0, 8 + 3 * static_cast<unsigned>(components), 8, height >> 8, height & 0xFF, width >> 8,
+       width & 0xFF, static_cast<unsigned>(components)});
   b.resize(b.size() + static_cast<size_t>(3 * components), 1);
   return b;
 }

@@ -50,7 +50,8 @@ TEST_CASE("PLY ASCII point files", "[registration][point_file]") {
   CHECK(p.row(1) == Eigen::RowVector3d(4, 5, 6));
   // y before x is fine.
   CHECK(parse_point_text("ply\nformat ascii 1.0\nelement vertex 1\nproperty float y\nproperty float x\n"
-                         "property float z\nend_header\n1 2 3\n", "b.ply")
+                         "property float z\nend_header\n1 2 3\n",
+                         "b.ply")
             .row(0) == Eigen::RowVector3d(2, 1, 3));
   CHECK(error_of("ply\nformat binary_little_endian 1.0\nend_header\n").find("only ASCII PLY") != std::string::npos);
   CHECK(error_of("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"

@@ -14,7 +14,7 @@ TEST_CASE("text track round trip and errors", "[driver][track]") {
   write_track_line(s, 1000.066667, nodes * 2);
   const auto frames = read_track(s, "t");
   REQUIRE(frames.size() == 2);
-  CHECK(frames[0].nodes == nodes);            // exact: max_digits10
+  CHECK(frames[0].nodes == nodes);  // exact: max_digits10
   CHECK(frames[1].nodes == nodes * 2);
   CHECK(frames[0].timestamp == Approx(1000.033333).epsilon(1e-12));
   std::stringstream bad1("1.0 0 0\n");
@@ -38,7 +38,8 @@ TEST_CASE("text track refuses absurd coordinates and unsorted or repeated times"
   std::stringstream backwards("2.0 0 0 1\n1.0 0 0 1\n");
   CHECK_THROWS_WITH(read_track(backwards, "t"), Catch::StartsWith("t:2: timestamp 1 is before the previous line's 2"));
   std::stringstream repeated("1.5 0 0 1\n1.5 0 0 1\n");
-  CHECK_THROWS_WITH(read_track(repeated, "t"), Catch::StartsWith("t:2: timestamp 1.5 is the same as the previous line's 1.5"));
+  CHECK_THROWS_WITH(read_track(repeated, "t"),
+                    Catch::StartsWith("t:2: timestamp 1.5 is the same as the previous line's 1.5"));
   std::stringstream edge("1.0 1000 -1000 0\n2.0 0 0 0\n");  // the limit itself is accepted
   CHECK(read_track(edge, "t").size() == 2);
 }

@@ -82,9 +82,11 @@ std::vector<TrackFrame> truth_of(const synthetic::Scene& scene) {
 tools::Evaluation track_and_score(const std::string& uri, const synthetic::Scene& scene, int* frames) {
   std::vector<TrackFrame> track;
   tools::PlaybackOptions options;
-  const auto summary = tools::run_playback(uri, tracker::TrackerConfig{}, options, [&](const RgbdFrame& frame, const tracker::TrackResult& r) {
-    if (r.has_state) track.push_back({static_cast<double>(frame.sequence) / 30.0, r.nodes});
-  });
+  const auto summary = tools::run_playback(uri, tracker::TrackerConfig{}, options,
+                                           [&](const RgbdFrame& frame, const tracker::TrackResult& r) {
+                                             if (r.has_state)
+                                               track.push_back({static_cast<double>(frame.sequence) / 30.0, r.nodes});
+                                           });
   *frames = summary.frames;
   return tools::evaluate_track(truth_of(scene), track);
 }
@@ -190,7 +192,8 @@ TEST_CASE("fakenect: 60 frames stream, colour and depth paired, depth back withi
   CHECK_THROWS_WITH(open_source("freenect"), Catch::Contains("fakenect already replayed its dump in this process"));
 }
 
-TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of the same scene through tum:", "[freenect]") {
+TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of the same scene through tum:",
+          "[freenect]") {
   require_fakenect();
   const auto scene = make_scene();
   const fs::path tum = temp_dir("fakenect_vs_tum_tum");
@@ -210,10 +213,11 @@ TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of th
   CHECK(via_tum_11bit.matched_frames == via_tum.matched_frames);
   const double vs_11bit = std::abs(via_freenect.node.mean - via_tum_11bit.node.mean);
   const double vs_plain = std::abs(via_freenect.node.mean - via_tum.node.mean);
-  std::printf("tracker node error over %d frames: tum %.3f mm, tum with 11-bit depth %.3f mm, freenect (fakenect) %.3f mm;"
-              " freenect - tum(11-bit) %.3f mm, freenect - tum %.3f mm\n",
-              via_freenect.matched_frames, via_tum.node.mean * 1e3, via_tum_11bit.node.mean * 1e3,
-              via_freenect.node.mean * 1e3, vs_11bit * 1e3, vs_plain * 1e3);
+  std::printf(
+      "tracker node error over %d frames: tum %.3f mm, tum with 11-bit depth %.3f mm, freenect (fakenect) %.3f mm;"
+      " freenect - tum(11-bit) %.3f mm, freenect - tum %.3f mm\n",
+      via_freenect.matched_frames, via_tum.node.mean * 1e3, via_tum_11bit.node.mean * 1e3, via_freenect.node.mean * 1e3,
+      vs_11bit * 1e3, vs_plain * 1e3);
   INFO("tum " << via_tum.node.mean * 1e3 << " mm, tum 11-bit " << via_tum_11bit.node.mean * 1e3 << " mm, freenect "
               << via_freenect.node.mean * 1e3 << " mm");
   // The source path itself (pairing, raw -> mm, intrinsics, clock) adds nothing measurable to the
@@ -244,7 +248,8 @@ TEST_CASE("fakenect: an unset, empty or corrupt dump folder is refused before fa
   std::ofstream(dir / "d-1.000000-60000000.pgm", std::ios::binary) << "P5 640 480 65535\n" << std::string(1234, '\0');
   expect_fatal("INDEX.txt:2: 'd-1.000000-60000000.pgm' holds 1234 bytes after its header, expected 614400");
   // Mended, the same folder streams its one frame and ends.
-  std::ofstream(dir / "d-1.000000-60000000.pgm", std::ios::binary) << "P5 640 480 65535\n" << std::string(614400, '\x03');
+  std::ofstream(dir / "d-1.000000-60000000.pgm", std::ios::binary) << "P5 640 480 65535\n"
+                                                                   << std::string(614400, '\x03');
   auto source = open_source("freenect");
   RgbdFrame frame;
   REQUIRE(source->read(frame) == SourceStatus::kFrame);
@@ -262,7 +267,8 @@ TEST_CASE("fakenect: a camera_info YAML in SourceOptions gives the intrinsics, a
   SourceOptions options;
   options.camera_info_path = yaml.string();
   std::ofstream(yaml) << "image_width: 320\nimage_height: 240\ncamera_matrix: {data: [300,0,160,0,300,120,0,0,1]}\n";
-  CHECK_THROWS_WITH(open_source("freenect", options), Catch::Contains(yaml.string() + ": image 320x240, but the Kinect's colour grid is 640x480"));
+  CHECK_THROWS_WITH(open_source("freenect", options),
+                    Catch::Contains(yaml.string() + ": image 320x240, but the Kinect's colour grid is 640x480"));
   std::ofstream(yaml) << "image_width: 640\n";
   CHECK_THROWS_WITH(open_source("freenect", options), Catch::Contains(yaml.string() + ": missing image_height"));
   std::ofstream(yaml) << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [580,0,314,0,581,242,0,0,1]}\n"
@@ -302,8 +308,8 @@ TEST_CASE("fakenect: ropetrack record --source freenect writes an lcmlog that re
   // in every image (depth went raw -> mm -> raw: exact where a raw step is wider than 1 mm, which
   // is all of the scene's depths).
   const fs::path redump = dir / "redump";
-  svc_test::Child again({svc_test::ropetrack_path(), "record", "--source", "lcmlog:" + log.string(), "--format", "fakenect",
-                         "--out", redump.string()},
+  svc_test::Child again({svc_test::ropetrack_path(), "record", "--source", "lcmlog:" + log.string(), "--format",
+                         "fakenect", "--out", redump.string()},
                         {}, dir / "out2", dir / "err2");
   const auto status2 = again.wait_exit(60s);
   REQUIRE(status2);
@@ -366,7 +372,6 @@ TEST_CASE("fakenect: ropetrackd tracks `freenect` end to end over LCM", "[freene
   fs::remove_all(dir);
 }
 
-
 namespace {
 // True once the file holds `text` (polled: the child writes it), false after `timeout`.
 bool file_shows(const fs::path& path, const std::string& text, std::chrono::milliseconds timeout) {
@@ -385,15 +390,18 @@ fs::path write_dump_with_pause(const std::string& name) {
   for (const double t : {1000.0, 1000.033, 1600.0, 1600.033}) {
     char stamp[64];
     std::snprintf(stamp, sizeof stamp, "%.6f-%u", t, static_cast<unsigned>(std::llround(t * 60e6)) % 0xffffffffu);
-    std::ofstream(dir / (std::string("r-") + stamp + ".ppm"), std::ios::binary) << "P6 640 480 255\n" << std::string(921600, '\x40');
-    std::ofstream(dir / (std::string("d-") + stamp + ".pgm"), std::ios::binary) << "P5 640 480 65535\n" << std::string(614400, '\x03');
+    std::ofstream(dir / (std::string("r-") + stamp + ".ppm"), std::ios::binary) << "P6 640 480 255\n"
+                                                                                << std::string(921600, '\x40');
+    std::ofstream(dir / (std::string("d-") + stamp + ".pgm"), std::ios::binary) << "P5 640 480 65535\n"
+                                                                                << std::string(614400, '\x03');
     index << "r-" << stamp << ".ppm\nd-" << stamp << ".pgm\n";
   }
   return dir;
 }
 }  // namespace
 
-TEST_CASE("fakenect: INDEX.txt and its files must be regular files, and a long pause neither blocks a stop", "[freenect]") {
+TEST_CASE("fakenect: INDEX.txt and its files must be regular files, and a long pause neither blocks a stop",
+          "[freenect]") {
   // Issue 23, item 6: INDEX.txt linked to /dev/zero grew to 2 GB in 4 s, a FIFO blocked, and a
   // dump with a 600 s pause made fakenect sleep it while play and ropetrackd ignored SIGTERM.
   require_fakenect();
@@ -410,7 +418,8 @@ TEST_CASE("fakenect: INDEX.txt and its files must be regular files, and a long p
   expect_fatal("INDEX.txt:1: 'r-1.000000-60000000.ppm' is not a regular file");
 
   const fs::path paused = write_dump_with_pause("fakenect_pause");
-  const std::vector<std::string> env{"LD_LIBRARY_PATH=" + std::string(ROPETRACK_FAKENECT_DIR), "FAKENECT_PATH=" + paused.string()};
+  const std::vector<std::string> env{"LD_LIBRARY_PATH=" + std::string(ROPETRACK_FAKENECT_DIR),
+                                     "FAKENECT_PATH=" + paused.string()};
   const auto out = svc_test::make_temp_dir("fakenect-pause");
   std::ofstream(out / "c.yaml") << "daemon:\n  source: freenect\n  lcm_url: memq://\n";
   struct Command {

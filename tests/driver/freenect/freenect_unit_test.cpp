@@ -51,9 +51,9 @@ TEST_CASE("Kinect default depth model: disparity <-> mm round trip within roundi
   CHECK(default_mm_from_raw(759) == 1000);  // 1.0000166 m
   CHECK(default_raw_from_mm(1000) == 759);
   CHECK(default_mm_from_raw(kRawInvalid) == 0);
-  CHECK(default_mm_from_raw(2046) == 0);      // a d + b < 0: no depth
+  CHECK(default_mm_from_raw(2046) == 0);  // a d + b < 0: no depth
   CHECK(default_raw_from_mm(0) == kRawInvalid);
-  CHECK(default_raw_from_mm(200) == kRawInvalid);    // nearer than the model's 300 mm
+  CHECK(default_raw_from_mm(200) == kRawInvalid);  // nearer than the model's 300 mm
   CHECK(default_raw_from_mm(10001) == kRawInvalid);  // beyond 10 m
 
   // The forward model increases with d over its valid range, then says "no depth".
@@ -85,8 +85,10 @@ TEST_CASE("Kinect default depth model: disparity <-> mm round trip within roundi
     if (mm <= 600) worst_at_half_m = std::max(worst_at_half_m, error);
   }
   CHECK(worst_at_4m > 10);  // 11-bit disparity is coarse at 4 m: the test sees the real quantisation
-  std::printf("depth model round trip 0.5-4 m: max error %.2f mm (0.5-0.6 m: %.2f mm, 3.9-4 m: %.2f mm; bound at 4 m %.2f mm)\n",
-              worst, worst_at_half_m, worst_at_4m, default_rounding_bound_mm(4000));
+  std::printf(
+      "depth model round trip 0.5-4 m: max error %.2f mm (0.5-0.6 m: %.2f mm, 3.9-4 m: %.2f mm; bound at 4 m %.2f "
+      "mm)\n",
+      worst, worst_at_half_m, worst_at_4m, default_rounding_bound_mm(4000));
   // Raw -> mm -> raw is exact wherever a raw step is wider than a millimetre.
   for (int raw = 0; raw <= 1000; ++raw) {
     const uint16_t mm = default_mm_from_raw(static_cast<uint16_t>(raw));
@@ -274,12 +276,15 @@ TEST_CASE("ropetrack devices names the path serving each camera", "[freenect]") 
   if (out.find("No supported camera is attached") != std::string::npos) {
     // The support table: Kinect v1 through libfreenect, Kinect v2 through libfreenect2's OpenNI2
     // driver, PrimeSense through OpenNI2's PS1080 driver (installed by scripts/setup.sh).
-    CHECK(out.find("045e:02ae  Microsoft Kinect v1 (Xbox 360)\n      source: freenect  (served by libfreenect") != std::string::npos);
-    CHECK(out.find("045e:02c4  Microsoft Kinect v2 for Windows\n      source: openni  (served by libfreenect2's OpenNI2 driver") != std::string::npos);
-    CHECK(out.find("1d27:0601  Asus Xtion Pro Live / PrimeSense Carmine 1.08\n      source: openni  (served by OpenNI2's PS1080 driver") != std::string::npos);
+    CHECK(out.find("045e:02ae  Microsoft Kinect v1 (Xbox 360)\n      source: freenect  (served by libfreenect") !=
+          std::string::npos);
+    CHECK(out.find("045e:02c4  Microsoft Kinect v2 for Windows\n      source: openni  (served by libfreenect2's "
+                   "OpenNI2 driver") != std::string::npos);
+    CHECK(out.find("1d27:0601  Asus Xtion Pro Live / PrimeSense Carmine 1.08\n      source: openni  (served by "
+                   "OpenNI2's PS1080 driver") != std::string::npos);
     if (!fs::exists("/usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so.0"))
-      CHECK(out.find("MISSING: /usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so.0 is not installed; --source openni cannot open it") !=
-            std::string::npos);
+      CHECK(out.find("MISSING: /usr/lib/x86_64-linux-gnu/OpenNI2/Drivers/libfreenect2-openni2.so.0 is not installed; "
+                     "--source openni cannot open it") != std::string::npos);
   } else {
     CHECK(out.find("source: ") != std::string::npos);
   }

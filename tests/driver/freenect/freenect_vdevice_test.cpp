@@ -77,7 +77,7 @@ TEST_CASE("virtual Kinect v1: device registration data, colour/depth pairing, lo
     // is the colour frame's. Shifted 3 columns right by the registration tables.
     const int k = colour_k(frame);
     CHECK(frame.depth_mm.at<uint16_t>(5, 100) == 2 * (500 + k) + 300);
-    CHECK(frame.depth_mm.at<uint16_t>(5, 2) == 0);   // nothing lands left of the shift
+    CHECK(frame.depth_mm.at<uint16_t>(5, 2) == 0);  // nothing lands left of the shift
     CHECK(frame.depth_mm.at<uint16_t>(200, 3 + 57) == 2 * (700 + 57) + 300);
     CHECK(frame.depth_mm.at<uint16_t>(200, 2) == 0);
     // sequence = the device frame number (every 7th colour frame lost: those depth frames are
@@ -131,7 +131,8 @@ TEST_CASE("virtual Kinect v1: an unplug is kDeviceLost once, then kReconnecting,
   const auto back_deadline = Clock::now() + std::chrono::seconds(10);
   while (status != SourceStatus::kFrame && Clock::now() < back_deadline) {
     status = source->read(frame);
-    CHECK((status == SourceStatus::kFrame || status == SourceStatus::kReconnecting || status == SourceStatus::kTimeout));
+    CHECK(
+        (status == SourceStatus::kFrame || status == SourceStatus::kReconnecting || status == SourceStatus::kTimeout));
   }
   REQUIRE(status == SourceStatus::kFrame);
   CHECK(frame.sequence > before);  // goes on after the reconnect
@@ -158,7 +159,8 @@ TEST_CASE("virtual Kinect v1: device by index or serial, an absent one is recove
   { auto by_serial = open_source("freenect:VF0001"); }
   { auto by_index = open_source("freenect:0"); }
   expect_recoverable("freenect:1", "source 'freenect:1': no freenect device #1 (1 attached)");
-  expect_recoverable("freenect:NOPE", "source 'freenect:NOPE': no freenect device with serial 'NOPE' (attached: VF0001)");
+  expect_recoverable("freenect:NOPE",
+                     "source 'freenect:NOPE': no freenect device with serial 'NOPE' (attached: VF0001)");
   control.set("unplug");
   expect_recoverable("freenect", "source 'freenect': no freenect device (no Kinect v1 attached)");
 }

@@ -61,7 +61,10 @@ int env_int(const char* name, int fallback) {
 freenect_frame_mode mode(bool depth) {
   freenect_frame_mode m{};
   m.resolution = FREENECT_RESOLUTION_MEDIUM;
-  if (depth) m.depth_format = FREENECT_DEPTH_11BIT; else m.video_format = FREENECT_VIDEO_RGB;
+  if (depth)
+    m.depth_format = FREENECT_DEPTH_11BIT;
+  else
+    m.video_format = FREENECT_VIDEO_RGB;
   m.bytes = depth ? kW * kH * 2 : kW * kH * 3;
   m.width = kW;
   m.height = kH;
@@ -78,7 +81,8 @@ void emit(freenect_device* d) {
   const uint32_t ts = kFirstTick + static_cast<uint32_t>(i) * kTicksPerFrame;  // wraps like the device's
   d->depth.resize(static_cast<size_t>(kW) * kH);
   for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) d->depth[static_cast<size_t>(y) * kW + x] = static_cast<uint16_t>(y < 10 ? 500 + k : 700 + x % 100);
+    for (int x = 0; x < kW; ++x)
+      d->depth[static_cast<size_t>(y) * kW + x] = static_cast<uint16_t>(y < 10 ? 500 + k : 700 + x % 100);
   d->video.assign(static_cast<size_t>(kW) * kH * 3, 128);
   d->video[0] = static_cast<uint8_t>(k % 256);
   d->video[1] = static_cast<uint8_t>(k / 256);

@@ -86,7 +86,8 @@ bool same(const cv::Mat& a, const cv::Mat& b) {
 /// half-byte before a pending zero-run at the end of a frame, so after a recording the last few
 /// pixels of a frame (bottom-right corner) can be off by up to 6 mm. Everything else is exact.
 bool same_depth_but_codec_tail(const cv::Mat& got, const cv::Mat& want) {
-  if (got.size() != want.size() || got.type() != want.type() || !got.isContinuous() || !want.isContinuous()) return false;
+  if (got.size() != want.size() || got.type() != want.type() || !got.isContinuous() || !want.isContinuous())
+    return false;
   const auto* a = got.ptr<uint16_t>();
   const auto* b = want.ptr<uint16_t>();
   const size_t n = got.total(), tail = 32;
@@ -146,7 +147,8 @@ std::vector<std::string> mapped_drivers() {
 
 }  // namespace
 
-TEST_CASE("OpenNI2's driver modules stay loaded after the last source closes, and a new source reuses them", "[driver]") {
+TEST_CASE("OpenNI2's driver modules stay loaded after the last source closes, and a new source reuses them",
+          "[driver]") {
   // OpenNI2 dlclose()s its drivers at shutdown; libOniFile's static initialisers allocate memory it
   // never frees, so every open/close cycle (a daemon retrying an absent camera) leaked it. The
   // source pins the drivers instead (LeakSanitizer checks the rest in the ASan preset).
@@ -225,9 +227,9 @@ TEST_CASE("openni:URI streams 60 matched frames showing the scene's rope", "[dri
   CHECK(frame.intrinsics.fy == Approx(scene().intrinsics().fy).epsilon(1e-5));
   CHECK(frame.intrinsics.cx == Approx(scene().intrinsics().cx));
   // Host-time mapping: the frame is stamped close to now.
-  const int64_t now_us = std::chrono::duration_cast<std::chrono::microseconds>(
-                             std::chrono::system_clock::now().time_since_epoch())
-                             .count();
+  const int64_t now_us =
+      std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count();
   CHECK(std::llabs(now_us - frame.utime) < 500000);
   const OpenNiStats stats = openni_source->stats();
   CHECK(stats.hardware_registration);
@@ -344,9 +346,8 @@ TEST_CASE("ropetrack record to .oni, then oni: plays back every frame identicall
   control("plug");
   const fs::path oni = env().dir / "recording.oni";
   int rc = -1;
-  const std::string output = run_tool(std::string("record --source openni:") + kUri + " --out " + oni.string() +
-                                          " --frames 30",
-                                      &rc);
+  const std::string output =
+      run_tool(std::string("record --source openni:") + kUri + " --out " + oni.string() + " --frames 30", &rc);
   INFO(output);
   REQUIRE(rc == 0);
   CHECK_THAT(output, Catch::Contains("recorded"));
@@ -529,7 +530,8 @@ fs::path write_camera_info(const std::string& name, int width, int height) {
   const fs::path path = env().dir / name;
   std::ofstream(path) << "image_width: " << width << "\nimage_height: " << height
                       << "\ncamera_name: calibrated\ncamera_matrix:\n  rows: 3\n  cols: 3\n"
-                      << "  data: [600.5, 0, " << width / 2 - 1.75 << ", 0, 601.75, " << height / 2 + 1.5 << ", 0, 0, 1]\n"
+                      << "  data: [600.5, 0, " << width / 2 - 1.75 << ", 0, 601.75, " << height / 2 + 1.5
+                      << ", 0, 0, 1]\n"
                          "distortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n"
                          "  data: [0.05, -0.1, 0.001, 0.002, 0]\n";
   return path;
@@ -548,7 +550,8 @@ void check_calibrated(const CameraIntrinsics& k) {
 
 }  // namespace
 
-TEST_CASE("openni and oni: take their intrinsics from a camera_info YAML of the stream's size", "[driver][camera_info]") {
+TEST_CASE("openni and oni: take their intrinsics from a camera_info YAML of the stream's size",
+          "[driver][camera_info]") {
   env();
   control("plug");
   SourceOptions options;
@@ -575,7 +578,8 @@ TEST_CASE("openni and oni: take their intrinsics from a camera_info YAML of the 
   CHECK(frame.intrinsics.fx == Approx(scene().intrinsics().fx).epsilon(1e-5));
 }
 
-TEST_CASE("a camera_info YAML of another size or a broken one is refused naming the file and both sizes", "[driver][camera_info]") {
+TEST_CASE("a camera_info YAML of another size or a broken one is refused naming the file and both sizes",
+          "[driver][camera_info]") {
   env();
   control("plug");
   SourceOptions options;
@@ -587,14 +591,16 @@ TEST_CASE("a camera_info YAML of another size or a broken one is refused naming 
     FAIL("a 320x240 calibration was taken for a 640x480 stream");
   } catch (const SourceError& e) {
     CHECK(e.kind() == SourceError::Kind::kFatal);
-    CHECK_THAT(e.what(), Catch::Contains(small.string() + ": image 320x240, but the colour stream of " + uri + " is 640x480"));
+    CHECK_THAT(e.what(),
+               Catch::Contains(small.string() + ": image 320x240, but the colour stream of " + uri + " is 640x480"));
   }
   const fs::path oni = env().dir / "sized.oni";
   OniRecordOptions record_options;
   record_options.max_frames = 3;
   REQUIRE(record_oni(kUri, oni.string(), record_options).depth_frames >= 3);
   CHECK_THROWS_WITH(open_source("oni:" + oni.string(), options),
-                    Catch::Contains(small.string() + ": image 320x240, but the colour stream of oni:" + oni.string() + " is 640x480"));
+                    Catch::Contains(small.string() + ": image 320x240, but the colour stream of oni:" + oni.string() +
+                                    " is 640x480"));
   const fs::path broken = env().dir / "broken.yaml";
   std::ofstream(broken) << "image_width: 640\nimage_height: 480\n";
   options.camera_info_path = broken.string();

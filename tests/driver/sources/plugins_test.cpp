@@ -26,8 +26,10 @@ struct PluginDir {
     setenv("ROPETRACK_PLUGIN_DIR", dir.c_str(), 1);
   }
   ~PluginDir() {
-    if (had) setenv("ROPETRACK_PLUGIN_DIR", saved.c_str(), 1);
-    else unsetenv("ROPETRACK_PLUGIN_DIR");
+    if (had)
+      setenv("ROPETRACK_PLUGIN_DIR", saved.c_str(), 1);
+    else
+      unsetenv("ROPETRACK_PLUGIN_DIR");
   }
 };
 }  // namespace
@@ -70,7 +72,8 @@ TEST_CASE("synthetic: loads its plugin from ROPETRACK_PLUGIN_DIR and streams the
 TEST_CASE("synthetic: a plugin module cut short is refused by name before dlopen, not a SIGBUS", "[sources]") {
   // Issue 23, item 9: a truncated libropetrack_synthetic_camera.so (an interrupted copy) killed
   // play and ropetrackd with SIGBUS and nothing on stderr.
-  const std::filesystem::path whole = std::string(ROPETRACK_BINARY_DIR) + "/lib/ropetrack/libropetrack_synthetic_camera.so";
+  const std::filesystem::path whole =
+      std::string(ROPETRACK_BINARY_DIR) + "/lib/ropetrack/libropetrack_synthetic_camera.so";
   CHECK(check_shared_object(whole.string()).empty());
   const auto dir = std::filesystem::temp_directory_path() / ("ropetrack-cut-plugin-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

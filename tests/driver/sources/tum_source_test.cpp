@@ -57,24 +57,34 @@ TEST_CASE("tum: bad folders and files are refused with the path", "[driver][tum]
   CHECK_THROWS_WITH(open_source("tum:/nonexistent"), Catch::Contains("not a directory"));
   const fs::path dir = temp_dir("tum_bad");
   CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("camera.yaml: cannot open"));
-  CHECK_THROWS_WITH(parse_tum_index("# x\n1.0 rgb/a.png extra\n", "rgb.txt"), "rgb.txt:2: unexpected third field 'extra'");
+  CHECK_THROWS_WITH(parse_tum_index("# x\n1.0 rgb/a.png extra\n", "rgb.txt"),
+                    "rgb.txt:2: unexpected third field 'extra'");
   CHECK_THROWS_WITH(parse_tum_index("abc rgb/a.png\n", "rgb.txt"), "rgb.txt:1: bad timestamp 'abc'");
   CHECK_THROWS_WITH(parse_tum_index("1.0\n", "rgb.txt"), "rgb.txt:1: expected 'timestamp file'");
   CHECK_THROWS_WITH(parse_tum_index("2.0 a.png\n1.0 b.png\n", "rgb.txt"), "rgb.txt:2: timestamps go backwards");
-  CHECK_THROWS_WITH(parse_tum_index("1.0 ../../etc/passwd\n", "rgb.txt"), Catch::Contains("relative path inside the folder"));
+  CHECK_THROWS_WITH(parse_tum_index("1.0 ../../etc/passwd\n", "rgb.txt"),
+                    Catch::Contains("relative path inside the folder"));
   CHECK(parse_tum_index("", "rgb.txt").empty());
   CHECK_THROWS_WITH(parse_tum_camera_yaml("image_width: 640\n", "camera.yaml"), "camera.yaml: missing image_height");
-  CHECK_THROWS_WITH(parse_tum_camera_yaml("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [1,2,3]}\n", "camera.yaml"),
-                    "camera.yaml: camera_matrix.data: expected 9 numbers, got 3");
-  CHECK_THROWS_WITH(parse_tum_camera_yaml("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\ndepth_scale: -1\n", "camera.yaml"),
-                    "camera.yaml: depth_scale must be a positive number");
-  CHECK_THROWS_WITH(parse_tum_camera_yaml("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [.nan,0,320,0,525,240,0,0,1]}\n", "camera.yaml"),
-                    Catch::Contains("NaN"));
-  const auto cam = parse_tum_camera_yaml("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n", "camera.yaml");
+  CHECK_THROWS_WITH(
+      parse_tum_camera_yaml("image_width: 640\nimage_height: 480\ncamera_matrix: {data: [1,2,3]}\n", "camera.yaml"),
+      "camera.yaml: camera_matrix.data: expected 9 numbers, got 3");
+  CHECK_THROWS_WITH(
+      parse_tum_camera_yaml(
+          "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\ndepth_scale: -1\n",
+          "camera.yaml"),
+      "camera.yaml: depth_scale must be a positive number");
+  CHECK_THROWS_WITH(
+      parse_tum_camera_yaml(
+          "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [.nan,0,320,0,525,240,0,0,1]}\n", "camera.yaml"),
+      Catch::Contains("NaN"));
+  const auto cam = parse_tum_camera_yaml(
+      "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n", "camera.yaml");
   CHECK(cam.depth_scale == 5000.0);  // TUM's default
 
   // Index files pointing at missing images: the pairs are skipped and counted, not fatal.
-  write(dir / "camera.yaml", "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n");
+  write(dir / "camera.yaml",
+        "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0,320,0,525,240,0,0,1]}\n");
   write(dir / "rgb.txt", "1.0 rgb/1.png\n");
   write(dir / "depth.txt", "1.001 depth/1.png\n");
   TumSource source(dir.string(), {});
@@ -96,7 +106,8 @@ TEST_CASE("tum: index files are read with bounds and named when they cannot be",
   const auto dir = std::filesystem::temp_directory_path() / "ropetrack-tum-bounds";
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  std::ofstream(dir / "camera.yaml") << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [525, 0, 320, 0, 525, 240, 0, 0, 1]\n";
+  std::ofstream(dir / "camera.yaml")
+      << "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [525, 0, 320, 0, 525, 240, 0, 0, 1]\n";
   std::ofstream(dir / "depth.txt") << "1.0 depth/a.png\n";
   // rgb.txt a directory, then a FIFO (never read: it would block), then a BOM and a huge time.
   std::filesystem::create_directories(dir / "rgb.txt");
@@ -105,7 +116,10 @@ TEST_CASE("tum: index files are read with bounds and named when they cannot be",
   REQUIRE(::mkfifo((dir / "rgb.txt").c_str(), 0600) == 0);
   CHECK_THROWS_WITH(open_source("tum:" + dir.string()), Catch::Contains("rgb.txt: not a regular file"));
   std::filesystem::remove(dir / "rgb.txt");
-  CHECK(parse_tum_index("\xEF\xBB\xBF" "1.0 rgb/a.png\n", "rgb.txt").size() == 1);
+  CHECK(parse_tum_index("\xEF\xBB\xBF"
+                        "1.0 rgb/a.png\n",
+                        "rgb.txt")
+            .size() == 1);
   CHECK_THROWS_WITH(parse_tum_index("1e300 rgb/a.png\n", "rgb.txt"), Catch::Contains("is beyond"));
   std::filesystem::remove_all(dir);
 }
@@ -144,8 +158,9 @@ fs::path image_folder(const std::string& name, int n, const std::function<void(c
   const fs::path dir = temp_dir(name);
   fs::create_directories(dir / "rgb");
   fs::create_directories(dir / "depth");
-  write(dir / "camera.yaml", "image_width: 4\nimage_height: 3\ncamera_matrix: {data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}\ndepth_scale: 1000\n" +
-                                 camera_extra);
+  write(dir / "camera.yaml",
+        "image_width: 4\nimage_height: 3\ncamera_matrix: {data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}\ndepth_scale: 1000\n" +
+            camera_extra);
   std::string rgb, depth;
   for (int i = 0; i < n; ++i) {
     const std::string t = std::to_string(1.0 + i / 30.0);
@@ -159,7 +174,8 @@ fs::path image_folder(const std::string& name, int n, const std::function<void(c
   return dir;
 }
 void good_image(const fs::path& p, int /*i*/, bool depth, int width = 4, int height = 3) {
-  REQUIRE(cv::imwrite(p.string(), depth ? cv::Mat(height, width, CV_16UC1, cv::Scalar(800)) : cv::Mat(height, width, CV_8UC3, cv::Scalar(1, 2, 3))));
+  REQUIRE(cv::imwrite(p.string(), depth ? cv::Mat(height, width, CV_16UC1, cv::Scalar(800))
+                                        : cv::Mat(height, width, CV_8UC3, cv::Scalar(1, 2, 3))));
 }
 struct Read {
   int frames = 0;
@@ -184,7 +200,8 @@ Read read_all(const fs::path& dir) {
 TEST_CASE("tum: skipped images are events that name the file and the reason", "[driver][tum]") {
   // Every depth image 8-bit: refused from its header, each pair named.
   auto r = read_all(image_folder("tum_depth8", 3, [](const fs::path& p, int, bool depth) {
-    REQUIRE(cv::imwrite(p.string(), depth ? cv::Mat(3, 4, CV_8UC1, cv::Scalar(80)) : cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
+    REQUIRE(cv::imwrite(p.string(),
+                        depth ? cv::Mat(3, 4, CV_8UC1, cv::Scalar(80)) : cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3))));
   }));
   CHECK(r.frames == 0);
   CHECK(r.skipped == 3);
@@ -200,7 +217,8 @@ TEST_CASE("tum: skipped images are events that name the file and the reason", "[
     if (i == 3 && depth) {
       std::vector<unsigned char> jpg;
       REQUIRE(cv::imencode(".jpg", cv::Mat(3, 4, CV_8UC1, cv::Scalar(80)), jpg));
-      std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+      std::ofstream(p, std::ios::binary)
+          .write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
     }
   }));
   CHECK(r.frames == 2);
@@ -208,7 +226,8 @@ TEST_CASE("tum: skipped images are events that name the file and the reason", "[
   REQUIRE(r.events.size() == 3);
   CHECK(r.events[0].text() == "rgb/1.png: colour image: empty file: pair skipped");
   CHECK(r.events[1].text() == "depth/2.png: cannot be decoded (truncated or corrupt): pair skipped");
-  CHECK(r.events[2].text() == "depth/3.png: depth image is 8-bit 1-channel JPEG, expected a 16-bit 1-channel PNG: pair skipped");
+  CHECK(r.events[2].text() ==
+        "depth/3.png: depth image is 8-bit 1-channel JPEG, expected a 16-bit 1-channel PNG: pair skipped");
 }
 
 TEST_CASE("tum: image sizes are checked from the header before decoding and a size change is named", "[driver][tum]") {
@@ -227,7 +246,8 @@ TEST_CASE("tum: image sizes are checked from the header before decoding and a si
   CHECK(r.frames == 2);
   REQUIRE(r.events.size() == 2);
   CHECK(r.events[0].text() == "rgb/1.png: image size changed from 4x3 to 8x6, camera.yaml says 4x3: pair skipped");
-  CHECK(r.events[1].text() == "rgb/2.png: image size changed from 8x6 to 20000x20000, camera.yaml says 4x3: pair skipped");
+  CHECK(r.events[1].text() ==
+        "rgb/2.png: image size changed from 8x6 to 20000x20000, camera.yaml says 4x3: pair skipped");
 }
 
 TEST_CASE("tum: depth_scale out of range is refused and ignored calibration is said", "[driver][tum]") {
@@ -239,13 +259,15 @@ TEST_CASE("tum: depth_scale out of range is refused and ignored calibration is s
   CHECK(parse_tum_camera_yaml(base + "depth_scale: 100000\n", "camera.yaml").warnings.empty());
   const auto cam = parse_tum_camera_yaml(
       "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [525,0.5,320,0,525,240,0,0,1]}\n"
-      "distortion_coefficients: {data: [0.1, 0, 0, 0, 0]}\n", "camera.yaml");
+      "distortion_coefficients: {data: [0.1, 0, 0, 0, 0]}\n",
+      "camera.yaml");
   REQUIRE(cam.warnings.size() == 2);
   CHECK(cam.warnings[0] == "distortion_coefficients are not zero and are ignored (the images are taken as rectified)");
   CHECK(cam.warnings[1] == "camera_matrix skew 0.5 is not zero and is ignored");
   // The source reports them as events of camera.yaml.
-  const auto dir = image_folder("tum_distortion", 1, [](const fs::path& p, int i, bool depth) { good_image(p, i, depth); },
-                                "distortion_coefficients: {data: [0, 0.2, 0, 0, 0]}\n");
+  const auto dir = image_folder(
+      "tum_distortion", 1, [](const fs::path& p, int i, bool depth) { good_image(p, i, depth); },
+      "distortion_coefficients: {data: [0, 0.2, 0, 0, 0]}\n");
   const auto r = read_all(dir);
   CHECK(r.frames == 1);
   REQUIRE(r.events.size() == 1);
@@ -262,8 +284,8 @@ TEST_CASE("camera files: the shape is bounded before a node is built", "[driver]
   huge += "]\n";
   CHECK_THROWS_WITH(parse_tum_camera_yaml(huge, "camera.yaml"),
                     Catch::StartsWith("camera.yaml: 'distortion_coefficients.data' has more than 16 entries"));
-  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "distortion_coefficients: {data: [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}\n",
-                                          "camera.yaml"),
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(
+                        base + "distortion_coefficients: {data: [0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0]}\n", "camera.yaml"),
                     Catch::Contains("has more than 16 entries"));
   std::string deep = base + "x: ";
   for (int i = 0; i < 20; ++i) deep += "[";
@@ -272,7 +294,8 @@ TEST_CASE("camera files: the shape is bounded before a node is built", "[driver]
   std::string keys = base;
   for (int i = 0; i < 70; ++i) keys.append("k").append(std::to_string(i)).append(": 1\n");
   CHECK_THROWS_WITH(parse_tum_camera_yaml(keys, "camera.yaml"), "camera.yaml: the top level has more than 64 keys");
-  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "---\n" + base, "camera.yaml"), "camera.yaml: more than one YAML document");
+  CHECK_THROWS_WITH(parse_tum_camera_yaml(base + "---\n" + base, "camera.yaml"),
+                    "camera.yaml: more than one YAML document");
   // A full ROS camera_info file (plumb_bob, rectification and projection matrices) is read.
   const auto ros = parse_tum_camera_yaml(
       "image_width: 640\nimage_height: 480\ncamera_name: kinect\n"
@@ -286,8 +309,10 @@ TEST_CASE("camera files: the shape is bounded before a node is built", "[driver]
 }
 
 TEST_CASE("tum: index errors show control bytes escaped", "[driver][tum]") {
-  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0\0x rgb/a.png\n", 16), "rgb.txt"), "rgb.txt:1: bad timestamp '1.0\\x00x'");
-  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0 rgb/a\0.png\n", 15), "rgb.txt"), "rgb.txt:1: file 'rgb/a\\x00.png' has a NUL byte in its name");
+  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0\0x rgb/a.png\n", 16), "rgb.txt"),
+                    "rgb.txt:1: bad timestamp '1.0\\x00x'");
+  CHECK_THROWS_WITH(parse_tum_index(std::string("1.0 rgb/a\0.png\n", 15), "rgb.txt"),
+                    "rgb.txt:1: file 'rgb/a\\x00.png' has a NUL byte in its name");
 }
 
 TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; a bad one is refused by name",
@@ -318,7 +343,8 @@ TEST_CASE("tum: grippers.txt gives each frame the scene's grippers at its time; 
       CHECK((g.position - t->position).norm() < 1e-6);
     }
     for (const GripperState& t : truth) {
-      CHECK(std::any_of(frame.grippers.begin(), frame.grippers.end(), [&](const GripperState& g) { return g.id == t.id; }));
+      CHECK(std::any_of(frame.grippers.begin(), frame.grippers.end(),
+                        [&](const GripperState& g) { return g.id == t.id; }));
       last_in_truth[t.id] = frame.utime;
       closed += t.closed;
     }
@@ -387,8 +413,8 @@ TEST_CASE("lcmlog: gripper states beside the frames give each frame its grippers
   }
   const auto events = source->take_events();
   REQUIRE(events.size() == 1);
-  CHECK_THAT(events[0].what, Catch::Contains("1 gripper message(s) on ROPETRACK_GRIPPERS skipped") &&
-                                    Catch::Contains("robot_base"));
+  CHECK_THAT(events[0].what,
+             Catch::Contains("1 gripper message(s) on ROPETRACK_GRIPPERS skipped") && Catch::Contains("robot_base"));
   CHECK(wire::grippers_channel_for("CAM2_FRAME") == "CAM2_GRIPPERS");
   CHECK(wire::grippers_channel_for("frames") == "frames_GRIPPERS");
 }

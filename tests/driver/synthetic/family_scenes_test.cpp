@@ -27,7 +27,9 @@ namespace detail = ropetrack::synthetic::detail;
 
 namespace {
 
-std::string name_of(const std::string& family, unsigned seed) { return "family:" + family + ":" + std::to_string(seed); }
+std::string name_of(const std::string& family, unsigned seed) {
+  return "family:" + family + ":" + std::to_string(seed);
+}
 
 detail::FamilyScene family(const std::string& family, unsigned seed, const SceneOptions& o = clean_options()) {
   return detail::make_family_scene(name_of(family, seed), o, detail::CameraPlacement{});
@@ -72,7 +74,8 @@ Eigen::Vector3d world_node(const Scene& scene, const GroundTruth& t, int k) {
 }
 
 // Do the plan-view segments (a, b) and (c, d) cross?
-bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                    const Eigen::Vector2d& d) {
   const auto side = [](const Eigen::Vector2d& p, const Eigen::Vector2d& q, const Eigen::Vector2d& r) {
     return (q - p).x() * (r - p).y() - (q - p).y() * (r - p).x();
   };
@@ -251,7 +254,8 @@ TEST_CASE("scene families: the truth agrees with the draws: hidden shares, the r
       if (f == "grasp_occluded") {  // the hold's median hidden share, from the truth
         const detail::GraspRecord& g = cached_draw(f, seed).physics.grasps.at(0);
         std::vector<double> shares;
-        for (int j = g.grasp_frame; j <= g.release_frame; j += 2) shares.push_back(scene.truth(bg + j).occluded_fraction);
+        for (int j = g.grasp_frame; j <= g.release_frame; j += 2)
+          shares.push_back(scene.truth(bg + j).occluded_fraction);
         std::sort(shares.begin(), shares.end());
         CHECK(shares[shares.size() / 2] >= 0.28);
         CHECK(shares[shares.size() / 2] <= 0.62);
@@ -296,8 +300,7 @@ TEST_CASE("scene families: the truth is material points", "[synthetic][families]
     for (int i = coarse.background_frames(); i < coarse.frame_count(); i += 4) {
       const GroundTruth a = coarse.truth(i), b = fine.truth(i);
       if (!a.rope_present) continue;
-      for (int k = 0; k < 50; ++k)
-        worst_match = std::max(worst_match, (a.nodes.row(k) - b.nodes.row(80 * k)).norm());
+      for (int k = 0; k < 50; ++k) worst_match = std::max(worst_match, (a.nodes.row(k) - b.nodes.row(80 * k)).norm());
       for (int k = 0; k < 49; ++k) {
         double along = 0;
         for (int j = 80 * k; j < 80 * (k + 1); ++j) along += (b.nodes.row(j + 1) - b.nodes.row(j)).norm();

@@ -146,17 +146,20 @@ TEST_CASE("physics scenes: truth nodes are material points at equal arc length o
       if (!a.truth.rope_present) continue;
       ++checked;
       REQUIRE(b.truth.nodes.rows() == fine_n);
-      for (int k = 0; k < 50; ++k) worst_coarse_match = std::max(worst_coarse_match, (node(a, k) - node(b, 80 * k)).norm());
+      for (int k = 0; k < 50; ++k)
+        worst_coarse_match = std::max(worst_coarse_match, (node(a, k) - node(b, 80 * k)).norm());
       for (int k = 0; k < 49; ++k) {
         double along = 0;
         for (int j = 80 * k; j < 80 * (k + 1); ++j) along += (node(b, j + 1) - node(b, j)).norm();
         worst_along = std::max(worst_along, std::abs(along * 49.0 - 1.0));
       }
       for (int p = 0; p + 1 < kParticles; ++p)  // neighbouring particles: segment strain
-        worst_particle = std::max(worst_particle, std::abs((node(b, 49 * (p + 1)) - node(b, 49 * p)).norm() * 80.0 - 1.0));
+        worst_particle =
+            std::max(worst_particle, std::abs((node(b, 49 * (p + 1)) - node(b, 49 * p)).norm() * 80.0 - 1.0));
     }
-    INFO(name << ": " << checked << " frames; node vs fine node " << worst_coarse_match << " m, arc between nodes off by "
-              << 100 * worst_along << " %, particle spacing off by " << 100 * worst_particle << " %");
+    INFO(name << ": " << checked << " frames; node vs fine node " << worst_coarse_match
+              << " m, arc between nodes off by " << 100 * worst_along << " %, particle spacing off by "
+              << 100 * worst_particle << " %");
     CHECK(checked > 30);
     CHECK(worst_coarse_match < 1e-9);
     CHECK(worst_along < 0.01);
@@ -164,7 +167,8 @@ TEST_CASE("physics scenes: truth nodes are material points at equal arc length o
   }
 }
 
-TEST_CASE("physics scenes: a grasped point follows its hand, and hand paths are smooth", "[synthetic][physics_scenes]") {
+TEST_CASE("physics scenes: a grasped point follows its hand, and hand paths are smooth",
+          "[synthetic][physics_scenes]") {
   // With 81 truth nodes node p is particle p, the material point a grasp pins.
   for (const std::string& name : detail::physics_script_names()) {
     const SceneOptions o = clean_options(kParticles);
@@ -234,7 +238,8 @@ TEST_CASE("physics scenes: each hand is a gripper, closed on the held material p
   CHECK(Scene::make("static").render(20).truth.grippers.empty());
 }
 
-TEST_CASE("physics scenes: the stated speeds, distances and shapes, measured from the truth", "[synthetic][physics_scenes]") {
+TEST_CASE("physics scenes: the stated speeds, distances and shapes, measured from the truth",
+          "[synthetic][physics_scenes]") {
   const SceneOptions o = clean_options();
   const double fps = o.fps;
   // Speed of truth node k between frames i-1 and i (both present), m/s.
@@ -242,7 +247,8 @@ TEST_CASE("physics scenes: the stated speeds, distances and shapes, measured fro
     return (node(s.render(i), k) - node(s.render(i - 1), k)).norm() * fps;
   };
   SECTION("an end dragged along a curve at 0.15 and 0.3 m/s, 0.8 m of path") {
-    for (const auto& [name, speed] : {std::pair<std::string, double>{"phys_drag_slow", 0.15}, {"phys_drag_fast", 0.3}}) {
+    for (const auto& [name, speed] :
+         {std::pair<std::string, double>{"phys_drag_slow", 0.15}, {"phys_drag_fast", 0.3}}) {
       INFO(name);
       const Scene scene = Scene::make(name, o);
       const detail::PhysicsScene ps = physics(name);
@@ -329,8 +335,8 @@ TEST_CASE("physics scenes: the stated speeds, distances and shapes, measured fro
     const Eigen::Vector3d a = world(scene, node(last, 0)), b = world(scene, node(last, 49)),
                           mid = world(scene, node(last, 24));
     CHECK((world(scene, node(first, 0)) - world(scene, node(first, 49))).norm() > 0.9);  // nearly straight first
-    CHECK((a - b).norm() < 0.3);                          // then the ends are close together
-    CHECK((0.5 * (a + b) - mid).norm() > 0.3);            // and the bend is far from them: a U
+    CHECK((a - b).norm() < 0.3);  // then the ends are close together
+    CHECK((0.5 * (a + b) - mid).norm() > 0.3);  // and the bend is far from them: a U
     // Both arms run side by side: the nodes of one arm have a partner on the other arm 20-40 cm away
     // (the ends 24 cm apart, the bend a little wider).
     for (int k = 0; k < 15; ++k) {
@@ -374,7 +380,8 @@ TEST_CASE("physics scenes: the hands are drawn where the grasps are, not in the 
       INFO(name << ", grasp at s = " << g.s);
       for (int j = g.grasp_frame; j <= g.release_frame; j += std::max(1, (g.release_frame - g.grasp_frame) / 4)) {
         const SceneFrame f = scene.render(bg + j);
-        const Eigen::Vector3d held = scene.camera_to_world().inverse() * g.target[static_cast<size_t>(j - g.grasp_frame)];
+        const Eigen::Vector3d held =
+            scene.camera_to_world().inverse() * g.target[static_cast<size_t>(j - g.grasp_frame)];
         if (held.z() < 0.1) continue;
         const Eigen::Vector2d px = k.project(held);
         if (px.x() < 0 || px.y() < 0 || px.x() > k.width - 1 || px.y() > k.height - 1) continue;  // carried out of view
@@ -472,7 +479,7 @@ TEST_CASE("physics scenes: the rope carried out of view is not present, and come
   CHECK(present.back() == scene.frame_count() - 1);
   const SceneFrame first = scene.render(present.front()), last = scene.render(present.back());
   CHECK((last.truth.nodes - first.truth.nodes).rowwise().norm().mean() > 0.2);  // elsewhere
-  CHECK(min_far(last.truth.nodes, 4) > 0.04);                                     // not crossing itself
+  CHECK(min_far(last.truth.nodes, 4) > 0.04);  // not crossing itself
   // A different shape: the laid-down rope has a hook, its ends' directions differ by far more than
   // the first shape's.
   const auto end_angle = [&](const SceneFrame& f) {
@@ -484,7 +491,8 @@ TEST_CASE("physics scenes: the rope carried out of view is not present, and come
     for (int n = 0; n < 50; ++n) CHECK(world(scene, node(scene.render(i), n)).z() == Approx(kRadius).margin(1e-4));
 }
 
-TEST_CASE("physics scenes: a red box is put down beside the pushed rope, never touching it", "[synthetic][physics_scenes]") {
+TEST_CASE("physics scenes: a red box is put down beside the pushed rope, never touching it",
+          "[synthetic][physics_scenes]") {
   const SceneOptions o = clean_options();
   const Scene scene = Scene::make("phys_push_distractor", o);
   const detail::ScriptInfo script = detail::make_script("phys_push_distractor", o, detail::CameraPlacement{});
@@ -534,7 +542,8 @@ TEST_CASE("physics scenes: a frame rendered alone equals the frame rendered afte
   }
 }
 
-TEST_CASE("physics scenes: a longer run keeps the same frames, and the rope then lies still", "[synthetic][physics_scenes]") {
+TEST_CASE("physics scenes: a longer run keeps the same frames, and the rope then lies still",
+          "[synthetic][physics_scenes]") {
   SceneOptions longer = clean_options();
   longer.frames = 400;
   const Scene a = Scene::make("phys_pull_fast", clean_options());

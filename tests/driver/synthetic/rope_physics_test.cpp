@@ -139,10 +139,10 @@ TEST_CASE("rope_physics: a rope resting on the table stays put", "[synthetic][ro
 TEST_CASE("rope_physics: table friction holds back a rope dragged by one end", "[synthetic][rope_physics]") {
   // Rope along +y; end 0 dragged 0.3 m along +x (minimum jerk, 1 s), then held for 1 s.
   struct Result {
-    double far_end;     // far end displacement at the end
-    double mean;        // mean particle displacement at the end
-    double coasting;    // largest particle displacement during the hold
-    double speed_after; // largest particle speed at the end
+    double far_end;  // far end displacement at the end
+    double mean;  // mean particle displacement at the end
+    double coasting;  // largest particle displacement during the hold
+    double speed_after;  // largest particle speed at the end
   };
   auto drag = [](double mu_s, double mu_k) {
     Params params;
@@ -219,7 +219,7 @@ TEST_CASE("rope_physics: a rope let go while sliding stops after the Coulomb dis
 
 TEST_CASE("rope_physics: bending stiffness shapes a rope lifted at its middle", "[synthetic][rope_physics]") {
   struct Result {
-    double radius;         // 1 / mean curvature within +-3 particles (+-3.75 cm) of the grasp
+    double radius;  // 1 / mean curvature within +-3 particles (+-3.75 cm) of the grasp
     double lifted_length;  // arc length from the grasp to the first particle on the table
   };
   auto lift = [](double stiffness) {

@@ -52,8 +52,7 @@ int red_pixels(const cv::Mat& bgr) {
 }
 
 bool same_image(const cv::Mat& a, const cv::Mat& b) {
-  return a.size() == b.size() && a.type() == b.type() &&
-         cv::countNonZero(a.reshape(1) != b.reshape(1)) == 0;
+  return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(a.reshape(1) != b.reshape(1)) == 0;
 }
 
 double world_z(const Scene& scene, const Eigen::Vector3d& camera_point) {
@@ -64,15 +63,13 @@ double world_z(const Scene& scene, const Eigen::Vector3d& camera_point) {
 
 TEST_CASE("all scenes exist, unknown names throw naming the scene", "[synth]") {
   const std::vector<std::string> expected = {
-      "static",         "slow_motion",  "arm_over",       "tip_occluded",     "hand_move",
-      "occluder_moveout", "shape_straight", "shape_u",    "shape_s",          "shape_spiral",
-      "distractor_static", "distractor_later", "leave_return",
+      "static", "slow_motion", "arm_over", "tip_occluded", "hand_move", "occluder_moveout", "shape_straight", "shape_u",
+      "shape_s", "shape_spiral", "distractor_static", "distractor_later", "leave_return",
       // Moved by the scenes' rope physics (physics_scenes_test.cpp).
-      "phys_drag_slow", "phys_drag_fast", "phys_pull_fast", "phys_lift_middle", "phys_fold_u",
-      "phys_lift_away", "phys_push_distractor", "phys_drag_occluder"};
+      "phys_drag_slow", "phys_drag_fast", "phys_pull_fast", "phys_lift_middle", "phys_fold_u", "phys_lift_away",
+      "phys_push_distractor", "phys_drag_occluder"};
   const auto names = Scene::names();
-  CHECK(std::set<std::string>(names.begin(), names.end()) ==
-        std::set<std::string>(expected.begin(), expected.end()));
+  CHECK(std::set<std::string>(names.begin(), names.end()) == std::set<std::string>(expected.begin(), expected.end()));
   for (const auto& name : names) {
     const Scene scene = Scene::make(name);
     CHECK(scene.name() == name);
@@ -228,8 +225,7 @@ TEST_CASE("rope depth at projected truth nodes matches the geometry", "[synth]")
   CHECK(noisy_valid >= 45);  // the rope's centre pixels are mostly valid under noise
 }
 
-TEST_CASE("ground truth: 1 m, uniform spacing, in view, on the table, no self-intersection",
-          "[synth]") {
+TEST_CASE("ground truth: 1 m, uniform spacing, in view, on the table, no self-intersection", "[synth]") {
   for (const auto& name : Scene::names()) {
     // The physics scenes' truth is the simulated rope's material points: its chords are checked
     // against its arc length in physics_scenes_test.cpp (it stretches by up to 1 % and a hand can
@@ -260,8 +256,8 @@ TEST_CASE("ground truth: 1 m, uniform spacing, in view, on the table, no self-in
       }
       if (!physics) {
         CHECK(length == Approx(1.0).margin(0.001));
-        CHECK(max_seg <= 1.0 / 49 + 1e-9);          // chords never exceed the arc
-        CHECK(min_seg >= 1.0 / 49 - 0.0003);        // and are uniform
+        CHECK(max_seg <= 1.0 / 49 + 1e-9);  // chords never exceed the arc
+        CHECK(min_seg >= 1.0 / 49 - 0.0003);  // and are uniform
       } else {
         CHECK(length <= 1.01);
         CHECK(length >= 0.99);
@@ -329,8 +325,7 @@ TEST_CASE("occluders render as non-red, non-green boxes over the rope", "[synth]
   int arm_pixels = 0;
   for (int v = 0; v < hsv.rows; ++v)
     for (int u = 0; u < hsv.cols; ++u) {
-      if (without.frame.depth_mm.at<uint16_t>(v, u) - with_arm.frame.depth_mm.at<uint16_t>(v, u) < 100)
-        continue;
+      if (without.frame.depth_mm.at<uint16_t>(v, u) - with_arm.frame.depth_mm.at<uint16_t>(v, u) < 100) continue;
       ++arm_pixels;
       const int hue = hsv.at<cv::Vec3b>(v, u)[0];  // OpenCV hue 0..180
       CHECK(hue > 15);
@@ -364,8 +359,7 @@ TEST_CASE("scripted events: hand lift, leave and return, distractor, slow motion
   CHECK_FALSE(leave.render(129).truth.rope_present);
   CHECK(red_pixels(leave.render(115).frame.bgr) == 0);
   CHECK(leave.render(130).truth.rope_present);
-  const double shape_change =
-      (leave.render(95).truth.nodes - leave.render(140).truth.nodes).rowwise().norm().mean();
+  const double shape_change = (leave.render(95).truth.nodes - leave.render(140).truth.nodes).rowwise().norm().mean();
   CHECK(shape_change > 0.05);
 
   const Scene later = Scene::make("distractor_later", o);
@@ -448,10 +442,10 @@ TEST_CASE("write_tum writes files that read back bit-exact", "[synth]") {
   CHECK(occlusion_lines == 3);
   std::ifstream yaml(dir / "camera.yaml");
   const std::string text((std::istreambuf_iterator<char>(yaml)), std::istreambuf_iterator<char>());
-  for (const char* key : {"image_width: 640", "image_height: 480", "camera_name:", "camera_matrix:",
-                          "distortion_model: plumb_bob", "distortion_coefficients:",
-                          "rectification_matrix:", "projection_matrix:", "depth_scale: 1000",
-                          "data: [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]"})
+  for (const char* key :
+       {"image_width: 640", "image_height: 480", "camera_name:", "camera_matrix:", "distortion_model: plumb_bob",
+        "distortion_coefficients:", "rectification_matrix:", "projection_matrix:", "depth_scale: 1000",
+        "data: [525, 0, 319.5, 0, 525, 239.5, 0, 0, 1]"})
     CHECK_THAT(text, Catch::Contains(key));
 
   // I/O errors name the path: a regular file where the folder should be.

@@ -14,7 +14,8 @@ using namespace ropetrack;
 namespace {
 
 // Fraction of the true centreline (finely resampled) with a cloud point within `radius`.
-double coverage(const perception::LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double radius, bool observed_only) {
+double coverage(const perception::LabeledCloud& cloud, const Eigen::MatrixX3d& truth, double radius,
+                bool observed_only) {
   int covered = 0, total = 0;
   for (Eigen::Index i = 0; i + 1 < truth.rows(); ++i) {
     for (int k = 0; k < 4; ++k) {
@@ -31,7 +32,6 @@ double coverage(const perception::LabeledCloud& cloud, const Eigen::MatrixX3d& t
   }
   return covered / static_cast<double>(total);
 }
-
 
 }  // namespace
 

@@ -102,8 +102,8 @@ TEST_CASE("background model and eroded foreground mask", "[perception][mask]") {
   cv::Mat fg;
   bg.foreground(frame, d, fg);
   CHECK(fg.at<uint8_t>(15, 15) == 255);
-  CHECK(fg.at<uint8_t>(10, 10) == 0);   // eroded border: false negatives over false positives
-  CHECK(fg.at<uint8_t>(2, 2) == 0);     // speck removed by erosion
+  CHECK(fg.at<uint8_t>(10, 10) == 0);  // eroded border: false negatives over false positives
+  CHECK(fg.at<uint8_t>(2, 2) == 0);  // speck removed by erosion
   CHECK(cv::countNonZero(fg) == 8 * 8);
 
   // Depth alone (same colour, nearer than background by more than the threshold) is foreground.

@@ -11,12 +11,12 @@ using namespace ropetrack;
 TEST_CASE("red wraps around hue 0", "[perception][segmentation]") {
   perception::SegmentationOptions o;  // 170..10
   perception::ColorSegmenter seg(o);
-  CHECK(seg.is_rope_color(30, 30, 200));    // pure-ish red, hue ~0
-  CHECK(seg.is_rope_color(60, 20, 200));    // magenta-leaning red, hue ~175
-  CHECK(seg.is_rope_color(20, 50, 200));    // orange-leaning red, hue ~5
-  CHECK_FALSE(seg.is_rope_color(40, 160, 40));   // table green
-  CHECK_FALSE(seg.is_rope_color(150, 150, 150)); // grey: no saturation
-  CHECK_FALSE(seg.is_rope_color(5, 5, 30));      // too dark
+  CHECK(seg.is_rope_color(30, 30, 200));  // pure-ish red, hue ~0
+  CHECK(seg.is_rope_color(60, 20, 200));  // magenta-leaning red, hue ~175
+  CHECK(seg.is_rope_color(20, 50, 200));  // orange-leaning red, hue ~5
+  CHECK_FALSE(seg.is_rope_color(40, 160, 40));  // table green
+  CHECK_FALSE(seg.is_rope_color(150, 150, 150));  // grey: no saturation
+  CHECK_FALSE(seg.is_rope_color(5, 5, 30));  // too dark
   CHECK_FALSE(seg.is_rope_color(20, 200, 220));  // yellow
 }
 

@@ -32,7 +32,8 @@ TEST_CASE("table plane of a tilted view and its world frame", "[perception][tabl
 }
 
 TEST_CASE("no table in an all-invalid background", "[perception][table]") {
-  const perception::TablePlane t = perception::estimate_table_plane(cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, perception::TablePlaneOptions{});
+  const perception::TablePlane t = perception::estimate_table_plane(
+      cv::Mat::zeros(48, 64, CV_16UC1), CameraIntrinsics{}, perception::TablePlaneOptions{});
   CHECK_FALSE(t.valid);
   CHECK_FALSE(t.message.empty());
 }

@@ -48,23 +48,41 @@ inline Eigen::MatrixX3d make_curve(Shape shape, double length, int n, double pha
     const double u = static_cast<double>(i) / (dense_n - 1);  // 0..1
     double x = 0, y = 0;
     switch (shape) {
-      case Shape::kStraight: x = 1.5 * length * u; y = 0.02 * std::sin(phase); break;
+      case Shape::kStraight:
+        x = 1.5 * length * u;
+        y = 0.02 * std::sin(phase);
+        break;
       case Shape::kU: {
         const double r = 0.09, leg = (length - M_PI * r) / 2 + 0.01;  // trimmed by arc length
         const double total = 2 * leg + M_PI * r;
         const double s = u * total;
-        if (s < leg) { x = leg - s; y = -r; }
-        else if (s < leg + M_PI * r) { const double a = (s - leg) / r; x = -r * std::sin(a); y = -r * std::cos(a); }
-        else { x = s - leg - M_PI * r; y = r; }
+        if (s < leg) {
+          x = leg - s;
+          y = -r;
+        } else if (s < leg + M_PI * r) {
+          const double a = (s - leg) / r;
+          x = -r * std::sin(a);
+          y = -r * std::cos(a);
+        } else {
+          x = s - leg - M_PI * r;
+          y = r;
+        }
         break;
       }
-      case Shape::kS: x = 1.2 * length * u; y = 0.09 * std::sin(2 * M_PI * x / 0.4 + phase); break;
+      case Shape::kS:
+        x = 1.2 * length * u;
+        y = 0.09 * std::sin(2 * M_PI * x / 0.4 + phase);
+        break;
       // Curvature radius above ~0.25 m, like the synthetic scenes' ropes.
-      case Shape::kGentle: x = 1.2 * length * u; y = 0.06 * std::sin(2 * M_PI * x / 0.8 + phase); break;
+      case Shape::kGentle:
+        x = 1.2 * length * u;
+        y = 0.06 * std::sin(2 * M_PI * x / 0.8 + phase);
+        break;
       case Shape::kSpiral: {
         const double theta = 0.6 + 5.5 * M_PI * u;  // r from 4 cm, 6.5 cm between turns
         const double r = 0.04 + 0.065 * (theta - 0.6) / (2 * M_PI);
-        x = r * std::cos(theta + phase); y = r * std::sin(theta + phase);
+        x = r * std::cos(theta + phase);
+        y = r * std::sin(theta + phase);
         break;
       }
     }

@@ -32,6 +32,7 @@ TEST_CASE("Initialisation reports degenerate clouds", "[registration][init]") {
   CHECK(initialize_rope(Eigen::MatrixX3d::Random(10, 3), 50).status == RegistrationStatus::kTooFewPoints);
   const Eigen::MatrixX3d blob = (Eigen::MatrixX3d::Random(500, 3) * 0.01).rowwise() + Eigen::RowVector3d(0, 0, 0.8);
   CHECK(initialize_rope(blob, 50).status == RegistrationStatus::kSingleBlob);
-  CHECK(initialize_rope(Eigen::MatrixX3d::Constant(100, 3, std::nan("")), 50).status == RegistrationStatus::kTooFewPoints);
+  CHECK(initialize_rope(Eigen::MatrixX3d::Constant(100, 3, std::nan("")), 50).status ==
+        RegistrationStatus::kTooFewPoints);
   CHECK(initialize_rope(blob, 1).status == RegistrationStatus::kInvalidOptions);
 }

@@ -49,7 +49,7 @@ TEST_CASE("a held point pins the registration where the cloud cannot tell", "[re
   const RegistrationResult with = held.register_frame(cloud, prior, 1.0, nullptr, &pins);
   REQUIRE(with.status == RegistrationStatus::kOk);
   INFO("with the pin: mean node error " << mean_node_error(with.nodes, truth) << ", held point "
-                                         << (pinned_point(with.nodes, pins[0]) - pins[0].position).norm());
+                                        << (pinned_point(with.nodes, pins[0]) - pins[0].position).norm());
   CHECK((pinned_point(with.spr_nodes, pins[0]) - pins[0].position).norm() < 0.005);
   CHECK((pinned_point(with.nodes, pins[0]) - pins[0].position).norm() < 0.002);
   CHECK(mean_node_error(with.nodes, truth) < 0.5 * slid_error);
@@ -68,9 +68,9 @@ TEST_CASE("pins that do not fit the chain are refused, an empty list changes not
   const RegistrationResult empty = b.register_frame(cloud, prior, 1.0, nullptr, &none);
   REQUIRE(plain.status == RegistrationStatus::kOk);
   CHECK(plain.nodes == empty.nodes);  // bit for bit
-  for (const PointPin& bad : {PointPin{n - 1, 0.0, Eigen::Vector3d::Zero()}, PointPin{-1, 0.0, Eigen::Vector3d::Zero()},
-                              PointPin{3, 1.5, Eigen::Vector3d::Zero()},
-                              PointPin{3, 0.5, Eigen::Vector3d::Constant(std::nan(""))}}) {
+  for (const PointPin& bad :
+       {PointPin{n - 1, 0.0, Eigen::Vector3d::Zero()}, PointPin{-1, 0.0, Eigen::Vector3d::Zero()},
+        PointPin{3, 1.5, Eigen::Vector3d::Zero()}, PointPin{3, 0.5, Eigen::Vector3d::Constant(std::nan(""))}}) {
     const std::vector<PointPin> pins{bad};
     CHECK(b.register_frame(cloud, prior, 1.0, nullptr, &pins).status == RegistrationStatus::kInvalidOptions);
     InextensibleRefiner refiner;

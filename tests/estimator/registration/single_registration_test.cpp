@@ -66,7 +66,9 @@ TEST_CASE("one registration from a 16 mm-perturbed prior, seen whole or a third 
       prior_sum[occluded] += mean_node_error(c.prior, c.truth);
     }
   }
-  std::printf("single registration, %d cases each: visible mean %.1f mm, worst %.1f mm; a third hidden mean %.1f mm, "
-              "worst %.1f mm (priors %.1f and %.1f mm)\n", cases, 1e3 * sum[0] / cases, 1e3 * worst[0],
-              1e3 * sum[1] / cases, 1e3 * worst[1], 1e3 * prior_sum[0] / cases, 1e3 * prior_sum[1] / cases);
+  std::printf(
+      "single registration, %d cases each: visible mean %.1f mm, worst %.1f mm; a third hidden mean %.1f mm, "
+      "worst %.1f mm (priors %.1f and %.1f mm)\n",
+      cases, 1e3 * sum[0] / cases, 1e3 * worst[0], 1e3 * sum[1] / cases, 1e3 * worst[1], 1e3 * prior_sum[0] / cases,
+      1e3 * prior_sum[1] / cases);
 }

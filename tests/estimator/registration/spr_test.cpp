@@ -29,7 +29,8 @@ Eigen::MatrixX3d reference_cpd(const Eigen::MatrixX3d& y, const Eigen::MatrixX3d
   Eigen::MatrixX3d t = x;
   for (int it = 0; it < iterations; ++it) {
     Eigen::MatrixXd p(m, n);
-    const double c = std::pow(2 * M_PI * sigma2, dim / 2.0) * w / (1 - w) * static_cast<double>(m) / static_cast<double>(n);
+    const double c =
+        std::pow(2 * M_PI * sigma2, dim / 2.0) * w / (1 - w) * static_cast<double>(m) / static_cast<double>(n);
     for (Eigen::Index b = 0; b < n; ++b) {
       for (Eigen::Index a = 0; a < m; ++a) p(a, b) = std::exp(-(y.row(b) - t.row(a)).squaredNorm() / (2 * sigma2));
       p.col(b) /= p.col(b).sum() + c;
@@ -42,8 +43,9 @@ Eigen::MatrixX3d reference_cpd(const Eigen::MatrixX3d& y, const Eigen::MatrixX3d
     const Eigen::MatrixX3d wmat = lhs.fullPivLu().solve(rhs);
     t = x + g * wmat;
     const double np = p1.sum();
-    sigma2 = (pt1.dot(y.rowwise().squaredNorm()) - 2 * (py.array() * t.array()).sum() +
-              p1.dot(t.rowwise().squaredNorm())) / (np * dim);
+    sigma2 =
+        (pt1.dot(y.rowwise().squaredNorm()) - 2 * (py.array() * t.array()).sum() + p1.dot(t.rowwise().squaredNorm())) /
+        (np * dim);
   }
   return t;
 }
@@ -134,12 +136,20 @@ TEST_CASE("SPR recovers rigid translations and rotations of a curve", "[registra
   extended.middleRows(1, 50) = nodes;
   extended.row(51) = nodes.row(49) + 0.5 * spacing * (nodes.row(49) - nodes.row(48)).normalized();
   const Eigen::RowVector3d centroid = nodes.colwise().mean();
-  struct Motion { const char* name; Eigen::Matrix3d r; Eigen::RowVector3d t; };
+  struct Motion {
+    const char* name;
+    Eigen::Matrix3d r;
+    Eigen::RowVector3d t;
+  };
   const std::vector<Motion> motions = {
       {"translate 1 cm", Eigen::Matrix3d::Identity(), {0.01, 0, 0}},
       {"translate 2 cm diagonal", Eigen::Matrix3d::Identity(), {0.012, -0.01, 0.01}},
-      {"rotate 5 deg about z", Eigen::AngleAxisd(5 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix(), {0, 0, 0}},
-      {"rotate 8 deg + translate", Eigen::AngleAxisd(8 * M_PI / 180, Eigen::Vector3d(1, 1, 1).normalized()).toRotationMatrix(), {0.005, 0.005, 0}},
+      {"rotate 5 deg about z",
+       Eigen::AngleAxisd(5 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+       {0, 0, 0}},
+      {"rotate 8 deg + translate",
+       Eigen::AngleAxisd(8 * M_PI / 180, Eigen::Vector3d(1, 1, 1).normalized()).toRotationMatrix(),
+       {0.005, 0.005, 0}},
   };
   for (const auto& motion : motions) {
     auto move = [&](const Eigen::MatrixX3d& p) {
@@ -219,8 +229,10 @@ TEST_CASE("SPR tracks a slowly moving rope frame to frame", "[registration][spr]
   RopeRegistration registration{RegistrationOptions{}};
   auto pose = [](const Eigen::MatrixX3d& curve, int f) {
     const Eigen::RowVector3d centre = curve.colwise().mean();
-    const Eigen::Matrix3d r = Eigen::AngleAxisd(0.0026 * f, Eigen::Vector3d(0, -0.5, 0.87).normalized()).toRotationMatrix();
-    return Eigen::MatrixX3d(((curve.rowwise() - centre) * r.transpose()).rowwise() + (centre + Eigen::RowVector3d(0.001 * f, -0.0005 * f, 0.0)));
+    const Eigen::Matrix3d r =
+        Eigen::AngleAxisd(0.0026 * f, Eigen::Vector3d(0, -0.5, 0.87).normalized()).toRotationMatrix();
+    return Eigen::MatrixX3d(((curve.rowwise() - centre) * r.transpose()).rowwise() +
+                            (centre + Eigen::RowVector3d(0.001 * f, -0.0005 * f, 0.0)));
   };
   Eigen::MatrixX3d state = pose(make_curve(Shape::kGentle, 1.0, 50, 0.0), 0);
   double worst_mean = 0, sum = 0;
@@ -238,14 +250,17 @@ TEST_CASE("SPR tracks a slowly moving rope frame to frame", "[registration][spr]
     sum += mean_node_error(state, truth);
   }
   INFO("mean node error: average " << sum / frames * 1e3 << " mm, worst frame " << worst_mean * 1e3
-       << " mm; iterations/frame " << static_cast<double>(total_iterations) / frames);
+                                   << " mm; iterations/frame " << static_cast<double>(total_iterations) / frames);
   CHECK(sum / frames < 0.005);
   CHECK(worst_mean < 0.0075);
   CHECK(total_iterations <= 30 * frames);
 }
 
 TEST_CASE("SPR keeps the structure with the tip or half of the rope missing", "[registration][spr]") {
-  struct Case { const char* name; double from, to; };
+  struct Case {
+    const char* name;
+    double from, to;
+  };
   for (const Case c : {Case{"tip missing", 0.85, 1.0}, Case{"half missing", 0.5, 1.0}}) {
     RopeRegistration registration{RegistrationOptions{}};
     Eigen::MatrixX3d state = make_curve(Shape::kU, 1.0, 50, 0.0);
@@ -253,14 +268,15 @@ TEST_CASE("SPR keeps the structure with the tip or half of the rope missing", "[
     for (int f = 1; f <= 10; ++f) {
       const Eigen::RowVector3d drift(0.002 * f, 0.001 * f, 0.0);
       const Eigen::MatrixX3d dense = make_curve(Shape::kU, 1.0, 1000).rowwise() + drift;
-      const Eigen::MatrixX3d cloud = tube_cloud(dense, 1000, 0.005, 0.001, 200 + static_cast<unsigned>(f), true, c.from, c.to);
+      const Eigen::MatrixX3d cloud =
+          tube_cloud(dense, 1000, 0.005, 0.001, 200 + static_cast<unsigned>(f), true, c.from, c.to);
       const RegistrationResult r = registration.register_frame(cloud, state, 1.0);
       REQUIRE(r.status == RegistrationStatus::kOk);
       const Eigen::VectorXd raw_lengths = segment_lengths(r.spr_nodes);
       const Eigen::VectorXd final_lengths = segment_lengths(r.nodes);
       INFO(c.name << " frame " << f << ": raw segments " << raw_lengths.minCoeff() << ".." << raw_lengths.maxCoeff()
-           << " final max error " << (final_lengths.array() - 1.0 / 49).abs().maxCoeff()
-           << " refinement moved max " << r.refine.max_move);
+                  << " final max error " << (final_lengths.array() - 1.0 / 49).abs().maxCoeff()
+                  << " refinement moved max " << r.refine.max_move);
       CHECK((raw_lengths.array() - 1.0 / 49).abs().maxCoeff() < 0.05 / 49);
       CHECK((final_lengths.array() - 1.0 / 49).abs().maxCoeff() < 1e-4);
       state = r.nodes;
@@ -269,7 +285,7 @@ TEST_CASE("SPR keeps the structure with the tip or half of the rope missing", "[
     const Eigen::MatrixX3d truth = make_curve(Shape::kU, 1.0, 50).rowwise() + Eigen::RowVector3d(0.02, 0.01, 0.0);
     const auto visible = static_cast<Eigen::Index>(c.from * 50) - 1;
     INFO(c.name << ": mean node error after 10 frames " << mean_node_error(state, truth) * 1e3 << " mm, visible part "
-         << mean_node_error(state.topRows(visible), truth.topRows(visible)) * 1e3 << " mm");
+                << mean_node_error(state.topRows(visible), truth.topRows(visible)) * 1e3 << " mm");
     CHECK(mean_node_error(state.topRows(visible), truth.topRows(visible)) < 0.006);
   }
 }

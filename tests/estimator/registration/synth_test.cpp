@@ -28,9 +28,9 @@ Eigen::MatrixX3d rope_cloud(const RgbdFrame& frame, double voxel = 0.005) {
       const uint16_t depth = frame.depth_mm.at<uint16_t>(v, u);
       if (!red || depth == 0) continue;
       const Eigen::Vector3d q = frame.intrinsics.back_project(u, v, depth * 1e-3);
-      const auto key = std::make_tuple(static_cast<int>(std::floor(q.x() / voxel)),
-                                       static_cast<int>(std::floor(q.y() / voxel)),
-                                       static_cast<int>(std::floor(q.z() / voxel)));
+      const auto key =
+          std::make_tuple(static_cast<int>(std::floor(q.x() / voxel)), static_cast<int>(std::floor(q.y() / voxel)),
+                          static_cast<int>(std::floor(q.z() / voxel)));
       auto [it, inserted] = voxels.try_emplace(key, Eigen::Vector3d::Zero(), 0);
       auto& cell = it->second;
       cell.first += q;
@@ -52,7 +52,8 @@ TEST_CASE("Initialisation on the synthetic shape scenes", "[registration][init][
     REQUIRE(f.truth.rope_present);
     const Eigen::MatrixX3d cloud = rope_cloud(f.frame);
     const InitResult r = initialize_rope(cloud, 50);
-    INFO(name << ": " << cloud.rows() << " points, bbox " << cloud.colwise().minCoeff() << " .. " << cloud.colwise().maxCoeff());
+    INFO(name << ": " << cloud.rows() << " points, bbox " << cloud.colwise().minCoeff() << " .. "
+              << cloud.colwise().maxCoeff());
     REQUIRE(r.status == RegistrationStatus::kOk);
     const double error = mean_node_error_any_direction(r.nodes, f.truth.nodes);
     INFO(name << ": " << cloud.rows() << " points, mean node error " << error * 1e3 << " mm, L " << r.length);
@@ -80,7 +81,7 @@ TEST_CASE("Frame-to-frame tracking of slow_motion", "[registration][spr][synth]"
     ++frames;
   }
   INFO("mean node error: worst frame " << worst * 1e3 << " mm, average " << sum / frames * 1e3
-       << " mm; iterations/frame " << static_cast<double>(iterations) / frames);
+                                       << " mm; iterations/frame " << static_cast<double>(iterations) / frames);
   CHECK(sum / frames < 0.005);
   CHECK(worst < 0.01);
 }
@@ -101,7 +102,7 @@ TEST_CASE("tip_occluded: SPR keeps the structure while the tip is hidden", "[reg
     state = r.nodes;
   }
   INFO("raw segment error " << worst_raw * 100 << " %, final " << worst_final * 1e3 << " mm, worst mean node error "
-       << worst_error * 1e3 << " mm");
+                            << worst_error * 1e3 << " mm");
   CHECK(worst_raw < 0.05);
   CHECK(worst_final < 1e-4);
   CHECK(worst_error < 0.01);

@@ -12,9 +12,8 @@ ChainConfiguration random_configuration(int num_links, std::mt19937& rng, double
   std::uniform_real_distribution<double> uniform(-1, 1);
   ChainConfiguration q;
   q.base_position = Eigen::Vector3d(uniform(rng), uniform(rng), 0.2 + 0.1 * uniform(rng));
-  q.base_orientation =
-      Eigen::Quaterniond(Eigen::AngleAxisd(uniform(rng) * 3, Eigen::Vector3d::UnitZ())) *
-      Eigen::Quaterniond(Eigen::AngleAxisd(uniform(rng) * 0.5, Eigen::Vector3d::UnitY()));
+  q.base_orientation = Eigen::Quaterniond(Eigen::AngleAxisd(uniform(rng) * 3, Eigen::Vector3d::UnitZ())) *
+                       Eigen::Quaterniond(Eigen::AngleAxisd(uniform(rng) * 0.5, Eigen::Vector3d::UnitY()));
   q.joint_angles.resize(2 * (num_links - 1));
   for (Eigen::Index i = 0; i < q.joint_angles.size(); ++i) q.joint_angles(i) = max_angle * uniform(rng);
   return q;

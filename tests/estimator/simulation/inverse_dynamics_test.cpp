@@ -19,8 +19,8 @@ RandomState random_state(int num_links, std::mt19937& rng) {
   RandomState s;
   // A generic base pose: translation not along the rotation axis (that case hides frame errors).
   s.q.base_position = Eigen::Vector3d(0.3 * uniform(rng), 0.4 + 0.1 * uniform(rng), 0.2 * uniform(rng));
-  s.q.base_orientation =
-      Eigen::Quaterniond(Eigen::AngleAxisd(3 * uniform(rng), Eigen::Vector3d(uniform(rng), uniform(rng), 1).normalized()));
+  s.q.base_orientation = Eigen::Quaterniond(
+      Eigen::AngleAxisd(3 * uniform(rng), Eigen::Vector3d(uniform(rng), uniform(rng), 1).normalized()));
   const int dofs = chain_num_dofs(num_links);
   s.q.joint_angles.resize(dofs - 6);
   for (int i = 0; i < dofs - 6; ++i) s.q.joint_angles(i) = 0.6 * uniform(rng);
@@ -35,7 +35,8 @@ RandomState random_state(int num_links, std::mt19937& rng) {
 ChainConfiguration advance(const ChainConfiguration& q, const Eigen::VectorXd& u, double t) {
   ChainConfiguration out = q;
   const Eigen::Vector3d rotation = u.head<3>() * t;
-  out.base_orientation = q.base_orientation * Eigen::Quaterniond(Eigen::AngleAxisd(rotation.norm(), rotation.normalized()));
+  out.base_orientation =
+      q.base_orientation * Eigen::Quaterniond(Eigen::AngleAxisd(rotation.norm(), rotation.normalized()));
   out.base_position += u.segment<3>(3) * t;
   out.joint_angles += u.tail(q.joint_angles.size()) * t;
   return out;
@@ -65,7 +66,8 @@ TEST_CASE("Inverse dynamics is consistent with Bullet's forward dynamics", "[sim
     CHECK((nodes - chain_nodes(s.q, params.link_length)).cwiseAbs().maxCoeff() < 1e-12);
     const double eps = 1e-6;
     const Eigen::MatrixX3d fd_velocity = (chain_nodes(advance(s.q, s.u, eps), params.link_length) -
-                                          chain_nodes(advance(s.q, s.u, -eps), params.link_length)) / (2 * eps);
+                                          chain_nodes(advance(s.q, s.u, -eps), params.link_length)) /
+                                         (2 * eps);
     CHECK((velocities - fd_velocity).cwiseAbs().maxCoeff() < 1e-6);
     Eigen::MatrixXd jacobian;
     rope.node_jacobian(&jacobian);

@@ -24,12 +24,12 @@ constexpr int64_t kFrameUs = 33333;
 // Unoptimised (Debug) builds run Eigen ~20× slower: there the scenarios are shortened (same checks,
 // shorter holds) so that the suite stays around a minute; Release runs the issue's durations.
 #ifdef NDEBUG
-constexpr double kLongHoldS = 60.0;   // the issue's 60 s of sim time (a few seconds in Release)
-constexpr double kCompareS = 5.0;     // FL/PD comparison runs
+constexpr double kLongHoldS = 60.0;  // the issue's 60 s of sim time (a few seconds in Release)
+constexpr double kCompareS = 5.0;  // FL/PD comparison runs
 constexpr double kTrajectoryS = 3.0;  // exact-trajectory tracking
 constexpr int kTrajectorySubsteps = 16;  // h = 2 ms: the O(h) discretisation error is ~0.05 mm
 constexpr double kTrajectoryTolerance = 2e-4;
-constexpr int kMovingFrames = 60;     // 2 s of motion at 0.3 m/s
+constexpr int kMovingFrames = 60;  // 2 s of motion at 0.3 m/s
 constexpr int kDeterminismFrames = 60;
 #else
 constexpr double kLongHoldS = 3.0;
@@ -58,12 +58,12 @@ double max_segment_length_error(const Eigen::MatrixX3d& nodes, double link_lengt
 
 // Straight rope → S-shaped target on the table, held for `seconds`.
 struct SShapeRun {
-  double convergence_s = -1;   ///< first time the mean node error is < 5 mm
-  double steady_error_m = 0;   ///< mean node error over the last second
-  double max_late_error_m = 0; ///< worst mean error after 2 s
+  double convergence_s = -1;  ///< first time the mean node error is < 5 mm
+  double steady_error_m = 0;  ///< mean node error over the last second
+  double max_late_error_m = 0;  ///< worst mean error after 2 s
   double min_height_m = 1e9;
   double max_kinetic_energy = 0;
-  double diverged_at_s = -1;   ///< first time the error exceeded 0.5 m (blown up)
+  double diverged_at_s = -1;  ///< first time the error exceeded 0.5 m (blown up)
   bool all_finite = true;
 };
 
@@ -104,10 +104,9 @@ SShapeRun run_s_shape(ControlLaw law, int substeps, double seconds) {
 
 std::string describe(const char* what, const SShapeRun& r) {
   std::ostringstream os;
-  os << what << ": converged (<5 mm) at " << r.convergence_s << " s, steady error "
-     << r.steady_error_m * 1e3 << " mm, worst after 2 s " << r.max_late_error_m * 1e3
-     << " mm, lowest node " << r.min_height_m * 1e3 << " mm, max KE after 1 s "
-     << r.max_kinetic_energy << " J";
+  os << what << ": converged (<5 mm) at " << r.convergence_s << " s, steady error " << r.steady_error_m * 1e3
+     << " mm, worst after 2 s " << r.max_late_error_m * 1e3 << " mm, lowest node " << r.min_height_m * 1e3
+     << " mm, max KE after 1 s " << r.max_kinetic_energy << " J";
   if (r.diverged_at_s > 0) os << ", DIVERGED at " << r.diverged_at_s << " s";
   return os.str();
 }
@@ -115,8 +114,8 @@ std::string describe(const char* what, const SShapeRun& r) {
 // An S-shaped target sliding sideways across the table at `speed` (after 1 s at rest); nodes
 // with index < frozen_nodes stay where they are and are flagged invalid (occluded).
 struct MovingRun {
-  double mean_error_m = 0;   ///< mean node error over the last second of motion
-  double lag_m = 0;          ///< mean along-motion offset target − sim over that second
+  double mean_error_m = 0;  ///< mean node error over the last second of motion
+  double lag_m = 0;  ///< mean along-motion offset target − sim over that second
   double min_height_m = 1e9;
   double max_segment_error_m = 0;
   double max_kinetic_energy = 0;
@@ -143,8 +142,7 @@ MovingRun run_moving(ControlLaw law, int substeps, double speed, int frozen_node
     const double moving_s = std::max(0, f - rest_frames) / 30.0;
     Eigen::MatrixX3d target = start.rowwise() + (speed * moving_s * direction).transpose();
     target.topRows(frozen_nodes) = start.topRows(frozen_nodes);
-    sim.step(test::to_camera(world_from_camera, target), frozen_nodes ? valid : std::vector<bool>{},
-             f * kFrameUs);
+    sim.step(test::to_camera(world_from_camera, target), frozen_nodes ? valid : std::vector<bool>{}, f * kFrameUs);
     const Eigen::MatrixX3d nodes = sim.nodes_world();
     run.all_finite = run.all_finite && nodes.allFinite();
     run.min_height_m = std::min(run.min_height_m, nodes.col(2).minCoeff());
@@ -164,7 +162,7 @@ MovingRun run_moving(ControlLaw law, int substeps, double speed, int frozen_node
 }
 
 ChainConfiguration trajectory(double t, int num_links, Eigen::VectorXd* u, Eigen::VectorXd* du) {
-  const double w = 1.5;   // rad/s of the base circle
+  const double w = 1.5;  // rad/s of the base circle
   const double yaw_rate = 0.5;
   ChainConfiguration q;
   q.base_position = Eigen::Vector3d(0.1 * std::sin(w * t), 0.1 * std::cos(w * t), 0.3);
@@ -218,9 +216,9 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
     (law == ControlLaw::kFeedbackLinearization ? fl_final : pd_final) = error;
     if (law == ControlLaw::kFeedbackLinearization) fl_joint_final = joint_error;
   }
-  WARN("exact trajectory (in the air, gravity on): initial mean node error " << initial * 1e3
-       << " mm; after " << kTrajectoryS << " s FL " << fl_final * 1e3 << " mm (max joint-angle error " << fl_joint_final
-       << " rad), PD " << pd_final * 1e3 << " mm");
+  WARN("exact trajectory (in the air, gravity on): initial mean node error "
+       << initial * 1e3 << " mm; after " << kTrajectoryS << " s FL " << fl_final * 1e3 << " mm (max joint-angle error "
+       << fl_joint_final << " rad), PD " << pd_final * 1e3 << " mm");
   CHECK(fl_final < 0.04 * initial);  // 0.6 % at h = 2 ms (Release), 3 % at h = 8 ms (Debug)
   CHECK(fl_joint_final < 1e-2);
   CHECK(pd_final > 10 * fl_final);
@@ -264,8 +262,9 @@ TEST_CASE("A target moving at 0.3 m/s is followed and FL lags less than PD", "[s
        << r.lag_m / 0.3 * 1e3 << " ms), lowest node " << r.min_height_m * 1e3 << " mm";
     return os.str();
   };
-  WARN(text("FL, default sub-steps", fl) << "\n" << text("FL, 4x sub-steps", fl_fine) << "\n"
-       << text("PD, 4x sub-steps", pd));
+  WARN(text("FL, default sub-steps", fl) << "\n"
+                                         << text("FL, 4x sub-steps", fl_fine) << "\n"
+                                         << text("PD, 4x sub-steps", pd));
   CHECK(fl.all_finite);
   CHECK(fl.mean_error_m < 0.01);
   CHECK(std::abs(fl_fine.lag_m) < std::abs(pd.lag_m));
@@ -278,12 +277,12 @@ TEST_CASE("With 30 % of the target frozen (occluded) the free part stays physica
   for (ControlLaw law : {ControlLaw::kFeedbackLinearization}) {
     const MovingRun run = run_moving(law, defaults.substeps_per_frame, 0.3, frozen);
     WARN(name(law) << " with " << frozen << " frozen nodes: free-part error " << run.mean_error_m * 1e3
-         << " mm, lowest node " << run.min_height_m * 1e3 << " mm, worst segment-length error "
-         << run.max_segment_error_m << " m, max KE " << run.max_kinetic_energy << " J");
+                   << " mm, lowest node " << run.min_height_m * 1e3 << " mm, worst segment-length error "
+                   << run.max_segment_error_m << " m, max KE " << run.max_kinetic_energy << " J");
     CHECK(run.all_finite);
-    CHECK(run.min_height_m > defaults.radius_m - 0.001);        // no penetration of the table
-    CHECK(run.max_segment_error_m < 1e-9);                      // segment lengths exact
-    CHECK(run.max_kinetic_energy < 0.5 * 0.1 * 0.5 * 0.5);      // below a 0.1 kg rope at 0.5 m/s
+    CHECK(run.min_height_m > defaults.radius_m - 0.001);  // no penetration of the table
+    CHECK(run.max_segment_error_m < 1e-9);  // segment lengths exact
+    CHECK(run.max_kinetic_energy < 0.5 * 0.1 * 0.5 * 0.5);  // below a 0.1 kg rope at 0.5 m/s
   }
 }
 
@@ -328,7 +327,7 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
     max_ke = std::max(max_ke, sim.kinetic_energy());
   }
   WARN("after a 1.1 m jump: max KE " << max_ke << " J, mean error after 4 s "
-       << mean_node_error(sim.nodes_world(), far) * 1e3 << " mm");
+                                     << mean_node_error(sim.nodes_world(), far) * 1e3 << " mm");
   CHECK(max_ke < 0.5);  // bounded: below a 0.1 kg rope at 3 m/s
   // The simulated table lies table_clearance below the estimated one; the contact solve leaves
   // a fraction of a millimetre of penetration.
@@ -376,7 +375,7 @@ TEST_CASE("The sim advances by the frame timestamps", "[simulation]") {
   CHECK(sim.step(rest, {}, 1'000'000).substeps == options.substeps_per_frame);  // first: nominal
   CHECK(sim.step(rest, {}, 1'000'000 + 2 * kFrameUs).substeps == 2 * options.substeps_per_frame);
   CHECK(sim.step(rest, {}, 1'000'000 + 2 * kFrameUs).substeps == 0);  // repeated timestamp
-  const SimStatus gap = sim.step(rest, {}, 10'000'000);                // 9 s gap: clamped
+  const SimStatus gap = sim.step(rest, {}, 10'000'000);  // 9 s gap: clamped
   CHECK(gap.advanced_s == Approx(options.max_frame_gap_s).margin(h));
   // 3 frame periods (the first nominal, then two), a repeated stamp, then the clamped gap.
   CHECK(sim.sim_time_s() == Approx(3 * options.substeps_per_frame * h + options.max_frame_gap_s).margin(h));
@@ -472,8 +471,8 @@ TEST_CASE("FL holds a rope hanging in the air and follows it lifted at 1 m/s", "
     sim.step(test::to_camera(world_from_camera, lifted), {}, f * kFrameUs);
     worst_lift = std::max(worst_lift, mean_node_error(sim.nodes_world(), lifted));
   }
-  WARN(options.substeps_per_frame << " sub-steps, lowest node " << held.col(2).minCoeff() << " m: hanging hold worst " << worst_hold * 1e3 << " mm, lift worst "
-                                  << worst_lift * 1e3 << " mm");
+  WARN(options.substeps_per_frame << " sub-steps, lowest node " << held.col(2).minCoeff() << " m: hanging hold worst "
+                                  << worst_hold * 1e3 << " mm, lift worst " << worst_lift * 1e3 << " mm");
   CHECK(worst_hold < 0.005);
   CHECK(worst_lift < 0.02);
 }

@@ -42,8 +42,8 @@ struct Draw {
 };
 
 enum class Motion { kJumps, kStretched, kLifted, kPushedIn, kFolded, kEndHeld, kJitter };
-constexpr Motion kMotions[] = {Motion::kJumps, Motion::kStretched, Motion::kLifted, Motion::kPushedIn,
-                               Motion::kFolded, Motion::kEndHeld, Motion::kJitter};
+constexpr Motion kMotions[] = {Motion::kJumps,  Motion::kStretched, Motion::kLifted, Motion::kPushedIn,
+                               Motion::kFolded, Motion::kEndHeld,   Motion::kJitter};
 const char* name(Motion m) {
   switch (m) {
     case Motion::kJumps: return "jumps";
@@ -94,7 +94,8 @@ Eigen::MatrixX3d target_at(Sequence& q, Draw& draw, int f) {
       target.rowwise() += q.jump;
       break;
     case Motion::kStretched:  // 30 % longer than the rope within a second
-      for (int i = 0; i <= n; ++i) target.row(i) = q.base.row(0) + (1.0 + 0.3 * std::min(1.0, t)) * (q.base.row(i) - q.base.row(0));
+      for (int i = 0; i <= n; ++i)
+        target.row(i) = q.base.row(0) + (1.0 + 0.3 * std::min(1.0, t)) * (q.base.row(i) - q.base.row(0));
       break;
     case Motion::kLifted:  // the middle up to 0.4 m in 1.5 s
       for (int i = 0; i <= n; ++i)
@@ -124,8 +125,8 @@ Eigen::MatrixX3d target_at(Sequence& q, Draw& draw, int f) {
       const double a = draw(-0.01, 0.01), k = draw(1.0, 4.0), phase = draw(0.0, 2 * M_PI);
       for (int i = 0; i <= n; ++i) {
         const double x = 2 * M_PI * k * i / n + phase;
-        target.row(i) += Eigen::RowVector3d(a * std::sin(x) + draw(-0.002, 0.002), a * std::cos(x) + draw(-0.002, 0.002),
-                                            draw(-0.002, 0.004));
+        target.row(i) += Eigen::RowVector3d(a * std::sin(x) + draw(-0.002, 0.002),
+                                            a * std::cos(x) + draw(-0.002, 0.002), draw(-0.002, 0.004));
       }
       break;
     }

@@ -30,9 +30,9 @@ inline Eigen::MatrixX3d s_curve(int num_links, double link_length, double amplit
 /// y down, z forward).
 inline Eigen::Isometry3d world_from_camera() {
   Eigen::Matrix3d looking_down;
-  looking_down << 1, 0, 0,   //
-      0, -1, 0,              //
-      0, 0, -1;              // camera z → world −z
+  looking_down << 1, 0, 0,  //
+      0, -1, 0,  //
+      0, 0, -1;  // camera z → world −z
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.linear() = Eigen::AngleAxisd(-0.5236, Eigen::Vector3d::UnitX()).toRotationMatrix() * looking_down;
   T.translation() = Eigen::Vector3d(0.05, -0.4, 0.7);

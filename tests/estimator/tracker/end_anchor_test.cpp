@@ -63,7 +63,7 @@ TEST_CASE("pixel evidence tells rope from occluder from empty table", "[tracker]
   CHECK(e.at({-0.1, 0.0, kDepth}) == PixelEvidence::kRope);
   CHECK(e.at({0.15, 0.0, kDepth}) == PixelEvidence::kHidden);
   CHECK(e.at({0.3, 0.0, kDepth}) == PixelEvidence::kFree);
-  CHECK(e.at({0.0, 0.0, -1.0}) == PixelEvidence::kUnknown);   // behind the camera
+  CHECK(e.at({0.0, 0.0, -1.0}) == PixelEvidence::kUnknown);  // behind the camera
   CHECK(e.at({5.0, 0.0, kDepth}) == PixelEvidence::kUnknown);  // outside the image
 }
 
@@ -183,11 +183,13 @@ TEST_CASE("an end is seen when the cloud reaches it and the table is seen past i
   CHECK_FALSE(slide.last_seen);
 }
 
-TEST_CASE("a hidden end past a lifted piece falls to the table instead of running on into the air", "[tracker][end_anchor]") {
+TEST_CASE("a hidden end past a lifted piece falls to the table instead of running on into the air",
+          "[tracker][end_anchor]") {
   // The table is the plane z = 1 m, up towards the camera. The rope lies on it from x = -0.50,
   // rises at 45° from x = 0.30 for 10 cm (a hand lifting it by a point) and is seen up to there;
   // the hand hides the rest. The registration left the hidden 15 cm running on straight up.
-  const Eigen::Isometry3d camera_to_table = Eigen::Translation3d(0, 0, kDepth) * Eigen::Isometry3d(Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()));
+  const Eigen::Isometry3d camera_to_table =
+      Eigen::Translation3d(0, 0, kDepth) * Eigen::Isometry3d(Eigen::Matrix3d(Eigen::Vector3d(1, -1, -1).asDiagonal()));
   auto height = [&](const Eigen::RowVector3d& p) { return (camera_to_table * p.transpose()).z(); };
   const double c = std::sqrt(0.5);
   auto rope_at = [&](double s) -> Eigen::RowVector3d {  // arc length s from x = -0.50
@@ -221,7 +223,8 @@ TEST_CASE("a hidden end longer than a hand covers keeps its shape under a board"
   // Seen from -0.50 to 0.05; a board hides everything right of it. The registration bent the
   // hidden 45 cm (a U under the board): not contradicted, it is not straightened.
   auto board = [](Scene& scene, double x0) {
-    cv::rectangle(scene.foreground, cv::Point(scene.u(x0), scene.v0() - 100), cv::Point(639, scene.v0() + 100), 255, cv::FILLED);
+    cv::rectangle(scene.foreground, cv::Point(scene.u(x0), scene.v0() - 100), cv::Point(639, scene.v0() + 100), 255,
+                  cv::FILLED);
   };
   auto bent = [](double from, double slope) {
     Eigen::MatrixX3d nodes = rope_nodes(-0.50, 0.50);

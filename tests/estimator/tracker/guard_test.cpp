@@ -23,8 +23,7 @@ bool promised(tracker::TrackingStatus s) {
 
 }  // namespace
 
-TEST_CASE("a simulated rope that runs away is restarted from the registration, never published",
-          "[tracker][guard]") {
+TEST_CASE("a simulated rope that runs away is restarted from the registration, never published", "[tracker][guard]") {
   // An injected divergence: the explicit PD integration at the tracker's one 33 ms sub-step is
   // unstable (it needs about 1 ms; docs/simulation.md), so the simulated rope runs away.
   tracker::TrackerConfig config;
@@ -69,7 +68,8 @@ TEST_CASE("a state the image contradicts is re-initialised within a few frames",
   const auto after = synthetic::Scene::make("shape_u");
   tracker::Tracker tracker(config);
   bool tracking = false;
-  for (int i = 0; i < 40; ++i) tracking = tracker.step(before.render(i).frame).status == tracker::TrackingStatus::kTracking;
+  for (int i = 0; i < 40; ++i)
+    tracking = tracker.step(before.render(i).frame).status == tracker::TrackingStatus::kTracking;
   REQUIRE(tracking);
   const int64_t period_us = before.render(1).frame.utime - before.render(0).frame.utime;
   const int64_t t0 = before.render(39).frame.utime;

@@ -18,10 +18,10 @@ namespace {
 // fixed on the first frame with a state: a slide along the rope or a reversed node order after a
 // re-initialisation counts in full.
 struct MaterialRun {
-  std::vector<double> error;             // per frame with a state and a truth
+  std::vector<double> error;  // per frame with a state and a truth
   std::vector<tracker::TrackingStatus> status;
   std::vector<std::string> messages;
-  std::vector<double> rope_length;       // per frame with a state
+  std::vector<double> rope_length;  // per frame with a state
 };
 
 MaterialRun run_material(const std::string& name, const tracker::TrackerConfig& config = {}) {
@@ -65,7 +65,7 @@ TEST_CASE("an end pulled 0.5 m in 1 s: followed with no loss and no order flip",
   const MaterialRun run = run_material("phys_pull_fast");
   CHECK(std::count(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost) == 0);
   INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm, max "
-       << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
+                                    << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
   CHECK(mean(run.error) < 0.010);
   CHECK(p95(run.error) < 0.020);
   CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);  // a flip would be ~0.5 m
@@ -107,7 +107,7 @@ TEST_CASE("a rope lifted out of view and laid back: followed in the air, re-acqu
   // Node k is the same piece of rope throughout, in the first frame's order (a flip would be ~0.5 m).
   REQUIRE(run.error.size() > 150);
   INFO("material node error: mean " << mean(run.error) * 1e3 << " mm, p95 " << p95(run.error) * 1e3 << " mm, max "
-       << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
+                                    << *std::max_element(run.error.begin(), run.error.end()) * 1e3 << " mm");
   CHECK(mean(run.error) < 0.010);
   CHECK(p95(run.error) < 0.020);
   CHECK(*std::max_element(run.error.begin(), run.error.end()) < 0.1);

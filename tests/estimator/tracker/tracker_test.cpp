@@ -30,8 +30,8 @@ double node_error(const Eigen::MatrixX3d& tracked, const Eigen::MatrixX3d& truth
 
 struct Run {
   std::vector<tracker::TrackingStatus> status;
-  std::vector<double> error;          // frames with truth and state
-  std::vector<double> occluded;       // truth occluded fraction of those frames
+  std::vector<double> error;  // frames with truth and state
+  std::vector<double> occluded;  // truth occluded fraction of those frames
   std::vector<tracker::TrackingStatus> status_with_error;
   std::vector<Eigen::MatrixX3d> nodes;
   int frames_without_result_state = 0;
@@ -66,7 +66,8 @@ int count(const std::vector<tracker::TrackingStatus>& v, tracker::TrackingStatus
 
 TEST_CASE("static rope: background, then tracking within 5 mm", "[tracker]") {
   const Run run = run_scene("static");
-  for (int i = 0; i < 10; ++i) CHECK(run.status[static_cast<size_t>(i)] == tracker::TrackingStatus::kCapturingBackground);
+  for (int i = 0; i < 10; ++i)
+    CHECK(run.status[static_cast<size_t>(i)] == tracker::TrackingStatus::kCapturingBackground);
   CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
   CHECK(count(run.status, tracker::TrackingStatus::kOccluded) == 0);
   REQUIRE(run.error.size() > 100);
@@ -105,7 +106,8 @@ TEST_CASE("objects of the rope's colour do not capture the tracker", "[tracker]"
     DYNAMIC_SECTION(name) {
       const Run run = run_scene(name);
       CHECK(count(run.status, tracker::TrackingStatus::kLost) == 0);
-      INFO("mean node error " << mean(run.error) * 1e3 << " mm, max " << *std::max_element(run.error.begin(), run.error.end()) * 1e3);
+      INFO("mean node error " << mean(run.error) * 1e3 << " mm, max "
+                              << *std::max_element(run.error.begin(), run.error.end()) * 1e3);
       REQUIRE_FALSE(run.error.empty());
       CHECK(mean(run.error) < 0.006);
       CHECK(p95(run.error) < 0.015);
@@ -155,9 +157,9 @@ MoveoutRun run_moveout(const tracker::TrackerConfig& config) {
 
 TEST_CASE("rope sliding out from under a still occluder: stale recovered points are pruned", "[tracker]") {
   const MoveoutRun run = run_moveout(tracker::TrackerConfig{});
-  INFO("recovered points " << run.recovered << " (worst in frame " << run.worst_frame << "), farthest from the true centreline "
-                           << run.worst * 1e3 << " mm; node error mean " << mean(run.errors) * 1e3 << " mm, p95 "
-                           << p95(run.errors) * 1e3);
+  INFO("recovered points " << run.recovered << " (worst in frame " << run.worst_frame
+                           << "), farthest from the true centreline " << run.worst * 1e3 << " mm; node error mean "
+                           << mean(run.errors) * 1e3 << " mm, p95 " << p95(run.errors) * 1e3);
   CHECK(run.recovered > 100);
   CHECK(run.worst < 0.020);  // issue 2: no recovered point more than 2 cm from the true rope
   CHECK(mean(run.errors) < 0.010);
@@ -265,7 +267,8 @@ TEST_CASE("frames without usable depth while tracking are bad frames: OCCLUDED a
     dead.depth_mm.setTo(0);
     statuses.push_back(tracker.step(dead).status);
   }
-  for (int k = 0; k + 1 < config.tracking.lost_frames; ++k) CHECK(statuses[static_cast<size_t>(k)] == tracker::TrackingStatus::kOccluded);
+  for (int k = 0; k + 1 < config.tracking.lost_frames; ++k)
+    CHECK(statuses[static_cast<size_t>(k)] == tracker::TrackingStatus::kOccluded);
   for (size_t k = static_cast<size_t>(config.tracking.lost_frames) - 1; k < statuses.size(); ++k) {
     CHECK(statuses[k] == tracker::TrackingStatus::kLost);
   }

@@ -21,7 +21,8 @@ int main() {
   if (state.encode(buffer.data(), 0, static_cast<int>(buffer.size())) != static_cast<int>(buffer.size())) return 1;
   ropetrack::rope_state_t back;
   if (back.decode(buffer.data(), 0, static_cast<int>(buffer.size())) != static_cast<int>(buffer.size())) return 1;
-  if (back.num_nodes != 2 || back.positions[1][0] != 0.2 || back.visible[1] != 0 || back.frame_name != "camera_optical") return 1;
+  if (back.num_nodes != 2 || back.positions[1][0] != 0.2 || back.visible[1] != 0 || back.frame_name != "camera_optical")
+    return 1;
 
   ropetrack::rgbd_frame_t frame{};
   frame.camera.frame_name = "camera_optical";
@@ -32,7 +33,9 @@ int main() {
   std::vector<char> frame_buffer(frame.getEncodedSize());
   frame.encode(frame_buffer.data(), 0, static_cast<int>(frame_buffer.size()));
   ropetrack::rgbd_frame_t frame_back;
-  if (frame_back.decode(frame_buffer.data(), 0, static_cast<int>(frame_buffer.size())) < 0 || frame_back.color.data[2] != 3) return 1;
+  if (frame_back.decode(frame_buffer.data(), 0, static_cast<int>(frame_buffer.size())) < 0 ||
+      frame_back.color.data[2] != 3)
+    return 1;
   std::printf("consumer ok: rope_state_t %016llx rgbd_frame_t %016llx\n",
               static_cast<unsigned long long>(ropetrack::rope_state_t::getHash()),
               static_cast<unsigned long long>(ropetrack::rgbd_frame_t::getHash()));

@@ -79,7 +79,8 @@ Bytes encode(const Msg& msg) {
 
 void put_i32(Bytes& b, size_t offset, int32_t value) {
   REQUIRE(offset + 4 <= b.size());
-  for (int i = 0; i < 4; ++i) b[offset + static_cast<size_t>(i)] = static_cast<uint8_t>(static_cast<uint32_t>(value) >> (24 - 8 * i));
+  for (int i = 0; i < 4; ++i)
+    b[offset + static_cast<size_t>(i)] = static_cast<uint8_t>(static_cast<uint32_t>(value) >> (24 - 8 * i));
 }
 
 RgbdFrame small_frame(int width = 4, int height = 3) {
@@ -223,9 +224,9 @@ std::string replace(std::string text, const std::string& from, const std::string
 }
 
 struct Row {
-  std::string input;     ///< the kind of input
+  std::string input;  ///< the kind of input
   std::string fault;
-  std::string names;     ///< what the error must name: the path or the message type
+  std::string names;  ///< what the error must name: the path or the message type
   std::string expected;  ///< a part of the error text; empty: accepted by design (see fault)
   std::function<std::string()> error;  ///< runs the product's reader, returns its error ("" if none)
 };
@@ -257,10 +258,12 @@ std::vector<Row> matrix(Fixture& fx) {
   const Bytes frame = encode(frame_msg);
   const FrameLayout at = layout(frame_msg);
   auto frame_row = [&](const std::string& fault, const std::string& expected, Bytes bytes) {
-    rows.push_back({"rgbd_frame_t message", fault, "rgbd_frame_t", expected, [bytes] { return decode_frame_error(bytes); }});
+    rows.push_back(
+        {"rgbd_frame_t message", fault, "rgbd_frame_t", expected, [bytes] { return decode_frame_error(bytes); }});
   };
   frame_row("empty", "empty message", {});
-  frame_row("truncated (half)", "truncated message", Bytes(frame.begin(), frame.begin() + static_cast<long>(frame.size() / 2)));
+  frame_row("truncated (half)", "truncated message",
+            Bytes(frame.begin(), frame.begin() + static_cast<long>(frame.size() / 2)));
   {
     Bytes b = frame;
     b[0] ^= 0xFF;
@@ -269,7 +272,8 @@ std::vector<Row> matrix(Fixture& fx) {
   {
     Bytes b(frame.begin(), frame.begin() + static_cast<long>(at.color_size + 8));  // cut just after the size field
     put_i32(b, at.color_size, INT32_MAX);
-    frame_row("oversize size field (color.size = 2^31-1)", "rgbd_frame_t does not decode: color.size: size field 2147483647 needs", b);
+    frame_row("oversize size field (color.size = 2^31-1)",
+              "rgbd_frame_t does not decode: color.size: size field 2147483647 needs", b);
   }
   {
     Bytes b = frame;
@@ -279,7 +283,8 @@ std::vector<Row> matrix(Fixture& fx) {
   {
     Bytes b = frame;
     put_i32(b, at.camera_name, 0);
-    frame_row("bad string length (camera.frame_name = 0)", "rgbd_frame_t does not decode: camera.frame_name: string length 0", b);
+    frame_row("bad string length (camera.frame_name = 0)",
+              "rgbd_frame_t does not decode: camera.frame_name: string length 0", b);
   }
   {
     RgbdFrame f = small_frame();
@@ -291,10 +296,12 @@ std::vector<Row> matrix(Fixture& fx) {
     frame_row("wrong dimensions (color width 0)", "rgbd_frame_t.color: size 0x3 not in 1..8192", encode(m));
     m = wire::to_lcm(f);
     m.depth.row_stride = 2;
-    frame_row("wrong dimensions (depth row_stride < width x 2)", "rgbd_frame_t.depth: row_stride below width", encode(m));
+    frame_row("wrong dimensions (depth row_stride < width x 2)", "rgbd_frame_t.depth: row_stride below width",
+              encode(m));
     m = wire::to_lcm(f);
     m.camera.fx = std::nan("");
-    frame_row("NaN intrinsics (camera.fx)", "rgbd_frame_t.camera: intrinsics: fx, fy, cx, cy must be finite", encode(m));
+    frame_row("NaN intrinsics (camera.fx)", "rgbd_frame_t.camera: intrinsics: fx, fy, cx, cy must be finite",
+              encode(m));
     m = wire::to_lcm(f);
     m.camera.distortion[0] = INFINITY;
     frame_row("Inf intrinsics (distortion)", "distortion coefficients must be finite", encode(m));
@@ -311,7 +318,8 @@ std::vector<Row> matrix(Fixture& fx) {
   // --- bot_core.image_t message ---
   const Bytes image = encode(small_image());
   auto image_row = [&](const std::string& fault, const std::string& expected, Bytes bytes) {
-    rows.push_back({"bot_core.image_t message", fault, "image_t", expected, [bytes] { return decode_image_error(bytes); }});
+    rows.push_back(
+        {"bot_core.image_t message", fault, "image_t", expected, [bytes] { return decode_image_error(bytes); }});
   };
   image_row("empty", "empty message", {});
   image_row("truncated (no data)", "image_t does not decode: size: size field 12 needs 12 bytes, 0 left",
@@ -322,7 +330,8 @@ std::vector<Row> matrix(Fixture& fx) {
     image_row("wrong magic (fingerprint)", "wrong fingerprint", b);
     b = Bytes(image.begin(), image.begin() + static_cast<long>(kImageSizeOffset + 4));
     put_i32(b, kImageSizeOffset, INT32_MAX);
-    image_row("oversize size field (36-byte message, size = 2^31-1)", "image_t does not decode: size: size field 2147483647", b);
+    image_row("oversize size field (36-byte message, size = 2^31-1)",
+              "image_t does not decode: size: size field 2147483647", b);
     b = image;
     put_i32(b, kImageSizeOffset, -12);
     image_row("negative size", "image_t does not decode: size: negative size field -12", b);
@@ -338,19 +347,23 @@ std::vector<Row> matrix(Fixture& fx) {
   }
   // --- LCM log file (lcmlog:PATH) ---
   const std::string good_event = log_event("ROPETRACK_FRAME", as_text(frame));
-  auto log_row = [&](const std::string& fault, const std::string& expected, const std::string& name, const std::string& bytes) {
+  auto log_row = [&](const std::string& fault, const std::string& expected, const std::string& name,
+                     const std::string& bytes) {
     const fs::path path = fx.file(name, bytes);
-    rows.push_back({"LCM log (lcmlog:)", fault, path.string(), expected, [path] { return source_error("lcmlog:" + path.string()); }});
+    rows.push_back({"LCM log (lcmlog:)", fault, path.string(), expected,
+                    [path] { return source_error("lcmlog:" + path.string()); }});
   };
   rows.push_back({"LCM log (lcmlog:)", "missing file", (fx.dir / "missing.lcmlog").string(), "not a file",
                   [&fx] { return source_error("lcmlog:" + (fx.dir / "missing.lcmlog").string()); }});
   log_row("empty", "empty file (no LCM events)", "empty.lcmlog", "");
-  log_row("wrong magic (a text file)", "not an LCM log (no event header at byte 0: wrong magic)", "text.lcmlog", "hello, not a log\n");
+  log_row("wrong magic (a text file)", "not an LCM log (no event header at byte 0: wrong magic)", "text.lcmlog",
+          "hello, not a log\n");
   log_row("truncated (last event cut)", "event of", "truncated.lcmlog",
           good_event + log_event("ROPETRACK_FRAME", as_text(frame), 1).substr(0, good_event.size() - 10));
-  log_row("truncated (header cut)", "event header truncated", "header_cut.lcmlog", good_event + log_event("X", "", 1).substr(0, 12));
-  log_row("oversize size field (data length 2^31-1)", "byte 0: event of 2147483662 bytes but only 316 left", "oversize.lcmlog",
-          log_event("ROPETRACK_FRAME", "abc", 0, -1000, INT32_MAX) + good_event);
+  log_row("truncated (header cut)", "event header truncated", "header_cut.lcmlog",
+          good_event + log_event("X", "", 1).substr(0, 12));
+  log_row("oversize size field (data length 2^31-1)", "byte 0: event of 2147483662 bytes but only 316 left",
+          "oversize.lcmlog", log_event("ROPETRACK_FRAME", "abc", 0, -1000, INT32_MAX) + good_event);
   log_row("negative size (data length -5)", "negative data length -5", "negative.lcmlog",
           good_event + log_event("ROPETRACK_FRAME", "abc", 1, -1000, -5));
   log_row("oversize channel length (5000)", "channel length 5000 not in 1..999", "channel.lcmlog",
@@ -358,8 +371,9 @@ std::vector<Row> matrix(Fixture& fx) {
   {
     Bytes bad = frame;
     put_i32(bad, at.depth_size, -1);
-    log_row("malformed frame message inside", "on ROPETRACK_FRAME: rgbd_frame_t does not decode: depth.size: negative size field -1",
-            "malformed.lcmlog", good_event + log_event("ROPETRACK_FRAME", as_text(bad), 1));
+    log_row("malformed frame message inside",
+            "on ROPETRACK_FRAME: rgbd_frame_t does not decode: depth.size: negative size field -1", "malformed.lcmlog",
+            good_event + log_event("ROPETRACK_FRAME", as_text(bad), 1));
   }
   // --- OpenNI recording (oni:PATH): checked before OpenNI is asked ---
 #if ROPETRACK_WITH_OPENNI2
@@ -373,49 +387,60 @@ std::vector<Row> matrix(Fixture& fx) {
                     [text] { return source_error("oni:" + text.string()); }});
   }
 #else
-  rows.push_back({"OpenNI recording (oni:)", "not in this build", "oni:x.oni", "this ropetrack was built without OpenNI2",
-                  [] { return source_error("oni:x.oni"); }});
+  rows.push_back({"OpenNI recording (oni:)", "not in this build", "oni:x.oni",
+                  "this ropetrack was built without OpenNI2", [] { return source_error("oni:x.oni"); }});
 #endif
   // --- TUM folder (tum:DIR): rgb.txt, depth.txt, camera.yaml ---
   const std::string rgb = "# colour\n1.000 rgb/1.png\n1.033 rgb/2.png\n";
   const std::string depth = "1.001 depth/1.png\n1.034 depth/2.png\n";
-  auto tum_row = [&](const std::string& fault, const std::string& expected, const std::string& name, const std::string& r,
-                     const std::string& d, const std::string& c, const std::string& names_file) {
+  auto tum_row = [&](const std::string& fault, const std::string& expected, const std::string& name,
+                     const std::string& r, const std::string& d, const std::string& c, const std::string& names_file) {
     const fs::path path = fx.tum(name, r, d, c);
-    rows.push_back({"TUM folder (tum:)", fault, names_file.empty() ? path.string() : (path / names_file).string(), expected,
-                    [path] { return source_error("tum:" + path.string()); }});
+    rows.push_back({"TUM folder (tum:)", fault, names_file.empty() ? path.string() : (path / names_file).string(),
+                    expected, [path] { return source_error("tum:" + path.string()); }});
   };
   tum_row("missing camera.yaml", "cannot open", "tum_no_camera", rgb, depth, "", "camera.yaml");
   tum_row("empty rgb.txt", "no colour/depth pairs within 20 ms", "tum_empty", "", depth, kCamera, "");
-  tum_row("wrong format (index line without file)", "rgb.txt:2: expected 'timestamp file'", "tum_format", "# c\n1.0\n", depth, kCamera, "rgb.txt");
-  tum_row("wrong type (timestamp 'abc')", "rgb.txt:1: bad timestamp 'abc'", "tum_type", "abc rgb/1.png\n", depth, kCamera, "rgb.txt");
-  tum_row("NaN timestamp", "depth.txt:1: bad timestamp 'nan'", "tum_nan", rgb, "nan depth/1.png\n", kCamera, "depth.txt");
-  tum_row("negative timestamp", "rgb.txt:1: bad timestamp '-1.0'", "tum_negative", "-1.0 rgb/1.png\n", depth, kCamera, "rgb.txt");
-  tum_row("path outside the folder", "must be a relative path inside the folder", "tum_escape", "1.0 ../../etc/passwd\n", depth,
+  tum_row("wrong format (index line without file)", "rgb.txt:2: expected 'timestamp file'", "tum_format", "# c\n1.0\n",
+          depth, kCamera, "rgb.txt");
+  tum_row("wrong type (timestamp 'abc')", "rgb.txt:1: bad timestamp 'abc'", "tum_type", "abc rgb/1.png\n", depth,
           kCamera, "rgb.txt");
-  tum_row("timestamps backwards", "rgb.txt:2: timestamps go backwards", "tum_backwards", "2.0 a.png\n1.0 b.png\n", depth, kCamera, "rgb.txt");
-  tum_row("unknown field (third column)", "rgb.txt:1: unexpected third field 'x'", "tum_extra", "1.0 a.png x\n", depth, kCamera, "rgb.txt");
-  tum_row("camera.yaml not YAML (truncated)", "camera.yaml: not valid YAML", "tum_yaml", rgb, depth, "image_width: [4, 3\n", "camera.yaml");
+  tum_row("NaN timestamp", "depth.txt:1: bad timestamp 'nan'", "tum_nan", rgb, "nan depth/1.png\n", kCamera,
+          "depth.txt");
+  tum_row("negative timestamp", "rgb.txt:1: bad timestamp '-1.0'", "tum_negative", "-1.0 rgb/1.png\n", depth, kCamera,
+          "rgb.txt");
+  tum_row("path outside the folder", "must be a relative path inside the folder", "tum_escape",
+          "1.0 ../../etc/passwd\n", depth, kCamera, "rgb.txt");
+  tum_row("timestamps backwards", "rgb.txt:2: timestamps go backwards", "tum_backwards", "2.0 a.png\n1.0 b.png\n",
+          depth, kCamera, "rgb.txt");
+  tum_row("unknown field (third column)", "rgb.txt:1: unexpected third field 'x'", "tum_extra", "1.0 a.png x\n", depth,
+          kCamera, "rgb.txt");
+  tum_row("camera.yaml not YAML (truncated)", "camera.yaml: not valid YAML", "tum_yaml", rgb, depth,
+          "image_width: [4, 3\n", "camera.yaml");
   tum_row("camera.yaml missing key", "camera.yaml: missing image_height", "tum_missing_key", rgb, depth,
           replace(kCamera, "image_height: 3\n", ""), "camera.yaml");
   tum_row("camera.yaml wrong type", "camera.yaml: image_width: expected an integer", "tum_wrong_type", rgb, depth,
           replace(kCamera, "image_width: 4", "image_width: four"), "camera.yaml");
-  tum_row("camera.yaml wrong type (matrix a scalar)", "camera.yaml: camera_matrix: expected a mapping with 'data'", "tum_matrix_scalar", rgb, depth,
-          replace(kCamera, "camera_matrix: {rows: 3, cols: 3, data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}", "camera_matrix: 5"), "camera.yaml");
+  tum_row(
+      "camera.yaml wrong type (matrix a scalar)", "camera.yaml: camera_matrix: expected a mapping with 'data'",
+      "tum_matrix_scalar", rgb, depth,
+      replace(kCamera, "camera_matrix: {rows: 3, cols: 3, data: [5, 0, 1.5, 0, 5, 1, 0, 0, 1]}", "camera_matrix: 5"),
+      "camera.yaml");
   tum_row("camera.yaml NaN", "camera.yaml: camera_matrix.data: NaN or Inf", "tum_cam_nan", rgb, depth,
           replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"), "camera.yaml");
   tum_row("camera.yaml Inf", "camera.yaml: camera_matrix.data: NaN or Inf", "tum_cam_inf", rgb, depth,
           replace(kCamera, "data: [5, 0,", "data: [.inf, 0,"), "camera.yaml");
-  tum_row("camera.yaml wrong dimensions (8 numbers)", "camera_matrix.data: expected 9 numbers, got 8", "tum_cam_dims", rgb, depth,
-          replace(kCamera, "0, 0, 1]", "0, 1]"), "camera.yaml");
-  tum_row("camera.yaml negative size", "camera.yaml: intrinsics: image size -4x3 is not in 1..8192", "tum_cam_negative", rgb, depth,
-          replace(kCamera, "image_width: 4", "image_width: -4"), "camera.yaml");
-  tum_row("camera.yaml oversize size", "camera.yaml: intrinsics: image size 100000x3 is not in 1..8192", "tum_cam_oversize", rgb, depth,
-          replace(kCamera, "image_width: 4", "image_width: 100000"), "camera.yaml");
-  tum_row("camera.yaml negative depth_scale", "camera.yaml: depth_scale must be a positive number", "tum_cam_scale", rgb, depth,
-          replace(kCamera, "depth_scale: 5000", "depth_scale: -1"), "camera.yaml");
+  tum_row("camera.yaml wrong dimensions (8 numbers)", "camera_matrix.data: expected 9 numbers, got 8", "tum_cam_dims",
+          rgb, depth, replace(kCamera, "0, 0, 1]", "0, 1]"), "camera.yaml");
+  tum_row("camera.yaml negative size", "camera.yaml: intrinsics: image size -4x3 is not in 1..8192", "tum_cam_negative",
+          rgb, depth, replace(kCamera, "image_width: 4", "image_width: -4"), "camera.yaml");
+  tum_row("camera.yaml oversize size", "camera.yaml: intrinsics: image size 100000x3 is not in 1..8192",
+          "tum_cam_oversize", rgb, depth, replace(kCamera, "image_width: 4", "image_width: 100000"), "camera.yaml");
+  tum_row("camera.yaml negative depth_scale", "camera.yaml: depth_scale must be a positive number", "tum_cam_scale",
+          rgb, depth, replace(kCamera, "depth_scale: 5000", "depth_scale: -1"), "camera.yaml");
   // --- YAML config (ropetrack --config, ropetrackd --config) ---
-  auto config_row = [&](const std::string& fault, const std::string& expected, const std::string& name, const std::string& text) {
+  auto config_row = [&](const std::string& fault, const std::string& expected, const std::string& name,
+                        const std::string& text) {
     const fs::path path = fx.file(name, text);
     rows.push_back({"YAML config", fault, path.string(), expected, [path] { return config_error(path); }});
   };
@@ -423,59 +448,65 @@ std::vector<Row> matrix(Fixture& fx) {
                   [&fx] { return config_error(fx.dir / "missing.yaml"); }});
   config_row("empty (accepted: all defaults)", "", "empty.yaml", "");
   config_row("truncated (not YAML)", "not valid YAML", "truncated.yaml", "tracking:\n  num_nodes: [40, 50\n");
-  config_row("wrong header (a list at the top)", "expected a mapping at the top level", "list.yaml", "- tracking\n- daemon\n");
+  config_row("wrong header (a list at the top)", "expected a mapping at the top level", "list.yaml",
+             "- tracking\n- daemon\n");
   config_row("unknown key", "tracking.nmu_nodes: unknown key", "unknown.yaml", "tracking:\n  nmu_nodes: 40\n");
   config_row("unknown section", "trakcing: unknown key", "unknown_section.yaml", "trakcing:\n  num_nodes: 40\n");
   config_row("wrong type (text for an integer)", "tracking.num_nodes: expected an integer, got 'many'", "type.yaml",
              "tracking:\n  num_nodes: many\n");
-  config_row("wrong type (list for a number)", "registration.spr.beta: expected a number, got 'a list'", "type_list.yaml",
-             "registration:\n  spr:\n    beta: [1, 2]\n");
+  config_row("wrong type (list for a number)", "registration.spr.beta: expected a number, got 'a list'",
+             "type_list.yaml", "registration:\n  spr:\n    beta: [1, 2]\n");
   config_row("wrong type (a list as a key)", "tracking.(a list as a key): unknown key", "list_key.yaml",
              "tracking:\n  ? [a, b]\n  : 1\n");
   config_row("wrong type (section is a scalar)", "tracking: expected a mapping", "type_section.yaml", "tracking: 5\n");
   config_row("NaN", "tracking.gate_distance = nan is out of range", "nan.yaml", "tracking:\n  gate_distance: .nan\n");
   config_row("Inf", "tracking.gate_distance = inf is out of range", "inf.yaml", "tracking:\n  gate_distance: .inf\n");
-  config_row("negative size", "tracking.num_nodes = -5 is out of range [3, 400]", "negative.yaml", "tracking:\n  num_nodes: -5\n");
+  config_row("negative size", "tracking.num_nodes = -5 is out of range [3, 400]", "negative.yaml",
+             "tracking:\n  num_nodes: -5\n");
   config_row("oversize value", "tracking.num_nodes = 100000 is out of range [3, 400]", "oversize.yaml",
              "tracking:\n  num_nodes: 100000\n");
   config_row("oversize integer (beyond int)", "tracking.num_nodes: expected an integer, got '99999999999999999999'",
              "overflow.yaml", "tracking:\n  num_nodes: 99999999999999999999\n");
   // --- point files of `ropetrack register` (xyz / PLY / PCD ASCII) ---
-  auto points_row = [&](const std::string& input, const std::string& fault, const std::string& expected, const std::string& name,
-                        const std::string& text) {
+  auto points_row = [&](const std::string& input, const std::string& fault, const std::string& expected,
+                        const std::string& name, const std::string& text) {
     const fs::path path = fx.file(name, text);
     rows.push_back({input, fault, path.string(), expected, [path] { return points_error(path); }});
   };
   rows.push_back({"xyz point file", "missing file", (fx.dir / "missing.xyz").string(), "cannot open",
                   [&fx] { return points_error(fx.dir / "missing.xyz"); }});
   points_row("xyz point file", "empty", "no points", "empty.xyz", "");
-  points_row("xyz point file", "wrong dimensions (2 numbers)", ":2: expected 3 numbers (x y z), got 2 fields", "dims.xyz",
-             "0 0 0.8\n0.1 0\n");
+  points_row("xyz point file", "wrong dimensions (2 numbers)", ":2: expected 3 numbers (x y z), got 2 fields",
+             "dims.xyz", "0 0 0.8\n0.1 0\n");
   points_row("xyz point file", "wrong type (text)", ":1: 'abc' is not a number", "type.xyz", "0 abc 0.8\n");
-  points_row("xyz point file", "NaN/Inf (accepted: kept, SPR drops them and counts them)", "", "nan.xyz", "nan 0 0.8\n0 inf 1\n0 0 1\n");
+  points_row("xyz point file", "NaN/Inf (accepted: kept, SPR drops them and counts them)", "", "nan.xyz",
+             "nan 0 0.8\n0 inf 1\n0 0 1\n");
   points_row("xyz point file", "oversize number (1e999)", ":1: '1e999' is out of range", "range.xyz", "1e999 0 0\n");
-  const std::string ply_header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
-  points_row("PLY point file", "wrong magic (binary PLY)", "only ASCII PLY is supported (format binary_little_endian)", "binary.ply",
-             "ply\nformat binary_little_endian 1.0\nelement vertex 1\nend_header\n");
+  const std::string ply_header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+  points_row("PLY point file", "wrong magic (binary PLY)", "only ASCII PLY is supported (format binary_little_endian)",
+             "binary.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 1\nend_header\n");
   points_row("PLY point file", "truncated (2 of 3 vertices)", "file ends after 2 of 3 vertex lines", "truncated.ply",
              ply_header + "0 0 0.8\n0.1 0 0.8\n");
   points_row("PLY point file", "truncated (no end_header)", "PLY header has no end_header", "no_end.ply",
              "ply\nformat ascii 1.0\nelement vertex 3\n");
-  points_row("PLY point file", "oversize size field (vertex count 10^20)", ":3: '100000000000000000000' is not a count", "oversize.ply",
-             replace(ply_header, "vertex 3", "vertex 100000000000000000000"));
+  points_row("PLY point file", "oversize size field (vertex count 10^20)", ":3: '100000000000000000000' is not a count",
+             "oversize.ply", replace(ply_header, "vertex 3", "vertex 100000000000000000000"));
   points_row("PLY point file", "negative size (vertex count -3)", ":3: '-3' is not a count", "negative.ply",
              replace(ply_header, "vertex 3", "vertex -3"));
-  points_row("PLY point file", "wrong dimensions (2 values for 3 properties)", ":9: expected 3 values, got 2", "dims.ply",
-             ply_header + "0 0 0.8\n0.1 0\n0 0 0\n");
+  points_row("PLY point file", "wrong dimensions (2 values for 3 properties)", ":9: expected 3 values, got 2",
+             "dims.ply", ply_header + "0 0 0.8\n0.1 0\n0 0 0\n");
   points_row("PLY point file", "unknown header line", ":3: unknown PLY header line 'elephant'", "unknown.ply",
              "ply\nformat ascii 1.0\nelephant vertex 3\nend_header\n");
-  points_row("PLY point file", "wrong type (text value)", ":8: 'x' is not a number", "type.ply", ply_header + "x 0 0.8\n0 0 0\n0 0 0\n");
+  points_row("PLY point file", "wrong type (text value)", ":8: 'x' is not a number", "type.ply",
+             ply_header + "x 0 0.8\n0 0 0\n0 0 0\n");
   const std::string pcd_header = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nCOUNT 1 1 1\nPOINTS 2\nDATA ascii\n";
   points_row("PCD point file", "wrong magic (binary PCD)", "only DATA ascii is supported (got binary)", "binary.pcd",
              replace(pcd_header, "DATA ascii", "DATA binary"));
-  points_row("PCD point file", "truncated (POINTS 2, 1 row)", "POINTS says 2 but the data has 1", "truncated.pcd", pcd_header + "0 0 0.8\n");
-  points_row("PCD point file", "oversize size field (COUNT 2^62)", ":4: COUNT 4611686018427387904 is larger than", "oversize.pcd",
-             replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 4611686018427387904"));
+  points_row("PCD point file", "truncated (POINTS 2, 1 row)", "POINTS says 2 but the data has 1", "truncated.pcd",
+             pcd_header + "0 0 0.8\n");
+  points_row("PCD point file", "oversize size field (COUNT 2^62)", ":4: COUNT 4611686018427387904 is larger than",
+             "oversize.pcd", replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 4611686018427387904"));
   points_row("PCD point file", "negative size (COUNT -1)", ":4: '-1' is not a count", "negative.pcd",
              replace(pcd_header, "COUNT 1 1 1", "COUNT 1 1 -1"));
   // Found by the point_file fuzzer (tests/fuzz/regressions/point_file/pcd_count_zero): a COUNT of 0
@@ -486,7 +517,8 @@ std::vector<Row> matrix(Fixture& fx) {
              pcd_header + "0 0\n0 0 0\n");
   points_row("PCD point file", "unknown header line", ":4: unknown PCD header line 'COLOURS'", "unknown.pcd",
              replace(pcd_header, "FIELDS x y z\n", "FIELDS x y z\nCOLOURS 3\n"));
-  points_row("PCD point file", "wrong type (text value)", ":7: 'zz' is not a number", "type.pcd", pcd_header + "0 0 zz\n0 0 0\n");
+  points_row("PCD point file", "wrong type (text value)", ":7: 'zz' is not a number", "type.pcd",
+             pcd_header + "0 0 zz\n0 0 0\n");
   return rows;
 }
 
@@ -511,7 +543,7 @@ TEST_CASE("bad-input matrix: every reader names the input and the fault", "[reli
 namespace {
 
 struct CliRow {
-  std::string command;   ///< shown in the matrix
+  std::string command;  ///< shown in the matrix
   std::string fault;
   std::vector<std::string> argv;
   int exit_status;
@@ -528,20 +560,24 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
   fx.file("type.yaml", "tracking:\n  num_nodes: many\n");
   fx.file("nan.yaml", "tracking:\n  gate_distance: .nan\n");
   fx.file("good.yaml", "daemon:\n  source: \"synthetic:straight\"\n");
-  fx.file("truncated.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                           "end_header\n0 0 0.8\n0.1 0 0.8\n");
+  fx.file("truncated.ply",
+          "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+          "end_header\n0 0 0.8\n0.1 0 0.8\n");
   fx.file("nodes.xyz", "0 0 0.8\n0.1 0 0.8\n0.2 0 0.8\n");
   fx.file("type.xyz", "0 0 0.8\n0 abc 0.8\n");
   fx.file("empty.lcmlog", "");
   fx.file("text.lcmlog", "hello\n");
   // Issue 23: a 28-byte log whose one event claims 4 GB (0xFFFFFFF0 as a signed length) said only
   // "the source gave no frame".
-  fx.file("claims4g.lcmlog", log_event("ROPETRACK_FRAME", "", 0, -1000, static_cast<int32_t>(0xFFFFFFF0u)).substr(0, 28));
+  fx.file("claims4g.lcmlog",
+          log_event("ROPETRACK_FRAME", "", 0, -1000, static_cast<int32_t>(0xFFFFFFF0u)).substr(0, 28));
   fx.file("garbage.oni", "not an ONI recording\n");
-  const fs::path tum = fx.tum("tum_nan", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"));
+  const fs::path tum =
+      fx.tum("tum_nan", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "data: [5, 0,", "data: [.nan, 0,"));
   const std::string lcm_url = "file://" + d + "/out.lcmlog?mode=w";
   // A TUM folder whose every depth image is 8-bit: each pair skipped, named, and the reason given.
-  const fs::path tum8 = fx.tum("tum_depth8", "1.0 rgb/1.png\n1.033 rgb/2.png\n", "1.0 depth/1.png\n1.033 depth/2.png\n", kCamera);
+  const fs::path tum8 =
+      fx.tum("tum_depth8", "1.0 rgb/1.png\n1.033 rgb/2.png\n", "1.0 depth/1.png\n1.033 depth/2.png\n", kCamera);
   fs::create_directories(tum8 / "rgb");
   fs::create_directories(tum8 / "depth");
   for (const char* n : {"1.png", "2.png"}) {
@@ -555,7 +591,8 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
     depth12 += std::to_string(1 + i) + ".0 depth/" + std::to_string(i) + ".png\n";
   }
   const fs::path tum12 = fx.tum("tum_twelve", rgb12, depth12, kCamera);  // no image exists
-  const fs::path tum_scale = fx.tum("tum_scale", "1.0 rgb/1.png\n", "1.0 depth/1.png\n", replace(kCamera, "depth_scale: 5000", "depth_scale: 1e30"));
+  const fs::path tum_scale = fx.tum("tum_scale", "1.0 rgb/1.png\n", "1.0 depth/1.png\n",
+                                    replace(kCamera, "depth_scale: 5000", "depth_scale: 1e30"));
   // Tracks for eval: one with 1e308, one out of time order, one with a repeated time.
   fx.file("truth.txt", "1.0 0 0 1 0.1 0 1\n2.0 0 0 1 0.1 0 1\n");
   fx.file("huge.txt", "1.0 0 0 1 0.1 0 1\n2.0 1e308 0 1 0.1 0 1\n");
@@ -568,67 +605,160 @@ TEST_CASE("bad-input matrix: CLI commands exit with the documented status and sa
   // Without OpenNI2 in the build, oni: is refused by name before its file is looked at.
   const std::string no_openni = missing_backend("oni");
   const std::vector<CliRow> rows = {
-      {"ropetrack config --check FILE", "unknown key", {rt, "config", "--check", d + "/unknown.yaml"}, 1,
+      {"ropetrack config --check FILE",
+       "unknown key",
+       {rt, "config", "--check", d + "/unknown.yaml"},
+       1,
        {d + "/unknown.yaml: tracking.nmu_nodes: unknown key"}},
-      {"ropetrack config --check FILE", "missing file", {rt, "config", "--check", d + "/missing.yaml"}, 1,
+      {"ropetrack config --check FILE",
+       "missing file",
+       {rt, "config", "--check", d + "/missing.yaml"},
+       1,
        {d + "/missing.yaml: cannot open config file"}},
-      {"ropetrack config --set k=v", "unknown key", {rt, "config", "--set", "tracking.nope=1"}, 1, {"--set tracking.nope: unknown key"}},
-      {"ropetrackd --config FILE --check-config", "wrong type", {rtd, "--config", d + "/type.yaml", "--check-config"}, 78,
+      {"ropetrack config --set k=v",
+       "unknown key",
+       {rt, "config", "--set", "tracking.nope=1"},
+       1,
+       {"--set tracking.nope: unknown key"}},
+      {"ropetrackd --config FILE --check-config",
+       "wrong type",
+       {rtd, "--config", d + "/type.yaml", "--check-config"},
+       78,
        {d + "/type.yaml: tracking.num_nodes: expected an integer"}},
-      {"ropetrackd --config FILE --check-config", "NaN", {rtd, "--config", d + "/nan.yaml", "--check-config"}, 78,
+      {"ropetrackd --config FILE --check-config",
+       "NaN",
+       {rtd, "--config", d + "/nan.yaml", "--check-config"},
+       78,
        {d + "/nan.yaml", "gate_distance = nan is out of range"}},
-      {"ropetrackd --config FILE", "missing file", {rtd, "--config", d + "/missing.yaml", "--lcm-url", lcm_url}, 78,
+      {"ropetrackd --config FILE",
+       "missing file",
+       {rtd, "--config", d + "/missing.yaml", "--lcm-url", lcm_url},
+       78,
        {d + "/missing.yaml: cannot open config file"}},
-      {"ropetrackd --config FILE --source URI", "LCM log with wrong magic",
-       {rtd, "--config", d + "/good.yaml", "--source", "lcmlog:" + d + "/text.lcmlog", "--lcm-url", lcm_url}, 78,
+      {"ropetrackd --config FILE --source URI",
+       "LCM log with wrong magic",
+       {rtd, "--config", d + "/good.yaml", "--source", "lcmlog:" + d + "/text.lcmlog", "--lcm-url", lcm_url},
+       78,
        {d + "/text.lcmlog", "wrong magic"}},
-      {"ropetrack register --cloud FILE", "truncated PLY", {rt, "register", "--cloud", d + "/truncated.ply", "--nodes", d + "/nodes.xyz"}, 1,
+      {"ropetrack register --cloud FILE",
+       "truncated PLY",
+       {rt, "register", "--cloud", d + "/truncated.ply", "--nodes", d + "/nodes.xyz"},
+       1,
        {d + "/truncated.ply:", "file ends after 2 of 3 vertex lines"}},
-      {"ropetrack register --nodes FILE", "wrong type", {rt, "register", "--cloud", d + "/nodes.xyz", "--nodes", d + "/type.xyz"}, 1,
+      {"ropetrack register --nodes FILE",
+       "wrong type",
+       {rt, "register", "--cloud", d + "/nodes.xyz", "--nodes", d + "/type.xyz"},
+       1,
        {d + "/type.xyz:2: 'abc' is not a number"}},
-      {"ropetrack register --config FILE", "unknown key",
-       {rt, "register", "--cloud", d + "/nodes.xyz", "--config", d + "/unknown.yaml"}, 1, {d + "/unknown.yaml: tracking.nmu_nodes"}},
-      {"ropetrack play --source lcmlog:FILE", "empty", {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/empty.lcmlog"}, 1,
+      {"ropetrack register --config FILE",
+       "unknown key",
+       {rt, "register", "--cloud", d + "/nodes.xyz", "--config", d + "/unknown.yaml"},
+       1,
+       {d + "/unknown.yaml: tracking.nmu_nodes"}},
+      {"ropetrack play --source lcmlog:FILE",
+       "empty",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/empty.lcmlog"},
+       1,
        {d + "/empty.lcmlog", "empty file"}},
-      {"ropetrack play --source lcmlog:FILE", "wrong magic", {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/text.lcmlog"}, 1,
+      {"ropetrack play --source lcmlog:FILE",
+       "wrong magic",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/text.lcmlog"},
+       1,
        {d + "/text.lcmlog", "wrong magic"}},
-      {"ropetrack play --source lcmlog:FILE", "28 bytes, one event claiming 4 GB",
-       {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/claims4g.lcmlog"}, 1,
+      {"ropetrack play --source lcmlog:FILE",
+       "28 bytes, one event claiming 4 GB",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + d + "/claims4g.lcmlog"},
+       1,
        {"no frame was read; the source reported 1 x corrupt region of the log skipped: " + d +
         "/claims4g.lcmlog: byte 0: negative data length -16"}},
-      {"ropetrack play --source tum:DIR", "NaN in camera.yaml", {rt, "play", "--quiet", "--source", "tum:" + tum.string()}, 1,
+      {"ropetrack play --source tum:DIR",
+       "NaN in camera.yaml",
+       {rt, "play", "--quiet", "--source", "tum:" + tum.string()},
+       1,
        {tum.string() + "/camera.yaml: camera_matrix.data: NaN or Inf"}},
-      {"ropetrack play --source tum:DIR", "every depth image 8-bit", {rt, "play", "--quiet", "--source", "tum:" + tum8.string()}, 1,
+      {"ropetrack play --source tum:DIR",
+       "every depth image 8-bit",
+       {rt, "play", "--quiet", "--source", "tum:" + tum8.string()},
+       1,
        {"depth/1.png: depth image is 8-bit 1-channel PNG, expected a 16-bit 1-channel PNG: pair skipped", "depth/2.png",
         "frames: 0: no frame was read; the source reported 2 x depth image is 8-bit"}},
-      {"ropetrack play --source tum:DIR", "12 missing images", {rt, "play", "--quiet", "--source", "tum:" + tum12.string()}, 1,
-       {"rgb/9.png: colour image: no such file: pair skipped", "more source events are counted in the summary, not printed",
+      {"ropetrack play --source tum:DIR",
+       "12 missing images",
+       {rt, "play", "--quiet", "--source", "tum:" + tum12.string()},
+       1,
+       {"rgb/9.png: colour image: no such file: pair skipped",
+        "more source events are counted in the summary, not printed",
         "frames: 0: no frame was read; the source reported 12 x colour image: no such file: pair skipped"}},
-      {"ropetrackd --source tum:DIR", "12 missing images", {rtd, "--config", d + "/good.yaml", "--source", "tum:" + tum12.string(), "--lcm-url", lcm_url}, 0,
-       {"warning: tum:" + tum12.string() + ": rgb/0.png: colour image: no such file: pair skipped", "rgb/9.png", "12 source events"}},
-      {"ropetrack play --source tum:DIR", "depth_scale 1e30", {rt, "play", "--quiet", "--source", "tum:" + tum_scale.string()}, 1,
+      {"ropetrackd --source tum:DIR",
+       "12 missing images",
+       {rtd, "--config", d + "/good.yaml", "--source", "tum:" + tum12.string(), "--lcm-url", lcm_url},
+       0,
+       {"warning: tum:" + tum12.string() + ": rgb/0.png: colour image: no such file: pair skipped", "rgb/9.png",
+        "12 source events"}},
+      {"ropetrack play --source tum:DIR",
+       "depth_scale 1e30",
+       {rt, "play", "--quiet", "--source", "tum:" + tum_scale.string()},
+       1,
        {tum_scale.string() + "/camera.yaml: depth_scale 1e+30 is out of range [1, 100000]"}},
-      {"ropetrack eval --track FILE", "coordinate 1e308", {rt, "eval", "--json", "--truth", d + "/truth.txt", "--track", d + "/huge.txt"}, 1,
+      {"ropetrack eval --track FILE",
+       "coordinate 1e308",
+       {rt, "eval", "--json", "--truth", d + "/truth.txt", "--track", d + "/huge.txt"},
+       1,
        {d + "/huge.txt:2: coordinate 1e+308 is beyond 1000 m"}},
-      {"ropetrack eval --track FILE", "timestamps not in order", {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/unsorted.txt"}, 1,
+      {"ropetrack eval --track FILE",
+       "timestamps not in order",
+       {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/unsorted.txt"},
+       1,
        {d + "/unsorted.txt:2: timestamp 1 is before the previous line's 2"}},
-      {"ropetrack eval --truth FILE", "timestamp repeated", {rt, "eval", "--truth", d + "/repeated.txt", "--track", d + "/truth.txt"}, 1,
+      {"ropetrack eval --truth FILE",
+       "timestamp repeated",
+       {rt, "eval", "--truth", d + "/repeated.txt", "--track", d + "/truth.txt"},
+       1,
        {d + "/repeated.txt:2: timestamp 1 is the same as the previous line's 1"}},
-      {"ropetrack eval --track DIR", "a directory", {rt, "eval", "--truth", d + "/truth.txt", "--track", folder}, 1,
+      {"ropetrack eval --track DIR",
+       "a directory",
+       {rt, "eval", "--truth", d + "/truth.txt", "--track", folder},
+       1,
        {folder + ": is a directory, expected a file"}},
-      {"ropetrack eval --occlusion DIR", "a directory", {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/truth.txt", "--occlusion", folder}, 1,
+      {"ropetrack eval --occlusion DIR",
+       "a directory",
+       {rt, "eval", "--truth", d + "/truth.txt", "--track", d + "/truth.txt", "--occlusion", folder},
+       1,
        {folder + ": is a directory, expected a file"}},
-      {"ropetrack register --cloud DIR", "a directory", {rt, "register", "--cloud", folder}, 1, {folder + ": is a directory, expected a file"}},
-      {"ropetrack export LOG", "a directory", {rt, "export", folder, "--track", d + "/exported.txt"}, 1, {folder + ": is a directory, expected a file"}},
-      {"ropetrack play --source lcmlog:DIR", "a directory", {rt, "play", "--quiet", "--source", "lcmlog:" + folder}, 1,
+      {"ropetrack register --cloud DIR",
+       "a directory",
+       {rt, "register", "--cloud", folder},
+       1,
+       {folder + ": is a directory, expected a file"}},
+      {"ropetrack export LOG",
+       "a directory",
+       {rt, "export", folder, "--track", d + "/exported.txt"},
+       1,
+       {folder + ": is a directory, expected a file"}},
+      {"ropetrack play --source lcmlog:DIR",
+       "a directory",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + folder},
+       1,
        {folder + "': not a file: is a directory, expected a file"}},
-      {"ropetrack play --source oni:DIR", "a directory", {rt, "play", "--quiet", "--source", "oni:" + folder}, 1,
+      {"ropetrack play --source oni:DIR",
+       "a directory",
+       {rt, "play", "--quiet", "--source", "oni:" + folder},
+       1,
        {no_openni.empty() ? folder + "': is a directory, expected a file" : no_openni}},
-      {"ropetrack play --config DIR", "a directory", {rt, "play", "--quiet", "--source", "synthetic:static", "--config", folder}, 1,
+      {"ropetrack play --config DIR",
+       "a directory",
+       {rt, "play", "--quiet", "--source", "synthetic:static", "--config", folder},
+       1,
        {folder + ": is a directory, expected a config file"}},
-      {"ropetrack synth SCENE DIR", "folder not empty", {rt, "synth", "static", d + "/full", "--frames", "1"}, 1,
+      {"ropetrack synth SCENE DIR",
+       "folder not empty",
+       {rt, "synth", "static", d + "/full", "--frames", "1"},
+       1,
        {d + "/full: folder is not empty", "--force"}},
-      {"ropetrack play --source oni:FILE", "not an ONI file", {rt, "play", "--quiet", "--source", "oni:" + d + "/garbage.oni"}, 1,
+      {"ropetrack play --source oni:FILE",
+       "not an ONI file",
+       {rt, "play", "--quiet", "--source", "oni:" + d + "/garbage.oni"},
+       1,
        {d + "/garbage.oni", no_openni.empty() ? "is not an OpenNI recording (.oni)" : no_openni}},
   };
   for (const CliRow& row : rows) {

@@ -42,9 +42,9 @@ std::string bytes_of(const fs::path& p) {
 
 /// A small real recording (rgbd frames) at `path`.
 void make_recording(const fs::path& path, const fs::path& dir) {
-  const Run r = run({svc_test::ropetrack_path(), "record", "--source", "synthetic:static", "--frames", "3", "--out",
-                     path.string()},
-                    dir);
+  const Run r = run(
+      {svc_test::ropetrack_path(), "record", "--source", "synthetic:static", "--frames", "3", "--out", path.string()},
+      dir);
   INFO(r.err);
   REQUIRE(svc_test::exit_code(r.status) == 0);
   REQUIRE(fs::file_size(path) > 1000);
@@ -118,25 +118,32 @@ TEST_CASE("outputs: an output that is an input or the other output is refused, n
     std::vector<std::string> named;  ///< both paths
   };
   const std::vector<Case> cases = {
-      {"play --out-log = the lcmlog: input", {rt, "play", "--quiet", "--source", "lcmlog:" + rec.string(), "--out-log", rec.string()},
+      {"play --out-log = the lcmlog: input",
+       {rt, "play", "--quiet", "--source", "lcmlog:" + rec.string(), "--out-log", rec.string()},
        {"--out-log", rec.string() + ")", "lcmlog:" + rec.string()}},
       {"play --out-track = the input through a symlink",
        {rt, "play", "--quiet", "--source", "lcmlog:" + rec.string(), "--out-track", (dir / "link.lcmlog").string()},
        {(dir / "link.lcmlog").string(), rec.string()}},
       {"play --out-log = a hard link of the input",
-       {rt, "play", "--quiet", "--source", "lcmlog:" + (dir / "link.lcmlog").string(), "--out-log", (dir / "hard.lcmlog").string()},
+       {rt, "play", "--quiet", "--source", "lcmlog:" + (dir / "link.lcmlog").string(), "--out-log",
+        (dir / "hard.lcmlog").string()},
        {(dir / "hard.lcmlog").string(), (dir / "link.lcmlog").string()}},
       {"export L --track L", {rt, "export", rec.string(), "--track", rec.string()}, {"--track", rec.string()}},
-      {"export L --csv = L via symlink", {rt, "export", rec.string(), "--csv", (dir / "link.lcmlog").string()},
+      {"export L --csv = L via symlink",
+       {rt, "export", rec.string(), "--csv", (dir / "link.lcmlog").string()},
        {(dir / "link.lcmlog").string(), rec.string()}},
-      {"play --out-track X --out-log X", {rt, "play", "--quiet", "--source", "synthetic:static", "--max-frames", "3", "--out-track", X, "--out-log", X},
+      {"play --out-track X --out-log X",
+       {rt, "play", "--quiet", "--source", "synthetic:static", "--max-frames", "3", "--out-track", X, "--out-log", X},
        {"--out-track (" + X + ")", "--out-log (" + X + ")"}},
       {"play --source tum:D --out-track D/rgb.txt",
        {rt, "play", "--quiet", "--source", "tum:" + tum.string(), "--out-track", (tum / "rgb.txt").string()},
        {(tum / "rgb.txt").string(), "tum:" + tum.string()}},
-      {"record --source lcmlog:R --out R --force", {rt, "record", "--source", "lcmlog:" + rec.string(), "--out", rec.string(), "--force"},
+      {"record --source lcmlog:R --out R --force",
+       {rt, "record", "--source", "lcmlog:" + rec.string(), "--out", rec.string(), "--force"},
        {"--out", rec.string()}},
-      {"view --log L --out L", {rt, "view", "--source", "lcmlog:" + rec.string(), "--log", rec.string(), "--out", (dir / "hard.lcmlog").string()},
+      {"view --log L --out L",
+       {rt, "view", "--source", "lcmlog:" + rec.string(), "--log", rec.string(), "--out",
+        (dir / "hard.lcmlog").string()},
        {(dir / "hard.lcmlog").string(), rec.string()}},
   };
   for (const Case& c : cases) {
@@ -170,7 +177,8 @@ TEST_CASE("outputs: a FIFO as an output is refused at once by name and left a FI
       {rt, "register", "--cloud", (dir / "cloud.xyz").string(), "--num-nodes", "4", "--output", fifo.string()},
       {rt, "soak", "--frames", "2", "--warmup", "1", "--sample-every", "1", "--csv", fifo.string()},
       {rt, "export", rec.string(), "--track", fifo.string()},
-      {rt, "record", "--source", "synthetic:static", "--frames", "2", "--out", fifo.string(), "--force", "--format", "lcmlog"},
+      {rt, "record", "--source", "synthetic:static", "--frames", "2", "--out", fifo.string(), "--force", "--format",
+       "lcmlog"},
   };
   for (const auto& argv : cases) {
     INFO(argv[1] << " " << argv.back());
@@ -184,7 +192,8 @@ TEST_CASE("outputs: a FIFO as an output is refused at once by name and left a FI
   }
   // The daemon's file:// log: refused as a config error (78), not an open that blocks.
   std::ofstream(dir / "c.yaml") << "daemon:\n  source: synthetic:static\n";
-  const Run d = run({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--lcm-url", "file://" + fifo.string() + "?mode=w"},
+  const Run d = run({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--lcm-url",
+                     "file://" + fifo.string() + "?mode=w"},
                     dir, 20s);
   INFO("stderr: " << d.err);
   CHECK(svc_test::exit_code(d.status) == 78);
@@ -201,8 +210,8 @@ TEST_CASE("outputs: a killed play leaves the old outputs intact, and record refu
   std::ofstream(track) << "# a good track\n1.0 0 0 0.8\n";
   const std::string good_log = bytes_of(log), good_track = bytes_of(track);
   {
-    Child play({rt, "play", "--quiet", "--realtime", "--source", "synthetic:static", "--out-log", log.string(), "--out-track",
-                track.string()},
+    Child play({rt, "play", "--quiet", "--realtime", "--source", "synthetic:static", "--out-log", log.string(),
+                "--out-track", track.string()},
                {}, dir / "out", dir / "err");
     // Until the run has written some of its log (to the temporary, or, without it, to L itself).
     REQUIRE(wait_until([&] { return temp_size(log) > 0 || bytes_of(log) != good_log; }));
@@ -215,14 +224,16 @@ TEST_CASE("outputs: a killed play leaves the old outputs intact, and record refu
   // record: an existing file is refused without --force; a file another recording holds always.
   const fs::path s = dir / "S.lcmlog";
   StderrPipe err(dir / "err.fifo");
-  Child first({rt, "record", "--source", "synthetic:static", "--realtime", "--out", s.string()}, {}, dir / "first.out", err.path());
+  Child first({rt, "record", "--source", "synthetic:static", "--realtime", "--out", s.string()}, {}, dir / "first.out",
+              err.path());
   REQUIRE(err.wait_for("recording synthetic:static", 30s));
   const Run second = run({rt, "record", "--source", "synthetic:static", "--frames", "2", "--out", s.string()}, dir);
   INFO(second.err);
   CHECK(svc_test::exit_code(second.status) == 1);
   CHECK_THAT(second.err, Catch::Contains("cannot create " + s.string() + ": the file already exists"));
   CHECK_THAT(second.err, Catch::Contains("--force"));
-  const Run forced = run({rt, "record", "--source", "synthetic:static", "--frames", "2", "--force", "--out", s.string()}, dir);
+  const Run forced =
+      run({rt, "record", "--source", "synthetic:static", "--frames", "2", "--force", "--out", s.string()}, dir);
   INFO(forced.err);
   CHECK(svc_test::exit_code(forced.status) == 1);
   CHECK_THAT(forced.err, Catch::Contains(s.string() + ": it is being written by another process"));
@@ -234,7 +245,8 @@ TEST_CASE("outputs: a killed play leaves the old outputs intact, and record refu
   CHECK(svc_test::exit_code(*status) == 130);
   CHECK(check_log(s, "ROPETRACK_FRAME").corrupt == 0);
   // --force on a file nobody holds: overwritten.
-  const Run again = run({rt, "record", "--source", "synthetic:static", "--frames", "2", "--force", "--out", s.string()}, dir);
+  const Run again =
+      run({rt, "record", "--source", "synthetic:static", "--frames", "2", "--force", "--out", s.string()}, dir);
   CHECK(svc_test::exit_code(again.status) == 0);
   CHECK(check_log(s, "ROPETRACK_FRAME").rope_states == 2);
   fs::remove_all(dir);
@@ -283,8 +295,8 @@ TEST_CASE("outputs: SIGINT, SIGTERM and SIGHUP stop play and record after the cu
     const fs::path log = dir / "L.lcmlog", track = dir / "T.txt";
     {
       StderrPipe err(dir / "err.fifo");
-      Child play({rt, "play", "--quiet", "--realtime", "--source", "synthetic:static", "--out-log", log.string(), "--out-track",
-                  track.string()},
+      Child play({rt, "play", "--quiet", "--realtime", "--source", "synthetic:static", "--out-log", log.string(),
+                  "--out-track", track.string()},
                  {}, dir / "out", err.path());
       // A few states in (read from the log's temporary; without one, from the log itself).
       REQUIRE(wait_until([&] {
@@ -298,8 +310,9 @@ TEST_CASE("outputs: SIGINT, SIGTERM and SIGHUP stop play and record after the cu
       INFO(err.text());
       CHECK(WIFEXITED(*status));
       CHECK(svc_test::exit_code(*status) == 128 + sig);
-      const int64_t n = faults_test::find_number(
-          err.text(), "interrupted \\(" + name + "\\): ([0-9]+) frames written to " + log.string() + " and " + track.string());
+      const int64_t n =
+          faults_test::find_number(err.text(), "interrupted \\(" + name + "\\): ([0-9]+) frames written to " +
+                                                   log.string() + " and " + track.string());
       CHECK(n > 0);
       CHECK_THAT(err.text(), Catch::Contains("kept"));
       const LogCheck c = check_log(log, "ROPETRACK_ROPE_STATE");
@@ -313,7 +326,8 @@ TEST_CASE("outputs: SIGINT, SIGTERM and SIGHUP stop play and record after the cu
     {
       const fs::path s = dir / "S.lcmlog";
       StderrPipe err(dir / "rec.fifo");
-      Child record({rt, "record", "--source", "synthetic:static", "--realtime", "--out", s.string()}, {}, dir / "rec.out", err.path());
+      Child record({rt, "record", "--source", "synthetic:static", "--realtime", "--out", s.string()}, {},
+                   dir / "rec.out", err.path());
       REQUIRE(err.wait_for("recording synthetic:static", 30s));
       REQUIRE(wait_until([&] { return fs::file_size(s) > 0; }));
       record.signal(sig);
@@ -323,7 +337,8 @@ TEST_CASE("outputs: SIGINT, SIGTERM and SIGHUP stop play and record after the cu
       INFO(err.text());
       CHECK(WIFEXITED(*status));
       CHECK(svc_test::exit_code(*status) == 128 + sig);
-      const int64_t n = faults_test::find_number(err.text(), "interrupted \\(" + name + "\\): ([0-9]+) frames written to " + s.string());
+      const int64_t n = faults_test::find_number(
+          err.text(), "interrupted \\(" + name + "\\): ([0-9]+) frames written to " + s.string());
       CHECK(n > 0);
       const LogCheck c = check_log(s, "ROPETRACK_FRAME");
       CHECK(c.corrupt == 0);

@@ -58,13 +58,15 @@ std::optional<Status> wait_status(NotifySocket& notify, Pred done, std::chrono::
 // exec, so the child's pid is the daemon's.
 std::string daemon_in_netns(const fs::path& config, const fs::path& rec, const std::string& source_args) {
   return "ip link set lo up && ip route add 224.0.0.0/4 dev lo && exec " + svc_test::ropetrackd_path() + " --config " +
-         config.string() + source_args + " --record-dir " + rec.string() + " --lcm-url 'udpm://239.255.76.67:7667?ttl=0'";
+         config.string() + source_args + " --record-dir " + rec.string() +
+         " --lcm-url 'udpm://239.255.76.67:7667?ttl=0'";
 }
 
 // READY=1, then 5 frames tracked with everything published.
 void wait_publishing(NotifySocket& notify) {
   REQUIRE(notify.wait_for("READY=1", 30s));
-  const auto before = wait_status(notify, [](const Status& s) { return s.frames >= 5; }, 10s);
+  const auto before = wait_status(
+      notify, [](const Status& s) { return s.frames >= 5; }, 10s);
   REQUIRE(before);
   CHECK(before->not_published == 0);
 }
@@ -72,10 +74,13 @@ void wait_publishing(NotifySocket& notify) {
 // Once the fault is gone: the not-published count stops while frames are still tracked. (From the
 // second status on: a publish that failed or was dropped just before is counted by then.)
 Status publishing_again(NotifySocket& notify) {
-  REQUIRE(wait_status(notify, [](const Status&) { return true; }, 5s));
-  const auto first = wait_status(notify, [](const Status&) { return true; }, 5s);
+  REQUIRE(wait_status(
+      notify, [](const Status&) { return true; }, 5s));
+  const auto first = wait_status(
+      notify, [](const Status&) { return true; }, 5s);
   REQUIRE(first);
-  const auto later = wait_status(notify, [&](const Status& s) { return s.frames >= first->frames + 10; }, 10s);
+  const auto later = wait_status(
+      notify, [&](const Status& s) { return s.frames >= first->frames + 10; }, 10s);
   REQUIRE(later);
   CHECK(later->not_published == first->not_published);
   return *later;
@@ -88,7 +93,8 @@ TEST_CASE("faults: an LCM URL that cannot be opened at start exits 78 with a lin
   const auto dir = svc_test::make_temp_dir("badurl");
   std::ofstream(dir / "c.yaml") << "";
   std::vector<std::pair<std::vector<std::string>, std::string>> runs;  // argv prefix, URL
-  for (const std::string& url : std::vector<std::string>{"bogus://x", "udpm://999.1.1.1:7667?ttl=0", "udpm://not_an_address",
+  for (const std::string& url :
+       std::vector<std::string>{"bogus://x", "udpm://999.1.1.1:7667?ttl=0", "udpm://not_an_address",
                                 "file://" + (dir / "missing" / "x.lcmlog").string() + "?mode=w"}) {
     runs.push_back({{}, url});
   }
@@ -102,8 +108,9 @@ TEST_CASE("faults: an LCM URL that cannot be opened at start exits 78 with a lin
   for (const auto& [prefix, url] : runs) {
     NotifySocket notify(dir / "notify.sock");
     std::vector<std::string> argv = prefix;
-    for (const std::string& a : {svc_test::ropetrackd_path(), std::string("--config"), (dir / "c.yaml").string(),
-                                 std::string("--source"), std::string("synthetic:static"), std::string("--lcm-url"), url}) {
+    for (const std::string& a :
+         {svc_test::ropetrackd_path(), std::string("--config"), (dir / "c.yaml").string(), std::string("--source"),
+          std::string("synthetic:static"), std::string("--lcm-url"), url}) {
       argv.push_back(a);
     }
     Child child(argv, {"NOTIFY_SOCKET=" + notify.path()}, dir / "out", dir / "err");
@@ -139,13 +146,15 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
 
   std::string output;
   REQUIRE(faults_test::shell_ok(netns + "ip route del 224.0.0.0/4 dev lo", &output));
-  const auto failing = wait_status(notify, [](const Status& s) { return s.not_published > 0; }, 10s);
+  const auto failing = wait_status(
+      notify, [](const Status& s) { return s.not_published > 0; }, 10s);
   REQUIRE(failing);
   REQUIRE(err.wait_for("LCM publish failed on udpm://239.255.76.67:7667?ttl=0", 5s));
   CHECK(err.wait_for("Network is unreachable; counted, tracking goes on", 1s));
   // Tracking goes on while nothing can be published: 20 more frames.
   const int64_t frames_at_failure = failing->frames;
-  const auto tracking = wait_status(notify, [&](const Status& s) { return s.frames >= frames_at_failure + 20; }, 10s);
+  const auto tracking = wait_status(
+      notify, [&](const Status& s) { return s.frames >= frames_at_failure + 20; }, 10s);
   REQUIRE(tracking);
   CHECK(tracking->not_published > failing->not_published);
 
@@ -160,24 +169,27 @@ TEST_CASE("faults: LCM publish failing mid-run (multicast route removed) is logg
   CHECK(failures >= later.not_published);
   // Rate-limited: one warning per 10 s however many messages failed.
   int warnings = 0;
-  for (const auto& line : svc_test::lines_of(err.text())) warnings += line.find("LCM publish failed") != std::string::npos;
+  for (const auto& line : svc_test::lines_of(err.text()))
+    warnings += line.find("LCM publish failed") != std::string::npos;
   CHECK(warnings <= 2);
   CHECK(failures > 10 * warnings);
   // The daemon's own recording does not depend on the network: every tracked frame's state is in it.
-  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(faults_test::read_recordings(rec),
-                                                                        "ROPETRACK_ROPE_STATE");
+  const auto states =
+      svc_test::decode_channel<ropetrack::rope_state_t>(faults_test::read_recordings(rec), "ROPETRACK_ROPE_STATE");
   CHECK(static_cast<int64_t>(states.size()) == faults_test::find_number(err.text(), " ([0-9]+) tracked,"));
   for (size_t i = 0; i < states.size(); ++i) CHECK(states[i].sequence == static_cast<int64_t>(i));
-  const auto statuses = svc_test::decode_channel<ropetrack::tracker_status_t>(faults_test::read_recordings(rec),
-                                                                             "ROPETRACK_STATUS");
+  const auto statuses =
+      svc_test::decode_channel<ropetrack::tracker_status_t>(faults_test::read_recordings(rec), "ROPETRACK_STATUS");
   REQUIRE_FALSE(statuses.empty());
   CHECK(statuses.back().publish_failures >= later.not_published);
   fs::remove_all(dir);
 }
 
 #ifdef ROPETRACK_OPENNI2_PRIVATE_DIR
-TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes on, dropped results are counted, "
-          "publishing resumes", "[faults]") {
+TEST_CASE(
+    "faults: a full socket send buffer (lo throttled) - the tracker goes on, dropped results are counted, "
+    "publishing resumes",
+    "[faults]") {
   std::string why;
   if (!netns_available(&why) || !faults_test::shell_ok("unshare -n tc qdisc show dev lo", &why)) {
     WARN("unshare -n or tc is not available here (" << why << "); the full socket buffer is not exercised");
@@ -203,8 +215,10 @@ TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes o
   // 200 kbit/s on lo with room for the largest datagram (a point cloud): the queue behind the
   // shaper holds what the socket sent, so the socket's send buffer fills and LCM's send blocks.
   std::string output;
-  REQUIRE(faults_test::shell_ok(netns + "tc qdisc add dev lo root tbf rate 200kbit burst 70000 limit 2000000", &output));
-  const auto full = wait_status(notify, [](const Status& s) { return s.not_published > 0; }, 10s);
+  REQUIRE(
+      faults_test::shell_ok(netns + "tc qdisc add dev lo root tbf rate 200kbit burst 70000 limit 2000000", &output));
+  const auto full = wait_status(
+      notify, [](const Status& s) { return s.not_published > 0; }, 10s);
   REQUIRE(full);
   REQUIRE(faults_test::shell_ok(netns + "ss -u -a -m", &output));
   INFO(output);
@@ -214,7 +228,8 @@ TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes o
   REQUIRE(std::regex_search(output, m, std::regex("skmem:\\(r[0-9]+,rb[0-9]+,t([0-9]+),tb([0-9]+)")));
   CHECK(std::stoll(m[1]) > std::stoll(m[2]) - 65536);
   // Tracking goes on at the camera's rate meanwhile: 30 more frames.
-  const auto tracking = wait_status(notify, [&](const Status& s) { return s.frames >= full->frames + 30; }, 10s);
+  const auto tracking = wait_status(
+      notify, [&](const Status& s) { return s.frames >= full->frames + 30; }, 10s);
   REQUIRE(tracking);
   CHECK(tracking->not_published > full->not_published);
 
@@ -228,8 +243,8 @@ TEST_CASE("faults: a full socket send buffer (lo throttled) - the tracker goes o
   CHECK(faults_test::find_number(err.text(), " ([0-9]+) by the publish queue") >= later.not_published);
   CHECK(faults_test::find_number(err.text(), " ([0-9]+) publish failures") == 0);  // blocked, not failed
   // The daemon's recording does not go through the socket: every tracked frame's state is in it.
-  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(faults_test::read_recordings(rec),
-                                                                        "ROPETRACK_ROPE_STATE");
+  const auto states =
+      svc_test::decode_channel<ropetrack::rope_state_t>(faults_test::read_recordings(rec), "ROPETRACK_ROPE_STATE");
   CHECK(static_cast<int64_t>(states.size()) == faults_test::find_number(err.text(), " ([0-9]+) tracked,"));
   WARN("full socket buffer: send queue " << m[1] << " of " << m[2] << " bytes; "
                                          << faults_test::find_number(err.text(), " ([0-9]+) by the publish queue")

@@ -85,7 +85,7 @@ TEST_CASE("faults: an LCM log cut at any byte of its last event reads to its las
     std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(size));
     INFO("cut at byte " << size << " of " << bytes.size() << " (last event from " << before_last << ")");
     REQUIRE(svc_test::read_lcm_log(cut).size() == 4);  // LCM's reader
-    REQUIRE(count_frames(cut) == 4);                     // the lcmlog: source
+    REQUIRE(count_frames(cut) == 4);  // the lcmlog: source
     ++cuts;
   }
   CHECK(cuts > 64);
@@ -285,10 +285,10 @@ TEST_CASE("faults: SIGTERM at random moments during `ropetrack record`: the log 
     for (Run& r : runs) {
       r.dir = svc_test::make_temp_dir("recterm");
       r.err = std::make_unique<StderrPipe>(r.dir / "err.fifo");
-      r.child = std::make_unique<Child>(std::vector<std::string>{svc_test::ropetrack_path(), "record", "--source",
-                                                                 "synthetic:static", "--realtime", "--out",
-                                                                 (r.dir / "session.lcmlog").string()},
-                                        std::vector<std::string>{}, r.dir / "out", r.err->path());
+      r.child = std::make_unique<Child>(
+          std::vector<std::string>{svc_test::ropetrack_path(), "record", "--source", "synthetic:static", "--realtime",
+                                   "--out", (r.dir / "session.lcmlog").string()},
+          std::vector<std::string>{}, r.dir / "out", r.err->path());
       r.delay_ms = delay_ms(random);
     }
     for (Run& r : runs) REQUIRE(r.err->wait_for("recording synthetic:static", 30s));  // handlers in place
@@ -337,8 +337,8 @@ TEST_CASE("faults: disk full while recording - one clear error and tracking and 
   fs::create_directory(rec);
   std::string output;
   if (!faults_test::private_tmpfs_available(rec, &output)) {
-    WARN("cannot mount a tmpfs in a private mount namespace here (" << output
-                                                                     << "); the disk-full test is skipped for that reason only");
+    WARN("cannot mount a tmpfs in a private mount namespace here ("
+         << output << "); the disk-full test is skipped for that reason only");
     fs::remove_all(dir);
     return;
   }
@@ -346,9 +346,9 @@ TEST_CASE("faults: disk full while recording - one clear error and tracking and 
   const fs::path published = dir / "published.lcmlog";
   // 1 MiB, a 944 KiB filler: full after a few frames (each ~15 KB of state and cloud); once the
   // filler is removed, room for about 60 more.
-  const std::string script = "mount -t tmpfs -o size=1m tmpfs " + rec.string() +
-                             " && head -c 966656 /dev/zero > " + (rec / "filler").string() + " && exec " +
-                             svc_test::ropetrackd_path() + " --config " + daemon_config(dir, "  status_period: 0.1\n") +
+  const std::string script = "mount -t tmpfs -o size=1m tmpfs " + rec.string() + " && head -c 966656 /dev/zero > " +
+                             (rec / "filler").string() + " && exec " + svc_test::ropetrackd_path() + " --config " +
+                             daemon_config(dir, "  status_period: 0.1\n") +
                              " --source synthetic:static --realtime --record-dir " + rec.string() +
                              " --lcm-url file://" + published.string() + "?mode=w";
   StderrPipe err(dir / "err.fifo");
@@ -404,8 +404,8 @@ TEST_CASE("faults: disk full while recording - one clear error and tracking and 
   CHECK(error_lines == 1);
   CHECK(faults_test::find_number(err.text(), "([0-9]+) publish failures") == 0);
   // Publishing never stopped: every tracked frame's state went out over LCM (file:// here).
-  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(published),
-                                                                        "ROPETRACK_ROPE_STATE");
+  const auto states =
+      svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(published), "ROPETRACK_ROPE_STATE");
   CHECK(static_cast<int64_t>(states.size()) == faults_test::find_number(err.text(), " ([0-9]+) tracked,"));
   CHECK(states.size() >= static_cast<size_t>(frames_at_error + 20));
   fs::remove_all(dir);

@@ -41,8 +41,9 @@ struct RunningDaemon {
     const auto config = write_yaml(dir / "c.yaml", "daemon:\n  source: synthetic:slow_motion\n  realtime: true\n");
     std::vector<std::string> args{svc_test::ropetrackd_path(), "--config", config.string()};
     args.insert(args.end(), extra.begin(), extra.end());
-    child = std::make_unique<Child>(args, std::vector<std::string>{"NOTIFY_SOCKET=" + notify->path(), "LCM_DEFAULT_URL=memq://"},
-                                    dir / "out", err->path());
+    child = std::make_unique<Child>(
+        args, std::vector<std::string>{"NOTIFY_SOCKET=" + notify->path(), "LCM_DEFAULT_URL=memq://"}, dir / "out",
+        err->path());
   }
   /// SIGTERM, then the exit status within `timeout` (nullopt: still running).
   std::optional<int> stop(std::chrono::milliseconds timeout = 3000ms) {
@@ -121,7 +122,8 @@ TEST_CASE("ropetrackd: a reload appends to a file:// log in mode w instead of tr
   REQUIRE(d.notify->wait_for("READY=1", 30s));
   REQUIRE(d.notify->wait_for("STATUS=", 5s));
   CHECK(d.stop() == std::optional<int>(0));
-  const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
+  const auto states =
+      svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
   REQUIRE(states.size() > 2);
   int restarts = 0;
   for (size_t i = 1; i < states.size(); ++i) restarts += states[i].sequence < states[i - 1].sequence;
@@ -135,10 +137,9 @@ TEST_CASE("ropetrackd: a reload whose source or LCM URL cannot be used is refuse
   // daemon exited 78, which the units do not restart.
   RunningDaemon d("sig-hup-unusable");
   REQUIRE(d.notify->wait_for("READY=1", 30s));
-  for (const std::string& daemon_keys :
-       {std::string("  source: tum:") + (d.dir / "no-such-folder").string() + "\n",
-        "  source: synthetic:slow_motion\n  lcm_url: \"file://" + (d.dir / "no-such-folder" / "x.lcmlog").string() +
-            "?mode=w\"\n"}) {
+  for (const std::string& daemon_keys : {std::string("  source: tum:") + (d.dir / "no-such-folder").string() + "\n",
+                                         "  source: synthetic:slow_motion\n  lcm_url: \"file://" +
+                                             (d.dir / "no-such-folder" / "x.lcmlog").string() + "?mode=w\"\n"}) {
     INFO(daemon_keys);
     write_yaml(d.dir / "c.yaml", "daemon:\n" + daemon_keys + "  realtime: true\n");
     d.child->signal(SIGHUP);
@@ -223,7 +224,8 @@ TEST_CASE("an OpenCV out-of-memory error in a daemon thread ends the process wit
   CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
   CHECK(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsNoMem, "x", "f", "file", 1)));
   CHECK_FALSE(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsBadArg, "x", "f", "file", 1)));
-  CHECK(ropetrack::is_out_of_memory(std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
+  CHECK(
+      ropetrack::is_out_of_memory(std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
   // TBB's (OpenCV's parallel loops) thread that cannot start, seen at ulimit -v 280000.
   CHECK(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Resource temporarily unavailable")));
   CHECK_FALSE(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Invalid argument")));
@@ -241,8 +243,8 @@ TEST_CASE("ropetrackd under an address-space limit exits 0 or 71 and never abort
   int out_of_memory = 0;
   for (int limit_kb = 214000; limit_kb <= 304000; limit_kb += 6000) {
     INFO("ulimit -v " << limit_kb);
-    Child child({"/bin/bash", "-c", "ulimit -v " + std::to_string(limit_kb) + " && exec \"$0\" \"$@\"", svc_test::ropetrackd_path(),
-                 "--config", config.string()},
+    Child child({"/bin/bash", "-c", "ulimit -v " + std::to_string(limit_kb) + " && exec \"$0\" \"$@\"",
+                 svc_test::ropetrackd_path(), "--config", config.string()},
                 {"LCM_DEFAULT_URL=memq://"}, dir / "out", dir / "err");
     const auto status = child.wait_exit(60s);
     REQUIRE(status);

@@ -12,8 +12,8 @@
 namespace faults_test {
 
 namespace fs = std::filesystem;
-using svc_test::Clock;
 using std::chrono::milliseconds;
+using svc_test::Clock;
 
 /// A FIFO a child writes its stderr to (pass path() as the Child's stderr_path; make the pipe
 /// before the child: posix_spawn returns only once the child has opened it, which needs a

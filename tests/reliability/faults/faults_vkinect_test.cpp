@@ -92,11 +92,13 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
   // show the same count (0.6 s without a frame, more than the 0.3 s ping interval).
   int same = 0;
   int64_t count = -1;
-  const auto settled = monitor.until([&](const Status& s) {
-    same = s.frames == count ? same + 1 : 1;
-    count = s.frames;
-    return same >= 4;
-  }, 5s);
+  const auto settled = monitor.until(
+      [&](const Status& s) {
+        same = s.frames == count ? same + 1 : 1;
+        count = s.frames;
+        return same >= 4;
+      },
+      5s);
   REQUIRE(settled);
   // From here no pings, yet STATUS= lines keep coming (the supervisor is not hung) with a frozen count.
   monitor.pings = 0;
@@ -118,7 +120,8 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
   for (int loss = 1; loss <= 2; ++loss) {
     INFO("loss " << loss);
     control(dir, "unplug\n");
-    const auto lost = monitor.until([](const Status& s) { return has(s, "device lost") || has(s, "device reconnecting"); }, 10s);
+    const auto lost =
+        monitor.until([](const Status& s) { return has(s, "device lost") || has(s, "device reconnecting"); }, 10s);
     REQUIRE(lost);
     CHECK_FALSE(child.wait_exit(0ms));
     control(dir, "plug\n");
@@ -138,7 +141,8 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
   CHECK(*exit_code == 0);
   CHECK(faults_test::find_number(err.text(), "([0-9]+) device losses") == 2);
   int stall_warnings = 0;
-  for (const auto& line : svc_test::lines_of(err.text())) stall_warnings += line.find("pipeline stalled") != std::string::npos;
+  for (const auto& line : svc_test::lines_of(err.text()))
+    stall_warnings += line.find("pipeline stalled") != std::string::npos;
   CHECK(stall_warnings >= 1);
   CHECK(stall_warnings <= 2);  // rate-limited (one per 10 s)
 
@@ -152,7 +156,8 @@ TEST_CASE("faults: virtual Kinect stalls and is lost twice - the daemon stays up
     ropetrack::tracker_status_t st;
     REQUIRE(st.decode(events[i].data.data(), 0, static_cast<int>(events[i].data.size())) >= 0);
     if (st.device_state == ropetrack::tracker_status_t::DEVICE_LOST && previous != st.device_state) ++losses;
-    if (st.device_state == ropetrack::tracker_status_t::DEVICE_STREAMING && previous != st.device_state) last_return = i;
+    if (st.device_state == ropetrack::tracker_status_t::DEVICE_STREAMING && previous != st.device_state)
+      last_return = i;
     previous = st.device_state;
   }
   CHECK(losses == 2);
@@ -209,7 +214,8 @@ TEST_CASE("faults: a wall-clock step back or forward is not a camera event: fram
     REQUIRE(exit_code);
     INFO(err.text());
     CHECK(*exit_code == 0);
-    const auto states = svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
+    const auto states =
+        svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_ROPE_STATE");
     REQUIRE(static_cast<int64_t>(states.size()) >= before->frames + 100);
     // Every state after the first ones: later than the one before, about a frame apart, TRACKING.
     int out_of_order = 0, far_apart = 0, tracking_after = 0, after = 0;

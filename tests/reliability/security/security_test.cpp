@@ -23,8 +23,8 @@
 #include "socket_inspect.hpp"
 
 using namespace std::chrono_literals;
-using security_test::SocketPolicy;
 using security_test::socket_violations;
+using security_test::SocketPolicy;
 using svc_test::Child;
 using svc_test::NotifySocket;
 namespace fs = std::filesystem;
@@ -111,7 +111,7 @@ TEST_CASE("ropetrackd on a file:// LCM URL holds no TCP or UDP socket, and no li
                "--realtime", "--lcm-url", "file://" + (dir / "out.lcmlog").string() + "?mode=w"},
               {"NOTIFY_SOCKET=" + notify.path(), "JOURNAL_STREAM="}, dir / "out", dir / "err");
   REQUIRE(notify.wait_for("READY=1", 60s));  // tracking: the first frame went through the tracker
-  std::this_thread::sleep_for(500ms);         // and a few more, with the status thread publishing
+  std::this_thread::sleep_for(500ms);  // and a few more, with the status thread publishing
   const auto found = socket_violations(child.pid(), SocketPolicy{false});
   INFO(joined(found) << svc_test::read_text(dir / "err"));
   CHECK(found.empty());
@@ -149,8 +149,8 @@ TEST_CASE("ropetrackd with no LCM URL configured: logs ttl=0, sends only TTL-0 d
                            "exec env -u LCM_DEFAULT_URL "
                         << svc_test::ropetrackd_path() << " --config " << write_config(dir).string()
                         << " --source synthetic:slow_motion --realtime\n";
-  Child child({"/usr/bin/unshare", "-n", "/bin/sh", script.string()}, {"NOTIFY_SOCKET=" + notify.path(), "JOURNAL_STREAM="},
-              dir / "out", dir / "err");
+  Child child({"/usr/bin/unshare", "-n", "/bin/sh", script.string()},
+              {"NOTIFY_SOCKET=" + notify.path(), "JOURNAL_STREAM="}, dir / "out", dir / "err");
   REQUIRE(notify.wait_for("READY=1", 60s));
   std::this_thread::sleep_for(500ms);
   // The whole namespace holds only the daemon's sockets (and the capture's packet socket).
@@ -176,8 +176,10 @@ TEST_CASE("ropetrackd with no LCM URL configured: logs ttl=0, sends only TTL-0 d
     std::string group;
     int port = 0, ttl = 0, n = 0;
     f >> group >> port >> ttl >> n;
-    if (port == 7667 && group == "239.255.76.67" && ttl == 0) lcm_ttl0 += n;
-    else if (port == 7667) lcm_other += n;
+    if (port == 7667 && group == "239.255.76.67" && ttl == 0)
+      lcm_ttl0 += n;
+    else if (port == 7667)
+      lcm_other += n;
     if (port == 7668 && ttl == 1) control_ttl1 += n;
   }
   INFO(svc_test::read_text(counts));
@@ -201,13 +203,16 @@ TEST_CASE("errors and log lines show the control bytes of an input escaped, neve
   // daemon's start-up error and every daemon log line escape them.
   const std::string escape = "\x1b[2J\x1b]0;forged\x07";
   CHECK(ropetrack::escape_control_bytes("a\x1b[2Jb\nsecond\tline") == "a\\x1b[2Jb\nsecond\\x09line");
-  CHECK(ropetrack::tools::format_log_line(ropetrack::tools::LogLevel::kError, "file " + escape).find('\x1b') == std::string::npos);
+  CHECK(ropetrack::tools::format_log_line(ropetrack::tools::LogLevel::kError, "file " + escape).find('\x1b') ==
+        std::string::npos);
   const auto dir = svc_test::make_temp_dir("controls");
   std::ofstream(dir / "empty.yaml").close();
   for (const std::string& command :
        {svc_test::ropetrack_path() + " play --source 'tum:" + dir.string() + "/" + escape + "'",
-        svc_test::ropetrackd_path() + " --config " + (dir / "empty.yaml").string() + " --source 'lcmlog:" + dir.string() + "/" + escape + "' --lcm-url memq://",
-        svc_test::ropetrack_path() + " export '" + dir.string() + "/" + escape + "' --csv " + (dir / "out.csv").string()}) {
+        svc_test::ropetrackd_path() + " --config " + (dir / "empty.yaml").string() +
+            " --source 'lcmlog:" + dir.string() + "/" + escape + "' --lcm-url memq://",
+        svc_test::ropetrack_path() + " export '" + dir.string() + "/" + escape + "' --csv " +
+            (dir / "out.csv").string()}) {
     std::string output;
     const int status = svc_test::run_command(command + " 2>&1", &output);
     INFO(command << "\n" << output);

@@ -17,13 +17,13 @@
 namespace security_test {
 
 struct SocketInfo {
-  std::string table;         ///< tcp, tcp6, udp, udp6, raw, raw6, unix, netlink, packet
+  std::string table;  ///< tcp, tcp6, udp, udp6, raw, raw6, unix, netlink, packet
   uint64_t inode = 0;
-  std::string local_address; ///< the table's hex field (tcp/udp/raw), or the unix path ("" if unbound)
+  std::string local_address;  ///< the table's hex field (tcp/udp/raw), or the unix path ("" if unbound)
   std::string remote_address;
-  unsigned state = 0;        ///< tcp/udp "st" (0x0A TCP LISTEN, 0x07 unconnected); unix St
-  unsigned local_port = 0;   ///< tcp/udp/raw
-  bool listening = false;    ///< TCP LISTEN, or a unix socket with __SO_ACCEPTCON
+  unsigned state = 0;  ///< tcp/udp "st" (0x0A TCP LISTEN, 0x07 unconnected); unix St
+  unsigned local_port = 0;  ///< tcp/udp/raw
+  bool listening = false;  ///< TCP LISTEN, or a unix socket with __SO_ACCEPTCON
 };
 
 /// Inodes of the sockets in /proc/<pid>/fd.
@@ -148,11 +148,15 @@ inline std::vector<std::string> socket_violations(int pid, const SocketPolicy& p
       const bool send_socket = wildcard && s.state == 0x07 && s.remote_address == "00000000:0000" &&
                                s.local_port >= port_lo && s.local_port <= port_hi;
       const bool receive_socket = s.local_port == policy.lcm_port;
-      if (!policy.udpm) out.push_back(what + ": a UDP socket without a udpm LCM URL");
-      else if (!send_socket && !receive_socket) out.push_back(what + ": a UDP socket LCM's udpm provider does not make");
+      if (!policy.udpm)
+        out.push_back(what + ": a UDP socket without a udpm LCM URL");
+      else if (!send_socket && !receive_socket)
+        out.push_back(what + ": a UDP socket LCM's udpm provider does not make");
     } else if (s.table == "unix") {
-      if (s.listening) out.push_back(what + ": a listening unix socket");
-      else if (!s.local_address.empty()) out.push_back(what + ": a unix socket bound to a path");
+      if (s.listening)
+        out.push_back(what + ": a listening unix socket");
+      else if (!s.local_address.empty())
+        out.push_back(what + ": a unix socket bound to a path");
     } else {
       out.push_back(what + ": a " + s.table + " socket");
     }

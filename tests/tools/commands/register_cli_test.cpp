@@ -23,8 +23,8 @@ int run(const std::string& args) { return std::system((std::string(ROPETRACK_TOO
 
 TEST_CASE("ropetrack register reproduces the library bit for bit", "[registration][cli]") {
   const Eigen::MatrixX3d prior = make_curve(Shape::kU, 1.0, 50);
-  const Eigen::MatrixX3d cloud = tube_cloud(make_curve(Shape::kU, 1.0, 1000).rowwise() + Eigen::RowVector3d(0.005, 0, 0),
-                                            1000, 0.005, 0.001, 31);
+  const Eigen::MatrixX3d cloud =
+      tube_cloud(make_curve(Shape::kU, 1.0, 1000).rowwise() + Eigen::RowVector3d(0.005, 0, 0), 1000, 0.005, 0.001, 31);
   write(dir + "cloud.xyz", cloud);
   write(dir + "nodes.xyz", prior);
   // Through the text files (17 significant digits: the same doubles).
@@ -59,7 +59,8 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   tracker_options.spr.surface_offset = 0.0;
   const RegistrationResult as_tracker = RopeRegistration(tracker_options).register_frame(cloud_read, prior, 0.9);
   REQUIRE(as_tracker.nodes != expected.nodes);
-  std::ofstream(dir + "tracker.yaml") << "rope:\n  length: 0.9\nregistration:\n  spr:\n    lambda: 1000\n    tau: 1000\n";
+  std::ofstream(dir + "tracker.yaml")
+      << "rope:\n  length: 0.9\nregistration:\n  spr:\n    lambda: 1000\n    tau: 1000\n";
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --config " + dir + "tracker.yaml -o " + dir +
               "tracker.xyz") == 0);
   CHECK(ropetrack::read_point_file(dir + "tracker.xyz") == as_tracker.nodes);

@@ -29,9 +29,10 @@ std::string load_error(const std::string& yaml) {
 
 TEST_CASE("a config file sets the keys it names and keeps the other defaults", "[config]") {
   RopetrackConfig c;
-  load_options_yaml_text("registration:\n  spr:\n    max_iterations: 7\ntracking:\n  num_nodes: 40\n"
-                         "perception:\n  recovery:\n    enabled: false\ndaemon:\n  channel_prefix: CAM2\n",
-                         c, "test.yaml");
+  load_options_yaml_text(
+      "registration:\n  spr:\n    max_iterations: 7\ntracking:\n  num_nodes: 40\n"
+      "perception:\n  recovery:\n    enabled: false\ndaemon:\n  channel_prefix: CAM2\n",
+      c, "test.yaml");
   CHECK(c.tracker.registration.spr.max_iterations == 7);
   CHECK(c.tracker.tracking.num_nodes == 40);
   CHECK_FALSE(c.tracker.perception.recovery.enabled);
@@ -43,12 +44,15 @@ TEST_CASE("bad config files are refused with the file and the key", "[config]") 
   CHECK(load_error("tracking:\n  num_nodes: 2\n").find("test.yaml: tracking.num_nodes = 2 is out of range") == 0);
   CHECK(load_error("tracking:\n  nodes: 40\n") == "test.yaml: tracking.nodes: unknown key");
   CHECK(load_error("trackin:\n  num_nodes: 40\n").find("test.yaml: trackin: unknown key") == 0);  // + a guess, below
-  CHECK(load_error("tracking:\n  num_nodes: forty\n") == "test.yaml: tracking.num_nodes: expected an integer, got 'forty'");
-  CHECK(load_error("perception:\n  recovery:\n    enabled: maybe\n").find("expected true or false") != std::string::npos);
+  CHECK(load_error("tracking:\n  num_nodes: forty\n") ==
+        "test.yaml: tracking.num_nodes: expected an integer, got 'forty'");
+  CHECK(load_error("perception:\n  recovery:\n    enabled: maybe\n").find("expected true or false") !=
+        std::string::npos);
   CHECK(load_error("tracking: 3\n") == "test.yaml: tracking: expected a mapping");
   CHECK(load_error("tracking:\n  gate_distance: .nan\n").find("tracking.gate_distance") != std::string::npos);
   CHECK(load_error("[1, 2]\n") == "test.yaml: expected a mapping at the top level");
-  CHECK(load_error("tracking: {num_nodes: [1,2]}\n").find("tracking.num_nodes: expected an integer") != std::string::npos);
+  CHECK(load_error("tracking: {num_nodes: [1,2]}\n").find("tracking.num_nodes: expected an integer") !=
+        std::string::npos);
   CHECK(load_error("a: b: c\n").find("not valid YAML") != std::string::npos);
   CHECK(load_error("daemon:\n  channel_prefix: \"bad prefix!\"\n").find("daemon.") != std::string::npos);
   CHECK(load_error("").empty());
@@ -128,8 +132,8 @@ TEST_CASE("an out-of-range value is named by its full key path in every section"
 
 TEST_CASE("enum options are written by name, and numbers or unknown names are refused", "[config]") {
   RopetrackConfig c;
-  load_options_yaml_text("controller:\n  law: pd\nregistration:\n  postprocess:\n    linear_solver: dense_qr\n",
-                         c, "t.yaml");
+  load_options_yaml_text("controller:\n  law: pd\nregistration:\n  postprocess:\n    linear_solver: dense_qr\n", c,
+                         "t.yaml");
   CHECK(c.tracker.controller.law == ropetrack::simulation::ControlLaw::kPd);
   CHECK(c.tracker.registration.postprocess.linear_solver == ropetrack::registration::LinearSolver::kDenseQr);
   CHECK_THAT(load_error("controller:\n  law: 1\n"),
@@ -138,7 +142,8 @@ TEST_CASE("enum options are written by name, and numbers or unknown names are re
              Catch::Contains("registration.spr.sigma2_init_mode: expected all_pairs or nearest_node"));
   apply_option_override(c, "controller.law=feedback_linearization");
   CHECK(c.tracker.controller.law == ropetrack::simulation::ControlLaw::kFeedbackLinearization);
-  CHECK_THROWS_WITH(apply_option_override(c, "controller.law=0"), Catch::Contains("expected feedback_linearization or pd"));
+  CHECK_THROWS_WITH(apply_option_override(c, "controller.law=0"),
+                    Catch::Contains("expected feedback_linearization or pd"));
   const std::string dump = default_config_yaml();
   CHECK_THAT(dump, Catch::Contains("law: feedback_linearization"));
   CHECK_THAT(dump, Catch::Contains("linear_solver: sparse_normal_cholesky"));
@@ -155,7 +160,8 @@ TEST_CASE("one rope section describes the rope and the old keys still work with 
   char path[] = "/tmp/ropetrack-config-test-XXXXXX";
   const int fd = mkstemp(path);
   REQUIRE(fd >= 0);
-  const std::string yaml = "tracking:\n  rope_radius: 0.004\nsimulation:\n  rope_length_m: 0.8\ncontroller:\n  kp_n_per_m: 12\n";
+  const std::string yaml =
+      "tracking:\n  rope_radius: 0.004\nsimulation:\n  rope_length_m: 0.8\ncontroller:\n  kp_n_per_m: 12\n";
   REQUIRE(write(fd, yaml.data(), yaml.size()) == static_cast<ssize_t>(yaml.size()));
   close(fd);
   std::vector<std::string> warnings;
@@ -215,7 +221,8 @@ TEST_CASE("an unknown key is answered with the nearest known key of its section"
   CHECK(load_error("daemon:\n  publish_frame: true\n") ==
         "test.yaml: daemon.publish_frame: unknown key; did you mean 'daemon.publish_frames'?");
   CHECK(load_error("trackin:\n  num_nodes: 40\n") == "test.yaml: trackin: unknown key; did you mean 'tracking'?");
-  CHECK(load_error("tracking:\n  num_nods: 40\n") == "test.yaml: tracking.num_nods: unknown key; did you mean 'tracking.num_nodes'?");
+  CHECK(load_error("tracking:\n  num_nods: 40\n") ==
+        "test.yaml: tracking.num_nods: unknown key; did you mean 'tracking.num_nodes'?");
   // Nothing near: no guess.
   CHECK(load_error("tracking:\n  colour_of_the_sky: 1\n") == "test.yaml: tracking.colour_of_the_sky: unknown key");
   RopetrackConfig c;
@@ -258,7 +265,8 @@ TEST_CASE("the hand-eye calibration is a rigid transform of 7 or 16 numbers, nam
   CHECK_THAT(load_error(base + "  camera_from_robot: \"0.1 0 0.5 0 0 0 2\"\n"),
              Catch::Contains("daemon.camera_from_robot") && Catch::Contains("norm 2"));
   CHECK_THAT(load_error(base + "  camera_from_robot: \"1 2 3\"\n"), Catch::Contains("3 numbers: expected 7"));
-  CHECK_THAT(load_error(base + "  camera_from_robot: \"0.1 0 x 0 0 0 1\"\n"), Catch::Contains("'x' is not a finite number"));
+  CHECK_THAT(load_error(base + "  camera_from_robot: \"0.1 0 x 0 0 0 1\"\n"),
+             Catch::Contains("'x' is not a finite number"));
   CHECK_THAT(load_error(base + "  camera_from_robot: \"2 0 0 0  0 1 0 0  0 0 1 0  0 0 0 1\"\n"),
              Catch::Contains("is not a rotation"));
   CHECK_THAT(load_error("daemon:\n  robot_frame: base\n"), Catch::Contains("needs camera_from_robot"));
@@ -286,10 +294,11 @@ TEST_CASE("colour hint text: what is seen, and the keys that would take it for t
   hint.survey.proposed.hue_min = 116;
   hint.survey.proposed.hue_max = 124;
   const std::string text = ropetrack::tools::colour_hint_text(hint, current);
-  CHECK(text == "no rope colour in view for 3.2 s: 3 of 2161 foreground pixels match perception.segmentation "
-                "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 90 % 10..19 10 %; "
-                "if the largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124 (OpenCV hue "
-                "0..179; `ropetrack config --defaults` explains the keys)");
+  CHECK(text ==
+        "no rope colour in view for 3.2 s: 3 of 2161 foreground pixels match perception.segmentation "
+        "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 90 % 10..19 10 %; "
+        "if the largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124 (OpenCV hue "
+        "0..179; `ropetrack config --defaults` explains the keys)");
   hint.survey.proposed.saturation_min = 80;
   CHECK(ropetrack::tools::colour_hint_text(hint, current).find(", saturation_min: 80 (") != std::string::npos);
   // Nothing coloured, or nothing in front of the background: said so, no proposal.

@@ -40,9 +40,9 @@ TEST_CASE("family accuracy: frames 90 % hidden or out of view and the 15 after a
     const bool hidden_or_after = (i >= 20 && i < 25 + 15) || (i >= 45 && i < 47 + 15);
     CHECK(scored[i] == (i >= bg && !hidden_or_after));
   }
-  CHECK(scored[bg]);          // the first frame with the rope
-  CHECK_FALSE(scored[39]);    // the 15th after the cover
-  CHECK(scored[40]);          // the 16th
+  CHECK(scored[bg]);  // the first frame with the rope
+  CHECK_FALSE(scored[39]);  // the 15th after the cover
+  CHECK(scored[40]);  // the 16th
 }
 
 TEST_CASE("family accuracy: a seed range is A-B or one seed, else refused naming it", "[accuracy]") {
@@ -58,7 +58,8 @@ TEST_CASE("family accuracy: evaluate_track leaves unscored frames out but keeps 
   std::vector<TrackFrame> track = truth;
   // 3 cm off in frames 10-14, and turned around in frames 12-13: all inside the unscored span.
   for (int i = 10; i < 15; ++i) track[static_cast<size_t>(i)].nodes.col(2).array() += 0.03;
-  for (int i = 12; i < 14; ++i) track[static_cast<size_t>(i)].nodes = track[static_cast<size_t>(i)].nodes.colwise().reverse().eval();
+  for (int i = 12; i < 14; ++i)
+    track[static_cast<size_t>(i)].nodes = track[static_cast<size_t>(i)].nodes.colwise().reverse().eval();
   std::vector<bool> scored(30, true);
   for (int i = 8; i < 16; ++i) scored[static_cast<size_t>(i)] = false;
   const Evaluation all = evaluate_track(truth, track);
@@ -81,7 +82,8 @@ TEST_CASE("family accuracy: evaluate_track leaves unscored frames out but keeps 
   // A track that starts inside the unscored span takes its ordering from its first scored frame.
   std::vector<TrackFrame> reversed_early = truth;
   for (int i = 0; i < 10; ++i)
-    reversed_early[static_cast<size_t>(i)].nodes = reversed_early[static_cast<size_t>(i)].nodes.colwise().reverse().eval();
+    reversed_early[static_cast<size_t>(i)].nodes =
+        reversed_early[static_cast<size_t>(i)].nodes.colwise().reverse().eval();
   std::vector<bool> late(30, true);
   for (int i = 0; i < 10; ++i) late[static_cast<size_t>(i)] = false;
   const Evaluation from_late = evaluate_track(truth, reversed_early, {}, late);

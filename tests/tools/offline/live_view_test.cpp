@@ -156,7 +156,8 @@ TEST_CASE("live view: the renderer draws a decoded rope state over a dark 640x48
   CHECK(count_colour(empty.render(), overlay_colors::kNode, 0) == 0);
 }
 
-TEST_CASE("live view: the last gripper message is drawn; one in a robot frame is counted, not drawn", "[tools][live][grippers]") {
+TEST_CASE("live view: the last gripper message is drawn; one in a robot frame is counted, not drawn",
+          "[tools][live][grippers]") {
   LiveRenderer r;
   const auto state = encoded(wire::make_rope_state_msg(straight_rope(1000), "camera_optical", 2000, 1.0f));
   CHECK(r.on_rope_state(state.data(), state.size()));
@@ -240,7 +241,8 @@ TEST_CASE("live view: each state is drawn over the frame of its own time, not th
   state_at(2000);
   cv::Mat img = r.render();
   CHECK(count_colour(img, cv::Scalar(120, 120, 120), 0) > 10000);  // its own frame
-  CHECK(count_colour(img, cv::Scalar(150, 150, 150), 0) < 100);    // not the last one (a few edge pixels of the text may match)
+  CHECK(count_colour(img, cv::Scalar(150, 150, 150), 0) <
+        100);  // not the last one (a few edge pixels of the text may match)
   // A state with no frame of its time: the dark canvas, never another frame's image.
   state_at(9000);
   img = r.render();
@@ -257,7 +259,8 @@ TEST_CASE("live view: each state is drawn over the frame of its own time, not th
   CHECK(r.render(2.5).cols == 320);
 }
 
-TEST_CASE("live view --mask: the HSV and foreground masks of the state's own frame beside the overlay", "[tools][live]") {
+TEST_CASE("live view --mask: the HSV and foreground masks of the state's own frame beside the overlay",
+          "[tools][live]") {
   LiveRenderer r;
   perception::PerceptionOptions options;
   r.draw_masks(options);

@@ -118,7 +118,8 @@ TEST_CASE("eval: the truth scores zero, a shifted and reversed track scores the 
   std::vector<TrackFrame> gapped;
   for (size_t i = 0; i < truth.size(); ++i) {
     if (i >= 8 && i < 12) continue;  // 4 frames (0.13 s) without state
-    gapped.push_back({truth[i].timestamp, i < 8 ? truth[i].nodes : Eigen::MatrixX3d(truth[i].nodes.colwise().reverse())});
+    gapped.push_back(
+        {truth[i].timestamp, i < 8 ? truth[i].nodes : Eigen::MatrixX3d(truth[i].nodes.colwise().reverse())});
   }
   const auto seg = evaluate_track(truth, gapped);
   CHECK(seg.segments == 2);
@@ -303,7 +304,8 @@ TEST_CASE("play of an lcmlog says which frame message it skipped, and does not c
     size_t pos = 0;
     for (int event = 0; event < 3; ++event) {
       const auto be32 = [&](size_t at) {
-        return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) | (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
+        return (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at])) << 24) |
+               (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 1])) << 16) |
                (static_cast<uint32_t>(static_cast<uint8_t>(bytes[at + 2])) << 8) | static_cast<uint8_t>(bytes[at + 3]);
       };
       pos += 28 + be32(pos + 20) + be32(pos + 24);
@@ -317,7 +319,8 @@ TEST_CASE("play of an lcmlog says which frame message it skipped, and does not c
   REQUIRE(std::system(cmd.c_str()) == 0);
   const std::string err = slurp(dir / "err.txt");
   INFO(err);
-  CHECK(err.find("frame message skipped: " + log.string() + ": event 3 on ROPETRACK_FRAME: rgbd_frame_t does not decode: "
+  CHECK(err.find("frame message skipped: " + log.string() +
+                 ": event 3 on ROPETRACK_FRAME: rgbd_frame_t does not decode: "
                  "wrong fingerprint") != std::string::npos);
   CHECK(err.find("frames the source skipped as unreadable (its 1 source events) leave gaps") != std::string::npos);
   CHECK(err.find("the log lacks frames the source made") == std::string::npos);
@@ -367,17 +370,21 @@ TEST_CASE("file sources know their length and the progress line shows done/total
   CHECK(open_source("synthetic:static")->length() == synthetic::Scene::make("static").frame_count());
   CHECK(format_progress("lcmlog:a.lcmlog", 50, 200, 2.0, "TRACKING") ==
         "lcmlog:a.lcmlog: 50/200 frames (25 %), 25.0 fps, ETA 0:06, TRACKING");
-  CHECK(format_progress("tum:d", 30, 9030, 1.0, "OCCLUDED") == "tum:d: 30/9030 frames (0 %), 30.0 fps, ETA 5:00, OCCLUDED");
+  CHECK(format_progress("tum:d", 30, 9030, 1.0, "OCCLUDED") ==
+        "tum:d: 30/9030 frames (0 %), 30.0 fps, ETA 5:00, OCCLUDED");
   CHECK(format_progress("openni", 10, -1, 0.5, "LOST") == "openni: 10 frames, 20.0 fps, LOST");
 }
 
 TEST_CASE("view: the video is H.264 (or says it is not) at the frames' own rate", "[tools][view]") {
   const fs::path dir = temp_dir("view_rate");
-  const fs::path frames = frame_log(dir, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19}, 80000);  // 12.5 Hz
+  const fs::path frames =
+      frame_log(dir, {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19}, 80000);  // 12.5 Hz
   std::string out;
-  REQUIRE(tool("play --quiet --source lcmlog:" + frames.string() + " --out-log " + (dir / "states.lcmlog").string(), dir, &out) == 0);
+  REQUIRE(tool("play --quiet --source lcmlog:" + frames.string() + " --out-log " + (dir / "states.lcmlog").string(),
+               dir, &out) == 0);
   const fs::path video = dir / "view.mp4";
-  REQUIRE(tool("view --source lcmlog:" + frames.string() + " --log " + (dir / "states.lcmlog").string() + " --out " + video.string(),
+  REQUIRE(tool("view --source lcmlog:" + frames.string() + " --log " + (dir / "states.lcmlog").string() + " --out " +
+                   video.string(),
                dir, &out) == 0);
   INFO(out);
   cv::VideoCapture capture(video.string());
@@ -397,7 +404,8 @@ TEST_CASE("view: the video is H.264 (or says it is not) at the frames' own rate"
   }
 }
 
-TEST_CASE("view: no matching frame or a text track as --log or a wrong prefix exits 1 with the reason", "[tools][view]") {
+TEST_CASE("view: no matching frame or a text track as --log or a wrong prefix exits 1 with the reason",
+          "[tools][view]") {
   const fs::path dir = temp_dir("view_errors");
   std::string out;
   REQUIRE(tool("play --quiet --source synthetic:static --max-frames 20 --out-log " + (dir / "states.lcmlog").string() +
@@ -408,25 +416,30 @@ TEST_CASE("view: no matching frame or a text track as --log or a wrong prefix ex
   CHECK(tool("view --source lcmlog:" + other.string() + " --log " + (dir / "states.lcmlog").string() + " --out " +
                  (dir / "png").string(),
              dir, &out) == 1);
-  CHECK_THAT(out, Catch::Contains("no frame of lcmlog:" + other.string() + " has a state in " + (dir / "states.lcmlog").string()));
+  CHECK_THAT(out, Catch::Contains("no frame of lcmlog:" + other.string() + " has a state in " +
+                                  (dir / "states.lcmlog").string()));
   CHECK(tool("view --source lcmlog:" + other.string() + " --log " + (dir / "states.lcmlog").string() + " --out " +
                  (dir / "none.mp4").string(),
              dir, &out) == 1);
   CHECK_FALSE(fs::exists(dir / "none.mp4"));
-  CHECK(tool("view --source synthetic:static --log " + (dir / "track.txt").string() + " --out " + (dir / "png2").string(), dir,
-             &out) == 1);
-  CHECK_THAT(out, Catch::Contains((dir / "track.txt").string() + ": is a text track") && Catch::Contains("not an LCM log"));
-  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() + " --channel-prefix OTHER --out " +
-                 (dir / "png3").string(),
+  CHECK(
+      tool("view --source synthetic:static --log " + (dir / "track.txt").string() + " --out " + (dir / "png2").string(),
+           dir, &out) == 1);
+  CHECK_THAT(out,
+             Catch::Contains((dir / "track.txt").string() + ": is a text track") && Catch::Contains("not an LCM log"));
+  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() +
+                 " --channel-prefix OTHER --out " + (dir / "png3").string(),
              dir, &out) == 1);
   CHECK_THAT(out, Catch::Contains("no OTHER_ROPE_STATE or OTHER_CLOUD message"));
   // The matching source: exit 0, one PNG a frame.
-  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() + " --out " + (dir / "png4").string(), dir,
-             &out) == 0);
+  CHECK(tool("view --source synthetic:static --log " + (dir / "states.lcmlog").string() + " --out " +
+                 (dir / "png4").string(),
+             dir, &out) == 0);
   CHECK_THAT(out, Catch::Contains("with a logged state"));
 }
 
-TEST_CASE("overlay: node 0 and the last node are marked and nodes contrast with the points with a legend and the time", "[tools][view]") {
+TEST_CASE("overlay: node 0 and the last node are marked and nodes contrast with the points with a legend and the time",
+          "[tools][view]") {
   const auto scene = synthetic::Scene::make("static");
   const auto sf = scene.render(20);
   OverlayInput in;
@@ -484,8 +497,9 @@ TEST_CASE("write errors carry the errno text", "[tools]") {
     for (int i = 0; i < 400; ++i) cloud << i * 0.0025 << " " << 0.01 * std::sin(i * 0.02) << " 1\n";
   }
   std::string out;
-  CHECK(tool("register --cloud " + (dir / "cloud.xyz").string() + " --num-nodes 5 -o " + (dir / "no_dir" / "n.xyz").string(), dir,
-             &out) != 0);
+  CHECK(tool("register --cloud " + (dir / "cloud.xyz").string() + " --num-nodes 5 -o " +
+                 (dir / "no_dir" / "n.xyz").string(),
+             dir, &out) != 0);
   CHECK_THAT(out, Catch::Contains("n.xyz: cannot open for writing: No such file or directory"));
   fs::create_directories(dir / "demo" / "summary.json");  // a folder where the demo writes a file
   CHECK(tool("demo --scene static --overlay-every 0 --out " + (dir / "demo").string(), dir, &out) == 1);
@@ -493,17 +507,20 @@ TEST_CASE("write errors carry the errno text", "[tools]") {
   CHECK(fs::exists(dir / "demo" / "groundtruth_occlusion.txt"));
 }
 
-TEST_CASE("demo writes the occlusion truth and summary.json and eval on its folder counts occluded frames", "[tools][demo]") {
+TEST_CASE("demo writes the occlusion truth and summary.json and eval on its folder counts occluded frames",
+          "[tools][demo]") {
   const fs::path dir = temp_dir("demo_outputs");
   std::string out;
   REQUIRE(tool("demo --scene arm_over --overlay-every 100 --out " + dir.string(), dir, &out) == 0);
   INFO(out);
-  for (const char* name : {"track.txt", "groundtruth.txt", "groundtruth_occlusion.txt", "summary.json", "overlay_000.png"}) {
+  for (const char* name :
+       {"track.txt", "groundtruth.txt", "groundtruth_occlusion.txt", "summary.json", "overlay_000.png"}) {
     CHECK(fs::exists(dir / name));
   }
   const std::string json = slurp(dir / "summary.json");
   CHECK_THAT(json, Catch::Contains("\"scene\": \"arm_over\"") && Catch::Contains("\"frames\": 240") &&
-                       Catch::Contains("\"CAPTURING_BACKGROUND\": 10") && Catch::Contains("\"node_occluded\": {\"frames\": "));
+                       Catch::Contains("\"CAPTURING_BACKGROUND\": 10") &&
+                       Catch::Contains("\"node_occluded\": {\"frames\": "));
   CHECK(std::count(json.begin(), json.end(), '{') == std::count(json.begin(), json.end(), '}'));
   // The occlusion file lines up with the truth: one line per truth frame, 51 node flags each.
   const auto truth = read_track_file((dir / "groundtruth.txt").string());
@@ -511,13 +528,15 @@ TEST_CASE("demo writes the occlusion truth and summary.json and eval on its fold
   REQUIRE(occlusion.size() == truth.size());
   CHECK(occlusion.front().first == Approx(truth.front().timestamp));
   CHECK(std::count_if(occlusion.begin(), occlusion.end(), [](const auto& o) { return o.second > 0.3; }) > 30);
-  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string() + " --json", dir,
-               &out) == 0);
+  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string() +
+                   " --json",
+               dir, &out) == 0);
   CHECK(out.find("no occlusion data") == std::string::npos);
   CHECK(out.find("\"node_occluded\": {\"frames\": 0,") == std::string::npos);
   // Without the occlusion file eval says why its occluded rows are empty.
   fs::remove(dir / "groundtruth_occlusion.txt");
-  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string(), dir, &out) == 0);
+  REQUIRE(tool("eval --truth " + (dir / "groundtruth.txt").string() + " --track " + (dir / "track.txt").string(), dir,
+               &out) == 0);
   CHECK_THAT(out, Catch::Contains("warning: no occlusion data"));
 }
 

@@ -27,7 +27,8 @@ const fs::path& session_log() {
                            "synthetic:static", "--publish-frames", "--lcm-url", "file://" + path.string() + "?mode=w"},
                           {}, dir / "out", dir / "err");
     const auto status = child.wait_exit(120s);
-    if (!status || svc_test::exit_code(*status) != 0) throw std::runtime_error("ropetrackd failed: " + svc_test::read_text(dir / "err"));
+    if (!status || svc_test::exit_code(*status) != 0)
+      throw std::runtime_error("ropetrackd failed: " + svc_test::read_text(dir / "err"));
     return path;
   }();
   return log;
@@ -39,13 +40,14 @@ TEST_CASE("lcm-spy's type lookup decodes every channel of a daemon session with 
   const fs::path log = session_log();
   const auto classes = svc_test::make_temp_dir("javac");
   // The class path ropetrack-spy gives lcm-spy without libbot2: our types, then our bot_core copies.
-  const std::string classpath = std::string(ROPETRACK_LCM_JAR) + ":" + ROPETRACK_JCHART2D_JAR + ":" + ROPETRACK_TYPES_JAR +
-                                ":" + ROPETRACK_BOT_CORE_COMPAT_JAR;
+  const std::string classpath = std::string(ROPETRACK_LCM_JAR) + ":" + ROPETRACK_JCHART2D_JAR + ":" +
+                                ROPETRACK_TYPES_JAR + ":" + ROPETRACK_BOT_CORE_COMPAT_JAR;
   std::string output;
   REQUIRE(svc_test::run_command("javac -nowarn -cp " + classpath + " -d " + classes.string() + " " +
                                     ROPETRACK_SOURCE_DIR + "/tests/tools/service/java/DecodeLog.java",
                                 &output) == 0);
-  const int status = svc_test::run_command("java -cp " + classes.string() + ":" + classpath + " DecodeLog " + log.string(), &output);
+  const int status =
+      svc_test::run_command("java -cp " + classes.string() + ":" + classpath + " DecodeLog " + log.string(), &output);
   INFO(output);
   REQUIRE(status == 0);
   CHECK(output.find("ROPETRACK_ROPE_STATE ropetrack.rope_state_t 150") != std::string::npos);
@@ -61,7 +63,8 @@ namespace {
 bool python_has_lcm() {
   std::string output;
   if (svc_test::run_command(std::string(ROPETRACK_PYTHON) + " -c 'import lcm'", &output) == 0) return true;
-  WARN(std::string(ROPETRACK_PYTHON) + " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
+  WARN(std::string(ROPETRACK_PYTHON) +
+       " has no `lcm` module (scripts/setup.sh makes that venv): the Python example is not run");
   return false;
 }
 
@@ -84,7 +87,8 @@ void write_states(const fs::path& log, int count, bool junk) {
     std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));
     msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
     REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime, buf.data(), buf.size(), &error));
-    if (junk && i == 0) REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime + 1, not_a_state.data(), not_a_state.size(), &error));
+    if (junk && i == 0)
+      REQUIRE(writer->write("ROPETRACK_ROPE_STATE", r.utime + 1, not_a_state.data(), not_a_state.size(), &error));
   }
   REQUIRE(writer->close(&error));
 }
@@ -93,9 +97,10 @@ void write_states(const fs::path& log, int count, bool junk) {
 // it printed. REQUIREs that it exits 0.
 std::string run_client_on_log(const fs::path& log, const std::string& args, int* states) {
   std::string output;
-  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
-                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url 'file://" +
-                              log.string() + "?mode=r' " + args + " 2>&1";
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " +
+                              std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
+                              "/examples/python/rope_state_client.py --url 'file://" + log.string() + "?mode=r' " +
+                              args + " 2>&1";
   REQUIRE(svc_test::run_command(command, &output) == 0);
   *states = 0;
   for (const auto& line : svc_test::lines_of(output)) *states += line.rfind("t=", 0) == 0;
@@ -108,8 +113,10 @@ TEST_CASE("the Python client example prints the rope nodes from the daemon's out
   std::string output;
   if (!python_has_lcm()) return;
   const fs::path log = session_log();
-  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
-                              "/examples/python/rope_state_client.py --url 'file://" + log.string() + "?mode=r' --count 150";
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " +
+                              std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
+                              "/examples/python/rope_state_client.py --url 'file://" + log.string() +
+                              "?mode=r' --count 150";
   REQUIRE(svc_test::run_command(command, &output) == 0);
   int states = 0, tracking = 0, node_lines = 0;
   for (const auto& line : svc_test::lines_of(output)) {
@@ -126,8 +133,9 @@ TEST_CASE("the Python client example prints the rope nodes from the daemon's out
 TEST_CASE("the Python client refuses an LCM URL it cannot open with a message, not a traceback", "[service]") {
   if (!python_has_lcm()) return;
   std::string output;
-  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
-                              " " + ROPETRACK_SOURCE_DIR + "/examples/python/rope_state_client.py --url nonsense:// --count 1";
+  const std::string command = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " +
+                              std::string(ROPETRACK_PYTHON) + " " + ROPETRACK_SOURCE_DIR +
+                              "/examples/python/rope_state_client.py --url nonsense:// --count 1";
   CHECK(svc_test::run_command(command, &output) == 1);
   INFO(output);
   CHECK(output.find("rope_state_client: --url 'nonsense://': LCM cannot open it") != std::string::npos);
@@ -158,8 +166,9 @@ TEST_CASE("the Python client reads a file:// log with a corrupt event claiming 2
   const fs::path log = dir / "good.lcmlog";
   write_states(log, 4, false);
   const fs::path bad = dir / "bad.lcmlog";
-  REQUIRE(svc_test::run_command("python3 " + std::string(ROPETRACK_SOURCE_DIR) + "/tests/tools/commands/corrupt_lcmlog.py " +
-                                    log.string() + " " + bad.string() + " 1",
+  REQUIRE(svc_test::run_command("python3 " + std::string(ROPETRACK_SOURCE_DIR) +
+                                    "/tests/tools/commands/corrupt_lcmlog.py " + log.string() + " " + bad.string() +
+                                    " 1",
                                 &output) == 0);
   int states = 0;
   output = run_client_on_log(bad, "", &states);
@@ -174,14 +183,16 @@ TEST_CASE("the Python gripper publisher writes gripper_state_t the daemon decode
           "[service][grippers]") {
   if (!python_has_lcm()) return;
   const fs::path dir = svc_test::make_temp_dir("gripper-publisher");
-  const std::string run = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) + " " +
-                          ROPETRACK_SOURCE_DIR + "/examples/python/gripper_publisher.py ";
+  const std::string run = "PYTHONPATH=" + std::string(ROPETRACK_LCM_PYTHON_DIR) + " " + std::string(ROPETRACK_PYTHON) +
+                          " " + ROPETRACK_SOURCE_DIR + "/examples/python/gripper_publisher.py ";
   std::string output;
   const fs::path one = dir / "one.lcmlog";
-  REQUIRE(svc_test::run_command(run + "--url 'file://" + one.string() + "?mode=w' --gripper 2 1 0.1 0.05 0.9 --rate 500 --count 5 2>&1",
-                                &output) == 0);
+  REQUIRE(svc_test::run_command(
+              run + "--url 'file://" + one.string() + "?mode=w' --gripper 2 1 0.1 0.05 0.9 --rate 500 --count 5 2>&1",
+              &output) == 0);
   auto check_log = [](const fs::path& log, size_t expected, int id, const Eigen::Vector3d& at) {
-    const auto messages = svc_test::decode_channel<ropetrack::gripper_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_GRIPPERS");
+    const auto messages =
+        svc_test::decode_channel<ropetrack::gripper_state_t>(svc_test::read_lcm_log(log), "ROPETRACK_GRIPPERS");
     REQUIRE(messages.size() == expected);
     int64_t last = 0;
     for (const auto& m : messages) {
@@ -200,24 +211,27 @@ TEST_CASE("the Python gripper publisher writes gripper_state_t the daemon decode
   check_log(one, 5, 2, {0.1, 0.05, 0.9});
   // The C++ example writes the same messages.
   const fs::path cpp = dir / "cpp.lcmlog";
-  REQUIRE(svc_test::run_command(std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher 'file://" + cpp.string() +
-                                    "?mode=w' ROPETRACK 2 1 0.1 0.05 0.9 4 500 2>&1",
+  REQUIRE(svc_test::run_command(std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher 'file://" +
+                                    cpp.string() + "?mode=w' ROPETRACK 2 1 0.1 0.05 0.9 4 500 2>&1",
                                 &output) == 0);
   check_log(cpp, 4, 2, {0.1, 0.05, 0.9});
-  CHECK(svc_test::run_command(std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher memq:// P 1 3 0 0 1 2>&1", &output) == 2);
+  CHECK(svc_test::run_command(
+            std::string(ROPETRACK_BINARY_DIR) + "/examples/gripper_publisher memq:// P 1 3 0 0 1 2>&1", &output) == 2);
   CHECK_THAT(output, Catch::Contains("CLOSED must be 0 or 1"));
   // A grippers.txt of three times (the second with two grippers) replays as three messages.
   std::ofstream(dir / "grippers.txt") << "# test\n1000.00 1 1 0.2 0.0 1.0\n1000.01 1 1 0.2 0.0 1.0\n1000.01 3 0 0 0 1\n"
                                          "1000.02 1 1 0.2 0.0 1.0 0 0 0 1\n";
   const fs::path replayed = dir / "replayed.lcmlog";
-  REQUIRE(svc_test::run_command(run + "--url 'file://" + replayed.string() + "?mode=w' --replay " + (dir / "grippers.txt").string() + " 2>&1",
+  REQUIRE(svc_test::run_command(run + "--url 'file://" + replayed.string() + "?mode=w' --replay " +
+                                    (dir / "grippers.txt").string() + " 2>&1",
                                 &output) == 0);
   check_log(replayed, 3, 1, {0.2, 0.0, 1.0});
   // Bad input: named, exit 2 (argparse) or 1.
   CHECK(svc_test::run_command(run + "--gripper 0 5 0 0 1 --count 1 2>&1", &output) != 0);
   CHECK_THAT(output, Catch::Contains("CLOSED must be 0 or 1"));
   std::ofstream(dir / "bad.txt") << "1000.0 1 1 0.2\n";
-  CHECK(svc_test::run_command(run + "--url 'file://" + (dir / "b.lcmlog").string() + "?mode=w' --replay " + (dir / "bad.txt").string() + " 2>&1",
+  CHECK(svc_test::run_command(run + "--url 'file://" + (dir / "b.lcmlog").string() + "?mode=w' --replay " +
+                                  (dir / "bad.txt").string() + " 2>&1",
                               &output) != 0);
   CHECK_THAT(output, Catch::Contains("bad.txt:1: expected 6 or 10 fields, got 4"));
   fs::remove_all(dir);

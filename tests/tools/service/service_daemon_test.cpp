@@ -151,7 +151,9 @@ class ScriptedSource : public FrameSource {
   After after_ = After::kBlock;
 };
 
-std::vector<SourceStatus> frames(int n) { return std::vector<SourceStatus>(static_cast<size_t>(n), SourceStatus::kFrame); }
+std::vector<SourceStatus> frames(int n) {
+  return std::vector<SourceStatus>(static_cast<size_t>(n), SourceStatus::kFrame);
+}
 
 /// Hands the daemon a source the test keeps a pointer to.
 SourceOpener give(std::unique_ptr<ScriptedSource>& holder) {
@@ -344,7 +346,8 @@ TEST_CASE("daemon: a lost device is reported and recovered from without exiting"
   QuietLogs quiet;
   const auto dir = svc_test::make_temp_dir("lost");
   std::vector<SourceStatus> script = frames(3);
-  for (auto s : {SourceStatus::kDeviceLost, SourceStatus::kReconnecting, SourceStatus::kReconnecting}) script.push_back(s);
+  for (auto s : {SourceStatus::kDeviceLost, SourceStatus::kReconnecting, SourceStatus::kReconnecting})
+    script.push_back(s);
   for (auto s : frames(3)) script.push_back(s);
   auto source = std::make_unique<ScriptedSource>(script, true);
   StepCounter counter;
@@ -368,9 +371,9 @@ TEST_CASE("daemon: a lost device is reported and recovered from without exiting"
     if (states.empty() || states.back() != st.device_state) states.push_back(st.device_state);
   }
   // streaming -> lost -> reconnecting -> streaming, each published as it happened.
-  const std::vector<int8_t> expected{ropetrack::tracker_status_t::DEVICE_STREAMING, ropetrack::tracker_status_t::DEVICE_LOST,
-                                     ropetrack::tracker_status_t::DEVICE_RECONNECTING,
-                                     ropetrack::tracker_status_t::DEVICE_STREAMING};
+  const std::vector<int8_t> expected{
+      ropetrack::tracker_status_t::DEVICE_STREAMING, ropetrack::tracker_status_t::DEVICE_LOST,
+      ropetrack::tracker_status_t::DEVICE_RECONNECTING, ropetrack::tracker_status_t::DEVICE_STREAMING};
   CHECK(std::search(states.begin(), states.end(), expected.begin(), expected.end()) != states.end());
   // Without a camera the last frame's TRACKING is stale: every status says LOST meanwhile.
   int without_camera = 0, promised = 0;
@@ -406,16 +409,16 @@ TEST_CASE("daemon: the watchdog is pinged while frames flow or a lost device is 
   CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
 
   src->set_after(ScriptedSource::After::kTimeouts);  // frozen camera: connected, no frames
-  notify.count_for("WATCHDOG=1", 250ms);             // a ping for the last interval with frames may still come
+  notify.count_for("WATCHDOG=1", 250ms);  // a ping for the last interval with frames may still come
   CHECK(notify.count_for("WATCHDOG=1", 600ms) == 0);
   // No frame for stale_after_ms: the last TRACKING is not promised any more.
   CHECK(notify.wait_for("STATUS=lost (no frame tracked for ", 2s));
 
-  src->set_after(ScriptedSource::After::kLost);      // unplugged: the source reconnects
+  src->set_after(ScriptedSource::After::kLost);  // unplugged: the source reconnects
   CHECK(notify.wait_for("STATUS=waiting for camera: scripted: lost, device reconnecting, ", 2s));
   CHECK(notify.wait_for("WATCHDOG=1", 2s));
 
-  src->set_after(ScriptedSource::After::kFrames);    // back
+  src->set_after(ScriptedSource::After::kFrames);  // back
   CHECK(notify.wait_for("STATUS=tracking at ", 2s));
   CHECK(notify.count_for("WATCHDOG=1", 600ms) >= 3);
 
@@ -509,14 +512,16 @@ TEST_CASE("daemon: a rope of another colour: STATUS= says what the camera sees a
     r.colour_hint = hint;
     return r;
   };
-  Daemon daemon(test_options(dir / "out.lcmlog"), no_rope_colour, SystemdNotifier(notify.path(), std::nullopt), give(source));
+  Daemon daemon(test_options(dir / "out.lcmlog"), no_rope_colour, SystemdNotifier(notify.path(), std::nullopt),
+                give(source));
   int status = -1;
   std::thread runner([&] { status = daemon.run(); });
   CHECK(notify.wait_for("STATUS=initializing at ", 5s));
-  CHECK(notify.wait_for("; no rope colour in view for 3.5 s: 0 of 2000 foreground pixels match perception.segmentation "
-                        "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 95 %; if the "
-                        "largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124",
-                        5s));
+  CHECK(
+      notify.wait_for("; no rope colour in view for 3.5 s: 0 of 2000 foreground pixels match perception.segmentation "
+                      "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 95 %; if the "
+                      "largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124",
+                      5s));
   daemon.request_stop();
   runner.join();
   CHECK(status == kExitOk);
@@ -540,7 +545,9 @@ TEST_CASE("daemon: with no camera STATUS= says waiting for camera and why until 
     const auto m = notify.receive(2s);
     if (m && m->rfind("STATUS=", 0) == 0) line = *m;
   }
-  CHECK(line.rfind("STATUS=waiting for camera: source 'openni': no OpenNI2 device attached, device reconnecting, 0 frames", 0) == 0);
+  CHECK(line.rfind(
+            "STATUS=waiting for camera: source 'openni': no OpenNI2 device attached, device reconnecting, 0 frames",
+            0) == 0);
   CHECK(line.find("capturing background") == std::string::npos);
   plugged = true;  // the next retry opens it
   CHECK(notify.wait_for("READY=1", 5s));
@@ -667,10 +674,10 @@ TEST_CASE("daemon: gripper messages on PREFIX_GRIPPERS reach each frame at its t
   send(1100000, "camera_optical", 0, {0.0, 0.1, 1.0});
   send(1066666, "base", 1, {0.0, 0.0, 1.0});
   const uint8_t garbage[5] = {1, 2, 3, 4, 5};
-  bus->publish(channel, garbage, sizeof garbage);                                     // undecodable
-  send(1000000, "camera_optical", 0, {0.0, 0.0, 1.0});                                // out of order
-  send(1200000, "camera_optical", 0, {std::nan(""), 0.0, 1.0});                       // not finite
-  send(1200000, "elsewhere", 2, {0.0, 0.0, 1.0});                                     // unknown frame
+  bus->publish(channel, garbage, sizeof garbage);  // undecodable
+  send(1000000, "camera_optical", 0, {0.0, 0.0, 1.0});  // out of order
+  send(1200000, "camera_optical", 0, {std::nan(""), 0.0, 1.0});  // not finite
+  send(1200000, "elsewhere", 2, {0.0, 0.0, 1.0});  // unknown frame
   REQUIRE(daemon.gripper_input()->wait_for_messages(7, 10s));
   script->release();
   runner.join();

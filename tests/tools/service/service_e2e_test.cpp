@@ -205,7 +205,8 @@ TEST_CASE("ropetrackd --check-config opens the source and tries the LCM URL: 78 
     CHECK(code == 78);
     // One line of ours (LCM itself may print its own before it, e.g. "LCM provider not found").
     const auto lines = svc_test::lines_of(err);
-    CHECK(std::count_if(lines.begin(), lines.end(), [](const std::string& l) { return l.rfind("ropetrackd", 0) == 0; }) == 1);
+    CHECK(std::count_if(lines.begin(), lines.end(),
+                        [](const std::string& l) { return l.rfind("ropetrackd", 0) == 0; }) == 1);
     CHECK(err.find(c.expect) != std::string::npos);
   }
   // Usable: OK, and the file:// log is neither created nor truncated by the check.
@@ -238,12 +239,14 @@ TEST_CASE("ropetrackd: UDP multicast in a private network namespace, another pro
   std::ofstream(script) << "set -e\n"
                            "ip link set lo up\n"
                            "ip route add 224.0.0.0/4 dev lo\n"
-                        << logger << " --quiet --lcm-url='" << url << "' --channel='ROPETRACK_ROPE_STATE|ROPETRACK_STATUS' "
-                        << log.string() << " &\n"
+                        << logger << " --quiet --lcm-url='" << url
+                        << "' --channel='ROPETRACK_ROPE_STATE|ROPETRACK_STATUS' " << log.string()
+                        << " &\n"
                            "logger=$!\n"
                            "status=0\n"
-                           "env -u LCM_DEFAULT_URL " << svc_test::ropetrackd_path() << " --config "
-                        << write_config(dir, "").string() << " --source synthetic:static --realtime --lcm-url '" << url
+                           "env -u LCM_DEFAULT_URL "
+                        << svc_test::ropetrackd_path() << " --config " << write_config(dir, "").string()
+                        << " --source synthetic:static --realtime --lcm-url '" << url
                         << "' || status=$?\n"
                            "kill -INT $logger\n"
                            "wait $logger || true\n"
@@ -295,8 +298,8 @@ TEST_CASE("recording with --publish-frames replays through `ropetrack play` to t
   CHECK_FALSE(replay_bytes[0].empty());
   CHECK(replay_bytes[0] == replay_bytes[1]);
   CHECK(track_text[0] == track_text[1]);
-  const auto replayed =
-      svc_test::decode_channel<ropetrack::rope_state_t>(svc_test::read_lcm_log(dir / "replay0.lcmlog"), "ROPETRACK_ROPE_STATE");
+  const auto replayed = svc_test::decode_channel<ropetrack::rope_state_t>(
+      svc_test::read_lcm_log(dir / "replay0.lcmlog"), "ROPETRACK_ROPE_STATE");
   // The tracker is deterministic and the frame codec lossless: the replay computes what the daemon
   // published (play writes only frames with a state; the daemon publishes every frame).
   std::map<int64_t, const ropetrack::rope_state_t*> live_by_sequence;

@@ -33,12 +33,14 @@ TEST_CASE("systemd units verify and score at most 2.0 in systemd-analyze securit
     INFO(unit << ": " << output);
     CHECK(verify == 0);
     CHECK(output.find("Unknown key") == std::string::npos);
-    const int security = svc_test::run_command("systemd-analyze security --offline=yes " + (dir / unit).string(), &output);
+    const int security =
+        svc_test::run_command("systemd-analyze security --offline=yes " + (dir / unit).string(), &output);
     CHECK(security == 0);
     const double score = exposure(output);
     INFO("exposure " << score);
     CHECK(score <= 2.0);
-    CHECK(svc_test::run_command("systemd-analyze security --offline=yes --threshold=20 " + (dir / unit).string(), nullptr) == 0);
+    CHECK(svc_test::run_command("systemd-analyze security --offline=yes --threshold=20 " + (dir / unit).string(),
+                                nullptr) == 0);
   }
   const std::string text = svc_test::read_text(dir / "ropetrackd@.service");
   CHECK(text.find("--config /etc/ropetrack/%i.yaml") != std::string::npos);

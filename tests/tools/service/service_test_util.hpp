@@ -126,7 +126,9 @@ class Child {
   int status_ = 0;
 };
 
-inline int exit_code(int wait_status) { return WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status); }
+inline int exit_code(int wait_status) {
+  return WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
+}
 
 /// A test NOTIFY_SOCKET: a bound AF_UNIX datagram socket.
 class NotifySocket {
@@ -206,7 +208,8 @@ std::vector<Msg> decode_channel(const std::vector<LogEvent>& events, const std::
   for (const auto& e : events) {
     if (e.channel != channel) continue;
     Msg m;
-    if (m.decode(e.data.data(), 0, static_cast<int>(e.data.size())) < 0) throw std::runtime_error("bad message on " + channel);
+    if (m.decode(e.data.data(), 0, static_cast<int>(e.data.size())) < 0)
+      throw std::runtime_error("bad message on " + channel);
     out.push_back(std::move(m));
   }
   return out;

@@ -78,7 +78,8 @@ TEST_CASE("sd_notify: datagrams reach a path socket and an abstract socket", "[s
   sockaddr_un a{};
   a.sun_family = AF_UNIX;
   std::memcpy(a.sun_path + 1, name.data(), name.size());
-  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&a), static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size())) == 0);
+  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&a),
+                 static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size())) == 0);
   SystemdNotifier notifier("@" + name, std::nullopt);
   REQUIRE(notifier.watchdog_ping());
   char buffer[64] = {};
@@ -193,7 +194,8 @@ TEST_CASE("messages: a track result becomes rope_state_t and point_cloud_t", "[s
   const auto cloud = wire::make_point_cloud_msg(r, "camera_optical");
   REQUIRE(cloud.num_points == 2);
   CHECK(cloud.points[1][2] == static_cast<float>(r.cloud.points(1, 2)));
-  CHECK(cloud.source == std::vector<int8_t>{ropetrack::point_cloud_t::SOURCE_OBSERVED, ropetrack::point_cloud_t::SOURCE_RECOVERED});
+  CHECK(cloud.source ==
+        std::vector<int8_t>{ropetrack::point_cloud_t::SOURCE_OBSERVED, ropetrack::point_cloud_t::SOURCE_RECOVERED});
 
   tracker::TrackResult empty;  // no state yet (background capture)
   const auto none = wire::make_rope_state_msg(empty, "camera_optical", 0, 0);

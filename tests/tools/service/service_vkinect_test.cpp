@@ -98,7 +98,8 @@ TEST_CASE("virtual Kinect -> ropetrackd -> LCM: rope states within the tracker's
     Eigen::MatrixX3d n(m.num_nodes, 3);
     for (int i = 0; i < m.num_nodes; ++i) n.row(i) << m.positions[i][0], m.positions[i][1], m.positions[i][2];
     const Eigen::MatrixX3d r = ropetrack::registration::resample_equal_arc_length(n, static_cast<int>(truth.rows()));
-    errors.push_back(std::min((r - truth).rowwise().norm().mean(), (r.colwise().reverse() - truth).rowwise().norm().mean()));
+    errors.push_back(
+        std::min((r - truth).rowwise().norm().mean(), (r.colwise().reverse() - truth).rowwise().norm().mean()));
   }
   // A live source drops what the tracker cannot keep up with (the ASan build on a loaded machine
   // tracked 50-60 of the 150, and 39 beside another daemon test), so 30 tracked frames are
@@ -123,21 +124,21 @@ TEST_CASE("virtual Kinect faults: frozen stops the watchdog, unplugged is DEVICE
   NotifySocket notify(dir / "notify.sock");
   std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n  status_period: 0.5\n  read_timeout_ms: 300\n";
   control(dir, "plug\n");
-  Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string()}, vkinect_env(dir, notify), dir / "out",
-              dir / "err");
+  Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string()}, vkinect_env(dir, notify),
+              dir / "out", dir / "err");
   INFO(svc_test::read_text(dir / "err"));
   REQUIRE(notify.wait_for("READY=1", 30s));
   CHECK(notify.count_for("WATCHDOG=1", 2s) >= 2);  // pings every 500 ms while streaming
 
-  control(dir, "freeze\n");                          // connected, no frames
-  notify.count_for("WATCHDOG=1", 1500ms);            // pings for the frames still queued may come (slow under ASan)
-  CHECK(notify.count_for("WATCHDOG=1", 2s) == 0);    // then none: systemd would restart us
+  control(dir, "freeze\n");  // connected, no frames
+  notify.count_for("WATCHDOG=1", 1500ms);  // pings for the frames still queued may come (slow under ASan)
+  CHECK(notify.count_for("WATCHDOG=1", 2s) == 0);  // then none: systemd would restart us
   control(dir, "thaw\n");
   CHECK(notify.wait_for("WATCHDOG=1", 5s));
 
   control(dir, "unplug\n");
   CHECK(wait_status(notify, "device (lost|reconnecting)", 10s));
-  CHECK(notify.wait_for("WATCHDOG=1", 3s));          // riding out a known fault: still alive
+  CHECK(notify.wait_for("WATCHDOG=1", 3s));  // riding out a known fault: still alive
   CHECK_FALSE(child.wait_exit(0ms));
   control(dir, "plug\n");
   CHECK(wait_status(notify, "device streaming", 20s));
@@ -152,19 +153,24 @@ TEST_CASE("virtual Kinect faults: frozen stops the watchdog, unplugged is DEVICE
   for (const auto& st : svc_test::decode_channel<ropetrack::tracker_status_t>(events, "ROPETRACK_STATUS")) {
     if (states.empty() || states.back() != st.device_state) states.push_back(st.device_state);
   }
-  const auto lost = std::find(states.begin(), states.end(), +ropetrack::tracker_status_t::DEVICE_LOST);  // +: a value, no ODR-use (links at -O2)
+  const auto lost = std::find(states.begin(), states.end(),
+                              +ropetrack::tracker_status_t::DEVICE_LOST);  // +: a value, no ODR-use (links at -O2)
   CHECK(lost != states.end());
   CHECK(std::find(lost, states.end(), +ropetrack::tracker_status_t::DEVICE_STREAMING) != states.end());
   fs::remove_all(dir);
 }
 
-TEST_CASE("ropetrackd --check-config on the virtual Kinect: daemon.camera_info of another size is 78 and no camera is a note", "[service]") {
+TEST_CASE(
+    "ropetrackd --check-config on the virtual Kinect: daemon.camera_info of another size is 78 and no camera is a note",
+    "[service]") {
   const auto dir = svc_test::make_temp_dir("vkcheck");
   NotifySocket notify(dir / "notify.sock");
   const fs::path small = dir / "small.yaml";
-  std::ofstream(small) << "image_width: 320\nimage_height: 240\ncamera_matrix: {data: [300, 0, 160, 0, 300, 120, 0, 0, 1]}\n";
+  std::ofstream(small)
+      << "image_width: 320\nimage_height: 240\ncamera_matrix: {data: [300, 0, 160, 0, 300, 120, 0, 0, 1]}\n";
   const fs::path good = dir / "good.yaml";
-  std::ofstream(good) << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [600, 0, 320, 0, 600, 240, 0, 0, 1]}\n";
+  std::ofstream(good)
+      << "image_width: 640\nimage_height: 480\ncamera_matrix: {data: [600, 0, 320, 0, 600, 240, 0, 0, 1]}\n";
   std::ofstream(dir / "c.yaml") << "daemon:\n  source: openni\n";
   auto check = [&](const fs::path& camera_info, int* code) {
     Child child({svc_test::ropetrackd_path(), "--config", (dir / "c.yaml").string(), "--check-config", "--set",
@@ -180,7 +186,8 @@ TEST_CASE("ropetrackd --check-config on the virtual Kinect: daemon.camera_info o
   std::string output = check(small, &code);
   INFO(output);
   CHECK(code == 78);
-  CHECK(output.find(small.string() + ": image 320x240, but the colour stream of openni is 640x480") != std::string::npos);
+  CHECK(output.find(small.string() + ": image 320x240, but the colour stream of openni is 640x480") !=
+        std::string::npos);
   output = check(good, &code);
   CHECK(code == 0);
   CHECK(output.find(": OK (source openni") != std::string::npos);

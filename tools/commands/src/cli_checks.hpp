@@ -7,7 +7,6 @@
 
 namespace ropetrack::tools {
 
-
 /// Number checks whose message shows the value and the rule, not CLI11's 309-digit bound of a double.
 inline CLI::Validator non_negative() {
   return CLI::Validator(

@@ -33,10 +33,10 @@ struct CommandRegistration {
 
 /// Benchmarks of `ropetrack bench` register the same way (tools/src/bench/<stage>.cpp).
 struct BenchOptions {
-  int frames = 300;         ///< frames (or repetitions) to time
-  std::string scene;        ///< synthetic scene to use; empty: the benchmark's default
-  bool json = false;        ///< print JSON instead of a table
-  bool grippers = false;    ///< tracker: the scene's hands as the robot's grippers (docs/design.md "Grippers")
+  int frames = 300;  ///< frames (or repetitions) to time
+  std::string scene;  ///< synthetic scene to use; empty: the benchmark's default
+  bool json = false;  ///< print JSON instead of a table
+  bool grippers = false;  ///< tracker: the scene's hands as the robot's grippers (docs/design.md "Grippers")
 };
 /// Rows of a timing table: name, median ms, p99 ms, and free-form extra columns.
 struct BenchRow {
@@ -52,8 +52,7 @@ struct BenchInfo {
 };
 std::vector<BenchInfo>& bench_registry();
 struct BenchRegistration {
-  BenchRegistration(std::string name, std::string help,
-                    std::function<std::vector<BenchRow>(const BenchOptions&)> run) {
+  BenchRegistration(std::string name, std::string help, std::function<std::vector<BenchRow>(const BenchOptions&)> run) {
     bench_registry().push_back({std::move(name), std::move(help), std::move(run)});
   }
 };

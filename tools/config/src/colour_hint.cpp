@@ -21,7 +21,8 @@ std::string colour_hint_text(const tracker::ColourHint& hint, const perception::
   }
   if (s.dominant_hues.empty()) {
     text += "; the foreground has no strong colour (";
-    text += std::to_string(s.coloured_pixels) + " saturated pixels): a grey, black or white rope cannot be "
+    text += std::to_string(s.coloured_pixels) +
+            " saturated pixels): a grey, black or white rope cannot be "
             "told apart by colour";
     return text;
   }

@@ -52,12 +52,14 @@ void rename_keys(YAML::Node& root, const std::string& where, std::vector<std::st
     const auto new_parts = split_path(r.new_path);
     YAML::Node target = root;
     for (size_t i = 0; i + 1 < new_parts.size(); ++i) {
-      if (!target[new_parts[i]] || target[new_parts[i]].IsNull()) target[new_parts[i]] = YAML::Node(YAML::NodeType::Map);
+      if (!target[new_parts[i]] || target[new_parts[i]].IsNull())
+        target[new_parts[i]] = YAML::Node(YAML::NodeType::Map);
       if (!target[new_parts[i]].IsMap()) throw ConfigError(where + ": " + new_parts[i] + ": expected a mapping");
       target.reset(target[new_parts[i]]);
     }
     if (target[new_parts.back()]) {
-      throw ConfigError(where + ": both " + r.old_path + " (deprecated) and " + r.new_path + " are set; keep " + r.new_path);
+      throw ConfigError(where + ": both " + r.old_path + " (deprecated) and " + r.new_path + " are set; keep " +
+                        r.new_path);
     }
     target[new_parts.back()] = value;
   }
@@ -83,7 +85,8 @@ const std::vector<RenamedKey>& renamed_keys() {
       {"controller.kp_n_per_m", "controller.kp", "SI units are not in key names"},
       {"controller.kd_n_s_per_m", "controller.kd", "SI units are not in key names"},
       {"controller.implicit_refresh_m", "", "the implicit system is factorised at every sub-step"},
-      {"controller.implicit_refresh", "", "the implicit system is factorised at every sub-step (a reused factor let the rope run away at 2 sub-steps)"},
+      {"controller.implicit_refresh", "",
+       "the implicit system is factorised at every sub-step (a reused factor let the rope run away at 2 sub-steps)"},
       {"controller.derivative_filter_s", "controller.derivative_filter", "SI units are not in key names"},
       {"controller.max_node_error_m", "controller.max_node_error", "SI units are not in key names"},
       {"controller.max_target_jump_m", "controller.max_target_jump", "SI units are not in key names"},
@@ -132,8 +135,10 @@ RopetrackConfig load_config(const std::string& path, const std::vector<std::stri
     throw ConfigError((where.empty() ? "config" : where) + ": " + error);
   }
   for (const auto& n : notes) {
-    if (warnings) warnings->push_back(n);
-    else std::cerr << "warning: " << n << "\n";
+    if (warnings)
+      warnings->push_back(n);
+    else
+      std::cerr << "warning: " << n << "\n";
   }
   return config;
 }

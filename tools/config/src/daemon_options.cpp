@@ -22,8 +22,8 @@ std::string channel_prefix_problem(const std::string& channel_prefix) {
   constexpr size_t kMaxChannel = 63, kLongestSuffix = sizeof("_ROPE_STATE") - 1;
   if (channel_prefix.size() + kLongestSuffix > kMaxChannel) {
     return ": " + std::to_string(channel_prefix.size()) + " characters is too long: LCM channel names are at most " +
-           std::to_string(kMaxChannel) + " characters, and " + printable(channel_prefix.substr(0, 8)) + "..._ROPE_STATE would be " +
-           std::to_string(channel_prefix.size() + kLongestSuffix);
+           std::to_string(kMaxChannel) + " characters, and " + printable(channel_prefix.substr(0, 8)) +
+           "..._ROPE_STATE would be " + std::to_string(channel_prefix.size() + kLongestSuffix);
   }
   return {};
 }
@@ -41,7 +41,8 @@ bool DaemonOptions::check_fields(std::string* error) const {
     return fail("frame_compression = " + quote_input(frame_compression) + ": expected none, lossless or jpeg");
   if (frame_name.empty()) return fail("frame_name: must not be empty");
   if (frame_name.size() > 256) {
-    return fail("frame_name: " + std::to_string(frame_name.size()) + " characters is too long (at most 256; it is sent with every message)");
+    return fail("frame_name: " + std::to_string(frame_name.size()) +
+                " characters is too long (at most 256; it is sent with every message)");
   }
   LogLevel level;
   if (!parse_log_level(log_level, level)) {
@@ -57,8 +58,10 @@ bool DaemonOptions::check_fields(std::string* error) const {
   }
   if (robot_frame.empty() != camera_from_robot.empty())
     return fail(robot_frame.empty() ? "camera_from_robot is set but robot_frame is empty: name the frame it maps from"
-                                    : "robot_frame = " + quote_input(robot_frame) + " needs camera_from_robot (the hand-eye calibration)");
-  if (robot_frame == "camera_optical") return fail("robot_frame = \"camera_optical\": that frame needs no transform; leave both empty");
+                                    : "robot_frame = " + quote_input(robot_frame) +
+                                          " needs camera_from_robot (the hand-eye calibration)");
+  if (robot_frame == "camera_optical")
+    return fail("robot_frame = \"camera_optical\": that frame needs no transform; leave both empty");
   Eigen::Isometry3d transform;
   std::string why;
   if (!camera_from_robot.empty() && !parse_rigid_transform(camera_from_robot, transform, &why))

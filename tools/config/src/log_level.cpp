@@ -3,11 +3,16 @@
 namespace ropetrack::tools {
 
 bool parse_log_level(const std::string& text, LogLevel& level) {
-  if (text == "error") level = LogLevel::kError;
-  else if (text == "warning" || text == "warn") level = LogLevel::kWarning;
-  else if (text == "info") level = LogLevel::kInfo;
-  else if (text == "debug") level = LogLevel::kDebug;
-  else return false;
+  if (text == "error")
+    level = LogLevel::kError;
+  else if (text == "warning" || text == "warn")
+    level = LogLevel::kWarning;
+  else if (text == "info")
+    level = LogLevel::kInfo;
+  else if (text == "debug")
+    level = LogLevel::kDebug;
+  else
+    return false;
   return true;
 }
 

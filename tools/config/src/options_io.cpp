@@ -27,7 +27,8 @@ size_t edit_distance(const std::string& a, const std::string& b) {
 }
 }  // namespace
 
-std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates, const std::string& prefix) {
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates,
+                         const std::string& prefix) {
   // The allowance grows with the last component of the key (a section prefix is not a typo's room).
   const size_t dot = key.rfind('.');
   const size_t tail = dot == std::string::npos ? key.size() : key.size() - dot - 1;
@@ -57,7 +58,8 @@ std::string read_config_file(const std::string& path) {
   constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::is_directory(status)) throw ConfigError(path + ": is a directory, expected a config file");
+  if (!ec && std::filesystem::is_directory(status))
+    throw ConfigError(path + ": is a directory, expected a config file");
   if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
     throw ConfigError(path + ": not a regular file (a FIFO or device is not read)");
   }

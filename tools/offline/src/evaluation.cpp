@@ -59,7 +59,8 @@ Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n) {
   Eigen::MatrixX3d out(n, 3);
   const Eigen::Index m = nodes.rows();
   std::vector<double> s(static_cast<size_t>(m), 0.0);
-  for (Eigen::Index i = 1; i < m; ++i) s[static_cast<size_t>(i)] = s[static_cast<size_t>(i - 1)] + (nodes.row(i) - nodes.row(i - 1)).norm();
+  for (Eigen::Index i = 1; i < m; ++i)
+    s[static_cast<size_t>(i)] = s[static_cast<size_t>(i - 1)] + (nodes.row(i) - nodes.row(i - 1)).norm();
   const double total = s.back();
   Eigen::Index seg = 0;
   for (int k = 0; k < n; ++k) {
@@ -80,7 +81,9 @@ Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vecto
   size_t j = 0;
   std::vector<double> node_occ, curve_occ;
   for (const auto& f : track) {
-    while (j + 1 < truth.size() && std::abs(truth[j + 1].timestamp - f.timestamp) <= std::abs(truth[j].timestamp - f.timestamp)) ++j;
+    while (j + 1 < truth.size() &&
+           std::abs(truth[j + 1].timestamp - f.timestamp) <= std::abs(truth[j].timestamp - f.timestamp))
+      ++j;
     if (truth.empty() || std::abs(truth[j].timestamp - f.timestamp) > 0.005 || f.nodes.rows() < 2) {
       ++ev.unmatched_frames;
       continue;
@@ -169,10 +172,10 @@ std::string json_number(double v, int digits) {
 }
 
 std::string json_summary(const char* name, const ErrorSummary& s) {
-  return std::string("\"") + name + "\": {\"frames\": " + std::to_string(s.frames) + ", \"mean_m\": " +
-         json_number(s.mean, 6) + ", \"median_m\": " + json_number(s.median, 6) + ", \"p95_m\": " +
-         json_number(s.p95, 6) + ", \"max_m\": " + json_number(s.max, 6) + ", \"under_1cm\": " +
-         json_number(s.under_1cm, 4) + ", \"under_2cm\": " + json_number(s.under_2cm, 4) + "}";
+  return std::string("\"") + name + "\": {\"frames\": " + std::to_string(s.frames) +
+         ", \"mean_m\": " + json_number(s.mean, 6) + ", \"median_m\": " + json_number(s.median, 6) +
+         ", \"p95_m\": " + json_number(s.p95, 6) + ", \"max_m\": " + json_number(s.max, 6) +
+         ", \"under_1cm\": " + json_number(s.under_1cm, 4) + ", \"under_2cm\": " + json_number(s.under_2cm, 4) + "}";
 }
 }  // namespace
 

@@ -21,7 +21,8 @@ std::string quoted(const std::string& text) {
 void plot_evaluation(const Evaluation& ev, const std::string& png, const std::string& title) {
   if (ev.timestamps.empty()) throw std::runtime_error(png + ": nothing to plot (no matched frame)");
   const std::filesystem::path parent = std::filesystem::absolute(png).parent_path();
-  if (!std::filesystem::is_directory(parent)) throw std::runtime_error(png + ": its folder " + parent.string() + " does not exist");
+  if (!std::filesystem::is_directory(parent))
+    throw std::runtime_error(png + ": its folder " + parent.string() + " does not exist");
   // 2>&1: gnuplot's own complaints go to our stderr through the shell, with its exit status.
   FILE* gp = ::popen("gnuplot 2>&1", "w");
   if (!gp) throw std::runtime_error("--plot: cannot start gnuplot");

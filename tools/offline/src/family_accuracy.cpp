@@ -81,7 +81,7 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
   std::vector<double> occluded(n);
   std::vector<tracker::TrackingStatus> status(n);
   std::vector<TrackFrame> truth_all(n), tracked;
-  std::vector<bool> held(n);          // a closed gripper in the truth (a hand holds the rope)
+  std::vector<bool> held(n);  // a closed gripper in the truth (a hand holds the rope)
   std::vector<double> held_distance(n, -1);  // the published held point's distance from its gripper
   for (size_t i = 0; i < n; ++i) {
     synthetic::SceneFrame f = scene.render(static_cast<int>(i));
@@ -124,8 +124,9 @@ FamilySceneScore score_scene(const std::string& family, unsigned seed, const Fam
                                      [](const TrackFrame& t, double s) { return t.timestamp < s; });
     const int frame = truth_frame[static_cast<size_t>(at - truth.begin())];
     const tracker::TrackingStatus promised = status[static_cast<size_t>(frame)];
-    out.broken_promises += out.ev.node_error[k] > kBrokenPromiseError &&
-                           (promised == tracker::TrackingStatus::kTracking || promised == tracker::TrackingStatus::kOccluded);
+    out.broken_promises +=
+        out.ev.node_error[k] > kBrokenPromiseError &&
+        (promised == tracker::TrackingStatus::kTracking || promised == tracker::TrackingStatus::kOccluded);
     if (out.ev.node_error[k] <= out.worst_error) continue;
     out.worst_error = out.ev.node_error[k];
     out.worst_frame = frame;
@@ -164,10 +165,12 @@ std::vector<bool> scored_frames(const std::vector<bool>& present, const std::vec
 std::pair<unsigned, unsigned> parse_seed_range(const std::string& range) {
   const size_t dash = range.find('-');
   unsigned a = 0, b = 0;
-  const bool ok = dash == std::string::npos ? whole_number(range, a) && whole_number(range, b)
-                                            : whole_number(range.substr(0, dash), a) && whole_number(range.substr(dash + 1), b);
+  const bool ok = dash == std::string::npos
+                      ? whole_number(range, a) && whole_number(range, b)
+                      : whole_number(range.substr(0, dash), a) && whole_number(range.substr(dash + 1), b);
   if (!ok || a > b)
-    throw std::invalid_argument("--seeds '" + range + "': expected A-B, whole numbers with A <= B (e.g. 21-70), or one seed");
+    throw std::invalid_argument("--seeds '" + range +
+                                "': expected A-B, whole numbers with A <= B (e.g. 21-70), or one seed");
   return {a, b};
 }
 
@@ -191,7 +194,8 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
         scores[k] = score_scene(jobs[k].first, jobs[k].second, options);
         const size_t finished = ++done;
         if (options.on_scene_done)
-          options.on_scene_done(finished, jobs.size(), "family:" + jobs[k].first + ":" + std::to_string(jobs[k].second));
+          options.on_scene_done(finished, jobs.size(),
+                                "family:" + jobs[k].first + ":" + std::to_string(jobs[k].second));
       } catch (...) {
         errors[k] = std::current_exception();
         failed = true;
@@ -199,7 +203,8 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
     }
   };
   std::vector<std::thread> threads;
-  for (int t = 1; t < std::min<int>(std::max(1, options.jobs), static_cast<int>(jobs.size())); ++t) threads.emplace_back(work);
+  for (int t = 1; t < std::min<int>(std::max(1, options.jobs), static_cast<int>(jobs.size())); ++t)
+    threads.emplace_back(work);
   work();
   for (std::thread& t : threads) t.join();
   for (const std::exception_ptr& e : errors)
@@ -208,11 +213,11 @@ std::vector<FamilySceneScore> run_family_scenes(const FamilyRunOptions& options)
 }
 
 std::string family_table(const std::vector<FamilySceneScore>& scores) {
-  std::string out = table_header({"family", "seeds", "frames", "mean mm", "p95 of scene means mm",
-                                  "worst scene (seed: mean mm)", "worst frame (seed/frame: mm)", "LOST in view",
-                                  "T/O over 50 mm", "flips", "slip mm", "curve mm", "worst scene p95 mm",
-                                  "LOST held", "held frames", "held point max mm"},
-                                 "llrrrllrrrrrrrrr");
+  std::string out =
+      table_header({"family", "seeds", "frames", "mean mm", "p95 of scene means mm", "worst scene (seed: mean mm)",
+                    "worst frame (seed/frame: mm)", "LOST in view", "T/O over 50 mm", "flips", "slip mm", "curve mm",
+                    "worst scene p95 mm", "LOST held", "held frames", "held point max mm"},
+                   "llrrrllrrrrrrrrr");
   for (size_t a = 0; a < scores.size();) {
     size_t b = a;
     while (b < scores.size() && scores[b].family == scores[a].family) ++b;
@@ -247,12 +252,13 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
     const double count = static_cast<double>(std::max<size_t>(1, means.size()));
     double sum = 0;
     for (double m : means) sum += m;
-    out += printf_string("| %s | %s | %d | %.1f | %.1f | ", scores[a].family.c_str(), seeds.c_str(), frames, mm(sum / count),
-                mm(percentile(means, 0.95)));
+    out += printf_string("| %s | %s | %d | %.1f | %.1f | ", scores[a].family.c_str(), seeds.c_str(), frames,
+                         mm(sum / count), mm(percentile(means, 0.95)));
     out += worst_scene ? printf_string("%u: %.1f", worst_scene->seed, mm(worst_scene->ev.node.mean)) : std::string("—");
     out += " | ";
-    out += worst_frame ? printf_string("%u/%d: %.1f", worst_frame->seed, worst_frame->worst_frame, mm(worst_frame->worst_error))
-                       : std::string("—");
+    out += worst_frame
+               ? printf_string("%u/%d: %.1f", worst_frame->seed, worst_frame->worst_frame, mm(worst_frame->worst_error))
+               : std::string("—");
     out += printf_string(" | %d | %d | %d | %.1f | %.1f | %.1f | %d | %d | ", lost, broken, flips, mm(slip / count),
                          mm(curve / count), mm(worst_p95), lost_held, held_frames);
     out += worst_held >= 0 ? printf_string("%.1f |\n", mm(worst_held)) : std::string("— |\n");
@@ -262,37 +268,38 @@ std::string family_table(const std::vector<FamilySceneScore>& scores) {
 }
 
 std::string per_scene_table(const std::vector<FamilySceneScore>& scores) {
-  std::string out = table_header({"family", "seed", "rope", "frames", "excluded", "mean mm", "p95 mm", "max mm",
-                                  "worst frame (frame: mm)", "statuses (T/O/L)", "LOST in view", "T/O over 50 mm", "flips",
-                                  "slip mm", "curve mm"},
-                                 "lrlrrrrrllrrrrr");
+  std::string out = table_header(
+      {"family", "seed", "rope", "frames", "excluded", "mean mm", "p95 mm", "max mm", "worst frame (frame: mm)",
+       "statuses (T/O/L)", "LOST in view", "T/O over 50 mm", "flips", "slip mm", "curve mm"},
+      "lrlrrrrrllrrrrr");
   for (const FamilySceneScore& s : scores) {
-    out += printf_string("| %s | %u | %.3f m, r %.1f mm | %d | %d | ", s.family.c_str(), s.seed, s.rope_length, mm(s.rope_radius),
-                s.ev.matched_frames, s.ev.excluded_frames);
-    out += scored_any(s) ? printf_string("%.1f | %.1f | %.1f | %d: %.1f", mm(s.ev.node.mean), mm(s.ev.node.p95), mm(s.ev.node.max),
-                                s.worst_frame, mm(s.worst_error))
+    out += printf_string("| %s | %u | %.3f m, r %.1f mm | %d | %d | ", s.family.c_str(), s.seed, s.rope_length,
+                         mm(s.rope_radius), s.ev.matched_frames, s.ev.excluded_frames);
+    out += scored_any(s) ? printf_string("%.1f | %.1f | %.1f | %d: %.1f", mm(s.ev.node.mean), mm(s.ev.node.p95),
+                                         mm(s.ev.node.max), s.worst_frame, mm(s.worst_error))
                          : std::string("— | — | — | —");
-    out += printf_string(" | %d/%d/%d | %d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3], s.status_counts[4],
-                s.lost_in_view, s.broken_promises, s.ev.order_flips, mm(s.ev.slip.mean), mm(s.ev.curve.mean));
+    out += printf_string(" | %d/%d/%d | %d | %d | %d | %.1f | %.1f |\n", s.status_counts[2], s.status_counts[3],
+                         s.status_counts[4], s.lost_in_view, s.broken_promises, s.ev.order_flips, mm(s.ev.slip.mean),
+                         mm(s.ev.curve.mean));
   }
   return out;
 }
 
 std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
-  std::string out = table_header({"family", "seed", "frame", "status", "hidden", "scored", "node error mm",
-                                  "registered mm", "sim - registered mm", "fastest node m/s", "unseen", "on empty table",
-                                  "held point mm", "message"},
-                                 "lrrlrlrrrrrrrl");
+  std::string out =
+      table_header({"family", "seed", "frame", "status", "hidden", "scored", "node error mm", "registered mm",
+                    "sim - registered mm", "fastest node m/s", "unseen", "on empty table", "held point mm", "message"},
+                   "lrrlrlrrrrrrrl");
   const auto value = [](double v, double scale) { return v < 0 ? std::string("—") : printf_string("%.1f", scale * v); };
   const auto share = [](double v) { return v < 0 ? std::string("—") : printf_string("%.2f", v); };
   for (const FamilySceneScore& s : scores)
     for (const FamilyFrame& f : s.per_frame)
       out += printf_string("| %s | %u | %d | %s | %.2f | %s | ", s.family.c_str(), s.seed, f.frame,
                            tracker::to_string(static_cast<tracker::TrackingStatus>(f.status)), f.occluded,
-                           f.scored                           ? "yes"
-                           : f.frame < s.background_frames    ? "background"
-                           : f.present                        ? "no"
-                                                              : "out of view") +
+                           f.scored                        ? "yes"
+                           : f.frame < s.background_frames ? "background"
+                           : f.present                     ? "no"
+                                                           : "out of view") +
              value(f.error, 1e3) + " | " + value(f.registered_error, 1e3) + " | " + value(f.sim_registered, 1e3) +
              " | " + value(f.speed, 1.0) + " | " + share(f.unseen) + " | " + share(f.on_empty_table) + " | " +
              value(f.held, 1e3) + " | " + f.message + " |\n";

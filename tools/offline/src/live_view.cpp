@@ -109,7 +109,8 @@ bool LiveRenderer::on_grippers(const void* data, size_t size) {
   std::vector<GripperSample> samples;
   std::string error;
   if (!wire::safe_decode(data, size, msg, &error) || !wire::from_lcm(msg, samples, &error)) return malformed(error);
-  if (msg.frame_name != "camera_optical") return malformed("gripper_state_t in frame " + printable(msg.frame_name) + ", not camera_optical");
+  if (msg.frame_name != "camera_optical")
+    return malformed("gripper_state_t in frame " + printable(msg.frame_name) + ", not camera_optical");
   ++counters_.grippers;
   grippers_.clear();
   for (const GripperSample& s : samples) grippers_.push_back(s.state);
@@ -158,7 +159,8 @@ cv::Mat LiveRenderer::render(double stale_s) const {
     panels = MaskView::note_panels(cv::Size(intrinsics_.width, intrinsics_.height), "no camera frame received",
                                    "the masks need PREFIX_FRAME: daemon.publish_frames: true");
   } else {
-    panels = MaskView::note_panels(cv::Size(intrinsics_.width, intrinsics_.height), "no camera frame of this state's time");
+    panels =
+        MaskView::note_panels(cv::Size(intrinsics_.width, intrinsics_.height), "no camera frame of this state's time");
   }
   // The overlay may be taller than its frame (a wrapped status line): pad the panels to it.
   if (panels.rows < overlay.rows)
@@ -206,11 +208,10 @@ LiveSubscriber::LiveSubscriber(lcm::LCM& lcm, const std::string& prefix, const p
   if (masks) renderer_.draw_masks(*masks);
   const auto ch = wire::ChannelNames::with_prefix(prefix);
   Handler* h = handler_.get();
-  subscriptions_ = {lcm_.subscribeFunction(ch.rope_state, &Handler::state, h),
-                    lcm_.subscribeFunction(ch.cloud, &Handler::cloud, h),
-                    lcm_.subscribeFunction(ch.status, &Handler::status, h),
-                    lcm_.subscribeFunction(ch.frame, &Handler::frame, h),
-                    lcm_.subscribeFunction(ch.grippers, &Handler::grippers, h)};
+  subscriptions_ = {
+      lcm_.subscribeFunction(ch.rope_state, &Handler::state, h), lcm_.subscribeFunction(ch.cloud, &Handler::cloud, h),
+      lcm_.subscribeFunction(ch.status, &Handler::status, h), lcm_.subscribeFunction(ch.frame, &Handler::frame, h),
+      lcm_.subscribeFunction(ch.grippers, &Handler::grippers, h)};
   for (lcm::Subscription* s : subscriptions_) {
     if (!s) throw std::runtime_error("cannot subscribe to the " + prefix + "_* channels");
   }

@@ -42,11 +42,13 @@ cv::Mat MaskView::draw_masks(const RgbdFrame& frame) {
   cv::Mat panel = out(cv::Rect(0, 0, w, h));
   cv::cvtColor(hsv, panel, cv::COLOR_GRAY2BGR);
   const auto& s = options_.segmentation;
-  caption(panel, "perception.segmentation: hue " + std::to_string(s.hue_min) + ".." + std::to_string(s.hue_max) +
-                     ", saturation >= " + std::to_string(s.saturation_min),
+  caption(panel,
+          "perception.segmentation: hue " + std::to_string(s.hue_min) + ".." + std::to_string(s.hue_max) +
+              ", saturation >= " + std::to_string(s.saturation_min),
           0);
-  caption(panel, std::to_string(cv::countNonZero(hsv == 255)) + " rope-coloured pixels with depth, " +
-                     std::to_string(cv::countNonZero(hsv == perception::kRopeColorNoDepth)) + " without",
+  caption(panel,
+          std::to_string(cv::countNonZero(hsv == 255)) + " rope-coloured pixels with depth, " +
+              std::to_string(cv::countNonZero(hsv == perception::kRopeColorNoDepth)) + " without",
           1);
 
   cv::Mat fg_panel = out(cv::Rect(w, 0, w, h));
@@ -56,8 +58,9 @@ cv::Mat MaskView::draw_masks(const RgbdFrame& frame) {
     caption(fg_panel, "foreground (differs from the background)", 0);
     caption(fg_panel, std::to_string(fg.empty() ? 0 : cv::countNonZero(fg)) + " pixels", 1);
   } else {
-    caption(fg_panel, "capturing the background: " + std::to_string(front_.background().frames_added()) + " of " +
-                          std::to_string(options_.background.frames) + " frames",
+    caption(fg_panel,
+            "capturing the background: " + std::to_string(front_.background().frames_added()) + " of " +
+                std::to_string(options_.background.frames) + " frames",
             0);
     if (!fe.message.empty()) caption(fg_panel, fe.message.substr(0, 60), 1);
   }

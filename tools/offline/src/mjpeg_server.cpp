@@ -45,7 +45,8 @@ std::string read_get_path(int fd, std::chrono::steady_clock::time_point deadline
   char buf[1024];
   while (request.find("\r\n\r\n") == std::string::npos && request.find("\n\n") == std::string::npos &&
          request.size() < 8192) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     pollfd p{fd, POLLIN, 0};
     const int ready = ::poll(&p, 1, static_cast<int>(left.count()) + 1);
@@ -184,7 +185,8 @@ void MjpegServer::accept_loop() {
       ++active;
       if (!oldest_requesting && c.requesting) oldest_requesting = &c;
     }
-    if (active >= static_cast<size_t>(kMaxClients) && oldest_requesting && clients_.size() < 2 * static_cast<size_t>(kMaxClients)) {
+    if (active >= static_cast<size_t>(kMaxClients) && oldest_requesting &&
+        clients_.size() < 2 * static_cast<size_t>(kMaxClients)) {
       // Every slot taken: a client still sending its request (a slow or hostile one; a browser's
       // takes milliseconds) makes room for the new one. Its thread sees the shutdown and ends.
       ::shutdown(oldest_requesting->fd, SHUT_RDWR);
@@ -213,8 +215,8 @@ void MjpegServer::accept_loop() {
 void MjpegServer::serve(Client* client) {
   const int fd = client->fd;
   bool not_get = false, incomplete = false;
-  const std::string path = read_get_path(fd, std::chrono::steady_clock::now() + std::chrono::milliseconds(kRequestDeadlineMs),
-                                         &not_get, &incomplete);
+  const std::string path = read_get_path(
+      fd, std::chrono::steady_clock::now() + std::chrono::milliseconds(kRequestDeadlineMs), &not_get, &incomplete);
   client->requesting = false;
   if (incomplete) {
     send_status(fd, "408 Request Timeout", "the request was not complete within 2 s\n");
@@ -231,7 +233,8 @@ void MjpegServer::serve(Client* client) {
     if (!jpeg) {
       send_status(fd, "503 Service Unavailable", "no image yet\n");
     } else if (send_text(fd, "HTTP/1.0 200 OK\r\nContent-Type: image/jpeg\r\nContent-Length: " +
-                                 std::to_string(jpeg->size()) + "\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n")) {
+                                 std::to_string(jpeg->size()) +
+                                 "\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n")) {
       send_all(fd, jpeg->data(), jpeg->size());
     }
   } else {
@@ -256,8 +259,9 @@ bool MjpegServer::stream(int fd) {
       jpeg = jpeg_;
       sent = sequence_;
     }
-    const std::string head = std::string("--") + kBoundary + "\r\nContent-Type: image/jpeg\r\nContent-Length: " +
-                             std::to_string(jpeg->size()) + "\r\n\r\n";
+    const std::string head = std::string("--") + kBoundary +
+                             "\r\nContent-Type: image/jpeg\r\nContent-Length: " + std::to_string(jpeg->size()) +
+                             "\r\n\r\n";
     if (!send_text(fd, head) || !send_all(fd, jpeg->data(), jpeg->size()) || !send_text(fd, "\r\n")) return false;
   }
 }

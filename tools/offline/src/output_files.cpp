@@ -18,7 +18,9 @@
 
 namespace ropetrack::tools {
 
-std::string errno_suffix(const char* fallback) { return std::string(": ") + (errno != 0 ? std::strerror(errno) : fallback); }
+std::string errno_suffix(const char* fallback) {
+  return std::string(": ") + (errno != 0 ? std::strerror(errno) : fallback);
+}
 namespace fs = std::filesystem;
 
 std::vector<InputPath> source_inputs(const std::string& uri) {
@@ -77,7 +79,8 @@ void check_outputs(const std::vector<InputPath>& inputs, const std::vector<Outpu
     // "-" is not standard output here: the commands print their summaries there, and a file of
     // that name is never what was meant.
     if (out.path == "-") {
-      throw std::runtime_error("output " + out.label + " -: writing to standard output is not supported (the command's "
+      throw std::runtime_error("output " + out.label +
+                               " -: writing to standard output is not supported (the command's "
                                "summary goes there); give a file name, e.g. ./track.txt");
     }
     struct stat st {};
@@ -188,7 +191,8 @@ std::string random_suffix() {
 int AtomicOutput::create_temp() {
   for (int attempt = 0; attempt < 100; ++attempt) {
     temp_name_ = "." + name_ + "." + random_suffix() + ".tmp";
-    const int fd = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, wire::kCreatedFileMode);
+    const int fd = ::openat(dir_fd_, temp_name_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
+                            wire::kCreatedFileMode);
     if (fd >= 0) {
       created_ = true;
       temp_display_ = (fs::path(dir_) / temp_name_).string();

@@ -94,7 +94,8 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
   cv::Point px;
   for (int i = 0; i < in.cloud.size(); ++i) {
     if (!to_pixel(k, in.cloud.points.row(i).transpose(), px)) continue;
-    const bool recovered = static_cast<size_t>(i) < in.cloud.recovered.size() && in.cloud.recovered[static_cast<size_t>(i)];
+    const bool recovered =
+        static_cast<size_t>(i) < in.cloud.recovered.size() && in.cloud.recovered[static_cast<size_t>(i)];
     cv::circle(img, px, 1, recovered ? c::kRecovered : c::kObserved, cv::FILLED);
   }
   // The polyline (dark under orange), then the nodes, then the two ends on top.

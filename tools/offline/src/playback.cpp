@@ -10,7 +10,6 @@
 #include <memory>
 #include <sstream>
 
-
 #include "ropetrack/formats/text_track.hpp"
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
@@ -30,7 +29,8 @@ void write_event(wire::LcmLogWriter& log, const std::string& channel, int64_t ut
 }
 
 // Counts the source's events and prints the first `limit` of them, one line each.
-void drain_events(FrameSource& source, const std::string& uri, int limit, PlaybackSummary& summary, ProgressLine& progress) {
+void drain_events(FrameSource& source, const std::string& uri, int limit, PlaybackSummary& summary,
+                  ProgressLine& progress) {
   for (SourceEvent& e : source.take_events()) {
     if (summary.source_events <= limit) progress.clear();
     if (summary.source_events < limit) {
@@ -39,16 +39,19 @@ void drain_events(FrameSource& source, const std::string& uri, int limit, Playba
       std::fprintf(stderr, "warning: %s: more source events are counted in the summary, not printed\n", uri.c_str());
     }
     ++summary.source_events;
-    auto it = std::find_if(summary.event_counts.begin(), summary.event_counts.end(), [&](const auto& c) { return c.first == e.what; });
-    if (it == summary.event_counts.end()) summary.event_counts.emplace_back(std::move(e.what), 1);
-    else ++it->second;
+    auto it = std::find_if(summary.event_counts.begin(), summary.event_counts.end(),
+                           [&](const auto& c) { return c.first == e.what; });
+    if (it == summary.event_counts.end())
+      summary.event_counts.emplace_back(std::move(e.what), 1);
+    else
+      ++it->second;
   }
 }
 
 }  // namespace
 
-PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
-                             const ResultCallback& on_result) {
+PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config,
+                             const PlaybackOptions& options, const ResultCallback& on_result) {
   std::vector<OutputPath> outputs;
   if (!options.out_log.empty()) outputs.push_back({options.out_log, "--out-log"});
   if (!options.out_track.empty()) outputs.push_back({options.out_track, "--out-track"});
@@ -67,7 +70,8 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
   if (!options.out_track.empty()) {
     track_file = std::make_unique<AtomicOutput>(options.out_track);
     track = &track_file->open_text();
-    *track << "# ropetrack track: timestamp[s] then x y z per node (camera optical frame, m); source " << source_uri << "\n";
+    *track << "# ropetrack track: timestamp[s] then x y z per node (camera optical frame, m); source " << source_uri
+           << "\n";
   }
   const auto channels = wire::ChannelNames::with_prefix(options.channel_prefix);
   PlaybackSummary summary;
@@ -100,7 +104,8 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
     }
     const tracker::TrackResult r = tracker.step(frame);
     summary.add(r);
-    if (r.colour_hint && std::find(r.events.begin(), r.events.end(), tracker::TrackEvent::kNoRopeColour) != r.events.end()) {
+    if (r.colour_hint &&
+        std::find(r.events.begin(), r.events.end(), tracker::TrackEvent::kNoRopeColour) != r.events.end()) {
       progress.clear();
       std::fprintf(stderr, "warning: %s: frame %lld: %s\n", source_uri.c_str(), static_cast<long long>(frame.sequence),
                    colour_hint_text(*r.colour_hint, config.perception.segmentation).c_str());
@@ -113,10 +118,13 @@ PlaybackSummary run_playback(const std::string& source_uri, const tracker::Track
         write_track_line(*track, utime_to_seconds(r.utime), r.nodes);
         if (!*track) throw std::runtime_error(track_file->error());
       }
-      if (log) write_event(*log, channels.rope_state, r.utime, wire::make_rope_state_msg(r, options.frame_name, r.utime, 0.0f));
+      if (log)
+        write_event(*log, channels.rope_state, r.utime,
+                    wire::make_rope_state_msg(r, options.frame_name, r.utime, 0.0f));
       ++summary.states_written;
     }
-    if (log && r.cloud.size() > 0) write_event(*log, channels.cloud, r.utime, wire::make_point_cloud_msg(r, options.frame_name));
+    if (log && r.cloud.size() > 0)
+      write_event(*log, channels.cloud, r.utime, wire::make_point_cloud_msg(r, options.frame_name));
     if (on_result) on_result(frame, r);
     if (progress.on()) {
       last_status = to_string(r.status);
@@ -143,8 +151,10 @@ void PlaybackSummary::add(const tracker::TrackResult& result) {
   ++frames;
   ++status_counts[static_cast<size_t>(result.status)];
   tracker_counters = result.counters;
-  if (result.colour_hint) colour_hint = result.colour_hint;
-  else if (result.has_state) colour_hint.reset();
+  if (result.colour_hint)
+    colour_hint = result.colour_hint;
+  else if (result.has_state)
+    colour_hint.reset();
   for (const auto& t : result.timings) {
     if (!stage_ms.count(t.name)) stage_order.push_back(t.name);
     stage_ms[t.name].push_back(t.ms);
@@ -158,8 +168,9 @@ std::string format_progress(const std::string& source_uri, int64_t done, int64_t
   if (total > 0) {
     const int64_t left = std::max<int64_t>(0, total - done);
     const int64_t eta_s = fps > 0 ? static_cast<int64_t>(std::llround(static_cast<double>(left) / fps)) : 0;
-    std::snprintf(text, sizeof text, ": %lld/%lld frames (%.0f %%), %.1f fps, ETA %lld:%02lld, ", static_cast<long long>(done),
-                  static_cast<long long>(total), 100.0 * static_cast<double>(done) / static_cast<double>(total), fps,
+    std::snprintf(text, sizeof text, ": %lld/%lld frames (%.0f %%), %.1f fps, ETA %lld:%02lld, ",
+                  static_cast<long long>(done), static_cast<long long>(total),
+                  100.0 * static_cast<double>(done) / static_cast<double>(total), fps,
                   static_cast<long long>(eta_s / 60), static_cast<long long>(eta_s % 60));
   } else {
     std::snprintf(text, sizeof text, ": %lld frames, %.1f fps, ", static_cast<long long>(done), fps);
@@ -188,7 +199,9 @@ std::string format_summary(const PlaybackSummary& s) {
   std::ostringstream out;
   out << "frames: " << s.frames << "\nstatus:";
   for (int i = 0; i < 5; ++i) {
-    if (s.status_counts[static_cast<size_t>(i)]) out << " " << to_string(static_cast<tracker::TrackingStatus>(i)) << "=" << s.status_counts[static_cast<size_t>(i)];
+    if (s.status_counts[static_cast<size_t>(i)])
+      out << " " << to_string(static_cast<tracker::TrackingStatus>(i)) << "="
+          << s.status_counts[static_cast<size_t>(i)];
   }
   const tracker::TrackCounters& c = s.tracker_counters;
   if (c.initializations > 1 || c.simulation_restarts || c.contradictions)

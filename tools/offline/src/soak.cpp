@@ -42,7 +42,8 @@ class FramePlan {
     synthetic::SceneOptions scene_options;
     scene_options.width = o.width;
     scene_options.height = o.height;
-    const std::vector<std::string> names = o.scene.empty() ? synthetic::Scene::names() : std::vector<std::string>{o.scene};
+    const std::vector<std::string> names =
+        o.scene.empty() ? synthetic::Scene::names() : std::vector<std::string>{o.scene};
     for (const auto& name : names) scenes_.push_back(synthetic::Scene::make(name, scene_options));
     for (const auto& s : scenes_) cycle_ += s.frame_count();
     ping_pong_ = !o.scene.empty();
@@ -84,8 +85,8 @@ SoakResult run_soak(const SoakOptions& o, const tracker::TrackerConfig& config,
   if (o.frames <= 0 || o.sample_every <= 0 || o.warmup < 0)
     throw std::invalid_argument("soak: frames and sample-every must be positive, warm-up not negative");
   if (o.warmup >= o.frames)
-    throw std::invalid_argument("soak: the warm-up (" + std::to_string(o.warmup) + " frames) must be shorter than the run (" +
-                                std::to_string(o.frames) + ")");
+    throw std::invalid_argument("soak: the warm-up (" + std::to_string(o.warmup) +
+                                " frames) must be shorter than the run (" + std::to_string(o.frames) + ")");
   const FramePlan plan(o);
   tracker::Tracker tracker(config);
   SoakResult result;

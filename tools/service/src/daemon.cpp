@@ -23,8 +23,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr size_t kStageWindow = 300;             // frames in the per-stage timing statistics
-constexpr size_t kMaxLatencySamples = 1000000;   // about 9 h at 30 Hz
+constexpr size_t kStageWindow = 300;  // frames in the per-stage timing statistics
+constexpr size_t kMaxLatencySamples = 1000000;  // about 9 h at 30 Hz
 constexpr auto kStopGrace = std::chrono::milliseconds(600);  // for the capture thread to return
 // A source that reports lost/timeout without blocking must not make the capture thread spin.
 constexpr auto kMinFaultPeriod = std::chrono::milliseconds(50);
@@ -116,21 +116,20 @@ void Daemon::set_device_state(DeviceState state) {
   const std::string uri = source_uri_.empty() ? options_.source : source_uri_;
   switch (state) {
     case DeviceState::kStreaming:
-      if (previous == DeviceState::kStarting) log_info("streaming from " + uri);
-      else log_info("device back: streaming from " + uri + " again");
+      if (previous == DeviceState::kStarting)
+        log_info("streaming from " + uri);
+      else
+        log_info("device back: streaming from " + uri + " again");
       break;
-    case DeviceState::kLost:
-      log_warning("device lost: " + uri + "; reconnecting");
-      break;
+    case DeviceState::kLost: log_warning("device lost: " + uri + "; reconnecting"); break;
     case DeviceState::kReconnecting:
-      if (previous == DeviceState::kStreaming) log_warning("device lost: " + uri + "; reconnecting");
-      else log_debug("reconnecting to " + uri);
+      if (previous == DeviceState::kStreaming)
+        log_warning("device lost: " + uri + "; reconnecting");
+      else
+        log_debug("reconnecting to " + uri);
       break;
-    case DeviceState::kEndOfStream:
-      log_info("end of stream: " + uri);
-      break;
-    case DeviceState::kStarting:
-      break;
+    case DeviceState::kEndOfStream: log_info("end of stream: " + uri); break;
+    case DeviceState::kStarting: break;
   }
 }
 
@@ -180,11 +179,13 @@ std::string check_lcm_url(const std::string& url) {
       if (std::filesystem::is_directory(path, ec)) return what + path + " is a directory";
       std::string dir = std::filesystem::path(path).parent_path().string();
       if (dir.empty()) dir = ".";
-      if (::access(dir.c_str(), W_OK | X_OK) != 0) return what + "cannot create a file in " + dir + ": " + std::strerror(errno);
+      if (::access(dir.c_str(), W_OK | X_OK) != 0)
+        return what + "cannot create a file in " + dir + ": " + std::strerror(errno);
       return {};
     }
     if (mode == "r" || mode == "a") {
-      if (::access(path.c_str(), mode == "r" ? R_OK : W_OK) != 0) return what + "cannot open " + path + ": " + std::strerror(errno);
+      if (::access(path.c_str(), mode == "r" ? R_OK : W_OK) != 0)
+        return what + "cannot open " + path + ": " + std::strerror(errno);
       return {};
     }
     return what + "mode '" + mode + "' is not one of r, w or a";
@@ -309,8 +310,10 @@ void Daemon::capture_loop() {
       // one line per 10 s with the count.
       for (const SourceEvent& e : source->take_events()) {
         const std::string line = source->uri() + ": " + e.text();
-        if (++events <= kEventLines) log_warning(line);
-        else event_log.log(LogLevel::kWarning, line);
+        if (++events <= kEventLines)
+          log_warning(line);
+        else
+          event_log.log(LogLevel::kWarning, line);
         std::lock_guard lock(mutex_);
         ++stats_.source_events;
       }
@@ -378,8 +381,8 @@ void Daemon::record_timings(const tracker::TrackResult& result) {
 void Daemon::tracking_loop() {
   pthread_setname_np(pthread_self(), "rt-tracking");
   const auto watchdog = notifier_.watchdog_timeout();
-  const auto ping_interval = watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2)
-                                      : Clock::duration::zero();
+  const auto ping_interval =
+      watchdog ? std::chrono::duration_cast<Clock::duration>(*watchdog / 2) : Clock::duration::zero();
   const auto pop_timeout = watchdog ? std::min<Clock::duration>(ping_interval, std::chrono::milliseconds(200))
                                     : Clock::duration(std::chrono::milliseconds(200));
   auto next_ping = Clock::now() + ping_interval;
@@ -422,11 +425,10 @@ void Daemon::tracking_loop() {
           if (result.table.valid) table_ = result.table;
           record_timings(result);
         }
-        if (result.colour_hint &&
-            std::find(result.events.begin(), result.events.end(), tracker::TrackEvent::kNoRopeColour) != result.events.end())
+        if (result.colour_hint && std::find(result.events.begin(), result.events.end(),
+                                            tracker::TrackEvent::kNoRopeColour) != result.events.end())
           log_warning(colour_hint_text(*result.colour_hint, segmentation_));
-        publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received,
-                            !live);
+        publisher_->enqueue(std::move(result), options_.publish_frames ? &item.frame : nullptr, item.received, !live);
         if (!ready_sent) {
           ready_sent = true;
           notifier_.notify("READY=1\nSTATUS=first frame tracked");
@@ -481,7 +483,8 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
     std::lock_guard lock(mutex_);
     auto& all = stats_.latencies_ms;
     const size_t room = kMaxLatencySamples > all.size() ? kMaxLatencySamples - all.size() : 0;
-    all.insert(all.end(), latencies.begin(), latencies.begin() + static_cast<std::ptrdiff_t>(std::min(room, latencies.size())));
+    all.insert(all.end(), latencies.begin(),
+               latencies.begin() + static_cast<std::ptrdiff_t>(std::min(room, latencies.size())));
   }
   const auto counters = publisher_ ? publisher_->counters() : LcmPublisher::Counters{};
   std::lock_guard lock(mutex_);
@@ -535,7 +538,8 @@ std::string Daemon::status_text(const StatusSnapshot& s) const {
     if (s.stale) text += " (no frame tracked for " + fixed(s.since_last_frame_s, 1) + " s: the state is stale)";
     text += " at " + fixed(s.frame_rate_hz, 1) + " Hz";
   }
-  text += std::string(", device ") + to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " + std::to_string(s.frames_dropped) + " dropped";
+  text += std::string(", device ") + to_string(s.device) + ", " + std::to_string(s.frames_tracked) + " frames, " +
+          std::to_string(s.frames_dropped) + " dropped";
   if (s.publish_failures > 0) text += ", " + std::to_string(s.publish_failures) + " not published";
   {
     std::lock_guard lock(mutex_);
@@ -546,7 +550,8 @@ std::string Daemon::status_text(const StatusSnapshot& s) const {
     const auto r = recorder_->counters();
     text += ", recorded " + std::to_string(r.events_written) + " events";
     if (r.write_errors > 0) {
-      text += ", " + std::to_string(r.write_errors) + " record write errors" + (r.failing ? " (recording failing)" : "");
+      text +=
+          ", " + std::to_string(r.write_errors) + " record write errors" + (r.failing ? " (recording failing)" : "");
     }
   }
   return text;
@@ -633,7 +638,8 @@ int Daemon::start() {
                                                  grippers->receive(data, size, now);
                                                  if (recorder) {
                                                    const auto* bytes = static_cast<const uint8_t*>(data);
-                                                   recorder->enqueue(channel, now, std::vector<uint8_t>(bytes, bytes + size));
+                                                   recorder->enqueue(channel, now,
+                                                                     std::vector<uint8_t>(bytes, bytes + size));
                                                  }
                                                }});
   }
@@ -669,7 +675,8 @@ int Daemon::start() {
 bool Daemon::supervise() {
   // Status on every device change and every status period, until a stop request, the end of the
   // stream or a fatal error. True when a stop was asked for.
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.status_period_s));
   auto next_status = Clock::now() + period;
   for (;;) {
     std::vector<DeviceState> changes;

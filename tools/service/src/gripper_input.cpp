@@ -54,13 +54,14 @@ void GripperInput::receive(const void* data, size_t size, int64_t now_utime) {
   for (GripperSample& s : samples) {
     if (!in_camera) {
       s.state.position = options_.camera_from_robot * s.state.position;
-      s.state.orientation = Eigen::Quaterniond(options_.camera_from_robot.linear() * s.state.orientation.toRotationMatrix());
+      s.state.orientation =
+          Eigen::Quaterniond(options_.camera_from_robot.linear() * s.state.orientation.toRotationMatrix());
     }
     const GripperTimeline::Added added = timeline_.add(s, now_utime);
     if (added == GripperTimeline::Added::kAdded) continue;
     if (!skipped) ++counters_.dropped;  // before the log line, whose "N skipped so far" counts this one
     skipped = true;
-    const Drop reason = added == GripperTimeline::Added::kOutOfOrder ? Drop::kOutOfOrder
+    const Drop reason = added == GripperTimeline::Added::kOutOfOrder  ? Drop::kOutOfOrder
                         : added == GripperTimeline::Added::kNotFinite ? Drop::kNotFinite
                         : added == GripperTimeline::Added::kFuture    ? Drop::kFuture
                                                                       : Drop::kTooManyGrippers;

@@ -70,11 +70,14 @@ LcmPublisher::LcmPublisher(const Options& options) : options_(options) {
   // A file:// log that is a FIFO (or a device): LCM's fopen would block until a reader comes,
   // with no message; it is refused by name like every other output.
   if (options_.url.rfind("file://", 0) == 0) {
-    const std::string path = options_.url.substr(7, options_.url.find('?') == std::string::npos ? std::string::npos : options_.url.find('?') - 7);
+    const std::string path = options_.url.substr(
+        7, options_.url.find('?') == std::string::npos ? std::string::npos : options_.url.find('?') - 7);
     struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
       throw std::runtime_error("LCM URL '" + options_.url + "': " + path + " is " +
-                               (S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISDIR(st.st_mode) ? "a directory" : "not a regular file") +
+                               (S_ISFIFO(st.st_mode)  ? "a FIFO"
+                                : S_ISDIR(st.st_mode) ? "a directory"
+                                                      : "not a regular file") +
                                ": refused (a file:// log is a regular file)");
     }
   }
@@ -213,14 +216,16 @@ LcmPublisher::Encoded LcmPublisher::encode_message(const std::string& channel, c
 std::vector<LcmPublisher::Encoded> LcmPublisher::encode_item(const Item& item) {
   std::vector<Encoded> out;
   // The frame first: a recording then holds every frame before the state computed from it.
-  if (item.frame) out.push_back(encode_message(options_.channels.frame, wire::to_lcm(*item.frame, options_.frame_encoding)));
+  if (item.frame)
+    out.push_back(encode_message(options_.channels.frame, wire::to_lcm(*item.frame, options_.frame_encoding)));
   if (options_.publish_cloud)
-    out.push_back(encode_message(options_.channels.cloud, wire::make_point_cloud_msg(item.result, options_.frame_name)));
+    out.push_back(
+        encode_message(options_.channels.cloud, wire::make_point_cloud_msg(item.result, options_.frame_name)));
   const double latency_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - item.received).count();
-  out.push_back(encode_message(options_.channels.rope_state,
-                               wire::make_rope_state_msg(item.result, options_.frame_name, host_utime(),
-                                                   static_cast<float>(latency_ms))));
+  out.push_back(encode_message(
+      options_.channels.rope_state,
+      wire::make_rope_state_msg(item.result, options_.frame_name, host_utime(), static_cast<float>(latency_ms))));
   return out;
 }
 

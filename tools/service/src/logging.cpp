@@ -100,8 +100,7 @@ void RateLimitedLog::log(LogLevel level, const std::string& message) {
   log_at(level, message, std::chrono::steady_clock::now());
 }
 
-bool RateLimitedLog::log_at(LogLevel level, const std::string& message,
-                            std::chrono::steady_clock::time_point now) {
+bool RateLimitedLog::log_at(LogLevel level, const std::string& message, std::chrono::steady_clock::time_point now) {
   int64_t suppressed;
   {
     std::lock_guard lock(mutex_);

@@ -30,7 +30,8 @@ constexpr const char* kDefaultConfigPath = "/etc/ropetrack/ropetrack.yaml";
 
 // Errors before the pipeline runs: one line, naming the file and the key, no timestamp.
 int startup_error(bool journal, const std::string& message, int status) {
-  const std::string line = (journal ? "<3>" : "") + std::string("ropetrackd: error: ") + ropetrack::escape_control_bytes(message) + "\n";
+  const std::string line =
+      (journal ? "<3>" : "") + std::string("ropetrackd: error: ") + ropetrack::escape_control_bytes(message) + "\n";
   std::fputs(line.c_str(), stderr);
   return status;
 }
@@ -138,8 +139,9 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
             if (control.daemon) control.daemon->request_stop();
           } catch (const std::exception& e) {
             if (ropetrack::is_out_of_memory(e)) throw;
-            log_error(std::string("received SIGHUP: the new config is not used, the daemon goes on with the old one: ") +
-                      e.what());
+            log_error(
+                std::string("received SIGHUP: the new config is not used, the daemon goes on with the old one: ") +
+                e.what());
           }
         } else {
           log_info("received " + name + ": ignored (TERM, INT or QUIT stop; HUP reloads the config)");
@@ -163,7 +165,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
 
   int status = kExitOk;
   bool stuck = false;
-  bool reloaded = false;           // this pass runs a reloaded config
+  bool reloaded = false;  // this pass runs a reloaded config
   std::optional<RopetrackConfig> previous;  // the config that ran before the reload, to go back to
   for (;;) {
     std::unique_ptr<ropetrack::tracker::Tracker> tracker;
@@ -240,16 +242,24 @@ static int daemon_main(int argc, char** argv) {
   bool check_only = false;
   app.add_option("-c,--config", inputs.path, "YAML config file (every key: `ropetrack config --defaults`)")
       ->capture_default_str();
-  app.add_option("--source", inputs.source, "frame source URI, overrides daemon.source (openni, freenect, oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE)");
-  app.add_option("--lcm-url", inputs.lcm_url, "LCM provider URL, overrides daemon.lcm_url (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
+  app.add_option(
+      "--source", inputs.source,
+      "frame source URI, overrides daemon.source (openni, freenect, oni:PATH, lcmlog:PATH, tum:DIR, synthetic:SCENE)");
+  app.add_option(
+      "--lcm-url", inputs.lcm_url,
+      "LCM provider URL, overrides daemon.lcm_url (default: $LCM_DEFAULT_URL, else udpm://239.255.76.67:7667?ttl=0)");
   app.add_option("--channel-prefix", inputs.channel_prefix, "channel prefix, overrides daemon.channel_prefix");
-  app.add_flag("--publish-frames", inputs.publish_frames, "also publish every raw frame on PREFIX_FRAME (for lcm-logger)");
+  app.add_flag("--publish-frames", inputs.publish_frames,
+               "also publish every raw frame on PREFIX_FRAME (for lcm-logger)");
   app.add_flag("--realtime", inputs.realtime, "offline sources: pace frames by their timestamps");
   app.add_option("--record-dir", inputs.record_dir,
-                 "record everything published to DIR/ropetrack-<UTC time>.lcmlog (an existing directory, absolute path); overrides daemon.record_dir");
+                 "record everything published to DIR/ropetrack-<UTC time>.lcmlog (an existing directory, absolute "
+                 "path); overrides daemon.record_dir");
   app.add_option("--log-level", inputs.log_level, "error, warning, info or debug; overrides daemon.log_level");
   app.add_option("--set", inputs.overrides, "override one config key, e.g. --set tracking.num_nodes=40 (repeatable)");
-  app.add_flag("--check-config", check_only, "load and validate the config, open the source once and try the LCM URL, print the result and exit (78 if unusable)");
+  app.add_flag("--check-config", check_only,
+               "load and validate the config, open the source once and try the LCM URL, print the result and exit (78 "
+               "if unusable)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -283,7 +293,8 @@ static int daemon_main(int argc, char** argv) {
       }
       std::printf("%s: OK (source %s, LCM %s, channels %s_*)\n", inputs.path.c_str(), config.daemon.source.c_str(),
                   resolve_lcm_url(config.daemon.lcm_url).c_str(), config.daemon.channel_prefix.c_str());
-      if (!check.note.empty()) std::printf("note: %s (the daemon retries every %g s)\n", check.note.c_str(), config.daemon.reopen_interval_s);
+      if (!check.note.empty())
+        std::printf("note: %s (the daemon retries every %g s)\n", check.note.c_str(), config.daemon.reopen_interval_s);
       return;
     }
     status = run_daemon(inputs, std::move(config), journal);

@@ -8,8 +8,8 @@
 namespace ropetrack {
 
 struct Backend {
-  const char* name;     ///< "OpenNI2", "libfreenect"
-  const char* option;   ///< the CMake option, e.g. "ROPETRACK_WITH_OPENNI2"
+  const char* name;  ///< "OpenNI2", "libfreenect"
+  const char* option;  ///< the CMake option, e.g. "ROPETRACK_WITH_OPENNI2"
   const char* package;  ///< the Debian package it builds against
   const char* sources;  ///< what it serves, e.g. "openni, oni:"
   bool built;

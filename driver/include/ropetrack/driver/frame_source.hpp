@@ -17,10 +17,10 @@ namespace ropetrack {
 
 /// Outcome of one FrameSource::read. Inside the frame loop sources report statuses, never throw.
 enum class SourceStatus {
-  kFrame,         ///< `frame` holds a new frame
-  kEndOfStream,   ///< a recording ended (never returned by live sources)
-  kTimeout,       ///< no frame within the source's timeout; try again (recoverable)
-  kDeviceLost,    ///< the device went away; the source keeps trying to reopen it
+  kFrame,  ///< `frame` holds a new frame
+  kEndOfStream,  ///< a recording ended (never returned by live sources)
+  kTimeout,  ///< no frame within the source's timeout; try again (recoverable)
+  kDeviceLost,  ///< the device went away; the source keeps trying to reopen it
   kReconnecting,  ///< still lost, a reopen attempt is in progress or backing off
 };
 const char* to_string(SourceStatus status);
@@ -67,9 +67,11 @@ struct SourceEvent {
 inline bool is_out_of_memory(const std::exception& e) {
   if (dynamic_cast<const std::bad_alloc*>(&e)) return true;
   if (const auto* cv_error = dynamic_cast<const cv::Exception*>(&e)) return cv_error->code == cv::Error::StsNoMem;
-  if (const auto* sys = dynamic_cast<const std::system_error*>(&e)) return sys->code() == std::errc::resource_unavailable_try_again;
+  if (const auto* sys = dynamic_cast<const std::system_error*>(&e))
+    return sys->code() == std::errc::resource_unavailable_try_again;
   const std::string_view what = e.what();
-  return what.find("pthread_create") != std::string_view::npos && what.find("Resource temporarily unavailable") != std::string_view::npos;
+  return what.find("pthread_create") != std::string_view::npos &&
+         what.find("Resource temporarily unavailable") != std::string_view::npos;
 }
 
 /// A source that could not be opened for want of memory; thrown where the cause would otherwise

@@ -14,7 +14,8 @@
 // (FreenectStats::unpaired_depth / unpaired_color). The frame period in camera ticks is the median
 // of the recent depth timestamp steps (the Kinect's clock is nominally 60 MHz; the 32-bit counter
 // is unwrapped). frame.sequence counts depth frames from the first one by camera time (going on
-// after a reconnect), so a frame lost on USB leaves a gap; frame.utime is camera time mapped to host time (DeviceClockMapper).
+// after a reconnect), so a frame lost on USB leaves a gap; frame.utime is camera time mapped to host time
+// (DeviceClockMapper).
 //
 // Depth: raw disparity -> mm (uint16, 0 = invalid, raw 2047 = invalid) with the device's
 // registration data (freenect_copy_registration: its raw -> mm table and depth -> colour tables),
@@ -53,17 +54,17 @@
 namespace ropetrack {
 
 struct FreenectStats {
-  int64_t frames = 0;           ///< colour+depth pairs delivered
-  int64_t unpaired_depth = 0;   ///< depth frames with no colour frame within half a period
-  int64_t unpaired_color = 0;   ///< colour frames with no depth frame within half a period
-  int64_t dropped = 0;          ///< pairs replaced by a newer one before read() took them
-  int64_t sequence_gaps = 0;    ///< depth frames missing by camera time (lost on USB)
-  int64_t reconnects = 0;       ///< successful reopens after a loss
-  int64_t lost_events = 0;      ///< times the device was reported lost
-  bool fakenect = false;        ///< the libfreenect in use is fakenect
+  int64_t frames = 0;  ///< colour+depth pairs delivered
+  int64_t unpaired_depth = 0;  ///< depth frames with no colour frame within half a period
+  int64_t unpaired_color = 0;  ///< colour frames with no depth frame within half a period
+  int64_t dropped = 0;  ///< pairs replaced by a newer one before read() took them
+  int64_t sequence_gaps = 0;  ///< depth frames missing by camera time (lost on USB)
+  int64_t reconnects = 0;  ///< successful reopens after a loss
+  int64_t lost_events = 0;  ///< times the device was reported lost
+  bool fakenect = false;  ///< the libfreenect in use is fakenect
   bool device_registration = false;  ///< depth model and registration from the device
-  std::string library;          ///< file of the libfreenect in use
-  std::string depth_model;      ///< KinectDepthModel::description()
+  std::string library;  ///< file of the libfreenect in use
+  std::string depth_model;  ///< KinectDepthModel::description()
 };
 
 class FreenectSource : public FrameSource {

@@ -39,11 +39,11 @@ namespace ropetrack {
 namespace kinect {
 inline constexpr int kWidth = 640;
 inline constexpr int kHeight = 480;
-inline constexpr uint16_t kRawInvalid = 2047;       ///< FREENECT_DEPTH_RAW_NO_VALUE
-inline constexpr int kRawValues = 2048;             ///< FREENECT_DEPTH_RAW_MAX_VALUE
-inline constexpr uint16_t kMaxMm = 10000;           ///< FREENECT_DEPTH_MM_MAX_VALUE
+inline constexpr uint16_t kRawInvalid = 2047;  ///< FREENECT_DEPTH_RAW_NO_VALUE
+inline constexpr int kRawValues = 2048;  ///< FREENECT_DEPTH_RAW_MAX_VALUE
+inline constexpr uint16_t kMaxMm = 10000;  ///< FREENECT_DEPTH_MM_MAX_VALUE
 inline constexpr double kDisparityA = -0.0030711016;  ///< default model, m^-1 per raw unit
-inline constexpr double kDisparityB = 3.3309495161;   ///< default model, m^-1
+inline constexpr double kDisparityB = 3.3309495161;  ///< default model, m^-1
 
 /// Default model: depth in metres of raw disparity `raw`; 0 when it is no measurement.
 double default_depth_m(int raw);

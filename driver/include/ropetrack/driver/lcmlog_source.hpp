@@ -4,9 +4,9 @@
 // `lcmlog:PATH`: an LCM log holding ropetrack.rgbd_frame_t on ROPETRACK_FRAME (or the configured
 // channel), as the daemon records it. Events on other channels are skipped; a malformed frame
 // message is skipped and counted, never fatal; a log with no frame at all says, as a source event
-// at its end, which channels it holds instead (a state log is not a recording). Gripper states (gripper_state_t on the frame
-// channel's GRIPPERS twin, wire::grippers_channel_for) are read ahead at open and give each frame
-// the robot's grippers at its time (docs/design.md "Grippers").
+// at its end, which channels it holds instead (a state log is not a recording). Gripper states (gripper_state_t on the
+// frame channel's GRIPPERS twin, wire::grippers_channel_for) are read ahead at open and give each frame the robot's
+// grippers at its time (docs/design.md "Grippers").
 #include <cstdint>
 #include <fstream>
 #include <iosfwd>
@@ -54,13 +54,13 @@ class LcmLogSource : public FrameSource {
   int64_t malformed_ = 0;
   std::string last_error_;
   mutable int64_t length_ = -2;  // -2: not counted yet
-  int64_t corrupt_seen_ = 0;      // corrupt regions already reported as events
+  int64_t corrupt_seen_ = 0;  // corrupt regions already reported as events
   std::vector<SourceEvent> events_;
   int64_t frames_read_ = 0;
   std::vector<std::pair<std::string, int64_t>> other_channels_;  // events per channel, while no frame was read
   int64_t other_events_unnamed_ = 0;  // beyond kMaxChannelsNamed channels
   bool no_frame_said_ = false;
-  GripperTimeline grippers_;      // the log's gripper states, whole
+  GripperTimeline grippers_;  // the log's gripper states, whole
 };
 
 }  // namespace ropetrack

@@ -11,9 +11,9 @@ struct OniRecordOptions {
   int width = 640;
   int height = 480;
   int fps = 30;
-  int64_t max_frames = 0;      ///< stop after this many depth frames (0: no limit)
-  double max_seconds = 0;      ///< stop after this long (0: no limit)
-  bool lossy_color = false;    ///< JPEG colour (smaller files, not bit-exact)
+  int64_t max_frames = 0;  ///< stop after this many depth frames (0: no limit)
+  double max_seconds = 0;  ///< stop after this long (0: no limit)
+  bool lossy_color = false;  ///< JPEG colour (smaller files, not bit-exact)
 };
 
 /// Frame counts of a `.oni` file, per stream.

@@ -29,12 +29,12 @@ namespace ropetrack {
 
 /// Counters of a live or file OpenNI source.
 struct OpenNiStats {
-  int64_t frames = 0;          ///< matched frames delivered
-  int64_t dropped = 0;         ///< device frames skipped (gaps in the device frame index, replaced unmatched frames)
-  int64_t reconnects = 0;      ///< successful reopens after a loss
-  int64_t lost_events = 0;     ///< times the device was reported lost
+  int64_t frames = 0;  ///< matched frames delivered
+  int64_t dropped = 0;  ///< device frames skipped (gaps in the device frame index, replaced unmatched frames)
+  int64_t reconnects = 0;  ///< successful reopens after a loss
+  int64_t lost_events = 0;  ///< times the device was reported lost
   bool hardware_registration = false;  ///< the device registers depth to colour itself
-  bool frame_sync = false;     ///< the device's depth/colour frame sync is on
+  bool frame_sync = false;  ///< the device's depth/colour frame sync is on
 };
 
 class OpenNiSource : public FrameSource {

@@ -9,12 +9,12 @@
 namespace ropetrack {
 
 struct SourceOptions {
-  bool realtime = false;          ///< offline sources: pace frames by their timestamps
+  bool realtime = false;  ///< offline sources: pace frames by their timestamps
   std::string lcm_channel = "ROPETRACK_FRAME";  ///< lcmlog: channel holding rgbd_frame_t
-  int width = 640;                ///< openni: requested video mode
+  int width = 640;  ///< openni: requested video mode
   int height = 480;
   int fps = 30;
-  int read_timeout_ms = 2000;     ///< live sources: read() returns kTimeout after this
+  int read_timeout_ms = 2000;  ///< live sources: read() returns kTimeout after this
   /// openni, oni:, freenect: a ROS camera_info YAML (the tum: camera.yaml reader, camera_info.hpp)
   /// with the colour grid's intrinsics, of the stream's size. Empty: openni and oni: from the field
   /// of view (openni_source.hpp); freenect the device's registration data, a fakenect dump's

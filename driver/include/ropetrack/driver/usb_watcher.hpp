@@ -15,9 +15,9 @@ struct UsbCameraModel {
   uint16_t product_id;
   const char* name;
   const char* openni_driver;  ///< the OpenNI2 driver that serves it through `openni`
-  const char* source;         ///< the source to use: "freenect" (libfreenect) or "openni"
-  const char* served_by;      ///< the library (and Debian package) behind `source`
-  const char* needs_file;     ///< file `source` needs, relative to the library folder; "" for none
+  const char* source;  ///< the source to use: "freenect" (libfreenect) or "openni"
+  const char* served_by;  ///< the library (and Debian package) behind `source`
+  const char* needs_file;  ///< file `source` needs, relative to the library folder; "" for none
 };
 
 /// The id table (Kinect v1 045e:02ae/02bf, Kinect v2 045e:02c4/02d8, PrimeSense/Asus 1d27:...).
@@ -52,10 +52,10 @@ struct UsbCamera {
   UsbCameraModel model{};
   int bus = 0;
   int address = 0;
-  std::string port_path;     ///< e.g. "1.4.2"
-  std::string device_node;   ///< /dev/bus/usb/BBB/DDD
-  std::string serial;        ///< empty when unreadable (no permission, or no serial descriptor)
-  bool can_open = false;     ///< this user may open the device
+  std::string port_path;  ///< e.g. "1.4.2"
+  std::string device_node;  ///< /dev/bus/usb/BBB/DDD
+  std::string serial;  ///< empty when unreadable (no permission, or no serial descriptor)
+  bool can_open = false;  ///< this user may open the device
   std::string access_error;  ///< why not, when !can_open
 };
 

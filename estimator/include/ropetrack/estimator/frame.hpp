@@ -28,21 +28,17 @@ struct CameraIntrinsics {
   bool is_valid(std::string* error = nullptr) const;
 
   /// Back-projects pixel (u, v) at depth z (metres) into the camera optical frame.
-  Eigen::Vector3d back_project(double u, double v, double z) const {
-    return {(u - cx) * z / fx, (v - cy) * z / fy, z};
-  }
+  Eigen::Vector3d back_project(double u, double v, double z) const { return {(u - cx) * z / fx, (v - cy) * z / fy, z}; }
   /// Projects a camera-frame point to pixel coordinates (no bounds check); z must be > 0.
-  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const { return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy}; }
 };
 
 /// One registered colour + depth frame.
 struct RgbdFrame {
-  int64_t utime = 0;      ///< capture time, µs, host clock
-  int64_t sequence = 0;   ///< frame counter of the source
-  cv::Mat bgr;            ///< CV_8UC3, BGR
-  cv::Mat depth_mm;       ///< CV_16UC1, millimetres, 0 = invalid; same grid as `bgr`
+  int64_t utime = 0;  ///< capture time, µs, host clock
+  int64_t sequence = 0;  ///< frame counter of the source
+  cv::Mat bgr;  ///< CV_8UC3, BGR
+  cv::Mat depth_mm;  ///< CV_16UC1, millimetres, 0 = invalid; same grid as `bgr`
   CameraIntrinsics intrinsics;
   /// The robot's grippers at the capture time, camera optical frame (empty: none known). Sources
   /// with gripper input fill it (`tum:` from grippers.txt, docs/design.md "Grippers").

@@ -32,10 +32,10 @@ struct GripperSample {
 class GripperTimeline {
  public:
   struct Options {
-    int64_t max_age_us = 100000;    ///< a sample farther than this from a frame is not used for it
+    int64_t max_age_us = 100000;  ///< a sample farther than this from a frame is not used for it
     int64_t max_future_us = 1000000;  ///< a sample this far after `now` is refused (a clock gone wrong)
-    int max_grippers = 8;           ///< distinct ids kept; more are refused
-    size_t max_samples = 512;       ///< per gripper; the oldest are dropped (a live stream)
+    int max_grippers = 8;  ///< distinct ids kept; more are refused
+    size_t max_samples = 512;  ///< per gripper; the oldest are dropped (a live stream)
   };
   enum class Added { kAdded, kOutOfOrder, kNotFinite, kFuture, kTooManyGrippers };
 

@@ -30,7 +30,9 @@ struct EnumName {
   const char* name;
 };
 template <class E>
-concept NamedEnum = std::is_enum_v<E> && requires(E e) { enum_names(e); };
+concept NamedEnum = std::is_enum_v<E> && requires(E e) {
+  enum_names(e);
+};
 
 template <NamedEnum E>
 const char* enum_name(E value) {

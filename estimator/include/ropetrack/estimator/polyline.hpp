@@ -59,8 +59,8 @@ class PolylineDistance {
     const double px = p.x(), py = p.y(), pz = p.z();
     // Eigen's packet maths (SSE2 min/max) where a plain loop's clamps stop the auto-vectoriser.
     t_ = (((px - ax_) * bx_ + (py - ay_) * by_ + (pz - az_) * bz_) * inv_len2_).max(0.0).min(1.0);
-    const double best = ((ax_ + t_ * bx_ - px).square() + (ay_ + t_ * by_ - py).square() +
-                         (az_ + t_ * bz_ - pz).square()).minCoeff();
+    const double best =
+        ((ax_ + t_ * bx_ - px).square() + (ay_ + t_ * by_ - py).square() + (az_ + t_ * bz_ - pz).square()).minCoeff();
     return std::sqrt(best);
   }
 

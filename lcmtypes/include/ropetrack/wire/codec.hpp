@@ -88,6 +88,7 @@ inline constexpr int32_t kMaxGrippersPerMessage = 16;
 /// disagree with the arrays, more than kMaxGrippersPerMessage grippers, a negative id, an id
 /// given twice, a non-finite value or a quaternion not of unit length (within 1e-3).
 bool from_lcm(const ropetrack::gripper_state_t& msg, std::vector<GripperSample>& samples, std::string* error);
-ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name, const std::vector<GripperState>& grippers);
+ropetrack::gripper_state_t to_lcm(int64_t utime, const std::string& frame_name,
+                                  const std::vector<GripperState>& grippers);
 
 }  // namespace ropetrack::wire

@@ -13,9 +13,9 @@
 namespace ropetrack::wire {
 
 enum class FrameCompression : uint8_t {
-  kNone = 0,      ///< colour PIXEL_FORMAT_RGB, depth LE_GRAY16, as they are (about 1.5 MB at 640×480)
+  kNone = 0,  ///< colour PIXEL_FORMAT_RGB, depth LE_GRAY16, as they are (about 1.5 MB at 640×480)
   kLossless = 1,  ///< both images delta-filtered and zstd-compressed (metadata compression=delta-zstd)
-  kJpeg = 2,      ///< colour PIXEL_FORMAT_MJPEG at jpeg_quality, depth as kLossless
+  kJpeg = 2,  ///< colour PIXEL_FORMAT_MJPEG at jpeg_quality, depth as kLossless
 };
 
 struct FrameEncoding {

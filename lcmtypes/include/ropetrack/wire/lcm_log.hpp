@@ -104,10 +104,10 @@ class LcmLogWriter {
   /// Cuts the file back to its last complete event; what went wrong doing so, or empty.
   std::string cut_torn_tail();
 
-  int fd_ = -1;            // owned; the FILE below writes through a dup of it
+  int fd_ = -1;  // owned; the FILE below writes through a dup of it
   std::string path_;
   FILE* stream_ = nullptr;
-  lcm_eventlog_t log_{};   // LCM's writer state: the FILE* and the event counter
+  lcm_eventlog_t log_{};  // LCM's writer state: the FILE* and the event counter
   int64_t events_ = 0;
   int64_t good_bytes_ = 0;
 };

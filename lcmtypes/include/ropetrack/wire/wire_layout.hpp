@@ -22,7 +22,7 @@ struct Field {
   const char* name;
   Kind kind;
   const Struct* nested;  ///< for Kind::kStruct
-  uint8_t num_dims;      ///< 0: a scalar
+  uint8_t num_dims;  ///< 0: a scalar
   Dim dims[4];
 };
 

@@ -26,9 +26,11 @@ const BenchRegistration kFrameEncodingBench(
       const int frames = std::max(1, options.frames);
       // Rendered up front (at most 30 distinct frames, cycled): only the codec is timed.
       std::vector<RgbdFrame> input;
-      for (int i = 0; i < std::min(frames, 30); ++i) input.push_back(scene.render(i * scene.frame_count() / std::min(frames, 30)).frame);
+      for (int i = 0; i < std::min(frames, 30); ++i)
+        input.push_back(scene.render(i * scene.frame_count() / std::min(frames, 30)).frame);
       std::vector<BenchRow> rows;
-      for (wire::FrameCompression c : {wire::FrameCompression::kNone, wire::FrameCompression::kLossless, wire::FrameCompression::kJpeg}) {
+      for (wire::FrameCompression c :
+           {wire::FrameCompression::kNone, wire::FrameCompression::kLossless, wire::FrameCompression::kJpeg}) {
         wire::FrameEncoding encoding;
         encoding.compression = c;
         std::vector<double> encode_ms, decode_ms;
@@ -50,8 +52,8 @@ const BenchRegistration kFrameEncodingBench(
         }
         char note[160];
         const double kb = bytes / frames / 1024.0;
-        std::snprintf(note, sizeof note, "%.0f KB a frame, %.1f MB/s at 30 Hz; %dx%d, scene %s", kb, kb * 1024.0 * 30.0 / 1e6,
-                      input.front().bgr.cols, input.front().bgr.rows, name.c_str());
+        std::snprintf(note, sizeof note, "%.0f KB a frame, %.1f MB/s at 30 Hz; %dx%d, scene %s", kb,
+                      kb * 1024.0 * 30.0 / 1e6, input.front().bgr.cols, input.front().bgr.rows, name.c_str());
         const std::string label = std::string("frame_encoding.") + wire::to_string(c);
         rows.push_back({label + ".encode", percentile(encode_ms, 0.5), percentile(encode_ms, 0.99), note});
         rows.push_back({label + ".decode", percentile(decode_ms, 0.5), percentile(decode_ms, 0.99), ""});

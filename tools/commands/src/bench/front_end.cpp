@@ -17,7 +17,8 @@ struct Timer : perception::FrontEndStageHook {
   void begin(int s) override { start[static_cast<size_t>(s)] = std::chrono::steady_clock::now(); }
   void end(int s) override {
     ms[static_cast<size_t>(s)].push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start[static_cast<size_t>(s)]).count());
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start[static_cast<size_t>(s)])
+            .count());
   }
 };
 
@@ -47,7 +48,8 @@ std::vector<BenchRow> bench_front_end(const BenchOptions& options) {
   }
   std::vector<BenchRow> rows;
   for (size_t s = 0; s < 4; ++s) {
-    rows.push_back({perception::kFrontEndStageNames[s], percentile(timer.ms[s], 0.5), percentile(timer.ms[s], 0.99), ""});
+    rows.push_back(
+        {perception::kFrontEndStageNames[s], percentile(timer.ms[s], 0.5), percentile(timer.ms[s], 0.99), ""});
   }
   rows.push_back({"front end total", percentile(total, 0.5), percentile(total, 0.99),
                   std::to_string(timed) + " frames of " + scene.name() + ", 640x480, median cloud " +

@@ -36,7 +36,9 @@ Eigen::MatrixX3d centreline(int frame, int samples) {
   for (int i = 0; i < dense_n; ++i) {
     const double x = 1.2 * i / (dense_n - 1);
     dense[static_cast<size_t>(i)] = {x, 0.06 * std::sin(2 * M_PI * x / 0.8 + 0.02 * frame), 0.0};
-    if (i > 0) arc[static_cast<size_t>(i)] = arc[static_cast<size_t>(i - 1)] + (dense[static_cast<size_t>(i)] - dense[static_cast<size_t>(i - 1)]).norm();
+    if (i > 0)
+      arc[static_cast<size_t>(i)] =
+          arc[static_cast<size_t>(i - 1)] + (dense[static_cast<size_t>(i)] - dense[static_cast<size_t>(i - 1)]).norm();
   }
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitX()).toRotationMatrix();
   Eigen::MatrixX3d out(samples, 3);
@@ -67,7 +69,8 @@ Eigen::MatrixX3d tube(const Eigen::MatrixX3d& centre, int n, std::mt19937& rng) 
     toward.normalize();
     const double angle = (uni(rng) - 0.5) * M_PI;
     out.row(i) = (p + 0.005 * (std::cos(angle) * toward + std::sin(angle) * t.cross(toward)) +
-                  Eigen::Vector3d(noise(rng), noise(rng), noise(rng))).transpose();
+                  Eigen::Vector3d(noise(rng), noise(rng), noise(rng)))
+                     .transpose();
   }
   return out;
 }
@@ -126,9 +129,11 @@ std::vector<BenchRow> bench_registration(const BenchOptions& options) {
                   static_cast<double>(iterations) / std::max<size_t>(frame_ms.size(), 1), percentile(e_step_us, 0.5),
                   percentile(e_scan_us, 0.5), percentile(ceres_ms, 0.5),
                   100.0 * percentile(ceres_ms, 0.5) / std::max(median, 1e-9),
-                  static_cast<double>(ceres_iterations) / std::max<size_t>(frame_ms.size(), 1), percentile(frame_cpu_ms, 0.5),
+                  static_cast<double>(ceres_iterations) / std::max<size_t>(frame_ms.size(), 1),
+                  percentile(frame_cpu_ms, 0.5),
                   failed ? (", " + std::to_string(failed) + " frames failed").c_str() : "");
-    rows.push_back({"registration " + std::to_string(points) + " points, 50 nodes", median, percentile(frame_ms, 0.99), note});
+    rows.push_back(
+        {"registration " + std::to_string(points) + " points, 50 nodes", median, percentile(frame_ms, 0.99), note});
   }
   return rows;
 }

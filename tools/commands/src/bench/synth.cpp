@@ -11,8 +11,7 @@ namespace ropetrack::tools {
 namespace {
 
 const BenchRegistration kSynthBench(
-    "synth", "render time per synthetic frame (default scene arm_over)",
-    [](const BenchOptions& options) {
+    "synth", "render time per synthetic frame (default scene arm_over)", [](const BenchOptions& options) {
       const std::string name = options.scene.empty() ? "arm_over" : options.scene;
       const synthetic::Scene scene = synthetic::Scene::make(name);
       std::vector<double> ms;

@@ -46,7 +46,8 @@ std::string scene_progress(size_t done, size_t total, double elapsed_s, const st
   const auto eta = static_cast<long long>(std::llround(left_s));
   char text[96];
   std::snprintf(text, sizeof text, "accuracy: %zu/%zu scenes (%.0f %%), ETA %lld:%02lld, last ", done, total,
-                100.0 * static_cast<double>(done) / static_cast<double>(std::max<size_t>(1, total)), eta / 60, eta % 60);
+                100.0 * static_cast<double>(done) / static_cast<double>(std::max<size_t>(1, total)), eta / 60,
+                eta % 60);
   return text + last;
 }
 
@@ -60,8 +61,9 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
   cv::setNumThreads(1);
   std::vector<std::string> scenes = scenes_in;
   if (scenes.empty()) scenes = synthetic::Scene::names();
-  std::printf("| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm "
-              "| curve mm | flips | slip mm | LOST in view |\n");
+  std::printf(
+      "| scene | variant | frames | statuses (T/O/L) | mean mm | p95 mm | max mm | occl>30%% mean mm "
+      "| curve mm | flips | slip mm | LOST in view |\n");
   std::printf("|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::fflush(stdout);
   ProgressLine progress(true);
@@ -83,8 +85,8 @@ int run_accuracy(const std::vector<std::string>& scenes_in, const std::string& c
       for (const auto& sf : frames) {
         const auto r = tracker.step(sf.frame);
         summary.add(r);
-        lost_in_view += r.status == tracker::TrackingStatus::kLost && sf.truth.rope_present &&
-                        sf.truth.occluded_fraction <= 0.3;
+        lost_in_view +=
+            r.status == tracker::TrackingStatus::kLost && sf.truth.rope_present && sf.truth.occluded_fraction <= 0.3;
         const double stamp = utime_to_seconds(sf.frame.utime);
         if (sf.truth.rope_present) {
           truth.push_back({stamp, sf.truth.nodes});
@@ -150,12 +152,14 @@ int run_family_accuracy(const std::vector<std::string>& families, const std::str
   if (per_frame) std::printf("\n%s", per_frame_table(scores).c_str());
   std::fflush(stdout);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "accuracy: %zu scenes in %.1f s (%d job%s)\n", scores.size(), seconds, jobs, jobs == 1 ? "" : "s");
+  std::fprintf(stderr, "accuracy: %zu scenes in %.1f s (%d job%s)\n", scores.size(), seconds, jobs,
+               jobs == 1 ? "" : "s");
   return 0;
 }
 
 const CommandRegistration registration{
-    "accuracy", "accuracy table on the synthetic scenes, with the paper's ablations; or on scene families", [](CLI::App& sub) {
+    "accuracy", "accuracy table on the synthetic scenes, with the paper's ablations; or on scene families",
+    [](CLI::App& sub) {
       auto scenes = std::make_shared<std::vector<std::string>>();
       auto config = std::make_shared<std::string>();
       auto sets = std::make_shared<std::vector<std::string>>();
@@ -182,8 +186,9 @@ const CommandRegistration registration{
                    "with --family: also one row per frame of every scene (status, hidden share, the published and "
                    "the registered nodes' error, how far the simulation is from the registration, the fastest "
                    "node, the tracker's message), to see what happens in a scene");
-      sub.add_option("--jobs", *jobs, "with --family: scenes tracked at once, one thread each (default 1); the "
-                                      "output is the same for any number")
+      sub.add_option("--jobs", *jobs,
+                     "with --family: scenes tracked at once, one thread each (default 1); the "
+                     "output is the same for any number")
           ->check(CLI::Range(1, 64));
       sub.add_flag("--grippers", *grippers,
                    "with --family: give the tracker the robot's gripper states (each scene's hands: where they "

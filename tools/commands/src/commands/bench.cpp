@@ -44,8 +44,10 @@ int run_bench(const BenchArgs& args) {
         first = false;
       }
     } else {
-      std::printf("\n### %s — %s\n\n| stage | median ms | p99 ms | note |\n|---|---:|---:|---|\n", b.name.c_str(), b.help.c_str());
-      for (const auto& r : rows) std::printf("| %s | %.3f | %.3f | %s |\n", r.name.c_str(), r.median_ms, r.p99_ms, r.note.c_str());
+      std::printf("\n### %s — %s\n\n| stage | median ms | p99 ms | note |\n|---|---:|---:|---|\n", b.name.c_str(),
+                  b.help.c_str());
+      for (const auto& r : rows)
+        std::printf("| %s | %.3f | %.3f | %s |\n", r.name.c_str(), r.median_ms, r.p99_ms, r.note.c_str());
     }
     std::fflush(stdout);
   }
@@ -57,7 +59,8 @@ const CommandRegistration registration{
     "bench", "per-stage timings (median, p99) on synthetic input, single thread", [](CLI::App& sub) {
       auto args = std::make_shared<BenchArgs>();
       sub.add_option("names", args->names, "benchmarks to run (default: all)");
-      sub.add_option("--frames", args->options.frames, "frames (repetitions) per benchmark")->check(CLI::Range(10, 1000000));
+      sub.add_option("--frames", args->options.frames, "frames (repetitions) per benchmark")
+          ->check(CLI::Range(10, 1000000));
       sub.add_option("--scene", args->options.scene, "synthetic scene (default: each benchmark's own)");
       sub.add_flag("--json", args->options.json, "JSON rows instead of a Markdown table");
       sub.add_flag("--grippers", args->options.grippers,

@@ -85,8 +85,9 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
     }
     if (overlay_every > 0 && i % overlay_every == 0) {
       const std::string path = out_dir + "/overlay_" + std::to_string(1000 + i).substr(1) + ".png";
-      OverlayInput in{r.nodes, r.node_visible, r.cloud, to_string(r.status), i,
-                      static_cast<double>(sf.frame.utime - first_utime) * 1e-6};
+      OverlayInput in{r.nodes, r.node_visible,
+                      r.cloud, to_string(r.status),
+                      i,       static_cast<double>(sf.frame.utime - first_utime) * 1e-6};
       errno = 0;
       if (!cv::imwrite(path, draw_overlay(sf.frame, in))) {
         throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
@@ -98,8 +99,8 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
   std::cout << "scene " << scene.name() << ": " << scene.description() << "\n" << format_summary(summary) << "\n";
   const auto ev = evaluate_track(truth, tracked, occlusion);
   std::printf("evaluation (%d frames with truth and state):\n", ev.matched_frames);
-  std::printf("  node error   mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", ev.node.mean * 1e3, ev.node.median * 1e3,
-              ev.node.p95 * 1e3, ev.node.max * 1e3);
+  std::printf("  node error   mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", ev.node.mean * 1e3,
+              ev.node.median * 1e3, ev.node.p95 * 1e3, ev.node.max * 1e3);
   std::printf("  curve error  mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", ev.curve.mean * 1e3,
               ev.curve.median * 1e3, ev.curve.p95 * 1e3, ev.curve.max * 1e3);
   if (ev.node_occluded.frames > 0) {
@@ -108,8 +109,9 @@ int run_demo(const std::string& scene_name, const std::string& out_dir, const st
   }
   // summary.json: the run in one machine-readable file.
   DemoFile json(out_dir + "/summary.json");
-  json.out << "{\n  \"scene\": " << json_string(scene.name()) << ",\n  \"description\": " << json_string(scene.description())
-           << ",\n  \"frames\": " << summary.frames << ",\n  \"status\": {";
+  json.out << "{\n  \"scene\": " << json_string(scene.name())
+           << ",\n  \"description\": " << json_string(scene.description()) << ",\n  \"frames\": " << summary.frames
+           << ",\n  \"status\": {";
   for (int s = 0; s < 5; ++s) {
     json.out << (s ? ", " : "") << json_string(to_string(static_cast<tracker::TrackingStatus>(s))) << ": "
              << summary.status_counts[static_cast<size_t>(s)];

@@ -49,7 +49,8 @@ void print_path(const UsbCameraModel& model, const std::string& library_dir, con
   CameraPath path = camera_path(model, library_dir);
   if (const std::string missing = missing_backend(path.source); !missing.empty()) path.missing = missing;
   std::cout << indent << "source: " << path.source << "  (served by " << path.served_by << ")\n";
-  if (!path.missing.empty()) std::cout << indent << "MISSING: " << path.missing << "; --source " << path.source << " cannot open it\n";
+  if (!path.missing.empty())
+    std::cout << indent << "MISSING: " << path.missing << "; --source " << path.source << " cannot open it\n";
 }
 
 int run_devices(const DevicesArgs& args) {
@@ -72,8 +73,8 @@ int run_devices(const DevicesArgs& args) {
 #endif
   // The back ends of this build, first: a camera served by one it lacks cannot be opened.
   for (const Backend& b : camera_backends()) {
-    std::cout << b.name << " (" << b.sources << "): "
-              << (b.built ? "in this build" : std::string("NOT in this build (") + b.option + "=OFF)") << "\n";
+    std::cout << b.name << " (" << b.sources
+              << "): " << (b.built ? "in this build" : std::string("NOT in this build (") + b.option + "=OFF)") << "\n";
   }
   if (!usb_problem.empty()) std::cout << "USB: cannot enumerate here (" << usb_problem << ")\n";
   if (cameras.empty()) {
@@ -88,8 +89,8 @@ int run_devices(const DevicesArgs& args) {
     bool any_kinect1 = false;
     for (const auto& camera : cameras) {
       std::cout << "  " << ids_of(camera.model.vendor_id, camera.model.product_id) << "  " << camera.model.name << "\n"
-                << "      bus " << camera.bus << " port " << (camera.port_path.empty() ? "?" : camera.port_path)
-                << " (" << camera.device_node << ")"
+                << "      bus " << camera.bus << " port " << (camera.port_path.empty() ? "?" : camera.port_path) << " ("
+                << camera.device_node << ")"
                 << "  serial " << (camera.serial.empty() ? "(unreadable)" : camera.serial) << "\n"
                 << "      access: " << (camera.can_open ? "ok" : "NO - " + camera.access_error) << "\n";
       print_path(camera.model, library_dir, "      ");
@@ -100,7 +101,8 @@ int run_devices(const DevicesArgs& args) {
 #if ROPETRACK_WITH_FREENECT
       try {
         for (const auto& d : list_freenect_devices())
-          std::cout << "libfreenect: Kinect #" << d.index << " serial " << (d.serial.empty() ? "(unreadable)" : d.serial)
+          std::cout << "libfreenect: Kinect #" << d.index << " serial "
+                    << (d.serial.empty() ? "(unreadable)" : d.serial)
                     << "  -> --source freenect:" << (d.serial.empty() ? std::to_string(d.index) : d.serial) << "\n";
       } catch (const std::exception& e) {
         std::cout << "libfreenect: " << e.what() << "\n";

@@ -31,20 +31,25 @@ const CommandRegistration registration{
       sub.add_option("--track", *track, "tracked states (text track)")->required();
       sub.add_option("--occlusion", *occlusion, "occlusion file (default: groundtruth_occlusion.txt beside --truth)");
       sub.add_flag("--json", *json, "print JSON");
-      sub.add_option("--plot", *plot, "also draw node and curve error over time, occlusion beneath, as FILE.png (needs gnuplot)");
+      sub.add_option("--plot", *plot,
+                     "also draw node and curve error over time, occlusion beneath, as FILE.png (needs gnuplot)");
       return [=]() {
         const auto truth_frames = read_track_file(*truth);
         const auto track_frames = read_track_file(*track);
         if (truth_frames.empty()) throw std::runtime_error(*truth + ": no frames");
         if (!occlusion->empty()) {  // given: it must be there (the default beside --truth may be absent)
-          if (const std::string problem = input_file_problem(*occlusion); !problem.empty()) throw std::runtime_error(*occlusion + ": " + problem);
+          if (const std::string problem = input_file_problem(*occlusion); !problem.empty())
+            throw std::runtime_error(*occlusion + ": " + problem);
         }
         std::string occ_path = *occlusion;
-        if (occ_path.empty()) occ_path = (std::filesystem::path(*truth).parent_path() / "groundtruth_occlusion.txt").string();
+        if (occ_path.empty())
+          occ_path = (std::filesystem::path(*truth).parent_path() / "groundtruth_occlusion.txt").string();
         const auto occ = read_occlusion_file(occ_path);
         if (occ.empty()) {
-          std::fprintf(stderr, "ropetrack eval: warning: no occlusion data (%s absent or empty): the occluded rows count no frame\n",
-                       occ_path.c_str());
+          std::fprintf(
+              stderr,
+              "ropetrack eval: warning: no occlusion data (%s absent or empty): the occluded rows count no frame\n",
+              occ_path.c_str());
         }
         std::vector<double> fractions(truth_frames.size(), 0.0);
         for (size_t i = 0, k = 0; i < truth_frames.size(); ++i) {
@@ -53,8 +58,10 @@ const CommandRegistration registration{
         }
         const auto ev = evaluate_track(truth_frames, track_frames, fractions);
         if (ev.matched_frames == 0) throw std::runtime_error(*track + ": no frame matches a ground-truth timestamp");
-        if (!plot->empty()) plot_evaluation(ev, *plot, std::filesystem::path(*track).filename().string() + " against " +
-                                                          std::filesystem::path(*truth).filename().string());
+        if (!plot->empty())
+          plot_evaluation(ev, *plot,
+                          std::filesystem::path(*track).filename().string() + " against " +
+                              std::filesystem::path(*truth).filename().string());
         if (*json) {
           std::printf("%s\n", evaluation_json(ev).c_str());
         } else {

@@ -25,10 +25,12 @@ namespace {
 
 int run_export(const std::string& log_path, const std::string& track_path, const std::string& csv_path,
                const std::string& channel) {
-  if (track_path.empty() == csv_path.empty()) throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
+  if (track_path.empty() == csv_path.empty())
+    throw std::runtime_error("give exactly one of --track FILE or --csv FILE");
   const std::string& out_path = track_path.empty() ? csv_path : track_path;
   check_outputs({{log_path, false, "log"}}, {{out_path, track_path.empty() ? "--csv" : "--track"}});
-  if (const std::string problem = input_file_problem(log_path); !problem.empty()) throw std::runtime_error(log_path + ": " + problem);
+  if (const std::string problem = input_file_problem(log_path); !problem.empty())
+    throw std::runtime_error(log_path + ": " + problem);
   std::ifstream file(log_path, std::ios::binary);
   if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
@@ -69,9 +71,9 @@ int run_export(const std::string& log_path, const std::string& track_path, const
     } else {
       for (Eigen::Index i = 0; i < s.nodes.rows(); ++i) {
         out << std::fixed << std::setprecision(6) << utime_to_seconds(s.utime) << std::defaultfloat
-            << std::setprecision(std::numeric_limits<double>::max_digits10) << ',' << s.sequence << ','
-            << int(s.status) << ',' << i << ',' << s.nodes(i, 0) << ',' << s.nodes(i, 1) << ',' << s.nodes(i, 2)
-            << ',' << s.velocities(i, 0) << ',' << s.velocities(i, 1) << ',' << s.velocities(i, 2) << ','
+            << std::setprecision(std::numeric_limits<double>::max_digits10) << ',' << s.sequence << ',' << int(s.status)
+            << ',' << i << ',' << s.nodes(i, 0) << ',' << s.nodes(i, 1) << ',' << s.nodes(i, 2) << ','
+            << s.velocities(i, 0) << ',' << s.velocities(i, 1) << ',' << s.velocities(i, 2) << ','
             << int(s.visible[static_cast<size_t>(i)]) << '\n';
       }
     }
@@ -90,7 +92,8 @@ int run_export(const std::string& log_path, const std::string& track_path, const
   }
   std::cerr << "exported " << frames << " rope states from " << channel << " to " << out_path;
   if (bad) std::cerr << " (" << bad << " malformed messages skipped)";
-  if (log.corrupt_regions() > 0) std::cerr << " (" << log.corrupt_regions() << " corrupt log regions skipped: " << log.last_error() << ")";
+  if (log.corrupt_regions() > 0)
+    std::cerr << " (" << log.corrupt_regions() << " corrupt log regions skipped: " << log.last_error() << ")";
   std::cerr << "\n";
   return 0;
 }

@@ -1,4 +1,5 @@
-// `ropetrack play --source URI [--config FILE] [--set k=v] [--camera-info YAML] [--out-log FILE] [--out-track FILE] [--realtime]`
+// `ropetrack play --source URI [--config FILE] [--set k=v] [--camera-info YAML] [--out-log FILE] [--out-track FILE]
+// [--realtime]`
 #include <CLI/CLI.hpp>
 #include <opencv2/core.hpp>
 
@@ -14,7 +15,8 @@ namespace ropetrack::tools {
 namespace {
 
 const CommandRegistration registration{
-    "play", "run a recording, a synthetic scene or a camera through the tracker (not as the daemon: no bus)", [](CLI::App& sub) {
+    "play", "run a recording, a synthetic scene or a camera through the tracker (not as the daemon: no bus)",
+    [](CLI::App& sub) {
       struct Args {
         std::string source, config;
         std::vector<std::string> sets;
@@ -32,7 +34,8 @@ const CommandRegistration registration{
       sub.add_option("--out-track", a->options.out_track, "write the rope states as a text track");
       sub.add_option("--camera-info", a->options.source.camera_info_path,
                      "openni, oni:, freenect: ROS camera_info YAML of the colour stream (its intrinsics)");
-      sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)")->check(non_negative());
+      sub.add_option("--max-frames", a->options.max_frames, "stop after this many frames (0: all)")
+          ->check(non_negative());
       sub.add_flag("--realtime", a->realtime, "pace the source by its timestamps");
       sub.add_flag("--quiet", a->quiet, "no progress bar");
       return [a]() {
@@ -51,8 +54,9 @@ const CommandRegistration registration{
           for (const std::string* f : {&a->options.out_log, &a->options.out_track}) {
             if (!f->empty()) files += (files.empty() ? "" : " and ") + *f;
           }
-          std::cerr << "ropetrack play: interrupted (" << signal_name(summary.interrupted) << "): " << summary.states_written
-                    << " frames written to " << (files.empty() ? std::string("no output") : files)
+          std::cerr << "ropetrack play: interrupted (" << signal_name(summary.interrupted)
+                    << "): " << summary.states_written << " frames written to "
+                    << (files.empty() ? std::string("no output") : files)
                     << (files.empty() ? "" : " (kept: what was written before the signal, renamed into place)") << "\n";
           return 128 + summary.interrupted;
         }
@@ -65,8 +69,8 @@ const CommandRegistration registration{
           // empty --out-log is a valid LCM log of no event, which `view --log` would refuse.
           for (const std::string* f : {&a->options.out_log, &a->options.out_track}) {
             if (!f->empty())
-              std::cerr << "ropetrack play: warning: " << *f << " holds no rope state: no frame of the " << summary.frames
-                        << " was tracked (see the status counts)\n";
+              std::cerr << "ropetrack play: warning: " << *f << " holds no rope state: no frame of the "
+                        << summary.frames << " was tracked (see the status counts)\n";
           }
         }
         return 0;

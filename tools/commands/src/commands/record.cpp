@@ -49,10 +49,10 @@ struct RecordArgs {
   std::string channel = "ROPETRACK_FRAME";
   bool lossy_color = false;
   std::string compression = "none";  ///< .lcmlog: none, lossless or jpeg (wire::FrameCompression)
-  int jpeg_quality = 90;             ///< .lcmlog with --compression jpeg
+  int jpeg_quality = 90;  ///< .lcmlog with --compression jpeg
   bool realtime = false;
-  bool force = false;       ///< overwrite an existing --out
-  std::string format;       ///< "": from --out's extension
+  bool force = false;  ///< overwrite an existing --out
+  std::string format;  ///< "": from --out's extension
   std::string camera_info;  ///< openni, freenect: camera_info YAML (SourceOptions::camera_info_path)
 };
 
@@ -148,7 +148,8 @@ int record_lcmlog(const RecordArgs& args) {
     status_code = 1;
   }
   char size[96];
-  std::snprintf(size, sizeof size, "%.0f KB a frame, %s", count.written > 0 ? static_cast<double>(bytes) / 1024.0 / static_cast<double>(count.written) : 0.0,
+  std::snprintf(size, sizeof size, "%.0f KB a frame, %s",
+                count.written > 0 ? static_cast<double>(bytes) / 1024.0 / static_cast<double>(count.written) : 0.0,
                 args.compression.c_str());
   std::cout << "recorded " << count.written << " frames to " << args.out << " (channel " << args.channel
             << ", last utime " << count.last_utime << ", " << size << ")" << std::endl;
@@ -182,11 +183,15 @@ int record_oni_file(const RecordArgs& args) {
   throw std::runtime_error("--out " + args.out + ": a .oni recording needs OpenNI2, and " + missing_backend("oni"));
 #else
   const SourceUri uri = SourceUri::parse(args.source);
-  if (!uri.is_live_camera()) throw std::runtime_error("--out *.oni records a live OpenNI2 device: --source openni[:URI-or-serial], not '" +
-                                args.source + "'");
+  if (!uri.is_live_camera())
+    throw std::runtime_error("--out *.oni records a live OpenNI2 device: --source openni[:URI-or-serial], not '" +
+                             args.source + "'");
   if (!args.camera_info.empty()) {
-    throw std::runtime_error("--camera-info " + args.camera_info + ": a .oni recording holds no calibration (give it to "
-                             "`ropetrack play --source oni:" + args.out + " --camera-info` or daemon.camera_info when replaying, "
+    throw std::runtime_error("--camera-info " + args.camera_info +
+                             ": a .oni recording holds no calibration (give it to "
+                             "`ropetrack play --source oni:" +
+                             args.out +
+                             " --camera-info` or daemon.camera_info when replaying, "
                              "or record to .lcmlog, whose frames carry it)");
   }
   const std::string& device = uri.rest;
@@ -198,7 +203,8 @@ int record_oni_file(const RecordArgs& args) {
   options.max_seconds = args.duration_s;
   options.lossy_color = args.lossy_color;
   if (!args.force && std::filesystem::exists(std::filesystem::symlink_status(args.out))) {
-    throw std::runtime_error("cannot create " + args.out + ": the file already exists (refused: give --force to overwrite it)");
+    throw std::runtime_error("cannot create " + args.out +
+                             ": the file already exists (refused: give --force to overwrite it)");
   }
   const OniFileInfo info = record_oni(device, args.out, options, stop_requested);
   std::cout << "recorded " << info.depth_frames << " depth and " << info.color_frames << " colour frames ("
@@ -217,18 +223,24 @@ int run_record(const RecordArgs& args) {
     throw std::runtime_error("--format '" + args.format + "': expected lcmlog, oni or fakenect");
   if (ends_with(args.out, ".oni")) return record_oni_file(args);
   if (ends_with(args.out, ".lcmlog") || ends_with(args.out, ".lcm")) return record_lcmlog(args);
-  throw std::runtime_error("--out '" + args.out + "': expected a FILE.oni or FILE.lcmlog (or --format fakenect with a folder)");
+  throw std::runtime_error("--out '" + args.out +
+                           "': expected a FILE.oni or FILE.lcmlog (or --format fakenect with a folder)");
 }
 
 const CommandRegistration registration{
-    "record", "record a live camera to .oni (OpenNI2), .lcmlog (rgbd_frame_t) or a fakenect dump folder", [](CLI::App& sub) {
+    "record", "record a live camera to .oni (OpenNI2), .lcmlog (rgbd_frame_t) or a fakenect dump folder",
+    [](CLI::App& sub) {
       auto args = std::make_shared<RecordArgs>();
-      sub.add_option("--source", args->source, "camera: openni[:URI-or-serial] or freenect[:INDEX-or-SERIAL] (lcmlog and fakenect output: any source)");
+      sub.add_option(
+          "--source", args->source,
+          "camera: openni[:URI-or-serial] or freenect[:INDEX-or-SERIAL] (lcmlog and fakenect output: any source)");
       sub.add_option("--out", args->out, "output FILE.oni, FILE.lcmlog, or a folder for --format fakenect")->required();
-      sub.add_option("--format", args->format, "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
+      sub.add_option("--format", args->format,
+                     "lcmlog, oni or fakenect (a fakenect dump folder); default: from --out's extension")
           ->check(CLI::IsMember({"lcmlog", "oni", "fakenect"}));
       sub.add_option("--camera-info", args->camera_info,
-                     "openni, oni:, freenect: ROS camera_info YAML of the colour stream, carried by the frames of a .lcmlog (a .oni holds none: give it to play)");
+                     "openni, oni:, freenect: ROS camera_info YAML of the colour stream, carried by the frames of a "
+                     ".lcmlog (a .oni holds none: give it to play)");
       sub.add_option("--frames", args->frames, "stop after N frames (0: no limit)")->check(non_negative());
       sub.add_option("--duration", args->duration_s, "stop after S seconds (0: no limit)")->check(non_negative());
       sub.add_option("--width", args->width, "video mode width")->check(positive());
@@ -237,9 +249,11 @@ const CommandRegistration registration{
       sub.add_option("--channel", args->channel, "LCM channel for .lcmlog output");
       sub.add_flag("--lossy-color", args->lossy_color, ".oni: JPEG colour (smaller, not bit-exact)");
       sub.add_option("--compression", args->compression,
-                     ".lcmlog: none (raw, about 1.5 MB a 640x480 frame), lossless (zstd, replayed bit for bit) or jpeg (colour JPEG at --jpeg-quality, depth lossless)")
+                     ".lcmlog: none (raw, about 1.5 MB a 640x480 frame), lossless (zstd, replayed bit for bit) or jpeg "
+                     "(colour JPEG at --jpeg-quality, depth lossless)")
           ->check(CLI::IsMember({"none", "lossless", "jpeg"}));
-      sub.add_option("--jpeg-quality", args->jpeg_quality, ".lcmlog with --compression jpeg: JPEG quality")->check(CLI::Range(1, 100));
+      sub.add_option("--jpeg-quality", args->jpeg_quality, ".lcmlog with --compression jpeg: JPEG quality")
+          ->check(CLI::Range(1, 100));
       sub.add_flag("--force", args->force, "overwrite an existing --out (otherwise refused)");
       sub.add_flag("--realtime", args->realtime, "offline sources: pace frames by their timestamps");
       return [args] { return run_record(*args); };

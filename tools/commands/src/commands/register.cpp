@@ -32,7 +32,8 @@ struct RegisterArgs {
 int run_register(const RegisterArgs& a) {
   // Before any work: an output that is an input, or a FIFO, is refused by name.
   if (!a.output.empty()) {
-    check_outputs({{a.cloud, false, "--cloud"}, {a.nodes, false, "--nodes"}, {a.config, false, "--config"}}, {{a.output, "--output"}});
+    check_outputs({{a.cloud, false, "--cloud"}, {a.nodes, false, "--nodes"}, {a.config, false, "--config"}},
+                  {{a.output, "--output"}});
   }
   // One registration from a given prior, not a track: its own structure priors, which the file
   // and --set override (registration::single_registration_defaults()).
@@ -61,14 +62,18 @@ int run_register(const RegisterArgs& a) {
     status = r.status;
     nodes = r.nodes;
     if (a.verbose) {
-      std::fprintf(stderr, "%ld points (%d non-finite dropped), %ld nodes: %d iterations, sigma %.3f mm, objective %.6g, "
+      std::fprintf(stderr,
+                   "%ld points (%d non-finite dropped), %ld nodes: %d iterations, sigma %.3f mm, objective %.6g, "
                    "mean node move %.3f mm, E-step kept %.1f%% of the terms\n",
-                   static_cast<long>(cloud.rows()), r.spr.dropped_points, static_cast<long>(prior.rows()), r.spr.iterations,
-                   std::sqrt(r.spr.sigma2) * 1e3, r.spr.objective, r.spr.mean_node_move * 1e3, 100 * r.spr.e_step_term_fraction);
+                   static_cast<long>(cloud.rows()), r.spr.dropped_points, static_cast<long>(prior.rows()),
+                   r.spr.iterations, std::sqrt(r.spr.sigma2) * 1e3, r.spr.objective, r.spr.mean_node_move * 1e3,
+                   100 * r.spr.e_step_term_fraction);
       if (options.postprocess.enabled && status == registration::RegistrationStatus::kOk)
-        std::fprintf(stderr, "post-processing to L = %.6f m: refinement moved nodes by max %.3f mm, mean %.3f mm "
-                     "(%d Ceres iterations), segment length error %.2e m\n", r.length, r.refine.max_move * 1e3,
-                     r.refine.mean_move * 1e3, r.refine.ceres_iterations, r.refine.max_length_error);
+        std::fprintf(stderr,
+                     "post-processing to L = %.6f m: refinement moved nodes by max %.3f mm, mean %.3f mm "
+                     "(%d Ceres iterations), segment length error %.2e m\n",
+                     r.length, r.refine.max_move * 1e3, r.refine.mean_move * 1e3, r.refine.ceres_iterations,
+                     r.refine.max_length_error);
     }
   }
   if (status != registration::RegistrationStatus::kOk) {
@@ -92,15 +97,21 @@ const CommandRegistration registration{
     "register", "SPR registration of initial nodes to a point cloud (xyz / PLY / PCD ASCII); prints xyz nodes",
     [](CLI::App& sub) {
       auto a = std::make_shared<RegisterArgs>();
-      sub.add_option("--cloud", a->cloud, "point cloud: xyz text (one 'x y z' per line), PLY or PCD ASCII, metres")->required();
-      sub.add_option("--nodes", a->nodes, "initial nodes (the prior), same formats; omit to run the automatic initialisation");
-      sub.add_option("--config", a->config, "YAML config (the project's format; registration.* and rope.length are used; "
+      sub.add_option("--cloud", a->cloud, "point cloud: xyz text (one 'x y z' per line), PLY or PCD ASCII, metres")
+          ->required();
+      sub.add_option("--nodes", a->nodes,
+                     "initial nodes (the prior), same formats; omit to run the automatic initialisation");
+      sub.add_option("--config", a->config,
+                     "YAML config (the project's format; registration.* and rope.length are used; "
                      "registration.spr.lambda and tau default to 3e4 here, 1000 in the tracker)");
       sub.add_option("--set", a->sets, "key=value override, e.g. registration.spr.beta=0.08 (repeatable)");
-      sub.add_flag("--no-postprocess", a->no_postprocess, "print SPR's raw nodes (no spline / inextensibility refinement)");
-      sub.add_option("--length", a->length, "rope length for the refinement, m (default: the config's rope.length, "
+      sub.add_flag("--no-postprocess", a->no_postprocess,
+                   "print SPR's raw nodes (no spline / inextensibility refinement)");
+      sub.add_option("--length", a->length,
+                     "rope length for the refinement, m (default: the config's rope.length, "
                      "else the length of SPR's registered nodes)");
-      sub.add_option("--num-nodes", a->num_nodes, "nodes to place when --nodes is omitted")->check(CLI::Range(2, 100000));
+      sub.add_option("--num-nodes", a->num_nodes, "nodes to place when --nodes is omitted")
+          ->check(CLI::Range(2, 100000));
       sub.add_option("-o,--output", a->output, "write the nodes here instead of stdout");
       sub.add_flag("-v,--verbose", a->verbose, "iterations, sigma and refinement figures on stderr");
       return [a]() { return run_register(*a); };

@@ -55,11 +55,13 @@ int run_soak_command(const SoakCli& cli) {
   std::printf("frames: %lld\n", static_cast<long long>(r.frames));
   std::printf("statuses:");
   for (int s = 0; s < 5; ++s)
-    std::printf(" %s %lld", to_string(static_cast<tracker::TrackingStatus>(s)), static_cast<long long>(r.status_counts[static_cast<size_t>(s)]));
+    std::printf(" %s %lld", to_string(static_cast<tracker::TrackingStatus>(s)),
+                static_cast<long long>(r.status_counts[static_cast<size_t>(s)]));
   std::printf("\n");
   std::printf("rss after warm-up (frame %lld): %lld kB\n", static_cast<long long>(r.baseline.frame),
               static_cast<long long>(r.baseline.rss_kb));
-  std::printf("rss at end (frame %lld): %lld kB\n", static_cast<long long>(r.end.frame), static_cast<long long>(r.end.rss_kb));
+  std::printf("rss at end (frame %lld): %lld kB\n", static_cast<long long>(r.end.frame),
+              static_cast<long long>(r.end.rss_kb));
   std::printf("max rss growth after warm-up: %lld kB\n", static_cast<long long>(r.max_rss_growth_kb));
   std::printf("heap in use after warm-up / at end / max growth: %lld / %lld / %lld B\n",
               static_cast<long long>(r.baseline.heap_in_use_bytes), static_cast<long long>(r.end.heap_in_use_bytes),
@@ -80,7 +82,9 @@ const CommandRegistration registration{
       auto cli = std::make_shared<SoakCli>();
       sub.add_option("--scene", cli->options.scene,
                      "loop one scene back and forth (default: every scene in turn, with its empty-table frames)");
-      sub.add_option("--frames", cli->options.frames, "frames through the tracker")->check(positive())->capture_default_str();
+      sub.add_option("--frames", cli->options.frames, "frames through the tracker")
+          ->check(positive())
+          ->capture_default_str();
       sub.add_option("--sample-every", cli->options.sample_every, "sample resident memory every K frames")
           ->check(positive())
           ->capture_default_str();

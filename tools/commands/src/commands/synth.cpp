@@ -34,8 +34,9 @@ void check_out_dir(const std::string& dir, bool force) {
   if (!std::filesystem::exists(status)) return;  // created
   if (!std::filesystem::is_directory(status)) throw std::runtime_error(dir + ": exists and is not a folder");
   if (force || std::filesystem::is_empty(dir, ec)) return;
-  throw std::runtime_error(dir + ": folder is not empty (give an empty or new folder, or --force to write into it: "
-                                 "files of the same names are replaced, others are left)");
+  throw std::runtime_error(dir +
+                           ": folder is not empty (give an empty or new folder, or --force to write into it: "
+                           "files of the same names are replaced, others are left)");
 }
 
 std::string scene_list() {
@@ -77,8 +78,9 @@ const CommandRegistration kSynth(
                      "noise seed (default 1); with --family the family seed, which draws the scene and is also "
                      "its noise seed (a family:NAME:SEED scene's noise seed is its SEED)")
           ->each([flags](const std::string&) { flags->seed_given = true; });
-      sub.add_option("--family", flags->family,
-                     "write the scene of family NAME drawn from --seed (the same as SCENE family:NAME:SEED); see --list");
+      sub.add_option(
+          "--family", flags->family,
+          "write the scene of family NAME drawn from --seed (the same as SCENE family:NAME:SEED); see --list");
       sub.add_flag("--list", flags->list, "list the scenes and the scene families with one line each and exit");
       sub.add_flag("--force", flags->force, "write into a folder that is not empty");
       return [flags]() -> int {
@@ -86,8 +88,8 @@ const CommandRegistration kSynth(
           for (const std::string& name : synthetic::Scene::names())
             std::cout << name << "  " << synthetic::Scene::make(name).description() << "\n";
           for (const std::string& family : synthetic::Scene::families())
-            std::cout << "family:" << family << ":SEED  scene family: "
-                      << synthetic::Scene::family_description(family) << "\n";
+            std::cout << "family:" << family << ":SEED  scene family: " << synthetic::Scene::family_description(family)
+                      << "\n";
           return 0;
         }
         const std::string name = scene_name(*flags);
@@ -110,8 +112,8 @@ const CommandRegistration kSynth(
                   << scene.background_frames() << " background) to " << flags->out_dir << "\n";
         if (!scene.parameters().empty())
           std::cout << scene.description() << "\nrope radius " << scene.rope_radius() * 1e3
-                    << " mm: track it with --config " << flags->out_dir << "/scene.yaml (or --set rope.radius="
-                    << scene.rope_radius() << ")\n";
+                    << " mm: track it with --config " << flags->out_dir
+                    << "/scene.yaml (or --set rope.radius=" << scene.rope_radius() << ")\n";
         return 0;
       };
     });

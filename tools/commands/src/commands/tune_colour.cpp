@@ -29,11 +29,16 @@ const CommandRegistration registration{
         int64_t max_frames = 300;
       };
       auto a = std::make_shared<Args>();
-      sub.add_option("--source", a->source, "source URI (a recording, or a camera) with the rope in view after the background")->required();
-      sub.add_option("--config", a->config, "YAML config file (its perception section: the background and the current ranges)");
+      sub.add_option("--source", a->source,
+                     "source URI (a recording, or a camera) with the rope in view after the background")
+          ->required();
+      sub.add_option("--config", a->config,
+                     "YAML config file (its perception section: the background and the current ranges)");
       sub.add_option("--set", a->sets, "key=value config overrides");
-      sub.add_option("--camera-info", a->source_options.camera_info_path, "openni, oni:, freenect: ROS camera_info YAML");
-      sub.add_option("--max-frames", a->max_frames, "frames to read, background included (0: all)")->check(non_negative());
+      sub.add_option("--camera-info", a->source_options.camera_info_path,
+                     "openni, oni:, freenect: ROS camera_info YAML");
+      sub.add_option("--max-frames", a->max_frames, "frames to read, background included (0: all)")
+          ->check(non_negative());
       return [a]() {
         cv::setNumThreads(1);
         const auto config = load_config(a->config, a->sets);
@@ -58,18 +63,21 @@ const CommandRegistration registration{
           return 1;
         }
         const perception::ColourSurvey survey = histogram.survey(current);
-        std::cout << "frames: " << surveyed << " after the background, of " << read << " read from " << a->source << "\n"
+        std::cout << "frames: " << surveyed << " after the background, of " << read << " read from " << a->source
+                  << "\n"
                   << "foreground: " << survey.foreground_pixels << " pixels, " << survey.coloured_pixels
                   << " of them coloured (saturation >= 60, value >= 50); "
-                  << (survey.foreground_pixels > 0
-                          ? percent(static_cast<double>(survey.rope_colour_pixels) / static_cast<double>(survey.foreground_pixels))
-                          : std::string("0 %"))
-                  << " in the current range (hue " << current.hue_min << ".." << current.hue_max << ", saturation >= "
-                  << current.saturation_min << ")\n";
+                  << (survey.foreground_pixels > 0 ? percent(static_cast<double>(survey.rope_colour_pixels) /
+                                                             static_cast<double>(survey.foreground_pixels))
+                                                   : std::string("0 %"))
+                  << " in the current range (hue " << current.hue_min << ".." << current.hue_max
+                  << ", saturation >= " << current.saturation_min << ")\n";
         if (survey.dominant_hues.empty()) {
           std::cerr << "ropetrack tune-colour: " << a->source << ": "
-                    << (survey.foreground_pixels == 0 ? "nothing in front of the background: is the rope in view after the first frames?"
-                                                      : "the foreground has no strong colour: a grey, black or white rope cannot be told apart by colour")
+                    << (survey.foreground_pixels == 0
+                            ? "nothing in front of the background: is the rope in view after the first frames?"
+                            : "the foreground has no strong colour: a grey, black or white rope cannot be told apart "
+                              "by colour")
                     << "\n";
           return 1;
         }
@@ -81,10 +89,11 @@ const CommandRegistration registration{
         // too, and may be the largest; the rope is the one of its colour.
         for (size_t i = 0; i < survey.dominant_hues.size(); ++i) {
           const perception::HueShare& h = survey.dominant_hues[i];
-          std::cout << "\n# " << (i == 0 ? "proposed" : "or") << ", if the rope is hue " << h.hue_min << ".." << h.hue_max
-                    << " (it takes " << percent(h.proposed_share) << " of the coloured foreground):\n"
-                    << "perception:\n  segmentation:\n    hue_min: " << h.proposed.hue_min << "\n    hue_max: " << h.proposed.hue_max
-                    << "\n    saturation_min: " << h.proposed.saturation_min << "\n";
+          std::cout << "\n# " << (i == 0 ? "proposed" : "or") << ", if the rope is hue " << h.hue_min << ".."
+                    << h.hue_max << " (it takes " << percent(h.proposed_share) << " of the coloured foreground):\n"
+                    << "perception:\n  segmentation:\n    hue_min: " << h.proposed.hue_min
+                    << "\n    hue_max: " << h.proposed.hue_max << "\n    saturation_min: " << h.proposed.saturation_min
+                    << "\n";
         }
         return 0;
       };

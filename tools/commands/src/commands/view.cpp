@@ -49,8 +49,9 @@ namespace {
 std::string not_a_log(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::file_size(path, ec) == 0 && !ec) {
-    return path + ": is empty (0 bytes: an LCM log of no event); `ropetrack play --out-log` leaves it so when no frame "
-                  "was tracked (play's status counts say why)";
+    return path +
+           ": is empty (0 bytes: an LCM log of no event); `ropetrack play --out-log` leaves it so when no frame "
+           "was tracked (play's status counts say why)";
   }
   try {
     const auto track = read_track_file(path);
@@ -132,10 +133,11 @@ class VideoOut {
     std::string codec = "H.264";
     if (!writer_.open(path_, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, size)) {
       codec = "MPEG-4 Part 2";
-      std::cerr << "ropetrack view: this OpenCV build cannot write H.264 (avc1); writing MPEG-4 Part 2 (mp4v) to " << path_
-                << " instead\n";
+      std::cerr << "ropetrack view: this OpenCV build cannot write H.264 (avc1); writing MPEG-4 Part 2 (mp4v) to "
+                << path_ << " instead\n";
       if (!writer_.open(path_, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, size)) {
-        throw std::runtime_error(path_ + ": cannot open a video writer, neither H.264 nor mp4v (try a folder for PNG frames)");
+        throw std::runtime_error(path_ +
+                                 ": cannot open a video writer, neither H.264 nor mp4v (try a folder for PNG frames)");
       }
     }
     char text[96];
@@ -160,14 +162,16 @@ void write_image(VideoOut* writer, const std::string& out, const RgbdFrame& fram
   }
   const std::string path = out + "/" + std::to_string(1000000 + frame.sequence).substr(1) + ".png";
   errno = 0;
-  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
+  if (!cv::imwrite(path, img))
+    throw std::runtime_error("cannot write to " + path + errno_suffix("OpenCV could not write the PNG"));
 }
 
 int run_view(const std::string& uri, const std::string& log_path, const std::string& out, const std::string& prefix) {
   std::vector<InputPath> inputs = source_inputs(uri);
   inputs.push_back({log_path, false, "--log"});
   check_outputs(inputs, {{out, "--out"}});
-  if (const std::string problem = input_file_problem(log_path); !problem.empty()) throw std::runtime_error(log_path + ": " + problem);
+  if (const std::string problem = input_file_problem(log_path); !problem.empty())
+    throw std::runtime_error(log_path + ": " + problem);
   std::ifstream file(log_path, std::ios::binary);
   if (!file) throw std::runtime_error(log_path + ": cannot open as an LCM log");
   // The bounded reader and decoder: a log is outside input (ropetrack/wire/codec.hpp says why).
@@ -180,7 +184,8 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
     if (e->channel == prefix + "_ROPE_STATE") {
       ropetrack::rope_state_t msg;
       wire::RopeStateValues s;
-      if (!wire::safe_decode(e->data.data(), e->data.size(), msg, nullptr) || !wire::from_lcm(msg, s, nullptr)) continue;
+      if (!wire::safe_decode(e->data.data(), e->data.size(), msg, nullptr) || !wire::from_lcm(msg, s, nullptr))
+        continue;
       set_overlay_state(s, by_utime[s.utime]);
     } else if (e->channel == prefix + "_CLOUD") {
       ropetrack::point_cloud_t c;
@@ -195,8 +200,10 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
   auto source = open_source(uri);
   const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
   std::unique_ptr<VideoOut> writer;
-  if (video) writer = std::make_unique<VideoOut>(out);
-  else std::filesystem::create_directories(out);
+  if (video)
+    writer = std::make_unique<VideoOut>(out);
+  else
+    std::filesystem::create_directories(out);
   RgbdFrame frame;
   int written = 0, matched = 0;
   std::optional<int64_t> first_utime;
@@ -228,8 +235,8 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
                              " frames, " + std::to_string(by_utime.size()) +
                              " logged times): the log was made from another source");
   }
-  std::cerr << "wrote " << written << " frames to " << out << (codec.empty() ? "" : " (" + codec + ")") << ", " << matched
-            << " with a logged state (" << by_utime.size() << " logged times)\n";
+  std::cerr << "wrote " << written << " frames to " << out << (codec.empty() ? "" : " (" + codec + ")") << ", "
+            << matched << " with a logged state (" << by_utime.size() << " logged times)\n";
   return 0;
 }
 
@@ -240,8 +247,10 @@ int run_mask_view(const std::string& uri, const std::string& out, const percepti
   auto source = open_source(uri);
   const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
   std::unique_ptr<VideoOut> writer;
-  if (video) writer = std::make_unique<VideoOut>(out);
-  else std::filesystem::create_directories(out);
+  if (video)
+    writer = std::make_unique<VideoOut>(out);
+  else
+    std::filesystem::create_directories(out);
   MaskView view(perception);
   RgbdFrame frame;
   int written = 0;
@@ -336,21 +345,26 @@ struct LiveOptions {
 int run_live(const LiveOptions& o) {
   if (const std::string problem = channel_prefix_problem(o.prefix); !problem.empty())
     throw std::runtime_error("--channel-prefix" + problem);
-  if (o.max_frames < 0) throw std::runtime_error("--max-frames: must be 0 or more, got " + std::to_string(o.max_frames));
+  if (o.max_frames < 0)
+    throw std::runtime_error("--max-frames: must be 0 or more, got " + std::to_string(o.max_frames));
   const char* display = std::getenv("DISPLAY");
   if (o.window && (display == nullptr || *display == '\0')) {
-    throw std::runtime_error("--window needs a display, and DISPLAY is not set; without --window the view is served "
-                             "as MJPEG over HTTP (--http, default 127.0.0.1:8090)");
+    throw std::runtime_error(
+        "--window needs a display, and DISPLAY is not set; without --window the view is served "
+        "as MJPEG over HTTP (--http, default 127.0.0.1:8090)");
   }
   std::unique_ptr<LogReplay> replay;
   if (o.lcm_url.rfind("file://", 0) == 0) replay = std::make_unique<LogReplay>(o.lcm_url);
   lcm::LCM lcm(replay ? std::string("memq://") : o.lcm_url);
-  if (!lcm.good()) throw std::runtime_error("--lcm-url " + (o.lcm_url.empty() ? std::string("(LCM's default)") : o.lcm_url) + ": LCM cannot open it");
+  if (!lcm.good())
+    throw std::runtime_error("--lcm-url " + (o.lcm_url.empty() ? std::string("(LCM's default)") : o.lcm_url) +
+                             ": LCM cannot open it");
   LiveSubscriber live(lcm, o.prefix, o.masks ? &*o.masks : nullptr);
   std::unique_ptr<MjpegServer> server;
   const std::string window = "ropetrack " + o.prefix;
   auto show = [&](const cv::Mat& img) {
-    if (server) server->publish(encode_jpeg(img));
+    if (server)
+      server->publish(encode_jpeg(img));
     else {
       cv::imshow(window, img);
       cv::waitKey(1);
@@ -359,8 +373,9 @@ int run_live(const LiveOptions& o) {
   if (!o.window) {
     // The port file is an output like any other: not a FIFO or device, written to a temporary
     // beside it and renamed into place (so /proc/sys or a read-only folder fails, naming it).
-    if (!o.port_file.empty()) check_outputs(replay ? source_inputs("lcmlog:" + replay->path()) : std::vector<InputPath>{},
-                                            {{o.port_file, "--port-file"}});
+    if (!o.port_file.empty())
+      check_outputs(replay ? source_inputs("lcmlog:" + replay->path()) : std::vector<InputPath>{},
+                    {{o.port_file, "--port-file"}});
     server = std::make_unique<MjpegServer>(o.http);
     if (!o.port_file.empty()) {
       AtomicOutput port_file(o.port_file);
@@ -406,15 +421,17 @@ int run_live(const LiveOptions& o) {
   if (server) server->stop();
   const auto& c = live.renderer().counters();
   std::cerr << "ropetrack view: drew " << drawn << " frames (" << c.states << " states, " << c.clouds << " clouds, "
-            << c.frames << " camera frames, " << c.statuses << " statuses, " << c.malformed << " malformed messages skipped"
-            << (c.malformed ? ": last " + live.renderer().last_error() : std::string()) << ")\n";
+            << c.frames << " camera frames, " << c.statuses << " statuses, " << c.malformed
+            << " malformed messages skipped" << (c.malformed ? ": last " + live.renderer().last_error() : std::string())
+            << ")\n";
   // A signal during LCM's wait shows as a failed handle(): a stop, not a failure.
   if (!lcm_error.empty() && !g_stop) throw std::runtime_error(lcm_error);
   return 0;
 }
 
 const CommandRegistration registration{
-    "view", "draw the rope and the recovered cloud over the colour images (PNG frames or MP4), or live", [](CLI::App& sub) {
+    "view", "draw the rope and the recovered cloud over the colour images (PNG frames or MP4), or live",
+    [](CLI::App& sub) {
       auto uri = std::make_shared<std::string>();
       auto log = std::make_shared<std::string>();
       auto out = std::make_shared<std::string>();
@@ -436,21 +453,26 @@ const CommandRegistration registration{
                    "--live, the two masks beside the overlay, from the daemon's PREFIX_FRAME (daemon.publish_frames) "
                    "and a background the viewer captures from the first frames it receives");
       sub.add_option("--config", *config, "with --mask: YAML config file (its perception section)");
-      sub.add_option("--set", *sets, "with --mask: key=value config overrides (e.g. perception.segmentation.hue_min=100)");
+      sub.add_option("--set", *sets,
+                     "with --mask: key=value config overrides (e.g. perception.segmentation.hue_min=100)");
       sub.add_option("--lcm-url", lo->lcm_url, "with --live: the LCM URL (default: LCM's default, $LCM_DEFAULT_URL)");
       sub.add_flag("--window", lo->window, "with --live: show it in a window (needs DISPLAY) instead of serving HTTP");
       sub.add_option("--http", lo->http,
                      "with --live: serve MJPEG at http://HOST:PORT/ (and /frame.jpg); default 127.0.0.1:8090, this "
                      "computer only; 0.0.0.0 exposes it to every network the computer is on");
-      sub.add_option("--max-frames", lo->max_frames, "with --live: stop after N drawn frames (0: until SIGINT/SIGTERM)");
-      sub.add_option("--port-file", lo->port_file, "with --live: write the bound HTTP port to this file (for --http HOST:0)");
+      sub.add_option("--max-frames", lo->max_frames,
+                     "with --live: stop after N drawn frames (0: until SIGINT/SIGTERM)");
+      sub.add_option("--port-file", lo->port_file,
+                     "with --live: write the bound HTTP port to this file (for --http HOST:0)");
       return [=]() {
         if (*live) {
           for (const auto& [value, name] : {std::pair{*uri, "--source"}, {*log, "--log"}, {*out, "--out"}}) {
             if (!value.empty()) throw std::runtime_error(std::string(name) + " is for a recorded log, not with --live");
           }
-          if (*mask) lo->masks = load_config(*config, *sets).tracker.perception;
-          else if (!config->empty() || !sets->empty()) throw std::runtime_error("--config and --set go with --mask");
+          if (*mask)
+            lo->masks = load_config(*config, *sets).tracker.perception;
+          else if (!config->empty() || !sets->empty())
+            throw std::runtime_error("--config and --set go with --mask");
           return run_live(*lo);
         }
         if (*mask) {
@@ -461,7 +483,8 @@ const CommandRegistration registration{
           return run_mask_view(*uri, *out, load_config(*config, *sets).tracker.perception);
         }
         if (!config->empty() || !sets->empty()) throw std::runtime_error("--config and --set go with --mask");
-        for (const auto& [name, given] : {std::pair{"--source", !uri->empty()}, {"--log", !log->empty()}, {"--out", !out->empty()}}) {
+        for (const auto& [name, given] :
+             {std::pair{"--source", !uri->empty()}, {"--log", !log->empty()}, {"--out", !out->empty()}}) {
           if (!given) throw std::runtime_error(std::string(name) + " is required (or --live for a running daemon)");
         }
         for (const char* name : {"--lcm-url", "--http", "--max-frames", "--port-file", "--window"}) {

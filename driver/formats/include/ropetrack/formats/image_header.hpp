@@ -11,8 +11,8 @@ struct ImageHeader {
   enum class Format { kPng, kJpeg };
   Format format = Format::kPng;
   int width = 0, height = 0;
-  int bit_depth = 0;   ///< bits per sample (PNG 1..16, JPEG 8 or 12)
-  int channels = 0;    ///< samples per pixel after decoding (a PNG palette counts as 3)
+  int bit_depth = 0;  ///< bits per sample (PNG 1..16, JPEG 8 or 12)
+  int channels = 0;  ///< samples per pixel after decoding (a PNG palette counts as 3)
 };
 const char* to_string(ImageHeader::Format format);
 

@@ -11,8 +11,8 @@
 namespace ropetrack {
 
 struct TrackFrame {
-  double timestamp = 0.0;   ///< s
-  Eigen::MatrixX3d nodes;   ///< N x 3
+  double timestamp = 0.0;  ///< s
+  Eigen::MatrixX3d nodes;  ///< N x 3
 };
 
 /// Coordinates beyond this are refused when a track is read, m: a camera sees a few metres; a

@@ -10,8 +10,8 @@
 namespace ropetrack {
 
 struct TumIndexEntry {
-  double timestamp = 0;   ///< s
-  std::string file;       ///< relative to the folder
+  double timestamp = 0;  ///< s
+  std::string file;  ///< relative to the folder
 };
 
 /// The largest timestamp accepted, s (int64 µs hold 9.2e12 s; this leaves headroom for sums).
@@ -30,7 +30,7 @@ inline constexpr double kMinDepthScale = 1.0, kMaxDepthScale = 1e5;
 
 struct TumCamera {
   CameraIntrinsics intrinsics;
-  double depth_scale = 5000.0;   ///< depth PNG units per metre
+  double depth_scale = 5000.0;  ///< depth PNG units per metre
   /// Values read but not used, said once: non-zero distortion coefficients or skew (ropetrack
   /// takes the images as rectified, the pinhole model without skew).
   std::vector<std::string> warnings;

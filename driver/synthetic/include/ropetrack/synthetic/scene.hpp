@@ -17,10 +17,10 @@ namespace ropetrack::synthetic {
 
 /// Ground-truth rope state of one frame, in the camera optical frame (metres).
 struct GroundTruth {
-  Eigen::MatrixX3d nodes;            ///< 50 nodes (SceneOptions::truth_nodes) by arc length
-  std::vector<bool> node_occluded;   ///< node hidden from the camera by an occluder
-  double occluded_fraction = 0.0;    ///< fraction of the rope's centreline hidden by occluders
-  bool rope_present = false;         ///< false during the background frames / rope out of view
+  Eigen::MatrixX3d nodes;  ///< 50 nodes (SceneOptions::truth_nodes) by arc length
+  std::vector<bool> node_occluded;  ///< node hidden from the camera by an occluder
+  double occluded_fraction = 0.0;  ///< fraction of the rope's centreline hidden by occluders
+  bool rope_present = false;  ///< false during the background frames / rope out of view
   /// The robot's grippers, one per hand while the hand is in the scene (id = the hand's index),
   /// camera optical frame: the centre point is the point the hand holds, closed while it holds
   /// it (never for a pushing hand); orientation identity. What `synth` writes to grippers.txt.
@@ -36,17 +36,17 @@ struct SceneOptions {
   int width = 640;
   int height = 480;
   double fps = 30.0;
-  int background_frames = 10;   ///< empty-table frames at the start (background capture)
+  int background_frames = 10;  ///< empty-table frames at the start (background capture)
   int truth_nodes = 50;
-  double rope_length = 1.0;     ///< m (a family scene draws its own)
-  double rope_radius = 0.005;   ///< m (a family scene draws its own)
-  bool depth_noise = true;      ///< quantisation, z²-growing noise, invalid pixels at edges
-  unsigned seed = 1;            ///< noise seed; the same seed gives the same frames. A family
-                                ///< scene's noise seed is its family seed (this one is not used)
+  double rope_length = 1.0;  ///< m (a family scene draws its own)
+  double rope_radius = 0.005;  ///< m (a family scene draws its own)
+  bool depth_noise = true;  ///< quantisation, z²-growing noise, invalid pixels at edges
+  unsigned seed = 1;  ///< noise seed; the same seed gives the same frames. A family
+                      ///< scene's noise seed is its family seed (this one is not used)
   // Added fields (after the fixed API):
-  bool color_noise = true;      ///< small per-channel colour noise (about 2 grey levels sigma)
-  int frames = 0;               ///< frame count; 0 = the scene's own length. Past their scripted
-                                ///< end scenes stay valid (still, or their periodic motion goes on).
+  bool color_noise = true;  ///< small per-channel colour noise (about 2 grey levels sigma)
+  int frames = 0;  ///< frame count; 0 = the scene's own length. Past their scripted
+                   ///< end scenes stay valid (still, or their periodic motion goes on).
 };
 
 /// The most frames a scene may have: an hour at 30 Hz. A scene's truth and physics are made for

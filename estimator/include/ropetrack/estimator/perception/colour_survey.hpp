@@ -23,9 +23,9 @@ struct HueShare {
 
 /// The colours of one frame's foreground.
 struct ColourSurvey {
-  long foreground_pixels = 0;   ///< pixels that differ from the background (the raw foreground)
+  long foreground_pixels = 0;  ///< pixels that differ from the background (the raw foreground)
   long rope_colour_pixels = 0;  ///< of them, in perception.segmentation's HSV range
-  long coloured_pixels = 0;     ///< of them, saturated and bright enough to have a hue (S ≥ 60, V ≥ 50)
+  long coloured_pixels = 0;  ///< of them, saturated and bright enough to have a hue (S ≥ 60, V ≥ 50)
   /// Up to three windows of 10 hues holding most of the coloured pixels, the largest first (each
   /// at least 5 % of them; none overlap).
   std::vector<HueShare> dominant_hues;
@@ -34,7 +34,7 @@ struct ColourSurvey {
   /// saturation less 10 if that is below the current one (value bounds kept). Valid only when
   /// dominant_hues is not empty.
   SegmentationOptions proposed;  ///< dominant_hues.front().proposed
-  double proposed_share = 0;     ///< the share of the coloured foreground it takes
+  double proposed_share = 0;  ///< the share of the coloured foreground it takes
 };
 
 /// The counts a survey is made of, added up over one frame or many (`ropetrack tune-colour`).

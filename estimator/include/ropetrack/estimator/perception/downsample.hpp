@@ -13,8 +13,8 @@
 namespace ropetrack::perception {
 
 struct DownsampleOptions {
-  double voxel_size = 0.005;   ///< m
-  int max_points = 1500;       ///< the voxel grows (steps of at least ×1.25) until the cloud fits
+  double voxel_size = 0.005;  ///< m
+  int max_points = 1500;  ///< the voxel grows (steps of at least ×1.25) until the cloud fits
 
   template <class V>
   void visit(V& v) {
@@ -26,8 +26,8 @@ struct DownsampleOptions {
 
 /// A cloud in the camera optical frame (metres), with the origin of each point.
 struct LabeledCloud {
-  Eigen::MatrixX3d points;          ///< n × 3
-  std::vector<uint8_t> recovered;   ///< 1: every pixel in the voxel came from history
+  Eigen::MatrixX3d points;  ///< n × 3
+  std::vector<uint8_t> recovered;  ///< 1: every pixel in the voxel came from history
   int size() const { return static_cast<int>(points.rows()); }
   int recovered_count() const;
 };
@@ -40,8 +40,7 @@ class VoxelDownsampler {
   static constexpr size_t kMaxEntriesPerPoint = 32;
 
   explicit VoxelDownsampler(const DownsampleOptions& options) : options_(options) {}
-  void run(const cv::Mat& labels, const cv::Mat& depth_mm, const CameraIntrinsics& intrinsics,
-           LabeledCloud& out);
+  void run(const cv::Mat& labels, const cv::Mat& depth_mm, const CameraIntrinsics& intrinsics, LabeledCloud& out);
   /// The voxel size used by the last run (grown if the cloud had to be bounded).
   double last_voxel_size() const { return last_voxel_; }
 
@@ -52,7 +51,7 @@ class VoxelDownsampler {
     uint8_t recovered;
   };
   DownsampleOptions options_;
-  std::vector<Entry> entries_;   // reused between frames
+  std::vector<Entry> entries_;  // reused between frames
   double last_voxel_ = 0;
 };
 

@@ -35,37 +35,37 @@ struct PerceptionOptions {
 
 enum class FrontEndStatus {
   kCapturingBackground,  ///< still averaging the first K frames
-  kOk,                   ///< `cloud` holds this frame's recovered cloud
-  kBadFrame,             ///< empty/mismatched images or intrinsics; the frame was skipped
-  kSizeMismatch,         ///< the frame's size differs from the background's; skipped
-  kNoValidDepth,         ///< every depth pixel is invalid; skipped (history kept)
-  kBackgroundRejected,   ///< the background could not be built; capture restarts
+  kOk,  ///< `cloud` holds this frame's recovered cloud
+  kBadFrame,  ///< empty/mismatched images or intrinsics; the frame was skipped
+  kSizeMismatch,  ///< the frame's size differs from the background's; skipped
+  kNoValidDepth,  ///< every depth pixel is invalid; skipped (history kept)
+  kBackgroundRejected,  ///< the background could not be built; capture restarts
 };
 const char* to_string(FrontEndStatus status);
 
 /// Wall-clock durations are measured by the caller (the tracker); the front end reports counts.
 struct FrontEndResult {
   FrontEndStatus status = FrontEndStatus::kBadFrame;
-  std::string message;           ///< why a frame was skipped
+  std::string message;  ///< why a frame was skipped
   RecoveryCounts counts;
-  LabeledCloud cloud;            ///< downsampled recovered cloud (camera frame, m)
-  double voxel_size = 0;         ///< voxel used (grows if the cloud had to be bounded)
+  LabeledCloud cloud;  ///< downsampled recovered cloud (camera frame, m)
+  double voxel_size = 0;  ///< voxel used (grows if the cloud had to be bounded)
 };
 
 /// Stage hooks let the tracker time each stage without the front end reading a clock.
 struct FrontEndStageHook {
   virtual ~FrontEndStageHook() = default;
-  virtual void begin(int stage) = 0;   ///< 0 segmentation, 1 mask, 2 recovery, 3 downsample
+  virtual void begin(int stage) = 0;  ///< 0 segmentation, 1 mask, 2 recovery, 3 downsample
   virtual void end(int stage) = 0;
 };
-inline constexpr std::array<const char*, 4> kFrontEndStageNames{"segmentation", "foreground_mask",
-                                                                "recovery", "downsample"};
+inline constexpr std::array<const char*, 4> kFrontEndStageNames{"segmentation", "foreground_mask", "recovery",
+                                                                "downsample"};
 
 class PerceptionFrontEnd {
  public:
   explicit PerceptionFrontEnd(const PerceptionOptions& options);
   FrontEndResult process(const RgbdFrame& frame, FrontEndStageHook* hook = nullptr);
-  void reset();   ///< forget background and history
+  void reset();  ///< forget background and history
 
   bool background_ready() const { return background_.ready(); }
   const BackgroundModel& background() const { return background_; }

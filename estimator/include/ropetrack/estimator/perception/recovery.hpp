@@ -26,7 +26,7 @@
 namespace ropetrack::perception {
 
 struct RecoveryOptions {
-  bool enabled = true;        ///< false: the raw colour-filtered cloud (the ablation of Fig. 5)
+  bool enabled = true;  ///< false: the raw colour-filtered cloud (the ablation of Fig. 5)
   /// A recovered point not re-observed for this many frames is dropped (0 = never, as in the paper).
   int max_age_frames = 0;
   /// A recovered piece must come this close (pixels) to the observed rope (0 = no such check).
@@ -36,7 +36,8 @@ struct RecoveryOptions {
   void visit(V& v) {
     v("enabled", enabled, "keep occluded rope points from the previous recovered cloud (Algorithm 1)", false, true);
     v("max_age_frames", max_age_frames, "drop a recovered point after this many frames unseen (0 = never)", 0, 100000);
-    v("connection_px", connection_px, "drop recovered pieces farther than this from the observed rope, pixels (0 = off)", 0, 100);
+    v("connection_px", connection_px,
+      "drop recovered pieces farther than this from the observed rope, pixels (0 = off)", 0, 100);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
@@ -45,9 +46,9 @@ struct RecoveryOptions {
 enum PixelSource : uint8_t { kPixelNone = 0, kPixelObserved = 1, kPixelRecovered = 2 };
 
 struct RecoveryCounts {
-  int observed = 0;    ///< rope pixels seen in this frame
-  int recovered = 0;   ///< pixels kept from the previous recovered cloud (occluded)
-  int discarded = 0;   ///< previous pixels dropped (not seen, not occluded)
+  int observed = 0;  ///< rope pixels seen in this frame
+  int recovered = 0;  ///< pixels kept from the previous recovered cloud (occluded)
+  int discarded = 0;  ///< previous pixels dropped (not seen, not occluded)
 };
 
 class CloudRecovery {
@@ -74,9 +75,9 @@ class CloudRecovery {
 
  private:
   RecoveryOptions options_;
-  cv::Mat labels_;   // CV_8UC1, PixelSource
-  cv::Mat depth_;    // CV_16UC1
-  cv::Mat age_;      // CV_16UC1, frames since the pixel was last observed
+  cv::Mat labels_;  // CV_8UC1, PixelSource
+  cv::Mat depth_;  // CV_16UC1
+  cv::Mat age_;  // CV_16UC1, frames since the pixel was last observed
   cv::Mat scratch_recovered_, scratch_observed_, scratch_grown_, scratch_components_;  // reused by the connection check
   int drop_unconnected(const cv::Rect& roi, const cv::Mat& rope_mask);
 };

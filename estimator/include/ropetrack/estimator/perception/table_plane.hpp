@@ -13,11 +13,11 @@
 namespace ropetrack::perception {
 
 struct TablePlaneOptions {
-  int pixel_step = 8;               ///< use every n-th pixel in x and y
-  int iterations = 200;             ///< RANSAC hypotheses
-  double inlier_distance = 0.01;    ///< m
-  double min_inlier_fraction = 0.3; ///< of the sampled valid pixels
-  int seed = 7;                     ///< RANSAC's random seed (deterministic)
+  int pixel_step = 8;  ///< use every n-th pixel in x and y
+  int iterations = 200;  ///< RANSAC hypotheses
+  double inlier_distance = 0.01;  ///< m
+  double min_inlier_fraction = 0.3;  ///< of the sampled valid pixels
+  int seed = 7;  ///< RANSAC's random seed (deterministic)
 
   template <class V>
   void visit(V& v) {
@@ -35,8 +35,8 @@ struct TablePlane {
   Eigen::Vector4d plane = Eigen::Vector4d::Zero();  ///< n·p + d = 0, ‖n‖ = 1, n towards the camera (d > 0)
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
   double inlier_fraction = 0.0;
-  double rms_distance = 0.0;        ///< m, of the inliers
-  std::string message;              ///< why it is invalid
+  double rms_distance = 0.0;  ///< m, of the inliers
+  std::string message;  ///< why it is invalid
 };
 
 TablePlane estimate_table_plane(const cv::Mat& depth_mm, const CameraIntrinsics& intrinsics,

@@ -14,11 +14,11 @@
 namespace ropetrack::registration {
 
 struct InitOptions {
-  int graph_neighbours = 8;       ///< k of the geodesic k-nearest-neighbour graph
-  double bin_length = 0.015;      ///< centreline bin width along the rope, m
-  int min_points = 30;            ///< fewer finite points: kTooFewPoints
+  int graph_neighbours = 8;  ///< k of the geodesic k-nearest-neighbour graph
+  double bin_length = 0.015;  ///< centreline bin width along the rope, m
+  int min_points = 30;  ///< fewer finite points: kTooFewPoints
   double min_rope_length = 0.05;  ///< geodesic extent below this: kSingleBlob, m
-  int max_points = 4000;          ///< the cloud is subsampled (every k-th point) above this
+  int max_points = 4000;  ///< the cloud is subsampled (every k-th point) above this
 
   template <class V>
   void visit(V& v) {
@@ -32,8 +32,8 @@ struct InitOptions {
 };
 
 struct InitResult {
-  Eigen::MatrixX3d nodes;   ///< n_nodes × 3, equally spaced along the estimated centreline
-  double length = 0;        ///< estimated rope length L, m
+  Eigen::MatrixX3d nodes;  ///< n_nodes × 3, equally spaced along the estimated centreline
+  double length = 0;  ///< estimated rope length L, m
   RegistrationStatus status = RegistrationStatus::kOk;
 };
 

@@ -10,9 +10,9 @@
 namespace ropetrack::registration {
 
 struct PointPin {
-  int node = 0;                                         ///< 0 ≤ node < M − 1
-  double fraction = 0;                                  ///< in [0, 1]
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();   ///< where the held point is, m (caller's frame)
+  int node = 0;  ///< 0 ≤ node < M − 1
+  double fraction = 0;  ///< in [0, 1]
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< where the held point is, m (caller's frame)
 };
 
 /// The held point of `pin` on `nodes` (M × 3).

@@ -27,14 +27,14 @@ constexpr std::array<EnumName<LinearSolver>, 3> enum_names(LinearSolver) {
 inline const char* to_string(LinearSolver solver) { return enum_name(solver); }
 
 struct PostprocessOptions {
-  bool enabled = true;               ///< false: the tracker uses SPR's raw nodes
+  bool enabled = true;  ///< false: the tracker uses SPR's raw nodes
   /// L, m; 0: the length from initialisation / the caller. Not a config key: set from `rope.length`.
   double rope_length = 0.0;
-  double data_weight = 1.0;          ///< weight of the node's deviation across the rope
-  double tangential_weight = 0.05;   ///< weight of its deviation along the rope (lets length redistribute)
-  double length_weight = 100.0;      ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
-  double smooth_weight = 1.0;        ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
-  int max_iterations = 5;            ///< Ceres iterations, at most (the exact projection follows)
+  double data_weight = 1.0;  ///< weight of the node's deviation across the rope
+  double tangential_weight = 0.05;  ///< weight of its deviation along the rope (lets length redistribute)
+  double length_weight = 100.0;  ///< weight of (‖x_{i+1} − x_i‖ − L/(N−1))
+  double smooth_weight = 1.0;  ///< weight of the change of the second difference x_{i−1} − 2x_i + x_{i+1}
+  int max_iterations = 5;  ///< Ceres iterations, at most (the exact projection follows)
   double function_tolerance = 1e-6;  ///< Ceres stops when the cost changes by less than this (relative)
   /// Levenberg–Marquardt's first trust-region radius. Large: the first steps are Gauss–Newton
   /// steps, right for this small, nearly linear problem started at the resampled nodes (see
@@ -45,13 +45,14 @@ struct PostprocessOptions {
   double pin_weight = 30.0;
   LinearSolver linear_solver = LinearSolver::kSparseNormalCholesky;
   int spline_samples_per_segment = 8;  ///< arc length integration resolution of the spline
-  double length_tolerance = 1e-4;    ///< segments off by more than this after refinement: kPostprocessFailed, m
+  double length_tolerance = 1e-4;  ///< segments off by more than this after refinement: kPostprocessFailed, m
 
   template <class V>
   void visit(V& v) {
     v("enabled", enabled, "spline resampling + inextensibility refinement after SPR", false, true);
     v("data_weight", data_weight, "Ceres weight of staying at the resampled nodes (across the rope)", 1e-6, 1e6);
-    v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0, 1e6);
+    v("tangential_weight", tangential_weight, "Ceres weight of staying at the resampled nodes along the rope", 0.0,
+      1e6);
     v("length_weight", length_weight, "Ceres weight of segment length = L/(N-1)", 1e-3, 1e9);
     v("smooth_weight", smooth_weight, "Ceres weight of changing the second difference (no added zig-zag)", 0.0, 1e6);
     v("max_iterations", max_iterations, "Ceres iterations, at most", 1, 1000);
@@ -72,14 +73,13 @@ double polyline_length(const Eigen::MatrixX3d& nodes);
 /// Natural cubic spline through `nodes` (chord-length parameter), sampled at `n` points equally
 /// spaced in arc length (first and last points = first and last nodes). Non-finite or fewer than 2
 /// nodes: returns an empty matrix.
-Eigen::MatrixX3d resample_equal_arc_length(const Eigen::MatrixX3d& nodes, int n,
-                                           int samples_per_segment = 8);
+Eigen::MatrixX3d resample_equal_arc_length(const Eigen::MatrixX3d& nodes, int n, int samples_per_segment = 8);
 
 struct RefineResult {
-  Eigen::MatrixX3d nodes;        ///< every segment exactly `length/(n−1)` (to rounding)
-  double max_move = 0;           ///< largest ‖refined − input‖, m
-  double mean_move = 0;          ///< mean ‖refined − input‖, m
-  double max_length_error = 0;   ///< largest |segment − L/(N−1)| after refinement, m
+  Eigen::MatrixX3d nodes;  ///< every segment exactly `length/(n−1)` (to rounding)
+  double max_move = 0;  ///< largest ‖refined − input‖, m
+  double mean_move = 0;  ///< mean ‖refined − input‖, m
+  double max_length_error = 0;  ///< largest |segment − L/(N−1)| after refinement, m
   int ceres_iterations = 0;
   RegistrationStatus status = RegistrationStatus::kOk;
 };
@@ -107,7 +107,7 @@ class InextensibleRefiner {
 Eigen::MatrixX3d push_along_view_rays(const Eigen::MatrixX3d& nodes, double offset);
 
 /// One-shot convenience around InextensibleRefiner.
-RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length,
-                                 const PostprocessOptions& options = {}, const std::vector<PointPin>* pins = nullptr);
+RefineResult refine_inextensible(const Eigen::MatrixX3d& nodes, double length, const PostprocessOptions& options = {},
+                                 const std::vector<PointPin>* pins = nullptr);
 
 }  // namespace ropetrack::registration

@@ -29,11 +29,11 @@ struct RegistrationOptions {
 };
 
 struct RegistrationResult {
-  Eigen::MatrixX3d nodes;        ///< final nodes (post-processed when enabled), M × 3
-  Eigen::MatrixX3d spr_nodes;    ///< SPR's raw output
-  SprResult spr;                 ///< iterations, σ², objective, ... (spr.nodes == spr_nodes)
-  RefineResult refine;           ///< how much the inextensibility refinement moved the nodes
-  double length = 0;             ///< rope length L used by the refinement, m
+  Eigen::MatrixX3d nodes;  ///< final nodes (post-processed when enabled), M × 3
+  Eigen::MatrixX3d spr_nodes;  ///< SPR's raw output
+  SprResult spr;  ///< iterations, σ², objective, ... (spr.nodes == spr_nodes)
+  RefineResult refine;  ///< how much the inextensibility refinement moved the nodes
+  double length = 0;  ///< rope length L used by the refinement, m
   RegistrationStatus status = RegistrationStatus::kOk;
 };
 

@@ -23,7 +23,7 @@ namespace ropetrack::registration {
 
 /// How the first σ² of a registration is chosen (docs/spr.md "Set-up").
 enum class Sigma2Init : int {
-  kAllPairs = 0,     ///< Σ‖y−x‖²/(MND) over all pairs, as plain SPR (right for a cold start)
+  kAllPairs = 0,  ///< Σ‖y−x‖²/(MND) over all pairs, as plain SPR (right for a cold start)
   kNearestNode = 1,  ///< warm start: mean squared distance of each point to its nearest node / D
 };
 constexpr std::array<EnumName<Sigma2Init>, 2> enum_names(Sigma2Init) {
@@ -32,23 +32,23 @@ constexpr std::array<EnumName<Sigma2Init>, 2> enum_names(Sigma2Init) {
 inline const char* to_string(Sigma2Init mode) { return enum_name(mode); }
 
 struct SprOptions {
-  double beta = 0.1;                 ///< coherence kernel width β, m
-  double lambda = 1e6;               ///< coherence weight λ0, 1/m²
-  double tau = 1e6;                  ///< MLLE weight τ0, 1/m²
+  double beta = 0.1;  ///< coherence kernel width β, m
+  double lambda = 1e6;  ///< coherence weight λ0, 1/m²
+  double tau = 1e6;  ///< MLLE weight τ0, 1/m²
   /// λ_k = λ0·a^k, τ_k = τ0·a^k (k = iteration in the frame). 1 (off) by default: over a
   /// warm-started frame, annealing weakens the structure priors exactly when parts are hidden
   /// (the raw segments grow uneven); 0.95–0.97 suits cold starts.
   double anneal = 1.0;
-  int mlle_neighbours = 6;           ///< k of MLLE
-  int mlle_dimension = 1;            ///< intrinsic dimension d of MLLE
-  bool mlle_chain_neighbours = true; ///< neighbours by index along the rope (else Euclidean kNN)
+  int mlle_neighbours = 6;  ///< k of MLLE
+  int mlle_dimension = 1;  ///< intrinsic dimension d of MLLE
+  bool mlle_chain_neighbours = true;  ///< neighbours by index along the rope (else Euclidean kNN)
   /// false: the local prior is τ/2·tr(TᵀΦT) exactly as in plain SPR (with d = 1 it also pulls a curved
   /// template straighter); true: τ/2·tr((T−X)ᵀΦ(T−X)), penalising only the change of local
   /// structure (the M-step's −τσ²ΦX term is dropped).
   bool mlle_relative = true;
-  double outlier_weight = 0.1;       ///< w of the uniform outlier component
-  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): each node gets this many virtual cloud points at its prior position
-  /// (P1 += μ, PY += μX in the M-step; not in the σ² update). Nodes the cloud supports (P1 ≈ N/M,
+  double outlier_weight = 0.1;  ///< w of the uniform outlier component
+  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): each node gets this many virtual cloud points at
+  /// its prior position (P1 += μ, PY += μX in the M-step; not in the σ² update). Nodes the cloud supports (P1 ≈ N/M,
   /// tens of points) hardly feel it; nodes hidden from the camera (P1 ≈ 0) stay where the prior
   /// put them instead of being dragged and rotated by the coherence of the visible part. 0: plain SPR.
   double prior_anchor_points = 0.0;
@@ -57,27 +57,27 @@ struct SprOptions {
   /// (the M-step gets μ_p·c·cᵀ beside d(P1), c the pin's interpolation weights). A node of a seen
   /// rope explains tens of points, so the gripper outweighs the cloud only where it holds the rope.
   double pin_points = 200.0;
-  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): the cloud is the rope's visible surface, whose centroid lies 2r/π in
-  /// front of the axis (r = rope radius; 3.2 mm for r = 5 mm). Cloud points are moved this far
+  /// Extension to plain SPR (docs/spr.md "Deviations from plain SPR"): the cloud is the rope's visible surface, whose
+  /// centroid lies 2r/π in front of the axis (r = rope radius; 3.2 mm for r = 5 mm). Cloud points are moved this far
   /// along their viewing rays (camera at the origin) before registering, so nodes land on the
   /// axis. 0: plain SPR.
   /// Not a config key: the tracker corrects the cloud for the radius itself, so it and
   /// `ropetrack register` run with 0; the default suits a caller of SPR alone on a surface cloud.
   double surface_offset = 0.0032;
-  int max_iterations = 30;           ///< EM iterations per call
-  int min_iterations = 2;            ///< never stop before this many
+  int max_iterations = 30;  ///< EM iterations per call
+  int min_iterations = 2;  ///< never stop before this many
   /// Stop when |ΔL/L| < tolerance (objective L of docs/spr.md). In metres L is dominated by
   /// (N_P·D/2)·log σ² (|L| ~ 10⁴), so 1e-4 would stop a sliding rope after 3-4 iterations.
   double tolerance = 1e-5;
-  double max_node_step = 1e-4;       ///< also stop when no node moved more than this in one iteration, m (0: off)
+  double max_node_step = 1e-4;  ///< also stop when no node moved more than this in one iteration, m (0: off)
   Sigma2Init sigma2_init_mode = Sigma2Init::kNearestNode;
-  double sigma2_init_min = 1e-6;     ///< floor of the initial σ², m²
-  double sigma2_min = 1e-8;          ///< stop when σ² falls below this, m² (docs/spr.md)
-  double e_step_epsilon = 1e-4;      ///< E-step skips P_mn terms provably below this (0: dense, exact)
-  int min_points = 20;               ///< fewer finite cloud points: kTooFewPoints
-  double single_blob_ratio = 0.15;   ///< cloud bounding-box diagonal < ratio × prior's: kSingleBlob
-  double max_prior_distance = 0.1;   ///< median point-to-nearest-prior-node distance above this: kDiverged, m
-  double max_final_sigma = 0.03;     ///< final σ above this: kDiverged, m
+  double sigma2_init_min = 1e-6;  ///< floor of the initial σ², m²
+  double sigma2_min = 1e-8;  ///< stop when σ² falls below this, m² (docs/spr.md)
+  double e_step_epsilon = 1e-4;  ///< E-step skips P_mn terms provably below this (0: dense, exact)
+  int min_points = 20;  ///< fewer finite cloud points: kTooFewPoints
+  double single_blob_ratio = 0.15;  ///< cloud bounding-box diagonal < ratio × prior's: kSingleBlob
+  double max_prior_distance = 0.1;  ///< median point-to-nearest-prior-node distance above this: kDiverged, m
+  double max_final_sigma = 0.03;  ///< final σ above this: kDiverged, m
   double max_mean_node_move = 0.15;  ///< mean node displacement from the prior above this: kDiverged, m
 
   template <class V>
@@ -88,9 +88,12 @@ struct SprOptions {
     v("anneal", anneal, "per-iteration annealing factor a of lambda and tau", 0.5, 1.0);
     v("mlle_neighbours", mlle_neighbours, "MLLE neighbour count k", 2, 30);
     v("mlle_dimension", mlle_dimension, "MLLE intrinsic dimension d (1 for a rope)", 1, 3);
-    v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false, true);
-    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly plain SPR)", false, true);
-    v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: plain SPR)", 0.0, 1e6);
+    v("mlle_chain_neighbours", mlle_chain_neighbours, "MLLE neighbours by index along the rope (else Euclidean)", false,
+      true);
+    v("mlle_relative", mlle_relative, "MLLE prior on the change T-X instead of T (false: exactly plain SPR)", false,
+      true);
+    v("prior_anchor_points", prior_anchor_points, "virtual points per node at its prior position (0: plain SPR)", 0.0,
+      1e6);
     v("pin_points", pin_points, "virtual cloud points a point held by a gripper counts as", 0.0, 1e6);
     v("outlier_weight", outlier_weight, "outlier weight w of the uniform component", 0.0, 0.99);
     v("max_iterations", max_iterations, "EM iterations per frame, at most", 1, 10000);
@@ -103,9 +106,11 @@ struct SprOptions {
     v("e_step_epsilon", e_step_epsilon, "E-step skips posteriors provably below this (0: dense)", 0.0, 0.1);
     v("min_points", min_points, "fewer finite cloud points give too_few_points", 1, 1000000);
     v("single_blob_ratio", single_blob_ratio, "cloud bbox diagonal below ratio x prior's gives single_blob", 0.0, 1.0);
-    v("max_prior_distance", max_prior_distance, "median point distance to the prior above this gives diverged, m", 1e-3, 100.0);
+    v("max_prior_distance", max_prior_distance, "median point distance to the prior above this gives diverged, m", 1e-3,
+      100.0);
     v("max_final_sigma", max_final_sigma, "final sigma above this gives diverged, m", 1e-4, 100.0);
-    v("max_mean_node_move", max_mean_node_move, "mean node move from the prior above this gives diverged, m", 1e-3, 100.0);
+    v("max_mean_node_move", max_mean_node_move, "mean node move from the prior above this gives diverged, m", 1e-3,
+      100.0);
   }
   bool check_fields(std::string* error) const;
   bool is_valid(std::string* error = nullptr) const { return validate_options(*this, error); }
@@ -113,10 +118,10 @@ struct SprOptions {
 
 /// Sufficient statistics of one E-step (docs/spr.md "E-step").
 struct EStepSums {
-  Eigen::VectorXd p1;        ///< P·1 (M)
-  Eigen::VectorXd pt1;       ///< Pᵀ·1 (entries [0, N) valid; the buffer keeps its capacity)
-  Eigen::MatrixX3d py;       ///< P·Y (M × 3)
-  double np = 0;             ///< N_P = Σ P1
+  Eigen::VectorXd p1;  ///< P·1 (M)
+  Eigen::VectorXd pt1;  ///< Pᵀ·1 (entries [0, N) valid; the buffer keeps its capacity)
+  Eigen::MatrixX3d py;  ///< P·Y (M × 3)
+  double np = 0;  ///< N_P = Σ P1
   double neg_log_likelihood = 0;  ///< Σ_n −log(Σ_m exp(−‖y_n−t_m‖²/2σ²) + c)
   long evaluated_terms = 0;  ///< exp() evaluations (≤ M·N); the cutoff's saving
 };
@@ -162,21 +167,21 @@ class SprEStep {
 };
 
 struct SprResult {
-  Eigen::MatrixX3d nodes;        ///< registered nodes T (M × 3, metres, caller's frame)
-  int iterations = 0;            ///< EM iterations run
-  double sigma2 = 0;             ///< final σ², m²
-  double objective = 0;          ///< final objective L of docs/spr.md
-  double mean_node_move = 0;     ///< mean ‖T − X‖, m
+  Eigen::MatrixX3d nodes;  ///< registered nodes T (M × 3, metres, caller's frame)
+  int iterations = 0;  ///< EM iterations run
+  double sigma2 = 0;  ///< final σ², m²
+  double objective = 0;  ///< final objective L of docs/spr.md
+  double mean_node_move = 0;  ///< mean ‖T − X‖, m
   double e_step_term_fraction = 0;  ///< evaluated / (M·N·iterations): what the cutoff kept
-  int dropped_points = 0;        ///< non-finite cloud points ignored
+  int dropped_points = 0;  ///< non-finite cloud points ignored
   RegistrationStatus status = RegistrationStatus::kOk;
 };
 
 /// Which nodes the image shows hidden, and which cloud points were seen this frame (not recovered);
 /// see SprEStep. Empty vectors: no visibility information.
 struct SprVisibility {
-  std::vector<uint8_t> hidden_nodes;   ///< per prior node: 1 = something in front of it hides it
-  std::vector<uint8_t> seen_points;    ///< per cloud point: 1 = seen this frame, 0 = recovered
+  std::vector<uint8_t> hidden_nodes;  ///< per prior node: 1 = something in front of it hides it
+  std::vector<uint8_t> seen_points;  ///< per cloud point: 1 = seen this frame, 0 = recovered
 };
 
 /// SPR on one frame. Keeps its buffers between calls (no per-frame allocation at fixed sizes).
@@ -213,12 +218,12 @@ class SprRegistration {
   EmOutcome em_iteration(int it, EmState& em, SprResult& result);
 
   SprOptions options_;
-  Eigen::Index n_ = 0;          // valid rows of y_ this frame
+  Eigen::Index n_ = 0;  // valid rows of y_ this frame
   Eigen::RowVector3d centroid_ = Eigen::RowVector3d::Zero();
   SprEStep e_step_;
   Eigen::MatrixX3d y_;  // cloud buffer, capacity rows; [0, N) valid
   std::vector<uint8_t> seen_, hidden_;  // visibility of y_'s rows and the nodes (empty: none)
-  std::vector<PointPin> pins_;          // this frame's held points, centred like y_
+  std::vector<PointPin> pins_;  // this frame's held points, centred like y_
   Eigen::MatrixX3d t_minus_x_;
   Eigen::VectorXd p1_anchored_;
   Eigen::ArrayXd sx_, sy_, sz_;
@@ -230,7 +235,6 @@ class SprRegistration {
 
 /// Status of a node chain used as prior or input: kInvalidNodes when non-finite, fewer than
 /// `min_nodes`, or two nodes closer than `min_separation` (m); kOk otherwise.
-RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes = 3,
-                               double min_separation = 1e-6);
+RegistrationStatus check_nodes(const Eigen::MatrixX3d& nodes, int min_nodes = 3, double min_separation = 1e-6);
 
 }  // namespace ropetrack::registration

@@ -23,7 +23,7 @@ namespace ropetrack::simulation {
 
 /// Generalised coordinates of the capsule chain.
 struct ChainConfiguration {
-  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();              ///< centre of link 0, m
+  Eigen::Vector3d base_position = Eigen::Vector3d::Zero();  ///< centre of link 0, m
   Eigen::Quaterniond base_orientation = Eigen::Quaterniond::Identity();  ///< world_from_link0
   Eigen::VectorXd joint_angles;  ///< 2(N-1): per joint (yaw, pitch), rad
 };
@@ -44,10 +44,10 @@ Eigen::VectorXd chain_difference(const ChainConfiguration& q_a, const ChainConfi
 
 /// Result of fitting the chain to target nodes.
 struct ChainIkResult {
-  ChainConfiguration q;          ///< desired generalised coordinates q_d
-  Eigen::MatrixX3d nodes;        ///< FK(q_d): nodes with exactly the chain's link length
-  double rms_residual_m = 0;     ///< RMS distance between `nodes` and the targets
-  int clamped_joints = 0;        ///< joints whose bend exceeded the limit and were clamped
+  ChainConfiguration q;  ///< desired generalised coordinates q_d
+  Eigen::MatrixX3d nodes;  ///< FK(q_d): nodes with exactly the chain's link length
+  double rms_residual_m = 0;  ///< RMS distance between `nodes` and the targets
+  int clamped_joints = 0;  ///< joints whose bend exceeded the limit and were clamped
   bool base_roll_from_reference = false;  ///< link 0 near vertical: roll taken from the reference
 };
 

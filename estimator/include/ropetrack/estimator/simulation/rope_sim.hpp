@@ -79,8 +79,7 @@ struct RopeSimOptions {
       "(0: Bullet's default, every contact within the margin), m",
       0.0, 0.01);
     v("solver_iterations", solver_iterations, "Bullet contact solver iterations", 1, 200);
-    v("max_joint_angle", max_joint_angle_rad,
-      "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
+    v("max_joint_angle", max_joint_angle_rad, "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
   }
   bool check_fields(std::string* error) const;
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
@@ -90,7 +89,7 @@ struct RopeSimOptions {
 
 enum class ControlLaw : int {
   kFeedbackLinearization = 0,  ///< eq. (2): inverse-dynamics feed-forward + task-space PD
-  kPd = 1,                     ///< the prior works' law: task-space PD only
+  kPd = 1,  ///< the prior works' law: task-space PD only
 };
 constexpr std::array<EnumName<ControlLaw>, 2> enum_names(ControlLaw) {
   return {{{ControlLaw::kFeedbackLinearization, "feedback_linearization"}, {ControlLaw::kPd, "pd"}}};
@@ -123,20 +122,16 @@ struct ControllerOptions {
     v("kp", kp_n_per_m, "stiffness per node, N/m (paper: 10)", 0.0, 1e4);
     v("kd", kd_n_s_per_m, "damping per node, N·s/m (paper: 0.5)", 0.0, 1e3);
     v("implicit_pd", implicit_pd,
-      "integrate the PD term linear-implicitly (stable at any sub-step; explicit needs ~1 ms)",
-      false, true);
-    v("derivative_filter", derivative_filter_s,
-      "time constant of the low-pass on target velocities/accelerations, s", 0.0, 1.0);
-    v("max_node_error", max_node_error_m,
-      "PD position error per node is saturated at this length, m", 1e-4, 10.0);
+      "integrate the PD term linear-implicitly (stable at any sub-step; explicit needs ~1 ms)", false, true);
+    v("derivative_filter", derivative_filter_s, "time constant of the low-pass on target velocities/accelerations, s",
+      0.0, 1.0);
+    v("max_node_error", max_node_error_m, "PD position error per node is saturated at this length, m", 1e-4, 10.0);
     v("max_target_jump", max_target_jump_m,
-      "a target node moving more than this in one frame resets the derivative filters, m", 1e-3,
-      100.0);
+      "a target node moving more than this in one frame resets the derivative filters, m", 1e-3, 100.0);
     v("max_below_table", max_below_table_m,
-      "targets deeper than this below the table are rejected (shallower ones clamped), m", 0.0,
-      10.0);
-    v("occluded_gain", occluded_gain,
-      "PD gain scale for nodes marked invalid (occluded/frozen): 0 = free, 1 = tracked", 0.0, 1.0);
+      "targets deeper than this below the table are rejected (shallower ones clamped), m", 0.0, 10.0);
+    v("occluded_gain", occluded_gain, "PD gain scale for nodes marked invalid (occluded/frozen): 0 = free, 1 = tracked",
+      0.0, 1.0);
     v("max_desired_acceleration", max_desired_acceleration,
       "largest node acceleration the feed-forward asks for: q̈_d is scaled down as a whole to it "
       "(0: no feed-forward acceleration), m/s^2",
@@ -160,19 +155,19 @@ struct ControllerOptions {
 struct SimStatus {
   enum class Target : int {
     kAccepted = 0,
-    kRejectedNonFinite,    ///< NaN/inf in the target or wrong size: previous target kept
-    kRejectedBelowTable,   ///< a node deeper than max_below_table_m: previous target kept
-    kNoTarget,             ///< no target yet (reset not called): the rope only falls/settles
+    kRejectedNonFinite,  ///< NaN/inf in the target or wrong size: previous target kept
+    kRejectedBelowTable,  ///< a node deeper than max_below_table_m: previous target kept
+    kNoTarget,  ///< no target yet (reset not called): the rope only falls/settles
   };
   Target target = Target::kAccepted;
-  int clamped_below_table = 0;   ///< target nodes lifted to the table surface
-  int clamped_joints = 0;        ///< ChainIK bend clamps
-  int saturated_nodes = 0;       ///< nodes whose PD error hit max_node_error_m (last sub-step)
-  bool jump_reset = false;       ///< a target jump reset the derivative filters
-  bool sim_recovered = false;    ///< the Bullet state went non-finite and was restored
-  int substeps = 0;              ///< sub-steps run for this frame
-  int table_contacts = 0;        ///< rope/table contact points solved as constraints (last sub-step)
-  double advanced_s = 0;         ///< simulated time advanced, s
+  int clamped_below_table = 0;  ///< target nodes lifted to the table surface
+  int clamped_joints = 0;  ///< ChainIK bend clamps
+  int saturated_nodes = 0;  ///< nodes whose PD error hit max_node_error_m (last sub-step)
+  bool jump_reset = false;  ///< a target jump reset the derivative filters
+  bool sim_recovered = false;  ///< the Bullet state went non-finite and was restored
+  int substeps = 0;  ///< sub-steps run for this frame
+  int table_contacts = 0;  ///< rope/table contact points solved as constraints (last sub-step)
+  double advanced_s = 0;  ///< simulated time advanced, s
   double ik_rms_residual_m = 0;  ///< ChainIK residual of the accepted target
   bool ok() const { return target == Target::kAccepted && !sim_recovered; }
   std::string describe() const;
@@ -182,8 +177,8 @@ struct SimStatus {
 struct SimTimings {
   double total_ms = 0;
   double inverse_dynamics_ms = 0;  ///< MultiBodyTree: RNEA, mass matrix, Jacobians
-  double implicit_solve_ms = 0;    ///< assembling and factorising the implicit-PD system
-  double bullet_step_ms = 0;       ///< btMultiBodyDynamicsWorld::stepSimulation
+  double implicit_solve_ms = 0;  ///< assembling and factorising the implicit-PD system
+  double bullet_step_ms = 0;  ///< btMultiBodyDynamicsWorld::stepSimulation
 };
 
 class RopeSim {
@@ -205,24 +200,23 @@ class RopeSim {
   /// One camera frame: new target nodes (N+1 rows, camera frame) and per-node validity (empty =
   /// all valid; an invalid node — occluded, frozen by the registration — gets `occluded_gain` of the
   /// PD force). Advances the sim to `utime`.
-  SimStatus step(const Eigen::MatrixX3d& target_nodes_camera, const std::vector<bool>& target_valid,
-                 int64_t utime);
+  SimStatus step(const Eigen::MatrixX3d& target_nodes_camera, const std::vector<bool>& target_valid, int64_t utime);
 
   /// Drives the sim for `duration_s` with an explicit desired trajectory given in generalised
   /// coordinates (q_d, q̇_d, q̈_d in the layout of chain_ik.hpp), held constant over the call; for
   /// tests of the control law (no ChainIK, no differentiation filters).
-  SimStatus step_generalized(const ChainConfiguration& q_d, const Eigen::VectorXd& u_d,
-                             const Eigen::VectorXd& du_d, double duration_s);
+  SimStatus step_generalized(const ChainConfiguration& q_d, const Eigen::VectorXd& u_d, const Eigen::VectorXd& du_d,
+                             double duration_s);
 
   int num_nodes() const;
-  const Eigen::MatrixX3d& nodes() const;            ///< camera frame, m
+  const Eigen::MatrixX3d& nodes() const;  ///< camera frame, m
   const Eigen::MatrixX3d& node_velocities() const;  ///< camera frame, m/s
   Eigen::MatrixX3d nodes_world() const;
   Eigen::MatrixX3d node_velocities_world() const;
-  ChainConfiguration configuration() const;         ///< q of the simulated rope (world)
-  Eigen::VectorXd generalized_velocity() const;     ///< u of the simulated rope
+  ChainConfiguration configuration() const;  ///< q of the simulated rope (world)
+  Eigen::VectorXd generalized_velocity() const;  ///< u of the simulated rope
   const Eigen::MatrixX3d& target_nodes_world() const;  ///< FK(q_d) of the current target
-  double kinetic_energy() const;                    ///< J
+  double kinetic_energy() const;  ///< J
   double link_mass_kg() const;
   double sim_time_s() const;
   const Eigen::Isometry3d& world_from_camera() const;

@@ -15,15 +15,16 @@ namespace ropetrack::tracker {
 
 struct EndAnchorOptions {
   bool enabled = true;
-  double tolerance = 0.01;      ///< m: an end running this far past the cloud is left alone
-  double max_slide = 0.15;      ///< m: largest correction in one frame
-  double free_fraction = 0.6;   ///< share of a stretch seen as empty table to call it contradicted
+  double tolerance = 0.01;  ///< m: an end running this far past the cloud is left alone
+  double max_slide = 0.15;  ///< m: largest correction in one frame
+  double free_fraction = 0.6;  ///< share of a stretch seen as empty table to call it contradicted
   double support_distance = 0.02;  ///< m: cloud points this close to the rope mark its extent
-  double tangent_length = 0.03;    ///< m of seen rope that give its direction where the cloud ends
-  bool straighten_hidden = true;   ///< every unseen end (not only one on empty table) is continued straight
-  bool hold_when_hidden = true;    ///< neither end seen: keep the prior's places along the rope
-  double held_length = 0.10;       ///< m of a hidden end a hand may hold up straight on; beyond, it falls to the table
-  double max_straightened = 0.30;  ///< m: a longer hidden end (not contradicted) is under something larger than a hand: not straightened
+  double tangent_length = 0.03;  ///< m of seen rope that give its direction where the cloud ends
+  bool straighten_hidden = true;  ///< every unseen end (not only one on empty table) is continued straight
+  bool hold_when_hidden = true;  ///< neither end seen: keep the prior's places along the rope
+  double held_length = 0.10;  ///< m of a hidden end a hand may hold up straight on; beyond, it falls to the table
+  double max_straightened =
+      0.30;  ///< m: a longer hidden end (not contradicted) is under something larger than a hand: not straightened
 
   template <class V>
   void visit(V& v) {
@@ -32,10 +33,18 @@ struct EndAnchorOptions {
     v("max_slide", max_slide, "largest slide along the rope in one frame, m", 0.001, 1.0);
     v("free_fraction", free_fraction, "share of an overhang seen as empty table that contradicts it", 0.05, 1.0);
     v("support_distance", support_distance, "cloud points this close to the rope mark where it is seen, m", 0.001, 0.2);
-    v("straighten_hidden", straighten_hidden, "continue every unseen end straight from where the cloud ends (else only one seen on empty table)", false, true);
-    v("hold_when_hidden", hold_when_hidden, "with neither end seen as an end (both under hands), keep the nodes where the prior had them along the rope", false, true);
-    v("held_length", held_length, "a hidden end continues straight this far (a hand may hold it up), then falls to the table and lies on it, m", 0.0, 10.0);
-    v("max_straightened", max_straightened, "an unseen end longer than this (under a board, not a hand) keeps the registration's shape unless the image contradicts it, m", 0.0, 100.0);
+    v("straighten_hidden", straighten_hidden,
+      "continue every unseen end straight from where the cloud ends (else only one seen on empty table)", false, true);
+    v("hold_when_hidden", hold_when_hidden,
+      "with neither end seen as an end (both under hands), keep the nodes where the prior had them along the rope",
+      false, true);
+    v("held_length", held_length,
+      "a hidden end continues straight this far (a hand may hold it up), then falls to the table and lies on it, m",
+      0.0, 10.0);
+    v("max_straightened", max_straightened,
+      "an unseen end longer than this (under a board, not a hand) keeps the registration's shape unless the image "
+      "contradicts it, m",
+      0.0, 100.0);
     v("tangent_length", tangent_length, "seen rope that gives the direction to continue a hidden end, m", 0.005, 0.5);
   }
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
@@ -44,17 +53,17 @@ struct EndAnchorOptions {
 /// What a frame's pixels say about a point of the rope model.
 enum class PixelEvidence {
   kUnknown,  ///< outside the image, behind the camera, or no depth
-  kRope,     ///< rope-coloured pixels there
-  kHidden,   ///< something not in the background is there (a hand, a box): the rope may be under it
-  kFree,     ///< the background (table) is seen there: the rope is not there
+  kRope,  ///< rope-coloured pixels there
+  kHidden,  ///< something not in the background is there (a hand, a box): the rope may be under it
+  kFree,  ///< the background (table) is seen there: the rope is not there
 };
 
 /// The frame's masks the evidence is read from (not owned). Each is CV_8UC1 of the frame's size.
 struct ImageEvidence {
-  const cv::Mat* rope_mask = nullptr;        ///< this frame's rope pixels
-  const cv::Mat* raw_foreground = nullptr;   ///< not-background pixels, before erosion
+  const cv::Mat* rope_mask = nullptr;  ///< this frame's rope pixels
+  const cv::Mat* raw_foreground = nullptr;  ///< not-background pixels, before erosion
   CameraIntrinsics intrinsics;
-  int window_px = 2;                         ///< the (2w+1)² pixels around the projection are read
+  int window_px = 2;  ///< the (2w+1)² pixels around the projection are read
   /// The table (camera → table frame, z up, the table at z = 0; not owned) and the height of the
   /// rope's axis lying on it (its radius): a hidden end continued from a lifted piece falls onto
   /// the table instead of running on into the air. Null: continued straight.
@@ -65,16 +74,16 @@ struct ImageEvidence {
 };
 
 struct EndSlide {
-  double slide = 0;            ///< m the nodes moved along the rope (+: towards the last node)
-  double overhang_first = 0;   ///< m the rope runs past the cloud at node 0 ...
-  double overhang_last = 0;    ///< ... and at the last node, before the slide
+  double slide = 0;  ///< m the nodes moved along the rope (+: towards the last node)
+  double overhang_first = 0;  ///< m the rope runs past the cloud at node 0 ...
+  double overhang_last = 0;  ///< ... and at the last node, before the slide
   bool first_contradicted = false;  ///< the image shows empty table along that overhang
   bool last_contradicted = false;
   bool straightened_first = false;  ///< the overhang was continued straight under an occluder
   bool straightened_last = false;
-  bool first_seen = false;     ///< the cloud reaches node 0 and empty table is seen just past it: a seen end
+  bool first_seen = false;  ///< the cloud reaches node 0 and empty table is seen just past it: a seen end
   bool last_seen = false;
-  bool held = false;           ///< neither end seen: `slide` restored the prior's places along the rope
+  bool held = false;  ///< neither end seen: `slide` restored the prior's places along the rope
 };
 
 /// Slides `nodes` (a polyline, node 0 to N-1) along themselves so that a contradicted overhang at

@@ -17,17 +17,21 @@
 namespace ropetrack::tracker {
 
 struct GraspOptions {
-  bool enabled = true;             ///< use RgbdFrame::grippers (no gripper input: no effect either way)
-  double attach_distance = 0.03;   ///< m: a gripper closing this near the rope holds it
-  double occluder_radius = 0.04;   ///< m: nodes this near a gripper are hidden by it, not missing
-  double carry_length = 0.15;      ///< m along the rope: how far a held point's move carries the prior with it
+  bool enabled = true;  ///< use RgbdFrame::grippers (no gripper input: no effect either way)
+  double attach_distance = 0.03;  ///< m: a gripper closing this near the rope holds it
+  double occluder_radius = 0.04;  ///< m: nodes this near a gripper are hidden by it, not missing
+  double carry_length = 0.15;  ///< m along the rope: how far a held point's move carries the prior with it
 
   template <class V>
   void visit(V& v) {
-    v("enabled", enabled, "use the robot's gripper states (grippers.txt, PREFIX_GRIPPERS) when the frames carry them", false, true);
-    v("attach_distance", attach_distance, "a gripper closing this near the tracked rope holds its nearest point until it opens, m", 0.001, 0.5);
-    v("occluder_radius", occluder_radius, "nodes this near a gripper are hidden by it (not evidence against the state), m", 0.0, 0.5);
-    v("carry_length", carry_length, "length of rope either side of a held point that the prior moves with the gripper (Gaussian, m)", 0.001, 10.0);
+    v("enabled", enabled, "use the robot's gripper states (grippers.txt, PREFIX_GRIPPERS) when the frames carry them",
+      false, true);
+    v("attach_distance", attach_distance,
+      "a gripper closing this near the tracked rope holds its nearest point until it opens, m", 0.001, 0.5);
+    v("occluder_radius", occluder_radius,
+      "nodes this near a gripper are hidden by it (not evidence against the state), m", 0.0, 0.5);
+    v("carry_length", carry_length,
+      "length of rope either side of a held point that the prior moves with the gripper (Gaussian, m)", 0.001, 10.0);
   }
   bool is_valid(std::string* error = nullptr) const { return validate_options(*this, error); }
 };

@@ -25,7 +25,7 @@ class Tracker {
 
   /// Never throws for a bad frame: a status and a message in the result instead.
   TrackResult step(const RgbdFrame& frame);
-  void reset();   ///< back to CAPTURING_BACKGROUND
+  void reset();  ///< back to CAPTURING_BACKGROUND
   const TrackerConfig& config() const;
 
  private:

@@ -14,37 +14,42 @@ namespace ropetrack::tracker {
 
 /// The tracker's own decisions: status machine, gating, visibility, radius correction, ablations.
 struct TrackingOptions {
-  int num_nodes = 50;                 ///< N nodes registered by SPR
+  int num_nodes = 50;  ///< N nodes registered by SPR
   bool radius_correction = true;
-  bool simulation_enabled = true;     ///< false: publish the registered nodes (ablation)
-  double gate_distance = 0.05;        ///< cloud points farther than this from the prior are ignored, m
-  double visibility_radius = 0.015;   ///< a node is visible with an observed point this close, m
-  double support_radius = 0.02;       ///< a node is supported (drives the sim) with any point this close, m
-  double occluded_fraction = 0.1;     ///< more unseen nodes than this: OCCLUDED
-  double lost_distance = 0.03;        ///< mean cloud→rope distance above this is a bad frame, m
+  bool simulation_enabled = true;  ///< false: publish the registered nodes (ablation)
+  double gate_distance = 0.05;  ///< cloud points farther than this from the prior are ignored, m
+  double visibility_radius = 0.015;  ///< a node is visible with an observed point this close, m
+  double support_radius = 0.02;  ///< a node is supported (drives the sim) with any point this close, m
+  double occluded_fraction = 0.1;  ///< more unseen nodes than this: OCCLUDED
+  double lost_distance = 0.03;  ///< mean cloud→rope distance above this is a bad frame, m
   double lost_unexplained_fraction = 0.3;  ///< or this fraction of gated points farther than lost_distance
-  int lost_frames = 5;                ///< K bad frames in a row: LOST
-  int min_points = 30;                ///< fewer gated points: the rope is not seen this frame
-  int init_min_points = 80;           ///< a cloud this size at least to (re-)initialise
-  double init_min_length = 0.3;       ///< m, rope-like cluster length needed to initialise
-  double cluster_link = 0.015;        ///< m, points closer than this belong to one cluster
-  double max_rope_width = 0.03;       ///< m, clusters wider on average are not rope (blobs, boxes)
-  double prune_distance = 0.015;      ///< m, recovered points this far from the registered rope are dropped (0 = off)
-  double stale_motion = 0.010;        ///< m, recovered points are dropped once the rope seen beside them moved this far (0 = off)
-  bool prediction = false;            ///< the prior moves on by the registered rope's last velocity
+  int lost_frames = 5;  ///< K bad frames in a row: LOST
+  int min_points = 30;  ///< fewer gated points: the rope is not seen this frame
+  int init_min_points = 80;  ///< a cloud this size at least to (re-)initialise
+  double init_min_length = 0.3;  ///< m, rope-like cluster length needed to initialise
+  double cluster_link = 0.015;  ///< m, points closer than this belong to one cluster
+  double max_rope_width = 0.03;  ///< m, clusters wider on average are not rope (blobs, boxes)
+  double prune_distance = 0.015;  ///< m, recovered points this far from the registered rope are dropped (0 = off)
+  double stale_motion =
+      0.010;  ///< m, recovered points are dropped once the rope seen beside them moved this far (0 = off)
+  bool prediction = false;  ///< the prior moves on by the registered rope's last velocity
   double prediction_max_step = 0.05;  ///< m, largest predicted move of a node in one frame
-  bool reinit_keeps_rope = true;      ///< a re-initialisation keeps the measured length and needs most of the rope in view
-  double reinit_min_fraction = 0.9;   ///< ... this fraction of its length
-  double reinit_max_height = 0.0;     ///< m: ... and lies within this of the table (90 % of it; 0 = off)
-  double sim_max_height = 0.05;       ///< m: the simulation is suspended while 10 % of the rope is higher above the table (0 = never)
-  bool reinit_match_ends = true;      ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
-  bool hidden_node_mask = true;       ///< nodes an occluder hides in the image explain no point seen this frame
-  double max_node_speed = 5.0;        ///< m/s: a simulated node faster than this restarts the simulation from the registration
+  bool reinit_keeps_rope = true;  ///< a re-initialisation keeps the measured length and needs most of the rope in view
+  double reinit_min_fraction = 0.9;  ///< ... this fraction of its length
+  double reinit_max_height = 0.0;  ///< m: ... and lies within this of the table (90 % of it; 0 = off)
+  double sim_max_height =
+      0.05;  ///< m: the simulation is suspended while 10 % of the rope is higher above the table (0 = never)
+  bool reinit_match_ends =
+      true;  ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
+  bool hidden_node_mask = true;  ///< nodes an occluder hides in the image explain no point seen this frame
+  double max_node_speed =
+      5.0;  ///< m/s: a simulated node faster than this restarts the simulation from the registration
   double contradicted_fraction = 0.25;  ///< share of the state's nodes on visible empty table that contradicts it
-  double unexplained_cloud_fraction = 0.5;  ///< ... or share of the seen cloud beyond the gate, holding a rope-like cluster
-  int contradicted_frames = 2;        ///< contradicted frames in a row before the track starts again from the cloud
-  EndAnchorOptions end_anchor;        ///< free visible ends anchor the nodes against sliding
-  GraspOptions grasp;                 ///< the robot's grippers hold points of the rope
+  double unexplained_cloud_fraction =
+      0.5;  ///< ... or share of the seen cloud beyond the gate, holding a rope-like cluster
+  int contradicted_frames = 2;  ///< contradicted frames in a row before the track starts again from the cloud
+  EndAnchorOptions end_anchor;  ///< free visible ends anchor the nodes against sliding
+  GraspOptions grasp;  ///< the robot's grippers hold points of the rope
 
   template <class V>
   void visit(V& v) {
@@ -56,27 +61,48 @@ struct TrackingOptions {
     v("support_radius", support_radius, "node drives the sim if any point lies within, m", 0.001, 0.2);
     v("occluded_fraction", occluded_fraction, "fraction of unseen nodes above which the status is OCCLUDED", 0.0, 1.0);
     v("lost_distance", lost_distance, "mean cloud-to-rope distance of a bad frame, m", 0.001, 1.0);
-    v("lost_unexplained_fraction", lost_unexplained_fraction, "fraction of points far from the rope of a bad frame", 0.01, 1.0);
+    v("lost_unexplained_fraction", lost_unexplained_fraction, "fraction of points far from the rope of a bad frame",
+      0.01, 1.0);
     v("lost_frames", lost_frames, "bad frames in a row before LOST", 1, 1000);
     v("min_points", min_points, "fewer gated cloud points: rope not seen this frame", 1, 100000);
     v("init_min_points", init_min_points, "cloud points needed to initialise", 3, 100000);
     v("init_min_length", init_min_length, "rope-like cluster length needed to initialise, m", 0.01, 100.0);
     v("cluster_link", cluster_link, "linking distance of the cloud clustering, m", 0.001, 0.5);
     v("max_rope_width", max_rope_width, "clusters wider than this on average are not rope, m", 0.001, 1.0);
-    v("prune_distance", prune_distance, "drop recovered points farther than this from the registered rope, m (0 = off)", 0.0, 1.0);
-    v("stale_motion", stale_motion, "drop recovered points once the rope seen beside them has moved this far since, m (0 = off)", 0.0, 1.0);
-    v("prediction", prediction, "start each registration from the state moved on by the registered rope's last velocity", false, true);
+    v("prune_distance", prune_distance, "drop recovered points farther than this from the registered rope, m (0 = off)",
+      0.0, 1.0);
+    v("stale_motion", stale_motion,
+      "drop recovered points once the rope seen beside them has moved this far since, m (0 = off)", 0.0, 1.0);
+    v("prediction", prediction,
+      "start each registration from the state moved on by the registered rope's last velocity", false, true);
     v("prediction_max_step", prediction_max_step, "largest predicted move of a node in one frame, m", 0.0, 1.0);
-    v("reinit_keeps_rope", reinit_keeps_rope, "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
-    v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1, 1.0);
-    v("reinit_max_height", reinit_max_height, "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off)", 0.0, 10.0);
-    v("sim_max_height", sim_max_height, "suspend the simulation (publish registered nodes) while 10 % of the rope is more than this above the table, restart it from them below half of it, m (0 = never)", 0.0, 10.0);
-    v("reinit_match_ends", reinit_match_ends, "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
-    v("hidden_node_mask", hidden_node_mask, "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)", false, true);
-    v("max_node_speed", max_node_speed, "a simulated node faster than this, or farther than gate_distance from its registered node, is not published: the simulation restarts from the registered nodes, m/s", 0.1, 100.0);
-    v("contradicted_fraction", contradicted_fraction, "share of the state's nodes projecting onto visible empty table that contradicts the state", 0.01, 1.0);
-    v("unexplained_cloud_fraction", unexplained_cloud_fraction, "share of the seen cloud farther than gate_distance from the state that contradicts it when it holds a rope-like cluster", 0.05, 1.0);
-    v("contradicted_frames", contradicted_frames, "contradicted frames in a row (published LOST) before the track re-initialises from the cloud", 1, 1000);
+    v("reinit_keeps_rope", reinit_keeps_rope,
+      "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
+    v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1,
+      1.0);
+    v("reinit_max_height", reinit_max_height,
+      "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off)", 0.0, 10.0);
+    v("sim_max_height", sim_max_height,
+      "suspend the simulation (publish registered nodes) while 10 % of the rope is more than this above the table, "
+      "restart it from them below half of it, m (0 = never)",
+      0.0, 10.0);
+    v("reinit_match_ends", reinit_match_ends,
+      "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
+    v("hidden_node_mask", hidden_node_mask,
+      "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)",
+      false, true);
+    v("max_node_speed", max_node_speed,
+      "a simulated node faster than this, or farther than gate_distance from its registered node, is not published: "
+      "the simulation restarts from the registered nodes, m/s",
+      0.1, 100.0);
+    v("contradicted_fraction", contradicted_fraction,
+      "share of the state's nodes projecting onto visible empty table that contradicts the state", 0.01, 1.0);
+    v("unexplained_cloud_fraction", unexplained_cloud_fraction,
+      "share of the seen cloud farther than gate_distance from the state that contradicts it when it holds a rope-like "
+      "cluster",
+      0.05, 1.0);
+    v("contradicted_frames", contradicted_frames,
+      "contradicted frames in a row (published LOST) before the track re-initialises from the cloud", 1, 1000);
     v.section("end_anchor", end_anchor);
     v.section("grasp", grasp);
   }
@@ -86,7 +112,7 @@ struct TrackingOptions {
 /// The rope itself, for every stage: the surface-to-centreline correction and the gates use the
 /// radius, the inextensibility refinement and the simulated rope its length and radius.
 struct RopeOptions {
-  double length = 0.0;    ///< m; 0: estimated from the first clear view at initialisation
+  double length = 0.0;  ///< m; 0: estimated from the first clear view at initialisation
   double radius = 0.005;  ///< m
 
   template <class V>
@@ -114,8 +140,8 @@ inline simulation::RopeSimOptions tracker_simulation_defaults() {
 
 /// Weaker structure priors in the tracker than SPR's own defaults (λ = τ = 1e6 m⁻², a cold start)
 /// or one registration's (3e4, `ropetrack register`, single_registration_defaults()): with the
-/// ends anchoring the nodes (EndAnchorOptions) a rope pulled at 1 m/s is followed frame to frame, and the tighter gate keeps a rope-coloured
-/// object beside the rope out (docs/accuracy.md, "Manipulation").
+/// ends anchoring the nodes (EndAnchorOptions) a rope pulled at 1 m/s is followed frame to frame, and the tighter gate
+/// keeps a rope-coloured object beside the rope out (docs/accuracy.md, "Manipulation").
 inline registration::RegistrationOptions tracker_registration_defaults() {
   registration::RegistrationOptions r;
   r.spr.lambda = 1000.0;

@@ -27,7 +27,8 @@ namespace detail {
 
 /// "; did you mean 'PREFIX+KEY'?" for the candidate nearest to `key` by edit distance (at most a
 /// quarter of the key's last component, 1 to 3), else "".
-std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates, const std::string& prefix = "");
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& candidates,
+                         const std::string& prefix = "");
 
 /// A number as the shortest text that reads back to the same value (std::to_chars): 0.005, not
 /// 0.0050000000000000001.
@@ -38,8 +39,14 @@ bool parse_scalar(const YAML::Node& node, T& out) {
   if (!node.IsScalar()) return false;
   const std::string text = node.Scalar();
   if constexpr (std::is_same_v<T, bool>) {
-    if (text == "true" || text == "True" || text == "yes" || text == "on") { out = true; return true; }
-    if (text == "false" || text == "False" || text == "no" || text == "off") { out = false; return true; }
+    if (text == "true" || text == "True" || text == "yes" || text == "on") {
+      out = true;
+      return true;
+    }
+    if (text == "false" || text == "False" || text == "no" || text == "off") {
+      out = false;
+      return true;
+    }
     return false;
   } else {
     try {
@@ -53,9 +60,12 @@ bool parse_scalar(const YAML::Node& node, T& out) {
 
 template <class T>
 const char* type_name() {
-  if constexpr (std::is_same_v<T, bool>) return "true or false";
-  else if constexpr (std::is_integral_v<T>) return "an integer";
-  else return "a number";
+  if constexpr (std::is_same_v<T, bool>)
+    return "true or false";
+  else if constexpr (std::is_integral_v<T>)
+    return "an integer";
+  else
+    return "a number";
 }
 
 /// Reads fields from a YAML map; records which keys were used so the rest can be refused.
@@ -71,8 +81,8 @@ class YamlLoadVisitor {
     if (!field) return;
     used_.insert(name);
     if (!parse_scalar(field, value)) {
-      throw ConfigError(where_ + ": " + prefix_ + name + ": expected " + type_name<T>() +
-                        ", got '" + describe(field) + "'");
+      throw ConfigError(where_ + ": " + prefix_ + name + ": expected " + type_name<T>() + ", got '" + describe(field) +
+                        "'");
     }
   }
   void operator()(const char* name, std::string& value, const char* /*doc*/) {
@@ -115,7 +125,8 @@ class YamlLoadVisitor {
       }
       const std::string key = it->first.Scalar();
       if (!used_.count(key)) {
-        throw ConfigError(where_ + ": " + prefix_ + printable(key) + ": unknown key" + did_you_mean(key, known_, prefix_));
+        throw ConfigError(where_ + ": " + prefix_ + printable(key) + ": unknown key" +
+                          did_you_mean(key, known_, prefix_));
       }
     }
   }
@@ -196,9 +207,12 @@ class YamlDumpVisitor {
       out_ << indent() << "# " << doc << " [" << +min << ", " << +max << "]\n";
     }
     out_ << indent() << name << ": ";
-    if constexpr (std::is_same_v<T, bool>) out_ << (value ? "true" : "false");
-    else if constexpr (std::is_floating_point_v<T>) out_ << shortest_number(value);
-    else out_ << +value;
+    if constexpr (std::is_same_v<T, bool>)
+      out_ << (value ? "true" : "false");
+    else if constexpr (std::is_floating_point_v<T>)
+      out_ << shortest_number(value);
+    else
+      out_ << +value;
     out_ << "\n";
   }
   void operator()(const char* name, std::string& value, const char* doc) {
@@ -233,8 +247,7 @@ void validate_or_throw(const Options& options, const std::string& where) {
 /// Loads `options` from the YAML text of a file (`where` names it in messages). Keys absent keep
 /// their defaults; unknown keys, wrong types and invalid values throw ConfigError.
 template <class Options>
-void load_options_yaml_text(const std::string& text, Options& options, const std::string& where,
-                            bool validate = true) {
+void load_options_yaml_text(const std::string& text, Options& options, const std::string& where, bool validate = true) {
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -12,16 +12,16 @@ namespace ropetrack::tools {
 
 struct ErrorSummary {
   int frames = 0;
-  double mean = 0, median = 0, p95 = 0, max = 0;   ///< m
-  double under_1cm = 0, under_2cm = 0;             ///< fraction of frames
+  double mean = 0, median = 0, p95 = 0, max = 0;  ///< m
+  double under_1cm = 0, under_2cm = 0;  ///< fraction of frames
 };
 
 struct Evaluation {
-  int matched_frames = 0;      ///< track frames with a truth frame at the same time (±5 ms), scored
+  int matched_frames = 0;  ///< track frames with a truth frame at the same time (±5 ms), scored
   int unmatched_frames = 0;
-  int excluded_frames = 0;     ///< matched frames whose truth frame is not scored (`scored`)
-  bool reversed = false;       ///< track ordering was flipped (decided on the first matched frame)
-  int segments = 1;            ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
+  int excluded_frames = 0;  ///< matched frames whose truth frame is not scored (`scored`)
+  bool reversed = false;  ///< track ordering was flipped (decided on the first matched frame)
+  int segments = 1;  ///< track segments: a gap > 0.1 s without state (LOST) starts a new one
   std::vector<double> timestamps, node_error, curve_error, occluded_fraction;
   ErrorSummary node, curve, node_occluded, curve_occluded;  ///< *_occluded: truth > 30 % occluded
   /// Order flips: matched frames whose node order has turned around since the track's first frame:

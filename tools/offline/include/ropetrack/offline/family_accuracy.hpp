@@ -34,10 +34,10 @@ std::pair<unsigned, unsigned> parse_seed_range(const std::string& text);
 /// One frame of a scene, for finding out what went wrong (`accuracy --per-frame`).
 struct FamilyFrame {
   int frame = 0;
-  int status = 0;                 ///< tracker::TrackingStatus
-  bool present = false;           ///< the whole rope in the image
+  int status = 0;  ///< tracker::TrackingStatus
+  bool present = false;  ///< the whole rope in the image
   bool scored = false;
-  double occluded = 0;            ///< the truth's hidden share
+  double occluded = 0;  ///< the truth's hidden share
   /// With a state and the rope present, m: the published and the registered nodes' error (the
   /// better of the two node orders, resampled as the evaluation does), the largest distance
   /// between a published and its registered node, and the fastest node (m/s). -1: none.
@@ -47,7 +47,7 @@ struct FamilyFrame {
   double unseen = -1, on_empty_table = -1;
   /// m: the largest distance of a point a gripper holds from that gripper. -1: none held.
   double held = -1;
-  std::string message;            ///< the tracker's message, if any
+  std::string message;  ///< the tracker's message, if any
 };
 
 struct FamilySceneScore {
@@ -55,17 +55,17 @@ struct FamilySceneScore {
   unsigned seed = 0;
   std::string description;
   double rope_length = 0, rope_radius = 0;  ///< m
-  int frames = 0;                 ///< scene frames, background included
+  int frames = 0;  ///< scene frames, background included
   int background_frames = 0;
-  Evaluation ev;                  ///< over the scored frames
+  Evaluation ev;  ///< over the scored frames
   std::array<int, 5> status_counts{};  ///< every frame's tracker status (tracker::TrackingStatus)
-  int lost_in_view = 0;           ///< scored frames LOST with the whole rope in view and at most 30 % hidden
-  int broken_promises = 0;        ///< scored frames TRACKING or OCCLUDED with a node error over kBrokenPromiseError
-  int lost_while_held = 0;        ///< scored frames LOST while a hand (a closed gripper in the truth) holds the rope in view
-  int held_frames = 0;            ///< scored frames on which the tracker had a gripper holding the rope
+  int lost_in_view = 0;  ///< scored frames LOST with the whole rope in view and at most 30 % hidden
+  int broken_promises = 0;  ///< scored frames TRACKING or OCCLUDED with a node error over kBrokenPromiseError
+  int lost_while_held = 0;  ///< scored frames LOST while a hand (a closed gripper in the truth) holds the rope in view
+  int held_frames = 0;  ///< scored frames on which the tracker had a gripper holding the rope
   double worst_held_distance = -1;  ///< m: the largest distance of a held point from its gripper (-1: none held)
-  int worst_frame = -1;           ///< scene frame of the largest node error (-1: nothing scored)
-  double worst_error = 0;         ///< m
+  int worst_frame = -1;  ///< scene frame of the largest node error (-1: nothing scored)
+  double worst_error = 0;  ///< m
   std::vector<FamilyFrame> per_frame;  ///< every frame, when FamilyRunOptions::per_frame
 };
 
@@ -76,9 +76,9 @@ struct FamilyRunOptions {
   /// Set rope.radius from each scene (a user knows their rope's radius); rope.length stays as
   /// `config` has it (by default 0: estimated, like a user who did not measure it).
   bool radius_from_scene = true;
-  int jobs = 1;                   ///< scenes tracked at once, each in its own thread
-  int max_frames = 0;             ///< 0: each scene's own length
-  bool per_frame = false;         ///< keep FamilySceneScore::per_frame
+  int jobs = 1;  ///< scenes tracked at once, each in its own thread
+  int max_frames = 0;  ///< 0: each scene's own length
+  bool per_frame = false;  ///< keep FamilySceneScore::per_frame
   /// Give the tracker each frame's gripper states (the truth's: the hands' held points, as a
   /// robot reports its grippers; docs/design.md "Grippers").
   bool grippers = false;

@@ -66,11 +66,11 @@ class LiveRenderer {
   int64_t cloud_utime_ = -1;  // utime of the cloud in in_
   int64_t state_utime_ = -1;  // utime of the state in in_
   std::deque<RgbdFrame> frames_;  // the last kFramesKept frames, oldest first
-  std::unique_ptr<MaskView> mask_view_;    // with draw_masks()
-  std::deque<cv::Mat> mask_panels_;        // the mask panels of frames_, one each
+  std::unique_ptr<MaskView> mask_view_;  // with draw_masks()
+  std::deque<cv::Mat> mask_panels_;  // the mask panels of frames_, one each
   std::vector<GripperState> grippers_;  // of the last gripper message
   CameraIntrinsics intrinsics_;  // of the last frame (default 640x480 until one arrives)
-  std::string device_;           // from the last status message, e.g. "STREAMING 29.9 Hz"
+  std::string device_;  // from the last status message, e.g. "STREAMING 29.9 Hz"
   Counters counters_;
   std::string last_error_;
 };

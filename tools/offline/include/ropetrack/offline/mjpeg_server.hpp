@@ -49,7 +49,7 @@ class MjpegServer {
     std::thread thread;
     std::atomic<bool> done{false};
     std::atomic<bool> requesting{true};  ///< its request has not been read yet
-    bool evicted = false;                ///< shut down to make room for a new client (mutex_)
+    bool evicted = false;  ///< shut down to make room for a new client (mutex_)
   };
   void accept_loop();
   void serve(Client* client);

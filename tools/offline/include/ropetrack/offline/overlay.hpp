@@ -18,23 +18,23 @@
 namespace ropetrack::tools {
 
 struct OverlayInput {
-  Eigen::MatrixX3d nodes;              ///< camera frame
+  Eigen::MatrixX3d nodes;  ///< camera frame
   std::vector<uint8_t> node_visible;
   perception::LabeledCloud cloud;
   std::string status;
-  int64_t frame = -1;                  ///< frame number shown (< 0: none)
-  double time_s = std::nan("");        ///< time shown, s (NaN: none)
+  int64_t frame = -1;  ///< frame number shown (< 0: none)
+  double time_s = std::nan("");  ///< time shown, s (NaN: none)
 };
 
 /// The colours (BGR), for the legend and for tests.
 namespace overlay_colors {
-inline const cv::Scalar kObserved(255, 255, 0);   // cyan
+inline const cv::Scalar kObserved(255, 255, 0);  // cyan
 inline const cv::Scalar kRecovered(0, 255, 255);  // yellow
-inline const cv::Scalar kNode(0, 140, 255);       // orange
-inline const cv::Scalar kUnseen(255, 0, 255);     // magenta
-inline const cv::Scalar kFirst(255, 255, 255);    // white: node 0
-inline const cv::Scalar kLast(0, 0, 230);         // red: the last node
-inline const cv::Scalar kGripper(80, 220, 60);    // green: a gripper
+inline const cv::Scalar kNode(0, 140, 255);  // orange
+inline const cv::Scalar kUnseen(255, 0, 255);  // magenta
+inline const cv::Scalar kFirst(255, 255, 255);  // white: node 0
+inline const cv::Scalar kLast(0, 0, 230);  // red: the last node
+inline const cv::Scalar kGripper(80, 220, 60);  // green: a gripper
 }  // namespace overlay_colors
 
 cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& input);

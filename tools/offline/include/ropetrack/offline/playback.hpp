@@ -15,13 +15,13 @@
 namespace ropetrack::tools {
 
 struct PlaybackOptions {
-  std::string out_log;                 ///< LCM log of PREFIX_ROPE_STATE and PREFIX_CLOUD
-  std::string out_track;               ///< text track of the rope state
+  std::string out_log;  ///< LCM log of PREFIX_ROPE_STATE and PREFIX_CLOUD
+  std::string out_track;  ///< text track of the rope state
   std::string channel_prefix = "ROPETRACK";
   std::string frame_name = "camera_optical";
-  bool progress = false;               ///< a progress line on stderr
-  int max_frames = 0;                  ///< 0 = all
-  int event_warnings = 10;             ///< source events (a skipped file, ...) printed to stderr, one line each; then counted only
+  bool progress = false;  ///< a progress line on stderr
+  int max_frames = 0;  ///< 0 = all
+  int event_warnings = 10;  ///< source events (a skipped file, ...) printed to stderr, one line each; then counted only
   SourceOptions source;
 };
 
@@ -30,16 +30,16 @@ struct PlaybackSummary {
   std::array<int, 5> status_counts{};  ///< indexed by tracker::TrackingStatus
   std::map<std::string, std::vector<double>> stage_ms;
   std::vector<std::string> stage_order;
-  int64_t states_written = 0;          ///< rope states written to --out-log / --out-track
-  int interrupted = 0;                 ///< the signal that stopped the run (outputs kept), or 0
+  int64_t states_written = 0;  ///< rope states written to --out-log / --out-track
+  int interrupted = 0;  ///< the signal that stopped the run (outputs kept), or 0
   /// lcmlog: sources: jumps in the frames' sequence numbers (frames lost before the log was
   /// written, e.g. by lcm-logger over multicast). The first gap: after `first_gap_after` came
   /// `first_gap_next`.
   int64_t sequence_gaps = 0;
-  int64_t sequence_missing = 0;        ///< frames missing in all gaps (forward jumps only)
+  int64_t sequence_missing = 0;  ///< frames missing in all gaps (forward jumps only)
   int64_t first_gap_after = 0;
   int64_t first_gap_next = 0;
-  int64_t source_events = 0;           ///< events the source reported (skipped files, size changes, ...)
+  int64_t source_events = 0;  ///< events the source reported (skipped files, size changes, ...)
   /// The events counted by what happened (SourceEvent::what), in the order first seen.
   std::vector<std::pair<std::string, int64_t>> event_counts;
   tracker::TrackCounters tracker_counters;  ///< of the last result
@@ -58,8 +58,8 @@ using ResultCallback = std::function<void(const RgbdFrame&, const tracker::Track
 /// written to temporaries and renamed into place at the end; at an interrupt (interrupt_signal(),
 /// polled once per frame) the run stops after the current frame, keeps what it wrote and sets
 /// `interrupted`.
-PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config, const PlaybackOptions& options,
-                             const ResultCallback& on_result = {});
+PlaybackSummary run_playback(const std::string& source_uri, const tracker::TrackerConfig& config,
+                             const PlaybackOptions& options, const ResultCallback& on_result = {});
 
 /// The summary as printed by `ropetrack play` (frames, statuses, source events, per-stage median / p99).
 std::string format_summary(const PlaybackSummary& summary);

@@ -19,17 +19,17 @@ struct SoakOptions {
   /// from frame 0, then its rope-present frames back and forth (ping-pong), so the rope's motion
   /// stays continuous and the tracker never sees a jump.
   std::string scene;
-  int64_t frames = 100000;      ///< frames through tracker::Tracker::step
+  int64_t frames = 100000;  ///< frames through tracker::Tracker::step
   int64_t sample_every = 1000;  ///< resident memory sampled every this many frames (and at the end)
-  int64_t warmup = 3000;        ///< growth is measured from the first sample at or after this frame
-  int width = 640;              ///< synthetic image size, pixels
+  int64_t warmup = 3000;  ///< growth is measured from the first sample at or after this frame
+  int width = 640;  ///< synthetic image size, pixels
   int height = 480;
 };
 
 /// Process memory at one moment.
 struct MemorySample {
-  int64_t frame = 0;            ///< frames stepped so far
-  int64_t rss_kb = 0;           ///< VmRSS of /proc/self/status, kB (1024 bytes)
+  int64_t frame = 0;  ///< frames stepped so far
+  int64_t rss_kb = 0;  ///< VmRSS of /proc/self/status, kB (1024 bytes)
   int64_t heap_in_use_bytes = 0;  ///< glibc mallinfo2: uordblks + hblkhd (0 when unavailable, e.g. under ASan)
 };
 
@@ -37,10 +37,10 @@ struct SoakResult {
   int64_t frames = 0;
   std::array<int64_t, 5> status_counts{};  ///< indexed by tracker::TrackingStatus
   std::vector<MemorySample> samples;
-  MemorySample baseline;                   ///< the first sample at or after the warm-up
-  MemorySample end;                        ///< the last sample (after the last frame)
-  int64_t max_rss_growth_kb = 0;           ///< max over samples after the baseline of rss - baseline rss
-  int64_t max_heap_growth_bytes = 0;       ///< the same for the heap in use
+  MemorySample baseline;  ///< the first sample at or after the warm-up
+  MemorySample end;  ///< the last sample (after the last frame)
+  int64_t max_rss_growth_kb = 0;  ///< max over samples after the baseline of rss - baseline rss
+  int64_t max_heap_growth_bytes = 0;  ///< the same for the heap in use
 };
 
 /// VmRSS of this process in kB; -1 if /proc/self/status cannot be read.

@@ -40,8 +40,8 @@ namespace ropetrack::tools {
 
 /// Exit statuses of ropetrackd.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;   ///< runtime failure (LCM cannot start, ...): worth a restart
-inline constexpr int kExitConfig = 78;   ///< EX_CONFIG: bad config, unknown source URI; a restart cannot help
+inline constexpr int kExitFailure = 1;  ///< runtime failure (LCM cannot start, ...): worth a restart
+inline constexpr int kExitConfig = 78;  ///< EX_CONFIG: bad config, unknown source URI; a restart cannot help
 
 /// One tracker step (Tracker::step in the daemon; a stand-in in tests).
 using TrackStep = std::function<tracker::TrackResult(const RgbdFrame&)>;
@@ -50,19 +50,19 @@ using SourceOpener = std::function<std::unique_ptr<FrameSource>(const std::strin
 struct DaemonStats {
   int64_t frames_received = 0;
   int64_t frames_tracked = 0;
-  int64_t frames_dropped = 0;        ///< by the capture queue
-  int64_t publish_queue_drops = 0;   ///< results the LCM thread could not keep up with
+  int64_t frames_dropped = 0;  ///< by the capture queue
+  int64_t publish_queue_drops = 0;  ///< results the LCM thread could not keep up with
   int64_t publish_failures = 0;
   int64_t results_published = 0;
   int64_t watchdog_pings = 0;
   int64_t source_timeouts = 0;
-  int64_t source_events = 0;         ///< files skipped by a recording source, size changes, ... (logged)
-  int64_t device_losses = 0;         ///< transitions streaming -> lost or reconnecting
-  int64_t record_events_written = 0; ///< daemon.record_dir: events in the recording files
-  int64_t record_events_dropped = 0; ///< not recorded: queue full, write failing, left at stop
-  int64_t record_write_errors = 0;   ///< failed writes / file creations (disk full, I/O error)
+  int64_t source_events = 0;  ///< files skipped by a recording source, size changes, ... (logged)
+  int64_t device_losses = 0;  ///< transitions streaming -> lost or reconnecting
+  int64_t record_events_written = 0;  ///< daemon.record_dir: events in the recording files
+  int64_t record_events_dropped = 0;  ///< not recorded: queue full, write failing, left at stop
+  int64_t record_write_errors = 0;  ///< failed writes / file creations (disk full, I/O error)
   int64_t record_files = 0;
-  int64_t gripper_messages = 0;      ///< PREFIX_GRIPPERS messages received ...
+  int64_t gripper_messages = 0;  ///< PREFIX_GRIPPERS messages received ...
   int64_t gripper_messages_dropped = 0;  ///< ... and skipped (GripperInput)
   int grippers_seen = 0;
   DeviceState device = DeviceState::kStarting;
@@ -81,10 +81,9 @@ struct StartupCheck {
   std::string error;
   std::string note;
 };
-StartupCheck check_startup(const DaemonOptions& options,
-                           const SourceOpener& opener = [](const std::string& uri, const SourceOptions& o) {
-                             return open_source(uri, o);
-                           });
+StartupCheck check_startup(
+    const DaemonOptions& options,
+    const SourceOpener& opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
 
 /// The LCM URL a restart after a reload uses in place of `url` (already resolved): a file:// URL
 /// in mode w whose file exists becomes mode a, so that a reload appends to the log the daemon
@@ -94,8 +93,9 @@ std::string lcm_url_for_reload(const std::string& url, bool* changed = nullptr);
 
 class Daemon {
  public:
-  Daemon(DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
-         SourceOpener opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
+  Daemon(
+      DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
+      SourceOpener opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -113,7 +113,9 @@ class Daemon {
   /// returned because they could not be (a reloaded config that cannot start).
   bool started() const { return started_; }
   /// The LCM instance maker for the publisher (a test's memq:// instance); call before run().
-  void set_lcm_maker(std::function<std::unique_ptr<lcm::LCM>(const std::string&)> maker) { lcm_maker_ = std::move(maker); }
+  void set_lcm_maker(std::function<std::unique_ptr<lcm::LCM>(const std::string&)> maker) {
+    lcm_maker_ = std::move(maker);
+  }
   /// The tracker's segmentation, which a colour hint's text names (STATUS=, the log); call before run().
   void set_segmentation(const perception::SegmentationOptions& segmentation) { segmentation_ = segmentation; }
   /// The robot's grippers as heard on PREFIX_GRIPPERS; null before run() starts the pipeline.
@@ -121,8 +123,8 @@ class Daemon {
 
  private:
   // The phases of run().
-  int start();                           ///< open the source, recorder and publisher; start the threads
-  bool supervise();                      ///< status until stop/end/fatal; true when a stop was asked
+  int start();  ///< open the source, recorder and publisher; start the threads
+  bool supervise();  ///< status until stop/end/fatal; true when a stop was asked
   void stop_and_report(bool stop_asked);  ///< join, flush, and log the summary
   struct Captured {
     RgbdFrame frame;
@@ -147,14 +149,14 @@ class Daemon {
   TrackStep step_;
   SystemdNotifier notifier_;
   SourceOpener opener_;
-  std::unique_ptr<Recorder> recorder_;    // before publisher_: the publisher's tap feeds it
+  std::unique_ptr<Recorder> recorder_;  // before publisher_: the publisher's tap feeds it
   std::unique_ptr<GripperInput> gripper_input_;  // before publisher_: its receiving thread feeds it
   std::unique_ptr<LcmPublisher> publisher_;
   std::function<std::unique_ptr<lcm::LCM>(const std::string&)> lcm_maker_;
   BoundedQueue<Captured> queue_;
 
-  mutable std::mutex mutex_;            // guards everything below
-  std::condition_variable wake_;        // supervisor: stop, finish, fatal, device change
+  mutable std::mutex mutex_;  // guards everything below
+  std::condition_variable wake_;  // supervisor: stop, finish, fatal, device change
   std::condition_variable capture_wake_;  // capture thread: stop during reopen back-off
   std::unique_ptr<FrameSource> source_;
   std::string source_uri_;
@@ -175,8 +177,8 @@ class Daemon {
   int64_t tracked_at_last_status_ = 0;
   std::chrono::steady_clock::time_point last_status_time_;
   std::chrono::steady_clock::time_point last_tracked_time_;  // of the last tracked frame
-  std::optional<tracker::ColourHint> colour_hint_;            // of the last tracked frame
-  perception::SegmentationOptions segmentation_;              // the tracker's (the hint's text names it)
+  std::optional<tracker::ColourHint> colour_hint_;  // of the last tracked frame
+  perception::SegmentationOptions segmentation_;  // the tracker's (the hint's text names it)
   bool capture_stuck_ = false;
   bool started_ = false;
 

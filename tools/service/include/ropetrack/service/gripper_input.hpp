@@ -23,19 +23,27 @@ namespace ropetrack::tools {
 class GripperInput {
  public:
   struct Options {
-    std::string channel;                  ///< for the log lines
-    GripperTimeline::Options timeline;    ///< max_age_us from daemon.gripper_max_age_ms
-    std::string robot_frame;              ///< empty: only camera_optical messages
+    std::string channel;  ///< for the log lines
+    GripperTimeline::Options timeline;  ///< max_age_us from daemon.gripper_max_age_ms
+    std::string robot_frame;  ///< empty: only camera_optical messages
     Eigen::Isometry3d camera_from_robot = Eigen::Isometry3d::Identity();
   };
   /// Why a message was skipped.
-  enum class Drop : int { kUndecodable = 0, kBadContent, kUnknownFrame, kOutOfOrder, kNotFinite, kFuture, kTooManyGrippers };
+  enum class Drop : int {
+    kUndecodable = 0,
+    kBadContent,
+    kUnknownFrame,
+    kOutOfOrder,
+    kNotFinite,
+    kFuture,
+    kTooManyGrippers
+  };
   static constexpr int kDropReasons = 7;
   struct Counters {
-    int64_t messages = 0;                 ///< received, used or not
-    int64_t dropped = 0;                  ///< messages with at least one gripper sample skipped
+    int64_t messages = 0;  ///< received, used or not
+    int64_t dropped = 0;  ///< messages with at least one gripper sample skipped
     std::array<int64_t, kDropReasons> by_reason{};
-    int grippers_seen = 0;                ///< distinct gripper ids in the timeline
+    int grippers_seen = 0;  ///< distinct gripper ids in the timeline
   };
 
   explicit GripperInput(Options options);

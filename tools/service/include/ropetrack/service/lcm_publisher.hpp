@@ -36,7 +36,7 @@ struct StageStats {
 
 /// What ropetrackd reports on PREFIX_STATUS.
 struct StatusSnapshot {
-  int64_t utime = 0;   ///< host clock, µs
+  int64_t utime = 0;  ///< host clock, µs
   std::string source_uri;
   DeviceState device = DeviceState::kStarting;
   /// The last frame's status, or LOST when it is stale (`stale`).
@@ -48,12 +48,12 @@ struct StatusSnapshot {
   double frame_rate_hz = 0;
   int64_t frames_received = 0;
   int64_t frames_tracked = 0;
-  int64_t frames_dropped = 0;     ///< capture queue (tracker behind)
-  int64_t publish_failures = 0;   ///< lcm publish errors + results dropped by the publish queue
+  int64_t frames_dropped = 0;  ///< capture queue (tracker behind)
+  int64_t publish_failures = 0;  ///< lcm publish errors + results dropped by the publish queue
   std::vector<StageStats> stages;
   perception::TablePlane table;
   tracker::TrackCounters tracker_counters;  ///< of the last tracked frame
-  int grippers_seen = 0;           ///< PREFIX_GRIPPERS (GripperInput)
+  int grippers_seen = 0;  ///< PREFIX_GRIPPERS (GripperInput)
   int64_t gripper_messages = 0;
   int64_t gripper_messages_dropped = 0;
 };
@@ -79,14 +79,14 @@ using PublishTap = std::function<void(const std::string& channel, int64_t utime,
 class LcmPublisher {
  public:
   struct Options {
-    std::string url;   ///< passed to lcm::LCM as is (resolve it first)
+    std::string url;  ///< passed to lcm::LCM as is (resolve it first)
     wire::ChannelNames channels = wire::ChannelNames::with_prefix("ROPETRACK");
     std::string frame_name = "camera_optical";
     bool publish_cloud = true;
     bool publish_frames = false;
     wire::FrameEncoding frame_encoding;  ///< how PREFIX_FRAME's images are written (raw by default)
     size_t queue_depth = 8;
-    PublishTap tap;   ///< optional (ropetrackd's recording)
+    PublishTap tap;  ///< optional (ropetrackd's recording)
     /// Messages received on the same LCM (the robot's grippers): each channel's handler gets the
     /// bytes, from a receiving thread of its own. None, or a file:// URL (a log being written is
     /// not read): no receiving thread.
@@ -102,8 +102,8 @@ class LcmPublisher {
     int64_t results_published = 0;
     int64_t frames_published = 0;
     int64_t status_published = 0;
-    int64_t queue_drops = 0;         ///< results dropped because the LCM thread was behind
-    int64_t publish_failures = 0;    ///< lcm publish calls that returned an error
+    int64_t queue_drops = 0;  ///< results dropped because the LCM thread was behind
+    int64_t publish_failures = 0;  ///< lcm publish calls that returned an error
   };
 
   /// Throws std::runtime_error naming the URL if LCM cannot be initialised with it.

@@ -22,8 +22,8 @@ bool stderr_is_journal();
 struct LogConfig {
   std::string program = "ropetrackd";
   LogLevel level = LogLevel::kInfo;
-  bool journal = false;   ///< "<N>" prefixes, no timestamps
-  int fd = 2;             ///< where lines go (tests use a pipe)
+  bool journal = false;  ///< "<N>" prefixes, no timestamps
+  int fd = 2;  ///< where lines go (tests use a pipe)
 };
 /// Sets the process-wide logger; call once at start (reads nothing from the environment itself).
 void configure_logging(const LogConfig& config);

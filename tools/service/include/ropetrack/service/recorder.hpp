@@ -4,10 +4,9 @@
 //
 // Recorder: ropetrackd's recording (config `daemon.record_dir`): a thread that writes the events
 // handed to it (never blocking the caller: a bounded queue that drops and counts) to
-// `<dir>/ropetrack-<UTC time to the µs>.lcmlog` (names sort in time order), rotating at a maximum size. A write error (ENOSPC,
-// EIO, ...) is logged once with the file and the errno text, counted, and retried with a back-off
-// (1 s doubling to 30 s) on the same file, whose torn tail was cut; events meanwhile are dropped
-// and counted.
+// `<dir>/ropetrack-<UTC time to the µs>.lcmlog` (names sort in time order), rotating at a maximum size. A write error
+// (ENOSPC, EIO, ...) is logged once with the file and the errno text, counted, and retried with a back-off (1 s
+// doubling to 30 s) on the same file, whose torn tail was cut; events meanwhile are dropped and counted.
 #include <sys/types.h>
 
 #include <chrono>
@@ -35,9 +34,9 @@ class RecordDirError : public std::runtime_error {
 class Recorder {
  public:
   struct Options {
-    std::string dir;                        ///< absolute path of an existing directory
+    std::string dir;  ///< absolute path of an existing directory
     int64_t max_file_bytes = 1024LL << 20;  ///< rotate before a file would exceed this
-    size_t queue_bytes = 64u << 20;         ///< events waiting for the disk; more are dropped
+    size_t queue_bytes = 64u << 20;  ///< events waiting for the disk; more are dropped
     std::chrono::milliseconds first_retry{1000};
     std::chrono::milliseconds max_retry{30000};
   };
@@ -45,9 +44,9 @@ class Recorder {
     int64_t events_written = 0;
     int64_t bytes_written = 0;
     int64_t events_dropped = 0;  ///< queue full, recording failed, or left at stop
-    int64_t write_errors = 0;    ///< failed file creations and writes
-    int64_t files = 0;           ///< files created
-    bool failing = false;        ///< the last write failed; retrying
+    int64_t write_errors = 0;  ///< failed file creations and writes
+    int64_t files = 0;  ///< files created
+    bool failing = false;  ///< the last write failed; retrying
     std::string current_file;
     std::string last_error;
   };
