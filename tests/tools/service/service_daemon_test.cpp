@@ -509,6 +509,7 @@ TEST_CASE("daemon: a rope of another colour: STATUS= says what the camera sees a
     hint.survey.dominant_hues[0].share = 0.95;
     hint.survey.proposed.hue_min = 116;
     hint.survey.proposed.hue_max = 124;
+    hint.survey.dominant_hues[0].proposed = hint.survey.proposed;  // as the survey has it: the largest's
     r.colour_hint = hint;
     return r;
   };
@@ -525,6 +526,21 @@ TEST_CASE("daemon: a rope of another colour: STATUS= says what the camera sees a
   daemon.request_stop();
   runner.join();
   CHECK(status == kExitOk);
+  // The same hint on the status channel, as numbers (tracker_status_t's colour hint fields).
+  const auto statuses = svc_test::decode_channel<ropetrack::tracker_status_t>(
+      svc_test::read_lcm_log(dir / "out.lcmlog"), "ROPETRACK_STATUS");
+  const auto hinted =
+      std::find_if(statuses.begin(), statuses.end(), [](const auto& st) { return st.colour_hint != 0; });
+  REQUIRE(hinted != statuses.end());
+  CHECK(hinted->colour_hint_seconds == 3.5f);
+  CHECK(hinted->foreground_pixels == 2000);
+  CHECK(hinted->rope_colour_pixels == 0);
+  REQUIRE(hinted->num_hue_windows == 1);
+  CHECK(hinted->hue_window_min[0] == 114);
+  CHECK(hinted->hue_window_max[0] == 123);
+  CHECK(hinted->hue_window_share[0] == 0.95f);
+  CHECK(hinted->proposed_hue_min[0] == 116);
+  CHECK(hinted->proposed_hue_max[0] == 124);
   std::filesystem::remove_all(dir);
 }
 

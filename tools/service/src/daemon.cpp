@@ -494,6 +494,7 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   if (stats_.frames_tracked > 0) s.since_last_frame_s = std::chrono::duration<double>(now - last_tracked_time_).count();
   mark_stale(s, stats_.frames_tracked > 0);
   s.tracker_counters = tracker_counters_;
+  if (!s.stale) s.colour_hint = colour_hint_;
   const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
   s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;
   if (periodic) {

@@ -57,6 +57,22 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
   msg.gripper_messages = status.gripper_messages;
   msg.gripper_messages_dropped = status.gripper_messages_dropped;
   msg.gripper_attachments = status.tracker_counters.attachments;
+  msg.colour_hint = status.colour_hint ? 1 : 0;
+  msg.colour_hint_seconds = status.colour_hint ? static_cast<float>(status.colour_hint->seconds) : 0.0f;
+  msg.foreground_pixels = status.colour_hint ? status.colour_hint->survey.foreground_pixels : 0;
+  msg.rope_colour_pixels = status.colour_hint ? status.colour_hint->survey.rope_colour_pixels : 0;
+  msg.num_hue_windows = 0;
+  if (status.colour_hint) {
+    for (const perception::HueShare& w : status.colour_hint->survey.dominant_hues) {
+      msg.hue_window_min.push_back(static_cast<int16_t>(w.hue_min));
+      msg.hue_window_max.push_back(static_cast<int16_t>(w.hue_max));
+      msg.hue_window_share.push_back(static_cast<float>(w.share));
+      msg.proposed_hue_min.push_back(static_cast<int16_t>(w.proposed.hue_min));
+      msg.proposed_hue_max.push_back(static_cast<int16_t>(w.proposed.hue_max));
+      msg.proposed_saturation_min.push_back(static_cast<int16_t>(w.proposed.saturation_min));
+      ++msg.num_hue_windows;
+    }
+  }
   return msg;
 }
 

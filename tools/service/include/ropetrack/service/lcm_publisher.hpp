@@ -56,6 +56,8 @@ struct StatusSnapshot {
   int grippers_seen = 0;  ///< PREFIX_GRIPPERS (GripperInput)
   int64_t gripper_messages = 0;
   int64_t gripper_messages_dropped = 0;
+  /// The last tracked frame's colour hint (no rope colour in view), when not stale.
+  std::optional<tracker::ColourHint> colour_hint;
 };
 
 /// µs since the Unix epoch on the clock live frames are stamped with (host_clock_us: monotonic,
