@@ -154,6 +154,14 @@ class VideoOut {
   std::string description_;
 };
 
+// `--out`: FILE.mp4 gives a video writer; anything else is a folder for PNG frames (made here),
+// and no writer.
+std::unique_ptr<VideoOut> open_output(const std::string& out) {
+  if (out.size() > 4 && out.substr(out.size() - 4) == ".mp4") return std::make_unique<VideoOut>(out);
+  std::filesystem::create_directories(out);
+  return nullptr;
+}
+
 // One drawn frame: to the video, or as DIR/NNNNNN.png (the frame's sequence number).
 void write_image(VideoOut* writer, const std::string& out, const RgbdFrame& frame, const cv::Mat& img) {
   if (writer) {
@@ -198,12 +206,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
                              "_CLOUD message (another --channel-prefix?)");
   }
   auto source = open_source(uri);
-  const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
-  std::unique_ptr<VideoOut> writer;
-  if (video)
-    writer = std::make_unique<VideoOut>(out);
-  else
-    std::filesystem::create_directories(out);
+  const std::unique_ptr<VideoOut> writer = open_output(out);
   RgbdFrame frame;
   int written = 0, matched = 0;
   std::optional<int64_t> first_utime;
@@ -245,12 +248,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
 int run_mask_view(const std::string& uri, const std::string& out, const perception::PerceptionOptions& perception) {
   check_outputs(source_inputs(uri), {{out, "--out"}});
   auto source = open_source(uri);
-  const bool video = out.size() > 4 && out.substr(out.size() - 4) == ".mp4";
-  std::unique_ptr<VideoOut> writer;
-  if (video)
-    writer = std::make_unique<VideoOut>(out);
-  else
-    std::filesystem::create_directories(out);
+  const std::unique_ptr<VideoOut> writer = open_output(out);
   MaskView view(perception);
   RgbdFrame frame;
   int written = 0;
