@@ -5,6 +5,7 @@
 // (often after a plain background frame, so initialisation and tracking are reached) or as raw
 // fuzz bytes. Contract: step never throws, crashes or hangs; it reports statuses; a state has
 // finite nodes.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -112,7 +113,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   config.perception.background.erosion_px = static_cast<int>(b.pick(3));
   config.tracking.num_nodes = 20 - static_cast<int>(b.pick(18));
   config.tracking.init_min_points = 3 + static_cast<int>(b.pick(40));
-  config.tracking.min_points = 1 + static_cast<int>(b.pick(20));
+  // At most init_min_points (TrackingOptions::check_fields).
+  config.tracking.min_points = 1 + static_cast<int>(b.pick(std::min(20, config.tracking.init_min_points)));
   config.tracking.init_min_length = 0.01 + 0.05 * b.pick(6);
   config.tracking.simulation_enabled = b.pick(2) == 0;
   std::string error;
@@ -133,9 +135,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     // ROPETRACK_FUZZ_VERBOSE=1: one status line per frame, to see how deep the corpus reaches.
     static const bool verbose = std::getenv("ROPETRACK_FUZZ_VERBOSE") != nullptr;
-    if (verbose)
-      std::fprintf(stderr, "frame %d %dx%d: %s %s\n", i, frame.bgr.cols, frame.bgr.rows, to_string(r.status),
-                   r.message.c_str());
+    if (verbose) {
+      std::string events;
+      for (tracker::TrackEvent e : r.events) events += std::string(" ") + tracker::event_name(e);
+      std::fprintf(stderr, "frame %d %dx%d: %s problem %d%s\n", i, frame.bgr.cols, frame.bgr.rows, to_string(r.status),
+                   static_cast<int>(r.diagnosis.problem), events.c_str());
+    }
     if (r.has_state) {
       if (!r.nodes.allFinite() || !r.registered_nodes.allFinite()) fuzz::violation("a state with non-finite nodes");
     }

@@ -3,7 +3,7 @@
 # overlay of its LCM messages, and the MJPEG-over-HTTP server).
 add_library(ropetrack_offline src/playback.cpp src/evaluation.cpp src/overlay.cpp src/soak.cpp src/output_files.cpp
   src/live_view.cpp src/mjpeg_server.cpp src/family_accuracy.cpp src/mask_view.cpp
-  src/evaluation_plot.cpp src/progress_line.cpp)
+  src/evaluation_plot.cpp src/progress_line.cpp src/track_text.cpp)
 add_library(ropetrack::offline ALIAS ropetrack_offline)
 target_include_directories(ropetrack_offline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ropetrack_offline

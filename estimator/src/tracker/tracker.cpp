@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <new>
 #include <optional>
 #include <stdexcept>
 
@@ -14,30 +15,23 @@
 
 namespace ropetrack::tracker {
 
-const char* to_string(TrackingStatus status) {
-  switch (status) {
-    case TrackingStatus::kCapturingBackground: return "CAPTURING_BACKGROUND";
-    case TrackingStatus::kInitializing: return "INITIALIZING";
-    case TrackingStatus::kTracking: return "TRACKING";
-    case TrackingStatus::kOccluded: return "OCCLUDED";
-    case TrackingStatus::kLost: return "LOST";
-  }
-  return "UNKNOWN";
-}
-
-const char* to_string(TrackEvent event) {
-  switch (event) {
-    case TrackEvent::kSimulationRestarted: return "simulation restarted from the registration";
-    case TrackEvent::kStateContradicted: return "state contradicted by the image";
-    case TrackEvent::kReinitialized: return "re-initialised";
-    case TrackEvent::kGripperAttached: return "a gripper holds the rope";
-    case TrackEvent::kGripperReleased: return "a gripper let the rope go";
-    case TrackEvent::kNoRopeColour: return "no rope colour in view";
-  }
-  return "unknown event";
-}
-
 namespace {
+
+// Fixed choices of the tracker, not options: each was measured where it is used.
+/// A track lost sooner than this after it began does not orient the next initialisation.
+constexpr int kTrustedTrackFrames = 15;
+/// An end seen on this many frames in a row is an end: one frame's can be a gap in the cloud.
+constexpr int kEndSeenFrames = 5;
+/// Nodes either side of a hidden piece whose motion makes the piece stale (drop_moved_history).
+constexpr Eigen::Index kStaleWindowNodes = 8;
+/// The rope's height is its nodes' 90th percentile: a rope lifted by hands, not a few noisy nodes.
+constexpr double kHeightPercentile = 0.9;
+/// A suspended simulation restarts below this share of tracking.sim_max_height (hysteresis).
+constexpr double kResumeHeightShare = 0.5;
+/// A held, pinned registration replaces a contradicted simulated state when this share of it is seen.
+constexpr double kHeldRestartSeenShare = 0.75;
+/// The colour hint comes after this much frame time without rope colour, surveyed again this often.
+constexpr int64_t kColourHintAfterUs = 3'000'000, kColourResurveyUs = 1'000'000;
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
@@ -131,19 +125,54 @@ class Tracker::Impl {
     front_.reset();
     drop_state();
     lost_nodes_.resize(0, 3);
-    initialized_once_ = false;
     counters_ = {};
     grasp_.clear();
+    phase_ = Phase::kCapturingBackground;
+    status_ = TrackingStatus::kCapturingBackground;
   }
   const TrackerConfig& config() const { return config_; }
 
  private:
+  /// The track's phase. Only transition() changes it (and reset(), back to the start).
+  enum class Phase : uint8_t {
+    kCapturingBackground,  ///< the front end averages the background; no state
+    kAcquiring,  ///< no state: waiting for a rope-like cloud (INITIALIZING; after a loss, LOST)
+    kTracking,  ///< a state follows the rope
+  };
+  /// What one frame's steps did to the track: the input of transition().
+  enum class FrameOutcome : uint8_t {
+    kBackground,  ///< the front end is still capturing the background
+    kSkipped,  ///< the frame had no usable data; a state is republished with no node seen
+    kWaiting,  ///< no state, and none could be made from this frame
+    kInitialized,  ///< a state was made from this frame's cloud
+    kTracked,  ///< the state followed this frame (well registered, or a tolerated bad frame)
+    kContradicted,  ///< the state is published, but the image contradicts it
+    kLost,  ///< the state was dropped
+  };
+  /// The one place the phase and the published status are decided, from the frame's outcome.
+  TrackingStatus transition(FrameOutcome outcome, const TrackResult& r);
+  bool has_state() const { return phase_ == Phase::kTracking; }
+  bool initialized_once() const { return counters_.initializations > 0; }
+  void note(TrackResult& r, TrackEvent event) {
+    r.events.push_back(event);
+    ++counters_.events[static_cast<size_t>(event)];
+  }
+
+  // The steps of a frame, in order (step()). Each returns what happened.
+  /// No usable data in the frame: with a state, a bad frame like an unexplained one (the last
+  /// state republished with no node seen; lost after tracking.lost_frames).
+  FrameOutcome skip_frame(TrackResult& r);
+  /// No state: make one from the cloud if it holds the rope (try_initialize).
+  FrameOutcome acquire(const RgbdFrame& frame, const perception::FrontEndResult& fe, const Eigen::MatrixX3d& cloud,
+                       TrackResult& r);
+  /// A state: register the cloud from it, simulate, weigh the published state against the image.
+  FrameOutcome follow(const RgbdFrame& frame, const perception::FrontEndResult& fe, const Eigen::MatrixX3d& cloud,
+                      TrackResult& r, double& registration_ms, double& simulation_ms);
+
   void drop_state() {
     // The state at a loss orients the next initialisation. A track lost again soon after it began
     // (a re-initialisation on a rope still moving) is not trusted to: the older state stays.
-    constexpr int kTrustedTrackFrames = 15;
-    if (has_state_ && (good_frames_ >= kTrustedTrackFrames || lost_nodes_.rows() == 0)) lost_nodes_ = registered_;
-    has_state_ = false;
+    if (has_state() && (good_frames_ >= kTrustedTrackFrames || lost_nodes_.rows() == 0)) lost_nodes_ = registered_;
     sim_.reset();
     bad_frames_ = 0;
     contradicted_run_ = 0;
@@ -156,13 +185,13 @@ class Tracker::Impl {
   /// The share of `nodes` with points seen this frame near them.
   double seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const;
   void drop_moved_history(const RgbdFrame& frame, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
+  /// A state from `cloud`, or the reason for none in r.diagnosis.
   bool try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r);
   void fill_state(TrackResult& r, const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& observed);
   Eigen::MatrixX3d prior_nodes() const;
-  Eigen::MatrixX3d predicted_prior(int64_t utime) const;
   int sim_nodes() const { return sim_links_ + 1; }
   // The registration as the tracker runs it: the cloud is corrected for the rope's radius before
-  // registration (TrackingOptions::radius_correction), so SPR's own surface offset is off, and
+  // registration (TrackingExperiments::radius_correction), so SPR's own surface offset is off, and
   // the refinement's length is the rope's (0: estimated at initialisation).
   static registration::RegistrationOptions registration_options(const TrackerConfig& config) {
     registration::RegistrationOptions r = config.registration;
@@ -170,13 +199,11 @@ class Tracker::Impl {
     r.postprocess.rope_length = config.rope.length;
     return r;
   }
-  bool make_simulation(TrackResult& r);
+  /// A simulated rope on the registration's targets; false (and why in `report`) when none can be
+  /// made. Out of memory is thrown on, like everywhere else.
+  bool make_simulation(SimulationReport& report);
   double high_height(const Eigen::MatrixX3d& points) const;
   void follow_lifted_rope(TrackResult& r);
-  /// A frame with no usable data while tracking is a bad frame like an unexplained one: the last
-  /// state is published again with no node seen, as OCCLUDED, and LOST after tracking.lost_frames.
-  void unusable_frame(TrackResult& r);
-  // The steps of one tracked frame (step()).
   struct GatedCloud {
     Eigen::MatrixX3d points;
     std::vector<uint8_t> observed;  // 1: seen this frame, 0: recovered from history
@@ -186,31 +213,36 @@ class Tracker::Impl {
   Eigen::MatrixX3d correct_radius(const Eigen::MatrixX3d& surface) const;
   GatedCloud gate(const Eigen::MatrixX3d& cloud, const std::vector<uint8_t>& recovered,
                   const Eigen::MatrixX3d& prior) const;
+  /// The registered nodes for this frame (true), or the problem in r.diagnosis (false).
   bool register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated,
-                      const Eigen::MatrixX3d& prior, std::string& message);
-  bool assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, std::string& message) const;
+                      const Eigen::MatrixX3d& prior, TrackResult& r);
+  bool assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes, FrameDiagnosis& diagnosis) const;
   void prune_recovered(const RgbdFrame& frame, const perception::FrontEndResult& fe, const GatedCloud& gated);
   std::vector<bool> supported_nodes(const Eigen::MatrixX3d& gated) const;
   TrackingStatus classify(const TrackResult& r) const;
+  /// Steps the simulated rope towards this frame's targets and guards it (guard_simulation).
+  void simulate(const RgbdFrame& frame, const GatedCloud& gated, bool registered, TrackResult& r);
   void guard_simulation(TrackResult& r, bool registered);
   StateEvidence weigh_evidence(const RgbdFrame& frame, const Eigen::MatrixX3d& nodes, const GatedCloud& gated) const;
   bool rope_elsewhere(const Eigen::MatrixX3d& cloud, const GatedCloud& gated) const;
-  void restart_from_cloud(TrackResult& r, const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
-                          const std::vector<uint8_t>& recovered);
+  /// The published state against the image (docs/design.md, "A state the image contradicts").
+  FrameOutcome judge(const RgbdFrame& frame, const perception::FrontEndResult& fe, const Eigen::MatrixX3d& cloud,
+                     const GatedCloud& gated, bool registered, TrackResult& r);
+  FrameOutcome restart_from_cloud(TrackResult& r, const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
+                                  const std::vector<uint8_t>& recovered);
 
   TrackerConfig config_;
   perception::PerceptionFrontEnd front_;
   registration::RopeRegistration registration_;
+  Phase phase_ = Phase::kCapturingBackground;
+  TrackingStatus status_ = TrackingStatus::kCapturingBackground;  // of the last frame (transition())
   std::optional<simulation::RopeSim> sim_;
-  bool has_state_ = false;
-  bool initialized_once_ = false;
   bool sim_available_ = true;
   double rope_length_ = 0;
   int sim_links_ =
       config_.simulation.num_links;  // links of the simulated rope (simulation.num_links, or fewer for a short rope)
   int bad_frames_ = 0;
   int good_frames_ = 0;  // well-registered frames since the last initialisation
-  TrackingStatus status_ = TrackingStatus::kCapturingBackground;
   Eigen::MatrixX3d registered_;  // N registered nodes (last good frame)
   Eigen::MatrixX3d lost_nodes_;  // the state when the rope was lost (orients a re-initialisation)
   Eigen::MatrixX3d targets_;  // sim_nodes() targets (resampled registration)
@@ -218,7 +250,6 @@ class Tracker::Impl {
   int64_t last_utime_ = 0;
   int64_t front_frames_ = 0;  // frames through the recovery (the clock of its pixel ages)
   StateHistory history_;  // targets_ of the last frames, by front_frames_
-  EndSlide last_slide_;  // this frame's end anchoring (diagnostics)
   bool end_seen_ = false;  // an end of the rope was seen since the last initialisation ...
   int end_seen_frames_ = 0;  // ... on this many frames in a row
   double anchor_ms_ = 0;
@@ -235,19 +266,18 @@ class Tracker::Impl {
 
 void Tracker::Impl::hint_colour(const RgbdFrame& frame, const perception::FrontEndResult& fe, TrackResult& r) {
   // A rope of a colour the segmentation does not take would leave the tracker INITIALIZING with
-  // nothing to say; after kAfter of frame time it says what it sees instead. Frame time, not a
-  // clock, so a replay is deterministic.
-  constexpr int64_t kAfterUs = 3'000'000, kResurveyUs = 1'000'000;
-  const bool without_colour = !has_state_ && fe.cloud.points.rows() < config_.tracking.min_points;
+  // nothing to say; after kColourHintAfterUs of frame time it says what it sees instead. Frame
+  // time, not a clock, so a replay is deterministic.
+  const bool without_colour = !has_state() && fe.cloud.points.rows() < config_.tracking.min_points;
   if (!without_colour || rope_colour_utime_ < 0) {
     rope_colour_utime_ = frame.utime;
     colour_hint_.reset();
     return;
   }
   const int64_t since = frame.utime - rope_colour_utime_;
-  if (since < kAfterUs) return;
-  if (!colour_hint_ || frame.utime - colour_survey_utime_ >= kResurveyUs) {
-    if (!colour_hint_) r.events.push_back(TrackEvent::kNoRopeColour);
+  if (since < kColourHintAfterUs) return;
+  if (!colour_hint_ || frame.utime - colour_survey_utime_ >= kColourResurveyUs) {
+    if (!colour_hint_) note(r, TrackEvent::kNoRopeColour);
     colour_hint_ = ColourHint{};
     colour_hint_->survey = perception::survey_colours(frame.bgr, front_.background().raw_foreground(),
                                                       front_.rope_mask(), config_.perception.segmentation);
@@ -266,11 +296,8 @@ double Tracker::Impl::seen_share(const Eigen::MatrixX3d& nodes, const GatedCloud
 
 Eigen::MatrixX3d Tracker::Impl::hold(const RgbdFrame& frame, const Eigen::MatrixX3d& prior, TrackResult& r) {
   const GraspTracker::Changes changes = grasp_.update(frame.grippers, prior);
-  for (size_t i = 0; i < changes.released.size(); ++i) r.events.push_back(TrackEvent::kGripperReleased);
-  for (size_t i = 0; i < changes.attached.size(); ++i) {
-    r.events.push_back(TrackEvent::kGripperAttached);
-    ++counters_.attachments;
-  }
+  for (size_t i = 0; i < changes.released.size(); ++i) note(r, TrackEvent::kGripperReleased);
+  for (size_t i = 0; i < changes.attached.size(); ++i) note(r, TrackEvent::kGripperAttached);
   pins_ = grasp_.pins(prior.rows());
   return grasp_.carry(prior);
 }
@@ -280,13 +307,12 @@ void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::Matr
   // A hidden piece is a snapshot of the rope when it was last seen. If the rope seen along it has
   // moved away since, by more than stale_motion, the hidden part has moved too (a rope is one
   // body): the snapshot is stale. "Moved" is measured on the nodes visible now (observed points
-  // near them) within kWindow nodes of the piece: the distance from where such a node was then to
+  // near them) within kStaleWindowNodes nodes of the piece: the distance from where such a node was then to
   // the rope now. That distance ignores sliding along the rope (a node's place on it drifts) and
   // counts only a change of shape. The visible nodes right beside the piece are pulled towards it
   // by the registration, so the largest motion in the window counts.
   // (Needed where the image cannot tell: a rope sliding out from under a still occluder, seen
   // obliquely, lies a few pixels beside its old place and still touches it.)
-  constexpr Eigen::Index kWindow = 8;
   const auto& t = config_.tracking;
   const Eigen::Index n = targets_.rows();
   const std::vector<uint8_t> visible = node_visibility(targets_, cloud, observed, t.visibility_radius);
@@ -310,25 +336,10 @@ void Tracker::Impl::drop_moved_history(const RgbdFrame& frame, const Eigen::Matr
     Eigen::Index nearest = 0;
     (history_.nodes(index).rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&nearest);
     const Eigen::VectorXd& m = moved_since(index);
-    const Eigen::Index from = std::max<Eigen::Index>(0, nearest - kWindow);
-    const Eigen::Index to = std::min<Eigen::Index>(n - 1, nearest + kWindow);
+    const Eigen::Index from = std::max<Eigen::Index>(0, nearest - kStaleWindowNodes);
+    const Eigen::Index to = std::min<Eigen::Index>(n - 1, nearest + kStaleWindowNodes);
     return m.segment(from, to - from + 1).maxCoeff() > t.stale_motion;
   });
-}
-
-Eigen::MatrixX3d Tracker::Impl::predicted_prior(int64_t utime) const {
-  // The simulated rope moved on by its own velocity to this frame's time (docs/design.md
-  // "Prediction"), each node by at most tracking.prediction_max_step: under a fast pull the
-  // registration then starts near where the rope is now, not where it was a frame ago.
-  const auto& t = config_.tracking;
-  if (!t.prediction || !sim_ || last_utime_ == 0 || utime <= last_utime_) return prior_nodes();
-  const double dt = static_cast<double>(utime - last_utime_) * 1e-6;
-  Eigen::MatrixX3d step = sim_->node_velocities() * dt;
-  for (Eigen::Index i = 0; i < step.rows(); ++i) {
-    const double norm = step.row(i).norm();
-    if (norm > t.prediction_max_step) step.row(i) *= t.prediction_max_step / norm;
-  }
-  return registration::resample_equal_arc_length(sim_->nodes() + step, t.num_nodes);
 }
 
 Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
@@ -337,12 +348,11 @@ Eigen::MatrixX3d Tracker::Impl::prior_nodes() const {
 }
 
 double Tracker::Impl::high_height(const Eigen::MatrixX3d& points) const {
-  // The 90th-percentile height above the table: a rope lifted by hands, not a few noisy nodes.
   const Eigen::Isometry3d& world = front_.table().camera_to_world;
   std::vector<double> height(static_cast<size_t>(points.rows()));
   for (Eigen::Index p = 0; p < points.rows(); ++p)
     height[static_cast<size_t>(p)] = (world * Eigen::Vector3d(points.row(p).transpose())).z();
-  return percentile(height, 0.9);
+  return percentile(height, kHeightPercentile);
 }
 
 void Tracker::Impl::follow_lifted_rope(TrackResult& r) {
@@ -356,59 +366,70 @@ void Tracker::Impl::follow_lifted_rope(TrackResult& r) {
   if (sim_ && high > limit) {
     sim_.reset();
     velocities_.setZero();
-    r.message += std::string(r.message.empty() ? "" : "; ") + "rope lifted: simulation suspended";
-  } else if (!sim_ && high < 0.5 * limit) {
-    TrackResult ignored;
-    if (make_simulation(ignored))
-      r.message += std::string(r.message.empty() ? "" : "; ") + "rope down: simulation restarted";
+    note(r, TrackEvent::kSimulationSuspended);
+  } else if (!sim_ && high < kResumeHeightShare * limit) {
+    // A restart that fails is reported (and tried again next frame); that the rope has fewer
+    // links than simulation.num_links was said when it was first made.
+    SimulationReport restart;
+    if (make_simulation(restart)) {
+      note(r, TrackEvent::kSimulationResumed);
+    } else {
+      r.simulation = restart;
+      note(r, TrackEvent::kSimulationUnavailable);
+    }
   }
 }
 
 bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r) {
   const auto& t = config_.tracking;
+  FrameDiagnosis& why = r.diagnosis;
   if (cloud.rows() < t.init_min_points) {
-    r.message = "waiting for the rope: " + std::to_string(cloud.rows()) + " cloud points";
+    why.problem = FrameProblem::kTooFewPoints;
+    why.points = cloud.rows();
     return false;
   }
   const std::vector<int> keep = rope_like_points(cloud, t.cluster_link, t.init_min_length, t.max_rope_width);
   if (static_cast<int>(keep.size()) < t.init_min_points) {
-    r.message = "waiting for the rope: no rope-like cluster in the cloud";
+    why.problem = FrameProblem::kNoRopeLikeCluster;
     return false;
   }
   Eigen::MatrixX3d rope(static_cast<Eigen::Index>(keep.size()), 3);
   for (size_t i = 0; i < keep.size(); ++i) rope.row(static_cast<Eigen::Index>(i)) = cloud.row(keep[i]);
   const auto init = registration_.initialize(rope, t.num_nodes);
   if (init.status != registration::RegistrationStatus::kOk || !all_finite(init.nodes)) {
-    r.message = std::string("initialisation failed: ") + registration::to_string(init.status);
+    why.problem = FrameProblem::kInitializationFailed;
+    why.registration_status = init.status;
     return false;
   }
   // The cloud's geodesic extent runs over the end caps (the surface reaches one radius past the
   // centreline's ends), so an estimated length is one diameter long.
   const double seen_length = std::max(init.length - 2.0 * config_.rope.radius, 0.5 * init.length);
-  const bool known_rope = t.reinit_keeps_rope && initialized_once_ && rope_length_ > 0;
+  const TrackingExperiments& x = t.experimental;
+  const bool known_rope = x.reinit_keeps_rope && initialized_once() && rope_length_ > 0;
   if (known_rope) {
     // A re-initialisation is of the rope already measured: its length stays, and only a view of
     // (nearly) all of it starts the track again; a part would be stretched over the whole length.
     if (seen_length < t.reinit_min_fraction * rope_length_) {
-      r.message = "waiting for the whole rope: a rope-like cluster of " + std::to_string(seen_length).substr(0, 5) +
-                  " m, the rope is " + std::to_string(rope_length_).substr(0, 5) + " m";
+      why.problem = FrameProblem::kPartOfRope;
+      why.length = seen_length;
+      why.rope_length = rope_length_;
       return false;
     }
     // Optionally (off by default) a rope still in the air waits until it lies on the table; by
     // default it is re-initialised in the air and followed without the simulation
     // (follow_lifted_rope).
-    if (t.reinit_max_height > 0 && front_.table().valid) {
+    if (x.reinit_max_height > 0 && front_.table().valid) {
       const double high = high_height(rope);
-      if (high > t.reinit_max_height) {
-        r.message = "waiting for the rope to lie on the table: 10 % of it is over " +
-                    std::to_string(high).substr(0, 5) + " m above it";
+      if (high > x.reinit_max_height) {
+        why.problem = FrameProblem::kRopeInTheAir;
+        why.height = high;
         return false;
       }
     }
   } else {
     rope_length_ = config_.rope.length > 0 ? config_.rope.length : seen_length;
     // The simulated rope's links must be at least one diameter long (capsules): a rope too short
-    // for simulation.num_links gets fewer links, said in the result's message.
+    // for simulation.num_links gets fewer links (SimulationProblem::kFewerLinks).
     sim_links_ = config_.simulation.num_links;
     if (2.0 * config_.rope.radius * sim_links_ > rope_length_) {
       sim_links_ = std::max(2, static_cast<int>(std::floor(rope_length_ / (2.0 * config_.rope.radius))));
@@ -421,7 +442,7 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   if (lost_nodes_.rows() == registered_.rows()) {
     const Eigen::Index last = registered_.rows() - 1;
     double keep = 0, swap = 0;
-    if (t.reinit_match_ends) {
+    if (x.reinit_match_ends) {
       keep = (registered_.row(0) - lost_nodes_.row(0)).norm() + (registered_.row(last) - lost_nodes_.row(last)).norm();
       swap = (registered_.row(0) - lost_nodes_.row(last)).norm() + (registered_.row(last) - lost_nodes_.row(0)).norm();
     } else {
@@ -433,12 +454,14 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   targets_ = registration::resample_equal_arc_length(registered_, sim_nodes());
   velocities_ = Eigen::MatrixX3d::Zero(targets_.rows(), 3);
   sim_.reset();
-  sim_available_ = t.simulation_enabled && front_.table().valid && make_simulation(r);
+  sim_available_ = t.simulation_enabled && front_.table().valid;
+  if (sim_available_ && !make_simulation(r.simulation)) {
+    sim_available_ = false;
+    note(r, TrackEvent::kSimulationUnavailable);
+  }
   follow_lifted_rope(r);
-  if (initialized_once_) r.events.push_back(TrackEvent::kReinitialized);
+  if (initialized_once()) note(r, TrackEvent::kReinitialized);
   ++counters_.initializations;
-  has_state_ = true;
-  initialized_once_ = true;
   bad_frames_ = 0;
   good_frames_ = 0;
   contradicted_run_ = 0;
@@ -447,41 +470,43 @@ bool Tracker::Impl::try_initialize(const Eigen::MatrixX3d& cloud, TrackResult& r
   return true;
 }
 
-void Tracker::Impl::unusable_frame(TrackResult& r) {
-  if (!has_state_) return;
+Tracker::Impl::FrameOutcome Tracker::Impl::skip_frame(TrackResult& r) {
+  if (!has_state()) return FrameOutcome::kSkipped;
   if (++bad_frames_ >= config_.tracking.lost_frames) {
     drop_state();
-    status_ = TrackingStatus::kLost;
-    r.message += "; lost";
-    return;
+    note(r, TrackEvent::kTrackLost);
+    return FrameOutcome::kLost;
   }
   fill_state(r, Eigen::MatrixX3d(0, 3), {});
   std::fill(r.node_visible.begin(), r.node_visible.end(), 0);
-  status_ = TrackingStatus::kOccluded;
+  return FrameOutcome::kSkipped;
 }
 
-bool Tracker::Impl::make_simulation(TrackResult& r) {
+bool Tracker::Impl::make_simulation(SimulationReport& report) {
   auto sim_options = config_.simulation;
   sim_options.rope_length_m = rope_length_;
   sim_options.radius_m = config_.rope.radius;
   sim_options.num_links = sim_links_;
   std::string why;
   if (!sim_options.is_valid(&why)) {
-    r.message = "simulation off for this rope (publishing registered nodes): rope.length " +
-                std::to_string(rope_length_) + " m, rope.radius " + std::to_string(config_.rope.radius) + " m: " + why;
+    report.problem = SimulationProblem::kInvalidForRope;
+    report.detail = why;
     return false;
   }
   if (sim_links_ != config_.simulation.num_links) {
-    r.message = "rope of " + std::to_string(rope_length_) + " m simulated with " + std::to_string(sim_links_) +
-                " links (simulation.num_links = " + std::to_string(config_.simulation.num_links) +
-                " would make links shorter than the rope's diameter)";
+    report.problem = SimulationProblem::kFewerLinks;
+    report.links = sim_links_;
   }
   try {
     sim_.emplace(sim_options, config_.controller, front_.table().camera_to_world);
     sim_->reset(targets_);
+  } catch (const std::bad_alloc&) {
+    sim_.reset();
+    throw;  // out of memory is the process's to handle (ropetrackd exits 71), not a rope's
   } catch (const std::exception& e) {
     sim_.reset();
-    r.message = std::string("simulation unavailable, publishing registered nodes: ") + e.what();
+    report.problem = SimulationProblem::kCouldNotStart;
+    report.detail = e.what();
     return false;
   }
   return true;
@@ -512,7 +537,7 @@ Eigen::MatrixX3d Tracker::Impl::correct_radius(const Eigen::MatrixX3d& surface) 
   // across the rope's projected width, the surface lies r·cos θ nearer than the axis with
   // x = r·sin θ uniform, whose mean is r·π/4; push each point that far along its viewing ray.
   Eigen::MatrixX3d cloud = surface;
-  if (config_.tracking.radius_correction && cloud.rows() > 0) {
+  if (config_.tracking.experimental.radius_correction && cloud.rows() > 0) {
     const double shift = config_.rope.radius * M_PI / 4.0;
     cloud += (cloud.rowwise().normalized() * shift).eval();
   }
@@ -545,7 +570,7 @@ Tracker::Impl::GatedCloud Tracker::Impl::gate(const Eigen::MatrixX3d& cloud, con
 }
 
 bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::MatrixX3d& nodes,
-                               std::string& message) const {
+                               FrameDiagnosis& diagnosis) const {
   // How well the registered rope explains the gated cloud: a bad frame when the mean distance, or
   // the fraction of points far from the rope, is too large.
   const auto& t = config_.tracking;
@@ -560,7 +585,8 @@ bool Tracker::Impl::assess_fit(const Eigen::MatrixX3d& gated, const Eigen::Matri
   const double mean = sum / static_cast<double>(gated.rows());
   const double far_fraction = far / static_cast<double>(gated.rows());
   if (mean > t.lost_distance || far_fraction > t.lost_unexplained_fraction) {
-    message = "poor fit: mean cloud-to-rope distance " + std::to_string(mean * 1000).substr(0, 5) + " mm";
+    diagnosis.problem = FrameProblem::kPoorFit;
+    diagnosis.mean_distance = mean;
     return false;
   }
   return true;
@@ -599,9 +625,11 @@ TrackingStatus Tracker::Impl::classify(const TrackResult& r) const {
 }
 
 bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::FrontEndResult& fe,
-                                   const GatedCloud& gated, const Eigen::MatrixX3d& prior, std::string& message) {
+                                   const GatedCloud& gated, const Eigen::MatrixX3d& prior, TrackResult& r) {
+  const TrackingExperiments& x = config_.tracking.experimental;
   if (gated.points.rows() < config_.tracking.min_points) {
-    message = "rope not seen: " + std::to_string(gated.points.rows()) + " cloud points near the rope";
+    r.diagnosis.problem = FrameProblem::kRopeNotSeen;
+    r.diagnosis.points = gated.points.rows();
     return false;
   }
   ImageEvidence image;
@@ -613,7 +641,7 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
     image.rest_height = config_.rope.radius;
   }
   registration::SprVisibility visibility;
-  if (config_.tracking.hidden_node_mask) {
+  if (x.hidden_node_mask) {
     visibility.seen_points = gated.observed;
     visibility.hidden_nodes.resize(static_cast<size_t>(prior.rows()));
     for (Eigen::Index i = 0; i < prior.rows(); ++i)
@@ -624,14 +652,14 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
       for (size_t i = 0; i < under.size(); ++i) visibility.hidden_nodes[i] |= under[i];
     }
   }
-  const auto reg = registration_.register_frame(gated.points, prior, rope_length_,
-                                                config_.tracking.hidden_node_mask ? &visibility : nullptr,
-                                                pins_.empty() ? nullptr : &pins_);
+  const auto reg = registration_.register_frame(
+      gated.points, prior, rope_length_, x.hidden_node_mask ? &visibility : nullptr, pins_.empty() ? nullptr : &pins_);
   if (reg.status != registration::RegistrationStatus::kOk || !all_finite(reg.nodes)) {
-    message = std::string("registration: ") + registration::to_string(reg.status);
+    r.diagnosis.problem = FrameProblem::kRegistrationFailed;
+    r.diagnosis.registration_status = reg.status;
     return false;
   }
-  if (!assess_fit(gated.points, reg.nodes, message)) return false;
+  if (!assess_fit(gated.points, reg.nodes, r.diagnosis)) return false;
   registered_ = reg.nodes;
   const auto t_anchor = Clock::now();
   // With neither end seen the prior's places along the rope are kept, once an end seen since the
@@ -642,10 +670,13 @@ bool Tracker::Impl::register_frame(const RgbdFrame& frame, const perception::Fro
   // 2.1 -> 2.9 mm and fold 3.3 -> 4.4 mm; skipping only its slide, fold 3.0 mm but 201 LOST
   // frames in view instead of 132.
   const auto& anchor = config_.tracking.end_anchor;
-  last_slide_ = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
-  // One frame's end can be a gap in the cloud; an end seen on a few frames in a row is one.
-  constexpr int kEndSeenFrames = 5;
-  end_seen_frames_ = last_slide_.first_seen || last_slide_.last_seen ? end_seen_frames_ + 1 : 0;
+  r.end_slide = anchor_ends(registered_, gated.points, image, anchor, end_seen_ ? &prior : nullptr);
+  if (r.end_slide.held) {
+    note(r, TrackEvent::kEndsHeld);
+  } else if (r.end_slide.slide != 0) {
+    note(r, TrackEvent::kEndSlid);
+  }
+  end_seen_frames_ = r.end_slide.first_seen || r.end_slide.last_seen ? end_seen_frames_ + 1 : 0;
   end_seen_ = end_seen_ || end_seen_frames_ >= kEndSeenFrames;
   anchor_ms_ = ms_since(t_anchor);
   const Eigen::MatrixX3d new_targets = registration::resample_equal_arc_length(registered_, sim_nodes());
@@ -668,97 +699,134 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
   for (size_t s = 0; s < 4; ++s) r.timings.push_back({perception::kFrontEndStageNames[s], timer.ms[s]});
   r.table = front_.table();
   double registration_ms = 0, simulation_ms = 0;
-  auto finish = [&]() {
+  auto finish = [&](FrameOutcome outcome) {
     r.timings.push_back({"registration", registration_ms - anchor_ms_});
     r.timings.push_back({"end_anchor", anchor_ms_});
     r.timings.push_back({"simulation", simulation_ms});
     r.timings.push_back({"total", ms_since(t_start)});
-    r.status = status_;
+    r.status = status_ = transition(outcome, r);
     r.counters = counters_;
     return r;
   };
 
+  r.diagnosis.front_end_status = fe.status;
   switch (fe.status) {
     case perception::FrontEndStatus::kCapturingBackground:
     case perception::FrontEndStatus::kBackgroundRejected:
-      status_ = TrackingStatus::kCapturingBackground;
-      r.message = fe.message;
-      return finish();
+      r.diagnosis.problem = FrameProblem::kCapturingBackground;
+      r.diagnosis.front_end_detail = fe.message;
+      return finish(FrameOutcome::kBackground);
     case perception::FrontEndStatus::kBadFrame:
     case perception::FrontEndStatus::kSizeMismatch:
     case perception::FrontEndStatus::kNoValidDepth:
-      r.message = std::string(to_string(fe.status)) + ": " + fe.message;
-      unusable_frame(r);
-      return finish();
+      r.diagnosis.problem = FrameProblem::kFrontEndRefused;
+      r.diagnosis.front_end_detail = fe.message;
+      return finish(skip_frame(r));
     case perception::FrontEndStatus::kOk: break;
   }
   if (last_utime_ != 0 && frame.utime <= last_utime_) {
     // A source whose clock went backwards (or repeats a frame): the frame is not used, so the
-    // simulation never steps back in time; the message says what happened.
-    r.message = "frame time " + std::to_string(frame.utime) + " us is not after the last frame's " +
-                std::to_string(last_utime_) + " us: frame skipped";
-    unusable_frame(r);
-    return finish();
+    // simulation never steps back in time.
+    r.diagnosis.problem = FrameProblem::kFrameTimeNotAfter;
+    r.diagnosis.previous_utime = last_utime_;
+    return finish(skip_frame(r));
   }
   ++front_frames_;  // the recovery aged its pixels by one frame
-  if (status_ == TrackingStatus::kCapturingBackground) status_ = TrackingStatus::kInitializing;
-  if (!r.table.valid && r.message.empty()) r.message = r.table.message;
 
   const Eigen::MatrixX3d cloud = correct_radius(fe.cloud.points);
   r.cloud = fe.cloud;
   r.cloud.points = cloud;
-
   hint_colour(frame, fe, r);
-  const auto t_reg = Clock::now();
-  if (!has_state_) {
-    hold(frame, Eigen::MatrixX3d(0, 3), r);  // no state: grippers that open release, none attaches
-    const bool initialized = try_initialize(cloud, r);
+  if (!has_state()) {
+    const auto t_reg = Clock::now();
+    const FrameOutcome outcome = acquire(frame, fe, cloud, r);
     registration_ms = ms_since(t_reg);
-    if (!initialized) {
-      status_ = initialized_once_ ? TrackingStatus::kLost : TrackingStatus::kInitializing;
-      return finish();
-    }
-    std::vector<uint8_t> observed(static_cast<size_t>(cloud.rows()));
-    for (size_t i = 0; i < observed.size(); ++i) observed[i] = !fe.cloud.recovered[i];
-    fill_state(r, cloud, observed);
-    history_.push(front_frames_, targets_);
-    status_ = classify(r);
-    last_utime_ = frame.utime;
-    return finish();
+    return finish(outcome);
   }
+  return finish(follow(frame, fe, cloud, r, registration_ms, simulation_ms));
+}
 
-  const Eigen::MatrixX3d prior = hold(frame, predicted_prior(frame.utime), r);
+TrackingStatus Tracker::Impl::transition(FrameOutcome outcome, const TrackResult& r) {
+  const TrackingStatus acquiring = initialized_once() ? TrackingStatus::kLost : TrackingStatus::kInitializing;
+  switch (outcome) {
+    case FrameOutcome::kBackground:
+      phase_ = Phase::kCapturingBackground;  // the front end captures only before the first state
+      return TrackingStatus::kCapturingBackground;
+    case FrameOutcome::kSkipped:
+      switch (phase_) {
+        case Phase::kCapturingBackground: return TrackingStatus::kCapturingBackground;
+        case Phase::kAcquiring: return acquiring;
+        case Phase::kTracking: return TrackingStatus::kOccluded;  // republished, no node seen
+      }
+      break;
+    case FrameOutcome::kWaiting: phase_ = Phase::kAcquiring; return acquiring;
+    case FrameOutcome::kInitialized:
+    case FrameOutcome::kTracked: phase_ = Phase::kTracking; return classify(r);
+    case FrameOutcome::kContradicted:
+      // A state the image contradicts is not promised as TRACKING or OCCLUDED (docs/design.md,
+      // "A state the image contradicts").
+      phase_ = Phase::kTracking;
+      return TrackingStatus::kLost;
+    case FrameOutcome::kLost: phase_ = Phase::kAcquiring; return TrackingStatus::kLost;
+  }
+  return status_;
+}
+
+Tracker::Impl::FrameOutcome Tracker::Impl::acquire(const RgbdFrame& frame, const perception::FrontEndResult& fe,
+                                                   const Eigen::MatrixX3d& cloud, TrackResult& r) {
+  hold(frame, Eigen::MatrixX3d(0, 3), r);  // no state: grippers that open release, none attaches
+  if (!try_initialize(cloud, r)) return FrameOutcome::kWaiting;
+  std::vector<uint8_t> observed(static_cast<size_t>(cloud.rows()));
+  for (size_t i = 0; i < observed.size(); ++i) observed[i] = !fe.cloud.recovered[i];
+  fill_state(r, cloud, observed);
+  history_.push(front_frames_, targets_);
+  last_utime_ = frame.utime;
+  return FrameOutcome::kInitialized;
+}
+
+Tracker::Impl::FrameOutcome Tracker::Impl::follow(const RgbdFrame& frame, const perception::FrontEndResult& fe,
+                                                  const Eigen::MatrixX3d& cloud, TrackResult& r,
+                                                  double& registration_ms, double& simulation_ms) {
+  const auto t_reg = Clock::now();
+  const Eigen::MatrixX3d prior = hold(frame, prior_nodes(), r);
   const GatedCloud gated = gate(cloud, fe.cloud.recovered, prior);
-  const bool good = register_frame(frame, fe, gated, prior, r.message);
+  const bool good = register_frame(frame, fe, gated, prior, r);
   registration_ms = ms_since(t_reg);
   bad_frames_ = good ? 0 : bad_frames_ + 1;
   good_frames_ += good ? 1 : 0;
   if (bad_frames_ >= config_.tracking.lost_frames) {
     drop_state();
-    status_ = TrackingStatus::kLost;
-    r.message += r.message.empty() ? "lost" : "; lost";
-    return finish();
+    note(r, TrackEvent::kTrackLost);
+    return FrameOutcome::kLost;
   }
-
   const auto t_sim = Clock::now();
-  if (good) follow_lifted_rope(r);
-  if (sim_) {
-    std::vector<bool> valid =
-        good ? supported_nodes(gated.points) : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
-    // A held node follows its gripper at full gain, seen or not.
-    if (good)
-      for (const Attachment& a : grasp_.attachments())
-        valid[static_cast<size_t>(std::lround(a.arc_fraction * static_cast<double>(targets_.rows() - 1)))] = true;
-    const auto s = sim_->step(targets_, valid, frame.utime);
-    if (!s.ok() && r.message.empty()) r.message = "simulation: " + s.describe();
-    guard_simulation(r, good);
-  } else if (!good) {
-    velocities_.setZero();
-  }
+  simulate(frame, gated, good, r);
   simulation_ms = ms_since(t_sim);
   last_utime_ = frame.utime;
-
   fill_state(r, gated.points, gated.observed);
+  return judge(frame, fe, cloud, gated, good, r);
+}
+
+void Tracker::Impl::simulate(const RgbdFrame& frame, const GatedCloud& gated, bool registered, TrackResult& r) {
+  if (registered) follow_lifted_rope(r);
+  if (!sim_) {
+    if (!registered) velocities_.setZero();
+    return;
+  }
+  std::vector<bool> valid =
+      registered ? supported_nodes(gated.points) : std::vector<bool>(static_cast<size_t>(targets_.rows()), false);
+  // A held node follows its gripper at full gain, seen or not.
+  if (registered)
+    for (const Attachment& a : grasp_.attachments())
+      valid[static_cast<size_t>(std::lround(a.arc_fraction * static_cast<double>(targets_.rows() - 1)))] = true;
+  const simulation::SimStatus s = sim_->step(targets_, valid, frame.utime);
+  if (!s.ok()) r.simulation.failed_step = s;
+  guard_simulation(r, registered);
+}
+
+Tracker::Impl::FrameOutcome Tracker::Impl::judge(const RgbdFrame& frame, const perception::FrontEndResult& fe,
+                                                 const Eigen::MatrixX3d& cloud, const GatedCloud& gated,
+                                                 bool registered, TrackResult& r) {
   r.evidence = weigh_evidence(frame, r.nodes, gated);
   const auto& t = config_.tracking;
   auto is_contradicted = [&](const StateEvidence& e) {
@@ -766,36 +834,29 @@ TrackResult Tracker::Impl::step(const RgbdFrame& frame) {
            (e.unexplained_fraction > t.unexplained_cloud_fraction && rope_elsewhere(cloud, gated));
   };
   bool contradicted = is_contradicted(r.evidence);
-  if (contradicted && good && sim_ && !grasp_.attachments().empty() && seen_share(targets_, gated) >= 0.75 &&
+  if (contradicted && registered && sim_ && !grasp_.attachments().empty() &&
+      seen_share(targets_, gated) >= kHeldRestartSeenShare &&
       !is_contradicted(weigh_evidence(frame, targets_, gated))) {
     // A hand that lifts or carries the rope it holds outruns the simulated rope on its table; the
     // registration, pinned to the gripper and seen for the most part, is not contradicted: the
     // simulation restarts from it (docs/design.md, "Grippers"), as the guard restarts one that
     // ran away. (Mostly hidden, under a board or a forearm, the registration is a guess too.)
     sim_->reset(targets_);
-    r.events.push_back(TrackEvent::kSimulationRestarted);
-    ++counters_.simulation_restarts;
+    note(r, TrackEvent::kSimulationRestarted);
     fill_state(r, gated.points, gated.observed);
     r.evidence = weigh_evidence(frame, r.nodes, gated);
     contradicted = is_contradicted(r.evidence);
   }
   if (contradicted) {
-    // A state the image contradicts is not promised as TRACKING or OCCLUDED (docs/design.md, "A
-    // state the image contradicts"): LOST, and after a few such frames the track starts again.
-    r.events.push_back(TrackEvent::kStateContradicted);
-    ++counters_.contradictions;
-    if (++contradicted_run_ >= t.contradicted_frames) {
-      restart_from_cloud(r, frame, cloud, fe.cloud.recovered);
-      return finish();
-    }
+    // LOST, and after a few such frames the track starts again from the cloud.
+    note(r, TrackEvent::kStateContradicted);
+    if (++contradicted_run_ >= t.contradicted_frames) return restart_from_cloud(r, frame, cloud, fe.cloud.recovered);
     history_.push(front_frames_, targets_);
-    status_ = TrackingStatus::kLost;
-    return finish();
+    return FrameOutcome::kContradicted;
   }
   contradicted_run_ = 0;
   history_.push(front_frames_, targets_);
-  status_ = classify(r);
-  return finish();
+  return FrameOutcome::kTracked;
 }
 
 void Tracker::Impl::guard_simulation(TrackResult& r, bool registered) {
@@ -812,8 +873,7 @@ void Tracker::Impl::guard_simulation(TrackResult& r, bool registered) {
   const bool finite = sim_->nodes().allFinite() && sim_->node_velocities().allFinite();
   if (finite && check.peak_speed_m_s <= t.max_node_speed && check.divergence_m <= t.gate_distance) return;
   sim_->reset(targets_);
-  r.events.push_back(TrackEvent::kSimulationRestarted);
-  ++counters_.simulation_restarts;
+  note(r, TrackEvent::kSimulationRestarted);
 }
 
 StateEvidence Tracker::Impl::weigh_evidence(const RgbdFrame& frame, const Eigen::MatrixX3d& nodes,
@@ -849,8 +909,9 @@ bool Tracker::Impl::rope_elsewhere(const Eigen::MatrixX3d& cloud, const GatedClo
          t.init_min_points;
 }
 
-void Tracker::Impl::restart_from_cloud(TrackResult& r, const RgbdFrame& frame, const Eigen::MatrixX3d& cloud,
-                                       const std::vector<uint8_t>& recovered) {
+Tracker::Impl::FrameOutcome Tracker::Impl::restart_from_cloud(TrackResult& r, const RgbdFrame& frame,
+                                                              const Eigen::MatrixX3d& cloud,
+                                                              const std::vector<uint8_t>& recovered) {
   // The contradicted state's hidden pieces are history of a rope that is not there: forgotten,
   // and the track starts again from what this frame sees.
   drop_state();
@@ -861,13 +922,10 @@ void Tracker::Impl::restart_from_cloud(TrackResult& r, const RgbdFrame& frame, c
     if (!recovered[i]) seen.push_back(static_cast<int>(i));
   Eigen::MatrixX3d seen_cloud(static_cast<Eigen::Index>(seen.size()), 3);
   for (size_t i = 0; i < seen.size(); ++i) seen_cloud.row(static_cast<Eigen::Index>(i)) = cloud.row(seen[i]);
-  if (!try_initialize(seen_cloud, r)) {
-    status_ = TrackingStatus::kLost;
-    return;
-  }
+  if (!try_initialize(seen_cloud, r)) return FrameOutcome::kLost;
   fill_state(r, seen_cloud, std::vector<uint8_t>(seen.size(), 1));
   history_.push(front_frames_, targets_);
-  status_ = classify(r);
+  return FrameOutcome::kInitialized;
 }
 
 Tracker::Tracker(const TrackerConfig& config) {

@@ -4,3 +4,4 @@ ropetrack_add_test(manipulation_test SOURCES manipulation_test.cpp LIBS ropetrac
 ropetrack_add_test(guard_test SOURCES guard_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)
 ropetrack_add_test(grasp_test SOURCES grasp_test.cpp LIBS ropetrack_estimator ropetrack_synthetic)
 ropetrack_add_test(colour_hint_test SOURCES colour_hint_test.cpp LIBS ropetrack_estimator ropetrack_synthetic opencv_imgproc)
+ropetrack_add_test(phases_test SOURCES phases_test.cpp LIBS ropetrack_estimator ropetrack_synthetic ropetrack::bullet_id)

@@ -34,8 +34,8 @@ TEST_CASE("a simulated rope that runs away is restarted from the registration, n
   for (int i = 0; i < scene.frame_count(); ++i) {
     const auto r = tracker.step(scene.render(i).frame);
     restart_events += has_event(r, tracker::TrackEvent::kSimulationRestarted);
-    REQUIRE(r.counters.simulation_restarts >= restarts);
-    restarts = r.counters.simulation_restarts;
+    REQUIRE(r.counters.count(tracker::TrackEvent::kSimulationRestarted) >= restarts);
+    restarts = r.counters.count(tracker::TrackEvent::kSimulationRestarted);
     if (!r.has_state || !promised(r.status)) continue;
     ++published;
     INFO("frame " << i);
@@ -54,8 +54,8 @@ TEST_CASE("the guard leaves a sound simulation alone", "[tracker][guard]") {
   tracker::Tracker tracker{tracker::TrackerConfig{}};
   tracker::TrackResult last;
   for (int i = 0; i < scene.frame_count(); ++i) last = tracker.step(scene.render(i).frame);
-  CHECK(last.counters.simulation_restarts == 0);
-  CHECK(last.counters.contradictions == 0);
+  CHECK(last.counters.count(tracker::TrackEvent::kSimulationRestarted) == 0);
+  CHECK(last.counters.count(tracker::TrackEvent::kStateContradicted) == 0);
   CHECK(last.counters.initializations == 1);
 }
 

@@ -20,7 +20,8 @@ namespace {
 struct MaterialRun {
   std::vector<double> error;  // per frame with a state and a truth
   std::vector<tracker::TrackingStatus> status;
-  std::vector<std::string> messages;
+  std::vector<tracker::FrameProblem> problems;
+  std::vector<tracker::TrackEvent> events;
   std::vector<double> rope_length;  // per frame with a state
 };
 
@@ -33,7 +34,8 @@ MaterialRun run_material(const std::string& name, const tracker::TrackerConfig& 
     const auto sf = scene.render(i);
     const tracker::TrackResult r = tracker.step(sf.frame);
     run.status.push_back(r.status);
-    run.messages.push_back(r.message);
+    run.problems.push_back(r.diagnosis.problem);
+    run.events.insert(run.events.end(), r.events.begin(), r.events.end());
     if (!r.has_state || !sf.truth.rope_present) continue;
     REQUIRE(r.nodes.allFinite());
     run.rope_length.push_back(r.rope_length);
@@ -92,15 +94,13 @@ TEST_CASE("a rope lifted out of view and laid back: followed in the air, re-acqu
     CHECK((!truth.rope_present || truth.occluded_fraction > 0.3));
   }
   REQUIRE(std::count(run.status.begin(), run.status.end(), tracker::TrackingStatus::kLost) > 0);
-  auto said = [&](const std::string& what) {
-    return std::any_of(run.messages.begin(), run.messages.end(),
-                       [&](const std::string& m) { return m.find(what) != std::string::npos; });
-  };
+  auto happened = [&](tracker::TrackEvent e) { return std::count(run.events.begin(), run.events.end(), e) > 0; };
   // It waits for most of the rope before re-initialising, and the lifted rope is followed by
   // registration alone: the simulation is suspended while it is in the air and restarted on the table.
-  CHECK(said("waiting for the whole rope"));
-  CHECK(said("rope lifted: simulation suspended"));
-  CHECK(said("rope down: simulation restarted"));
+  CHECK(std::count(run.problems.begin(), run.problems.end(), tracker::FrameProblem::kPartOfRope) > 0);
+  CHECK(happened(tracker::TrackEvent::kSimulationSuspended));
+  CHECK(happened(tracker::TrackEvent::kSimulationResumed));
+  CHECK_FALSE(happened(tracker::TrackEvent::kSimulationUnavailable));
   // The rope's length is the one measured first, after every re-initialisation.
   REQUIRE(!run.rope_length.empty());
   for (double length : run.rope_length) CHECK(length == run.rope_length.front());

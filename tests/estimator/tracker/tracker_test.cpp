@@ -186,7 +186,8 @@ TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") 
   RgbdFrame empty = good;
   empty.bgr.release();
   tracker::TrackResult r = tracker.step(empty);
-  CHECK_FALSE(r.message.empty());
+  CHECK(r.diagnosis.problem == tracker::FrameProblem::kFrontEndRefused);
+  CHECK(r.diagnosis.front_end_status == perception::FrontEndStatus::kBadFrame);
   CHECK(r.has_state);  // the last state is published again, with no node seen: OCCLUDED, not TRACKING
   CHECK(r.status == tracker::TrackingStatus::kOccluded);
   CHECK(std::count(r.node_visible.begin(), r.node_visible.end(), 0) == static_cast<long>(r.node_visible.size()));
@@ -194,7 +195,8 @@ TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") 
   RgbdFrame nan = good;
   nan.intrinsics.fx = std::nan("");
   r = tracker.step(nan);
-  CHECK(r.message.find("intrinsics") != std::string::npos);
+  CHECK(r.diagnosis.problem == tracker::FrameProblem::kFrontEndRefused);
+  CHECK(r.diagnosis.front_end_detail.find("intrinsics") != std::string::npos);
 
   RgbdFrame small = good;
   small.bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(0));
@@ -204,12 +206,14 @@ TEST_CASE("bad frames give a status and a message, never a throw", "[tracker]") 
   small.intrinsics.cx = 160;
   small.intrinsics.cy = 120;
   r = tracker.step(small);
-  CHECK(r.message.find("differs from the background") != std::string::npos);
+  CHECK(r.diagnosis.front_end_status == perception::FrontEndStatus::kSizeMismatch);
+  CHECK(r.diagnosis.front_end_detail.find("differs from the background") != std::string::npos);
 
   RgbdFrame invalid = good;
   invalid.depth_mm.setTo(0);
   r = tracker.step(invalid);
-  CHECK(r.message.find("invalid") != std::string::npos);
+  CHECK(r.diagnosis.front_end_status == perception::FrontEndStatus::kNoValidDepth);
+  CHECK(r.diagnosis.front_end_detail.find("invalid") != std::string::npos);
 
   // Tracking carries on afterwards.
   r = tracker.step(scene.render(41).frame);
@@ -246,7 +250,7 @@ TEST_CASE("a rope too short for simulation.num_links is simulated with fewer lin
     const tracker::TrackResult r = tracker.step(scene.render(i).frame);
     if (r.has_state) {
       rows = static_cast<int>(r.nodes.rows());
-      said = r.message.find("simulated with 30 links") != std::string::npos;
+      said = r.simulation.problem == tracker::SimulationProblem::kFewerLinks && r.simulation.links == 30;
     }
   }
   CHECK(rows == 31);
@@ -283,7 +287,8 @@ TEST_CASE("a frame whose time is not after the last one is skipped with a messag
   RgbdFrame back = scene.render(42).frame;
   back.utime = last.utime - 1000000;  // the source's clock went back a second
   const tracker::TrackResult r = tracker.step(back);
-  CHECK(r.message.find("is not after the last frame") != std::string::npos);
+  CHECK(r.diagnosis.problem == tracker::FrameProblem::kFrameTimeNotAfter);
+  CHECK(r.diagnosis.previous_utime == last.utime);
   CHECK(r.status == tracker::TrackingStatus::kOccluded);
   // The next frame in order is tracked again.
   CHECK(tracker.step(scene.render(43).frame).status == tracker::TrackingStatus::kTracking);

@@ -21,3 +21,5 @@ add_test(NAME cli.play_negative_max_frames_short COMMAND sh -c "! ${tool} play -
 ropetrack_add_test(live_view_test SOURCES live_view_test.cpp LIBS ropetrack_offline opencv_imgcodecs)
 # `accuracy --family`: the frames scored, the seed range, evaluate_track's mask, the run in threads.
 ropetrack_add_test(family_accuracy_test SOURCES family_accuracy_test.cpp LIBS ropetrack_offline)
+# The tracker result in words.
+ropetrack_add_test(track_text_test SOURCES track_text_test.cpp LIBS ropetrack_offline)

@@ -5,6 +5,7 @@
 
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <deque>
@@ -51,6 +52,10 @@ tracker::TrackResult fake_step(const RgbdFrame& frame) {
   r.has_state = true;
   r.nodes = Eigen::MatrixX3d::Constant(4, 3, static_cast<double>(frame.sequence));
   r.timings = {{"segmentation", 0.5}, {"total", 1.0}};
+  // Typed events and the end anchoring, as the tracker counts and measures them.
+  r.counters.events[static_cast<size_t>(tracker::TrackEvent::kEndSlid)] = frame.sequence;
+  r.end_slide.slide = 0.001 * static_cast<double>(frame.sequence);
+  r.end_slide.first_seen = true;
   return r;
 }
 
@@ -215,6 +220,16 @@ TEST_CASE("daemon: a recording is tracked in order, nothing dropped, READY once,
   CHECK(statuses.back().frames_tracked == 40);
   CHECK(statuses.back().device_state == +ropetrack::tracker_status_t::DEVICE_END_OF_STREAM);
   CHECK(statuses.back().stage_names == std::vector<std::string>{"segmentation", "total"});
+  // Every event kind by name with its count, and the last frame's end anchoring.
+  const ropetrack::tracker_status_t& last = statuses.back();
+  REQUIRE(last.num_event_kinds == tracker::kNumTrackEvents);
+  const auto slid = std::find(last.event_names.begin(), last.event_names.end(), "end_slid");
+  REQUIRE(slid != last.event_names.end());
+  CHECK(last.event_counts[static_cast<size_t>(slid - last.event_names.begin())] == 39);
+  CHECK(last.simulation_restarts == 0);
+  CHECK(last.end_slide_m == Approx(0.039));
+  CHECK(last.first_end_seen == 1);
+  CHECK(last.last_end_seen == 0);
 
   int ready = 0;
   while (auto m = notify.receive(0ms)) ready += m->find("READY=1") != std::string::npos;

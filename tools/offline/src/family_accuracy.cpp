@@ -13,6 +13,7 @@
 
 #include "ropetrack/estimator/statistics.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
+#include "ropetrack/offline/track_text.hpp"
 #include "ropetrack/formats/printf.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
@@ -41,7 +42,7 @@ FamilyFrame frame_record(int index, const synthetic::GroundTruth& truth, const t
   f.status = static_cast<int>(r.status);
   f.present = truth.rope_present;
   f.occluded = truth.occluded_fraction;
-  f.message = r.message;
+  f.message = describe_frame(r);
   if (r.has_state && !r.node_visible.empty()) {
     f.unseen = static_cast<double>(std::count(r.node_visible.begin(), r.node_visible.end(), 0)) /
                static_cast<double>(r.node_visible.size());

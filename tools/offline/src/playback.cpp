@@ -204,9 +204,24 @@ std::string format_summary(const PlaybackSummary& s) {
           << s.status_counts[static_cast<size_t>(i)];
   }
   const tracker::TrackCounters& c = s.tracker_counters;
-  if (c.initializations > 1 || c.simulation_restarts || c.contradictions)
-    out << "\ntracker: " << c.initializations << " initialisations, " << c.simulation_restarts
-        << " simulation restarts, " << c.contradictions << " contradicted frames";
+  using tracker::TrackEvent;
+  const int64_t restarts = c.count(TrackEvent::kSimulationRestarted);
+  const int64_t contradicted = c.count(TrackEvent::kStateContradicted);
+  if (c.initializations > 1 || restarts || contradicted)
+    out << "\ntracker: " << c.initializations << " initialisations, " << restarts << " simulation restarts, "
+        << contradicted << " contradicted frames";
+  // The other events, by name (the counts tracker_status_t carries as event_names/event_counts).
+  std::string others;
+  for (int e = 0; e < tracker::kNumTrackEvents; ++e) {
+    const auto event = static_cast<TrackEvent>(e);
+    if (event == TrackEvent::kSimulationRestarted || event == TrackEvent::kStateContradicted || c.count(event) == 0)
+      continue;
+    others += ' ';
+    others += tracker::event_name(event);
+    others += '=';
+    others += std::to_string(c.count(event));
+  }
+  if (!others.empty()) out << "\ntracker events:" << others;
   if (s.colour_hint) out << "\nwarning: " << colour_hint_text(*s.colour_hint, s.segmentation);
   if (s.source_events) {
     out << "\nsource events: " << s.source_events;

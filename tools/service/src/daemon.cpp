@@ -422,6 +422,7 @@ void Daemon::tracking_loop() {
           last_tracked_time_ = Clock::now();
           colour_hint_ = result.colour_hint;
           tracker_counters_ = result.counters;
+          end_slide_ = result.end_slide;
           if (result.table.valid) table_ = result.table;
           record_timings(result);
         }
@@ -494,6 +495,7 @@ StatusSnapshot Daemon::snapshot(Clock::time_point now, bool periodic) {
   if (stats_.frames_tracked > 0) s.since_last_frame_s = std::chrono::duration<double>(now - last_tracked_time_).count();
   mark_stale(s, stats_.frames_tracked > 0);
   s.tracker_counters = tracker_counters_;
+  s.end_slide = end_slide_;
   if (!s.stale) s.colour_hint = colour_hint_;
   const double elapsed = std::chrono::duration<double>(now - last_status_time_).count();
   s.frame_rate_hz = elapsed > 0 ? static_cast<double>(stats_.frames_tracked - tracked_at_last_status_) / elapsed : 0.0;

@@ -50,13 +50,15 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) msg.camera_to_world[r][c] = transform(r, c);
   }
-  msg.simulation_restarts = status.tracker_counters.simulation_restarts;
-  msg.contradictions = status.tracker_counters.contradictions;
-  msg.initializations = status.tracker_counters.initializations;
+  using tracker::TrackEvent;
+  const tracker::TrackCounters& counts = status.tracker_counters;
+  msg.simulation_restarts = counts.count(TrackEvent::kSimulationRestarted);
+  msg.contradictions = counts.count(TrackEvent::kStateContradicted);
+  msg.initializations = counts.initializations;
   msg.grippers_seen = status.grippers_seen;
   msg.gripper_messages = status.gripper_messages;
   msg.gripper_messages_dropped = status.gripper_messages_dropped;
-  msg.gripper_attachments = status.tracker_counters.attachments;
+  msg.gripper_attachments = counts.count(TrackEvent::kGripperAttached);
   msg.colour_hint = status.colour_hint ? 1 : 0;
   msg.colour_hint_seconds = status.colour_hint ? static_cast<float>(status.colour_hint->seconds) : 0.0f;
   msg.foreground_pixels = status.colour_hint ? status.colour_hint->survey.foreground_pixels : 0;
@@ -73,6 +75,18 @@ ropetrack::tracker_status_t make_status_msg(const StatusSnapshot& status) {
       ++msg.num_hue_windows;
     }
   }
+  msg.num_event_kinds = tracker::kNumTrackEvents;
+  for (int e = 0; e < tracker::kNumTrackEvents; ++e) {
+    msg.event_names.push_back(tracker::event_name(static_cast<TrackEvent>(e)));
+    msg.event_counts.push_back(counts.events[static_cast<size_t>(e)]);
+  }
+  const tracker::EndSlide& end = status.end_slide;
+  msg.end_slide_m = static_cast<float>(end.slide);
+  msg.end_overhang_first_m = static_cast<float>(end.overhang_first);
+  msg.end_overhang_last_m = static_cast<float>(end.overhang_last);
+  msg.first_end_seen = end.first_seen ? 1 : 0;
+  msg.last_end_seen = end.last_seen ? 1 : 0;
+  msg.ends_held = end.held ? 1 : 0;
   return msg;
 }
 

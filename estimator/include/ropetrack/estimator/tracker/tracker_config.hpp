@@ -12,10 +12,39 @@
 
 namespace ropetrack::tracker {
 
-/// The tracker's own decisions: status machine, gating, visibility, radius correction, ablations.
+/// Switches that only an ablation turns (scripts/manipulation_ablation.sh, docs/accuracy.md
+/// "Manipulation"): each default is the product's behaviour, the other setting measures what the
+/// mechanism buys. Not for tuning a deployment.
+struct TrackingExperiments {
+  bool radius_correction = true;  ///< push cloud points along the viewing ray by pi/4 radius
+  bool hidden_node_mask = true;  ///< nodes an occluder hides in the image explain no point seen this frame
+  bool reinit_keeps_rope = true;  ///< a re-initialisation keeps the measured length, needs most of the rope in view
+  bool reinit_match_ends = true;  ///< node 0 after a loss: the end nearer the old node 0's (else by the whole shape)
+  double reinit_max_height = 0.0;  ///< m: a re-initialisation waits for 90 % of the rope this near the table (0 = off)
+
+  template <class V>
+  void visit(V& v) {
+    v("radius_correction", radius_correction, "push cloud points along the viewing ray by pi/4 radius", false, true);
+    v("hidden_node_mask", hidden_node_mask,
+      "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)",
+      false, true);
+    v("reinit_keeps_rope", reinit_keeps_rope,
+      "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
+    v("reinit_match_ends", reinit_match_ends,
+      "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
+    v("reinit_max_height", reinit_max_height,
+      "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off; needs "
+      "reinit_keeps_rope)",
+      0.0, 10.0);
+  }
+  /// reinit_max_height applies only to a re-initialisation that keeps the rope.
+  bool check_fields(std::string* error) const;
+  bool is_valid(std::string* error) const { return validate_options(*this, error); }
+};
+
+/// The tracker's own decisions: status machine, gating, visibility, the simulation's guards.
 struct TrackingOptions {
   int num_nodes = 50;  ///< N nodes registered by SPR
-  bool radius_correction = true;
   bool simulation_enabled = true;  ///< false: publish the registered nodes (ablation)
   double gate_distance = 0.05;  ///< cloud points farther than this from the prior are ignored, m
   double visibility_radius = 0.015;  ///< a node is visible with an observed point this close, m
@@ -32,16 +61,9 @@ struct TrackingOptions {
   double prune_distance = 0.015;  ///< m, recovered points this far from the registered rope are dropped (0 = off)
   double stale_motion =
       0.010;  ///< m, recovered points are dropped once the rope seen beside them moved this far (0 = off)
-  bool prediction = false;  ///< the prior moves on by the registered rope's last velocity
-  double prediction_max_step = 0.05;  ///< m, largest predicted move of a node in one frame
-  bool reinit_keeps_rope = true;  ///< a re-initialisation keeps the measured length and needs most of the rope in view
-  double reinit_min_fraction = 0.9;  ///< ... this fraction of its length
-  double reinit_max_height = 0.0;  ///< m: ... and lies within this of the table (90 % of it; 0 = off)
+  double reinit_min_fraction = 0.9;  ///< a re-initialisation needs this fraction of the rope's length in view
   double sim_max_height =
       0.05;  ///< m: the simulation is suspended while 10 % of the rope is higher above the table (0 = never)
-  bool reinit_match_ends =
-      true;  ///< node 0 after a loss: the end nearer to the old node 0's end (else by the whole shape)
-  bool hidden_node_mask = true;  ///< nodes an occluder hides in the image explain no point seen this frame
   double max_node_speed =
       5.0;  ///< m/s: a simulated node faster than this restarts the simulation from the registration
   double contradicted_fraction = 0.25;  ///< share of the state's nodes on visible empty table that contradicts it
@@ -50,11 +72,11 @@ struct TrackingOptions {
   int contradicted_frames = 2;  ///< contradicted frames in a row before the track starts again from the cloud
   EndAnchorOptions end_anchor;  ///< free visible ends anchor the nodes against sliding
   GraspOptions grasp;  ///< the robot's grippers hold points of the rope
+  TrackingExperiments experimental;  ///< ablation switches
 
   template <class V>
   void visit(V& v) {
     v("num_nodes", num_nodes, "N, nodes registered by SPR", 3, 400);
-    v("radius_correction", radius_correction, "push cloud points along the viewing ray by pi/4 radius", false, true);
     v("simulation_enabled", simulation_enabled, "run the Bullet rope (false: publish registered nodes)", false, true);
     v("gate_distance", gate_distance, "ignore cloud points farther than this from the prior, m", 0.005, 10.0);
     v("visibility_radius", visibility_radius, "node visible if an observed point lies within, m", 0.001, 0.2);
@@ -73,24 +95,12 @@ struct TrackingOptions {
       0.0, 1.0);
     v("stale_motion", stale_motion,
       "drop recovered points once the rope seen beside them has moved this far since, m (0 = off)", 0.0, 1.0);
-    v("prediction", prediction,
-      "start each registration from the state moved on by the registered rope's last velocity", false, true);
-    v("prediction_max_step", prediction_max_step, "largest predicted move of a node in one frame, m", 0.0, 1.0);
-    v("reinit_keeps_rope", reinit_keeps_rope,
-      "after a loss, keep the rope's measured length and wait for most of it to be in view", false, true);
     v("reinit_min_fraction", reinit_min_fraction, "share of the rope's length a cluster needs to re-initialise", 0.1,
       1.0);
-    v("reinit_max_height", reinit_max_height,
-      "after a loss, wait until 90 % of the rope lies within this height of the table, m (0 = off)", 0.0, 10.0);
     v("sim_max_height", sim_max_height,
       "suspend the simulation (publish registered nodes) while 10 % of the rope is more than this above the table, "
       "restart it from them below half of it, m (0 = never)",
       0.0, 10.0);
-    v("reinit_match_ends", reinit_match_ends,
-      "after a loss, match the ends to the old ends to keep node 0 (else the whole shape)", false, true);
-    v("hidden_node_mask", hidden_node_mask,
-      "nodes an occluder hides in the image explain no point seen this frame (they move with the rope by coherence)",
-      false, true);
     v("max_node_speed", max_node_speed,
       "a simulated node faster than this, or farther than gate_distance from its registered node, is not published: "
       "the simulation restarts from the registered nodes, m/s",
@@ -105,7 +115,11 @@ struct TrackingOptions {
       "contradicted frames in a row (published LOST) before the track re-initialises from the cloud", 1, 1000);
     v.section("end_anchor", end_anchor);
     v.section("grasp", grasp);
+    v.section("experimental", experimental);
   }
+  /// Radii and distances within the gate (points beyond it never reach a node), and a state made
+  /// from no fewer points than a frame needs to follow it.
+  bool check_fields(std::string* error) const;
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
 };
 

@@ -171,6 +171,7 @@ class Daemon {
   DeviceState device_ = DeviceState::kStarting;
   tracker::TrackingStatus tracking_ = tracker::TrackingStatus::kCapturingBackground;
   tracker::TrackCounters tracker_counters_;
+  tracker::EndSlide end_slide_;  // of the last tracked frame
   perception::TablePlane table_;
   std::vector<std::pair<std::string, std::vector<double>>> stage_ms_;  // pipeline order; rolling windows
   DaemonStats stats_;

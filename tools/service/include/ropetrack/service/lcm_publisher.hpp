@@ -53,6 +53,7 @@ struct StatusSnapshot {
   std::vector<StageStats> stages;
   perception::TablePlane table;
   tracker::TrackCounters tracker_counters;  ///< of the last tracked frame
+  tracker::EndSlide end_slide;  ///< the last tracked frame's end anchoring
   int grippers_seen = 0;  ///< PREFIX_GRIPPERS (GripperInput)
   int64_t gripper_messages = 0;
   int64_t gripper_messages_dropped = 0;
