@@ -1,6 +1,6 @@
 #include "ropetrack/driver/backends.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 const std::vector<Backend>& camera_backends() {
   static const std::vector<Backend> backends{
@@ -19,4 +19,4 @@ std::string missing_backend(const std::string& scheme) {
          "=ON, with " + backend->package + ")";
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -7,7 +7,9 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/formats/tum.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
+using ropetrack::formats::kMaxTumTextBytes;
+using ropetrack::formats::parse_tum_camera_yaml;
 
 std::string read_source_text_file(const std::string& path) {
   std::error_code ec;
@@ -58,4 +60,4 @@ CameraIntrinsics load_camera_info(const std::string& path, int width, int height
   return k;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

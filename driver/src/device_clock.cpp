@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cmath>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 int64_t host_clock_us() {
   using std::chrono::duration_cast;
@@ -32,4 +32,4 @@ int64_t DeviceClockMapper::map(uint64_t device_us, int64_t host_now_us) {
   return static_cast<int64_t>(std::llround(static_cast<double>(device_us) + offset_us_));
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -1,6 +1,6 @@
 #include "ropetrack/driver/frame_source.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 const char* to_string(SourceStatus status) {
   switch (status) {
     case SourceStatus::kFrame: return "FRAME";
@@ -22,4 +22,4 @@ const char* to_string(DeviceState state) {
   }
   return "?";
 }
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

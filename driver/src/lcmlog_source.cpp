@@ -10,7 +10,9 @@
 #include "ropetrack/formats/input_file.hpp"
 #include "ropetrack/wire/codec.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
+using ropetrack::formats::input_file_problem;
+
 namespace {
 
 // Opens the file first so that the reader's stream is ready when it is constructed.
@@ -191,4 +193,4 @@ SourceStatus LcmLogSource::read(RgbdFrame& frame) {
   return SourceStatus::kEndOfStream;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

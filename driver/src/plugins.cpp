@@ -12,7 +12,7 @@
 #include <mutex>
 #include <vector>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 namespace {
 
 using OpenSynthetic = FrameSource* (*)(const std::string*, const SourceOptions*, std::string*);
@@ -125,4 +125,4 @@ std::unique_ptr<FrameSource> open_synthetic_camera(const std::string& scene, con
   return source;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <exception>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 Reconnector::Reconnector(std::mutex& mutex, std::condition_variable& wake, Reopen reopen)
     : mutex_(mutex), wake_(wake), reopen_(std::move(reopen)) {}
@@ -66,4 +66,4 @@ Reconnector::Outcome Reconnector::wait_and_reopen(Clock::time_point deadline) {
   }
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

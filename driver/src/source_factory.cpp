@@ -14,7 +14,7 @@
 #include "ropetrack/driver/plugins.hpp"
 #include "ropetrack/driver/tum_source.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 namespace {
 
@@ -76,4 +76,4 @@ std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOpt
                         ".lcmlog or a folder with rgb.txt)");
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

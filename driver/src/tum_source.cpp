@@ -17,7 +17,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-namespace ropetrack {
+namespace ropetrack::driver {
+using ropetrack::formats::ImageHeader;
+using ropetrack::formats::parse_gripper_file;
+using ropetrack::formats::parse_tum_camera_yaml;
+using ropetrack::formats::parse_tum_index;
+using ropetrack::formats::read_image_header;
+
 namespace {
 
 constexpr double kMaxPairGap = 0.02;  // s, as TUM's associate.py
@@ -148,4 +154,4 @@ SourceStatus TumSource::read(RgbdFrame& frame) {
   return SourceStatus::kEndOfStream;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -16,7 +16,7 @@
 
 #include <libusb.h>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 const std::vector<UsbCameraModel>& supported_usb_cameras() {
   constexpr const char* kFreenect = "libfreenect (Debian libfreenect0.5), read directly";
@@ -256,4 +256,4 @@ void UsbWatcher::stop() {
 
 bool UsbWatcher::hotplug_active() const { return impl_->hotplug; }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

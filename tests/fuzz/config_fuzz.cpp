@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzz::Bytes bytes(data, size);
   const unsigned mode = bytes.pick(4);
   const std::string text = bytes.rest_text();
-  tools::RopetrackConfig config;
+  config::RopetrackConfig config;
   try {
     if (mode == 0) {
       // Overrides: one per line, applied to the defaults.
@@ -24,13 +24,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           line += c;
           continue;
         }
-        tools::apply_option_override(config, line);
+        config::apply_option_override(config, line);
         line.clear();
       }
     } else {
-      tools::load_options_yaml_text(text, config, "fuzz.yaml");
+      config::load_options_yaml_text(text, config, "fuzz.yaml");
     }
-  } catch (const tools::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     const char* expected = mode == 0 ? "--set " : "fuzz.yaml: ";
     if (!fuzz::names_input(e.what(), expected))
       fuzz::violation(std::string("error does not name the input: ") + e.what());

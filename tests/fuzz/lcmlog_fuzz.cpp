@@ -14,6 +14,11 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/driver/lcmlog_source.hpp"
 
+using ropetrack::driver::LcmLogSource;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 using namespace ropetrack;
 
 namespace {

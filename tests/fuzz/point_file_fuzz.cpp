@@ -9,7 +9,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   try {
-    const Eigen::MatrixX3d points = ropetrack::parse_point_text(text, "fuzz.pts");
+    const Eigen::MatrixX3d points = ropetrack::formats::parse_point_text(text, "fuzz.pts");
     // Each point comes from a line of at least 3 one-character tokens.
     if (static_cast<size_t>(points.rows()) > size / 5 + 1) ropetrack::fuzz::violation("more points than lines");
   } catch (const std::runtime_error& e) {

@@ -13,7 +13,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::istringstream in(std::string(reinterpret_cast<const char*>(data), size));
   try {
-    const auto frames = ropetrack::read_track(in, "fuzz.txt");
+    const auto frames = ropetrack::formats::read_track(in, "fuzz.txt");
     for (size_t i = 0; i < frames.size(); ++i) {
       const auto& f = frames[i];
       if (f.nodes.rows() < 1 || f.nodes.rows() != frames[0].nodes.rows())
@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!std::isfinite(f.timestamp)) ropetrack::fuzz::violation("non-finite timestamp accepted");
       for (Eigen::Index k = 0; k < f.nodes.size(); ++k) {
         const double v = f.nodes.data()[k];
-        if (!std::isfinite(v) || std::abs(v) > ropetrack::kMaxTrackCoordinate)
+        if (!std::isfinite(v) || std::abs(v) > ropetrack::formats::kMaxTrackCoordinate)
           ropetrack::fuzz::violation("coordinate accepted");
       }
     }

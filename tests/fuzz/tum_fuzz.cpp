@@ -19,6 +19,19 @@
 #include "ropetrack/driver/tum_source.hpp"
 #include "ropetrack/formats/image_header.hpp"
 
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+using ropetrack::driver::TumSource;
+using ropetrack::formats::describe;
+using ropetrack::formats::ImageHeader;
+using ropetrack::formats::kMaxDepthScale;
+using ropetrack::formats::kMinDepthScale;
+using ropetrack::formats::parse_image_header;
+using ropetrack::formats::parse_tum_camera_yaml;
+using ropetrack::formats::parse_tum_index;
+using ropetrack::formats::TumCamera;
+
 using namespace ropetrack;
 
 namespace {

@@ -11,7 +11,7 @@
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/formats/tum.hpp"  // kMaxTumTimestamp
 
-namespace ropetrack {
+namespace ropetrack::formats {
 namespace {
 
 bool to_double(const std::string& field, double& v) {
@@ -98,4 +98,4 @@ std::string format_gripper_line(const GripperSample& s) {
   return line;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <vector>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 namespace {
 
 uint32_t be32(const unsigned char* p) {
@@ -147,4 +147,4 @@ std::string describe(const ImageHeader& h) {
          std::to_string(h.channels) + "-channel " + to_string(h.format);
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -5,7 +5,7 @@
 #include <cerrno>
 #include <cstring>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 std::string input_file_problem(const std::string& path) {
   struct stat st {};
@@ -16,4 +16,4 @@ std::string input_file_problem(const std::string& path) {
   return "";
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -13,7 +13,7 @@
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/formats/input_file.hpp"
 
-namespace ropetrack {
+namespace ropetrack::formats {
 namespace {
 
 struct Lines {
@@ -273,4 +273,4 @@ void write_xyz(std::ostream& out, const Eigen::MatrixX3d& points) {
   }
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

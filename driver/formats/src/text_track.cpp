@@ -12,7 +12,7 @@
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/formats/input_file.hpp"
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 void write_track_line(std::ostream& out, double timestamp, const Eigen::MatrixX3d& nodes) {
   std::ostringstream line;
@@ -100,4 +100,4 @@ std::vector<TrackFrame> read_track_file(const std::string& path) {
   return read_track(in, path);
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -11,7 +11,7 @@
 
 #include "ropetrack/estimator/printable.hpp"
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 std::vector<TumIndexEntry> parse_tum_index(const std::string& text, const std::string& name) {
   std::vector<TumIndexEntry> entries;
@@ -249,4 +249,4 @@ TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name
   }
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

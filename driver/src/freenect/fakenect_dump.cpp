@@ -16,7 +16,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 namespace {
 
 namespace fs = std::filesystem;
@@ -254,4 +254,4 @@ void FakenectDumpWriter::close() {
   if (rc != 0) throw std::runtime_error("fakenect dump: cannot close " + impl_->dir + "/INDEX.txt: " + errno_text());
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -32,7 +32,7 @@
 #include "ropetrack/driver/reconnector.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -628,4 +628,4 @@ std::vector<FreenectDeviceInfo> list_freenect_devices() {
   return out;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 namespace kinect {
 
 double default_depth_m(int raw) {
@@ -106,4 +106,4 @@ cv::Mat KinectRegistration::register_depth(const cv::Mat& depth_mm) const {
   return out;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

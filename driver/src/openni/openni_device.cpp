@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-namespace ropetrack::openni_detail {
+namespace ropetrack::driver::openni_detail {
 
 namespace {
 std::mutex& runtime_mutex() {
@@ -169,4 +169,4 @@ bool try_hardware_registration(openni::Device& device) {
   return device.setImageRegistrationMode(openni::IMAGE_REGISTRATION_DEPTH_TO_COLOR) == openni::STATUS_OK;
 }
 
-}  // namespace ropetrack::openni_detail
+}  // namespace ropetrack::driver::openni_detail

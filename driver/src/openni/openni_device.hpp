@@ -7,7 +7,7 @@
 
 #include "ropetrack/driver/frame_source.hpp"
 
-namespace ropetrack::openni_detail {
+namespace ropetrack::driver::openni_detail {
 
 /// openni::OpenNI::initialize() / shutdown() pair (OpenNI counts them). Throws SourceError(kFatal)
 /// with OpenNI's extended error when no driver could be loaded. The driver modules OpenNI loaded
@@ -42,4 +42,4 @@ void mirroring_off(openni::VideoStream& stream);
 /// Depth-to-colour registration on if the device supports it; returns whether it is on.
 bool try_hardware_registration(openni::Device& device);
 
-}  // namespace ropetrack::openni_detail
+}  // namespace ropetrack::driver::openni_detail

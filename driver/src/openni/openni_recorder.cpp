@@ -10,7 +10,8 @@
 #include "openni_device.hpp"
 #include "ropetrack/formats/input_file.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
+using ropetrack::formats::input_file_problem;
 
 using openni_detail::detail;
 using openni_detail::extended_error;
@@ -114,4 +115,4 @@ OniFileInfo record_oni(const std::string& spec, const std::string& path, const O
   return inspect_open(path);
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -22,7 +22,8 @@
 #include "ropetrack/driver/reconnector.hpp"
 #include "ropetrack/driver/usb_watcher.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
+using ropetrack::formats::input_file_problem;
 
 using openni_detail::detail;
 using openni_detail::extended_error;
@@ -438,4 +439,4 @@ std::vector<OpenNiDeviceInfo> list_openni_devices() {
   return out;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

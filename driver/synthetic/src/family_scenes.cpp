@@ -25,6 +25,8 @@
 #include "ropetrack/formats/printf.hpp"
 
 namespace ropetrack::synthetic::detail {
+using ropetrack::formats::printf_string;
+
 namespace {
 
 using Vec3 = Eigen::Vector3d;

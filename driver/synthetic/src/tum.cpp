@@ -8,7 +8,7 @@
 //   camera.yaml            ROS camera_info YAML (image_width, image_height, camera_name,
 //                          camera_matrix, distortion_model, distortion_coefficients,
 //                          rectification_matrix, projection_matrix) + `depth_scale: 1000`.
-//   groundtruth.txt        text-track format (ropetrack::write_track_line): `timestamp x0 y0 z0 ...`
+//   groundtruth.txt        text-track format (ropetrack::formats::write_track_line): `timestamp x0 y0 z0 ...`
 //                          camera optical frame, metres; only frames with the rope present.
 //   scene.yaml             a ropetrack config with what a user knows of the rope: rope.radius (the
 //                          length as a comment: a user who did not measure it leaves it to the
@@ -35,6 +35,10 @@
 #include "ropetrack/synthetic/scene.hpp"
 
 namespace ropetrack::synthetic {
+using ropetrack::formats::format_gripper_line;
+using ropetrack::formats::utime_to_seconds;
+using ropetrack::formats::write_track_line;
+
 namespace {
 
 std::string timestamp_text(int64_t utime) {

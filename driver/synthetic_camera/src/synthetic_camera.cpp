@@ -4,7 +4,7 @@
 
 #include "ropetrack/synthetic/scene.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 SyntheticSource::SyntheticSource(const std::string& scene, const SourceOptions& options) : pacer_(options.realtime) {
   try {
@@ -26,16 +26,18 @@ SourceStatus SyntheticSource::read(RgbdFrame& frame) {
   return SourceStatus::kFrame;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver
 
 // The plugin's one entry point (driver/src/plugins.cpp): a new source, or nullptr with `error`
 // naming the scene (no exception crosses the library boundary).
-extern "C" __attribute__((visibility("default"))) ropetrack::FrameSource* ropetrack_open_synthetic_camera(
-    const std::string* scene, const ropetrack::SourceOptions* options, std::string* error) {
+extern "C" __attribute__((visibility("default"))) ropetrack::driver::FrameSource* ropetrack_open_synthetic_camera(
+    const std::string* scene, const ropetrack::driver::SourceOptions* options, std::string* error) {
   try {
-    return new ropetrack::SyntheticSource(*scene, *options);
+    return new ropetrack::driver::SyntheticSource(*scene, *options);
   } catch (const std::exception& e) {
-    *error = (ropetrack::is_out_of_memory(e) ? std::string(ropetrack::kOutOfMemoryPrefix) : std::string()) + e.what();
+    *error =
+        (ropetrack::driver::is_out_of_memory(e) ? std::string(ropetrack::driver::kOutOfMemoryPrefix) : std::string()) +
+        e.what();
     return nullptr;
   }
 }

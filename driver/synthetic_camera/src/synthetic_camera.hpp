@@ -9,10 +9,11 @@
 #include "ropetrack/driver/pacer.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
-namespace ropetrack {
-namespace synthetic {
+namespace ropetrack::synthetic {
 class Scene;
-}
+}  // namespace ropetrack::synthetic
+
+namespace ropetrack::driver {
 
 class SyntheticSource : public FrameSource {
  public:
@@ -31,4 +32,4 @@ class SyntheticSource : public FrameSource {
   Pacer pacer_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -5,7 +5,7 @@
 
 #include "ropetrack/driver/device_clock.hpp"
 
-using ropetrack::DeviceClockMapper;
+using ropetrack::driver::DeviceClockMapper;
 
 TEST_CASE("device timestamps map to host time with the first frame's offset", "[driver]") {
   DeviceClockMapper mapper;
@@ -42,12 +42,12 @@ TEST_CASE("the host clock reads as Unix time and never goes back", "[driver]") {
     return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
         .count();
   };
-  const int64_t first = ropetrack::host_clock_us();
+  const int64_t first = ropetrack::driver::host_clock_us();
   CHECK(std::abs(first - wall_us()) < 1'000'000);  // no step here: within a second of the wall clock
   int64_t previous = first;
   int back = 0;
   for (int i = 0; i < 100000; ++i) {
-    const int64_t now = ropetrack::host_clock_us();
+    const int64_t now = ropetrack::driver::host_clock_us();
     back += now < previous;
     previous = now;
   }

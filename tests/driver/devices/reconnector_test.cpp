@@ -9,7 +9,7 @@
 
 #include "ropetrack/driver/reconnector.hpp"
 
-using ropetrack::Reconnector;
+using ropetrack::driver::Reconnector;
 
 TEST_CASE("reconnector: a failed reopen is kept and retried when woken; a success is counted", "[driver][reconnect]") {
   std::mutex mutex;

@@ -7,6 +7,16 @@
 
 #include "ropetrack/driver/usb_watcher.hpp"
 
+using ropetrack::driver::camera_path;
+using ropetrack::driver::CameraPath;
+using ropetrack::driver::find_usb_camera_model;
+using ropetrack::driver::kinect_companion_devices;
+using ropetrack::driver::supported_usb_cameras;
+using ropetrack::driver::udev_rules_text;
+using ropetrack::driver::UsbCamera;
+using ropetrack::driver::UsbCameraModel;
+using ropetrack::driver::UsbWatcher;
+
 using namespace ropetrack;
 
 TEST_CASE("the USB id table knows the supported cameras and nothing else", "[driver]") {

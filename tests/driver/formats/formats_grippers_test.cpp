@@ -5,6 +5,9 @@
 #include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/formats/gripper_file.hpp"
 
+using ropetrack::formats::format_gripper_line;
+using ropetrack::formats::parse_gripper_file;
+
 using namespace ropetrack;
 
 TEST_CASE("grippers.txt: lines with and without a quaternion, comments, and every fault named", "[formats][grippers]") {

@@ -7,6 +7,11 @@
 
 #include "ropetrack/formats/image_header.hpp"
 
+using ropetrack::formats::describe;
+using ropetrack::formats::ImageHeader;
+using ropetrack::formats::parse_image_header;
+using ropetrack::formats::read_image_header;
+
 using namespace ropetrack;
 
 namespace {

@@ -6,7 +6,7 @@
 
 #include "ropetrack/formats/point_file.hpp"
 
-using ropetrack::parse_point_text;
+using ropetrack::formats::parse_point_text;
 
 namespace {
 std::string error_of(const std::string& text) {
@@ -36,7 +36,7 @@ TEST_CASE("xyz round trip is exact", "[registration][point_file]") {
   Eigen::MatrixX3d p(3, 3);
   p << 0.1, 1.0 / 3.0, -2e-17, M_PI, std::sqrt(2.0), 1e300, -0.0, 5e-324, 123456.789;
   std::ostringstream out;
-  ropetrack::write_xyz(out, p);
+  ropetrack::formats::write_xyz(out, p);
   CHECK(parse_point_text(out.str(), "x") == p);
 }
 
@@ -76,14 +76,15 @@ TEST_CASE("PCD ASCII point files", "[registration][point_file]") {
 }
 
 TEST_CASE("read_point_file names a missing file", "[registration][point_file]") {
-  CHECK_THROWS_WITH(ropetrack::read_point_file("/nonexistent/points.xyz"), "/nonexistent/points.xyz: cannot open");
+  CHECK_THROWS_WITH(ropetrack::formats::read_point_file("/nonexistent/points.xyz"),
+                    "/nonexistent/points.xyz: cannot open");
   const std::string path = std::string(ROPETRACK_BINARY_DIR) + "/point_file_test.xyz";
   std::ofstream(path) << "1 2 3\n";
-  CHECK(ropetrack::read_point_file(path).rows() == 1);
+  CHECK(ropetrack::formats::read_point_file(path).rows() == 1);
 }
 
 TEST_CASE("point files: a NUL inside a number is an error that shows it", "[registration][point_file]") {
   // strtod stops at the NUL: "1\0x" used to read as 1, and the message was cut at the NUL.
   CHECK_THROWS_WITH(parse_point_text(std::string("0 1\0x 2\n", 8), "f.xyz"), "f.xyz:1: '1\\x00x' is not a number");
-  CHECK_THROWS_WITH(ropetrack::read_point_file("/"), "/: is a directory, expected a file");
+  CHECK_THROWS_WITH(ropetrack::formats::read_point_file("/"), "/: is a directory, expected a file");
 }

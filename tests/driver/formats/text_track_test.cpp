@@ -4,6 +4,10 @@
 
 #include "ropetrack/formats/text_track.hpp"
 
+using ropetrack::formats::read_track;
+using ropetrack::formats::read_track_file;
+using ropetrack::formats::write_track_line;
+
 using namespace ropetrack;
 
 TEST_CASE("text track round trip and errors", "[driver][track]") {

@@ -29,6 +29,20 @@
 #include "ropetrack/tracker_status_t.hpp"
 #include "service_test_util.hpp"
 
+using ropetrack::driver::check_fakenect_dump;
+using ropetrack::driver::FakenectDumpInfo;
+using ropetrack::driver::FakenectDumpWriter;
+using ropetrack::driver::FreenectLibrary;
+using ropetrack::driver::FreenectSource;
+using ropetrack::driver::FreenectStats;
+using ropetrack::driver::LcmLogSource;
+using ropetrack::driver::loaded_freenect_library;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+using ropetrack::formats::TrackFrame;
+
 using namespace ropetrack;
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
@@ -79,16 +93,16 @@ std::vector<TrackFrame> truth_of(const synthetic::Scene& scene) {
 }
 
 /// The tracker over a whole source (run_playback), scored against the scene by frame sequence.
-tools::Evaluation track_and_score(const std::string& uri, const synthetic::Scene& scene, int* frames) {
+offline::Evaluation track_and_score(const std::string& uri, const synthetic::Scene& scene, int* frames) {
   std::vector<TrackFrame> track;
-  tools::PlaybackOptions options;
-  const auto summary = tools::run_playback(uri, tracker::TrackerConfig{}, options,
-                                           [&](const RgbdFrame& frame, const tracker::TrackResult& r) {
-                                             if (r.has_state)
-                                               track.push_back({static_cast<double>(frame.sequence) / 30.0, r.nodes});
-                                           });
+  offline::PlaybackOptions options;
+  const auto summary = offline::run_playback(uri, tracker::TrackerConfig{}, options,
+                                             [&](const RgbdFrame& frame, const tracker::TrackResult& r) {
+                                               if (r.has_state)
+                                                 track.push_back({static_cast<double>(frame.sequence) / 30.0, r.nodes});
+                                             });
   *frames = summary.frames;
-  return tools::evaluate_track(truth_of(scene), track);
+  return offline::evaluate_track(truth_of(scene), track);
 }
 
 /// The tum: folder's depth PNGs through the 11-bit disparity of the default model and back: the
@@ -100,7 +114,8 @@ void quantise_tum_depth(const fs::path& dir) {
     REQUIRE(depth.type() == CV_16UC1);
     for (int y = 0; y < depth.rows; ++y) {
       uint16_t* row = depth.ptr<uint16_t>(y);
-      for (int x = 0; x < depth.cols; ++x) row[x] = kinect::default_mm_from_raw(kinect::default_raw_from_mm(row[x]));
+      for (int x = 0; x < depth.cols; ++x)
+        row[x] = driver::kinect::default_mm_from_raw(driver::kinect::default_raw_from_mm(row[x]));
     }
     REQUIRE(cv::imwrite(entry.path().string(), depth));
     ++images;
@@ -156,13 +171,13 @@ TEST_CASE("fakenect: 60 frames stream, colour and depth paired, depth back withi
       const uint16_t* got = frame.depth_mm.ptr<uint16_t>(y);
       const uint16_t* want = expected.depth_mm.ptr<uint16_t>(y);
       for (int x = 0; x < frame.depth_mm.cols; ++x) {
-        const bool representable = kinect::default_raw_from_mm(want[x]) != kinect::kRawInvalid;
+        const bool representable = driver::kinect::default_raw_from_mm(want[x]) != driver::kinect::kRawInvalid;
         if (!representable || got[x] == 0) {
           invalid_mismatch += representable != (got[x] != 0);
           continue;
         }
         const double error = std::abs(static_cast<double>(got[x]) - want[x]);
-        const double bound = kinect::default_rounding_bound_mm(want[x]);
+        const double bound = driver::kinect::default_rounding_bound_mm(want[x]);
         beyond_bound += error > bound + 1e-9;
         worst_mm = std::max(worst_mm, error);
         worst_ratio = std::max(worst_ratio, error / bound);
@@ -200,11 +215,11 @@ TEST_CASE("fakenect: the tracker's node error on the replay is within 1 mm of th
   synthetic::write_tum(scene, tum.string());
   use_dump(write_dump(scene, "fakenect_vs_tum_dump"));
   int tum_frames = 0, quantised_frames = 0, freenect_frames = 0;
-  const tools::Evaluation via_tum = track_and_score("tum:" + tum.string(), scene, &tum_frames);
-  const tools::Evaluation via_freenect = track_and_score("freenect", scene, &freenect_frames);
+  const offline::Evaluation via_tum = track_and_score("tum:" + tum.string(), scene, &tum_frames);
+  const offline::Evaluation via_freenect = track_and_score("freenect", scene, &freenect_frames);
   // The same tum: folder with its depth quantised as the Kinect's 11-bit disparity quantises it.
   quantise_tum_depth(tum);
-  const tools::Evaluation via_tum_11bit = track_and_score("tum:" + tum.string(), scene, &quantised_frames);
+  const offline::Evaluation via_tum_11bit = track_and_score("tum:" + tum.string(), scene, &quantised_frames);
   CHECK(tum_frames == kFrames);
   CHECK(quantised_frames == kFrames);
   CHECK(freenect_frames == kFrames);
@@ -253,7 +268,7 @@ TEST_CASE("fakenect: an unset, empty or corrupt dump folder is refused before fa
   auto source = open_source("freenect");
   RgbdFrame frame;
   REQUIRE(source->read(frame) == SourceStatus::kFrame);
-  CHECK(frame.depth_mm.at<uint16_t>(0, 0) == kinect::default_mm_from_raw(0x0303));
+  CHECK(frame.depth_mm.at<uint16_t>(0, 0) == driver::kinect::default_mm_from_raw(0x0303));
   CHECK(frame.bgr.at<cv::Vec3b>(0, 0) == cv::Vec3b(0x40, 0x40, 0x40));
   CHECK(frame.intrinsics.fx == 525.0);  // no camera_info.yaml: the nominal Kinect v1 colour camera
   CHECK(source->read(frame) == SourceStatus::kEndOfStream);

@@ -14,6 +14,17 @@
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
+using ropetrack::driver::check_fakenect_dump;
+using ropetrack::driver::FakenectDumpInfo;
+using ropetrack::driver::FakenectDumpWriter;
+using ropetrack::driver::FreenectLibrary;
+using ropetrack::driver::KinectDepthModel;
+using ropetrack::driver::KinectRegistration;
+using ropetrack::driver::loaded_freenect_library;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+
 using namespace ropetrack;
 namespace fs = std::filesystem;
 
@@ -44,7 +55,7 @@ std::string run(const std::string& command, int* status) {
 }  // namespace
 
 TEST_CASE("Kinect default depth model: disparity <-> mm round trip within rounding over 0.5-4 m", "[freenect]") {
-  using namespace kinect;
+  using namespace driver::kinect;
   // The formula and its constants (Burrus): z = 1 / (a d + b).
   CHECK(default_depth_m(0) == Approx(1.0 / 3.3309495161));
   CHECK(default_depth_m(759) == Approx(1.0 / (-0.0030711016 * 759 + 3.3309495161)));
@@ -191,7 +202,7 @@ TEST_CASE("fakenect dump writer: the layout fakenect reads, depth through the in
     for (int x = 0; x < 640; x += 11) {
       uint16_t raw = 0;
       std::memcpy(&raw, pgm.data() + 17 + (static_cast<size_t>(y) * 640 + x) * 2, 2);  // host order
-      CHECK(raw == kinect::default_raw_from_mm(frame1.depth_mm.at<uint16_t>(y, x)));
+      CHECK(raw == driver::kinect::default_raw_from_mm(frame1.depth_mm.at<uint16_t>(y, x)));
       checked += frame1.depth_mm.at<uint16_t>(y, x) != 0;
     }
   }

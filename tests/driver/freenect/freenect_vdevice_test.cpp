@@ -14,6 +14,15 @@
 #include "ropetrack/driver/freenect_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
+using ropetrack::driver::FreenectLibrary;
+using ropetrack::driver::FreenectSource;
+using ropetrack::driver::FreenectStats;
+using ropetrack::driver::loaded_freenect_library;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 using namespace ropetrack;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;

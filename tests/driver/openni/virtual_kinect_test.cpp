@@ -21,6 +21,19 @@
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::inspect_oni;
+using ropetrack::driver::list_openni_devices;
+using ropetrack::driver::OniFileInfo;
+using ropetrack::driver::OniRecordOptions;
+using ropetrack::driver::open_source;
+using ropetrack::driver::OpenNiSource;
+using ropetrack::driver::OpenNiStats;
+using ropetrack::driver::record_oni;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 using namespace ropetrack;
 using Clock = std::chrono::steady_clock;
 namespace fs = std::filesystem;

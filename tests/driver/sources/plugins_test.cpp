@@ -12,6 +12,11 @@
 #include "ropetrack/driver/plugins.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
+using ropetrack::driver::check_shared_object;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceStatus;
+
 using namespace ropetrack;
 
 namespace {

@@ -16,6 +16,14 @@
 #include "ropetrack/wire/codec.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
 
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceEvent;
+using ropetrack::driver::SourceStatus;
+using ropetrack::driver::SourceUri;
+using ropetrack::driver::TumSource;
+using ropetrack::formats::parse_tum_camera_yaml;
+using ropetrack::formats::parse_tum_index;
+
 using namespace ropetrack;
 namespace fs = std::filesystem;
 

@@ -420,7 +420,7 @@ TEST_CASE("write_tum writes files that read back bit-exact", "[synth]") {
   }
   CHECK(index == 13);
 
-  const auto track = ropetrack::read_track_file((dir / "groundtruth.txt").string());
+  const auto track = ropetrack::formats::read_track_file((dir / "groundtruth.txt").string());
   REQUIRE(track.size() == 3);  // frames 10, 11, 12 have the rope
   for (int j = 0; j < 3; ++j) {
     const SceneFrame f = scene.render(10 + j);
@@ -479,7 +479,7 @@ TEST_CASE("write_tum writes grippers.txt for a scene with hands, and none withou
   std::ifstream in(dir / "grippers.txt");
   REQUIRE(in);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto samples = ropetrack::parse_gripper_file(text, "grippers.txt");
+  const auto samples = ropetrack::formats::parse_gripper_file(text, "grippers.txt");
   size_t expected = 0, closed = 0;
   for (int i = 0; i < scene.frame_count(); ++i) expected += scene.truth(i).grippers.size();
   REQUIRE(expected > 0);

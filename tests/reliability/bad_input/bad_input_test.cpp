@@ -24,6 +24,13 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+using ropetrack::driver::LcmLogSource;
+using ropetrack::driver::missing_backend;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 // The largest single allocation while `g_track_allocations` is set: a decoder handed a few bytes
 // must not allocate megabytes because a size field says so. (GCC flags the replaced operator
 // delete's free() of memory from the replaced operator new as mismatched; here it is the pair.)
@@ -195,16 +202,16 @@ std::string source_error(const std::string& uri) {
 
 std::string config_error(const fs::path& path) {
   try {
-    tools::load_config(path.string());
+    config::load_config(path.string());
     return "";
-  } catch (const tools::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     return e.what();
   }
 }
 
 std::string points_error(const fs::path& path) {
   try {
-    ropetrack::read_point_file(path.string());
+    ropetrack::formats::read_point_file(path.string());
     return "";
   } catch (const std::runtime_error& e) {
     return e.what();

@@ -39,11 +39,11 @@ ropetrack::RgbdFrame small_frame(int64_t sequence) {
 }
 
 int count_frames(const fs::path& log) {
-  ropetrack::SourceOptions options;
-  ropetrack::LcmLogSource source(log.string(), options);
+  ropetrack::driver::SourceOptions options;
+  ropetrack::driver::LcmLogSource source(log.string(), options);
   ropetrack::RgbdFrame frame;
   int n = 0;
-  while (source.read(frame) == ropetrack::SourceStatus::kFrame) {
+  while (source.read(frame) == ropetrack::driver::SourceStatus::kFrame) {
     CHECK(frame.sequence == n);
     ++n;
   }

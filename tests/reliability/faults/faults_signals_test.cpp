@@ -199,7 +199,7 @@ int oom_child_status(void (*body)()) {
   const pid_t child = fork();
   REQUIRE(child >= 0);
   if (child == 0) {
-    std::thread t([body] { ropetrack::tools::run_or_exit_on_oom("a test thread", body); });
+    std::thread t([body] { ropetrack::service::run_or_exit_on_oom("a test thread", body); });
     t.join();
     _exit(0);  // not reached
   }
@@ -213,7 +213,7 @@ TEST_CASE("out of memory in a daemon thread ends the process with status 71 and 
           "[faults][signals]") {
   const int status = oom_child_status([] { throw std::bad_alloc(); });
   REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
+  CHECK(WEXITSTATUS(status) == ropetrack::service::kExitNoMemory);
 }
 
 TEST_CASE("an OpenCV out-of-memory error in a daemon thread ends the process with status 71", "[faults][signals]") {
@@ -221,14 +221,15 @@ TEST_CASE("an OpenCV out-of-memory error in a daemon thread ends the process wit
   // it escaped the thread (std::terminate, an abort) or was reported as a bad source (78).
   const int status = oom_child_status([] { cv::Mat huge(1 << 30, 1 << 30, CV_8UC3); });
   REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == ropetrack::tools::kExitNoMemory);
-  CHECK(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsNoMem, "x", "f", "file", 1)));
-  CHECK_FALSE(ropetrack::is_out_of_memory(cv::Exception(cv::Error::StsBadArg, "x", "f", "file", 1)));
-  CHECK(
-      ropetrack::is_out_of_memory(std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
+  CHECK(WEXITSTATUS(status) == ropetrack::service::kExitNoMemory);
+  CHECK(ropetrack::driver::is_out_of_memory(cv::Exception(cv::Error::StsNoMem, "x", "f", "file", 1)));
+  CHECK_FALSE(ropetrack::driver::is_out_of_memory(cv::Exception(cv::Error::StsBadArg, "x", "f", "file", 1)));
+  CHECK(ropetrack::driver::is_out_of_memory(
+      std::system_error(std::make_error_code(std::errc::resource_unavailable_try_again))));
   // TBB's (OpenCV's parallel loops) thread that cannot start, seen at ulimit -v 280000.
-  CHECK(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Resource temporarily unavailable")));
-  CHECK_FALSE(ropetrack::is_out_of_memory(std::runtime_error("pthread_create has failed: Invalid argument")));
+  CHECK(ropetrack::driver::is_out_of_memory(
+      std::runtime_error("pthread_create has failed: Resource temporarily unavailable")));
+  CHECK_FALSE(ropetrack::driver::is_out_of_memory(std::runtime_error("pthread_create has failed: Invalid argument")));
 }
 
 #if !defined(__SANITIZE_ADDRESS__)  // ASan reserves terabytes of address space: no ulimit -v run
@@ -257,8 +258,8 @@ TEST_CASE("ropetrackd under an address-space limit exits 0 or 71 and never abort
     }
     REQUIRE(WIFEXITED(*status));
     const int code = WEXITSTATUS(*status);
-    CHECK((code == 0 || code == ropetrack::tools::kExitNoMemory || (code == 127 && before_main)));
-    if (code == ropetrack::tools::kExitNoMemory) {
+    CHECK((code == 0 || code == ropetrack::service::kExitNoMemory || (code == 127 && before_main)));
+    if (code == ropetrack::service::kExitNoMemory) {
       ++out_of_memory;
       CHECK_THAT(err, Catch::Contains("out of memory in "));
     }

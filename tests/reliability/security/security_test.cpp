@@ -82,7 +82,7 @@ TEST_CASE("the socket inspection sees a TCP listener, a UDP socket on a fixed po
 }
 
 TEST_CASE("the default LCM URL is udpm with ttl=0, and nothing shipped overrides it", "[security]") {
-  const std::string url = ropetrack::tools::kDefaultLcmUrl;
+  const std::string url = ropetrack::config::kDefaultLcmUrl;
   CHECK(url.rfind("udpm://", 0) == 0);
   // Exactly one ttl parameter, and it is 0.
   const std::regex ttl("[?&]ttl=([0-9]+)(&|$)");
@@ -203,7 +203,7 @@ TEST_CASE("errors and log lines show the control bytes of an input escaped, neve
   // daemon's start-up error and every daemon log line escape them.
   const std::string escape = "\x1b[2J\x1b]0;forged\x07";
   CHECK(ropetrack::escape_control_bytes("a\x1b[2Jb\nsecond\tline") == "a\\x1b[2Jb\nsecond\\x09line");
-  CHECK(ropetrack::tools::format_log_line(ropetrack::tools::LogLevel::kError, "file " + escape).find('\x1b') ==
+  CHECK(ropetrack::service::format_log_line(ropetrack::config::LogLevel::kError, "file " + escape).find('\x1b') ==
         std::string::npos);
   const auto dir = svc_test::make_temp_dir("controls");
   std::ofstream(dir / "empty.yaml").close();

@@ -6,8 +6,10 @@
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/soak.hpp"
 
+using ropetrack::config::load_config;
+
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::offline;
 
 TEST_CASE("resident set is read from /proc/self/status", "[soak]") {
   const int64_t before = resident_set_kb();

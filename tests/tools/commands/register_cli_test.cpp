@@ -16,7 +16,7 @@ namespace {
 const std::string dir = std::string(ROPETRACK_BINARY_DIR) + "/registration_cli_test_";
 void write(const std::string& path, const Eigen::MatrixX3d& points) {
   std::ofstream out(path);
-  ropetrack::write_xyz(out, points);
+  ropetrack::formats::write_xyz(out, points);
 }
 int run(const std::string& args) { return std::system((std::string(ROPETRACK_TOOL) + " register " + args).c_str()); }
 }  // namespace
@@ -28,7 +28,7 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   write(dir + "cloud.xyz", cloud);
   write(dir + "nodes.xyz", prior);
   // Through the text files (17 significant digits: the same doubles).
-  const Eigen::MatrixX3d cloud_read = ropetrack::read_point_file(dir + "cloud.xyz");
+  const Eigen::MatrixX3d cloud_read = ropetrack::formats::read_point_file(dir + "cloud.xyz");
   REQUIRE(cloud_read == cloud);
 
   // The tool's defaults are one registration's (single_registration_defaults(), not the
@@ -38,21 +38,21 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
   const RegistrationResult expected = RopeRegistration(options).register_frame(cloud_read, prior);
   REQUIRE(expected.status == RegistrationStatus::kOk);
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz -o " + dir + "out.xyz") == 0);
-  CHECK(ropetrack::read_point_file(dir + "out.xyz") == expected.nodes);
+  CHECK(ropetrack::formats::read_point_file(dir + "out.xyz") == expected.nodes);
 
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --no-postprocess -o " + dir + "raw.xyz") == 0);
-  CHECK(ropetrack::read_point_file(dir + "raw.xyz") == expected.spr_nodes);
+  CHECK(ropetrack::formats::read_point_file(dir + "raw.xyz") == expected.spr_nodes);
 
   options.spr.beta = 0.08;
   const RegistrationResult with_set = RopeRegistration(options).register_frame(cloud_read, prior);
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --set registration.spr.beta=0.08 -o " + dir +
               "set.xyz") == 0);
-  CHECK(ropetrack::read_point_file(dir + "set.xyz") == with_set.nodes);
+  CHECK(ropetrack::formats::read_point_file(dir + "set.xyz") == with_set.nodes);
 
   std::ofstream(dir + "config.yaml") << "registration:\n  spr:\n    beta: 0.08\n";
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --config " + dir + "config.yaml -o " + dir +
               "cfg.xyz") == 0);
-  CHECK(ropetrack::read_point_file(dir + "cfg.xyz") == with_set.nodes);
+  CHECK(ropetrack::formats::read_point_file(dir + "cfg.xyz") == with_set.nodes);
 
   // The file overrides the tool's defaults: the tracker's structure priors and rope.length.
   RegistrationOptions tracker_options = ropetrack::tracker::tracker_registration_defaults();
@@ -63,7 +63,7 @@ TEST_CASE("ropetrack register reproduces the library bit for bit", "[registratio
       << "rope:\n  length: 0.9\nregistration:\n  spr:\n    lambda: 1000\n    tau: 1000\n";
   REQUIRE(run("--cloud " + dir + "cloud.xyz --nodes " + dir + "nodes.xyz --config " + dir + "tracker.yaml -o " + dir +
               "tracker.xyz") == 0);
-  CHECK(ropetrack::read_point_file(dir + "tracker.xyz") == as_tracker.nodes);
+  CHECK(ropetrack::formats::read_point_file(dir + "tracker.xyz") == as_tracker.nodes);
 
   // A degenerate input gives a non-zero exit status and no nodes.
   write(dir + "few.xyz", cloud.topRows(5));

@@ -13,7 +13,7 @@
 #include <cstdlib>
 #include <sstream>
 
-using namespace ropetrack::tools;
+using namespace ropetrack::config;
 
 namespace {
 std::string load_error(const std::string& yaml) {
@@ -293,17 +293,17 @@ TEST_CASE("colour hint text: what is seen, and the keys that would take it for t
   hint.survey.proposed = current;
   hint.survey.proposed.hue_min = 116;
   hint.survey.proposed.hue_max = 124;
-  const std::string text = ropetrack::tools::colour_hint_text(hint, current);
+  const std::string text = ropetrack::config::colour_hint_text(hint, current);
   CHECK(text ==
         "no rope colour in view for 3.2 s: 3 of 2161 foreground pixels match perception.segmentation "
         "(hue 170..10, saturation >= 120, value 50..255); the foreground's hues: 114..123 90 % 10..19 10 %; "
         "if the largest is the rope, set perception.segmentation hue_min: 116, hue_max: 124 (OpenCV hue "
         "0..179; `ropetrack config --defaults` explains the keys)");
   hint.survey.proposed.saturation_min = 80;
-  CHECK(ropetrack::tools::colour_hint_text(hint, current).find(", saturation_min: 80 (") != std::string::npos);
+  CHECK(ropetrack::config::colour_hint_text(hint, current).find(", saturation_min: 80 (") != std::string::npos);
   // Nothing coloured, or nothing in front of the background: said so, no proposal.
   hint.survey.dominant_hues.clear();
-  CHECK(ropetrack::tools::colour_hint_text(hint, current).find("no strong colour") != std::string::npos);
+  CHECK(ropetrack::config::colour_hint_text(hint, current).find("no strong colour") != std::string::npos);
   hint.survey.foreground_pixels = 0;
-  CHECK(ropetrack::tools::colour_hint_text(hint, current).find("is the rope in view?") != std::string::npos);
+  CHECK(ropetrack::config::colour_hint_text(hint, current).find("is the rope in view?") != std::string::npos);
 }

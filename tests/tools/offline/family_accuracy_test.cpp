@@ -9,8 +9,10 @@
 #include "ropetrack/offline/evaluation.hpp"
 #include "ropetrack/offline/family_accuracy.hpp"
 
+using ropetrack::formats::TrackFrame;
+
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::offline;
 
 namespace {
 // 30 frames of a straight 1 m rope along x at z = 1 m (camera frame), moving 1 cm a frame along y.

@@ -29,7 +29,7 @@
 #include "ropetrack/wire/codec.hpp"
 
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::offline;
 
 namespace {
 

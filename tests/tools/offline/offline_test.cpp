@@ -25,8 +25,13 @@
 #include "ropetrack/offline/progress_line.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
+using ropetrack::driver::open_source;
+using ropetrack::formats::read_track_file;
+using ropetrack::formats::TrackFrame;
+using ropetrack::formats::utime_to_seconds;
+
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::offline;
 namespace fs = std::filesystem;
 
 namespace {
@@ -541,7 +546,7 @@ TEST_CASE("demo writes the occlusion truth and summary.json and eval on its fold
 }
 
 TEST_CASE("progress line: each redraw erases the rest of the line and fits the terminal", "[offline]") {
-  using ropetrack::tools::ProgressLine;
+  using ropetrack::offline::ProgressLine;
   CHECK(ProgressLine::render("TRACKING", 80) == "\rTRACKING\x1b[K");
   // Cut one column short of the width (a wrapped line could not be redrawn in place) ...
   CHECK(ProgressLine::render("0123456789", 6) == "\r01234\x1b[K");

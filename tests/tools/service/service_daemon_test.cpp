@@ -24,8 +24,16 @@
 #include "ropetrack/service/logging.hpp"
 #include "service_test_util.hpp"
 
+using ropetrack::config::DaemonOptions;
+using ropetrack::config::LogLevel;
+using ropetrack::driver::DeviceState;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::service;
 using namespace std::chrono_literals;
 
 namespace {

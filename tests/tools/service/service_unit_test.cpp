@@ -18,8 +18,17 @@
 #include "ropetrack/service/sd_notify.hpp"
 #include "service_test_util.hpp"
 
+using ropetrack::config::ConfigError;
+using ropetrack::config::DaemonOptions;
+using ropetrack::config::load_config;
+using ropetrack::config::load_options_yaml_text;
+using ropetrack::config::LogLevel;
+using ropetrack::config::parse_log_level;
+using ropetrack::config::RopetrackConfig;
+using ropetrack::driver::DeviceState;
+
 using namespace ropetrack;
-using namespace ropetrack::tools;
+using namespace ropetrack::service;
 using namespace std::chrono_literals;
 
 TEST_CASE("frame queue: live push drops the oldest and counts it", "[service]") {

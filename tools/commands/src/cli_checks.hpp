@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 
 /// Number checks whose message shows the value and the rule, not CLI11's 309-digit bound of a double.
 inline CLI::Validator non_negative() {
@@ -29,4 +29,4 @@ inline CLI::Validator positive() {
       "NUMBER > 0");
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

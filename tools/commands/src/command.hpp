@@ -9,7 +9,7 @@ namespace CLI {
 class App;
 }
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 
 /// `setup` adds the command's flags to `sub` and returns the action to run when it is chosen.
 /// The action returns the process exit status; it may throw std::exception (reported as
@@ -57,4 +57,4 @@ struct BenchRegistration {
   }
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

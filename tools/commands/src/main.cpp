@@ -11,7 +11,9 @@
 #include "ropetrack/estimator/printable.hpp"
 
 int main(int argc, char** argv) {
-  using namespace ropetrack::tools;
+  using ropetrack::commands::command_registry;
+  using ropetrack::commands::CommandAction;
+  using ropetrack::commands::CommandInfo;
   CLI::App app{"ropetrack: real-time rope state estimation (RGB-D, SPR, Bullet)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("ropetrack ") + ROPETRACK_VERSION);

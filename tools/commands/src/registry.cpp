@@ -1,6 +1,6 @@
 #include "command.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 std::vector<CommandInfo>& command_registry() {
   static std::vector<CommandInfo> registry;
   return registry;
@@ -9,4 +9,4 @@ std::vector<BenchInfo>& bench_registry() {
   static std::vector<BenchInfo> registry;
   return registry;
 }
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 std::string colour_hint_text(const tracker::ColourHint& hint, const perception::SegmentationOptions& current) {
   const perception::ColourSurvey& s = hint.survey;
@@ -40,4 +40,4 @@ std::string colour_hint_text(const tracker::ColourHint& hint, const perception::
   return text;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

@@ -4,7 +4,7 @@
 
 #include "ropetrack/config/options_io.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 namespace {
 
 std::vector<std::string> split_path(const std::string& path) {
@@ -149,4 +149,4 @@ std::string default_config_yaml() {
          dump_options_yaml(RopetrackConfig{});
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

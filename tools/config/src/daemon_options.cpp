@@ -9,7 +9,7 @@
 #include "ropetrack/config/log_level.hpp"
 #include "ropetrack/estimator/printable.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 std::string channel_prefix_problem(const std::string& channel_prefix) {
   if (channel_prefix.empty()) return ": must not be empty";
@@ -113,4 +113,4 @@ bool parse_rigid_transform(const std::string& text, Eigen::Isometry3d& out, std:
   return fail(std::to_string(v.size()) + " numbers: expected 7 (tx ty tz qx qy qz qw) or 16 (a row-major 4x4 matrix)");
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

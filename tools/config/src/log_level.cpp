@@ -1,6 +1,6 @@
 #include "ropetrack/config/log_level.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 bool parse_log_level(const std::string& text, LogLevel& level) {
   if (text == "error")
@@ -26,4 +26,4 @@ const char* to_string(LogLevel level) {
   return "?";
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 namespace detail {
 
@@ -74,4 +74,4 @@ std::string read_config_file(const std::string& path) {
   return text.str();
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

@@ -12,7 +12,10 @@
 #include "ropetrack/estimator/statistics.hpp"
 #include "ropetrack/formats/input_file.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
+using ropetrack::formats::input_file_problem;
+using ropetrack::formats::TrackFrame;
+
 namespace {
 
 double mean_node_distance(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b) {
@@ -194,4 +197,4 @@ std::string evaluation_json(const Evaluation& ev, const std::string& indent) {
   return out;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 namespace {
 
 // gnuplot reads the script on its stdin: single quotes in a path or title would end its strings.
@@ -62,4 +62,4 @@ void plot_evaluation(const Evaluation& ev, const std::string& png, const std::st
     throw std::runtime_error("--plot: gnuplot wrote no " + png);
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -16,7 +16,11 @@
 #include "ropetrack/formats/printf.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
+using ropetrack::formats::printf_string;
+using ropetrack::formats::TrackFrame;
+using ropetrack::formats::utime_to_seconds;
+
 namespace {
 
 bool whole_number(const std::string& s, unsigned& value) {
@@ -306,4 +310,4 @@ std::string per_frame_table(const std::vector<FamilySceneScore>& scores) {
   return out;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -9,7 +9,7 @@
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/tracker_status_t.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 void set_overlay_state(const wire::RopeStateValues& s, OverlayInput& in) {
   in.nodes = s.nodes;
@@ -242,4 +242,4 @@ std::optional<cv::Mat> LiveSubscriber::poll(int timeout_ms) {
   return std::nullopt;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -2,7 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 namespace {
 
 void caption(cv::Mat& panel, const std::string& text, int line) {
@@ -67,4 +67,4 @@ cv::Mat MaskView::draw_masks(const RgbdFrame& frame) {
   return out;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

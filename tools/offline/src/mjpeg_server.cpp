@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 namespace {
 
 std::string errno_text(int e) { return std::string(std::strerror(e)) + " (errno " + std::to_string(e) + ")"; }
@@ -266,4 +266,4 @@ bool MjpegServer::stream(int fd) {
   }
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

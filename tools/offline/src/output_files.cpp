@@ -16,7 +16,8 @@
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
+using ropetrack::driver::SourceUri;
 
 std::string errno_suffix(const char* fallback) {
   return std::string(": ") + (errno != 0 ? std::strerror(errno) : fallback);
@@ -289,4 +290,4 @@ std::string signal_name(int sig) {
   }
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -4,7 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 namespace {
 
 namespace c = overlay_colors;
@@ -154,4 +154,4 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
   return img;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

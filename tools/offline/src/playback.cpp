@@ -17,7 +17,16 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/progress_line.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
+using ropetrack::config::colour_hint_text;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceEvent;
+using ropetrack::driver::SourceStatus;
+using ropetrack::driver::SourceUri;
+using ropetrack::formats::utime_to_seconds;
+using ropetrack::formats::write_track_line;
+
 namespace {
 
 template <class Msg>
@@ -231,4 +240,4 @@ std::string no_frames_reason(const PlaybackSummary& s) {
   return out;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -5,7 +5,7 @@
 
 #include <cerrno>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 ProgressLine::ProgressLine(bool enabled, int fd) : on_(enabled && ::isatty(fd) == 1), fd_(fd) {
   winsize size{};
@@ -60,4 +60,4 @@ void ProgressLine::finish() {
   drawn_ = false;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

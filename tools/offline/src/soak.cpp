@@ -11,7 +11,7 @@
 #include "ropetrack/estimator/tracker/tracker.hpp"
 #include "ropetrack/synthetic/scene.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 int64_t resident_set_kb() {
   std::ifstream status("/proc/self/status");
@@ -122,4 +122,4 @@ SoakResult run_soak(const SoakOptions& o, const tracker::TrackerConfig& config,
   return result;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -18,7 +18,19 @@
 #include "ropetrack/service/logging.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
+using ropetrack::config::colour_hint_text;
+using ropetrack::config::DaemonOptions;
+using ropetrack::config::LogLevel;
+using ropetrack::config::parse_rigid_transform;
+using ropetrack::driver::DeviceState;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::is_out_of_memory;
+using ropetrack::driver::SourceError;
+using ropetrack::driver::SourceEvent;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -757,4 +769,4 @@ int Daemon::run() {
   return exit_status;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

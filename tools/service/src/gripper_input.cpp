@@ -3,7 +3,8 @@
 #include "ropetrack/estimator/printable.hpp"
 #include "ropetrack/wire/codec.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
+using ropetrack::config::LogLevel;
 
 const char* to_string(GripperInput::Drop reason) {
   switch (reason) {
@@ -85,4 +86,4 @@ bool GripperInput::wait_for_messages(int64_t messages, std::chrono::milliseconds
   return received_.wait_for(lock, timeout, [&] { return counters_.messages >= messages; });
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

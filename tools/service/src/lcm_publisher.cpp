@@ -17,7 +17,11 @@
 #include "ropetrack/config/daemon_options.hpp"
 #include "ropetrack/service/logging.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
+using ropetrack::config::kDefaultLcmUrl;
+using ropetrack::config::LogLevel;
+using ropetrack::driver::host_clock_us;
+
 namespace {
 
 // Per-frame publish failures must not flood the journal.
@@ -288,4 +292,4 @@ void LcmPublisher::send(const std::vector<Encoded>& messages, int64_t sequence, 
   }
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -11,7 +11,9 @@
 #include <cstdlib>
 #include <ctime>
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
+using ropetrack::config::LogLevel;
+
 namespace {
 
 std::mutex g_config_mutex;
@@ -114,9 +116,9 @@ bool RateLimitedLog::log_at(LogLevel level, const std::string& message, std::chr
     suppressed_ = 0;
   }
   if (suppressed > 0) {
-    tools::log(level, message + " (" + std::to_string(suppressed) + " more since the last report)");
+    service::log(level, message + " (" + std::to_string(suppressed) + " more since the last report)");
   } else {
-    tools::log(level, message);
+    service::log(level, message);
   }
   return true;
 }
@@ -133,4 +135,4 @@ void exit_out_of_memory(const char* where) {
   std::_Exit(kExitNoMemory);
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -13,7 +13,7 @@
 
 #include "ropetrack/service/logging.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -230,4 +230,4 @@ void Recorder::run() {
   }
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -22,9 +22,15 @@
 #include "ropetrack/service/logging.hpp"
 #include "ropetrack/config/options_io.hpp"
 
+using ropetrack::config::ConfigError;
+using ropetrack::config::DaemonOptions;
+using ropetrack::config::load_config;
+using ropetrack::config::parse_log_level;
+using ropetrack::config::RopetrackConfig;
+
 namespace {
 
-using namespace ropetrack::tools;
+using namespace ropetrack::service;
 
 constexpr const char* kDefaultConfigPath = "/etc/ropetrack/ropetrack.yaml";
 
@@ -138,7 +144,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
             control.reloaded = std::move(next);
             if (control.daemon) control.daemon->request_stop();
           } catch (const std::exception& e) {
-            if (ropetrack::is_out_of_memory(e)) throw;
+            if (ropetrack::driver::is_out_of_memory(e)) throw;
             log_error(
                 std::string("received SIGHUP: the new config is not used, the daemon goes on with the old one: ") +
                 e.what());
@@ -172,7 +178,7 @@ int run_daemon(const ConfigInputs& inputs, RopetrackConfig config, bool journal)
     try {
       tracker = std::make_unique<ropetrack::tracker::Tracker>(config.tracker);
     } catch (const std::exception& e) {
-      if (ropetrack::is_out_of_memory(e)) exit_out_of_memory("creating the tracker");
+      if (ropetrack::driver::is_out_of_memory(e)) exit_out_of_memory("creating the tracker");
       log_error(inputs.path + ": " + e.what());
       status = kExitConfig;
       break;
@@ -273,14 +279,14 @@ static int daemon_main(int argc, char** argv) {
     try {
       config = load_daemon_config(inputs);
     } catch (const std::exception& e) {
-      if (ropetrack::is_out_of_memory(e)) throw;  // exit 71, not a config error
+      if (ropetrack::driver::is_out_of_memory(e)) throw;  // exit 71, not a config error
       status = startup_error(journal, e.what(), kExitConfig);
       return;
     }
     try {
       ropetrack::tracker::Tracker check(config.tracker);
     } catch (const std::exception& e) {
-      if (ropetrack::is_out_of_memory(e)) throw;
+      if (ropetrack::driver::is_out_of_memory(e)) throw;
       status = startup_error(journal, inputs.path + ": " + e.what(), kExitConfig);
       return;
     }

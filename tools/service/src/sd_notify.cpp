@@ -9,7 +9,7 @@
 #include <cstring>
 #include <stddef.h>
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 bool send_notify_datagram(const std::string& socket_name, const std::string& state, std::string* error) {
   auto fail = [&](const std::string& message) {
@@ -62,4 +62,4 @@ bool SystemdNotifier::notify(const std::string& state, std::string* error) const
   return send_notify_datagram(socket_, state, error);
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 struct Backend {
   const char* name;  ///< "OpenNI2", "libfreenect"
@@ -23,4 +23,4 @@ const std::vector<Backend>& camera_backends();
 /// libopenni2-dev)".
 std::string missing_backend(const std::string& scheme);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -7,7 +7,7 @@
 
 #include "ropetrack/estimator/frame.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// The whole of a small text file (an index, camera.yaml, a camera_info YAML): a regular file of at
 /// most kMaxTumTextBytes. Anything else (missing, a directory, a FIFO, a device, too large) throws
@@ -27,4 +27,4 @@ void check_camera_info_size(const CameraIntrinsics& k, const std::string& path, 
 /// Both: loads `path` and checks it against the stream.
 CameraIntrinsics load_camera_info(const std::string& path, int width, int height, const std::string& grid);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -5,7 +5,7 @@
 // camera event, and frames stay evenly spaced and in order through it (issue 23).
 #include <cstdint>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// µs: the wall clock (µs since the Unix epoch) as read at the process's first call, advanced by
 /// the monotonic clock since. Never goes back; after a wall-clock step it differs from the wall
@@ -30,4 +30,4 @@ class DeviceClockMapper {
   uint64_t last_device_us_ = 0;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

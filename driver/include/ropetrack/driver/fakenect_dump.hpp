@@ -24,7 +24,7 @@
 
 #include "ropetrack/estimator/frame.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 inline constexpr int64_t kKinectTicksPerSecond = 60'000'000;  ///< the Kinect v1 frame clock
 
@@ -76,4 +76,4 @@ class FakenectDumpWriter {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -13,7 +13,7 @@
 
 #include "ropetrack/estimator/frame.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// Outcome of one FrameSource::read. Inside the frame loop sources report statuses, never throw.
 enum class SourceStatus {
@@ -105,4 +105,4 @@ class FrameSource {
   virtual std::vector<SourceEvent> take_events() { return {}; }
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -51,7 +51,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 struct FreenectStats {
   int64_t frames = 0;  ///< colour+depth pairs delivered
@@ -106,4 +106,4 @@ struct FreenectDeviceInfo {
 };
 std::vector<FreenectDeviceInfo> list_freenect_devices();
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -34,7 +34,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 namespace kinect {
 inline constexpr int kWidth = 640;
@@ -96,4 +96,4 @@ class KinectRegistration {
   int start_lines_ = 0;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -19,7 +19,7 @@
 #include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/wire/lcm_log.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 class LcmLogSource : public FrameSource {
  public:
@@ -63,4 +63,4 @@ class LcmLogSource : public FrameSource {
   GripperTimeline grippers_;  // the log's gripper states, whole
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

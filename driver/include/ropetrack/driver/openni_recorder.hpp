@@ -5,7 +5,7 @@
 #include <functional>
 #include <string>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 struct OniRecordOptions {
   int width = 640;
@@ -34,4 +34,4 @@ OniFileInfo record_oni(const std::string& device, const std::string& path, const
 /// Throws SourceError(kFatal) naming the path when it is not a playable `.oni` file.
 OniFileInfo inspect_oni(const std::string& path);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -25,7 +25,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// Counters of a live or file OpenNI source.
 struct OpenNiStats {
@@ -79,4 +79,4 @@ std::vector<OpenNiDeviceInfo> list_openni_devices();
 /// /usr/lib/x86_64-linux-gnu.
 std::string openni2_library_dir();
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

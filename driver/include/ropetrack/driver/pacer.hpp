@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <thread>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 class Pacer {
  public:
@@ -30,4 +30,4 @@ class Pacer {
   int64_t first_utime_ = 0;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

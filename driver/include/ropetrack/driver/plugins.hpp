@@ -9,7 +9,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// Throws SourceError(kFatal) naming the module and every place searched when it cannot be
 /// loaded, and the scene when the plugin refuses it.
@@ -21,4 +21,4 @@ std::unique_ptr<FrameSource> open_synthetic_camera(const std::string& scene, con
 /// end by dlopen, and the process killed by SIGBUS with nothing said.
 std::string check_shared_object(const std::string& path);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -19,7 +19,7 @@
 
 #include "ropetrack/driver/usb_watcher.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 class Reconnector {
  public:
@@ -88,4 +88,4 @@ class Reconnector {
   std::unique_ptr<UsbWatcher> usb_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -6,7 +6,7 @@
 
 #include "ropetrack/driver/frame_source.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 struct SourceOptions {
   bool realtime = false;  ///< offline sources: pace frames by their timestamps
@@ -38,4 +38,4 @@ struct SourceUri {
 /// for a device that is absent or busy) with a message naming the URI.
 std::unique_ptr<FrameSource> open_source(const std::string& uri, const SourceOptions& options = {});
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -13,7 +13,7 @@
 #include "ropetrack/driver/pacer.hpp"
 #include "ropetrack/driver/source_factory.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 class TumSource : public FrameSource {
  public:
@@ -24,7 +24,7 @@ class TumSource : public FrameSource {
   std::string uri() const override { return "tum:" + dir_; }
   size_t frame_count() const { return pairs_.size(); }
   int64_t length() const override { return static_cast<int64_t>(pairs_.size()); }
-  const TumCamera& camera() const { return camera_; }
+  const formats::TumCamera& camera() const { return camera_; }
   /// Pairs skipped because an image was unreadable or of the wrong size/type. Each skip is also a
   /// source event naming the file and why (take_events()); the image headers are checked against
   /// camera.yaml before anything is decoded.
@@ -37,7 +37,7 @@ class TumSource : public FrameSource {
     std::string rgb, depth;
   };
   std::string dir_;
-  TumCamera camera_;
+  formats::TumCamera camera_;
   std::vector<Pair> pairs_;
   size_t next_ = 0;
   size_t skipped_ = 0;
@@ -49,4 +49,4 @@ class TumSource : public FrameSource {
   Pacer pacer_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace ropetrack {
+namespace ropetrack::driver {
 
 /// A camera model recognised by USB vendor/product id, the ropetrack source that reads it and what
 /// serves that source.
@@ -84,4 +84,4 @@ class UsbWatcher {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

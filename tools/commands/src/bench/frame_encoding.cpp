@@ -11,7 +11,7 @@
 #include "ropetrack/wire/codec.hpp"
 #include "command.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
@@ -62,4 +62,4 @@ const BenchRegistration kFrameEncodingBench(
     });
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -8,7 +8,7 @@
 #include "command.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 struct Timer : perception::FrontEndStageHook {
@@ -60,4 +60,4 @@ std::vector<BenchRow> bench_front_end(const BenchOptions& options) {
 const BenchRegistration registration{"front_end", "perception front end per 640x480 frame", bench_front_end};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -15,7 +15,7 @@
 #include "command.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -142,4 +142,4 @@ const BenchRegistration registration{
     "registration", "SPR + spline + Ceres per warm-started frame, 50 nodes, 1000/2000 points", bench_registration};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -13,7 +13,7 @@
 #include "command.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 // CPU time of this thread, ms: on a shared, loaded machine the wall-clock median includes time the
@@ -91,4 +91,4 @@ const BenchRegistration kRegistration{
     "simulation", "RopeSim + FL/PD controller per camera frame (N = 50, 33 ms of sim time)", bench_simulation};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -7,7 +7,7 @@
 #include "command.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 const BenchRegistration kSynthBench(
@@ -27,4 +27,4 @@ const BenchRegistration kSynthBench(
     });
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

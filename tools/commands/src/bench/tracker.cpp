@@ -8,7 +8,7 @@
 #include "command.hpp"
 #include "ropetrack/estimator/statistics.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 std::vector<BenchRow> bench_tracker(const BenchOptions& options) {
@@ -52,4 +52,4 @@ std::vector<BenchRow> bench_tracker(const BenchOptions& options) {
 const BenchRegistration registration{"tracker", "Tracker::step, the whole pipeline per 640x480 frame", bench_tracker};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

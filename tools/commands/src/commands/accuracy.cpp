@@ -23,7 +23,23 @@
 #include "ropetrack/offline/playback.hpp"
 #include "ropetrack/offline/progress_line.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::config::renamed_keys;
+using ropetrack::config::RenamedKey;
+using ropetrack::formats::TrackFrame;
+using ropetrack::formats::utime_to_seconds;
+using ropetrack::offline::evaluate_track;
+using ropetrack::offline::family_table;
+using ropetrack::offline::FamilyRunOptions;
+using ropetrack::offline::FamilySceneScore;
+using ropetrack::offline::parse_seed_range;
+using ropetrack::offline::per_frame_table;
+using ropetrack::offline::per_scene_table;
+using ropetrack::offline::PlaybackSummary;
+using ropetrack::offline::ProgressLine;
+using ropetrack::offline::run_family_scenes;
+
 namespace {
 
 struct Variant {
@@ -206,4 +222,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

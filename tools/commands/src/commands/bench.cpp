@@ -10,7 +10,7 @@
 
 #include "command.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 struct BenchArgs {
@@ -70,4 +70,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -6,7 +6,10 @@
 #include "command.hpp"
 #include "ropetrack/config/config.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::default_config_yaml;
+using ropetrack::config::load_config;
+
 namespace {
 
 const CommandRegistration registration{
@@ -30,4 +33,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

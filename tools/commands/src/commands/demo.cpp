@@ -22,7 +22,19 @@
 #include "ropetrack/offline/overlay.hpp"
 #include "ropetrack/offline/playback.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::formats::TrackFrame;
+using ropetrack::formats::utime_to_seconds;
+using ropetrack::formats::write_track_line;
+using ropetrack::offline::draw_overlay;
+using ropetrack::offline::errno_suffix;
+using ropetrack::offline::evaluate_track;
+using ropetrack::offline::evaluation_json;
+using ropetrack::offline::format_summary;
+using ropetrack::offline::OverlayInput;
+using ropetrack::offline::PlaybackSummary;
+
 namespace {
 
 /// A JSON string literal of `s` (names and descriptions: printable ASCII, quotes and backslashes escaped).
@@ -148,4 +160,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -19,7 +19,25 @@
 #include "ropetrack/driver/usb_watcher.hpp"
 #include "command.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::driver::Backend;
+using ropetrack::driver::camera_backends;
+using ropetrack::driver::camera_path;
+using ropetrack::driver::CameraPath;
+using ropetrack::driver::missing_backend;
+using ropetrack::driver::supported_usb_cameras;
+using ropetrack::driver::udev_rules_text;
+using ropetrack::driver::UsbCamera;
+using ropetrack::driver::UsbCameraModel;
+using ropetrack::driver::UsbWatcher;
+#if ROPETRACK_WITH_FREENECT
+using ropetrack::driver::list_freenect_devices;
+#endif
+#if ROPETRACK_WITH_OPENNI2
+using ropetrack::driver::list_openni_devices;
+using ropetrack::driver::openni2_library_dir;
+#endif
+
 namespace {
 
 struct DevicesArgs {
@@ -141,4 +159,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -12,7 +12,15 @@
 #include "ropetrack/offline/evaluation.hpp"
 #include "ropetrack/offline/evaluation_plot.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::formats::input_file_problem;
+using ropetrack::formats::read_track_file;
+using ropetrack::offline::ErrorSummary;
+using ropetrack::offline::evaluate_track;
+using ropetrack::offline::evaluation_json;
+using ropetrack::offline::plot_evaluation;
+using ropetrack::offline::read_occlusion_file;
+
 namespace {
 
 void print_summary(const char* name, const ErrorSummary& s) {
@@ -79,4 +87,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

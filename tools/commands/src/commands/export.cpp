@@ -20,7 +20,17 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/progress_line.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::formats::input_file_problem;
+using ropetrack::formats::utime_to_seconds;
+using ropetrack::formats::write_track_line;
+using ropetrack::offline::AtomicOutput;
+using ropetrack::offline::check_outputs;
+using ropetrack::offline::interrupt_signal;
+using ropetrack::offline::InterruptHandlers;
+using ropetrack::offline::ProgressLine;
+using ropetrack::offline::signal_name;
+
 namespace {
 
 int run_export(const std::string& log_path, const std::string& track_path, const std::string& csv_path,
@@ -112,4 +122,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

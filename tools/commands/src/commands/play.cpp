@@ -11,7 +11,16 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/playback.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::offline::format_sequence_gaps;
+using ropetrack::offline::format_summary;
+using ropetrack::offline::InterruptHandlers;
+using ropetrack::offline::no_frames_reason;
+using ropetrack::offline::PlaybackOptions;
+using ropetrack::offline::run_playback;
+using ropetrack::offline::signal_name;
+
 namespace {
 
 const CommandRegistration registration{
@@ -78,4 +87,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -34,7 +34,25 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/service/recorder.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::driver::FakenectDumpWriter;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::missing_backend;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+using ropetrack::driver::SourceUri;
+#if ROPETRACK_WITH_OPENNI2
+using ropetrack::driver::OniFileInfo;
+using ropetrack::driver::OniRecordOptions;
+using ropetrack::driver::record_oni;
+#endif
+using ropetrack::offline::check_outputs;
+using ropetrack::offline::interrupt_signal;
+using ropetrack::offline::InterruptHandlers;
+using ropetrack::offline::signal_name;
+using ropetrack::offline::source_inputs;
+
 namespace {
 
 // SIGINT / SIGTERM / SIGHUP set a flag (output_files.hpp) polled once per frame.
@@ -260,4 +278,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -17,7 +17,13 @@
 #include "ropetrack/config/config.hpp"
 #include "ropetrack/offline/output_files.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::config::RopetrackConfig;
+using ropetrack::formats::read_point_file;
+using ropetrack::formats::write_xyz;
+using ropetrack::offline::check_outputs;
+
 namespace {
 
 struct RegisterArgs {
@@ -118,4 +124,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

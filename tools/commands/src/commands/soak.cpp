@@ -16,7 +16,14 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/offline/soak.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::offline::check_outputs;
+using ropetrack::offline::MemorySample;
+using ropetrack::offline::run_soak;
+using ropetrack::offline::SoakOptions;
+using ropetrack::offline::SoakResult;
+
 namespace {
 
 struct SoakCli {
@@ -103,4 +110,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -11,7 +11,7 @@
 #include "cli_checks.hpp"
 #include "command.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
 namespace {
 
 struct SynthFlags {
@@ -119,4 +119,4 @@ const CommandRegistration kSynth(
     });
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -15,7 +15,12 @@
 #include "ropetrack/estimator/perception/colour_survey.hpp"
 #include "ropetrack/estimator/perception/front_end.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::load_config;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+
 namespace {
 
 std::string percent(double share) { return std::to_string(static_cast<int>(std::lround(100.0 * share))) + " %"; }
@@ -100,4 +105,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

@@ -42,7 +42,32 @@
 #include "ropetrack/offline/playback.hpp"
 #include "ropetrack/offline/progress_line.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::config::channel_prefix_problem;
+using ropetrack::config::load_config;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceEvent;
+using ropetrack::driver::SourceStatus;
+using ropetrack::formats::input_file_problem;
+using ropetrack::formats::read_track_file;
+using ropetrack::offline::AtomicOutput;
+using ropetrack::offline::check_outputs;
+using ropetrack::offline::draw_overlay;
+using ropetrack::offline::encode_jpeg;
+using ropetrack::offline::errno_suffix;
+using ropetrack::offline::format_progress;
+using ropetrack::offline::InputPath;
+using ropetrack::offline::is_loopback_host;
+using ropetrack::offline::LiveSubscriber;
+using ropetrack::offline::MaskView;
+using ropetrack::offline::MjpegServer;
+using ropetrack::offline::OverlayInput;
+using ropetrack::offline::ProgressLine;
+using ropetrack::offline::set_overlay_cloud;
+using ropetrack::offline::set_overlay_state;
+using ropetrack::offline::source_inputs;
+
 namespace {
 
 /// Why `path` is not an LCM log, for the message: a text track (play --out-track) or anything else.
@@ -493,4 +518,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

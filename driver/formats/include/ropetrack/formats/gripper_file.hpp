@@ -8,7 +8,7 @@
 
 #include "ropetrack/estimator/grippers.hpp"
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 /// Times beyond this are not frame times (int64 µs), and coordinates beyond 1000 m not a robot's.
 inline constexpr double kMaxGripperCoordinate = 1000.0;
@@ -23,4 +23,4 @@ std::vector<GripperSample> parse_gripper_file(const std::string& text, const std
 /// One line of grippers.txt for `s` (the writer of `synth`), with its newline.
 std::string format_gripper_line(const GripperSample& s);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

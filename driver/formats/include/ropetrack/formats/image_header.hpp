@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 struct ImageHeader {
   enum class Format { kPng, kJpeg };
@@ -32,4 +32,4 @@ bool read_image_header(const std::string& path, ImageHeader& header, std::string
 /// "640x480 16-bit 1-channel PNG"
 std::string describe(const ImageHeader& header);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

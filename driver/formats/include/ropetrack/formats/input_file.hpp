@@ -4,11 +4,11 @@
 // open", "empty" or a read that never ends.
 #include <string>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 /// "" when `path` is a regular file (after symlinks); otherwise why not, without the path: "no
 /// such file", "is a directory, expected a file", "not a regular file (a FIFO or device is not
 /// read)", or the system's error.
 std::string input_file_problem(const std::string& path);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

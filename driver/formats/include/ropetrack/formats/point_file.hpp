@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 /// Reads the points (N × 3) of an xyz / PLY ASCII / PCD ASCII file. Non-finite values ("nan") are
 /// kept. Throws std::runtime_error naming the file, the line and the fault (also for a file
@@ -20,4 +20,4 @@ Eigen::MatrixX3d parse_point_text(const std::string& text, const std::string& na
 /// Writes one "x y z" line per row with 17 significant digits (reads back bit for bit).
 void write_xyz(std::ostream& out, const Eigen::MatrixX3d& points);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

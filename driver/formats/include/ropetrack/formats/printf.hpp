@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <string>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 inline std::string printf_string(const char* format, ...) __attribute__((format(printf, 1, 2)));
 inline std::string printf_string(const char* format, ...) {
@@ -21,4 +21,4 @@ inline std::string printf_string(const char* format, ...) {
   return out;
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 struct TrackFrame {
   double timestamp = 0.0;  ///< s
@@ -32,4 +32,4 @@ std::vector<TrackFrame> read_track(std::istream& in, const std::string& name);
 /// µs → the text track's seconds, and back (exact for the µs range we use).
 inline double utime_to_seconds(int64_t utime) { return static_cast<double>(utime) * 1e-6; }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -7,7 +7,7 @@
 
 #include "ropetrack/estimator/frame.hpp"
 
-namespace ropetrack {
+namespace ropetrack::formats {
 
 struct TumIndexEntry {
   double timestamp = 0;  ///< s
@@ -39,4 +39,4 @@ struct TumCamera {
 /// `name` and the key.
 TumCamera parse_tum_camera_yaml(const std::string& text, const std::string& name);
 
-}  // namespace ropetrack
+}  // namespace ropetrack::formats

@@ -7,7 +7,7 @@
 #include "ropetrack/estimator/perception/segmentation.hpp"
 #include "ropetrack/estimator/tracker/track_result.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 /// One line: "no rope colour in view for 3.2 s: 0 of 2161 foreground pixels match
 /// perception.segmentation (hue 170..10, saturation >= 120, value 50..255); the foreground's hues:
@@ -15,4 +15,4 @@ namespace ropetrack::tools {
 /// (OpenCV hue, 0..179; `ropetrack config --defaults` explains the keys)".
 std::string colour_hint_text(const tracker::ColourHint& hint, const perception::SegmentationOptions& current);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

@@ -8,7 +8,7 @@
 #include "ropetrack/estimator/tracker/tracker_config.hpp"
 #include "ropetrack/config/daemon_options.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 struct RopetrackConfig {
   DaemonOptions daemon;
@@ -42,4 +42,4 @@ const std::vector<RenamedKey>& renamed_keys();
 /// The documented defaults as YAML (what `ropetrack config --defaults` prints, and etc/ ships).
 std::string default_config_yaml();
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

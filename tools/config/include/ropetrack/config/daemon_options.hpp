@@ -7,7 +7,7 @@
 
 #include "ropetrack/estimator/params.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 /// The LCM URL used when neither the config, --lcm-url nor LCM_DEFAULT_URL name one: LCM's usual
 /// multicast group with ttl=0, so traffic never leaves the host unless asked for.
@@ -128,4 +128,4 @@ struct DaemonOptions {
 /// 1e-3, last row 0 0 0 1); false with `error` saying what is wrong.
 bool parse_rigid_transform(const std::string& text, Eigen::Isometry3d& out, std::string* error);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

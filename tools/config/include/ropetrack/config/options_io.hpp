@@ -15,7 +15,7 @@
 #include "ropetrack/estimator/params.hpp"
 #include "ropetrack/estimator/printable.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::config {
 
 /// Thrown for a bad config file or override; what() names the file and the key.
 class ConfigError : public std::runtime_error {
@@ -298,4 +298,4 @@ std::string dump_options_yaml(Options options) {
   return out.str();
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::config

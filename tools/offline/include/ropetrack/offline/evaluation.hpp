@@ -8,7 +8,7 @@
 
 #include "ropetrack/formats/text_track.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 struct ErrorSummary {
   int frames = 0;
@@ -48,7 +48,7 @@ struct Evaluation {
 /// out frames with 90 % of the rope hidden and the 15 after). A track frame matched to such a
 /// frame still continues its segment (no new segment starts after it) but does not decide the
 /// segment's ordering and is counted in excluded_frames only.
-Evaluation evaluate_track(const std::vector<TrackFrame>& truth, const std::vector<TrackFrame>& track,
+Evaluation evaluate_track(const std::vector<formats::TrackFrame>& truth, const std::vector<formats::TrackFrame>& track,
                           const std::vector<double>& occlusion = {}, const std::vector<bool>& scored = {});
 
 /// The evaluation as a JSON object (`ropetrack eval --json`, the demo's summary.json): matched and
@@ -63,4 +63,4 @@ std::vector<std::pair<double, double>> read_occlusion_file(const std::string& pa
 /// Equal-arc-length resampling of a polyline to n points.
 Eigen::MatrixX3d resample_polyline(const Eigen::MatrixX3d& nodes, int n);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -11,7 +11,7 @@
 #include "ropetrack/estimator/tracker/tracker_config.hpp"
 #include "ropetrack/offline/evaluation.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 /// Frames after the rope reappears from 90 % or more hidden (or from out of view) that are not
 /// scored: no tracker can know where the rope went meanwhile (issue 22).
@@ -101,4 +101,4 @@ std::string per_scene_table(const std::vector<FamilySceneScore>& scores);
 /// Markdown: one row per frame of every scene (FamilyFrame), in mm and m/s.
 std::string per_frame_table(const std::vector<FamilySceneScore>& scores);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

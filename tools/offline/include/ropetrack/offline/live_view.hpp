@@ -21,7 +21,7 @@
 #include "ropetrack/point_cloud_t.hpp"
 #include "ropetrack/wire/codec.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 /// The overlay input of a decoded rope state (nodes, visibility, status name).
 void set_overlay_state(const wire::RopeStateValues& state, OverlayInput& in);
@@ -104,4 +104,4 @@ class LiveSubscriber {
   std::chrono::steady_clock::time_point last_stale_render_{};
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -10,7 +10,7 @@
 #include "ropetrack/estimator/perception/front_end.hpp"
 #include "ropetrack/estimator/perception/segmentation.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 class MaskView {
  public:
@@ -32,4 +32,4 @@ class MaskView {
   perception::ColorSegmenter segmenter_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

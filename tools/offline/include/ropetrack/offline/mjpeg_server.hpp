@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 /// "HOST:PORT" -> host and port (0..65535); throws naming the value.
 void parse_host_port(const std::string& text, std::string& host, int& port);
@@ -68,4 +68,4 @@ class MjpegServer {
   std::list<Client> clients_;  // guarded by mutex_
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -23,7 +23,7 @@ namespace ropetrack::wire {
 class LcmLogWriter;
 }
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 /// ": <errno text>" after a failed write through an API that leaves the failing system call's
 /// errno (std::ofstream, cv::imwrite: set errno to 0 before the call), else ": " + `fallback`.
@@ -102,4 +102,4 @@ int interrupt_signal();
 /// "SIGINT", "SIGTERM", "SIGHUP".
 std::string signal_name(int sig);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -15,7 +15,7 @@
 #include "ropetrack/estimator/frame.hpp"
 #include "ropetrack/estimator/perception/downsample.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 struct OverlayInput {
   Eigen::MatrixX3d nodes;  ///< camera frame
@@ -39,4 +39,4 @@ inline const cv::Scalar kGripper(80, 220, 60);  // green: a gripper
 
 cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& input);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

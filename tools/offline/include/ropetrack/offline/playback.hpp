@@ -12,7 +12,7 @@
 #include "ropetrack/driver/source_factory.hpp"
 #include "ropetrack/estimator/tracker/tracker.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 struct PlaybackOptions {
   std::string out_log;  ///< LCM log of PREFIX_ROPE_STATE and PREFIX_CLOUD
@@ -22,7 +22,7 @@ struct PlaybackOptions {
   bool progress = false;  ///< a progress line on stderr
   int max_frames = 0;  ///< 0 = all
   int event_warnings = 10;  ///< source events (a skipped file, ...) printed to stderr, one line each; then counted only
-  SourceOptions source;
+  driver::SourceOptions source;
 };
 
 struct PlaybackSummary {
@@ -75,4 +75,4 @@ std::string format_progress(const std::string& source_uri, int64_t done, int64_t
 /// One warning line about the gaps in the frame sequence numbers, or "" when there were none.
 std::string format_sequence_gaps(const std::string& source_uri, const PlaybackSummary& summary);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <string>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 class ProgressLine {
  public:
@@ -41,4 +41,4 @@ class ProgressLine {
   std::mutex mutex_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

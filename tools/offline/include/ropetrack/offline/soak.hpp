@@ -11,7 +11,7 @@
 
 #include "ropetrack/estimator/tracker/tracker_config.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 struct SoakOptions {
   /// Empty: every synthetic scene in turn, each from its frame 0 (its empty-table frames are the
@@ -52,4 +52,4 @@ MemorySample sample_memory(int64_t frame);
 SoakResult run_soak(const SoakOptions& options, const tracker::TrackerConfig& config,
                     const std::function<void(const MemorySample&)>& on_sample = {});
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -36,7 +36,7 @@
 #include "ropetrack/service/recorder.hpp"
 #include "ropetrack/service/sd_notify.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 /// Exit statuses of ropetrackd.
 inline constexpr int kExitOk = 0;
@@ -45,7 +45,8 @@ inline constexpr int kExitConfig = 78;  ///< EX_CONFIG: bad config, unknown sour
 
 /// One tracker step (Tracker::step in the daemon; a stand-in in tests).
 using TrackStep = std::function<tracker::TrackResult(const RgbdFrame&)>;
-using SourceOpener = std::function<std::unique_ptr<FrameSource>(const std::string&, const SourceOptions&)>;
+using SourceOpener =
+    std::function<std::unique_ptr<driver::FrameSource>(const std::string&, const driver::SourceOptions&)>;
 
 struct DaemonStats {
   int64_t frames_received = 0;
@@ -65,12 +66,12 @@ struct DaemonStats {
   int64_t gripper_messages = 0;  ///< PREFIX_GRIPPERS messages received ...
   int64_t gripper_messages_dropped = 0;  ///< ... and skipped (GripperInput)
   int grippers_seen = 0;
-  DeviceState device = DeviceState::kStarting;
+  driver::DeviceState device = driver::DeviceState::kStarting;
   std::vector<double> latencies_ms;  ///< capture -> publish of every published rope state (capped)
 };
 
 /// The source options the daemon opens `options.source` with.
-SourceOptions daemon_source_options(const DaemonOptions& options);
+driver::SourceOptions daemon_source_options(const config::DaemonOptions& options);
 
 /// `ropetrackd --check-config` beyond the config file: the source URI is opened once (and closed)
 /// and the LCM URL is tried. `error`: why the daemon would exit 78 (a fatal SourceError, an LCM URL
@@ -82,8 +83,10 @@ struct StartupCheck {
   std::string note;
 };
 StartupCheck check_startup(
-    const DaemonOptions& options,
-    const SourceOpener& opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
+    const config::DaemonOptions& options,
+    const SourceOpener& opener = [](const std::string& uri, const driver::SourceOptions& o) {
+      return driver::open_source(uri, o);
+    });
 
 /// The LCM URL a restart after a reload uses in place of `url` (already resolved): a file:// URL
 /// in mode w whose file exists becomes mode a, so that a reload appends to the log the daemon
@@ -94,8 +97,10 @@ std::string lcm_url_for_reload(const std::string& url, bool* changed = nullptr);
 class Daemon {
  public:
   Daemon(
-      DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
-      SourceOpener opener = [](const std::string& uri, const SourceOptions& o) { return open_source(uri, o); });
+      config::DaemonOptions options, TrackStep step, SystemdNotifier notifier = SystemdNotifier(),
+      SourceOpener opener = [](const std::string& uri, const driver::SourceOptions& o) {
+        return driver::open_source(uri, o);
+      });
   ~Daemon();
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -131,12 +136,12 @@ class Daemon {
     std::chrono::steady_clock::time_point received;
   };
   enum class OpenResult { kOpened, kRetry, kFatal, kFailed };
-  SourceOptions source_options() const;
+  driver::SourceOptions source_options() const;
   OpenResult try_open_source(bool log_recoverable);
   void capture_loop();
   void tracking_loop();
   bool open_source_with_retry();
-  void set_device_state(DeviceState state);
+  void set_device_state(driver::DeviceState state);
   void record_timings(const tracker::TrackResult& result);
   /// `periodic`: a status period ended (frame rate over it); otherwise an extra status for an event.
   // Sets s.stale (and the status LOST) from s.device and s.since_last_frame_s.
@@ -145,7 +150,7 @@ class Daemon {
   std::string status_text(const StatusSnapshot& s) const;
   void shutdown_threads();
 
-  DaemonOptions options_;
+  config::DaemonOptions options_;
   TrackStep step_;
   SystemdNotifier notifier_;
   SourceOpener opener_;
@@ -158,7 +163,7 @@ class Daemon {
   mutable std::mutex mutex_;  // guards everything below
   std::condition_variable wake_;  // supervisor: stop, finish, fatal, device change
   std::condition_variable capture_wake_;  // capture thread: stop during reopen back-off
-  std::unique_ptr<FrameSource> source_;
+  std::unique_ptr<driver::FrameSource> source_;
   std::string source_uri_;
   std::string last_open_error_;  // why the source could not be opened (absent, busy), for STATUS=
   bool source_live_ = false;
@@ -167,8 +172,8 @@ class Daemon {
   bool capture_finished_ = false;
   bool fatal_ = false;
   int fatal_exit_ = kExitOk;
-  std::vector<DeviceState> device_changes_;  // each change gets its own status message
-  DeviceState device_ = DeviceState::kStarting;
+  std::vector<driver::DeviceState> device_changes_;  // each change gets its own status message
+  driver::DeviceState device_ = driver::DeviceState::kStarting;
   tracker::TrackingStatus tracking_ = tracker::TrackingStatus::kCapturingBackground;
   tracker::TrackCounters tracker_counters_;
   perception::TablePlane table_;
@@ -186,4 +191,4 @@ class Daemon {
   std::thread tracking_thread_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

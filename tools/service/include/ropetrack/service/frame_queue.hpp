@@ -9,7 +9,7 @@
 #include <deque>
 #include <mutex>
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 enum class PopResult { kItem, kTimeout, kClosed };
 
@@ -99,4 +99,4 @@ class BoundedQueue {
   int64_t dropped_ = 0;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

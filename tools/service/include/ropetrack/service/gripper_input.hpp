@@ -18,7 +18,7 @@
 #include "ropetrack/estimator/grippers.hpp"
 #include "ropetrack/service/logging.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 class GripperInput {
  public:
@@ -68,4 +68,4 @@ class GripperInput {
 
 const char* to_string(GripperInput::Drop reason);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -26,7 +26,7 @@ namespace lcm {
 class LCM;
 }
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 struct StageStats {
   std::string name;
@@ -38,7 +38,7 @@ struct StageStats {
 struct StatusSnapshot {
   int64_t utime = 0;  ///< host clock, µs
   std::string source_uri;
-  DeviceState device = DeviceState::kStarting;
+  driver::DeviceState device = driver::DeviceState::kStarting;
   /// The last frame's status, or LOST when it is stale (`stale`).
   tracker::TrackingStatus tracking = tracker::TrackingStatus::kCapturingBackground;
   /// The camera is lost or reconnecting, or no frame was tracked for daemon.stale_after_ms: the
@@ -168,4 +168,4 @@ class LcmPublisher {
   std::thread receive_thread_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

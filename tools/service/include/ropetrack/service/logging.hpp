@@ -14,27 +14,27 @@
 #include "ropetrack/config/log_level.hpp"
 #include "ropetrack/driver/frame_source.hpp"  // is_out_of_memory
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 /// True when stderr is the journal stream of $JOURNAL_STREAM ("device:inode" of the socket).
 bool stderr_is_journal();
 
 struct LogConfig {
   std::string program = "ropetrackd";
-  LogLevel level = LogLevel::kInfo;
+  config::LogLevel level = config::LogLevel::kInfo;
   bool journal = false;  ///< "<N>" prefixes, no timestamps
   int fd = 2;  ///< where lines go (tests use a pipe)
 };
 /// Sets the process-wide logger; call once at start (reads nothing from the environment itself).
 void configure_logging(const LogConfig& config);
-bool log_enabled(LogLevel level);
+bool log_enabled(config::LogLevel level);
 /// Formats one line as configured (exposed for tests).
-std::string format_log_line(LogLevel level, const std::string& message);
-void log(LogLevel level, const std::string& message);
-inline void log_error(const std::string& m) { log(LogLevel::kError, m); }
-inline void log_warning(const std::string& m) { log(LogLevel::kWarning, m); }
-inline void log_info(const std::string& m) { log(LogLevel::kInfo, m); }
-inline void log_debug(const std::string& m) { log(LogLevel::kDebug, m); }
+std::string format_log_line(config::LogLevel level, const std::string& message);
+void log(config::LogLevel level, const std::string& message);
+inline void log_error(const std::string& m) { log(config::LogLevel::kError, m); }
+inline void log_warning(const std::string& m) { log(config::LogLevel::kWarning, m); }
+inline void log_info(const std::string& m) { log(config::LogLevel::kInfo, m); }
+inline void log_debug(const std::string& m) { log(config::LogLevel::kDebug, m); }
 
 /// Exit status of ropetrackd when memory runs out (EX_OSERR): logged, never an abort.
 inline constexpr int kExitNoMemory = 71;
@@ -49,7 +49,7 @@ void run_or_exit_on_oom(const char* where, F&& body) {
   try {
     body();
   } catch (const std::exception& e) {
-    if (!is_out_of_memory(e)) throw;
+    if (!driver::is_out_of_memory(e)) throw;
     exit_out_of_memory(where);
   }
 }
@@ -60,9 +60,9 @@ void run_or_exit_on_oom(const char* where, F&& body) {
 class RateLimitedLog {
  public:
   explicit RateLimitedLog(std::chrono::steady_clock::duration period) : period_(period) {}
-  void log(LogLevel level, const std::string& message);
+  void log(config::LogLevel level, const std::string& message);
   /// Same, with an explicit clock for tests; returns true if a line was written.
-  bool log_at(LogLevel level, const std::string& message, std::chrono::steady_clock::time_point now);
+  bool log_at(config::LogLevel level, const std::string& message, std::chrono::steady_clock::time_point now);
 
  private:
   std::mutex mutex_;
@@ -72,4 +72,4 @@ class RateLimitedLog {
   int64_t suppressed_ = 0;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

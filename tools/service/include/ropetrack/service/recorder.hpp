@@ -23,7 +23,7 @@
 
 #include "ropetrack/wire/lcm_log.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 /// A recording directory that cannot be used: a config error (ropetrackd exits 78).
 class RecordDirError : public std::runtime_error {
@@ -98,4 +98,4 @@ class Recorder {
   std::thread thread_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-namespace ropetrack::tools {
+namespace ropetrack::service {
 
 /// Sends `state` to the notify socket `socket_name` (as in $NOTIFY_SOCKET). False with `error`
 /// on failure. Never blocks (MSG_DONTWAIT): a full socket loses the message rather than stalling.
@@ -37,4 +37,4 @@ class SystemdNotifier {
   std::optional<std::chrono::microseconds> watchdog_;
 };
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::service
