@@ -90,8 +90,8 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
                                "' is not a fakenect file name (r-TIME-TS.ppm, d-TIME-TS.pgm or a-TIME-TS.dump)");
     if (line.find('/') != std::string::npos)
       throw std::runtime_error(at + ": '" + line + "' must name a file in the folder itself");
-    if (line_no > 1 && time - previous_time > info.longest_gap_s) {
-      info.longest_gap_s = time - previous_time;
+    if (line_no > 1 && time - previous_time > info.longest_gap) {
+      info.longest_gap = time - previous_time;
       info.longest_gap_line = line_no;
     }
     previous_time = time;

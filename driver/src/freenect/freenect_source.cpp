@@ -332,9 +332,9 @@ struct FreenectSource::Impl {
       fail(SourceError::Kind::kFatal,
            std::string(e.what()) + " (FAKENECT_PATH; fakenect would exit the process on it)");
     }
-    if (info.longest_gap_s > kFakenectGapWarningSeconds) {
+    if (info.longest_gap > kFakenectGapWarning) {
       char gap[32];
-      std::snprintf(gap, sizeof gap, "%.1f", info.longest_gap_s);
+      std::snprintf(gap, sizeof gap, "%.1f", info.longest_gap);
       events_out.push_back(
           {fakenect_dir + "/INDEX.txt:" + std::to_string(info.longest_gap_line),
            std::string("a pause of ") + gap +

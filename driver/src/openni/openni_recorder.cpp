@@ -95,8 +95,8 @@ OniFileInfo record_oni(const std::string& spec, const std::string& path, const O
   openni::VideoStream* streams[2] = {&depth, &color};
   while (true) {
     if (options.max_frames > 0 && depth_seen >= options.max_frames) break;
-    if (options.max_seconds > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= options.max_seconds)
+    if (options.max_duration > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= options.max_duration)
       break;
     if (stop_requested && stop_requested()) break;
     int index = -1;

@@ -454,7 +454,7 @@ TEST_CASE("overlay: node 0 and the last node are marked and nodes contrast with 
   in.status = "TRACKING";
   const cv::Mat plain = draw_overlay(sf.frame, in);
   in.frame = 20;
-  in.time_s = 0.667;
+  in.time = 0.667;
   const cv::Mat img = draw_overlay(sf.frame, in);
   auto at = [&](const cv::Mat& m, int node) {
     const Eigen::Vector2d px = sf.frame.intrinsics.project(sf.truth.nodes.row(node).transpose());

@@ -144,9 +144,9 @@ cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& in) {
   }
   std::string when;
   if (in.frame >= 0) when = "frame " + std::to_string(in.frame);
-  if (std::isfinite(in.time_s)) {
+  if (std::isfinite(in.time)) {
     char t[48];
-    std::snprintf(t, sizeof t, "t = %.3f s", in.time_s);
+    std::snprintf(t, sizeof t, "t = %.3f s", in.time);
     when += (when.empty() ? "" : "   ") + std::string(t);
   }
   if (!when.empty()) label(img, when, cv::Point(10, 22 + 24 * std::max(1, status_lines)), 0.5);

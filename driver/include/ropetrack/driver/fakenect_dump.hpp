@@ -35,12 +35,12 @@ struct FakenectDumpInfo {
   bool has_camera_info = false;  ///< camera_info.yaml beside INDEX.txt
   /// The longest pause between two records (s) and the INDEX.txt line after it: fakenect replays
   /// in real time and sleeps that long there (a recording paused, or a source that stalled).
-  double longest_gap_s = 0;
+  double longest_gap = 0;
   int longest_gap_line = 0;
 };
 
-/// A pause in a dump longer than this is reported when the dump is opened.
-inline constexpr double kFakenectGapWarningSeconds = 2.0;
+/// A pause in a dump longer than this (s) is reported when the dump is opened.
+inline constexpr double kFakenectGapWarning = 2.0;
 
 /// Reads `dir`/INDEX.txt and checks every line as fakenect will use it: a non-empty line (an empty
 /// one ends fakenect's replay), a name "r-TIME-TS…", "d-TIME-TS…" or "a-TIME-TS…", a readable file

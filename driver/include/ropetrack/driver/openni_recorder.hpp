@@ -12,7 +12,7 @@ struct OniRecordOptions {
   int height = 480;
   int fps = 30;
   int64_t max_frames = 0;  ///< stop after this many depth frames (0: no limit)
-  double max_seconds = 0;  ///< stop after this long (0: no limit)
+  double max_duration = 0;  ///< stop after this long, s (0: no limit)
   bool lossy_color = false;  ///< JPEG colour (smaller files, not bit-exact)
 };
 
@@ -25,7 +25,7 @@ struct OniFileInfo {
 };
 
 /// Opens `device` ("" = first, URI or serial; as OpenNiSource) with the same configuration as the
-/// live source (modes, registration, mirroring off), records until max_frames / max_seconds /
+/// live source (modes, registration, mirroring off), records until max_frames / max_duration /
 /// `stop_requested()` returns true, then finalises the file and returns what it holds. Throws
 /// SourceError (device, mode) or std::runtime_error (the output file) naming the thing.
 OniFileInfo record_oni(const std::string& device, const std::string& path, const OniRecordOptions& options,

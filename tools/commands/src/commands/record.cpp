@@ -218,7 +218,7 @@ int record_oni_file(const RecordArgs& args) {
   options.height = args.height;
   options.fps = args.fps;
   options.max_frames = args.frames;
-  options.max_seconds = args.duration_s;
+  options.max_duration = args.duration_s;
   options.lossy_color = args.lossy_color;
   if (!args.force && std::filesystem::exists(std::filesystem::symlink_status(args.out))) {
     throw std::runtime_error("cannot create " + args.out +

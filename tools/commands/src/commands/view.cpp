@@ -249,7 +249,7 @@ int run_view(const std::string& uri, const std::string& log_path, const std::str
     if (in.status.empty()) in.status = "no state";
     if (!first_utime) first_utime = frame.utime;
     in.frame = frame.sequence;
-    in.time_s = static_cast<double>(frame.utime - *first_utime) * 1e-6;
+    in.time = static_cast<double>(frame.utime - *first_utime) * 1e-6;
     const cv::Mat img = draw_overlay(frame, in);
     write_image(writer.get(), out, frame, img);
     ++written;

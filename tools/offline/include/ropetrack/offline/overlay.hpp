@@ -23,7 +23,7 @@ struct OverlayInput {
   perception::LabeledCloud cloud;
   std::string status;
   int64_t frame = -1;  ///< frame number shown (< 0: none)
-  double time_s = std::nan("");  ///< time shown, s (NaN: none)
+  double time = std::nan("");  ///< time shown, s (NaN: none)
 };
 
 /// The colours (BGR), for the legend and for tests.
