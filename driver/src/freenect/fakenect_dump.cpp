@@ -16,7 +16,7 @@
 #include "ropetrack/driver/frame_source.hpp"
 #include "ropetrack/driver/kinect_depth_model.hpp"
 
-namespace ropetrack {
+namespace ropetrack::driver {
 namespace {
 
 namespace fs = std::filesystem;
@@ -90,8 +90,8 @@ FakenectDumpInfo check_fakenect_dump(const std::string& dir) {
                                "' is not a fakenect file name (r-TIME-TS.ppm, d-TIME-TS.pgm or a-TIME-TS.dump)");
     if (line.find('/') != std::string::npos)
       throw std::runtime_error(at + ": '" + line + "' must name a file in the folder itself");
-    if (line_no > 1 && time - previous_time > info.longest_gap_s) {
-      info.longest_gap_s = time - previous_time;
+    if (line_no > 1 && time - previous_time > info.longest_gap) {
+      info.longest_gap = time - previous_time;
       info.longest_gap_line = line_no;
     }
     previous_time = time;
@@ -254,4 +254,4 @@ void FakenectDumpWriter::close() {
   if (rc != 0) throw std::runtime_error("fakenect dump: cannot close " + impl_->dir + "/INDEX.txt: " + errno_text());
 }
 
-}  // namespace ropetrack
+}  // namespace ropetrack::driver

@@ -34,7 +34,25 @@
 #include "ropetrack/offline/output_files.hpp"
 #include "ropetrack/service/recorder.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::commands {
+using ropetrack::driver::FakenectDumpWriter;
+using ropetrack::driver::FrameSource;
+using ropetrack::driver::missing_backend;
+using ropetrack::driver::open_source;
+using ropetrack::driver::SourceOptions;
+using ropetrack::driver::SourceStatus;
+using ropetrack::driver::SourceUri;
+#if ROPETRACK_WITH_OPENNI2
+using ropetrack::driver::OniFileInfo;
+using ropetrack::driver::OniRecordOptions;
+using ropetrack::driver::record_oni;
+#endif
+using ropetrack::offline::check_outputs;
+using ropetrack::offline::interrupt_signal;
+using ropetrack::offline::InterruptHandlers;
+using ropetrack::offline::signal_name;
+using ropetrack::offline::source_inputs;
+
 namespace {
 
 // SIGINT / SIGTERM / SIGHUP set a flag (output_files.hpp) polled once per frame.
@@ -200,7 +218,7 @@ int record_oni_file(const RecordArgs& args) {
   options.height = args.height;
   options.fps = args.fps;
   options.max_frames = args.frames;
-  options.max_seconds = args.duration_s;
+  options.max_duration = args.duration_s;
   options.lossy_color = args.lossy_color;
   if (!args.force && std::filesystem::exists(std::filesystem::symlink_status(args.out))) {
     throw std::runtime_error("cannot create " + args.out +
@@ -260,4 +278,4 @@ const CommandRegistration registration{
     }};
 
 }  // namespace
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::commands

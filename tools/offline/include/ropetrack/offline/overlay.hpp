@@ -15,7 +15,7 @@
 #include "ropetrack/estimator/frame.hpp"
 #include "ropetrack/estimator/perception/downsample.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 struct OverlayInput {
   Eigen::MatrixX3d nodes;  ///< camera frame
@@ -23,7 +23,7 @@ struct OverlayInput {
   perception::LabeledCloud cloud;
   std::string status;
   int64_t frame = -1;  ///< frame number shown (< 0: none)
-  double time_s = std::nan("");  ///< time shown, s (NaN: none)
+  double time = std::nan("");  ///< time shown, s (NaN: none)
 };
 
 /// The colours (BGR), for the legend and for tests.
@@ -39,4 +39,4 @@ inline const cv::Scalar kGripper(80, 220, 60);  // green: a gripper
 
 cv::Mat draw_overlay(const RgbdFrame& frame, const OverlayInput& input);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline
