@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <vector>
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 namespace {
 
@@ -80,4 +80,4 @@ std::string describe_frame(const tracker::TrackResult& r) {
   return out;
 }
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline

@@ -6,7 +6,7 @@
 
 #include "ropetrack/estimator/tracker/track_result.hpp"
 
-namespace ropetrack::tools {
+namespace ropetrack::offline {
 
 /// What stood in the way on this frame and what happened to the track, "; "-separated; empty
 /// when there is nothing to say. E.g. "waiting for the whole rope: a rope-like cluster of 0.61 m,
@@ -16,4 +16,4 @@ std::string describe_frame(const tracker::TrackResult& r);
 /// The problem alone (no events) of the frame at `utime`; empty for FrameProblem::kNone.
 std::string describe_problem(const tracker::FrameDiagnosis& d, int64_t utime);
 
-}  // namespace ropetrack::tools
+}  // namespace ropetrack::offline
