@@ -19,7 +19,7 @@ struct BulletRopeParams {
   double gravity = 9.81;
   double friction = 0.5;
   bool table_enabled = true;
-  double table_clearance = 0.0;  ///< m, see RopeSimOptions::table_clearance_m
+  double table_clearance = 0.0;  ///< m, see RopeSimOptions::table_clearance
   int solver_iterations = 10;
 };
 

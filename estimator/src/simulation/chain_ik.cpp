@@ -119,7 +119,7 @@ ChainIkResult ChainIK::solve(const Eigen::MatrixX3d& target_nodes_world,
   q.base_orientation = Eigen::Quaterniond(base).normalized();
   q.base_position = start + 0.5 * link_length_ * chain_directions[0];
   result.nodes = chain_nodes(q, link_length_);
-  result.rms_residual_m = std::sqrt((result.nodes - target_nodes_world).rowwise().squaredNorm().mean());
+  result.rms_residual = std::sqrt((result.nodes - target_nodes_world).rowwise().squaredNorm().mean());
   return result;
 }
 

@@ -59,7 +59,7 @@ void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorX
     rope.node_jacobian(&jacobian_, &spin_jacobian_);
   }
   StageTimer timer(field(timings, &ControlTimings::implicit_solve_ms));
-  const double damping = options_.kd_n_s_per_m + h_ * options_.kp_n_per_m;  // D
+  const double damping = options_.kd + h_ * options_.kp;  // D
   weights_.resize(jacobian_.rows());
   for (Eigen::Index i = 0; i < node_weights.size(); ++i) weights_.segment<3>(3 * i).setConstant(node_weights(i));
   // M + h D Jᵀ W J (only the lower triangle is read by LLT).
@@ -76,8 +76,8 @@ void FeedbackLinearization::prepare_frame(BulletRope& rope, const Eigen::VectorX
 }
 
 int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired, ControlTimings* timings) {
-  const double kp = options_.kp_n_per_m;
-  const double kd = options_.kd_n_s_per_m;
+  const double kp = options_.kp;
+  const double kd = options_.kd;
   const int num_nodes = static_cast<int>(desired.nodes.rows());
   {
     StageTimer timer(field(timings, &ControlTimings::inverse_dynamics_ms));
@@ -112,8 +112,8 @@ int FeedbackLinearization::apply(BulletRope& rope, const DesiredState& desired, 
   Eigen::MatrixX3d error = desired.nodes - nodes_;
   for (int i = 0; i < num_nodes; ++i) {
     const double norm = error.row(i).norm();
-    if (norm > options_.max_node_error_m) {
-      error.row(i) *= options_.max_node_error_m / norm;
+    if (norm > options_.max_node_error) {
+      error.row(i) *= options_.max_node_error / norm;
       ++saturated;
     }
   }

@@ -15,9 +15,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 double capsule_mass(const RopeSimOptions& o) {
-  const double r = o.radius_m;
-  const double cylinder = std::max(0.0, o.link_length_m() - 2 * r);
-  return o.density_kg_m3 * (kPi * r * r * cylinder + 4.0 / 3.0 * kPi * r * r * r);
+  const double r = o.radius;
+  const double cylinder = std::max(0.0, o.link_length() - 2 * r);
+  return o.density * (kPi * r * r * cylinder + 4.0 / 3.0 * kPi * r * r * r);
 }
 
 // q advanced by the generalised velocity u for time t (base rotation in the base frame).
@@ -47,8 +47,8 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 }  // namespace
 
 bool RopeSimOptions::check_fields(std::string* error) const {
-  if (2 * radius_m > link_length_m()) {
-    if (error) *error = "radius_m must be at most half the link length (rope_length_m / num_links)";
+  if (2 * radius > link_length()) {
+    if (error) *error = "radius must be at most half the link length (rope_length / num_links)";
     return false;
   }
   return true;
@@ -79,11 +79,11 @@ class RopeSim::Impl {
         controller_(controller),
         world_from_camera_(world_from_camera),
         camera_from_world_(world_from_camera.inverse()),
-        link_length_(options.link_length_m()),
-        h_(options.time_step_s()),
+        link_length_(options.link_length()),
+        h_(options.time_step()),
         rope_(make_params(options)),
-        ik_(options.num_links, options.link_length_m(), options.max_joint_angle_rad),
-        control_(controller, options.time_step_s()) {
+        ik_(options.num_links, options.link_length(), options.max_joint_angle),
+        control_(controller, options.time_step()) {
     const int num_nodes = options.num_links + 1;
     u_d_.setZero(rope_.num_dofs());
     du_d_.setZero(rope_.num_dofs());
@@ -91,7 +91,7 @@ class RopeSim::Impl {
     weights_.setOnes(num_nodes);
     // Until reset(): a straight rope along world x resting on the table, no target.
     ChainConfiguration q;
-    q.base_position = Eigen::Vector3d(-0.5 * options.rope_length_m + 0.5 * link_length_, 0, options.radius_m);
+    q.base_position = Eigen::Vector3d(-0.5 * options.rope_length + 0.5 * link_length_, 0, options.radius);
     q.joint_angles.setZero(2 * (options.num_links - 1));
     rope_.set_state(q, Eigen::VectorXd::Zero(rope_.num_dofs()));
     target_q_ = q;
@@ -104,13 +104,13 @@ class RopeSim::Impl {
   static detail::BulletRopeParams make_params(const RopeSimOptions& o) {
     detail::BulletRopeParams p;
     p.num_links = o.num_links;
-    p.link_length = o.link_length_m();
-    p.radius = o.radius_m;
+    p.link_length = o.link_length();
+    p.radius = o.radius;
     p.link_mass = capsule_mass(o);
-    p.gravity = o.gravity_m_s2;
+    p.gravity = o.gravity;
     p.friction = o.friction;
     p.table_enabled = o.table_enabled;
-    p.table_clearance = o.table_clearance_m;
+    p.table_clearance = o.table_clearance;
     p.solver_iterations = o.solver_iterations;
     return p;
   }
@@ -120,7 +120,7 @@ class RopeSim::Impl {
       throw std::invalid_argument("RopeSim::reset: expected " + std::to_string(options_.num_links + 1) +
                                   " finite nodes, got " + std::to_string(nodes_camera.rows()) + " rows");
     Eigen::MatrixX3d world = transform_rows(world_from_camera_, nodes_camera);
-    for (Eigen::Index i = 0; i < world.rows(); ++i) world(i, 2) = std::max(world(i, 2), options_.radius_m);
+    for (Eigen::Index i = 0; i < world.rows(); ++i) world(i, 2) = std::max(world(i, 2), options_.radius);
     const ChainIkResult fit = ik_.solve(world, rope_.configuration().base_orientation);
     rope_.set_state(fit.q, Eigen::VectorXd::Zero(rope_.num_dofs()));
     target_q_ = fit.q;
@@ -141,9 +141,9 @@ class RopeSim::Impl {
     const auto start = std::chrono::steady_clock::now();
     timings_ = SimTimings{};
     SimStatus status;
-    double dt = options_.nominal_frame_period_s;
+    double dt = options_.nominal_frame_period;
     if (have_utime_) dt = utime > last_utime_ ? 1e-6 * static_cast<double>(utime - last_utime_) : 0.0;
-    dt = std::min(dt, options_.max_frame_gap_s);
+    dt = std::min(dt, options_.max_frame_gap);
     if (!have_utime_ || utime > last_utime_) last_utime_ = utime;
     have_utime_ = true;
 
@@ -205,7 +205,7 @@ class RopeSim::Impl {
   template <class DesiredAt>
   void run_substeps(int substeps, SimStatus* status, DesiredAt desired_at) {
     status->substeps = substeps;
-    status->advanced_s = substeps * h_;
+    status->advanced = substeps * h_;
     if (substeps == 0) return;
     detail::ControlTimings control_timings;
     detail::ControlTimings* ct = measure_ ? &control_timings : nullptr;
@@ -255,14 +255,14 @@ class RopeSim::Impl {
       return;
     }
     Eigen::MatrixX3d world = transform_rows(world_from_camera_, target_camera);
-    if (world.col(2).minCoeff() < -controller_.max_below_table_m) {
+    if (world.col(2).minCoeff() < -controller_.max_below_table) {
       hold(SimStatus::Target::kRejectedBelowTable);
       return;
     }
     if (options_.table_enabled) {
       for (int i = 0; i < num_nodes; ++i) {
-        if (world(i, 2) < options_.radius_m) {
-          world(i, 2) = options_.radius_m;
+        if (world(i, 2) < options_.radius) {
+          world(i, 2) = options_.radius;
           ++status->clamped_below_table;
         }
       }
@@ -271,20 +271,20 @@ class RopeSim::Impl {
         have_target_ ? target_q_.base_orientation : rope_.configuration().base_orientation;
     const ChainIkResult fit = ik_.solve(world, reference);
     status->clamped_joints = fit.clamped_joints;
-    status->ik_rms_residual_m = fit.rms_residual_m;
+    status->ik_rms_residual = fit.rms_residual;
     for (int i = 0; i < num_nodes; ++i)
       weights_(i) = valid.empty() || valid[static_cast<size_t>(i)] ? 1.0 : controller_.occluded_gain;
 
     const double jump = have_target_ ? (fit.nodes - target_nodes_).rowwise().norm().maxCoeff() : 0.0;
-    if (!have_target_ || jump > controller_.max_target_jump_m || dt <= 0) {
-      status->jump_reset = have_target_ && jump > controller_.max_target_jump_m;
+    if (!have_target_ || jump > controller_.max_target_jump || dt <= 0) {
+      status->jump_reset = have_target_ && jump > controller_.max_target_jump;
       u_d_.setZero();
       du_d_.setZero();
       node_velocity_d_.setZero();
       previous_target_nodes_ = fit.nodes;  // no interpolation across a jump
     } else {
-      // Filtered differences (first-order low-pass, time constant derivative_filter_s).
-      const double alpha = dt / (controller_.derivative_filter_s + dt);
+      // Filtered differences (first-order low-pass, time constant derivative_filter).
+      const double alpha = dt / (controller_.derivative_filter + dt);
       const Eigen::VectorXd raw_u = chain_difference(target_q_, fit.q) / dt;
       const Eigen::VectorXd new_u = u_d_ + alpha * (raw_u - u_d_);
       const Eigen::VectorXd raw_du = (new_u - u_d_) / dt;
@@ -385,7 +385,7 @@ Eigen::VectorXd RopeSim::generalized_velocity() const { return impl_->rope_.velo
 const Eigen::MatrixX3d& RopeSim::target_nodes_world() const { return impl_->target_nodes_; }
 double RopeSim::kinetic_energy() const { return impl_->kinetic_energy(); }
 double RopeSim::link_mass_kg() const { return capsule_mass(impl_->options_); }
-double RopeSim::sim_time_s() const { return impl_->sim_time_s_; }
+double RopeSim::sim_time() const { return impl_->sim_time_s_; }
 const Eigen::Isometry3d& RopeSim::world_from_camera() const { return impl_->world_from_camera_; }
 void RopeSim::set_measure_timings(bool on) { impl_->measure_ = on; }
 const SimTimings& RopeSim::last_timings() const { return impl_->timings_; }

@@ -484,8 +484,8 @@ Tracker::Impl::FrameOutcome Tracker::Impl::skip_frame(TrackResult& r) {
 
 bool Tracker::Impl::make_simulation(SimulationReport& report) {
   auto sim_options = config_.simulation;
-  sim_options.rope_length_m = rope_length_;
-  sim_options.radius_m = config_.rope.radius;
+  sim_options.rope_length = rope_length_;
+  sim_options.radius = config_.rope.radius;
   sim_options.num_links = sim_links_;
   std::string why;
   if (!sim_options.is_valid(&why)) {
@@ -866,12 +866,12 @@ void Tracker::Impl::guard_simulation(TrackResult& r, bool registered) {
   // simulation restarts at rest on the registered nodes (docs/design.md, "The guard").
   const auto& t = config_.tracking;
   SimulationCheck& check = r.simulation_check;
-  check.peak_speed_m_s = sim_->node_velocities().rowwise().norm().maxCoeff();
-  check.divergence_m = registered && sim_->nodes().rows() == targets_.rows()
-                           ? (sim_->nodes() - targets_).rowwise().norm().maxCoeff()
-                           : 0.0;
+  check.peak_speed = sim_->node_velocities().rowwise().norm().maxCoeff();
+  check.divergence = registered && sim_->nodes().rows() == targets_.rows()
+                         ? (sim_->nodes() - targets_).rowwise().norm().maxCoeff()
+                         : 0.0;
   const bool finite = sim_->nodes().allFinite() && sim_->node_velocities().allFinite();
-  if (finite && check.peak_speed_m_s <= t.max_node_speed && check.divergence_m <= t.gate_distance) return;
+  if (finite && check.peak_speed <= t.max_node_speed && check.divergence <= t.gate_distance) return;
   sim_->reset(targets_);
   note(r, TrackEvent::kSimulationRestarted);
 }

@@ -29,8 +29,8 @@ TEST_CASE("ChainIK reproduces a chain it can follow exactly", "[simulation]") {
     const ChainConfiguration q = random_configuration(n, rng, 0.3);
     const Eigen::MatrixX3d nodes = chain_nodes(q, L);
     const ChainIkResult fit = ik.solve(nodes, q.base_orientation);
-    INFO("trial " << trial << " residual " << fit.rms_residual_m);
-    CHECK(fit.rms_residual_m < 1e-9);
+    INFO("trial " << trial << " residual " << fit.rms_residual);
+    CHECK(fit.rms_residual < 1e-9);
     CHECK(fit.clamped_joints == 0);
     CHECK((chain_nodes(fit.q, L) - nodes).cwiseAbs().maxCoeff() < 1e-9);
   }
@@ -51,8 +51,8 @@ TEST_CASE("ChainIK keeps the link length on inconsistent targets", "[simulation]
   // The translation fit spreads the length mismatch (10 cm of stretch plus the 5 cm gap) over the
   // rope: anchored at node 0 the far end would be ~15 cm off; here no node is off by more than ~8.
   const double worst = (fit.nodes - target).rowwise().norm().maxCoeff();
-  INFO("rms residual " << fit.rms_residual_m << ", worst node " << worst);
-  CHECK(fit.rms_residual_m < 0.06);
+  INFO("rms residual " << fit.rms_residual << ", worst node " << worst);
+  CHECK(fit.rms_residual < 0.06);
   CHECK(worst < 0.09);
   // Flat target → link frames z-up (table-aligned base roll), no out-of-plane joint angles.
   const Eigen::MatrixX3d flat = test::s_curve(n, L, 0.8, 0.005);

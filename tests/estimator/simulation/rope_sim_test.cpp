@@ -73,10 +73,10 @@ SShapeRun run_s_shape(ControlLaw law, int substeps, double seconds) {
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   RopeSim sim(options, controller(law), world_from_camera);
   const int n = options.num_links;
-  const double L = options.link_length_m();
-  const Eigen::MatrixX3d target = s_curve(n, L, 0.8, options.radius_m);
+  const double L = options.link_length();
+  const Eigen::MatrixX3d target = s_curve(n, L, 0.8, options.radius);
   const Eigen::MatrixX3d target_camera = test::to_camera(world_from_camera, target);
-  sim.reset(test::to_camera(world_from_camera, s_curve(n, L, 0.0, options.radius_m)));
+  sim.reset(test::to_camera(world_from_camera, s_curve(n, L, 0.0, options.radius)));
   SShapeRun run;
   const int frames = static_cast<int>(seconds * 30);
   double last_second_sum = 0;
@@ -128,9 +128,9 @@ MovingRun run_moving(ControlLaw law, int substeps, double speed, int frozen_node
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   RopeSim sim(options, controller(law), world_from_camera);
   const int n = options.num_links;
-  const double L = options.link_length_m();
+  const double L = options.link_length();
   const Eigen::Vector3d direction = Eigen::Vector3d::UnitY();
-  const Eigen::MatrixX3d start = s_curve(n, L, 0.5, options.radius_m);
+  const Eigen::MatrixX3d start = s_curve(n, L, 0.5, options.radius);
   sim.reset(test::to_camera(world_from_camera, start));
   std::vector<bool> valid(n + 1, true);
   for (int i = 0; i < frozen_nodes; ++i) valid[static_cast<size_t>(i)] = false;
@@ -192,7 +192,7 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
   RopeSimOptions options;
   options.table_enabled = false;
   options.substeps_per_frame = kTrajectorySubsteps;
-  const double h = options.time_step_s();
+  const double h = options.time_step();
   double fl_final = 0, pd_final = 0, initial = 0, fl_joint_final = 0;
   for (ControlLaw law : {ControlLaw::kFeedbackLinearization, ControlLaw::kPd}) {
     RopeSim sim(options, controller(law), Eigen::Isometry3d::Identity());
@@ -200,8 +200,8 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
     ChainConfiguration q0 = trajectory(0, options.num_links, &u, &du);
     ChainConfiguration start = q0;
     start.base_position += Eigen::Vector3d(0.01, -0.005, 0.005);  // initial error ~1 cm
-    sim.reset(chain_nodes(start, options.link_length_m()));
-    initial = mean_node_error(sim.nodes_world(), chain_nodes(q0, options.link_length_m()));
+    sim.reset(chain_nodes(start, options.link_length()));
+    initial = mean_node_error(sim.nodes_world(), chain_nodes(q0, options.link_length()));
     double error = 0, joint_error = 0;
     const int steps = static_cast<int>(kTrajectoryS / h);
     for (int k = 0; k < steps; ++k) {
@@ -209,7 +209,7 @@ TEST_CASE("FL: the simulated q tracks a trajectory the chain can follow exactly"
       const SimStatus status = sim.step_generalized(q_d, u, du, h);
       REQUIRE(status.ok());
       const ChainConfiguration q_next = trajectory((k + 1) * h, options.num_links, &u, &du);
-      error = mean_node_error(sim.nodes_world(), chain_nodes(q_next, options.link_length_m()));
+      error = mean_node_error(sim.nodes_world(), chain_nodes(q_next, options.link_length()));
       joint_error = (sim.configuration().joint_angles - q_next.joint_angles).cwiseAbs().maxCoeff();
       if (law == ControlLaw::kFeedbackLinearization && k * h > 1.5) CHECK(error < kTrajectoryTolerance);
     }
@@ -233,7 +233,7 @@ TEST_CASE("FL converges from a straight rope to an S on the table and stays stab
   CHECK(fl.convergence_s > 0);
   CHECK(fl.convergence_s <= 1.0);
   CHECK(fl.max_late_error_m < 0.001);
-  CHECK(fl.min_height_m > defaults.radius_m - 0.001);
+  CHECK(fl.min_height_m > defaults.radius - 0.001);
   CHECK(fl.max_kinetic_energy < 1e-4);
 
   // PD at the same gains and the same step diverges (the velocity-product terms that FL cancels
@@ -268,7 +268,7 @@ TEST_CASE("A target moving at 0.3 m/s is followed and FL lags less than PD", "[s
   CHECK(fl.all_finite);
   CHECK(fl.mean_error_m < 0.01);
   CHECK(std::abs(fl_fine.lag_m) < std::abs(pd.lag_m));
-  CHECK(fl.min_height_m > defaults.radius_m - 0.001);
+  CHECK(fl.min_height_m > defaults.radius - 0.001);
 }
 
 TEST_CASE("With 30 % of the target frozen (occluded) the free part stays physical", "[simulation]") {
@@ -280,7 +280,7 @@ TEST_CASE("With 30 % of the target frozen (occluded) the free part stays physica
                    << " mm, lowest node " << run.min_height_m * 1e3 << " mm, worst segment-length error "
                    << run.max_segment_error_m << " m, max KE " << run.max_kinetic_energy << " J");
     CHECK(run.all_finite);
-    CHECK(run.min_height_m > defaults.radius_m - 0.001);  // no penetration of the table
+    CHECK(run.min_height_m > defaults.radius - 0.001);  // no penetration of the table
     CHECK(run.max_segment_error_m < 1e-9);  // segment lengths exact
     CHECK(run.max_kinetic_energy < 0.5 * 0.1 * 0.5 * 0.5);  // below a 0.1 kg rope at 0.5 m/s
   }
@@ -291,8 +291,8 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), world_from_camera);
   const int n = options.num_links;
-  const double L = options.link_length_m();
-  const Eigen::MatrixX3d rest = s_curve(n, L, 0.5, options.radius_m);
+  const double L = options.link_length();
+  const Eigen::MatrixX3d rest = s_curve(n, L, 0.5, options.radius);
   sim.reset(test::to_camera(world_from_camera, rest));
   int64_t utime = 0;
   auto step_world = [&](const Eigen::MatrixX3d& world, const std::vector<bool>& valid = {}) {
@@ -331,7 +331,7 @@ TEST_CASE("Bad targets are rejected or clamped and the sim stays finite", "[simu
   CHECK(max_ke < 0.5);  // bounded: below a 0.1 kg rope at 3 m/s
   // The simulated table lies table_clearance below the estimated one; the contact solve leaves
   // a fraction of a millimetre of penetration.
-  CHECK(sim.nodes_world().col(2).minCoeff() > options.radius_m - options.table_clearance_m - 0.0005);
+  CHECK(sim.nodes_world().col(2).minCoeff() > options.radius - options.table_clearance - 0.0005);
   CHECK(mean_node_error(sim.nodes_world(), far) < 0.05);
 }
 
@@ -343,10 +343,10 @@ TEST_CASE("Table contacts are solved only when the rope presses into the table",
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   auto hold = [&](ControlLaw law, double clearance, int substeps, double* min_height) {
     RopeSimOptions options;
-    options.table_clearance_m = clearance;
+    options.table_clearance = clearance;
     options.substeps_per_frame = substeps;
     RopeSim sim(options, controller(law), world_from_camera);
-    const Eigen::MatrixX3d target = s_curve(options.num_links, options.link_length_m(), 0.5, options.radius_m);
+    const Eigen::MatrixX3d target = s_curve(options.num_links, options.link_length(), 0.5, options.radius);
     sim.reset(test::to_camera(world_from_camera, target));
     SimStatus status;
     *min_height = 1e9;
@@ -358,27 +358,27 @@ TEST_CASE("Table contacts are solved only when the rope presses into the table",
   };
   const RopeSimOptions defaults;
   double min_height = 0;
-  CHECK(hold(ControlLaw::kFeedbackLinearization, defaults.table_clearance_m, 1, &min_height) == 0);
-  CHECK(min_height > defaults.radius_m - 0.5 * defaults.table_clearance_m);
+  CHECK(hold(ControlLaw::kFeedbackLinearization, defaults.table_clearance, 1, &min_height) == 0);
+  CHECK(min_height > defaults.radius - 0.5 * defaults.table_clearance);
   CHECK(hold(ControlLaw::kFeedbackLinearization, 0.0, 1, &min_height) > defaults.num_links / 2);
-  CHECK(hold(ControlLaw::kPd, defaults.table_clearance_m, 8, &min_height) > defaults.num_links / 2);
-  CHECK(min_height > defaults.radius_m - defaults.table_clearance_m - 1e-4);
-  CHECK(min_height < defaults.radius_m);  // resting on the lowered plane, not floating
+  CHECK(hold(ControlLaw::kPd, defaults.table_clearance, 8, &min_height) > defaults.num_links / 2);
+  CHECK(min_height > defaults.radius - defaults.table_clearance - 1e-4);
+  CHECK(min_height < defaults.radius);  // resting on the lowered plane, not floating
 }
 
 TEST_CASE("The sim advances by the frame timestamps", "[simulation]") {
   RopeSimOptions options;
   RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), Eigen::Isometry3d::Identity());
-  const Eigen::MatrixX3d rest = s_curve(options.num_links, options.link_length_m(), 0.3, options.radius_m);
+  const Eigen::MatrixX3d rest = s_curve(options.num_links, options.link_length(), 0.3, options.radius);
   sim.reset(rest);
-  const double h = options.time_step_s();
+  const double h = options.time_step();
   CHECK(sim.step(rest, {}, 1'000'000).substeps == options.substeps_per_frame);  // first: nominal
   CHECK(sim.step(rest, {}, 1'000'000 + 2 * kFrameUs).substeps == 2 * options.substeps_per_frame);
   CHECK(sim.step(rest, {}, 1'000'000 + 2 * kFrameUs).substeps == 0);  // repeated timestamp
   const SimStatus gap = sim.step(rest, {}, 10'000'000);  // 9 s gap: clamped
-  CHECK(gap.advanced_s == Approx(options.max_frame_gap_s).margin(h));
+  CHECK(gap.advanced == Approx(options.max_frame_gap).margin(h));
   // 3 frame periods (the first nominal, then two), a repeated stamp, then the clamped gap.
-  CHECK(sim.sim_time_s() == Approx(3 * options.substeps_per_frame * h + options.max_frame_gap_s).margin(h));
+  CHECK(sim.sim_time() == Approx(3 * options.substeps_per_frame * h + options.max_frame_gap).margin(h));
 }
 
 TEST_CASE("Same inputs give bit-identical states", "[simulation]") {
@@ -386,7 +386,7 @@ TEST_CASE("Same inputs give bit-identical states", "[simulation]") {
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   auto run = [&]() {
     RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), world_from_camera);
-    const Eigen::MatrixX3d start = s_curve(options.num_links, options.link_length_m(), 0.4, options.radius_m);
+    const Eigen::MatrixX3d start = s_curve(options.num_links, options.link_length(), 0.4, options.radius);
     sim.reset(test::to_camera(world_from_camera, start));
     std::mt19937 rng(5);
     std::normal_distribution<double> noise(0, 0.002);
@@ -408,10 +408,10 @@ TEST_CASE("Same inputs give bit-identical states", "[simulation]") {
 
 TEST_CASE("Invalid options are refused at construction", "[simulation]") {
   RopeSimOptions options;
-  options.radius_m = 0.02;  // thicker than half a 2 cm link
+  options.radius = 0.02;  // thicker than half a 2 cm link
   CHECK_THROWS_AS(RopeSim(options, ControllerOptions{}, Eigen::Isometry3d::Identity()), std::invalid_argument);
   ControllerOptions bad_gain;
-  bad_gain.kp_n_per_m = -1;
+  bad_gain.kp = -1;
   CHECK_THROWS_AS(RopeSim(RopeSimOptions{}, bad_gain, Eigen::Isometry3d::Identity()), std::invalid_argument);
   Eigen::Isometry3d skewed = Eigen::Isometry3d::Identity();
   skewed.linear()(0, 1) = 0.5;
@@ -456,7 +456,7 @@ TEST_CASE("FL holds a rope hanging in the air and follows it lifted at 1 m/s", "
   const Eigen::Isometry3d world_from_camera = test::world_from_camera();
   RopeSim sim(options, controller(ControlLaw::kFeedbackLinearization), world_from_camera);
   const int n = options.num_links;
-  const double L = options.link_length_m();
+  const double L = options.link_length();
   const double height = GENERATE(0.35, 0.27, 0.262);
   const Eigen::MatrixX3d held = hanging_u(n, L, height);
   sim.reset(test::to_camera(world_from_camera, held));

@@ -151,8 +151,8 @@ Outcome run(Motion motion, int substeps, int seeds) {
     RopeSim sim(options, ControllerOptions{}, world_from_camera);
     Sequence q;
     q.motion = motion;
-    q.link_length = options.link_length_m();
-    q.radius = options.radius_m;
+    q.link_length = options.link_length();
+    q.radius = options.radius;
     q.base = random_shape(draw, options.num_links, q.link_length, q.radius);
     q.fold_radius = draw(0.02, 0.06);
     q.pivot = static_cast<int>(draw(0.3, 0.7) * options.num_links);

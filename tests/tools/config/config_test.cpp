@@ -78,7 +78,7 @@ TEST_CASE("the documented defaults load back to the defaults", "[config]") {
   load_options_yaml_text(yaml, c, "defaults");
   CHECK(c.tracker.tracking.num_nodes == RopetrackConfig{}.tracker.tracking.num_nodes);
   CHECK(c.tracker.registration.spr.max_iterations == RopetrackConfig{}.tracker.registration.spr.max_iterations);
-  CHECK(c.tracker.controller.kp_n_per_m == RopetrackConfig{}.tracker.controller.kp_n_per_m);
+  CHECK(c.tracker.controller.kp == RopetrackConfig{}.tracker.controller.kp);
 }
 
 TEST_CASE("a missing config file names the path", "[config]") {
@@ -169,7 +169,7 @@ TEST_CASE("one rope section describes the rope and the old keys still work with 
   unlink(path);
   CHECK(c.tracker.rope.radius == 0.004);
   CHECK(c.tracker.rope.length == 0.8);
-  CHECK(c.tracker.controller.kp_n_per_m == 12.0);
+  CHECK(c.tracker.controller.kp == 12.0);
   CHECK(c.daemon.status_period_s == 0.5);
   REQUIRE(warnings.size() == 4);
   CHECK_THAT(warnings[0], Catch::Contains("tracking.rope_radius is deprecated: read as rope.radius"));

@@ -43,8 +43,8 @@ BenchRow bench_law(simulation::ControlLaw law, int substeps, int frames) {
   controller.law = law;
   simulation::RopeSim sim(options, controller, Eigen::Isometry3d::Identity());
   const int n = options.num_links;
-  const double L = options.link_length_m();
-  sim.reset(s_curve(n, L, 0.6, options.radius_m, 0));
+  const double L = options.link_length();
+  sim.reset(s_curve(n, L, 0.6, options.radius, 0));
   sim.set_measure_timings(true);
   std::vector<double> total, id, implicit, bullet, cpu;
   const int warmup = 30;
@@ -53,7 +53,7 @@ BenchRow bench_law(simulation::ControlLaw law, int substeps, int frames) {
     utime += 33333;
     const double t = f / 30.0;
     const double shift = 0.1 * std::sin(2 * M_PI * t / 2.0);  // peak speed 0.31 m/s
-    const Eigen::MatrixX3d target = s_curve(n, L, 0.6, options.radius_m, shift);
+    const Eigen::MatrixX3d target = s_curve(n, L, 0.6, options.radius, shift);
     const double cpu_start = thread_cpu_ms();
     sim.step(target, {}, utime);
     const double cpu_ms = thread_cpu_ms() - cpu_start;
@@ -70,7 +70,7 @@ BenchRow bench_law(simulation::ControlLaw law, int substeps, int frames) {
   std::snprintf(note, sizeof note,
                 "substeps=%d (h=%.1f ms); thread CPU median %.3f ms; median split: inverse dynamics "
                 "%.3f ms (%.0f%%), implicit PD %.3f ms, Bullet step %.3f ms",
-                substeps, 1e3 * options.time_step_s(), percentile(cpu, 0.5), percentile(id, 0.5),
+                substeps, 1e3 * options.time_step(), percentile(cpu, 0.5), percentile(id, 0.5),
                 100.0 * percentile(id, 0.5) / median, percentile(implicit, 0.5), percentile(bullet, 0.5));
   const char* law_name = law == simulation::ControlLaw::kFeedbackLinearization ? "FL" : "PD";
   char name[96];

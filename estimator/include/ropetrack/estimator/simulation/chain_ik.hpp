@@ -46,7 +46,7 @@ Eigen::VectorXd chain_difference(const ChainConfiguration& q_a, const ChainConfi
 struct ChainIkResult {
   ChainConfiguration q;  ///< desired generalised coordinates q_d
   Eigen::MatrixX3d nodes;  ///< FK(q_d): nodes with exactly the chain's link length
-  double rms_residual_m = 0;  ///< RMS distance between `nodes` and the targets
+  double rms_residual = 0;  ///< RMS distance between `nodes` and the targets
   int clamped_joints = 0;  ///< joints whose bend exceeded the limit and were clamped
   bool base_roll_from_reference = false;  ///< link 0 near vertical: roll taken from the reference
 };

@@ -27,8 +27,8 @@
 // nodes to N+1 to match.
 //
 // Time: `step` is called once per camera frame with its `utime` (µs). The sim advances by the time
-// since the previous frame (first frame: `nominal_frame_period_s`; gaps clamped to
-// `max_frame_gap_s`) in fixed sub-steps of `nominal_frame_period_s / substeps_per_frame`, so that it
+// since the previous frame (first frame: `nominal_frame_period`; gaps clamped to
+// `max_frame_gap`) in fixed sub-steps of `nominal_frame_period / substeps_per_frame`, so that it
 // runs in real time. Deterministic: the same inputs give bit-identical states.
 //
 // Bullet is confined to the implementation (pimpl): including this header needs neither Bullet's
@@ -49,42 +49,42 @@ namespace ropetrack::simulation {
 struct RopeSimOptions {
   int num_links = 50;
   /// The rope's geometry. Not config keys: the tracker sets them from the `rope` section.
-  double rope_length_m = 1.0;
-  double radius_m = 0.005;
-  double density_kg_m3 = 1500.0;
-  double nominal_frame_period_s = 1.0 / 30.0;
+  double rope_length = 1.0;
+  double radius = 0.005;
+  double density = 1500.0;
+  double nominal_frame_period = 1.0 / 30.0;
   int substeps_per_frame = 2;
-  double max_frame_gap_s = 0.1;
-  double gravity_m_s2 = 9.81;
+  double max_frame_gap = 0.1;
+  double gravity = 9.81;
   double friction = 0.5;
   bool table_enabled = true;
-  double table_clearance_m = 0.001;
+  double table_clearance = 0.001;
   int solver_iterations = 10;
-  double max_joint_angle_rad = 1.2;
+  double max_joint_angle = 1.2;
 
   template <class V>
   void visit(V& v) {
     v("num_links", num_links, "number of capsules of the simulated rope", 2, 400);
-    v("density", density_kg_m3, "rope density, kg/m^3 (1.5 g/cm^3 = 1500)", 10.0, 20000.0);
-    v("nominal_frame_period", nominal_frame_period_s,
+    v("density", density, "rope density, kg/m^3 (1.5 g/cm^3 = 1500)", 10.0, 20000.0);
+    v("nominal_frame_period", nominal_frame_period,
       "camera frame period used for the first frame and to size the sub-step, s", 1e-3, 1.0);
     v("substeps_per_frame", substeps_per_frame,
       "fixed Bullet sub-steps per nominal frame period (time step = period / substeps)", 1, 200);
-    v("max_frame_gap", max_frame_gap_s, "longest time advanced for one frame, s", 1e-3, 10.0);
-    v("gravity", gravity_m_s2, "gravity along world -z, m/s^2", 0.0, 30.0);
+    v("max_frame_gap", max_frame_gap, "longest time advanced for one frame, s", 1e-3, 10.0);
+    v("gravity", gravity, "gravity along world -z, m/s^2", 0.0, 30.0);
     v("friction", friction, "Coulomb friction coefficient capsule/table", 0.0, 5.0);
     v("table_enabled", table_enabled, "collide the rope with the table plane z = 0", false, true);
-    v("table_clearance", table_clearance_m,
+    v("table_clearance", table_clearance,
       "the simulated table lies this far below the estimated one; a contact is solved only within half of it "
       "(0: Bullet's default, every contact within the margin), m",
       0.0, 0.01);
     v("solver_iterations", solver_iterations, "Bullet contact solver iterations", 1, 200);
-    v("max_joint_angle", max_joint_angle_rad, "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
+    v("max_joint_angle", max_joint_angle, "bend limit per joint axis applied by ChainIK, rad", 0.1, 1.5);
   }
   bool check_fields(std::string* error) const;
   bool is_valid(std::string* error) const { return validate_options(*this, error); }
-  double link_length_m() const { return rope_length_m / num_links; }
-  double time_step_s() const { return nominal_frame_period_s / substeps_per_frame; }
+  double link_length() const { return rope_length / num_links; }
+  double time_step() const { return nominal_frame_period / substeps_per_frame; }
 };
 
 enum class ControlLaw : int {
@@ -98,13 +98,13 @@ inline const char* to_string(ControlLaw law) { return enum_name(law); }
 
 struct ControllerOptions {
   ControlLaw law = ControlLaw::kFeedbackLinearization;
-  double kp_n_per_m = 10.0;
-  double kd_n_s_per_m = 0.5;
+  double kp = 10.0;
+  double kd = 0.5;
   bool implicit_pd = true;
-  double derivative_filter_s = 0.03;
-  double max_node_error_m = 0.02;
-  double max_target_jump_m = 0.05;
-  double max_below_table_m = 0.05;
+  double derivative_filter = 0.03;
+  double max_node_error = 0.02;
+  double max_target_jump = 0.05;
+  double max_below_table = 0.05;
   /// A weak pull on nodes without cloud support: with 0 they move by the feed-forward alone and
   /// drift (hand_move: a lifted middle under the hand stayed down, 19 mm mean, LOST once); any
   /// value from 0.05 to 1 gives 7.5 mm there (`ropetrack accuracy --full-only --config` with
@@ -119,16 +119,16 @@ struct ControllerOptions {
   template <class V>
   void visit(V& v) {
     v("law", law, "control law: feedback_linearization (the paper's eq. 2) or pd (plain task-space PD)");
-    v("kp", kp_n_per_m, "stiffness per node, N/m (paper: 10)", 0.0, 1e4);
-    v("kd", kd_n_s_per_m, "damping per node, N·s/m (paper: 0.5)", 0.0, 1e3);
+    v("kp", kp, "stiffness per node, N/m (paper: 10)", 0.0, 1e4);
+    v("kd", kd, "damping per node, N·s/m (paper: 0.5)", 0.0, 1e3);
     v("implicit_pd", implicit_pd,
       "integrate the PD term linear-implicitly (stable at any sub-step; explicit needs ~1 ms)", false, true);
-    v("derivative_filter", derivative_filter_s, "time constant of the low-pass on target velocities/accelerations, s",
+    v("derivative_filter", derivative_filter, "time constant of the low-pass on target velocities/accelerations, s",
       0.0, 1.0);
-    v("max_node_error", max_node_error_m, "PD position error per node is saturated at this length, m", 1e-4, 10.0);
-    v("max_target_jump", max_target_jump_m,
+    v("max_node_error", max_node_error, "PD position error per node is saturated at this length, m", 1e-4, 10.0);
+    v("max_target_jump", max_target_jump,
       "a target node moving more than this in one frame resets the derivative filters, m", 1e-3, 100.0);
-    v("max_below_table", max_below_table_m,
+    v("max_below_table", max_below_table,
       "targets deeper than this below the table are rejected (shallower ones clamped), m", 0.0, 10.0);
     v("occluded_gain", occluded_gain, "PD gain scale for nodes marked invalid (occluded/frozen): 0 = free, 1 = tracked",
       0.0, 1.0);
@@ -156,19 +156,19 @@ struct SimStatus {
   enum class Target : int {
     kAccepted = 0,
     kRejectedNonFinite,  ///< NaN/inf in the target or wrong size: previous target kept
-    kRejectedBelowTable,  ///< a node deeper than max_below_table_m: previous target kept
+    kRejectedBelowTable,  ///< a node deeper than max_below_table: previous target kept
     kNoTarget,  ///< no target yet (reset not called): the rope only falls/settles
   };
   Target target = Target::kAccepted;
   int clamped_below_table = 0;  ///< target nodes lifted to the table surface
   int clamped_joints = 0;  ///< ChainIK bend clamps
-  int saturated_nodes = 0;  ///< nodes whose PD error hit max_node_error_m (last sub-step)
+  int saturated_nodes = 0;  ///< nodes whose PD error hit max_node_error (last sub-step)
   bool jump_reset = false;  ///< a target jump reset the derivative filters
   bool sim_recovered = false;  ///< the Bullet state went non-finite and was restored
   int substeps = 0;  ///< sub-steps run for this frame
   int table_contacts = 0;  ///< rope/table contact points solved as constraints (last sub-step)
-  double advanced_s = 0;  ///< simulated time advanced, s
-  double ik_rms_residual_m = 0;  ///< ChainIK residual of the accepted target
+  double advanced = 0;  ///< simulated time advanced, s
+  double ik_rms_residual = 0;  ///< ChainIK residual of the accepted target
   bool ok() const { return target == Target::kAccepted && !sim_recovered; }
   std::string describe() const;
 };
@@ -218,7 +218,7 @@ class RopeSim {
   const Eigen::MatrixX3d& target_nodes_world() const;  ///< FK(q_d) of the current target
   double kinetic_energy() const;  ///< J
   double link_mass_kg() const;
-  double sim_time_s() const;
+  double sim_time() const;
   const Eigen::Isometry3d& world_from_camera() const;
 
   void set_measure_timings(bool on);

@@ -118,8 +118,8 @@ struct TrackCounters {
 /// Why a simulated state was not trusted (TrackEvent::kSimulationRestarted), measured before the
 /// restart.
 struct SimulationCheck {
-  double peak_speed_m_s = 0;  ///< fastest simulated node
-  double divergence_m = 0;  ///< largest distance of a simulated node from its registered one
+  double peak_speed = 0;  ///< fastest simulated node
+  double divergence = 0;  ///< largest distance of a simulated node from its registered one
 };
 
 /// The image's verdict on the state (docs/design.md, "A state the image contradicts").
