@@ -3,10 +3,11 @@
 // downsampling → SPR warm-started from the simulated rope → resampling / inextensibility → IK →
 // feedback linearization → Bullet → state (also the next prior).
 //
-// Status machine: CAPTURING_BACKGROUND (first K frames) → INITIALIZING (until a rope-like cloud is
-// seen) → TRACKING / OCCLUDED (per-node visibility) → LOST after `lost_frames` bad frames (cloud far
-// from the rope, or registration failed) → INITIALIZING again, re-initialised from the cloud once the
-// rope is clearly visible. Deterministic for a given input and config; only the timings vary.
+// Phases (docs/design.md, "Phases"): capturing the background (CAPTURING_BACKGROUND, first K
+// frames) → acquiring (INITIALIZING until a rope-like cloud is seen) → tracking (TRACKING / OCCLUDED
+// by per-node visibility; LOST on a frame the image contradicts) → acquiring again after
+// `lost_frames` bad frames (published LOST until the rope is clearly visible and re-initialised).
+// Deterministic for a given input and config; only the timings vary.
 #include <memory>
 
 #include "ropetrack/estimator/frame.hpp"
@@ -23,7 +24,8 @@ class Tracker {
   Tracker(Tracker&&) noexcept;
   Tracker& operator=(Tracker&&) noexcept;
 
-  /// Never throws for a bad frame: a status and a message in the result instead.
+  /// Never throws for a bad frame: a status and a diagnosis in the result instead (out of memory
+  /// is thrown on).
   TrackResult step(const RgbdFrame& frame);
   void reset();  ///< back to CAPTURING_BACKGROUND
   const TrackerConfig& config() const;
